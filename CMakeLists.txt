@@ -1,0 +1,71 @@
+cmake_minimum_required(VERSION 3.25)
+project(texflat VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+
+option(TEXFLAT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(TEXFLAT_TESTS "Build the tests" ON)
+option(TEXFLAT_BENCH "Build the benchmarks" ON)
+
+add_compile_options(-Wall -Wextra)
+if(TEXFLAT_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# Dependencies: Debian packages only (scripts/setup installs them).
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(CHOLMOD REQUIRED)
+find_package(Ceres REQUIRED)
+find_package(OpenImageIO REQUIRED)
+# Debian's OpenImageIO package names /usr/include/opencv4 in its interface although texflat
+# never uses OpenCV (and libopencv-dev is not installed): drop that directory.
+foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
+  get_target_property(dirs OpenImageIO::OpenImageIO ${prop})
+  if(dirs)
+    list(FILTER dirs EXCLUDE REGEX "opencv")
+    set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${prop} "${dirs}")
+  endif()
+endforeach()
+find_package(TinyGLTF REQUIRED)
+find_package(tinyobjloader REQUIRED)
+find_package(draco REQUIRED)
+find_package(nlohmann_json REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(TBB REQUIRED)
+
+# One static library per module; sources are the module folder's .cpp files.
+function(texflat_module name)
+  file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp")
+  list(FILTER sources EXCLUDE REGEX ".*/main\\.cpp$")
+  add_library(${name} STATIC ${sources})
+  target_include_directories(${name} PUBLIC
+    $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}> $<INSTALL_INTERFACE:include>)
+  target_link_libraries(${name} ${ARGN})
+  set_target_properties(${name} PROPERTIES OUTPUT_NAME texflat_${name} POSITION_INDEPENDENT_CODE ON
+                        LINKER_LANGUAGE CXX)
+endfunction()
+
+texflat_module(seams PUBLIC Eigen3::Eigen)
+texflat_module(abf PUBLIC seams PRIVATE SuiteSparse::CHOLMOD Ceres::ceres TBB::tbb)
+texflat_module(texture PUBLIC abf PRIVATE OpenImageIO::OpenImageIO TinyGLTF::TinyGLTF
+               tinyobjloader::tinyobjloader draco::draco nlohmann_json::nlohmann_json TBB::tbb)
+texflat_module(pipeline PUBLIC texture PRIVATE nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
+
+add_executable(texflat pipeline/main.cpp)
+target_link_libraries(texflat PRIVATE pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)
+
+if(TEXFLAT_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(TEXFLAT_BENCH AND NOT TEXFLAT_SANITIZE)
+  find_package(benchmark REQUIRED)
+  add_subdirectory(bench)
+endif()
