@@ -1,0 +1,54 @@
+#include "pipeline/uv_layout.h"
+
+#include <algorithm>
+#include <cstdint>
+#include <unordered_map>
+
+namespace pipeline {
+
+texture::UvLayout uv_layout(const texture::Model& model, const PreparedSurface& prepared,
+                            const seams::CutMesh& cut, const Eigen::MatrixXd& UV) {
+  texture::UvLayout layout;
+  const seams::TriMesh& cm = cut.mesh;
+  const int nf = cm.num_faces();
+  layout.F.resize(nf, 3);
+  layout.face_primitive.resize(nf);
+  std::unordered_map<std::uint64_t, int> output_vertex;
+  std::vector<int> source;
+  std::vector<int> uv_of;
+  for (int f = 0; f < nf; ++f) {
+    const int model_face = prepared.to_model_face(f);
+    const bool flipped = prepared.face_flipped[f];
+    layout.face_primitive(f) = model.mesh.face_primitive.size() ? model.mesh.face_primitive(model_face) : 0;
+    for (int k = 0; k < 3; ++k) {
+      // The repair swaps corners 1 and 2 of a flipped face.
+      const int model_k = flipped && k > 0 ? 3 - k : k;
+      const int model_vertex = model.mesh.F(model_face, model_k);
+      const int cut_vertex = cm.F(f, k);
+      const std::uint64_t key = (static_cast<std::uint64_t>(model_vertex) << 32) | static_cast<std::uint32_t>(cut_vertex);
+      auto [it, inserted] = output_vertex.try_emplace(key, static_cast<int>(source.size()));
+      if (inserted) {
+        source.push_back(model_vertex);
+        uv_of.push_back(cut_vertex);
+      }
+      layout.F(f, k) = it->second;
+    }
+  }
+  layout.source_vertex = Eigen::Map<Eigen::VectorXi>(source.data(), static_cast<Eigen::Index>(source.size()));
+  layout.uv.resize(static_cast<Eigen::Index>(uv_of.size()), 2);
+  for (size_t i = 0; i < uv_of.size(); ++i) layout.uv.row(i) = UV.row(uv_of[i]);
+  return layout;
+}
+
+Eigen::MatrixXd unit_square_uv(const Eigen::MatrixXd& math_uv) {
+  Eigen::MatrixXd out(math_uv.rows(), 2);
+  if (math_uv.rows() == 0) return out;
+  const Eigen::Vector2d lo = math_uv.colwise().minCoeff(), hi = math_uv.colwise().maxCoeff();
+  const double extent = std::max(hi.x() - lo.x(), hi.y() - lo.y());
+  const double scale = extent > 0 ? 1.0 / extent : 1.0;
+  out.col(0) = (math_uv.col(0).array() - lo.x()) * scale;
+  out.col(1) = (hi.y() - math_uv.col(1).array()) * scale;  // v down: a reflection that undoes glTF's own
+  return out;
+}
+
+}  // namespace pipeline

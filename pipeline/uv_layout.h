@@ -1,0 +1,22 @@
+#pragma once
+// From UVs on the cut surface back to the model: one output vertex per distinct
+// (stored model vertex, cut-surface vertex) pair, so the input's own splits (normals,
+// old UVs) are kept and the new seams are added.
+#include <Eigen/Core>
+
+#include "pipeline/prepare.h"
+#include "seams/cut_mesh.h"
+#include "texture/write_gltf.h"
+
+namespace pipeline {
+
+// UV: #V cut x 2 in glTF convention (texture/pack_charts.h). Faces of the cut mesh are the
+// surface's faces in order (seams::cut_mesh keeps them).
+texture::UvLayout uv_layout(const texture::Model& model, const PreparedSurface& prepared,
+                            const seams::CutMesh& cut, const Eigen::MatrixXd& UV);
+
+// Charts laid side by side (abf::flatten's math-convention layout) mapped into [0,1]^2 in
+// glTF convention (v down) by one uniform scale, so nothing is mirrored or distorted.
+Eigen::MatrixXd unit_square_uv(const Eigen::MatrixXd& math_uv);
+
+}  // namespace pipeline
