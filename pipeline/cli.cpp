@@ -1,7 +1,12 @@
 #include "pipeline/cli.h"
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
+#include <chrono>
 #include <exception>
+#include <iomanip>
+#include <memory>
+#include <unistd.h>
 #include <filesystem>
 #include <iostream>
 
@@ -12,7 +17,9 @@
 #include "pipeline/cut_surface.h"
 #include "pipeline/describe.h"
 #include "pipeline/prepare.h"
+#include "pipeline/run.h"
 #include "pipeline/uv_layout.h"
+#include "texture/image_io.h"
 #include "seams/errors.h"
 #include "texture/load_model.h"
 #include "texture/write_gltf.h"
@@ -159,6 +166,101 @@ void add_flatten(CLI::App& app) {
   });
 }
 
+// Stage progress on stderr: a line per stage, only on a terminal and without --quiet.
+std::function<void(const std::string&)> stage_printer(bool quiet) {
+  if (quiet || !isatty(2)) return {};
+  auto start = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
+  return [start](const std::string& stage) {
+    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - *start).count();
+    std::cerr << "texflat: [" << std::fixed << std::setprecision(1) << t << " s] " << stage << "\n";
+  };
+}
+
+std::vector<unsigned char> png_bytes(const texture::Image& image) {
+  const auto bytes = texture::encode_image(image);
+  return {bytes.begin(), bytes.end()};
+}
+
+nlohmann::json summary_json(const texture::Model& model, const RunResult& r) {
+  nlohmann::json times = nlohmann::json::object();
+  double total = 0;
+  for (const auto& t : r.times) {
+    times[t.stage] = t.seconds;
+    total += t.seconds;
+  }
+  const auto& m = r.metrics;
+  return {{"file", model.source.string()},
+          {"faces", r.prepared.surface.num_faces()},
+          {"selected_nodes", r.cut.seams.selected_nodes},
+          {"seam_edges", r.cut.seams.seam_edges},
+          {"seam_length", r.cut.seams.total_length},
+          {"charts", r.packing.charts},
+          {"method", abf::to_string(r.flattening.method_used)},
+          {"flipped_triangles", m.flipped_triangles},
+          {"angle_distortion_mean", m.angle_distortion_mean},
+          {"area_distortion_mean", m.area_distortion_mean},
+          {"stretch_l2", m.stretch_l2},
+          {"symmetric_dirichlet_mean", m.symmetric_dirichlet_mean},
+          {"utilization", r.packing.utilization},
+          {"seconds", times},
+          {"seconds_total", total},
+          {"warnings", r.warnings}};
+}
+
+void add_run(CLI::App& app) {
+  auto* cmd = app.add_subcommand("run", "The whole pipeline (also: texflat IN -o OUT): seams, ABF++, refine, atlas, bake, glTF");
+  static std::string in, out, bake = "checker";
+  static bool no_refine = false, json = false, force = false, quiet = false;
+  static double length_weight = 0.7;
+  static int resolution = 2048, padding = 4;
+  static SeamFlags flags;
+  cmd->add_option("IN", in, "Input model")->required();
+  cmd->add_option("-o,--output", out, "Output .glb (images embedded) or .gltf")->required();
+  cmd->add_option("--resolution", resolution, "Atlas size in texels")->check(CLI::Range(64, 16384));
+  cmd->add_option("--padding", padding, "Texels between charts")->check(CLI::Range(0, 64));
+  cmd->add_option("--bake", bake, "checker, vertex-colors or none")->check(CLI::IsMember({"checker", "vertex-colors", "none"}));
+  cmd->add_flag("--no-refine", no_refine, "Skip the length refinement after ABF");
+  cmd->add_option("--length-weight", length_weight, "Refinement: 1 = lengths only, 0 = angles only")->check(CLI::Range(0.0, 1.0));
+  cmd->add_flag("--json", json, "Print the summary as JSON on stdout");
+  cmd->add_flag("--force", force, "Replace an existing output");
+  cmd->add_flag("-q,--quiet", quiet, "No progress on stderr");
+  flags.add(cmd);
+  cmd->callback([] {
+    if (!force && std::filesystem::exists(out)) throw seams::InvalidInput(out + ": exists (use --force to replace it)");
+    const texture::Model model = texture::load_model(in);
+    RunOptions options;
+    options.cut.seams = flags.options();
+    options.refine = !no_refine;
+    options.refine_options.length_weight = length_weight;
+    options.pack.resolution = resolution;
+    options.pack.padding = padding;
+    options.bake = bake == "none" ? BakeMode::none : bake == "vertex-colors" ? BakeMode::vertex_colors : BakeMode::checker;
+    options.on_stage = stage_printer(quiet);
+    const RunResult r = run(model, options);
+    texture::WriteOptions write_options;
+    if (!r.base_color.empty()) {
+      for (int material = -1; material < static_cast<int>(model.materials.size()); ++material)
+        write_options.baked.push_back({material, "image/png", png_bytes(r.base_color), "texflat_base_color"});
+    }
+    texture::write_gltf(model, &r.layout, out, write_options);
+    const nlohmann::json summary = summary_json(model, r);
+    if (json) {
+      std::cout << summary.dump(2) << "\n";
+      return;
+    }
+    if (quiet) return;
+    std::cerr << "texflat: " << in << " -> " << out << "\n"
+              << "  faces " << summary["faces"] << ", selected nodes " << summary["selected_nodes"] << ", seam edges "
+              << summary["seam_edges"] << ", charts " << summary["charts"] << "\n"
+              << "  angle error " << r.metrics.angle_distortion_mean << " deg, area distortion "
+              << r.metrics.area_distortion_mean << ", L2 stretch " << r.metrics.stretch_l2 << ", flips "
+              << r.metrics.flipped_triangles << ", utilization " << r.packing.utilization << "\n  time";
+    for (const auto& t : r.times) std::cerr << " " << t.stage << " " << t.seconds << " s";
+    std::cerr << "\n";
+    for (const auto& w : r.warnings) std::cerr << "  warning: " << w << "\n";
+  });
+}
+
 }  // namespace
 
 int run_cli(int argc, char** argv) {
@@ -168,8 +270,19 @@ int run_cli(int argc, char** argv) {
   add_convert(app);
   add_seams(app);
   add_flatten(app);
+  add_run(app);
+  // `texflat IN -o OUT` is `texflat run IN -o OUT`.
+  std::vector<std::string> args(argv + 1, argv + argc);
+  const auto is_subcommand = [&](const std::string& name) {
+    for (const CLI::App* sub : app.get_subcommands({}))
+      if (sub->get_name() == name) return true;
+    return false;
+  };
+  if (!args.empty() && !args[0].empty() && args[0][0] != '-' && !is_subcommand(args[0]))
+    args.insert(args.begin(), "run");
+  std::reverse(args.begin(), args.end());
   try {
-    app.parse(argc, argv);
+    app.parse(args);
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {

@@ -13,12 +13,14 @@ texture::UvLayout uv_layout(const texture::Model& model, const PreparedSurface& 
   const int nf = cm.num_faces();
   layout.F.resize(nf, 3);
   layout.face_primitive.resize(nf);
+  layout.source_face.resize(nf);
   std::unordered_map<std::uint64_t, int> output_vertex;
   std::vector<int> source;
   std::vector<int> uv_of;
   for (int f = 0; f < nf; ++f) {
     const int model_face = prepared.to_model_face(f);
     const bool flipped = prepared.face_flipped[f];
+    layout.source_face(f) = model_face;
     layout.face_primitive(f) = model.mesh.face_primitive.size() ? model.mesh.face_primitive(model_face) : 0;
     for (int k = 0; k < 3; ++k) {
       // The repair swaps corners 1 and 2 of a flipped face.

@@ -139,11 +139,83 @@ std::vector<bool> orient(Eigen::MatrixXi& F, std::vector<Link>& links, RepairRep
   return flipped;
 }
 
+
+struct FanSplit {
+  Eigen::MatrixXi F;          // #F x 3 output vertex ids
+  std::vector<int> to_input;  // output vertex -> input vertex
+  std::vector<int> copies;    // per input vertex: output copies
+  int used = 0;               // input vertices with at least one copy
+};
+
+// Corners at one vertex joined through glued edges form a fan; each fan is an output vertex.
+// Vertices keep their order (minus unused ones); the extra copies of split vertices follow.
+FanSplit split_fans(const Eigen::MatrixXi& F, const std::vector<Link>& links, int nv) {
+  const int nf = static_cast<int>(F.rows());
+  DisjointSets fans(3 * nf);
+  for (const Link& link : links) {
+    const int cf = 3 * link.face0 + local_edge(F, link.face0, link.a, link.b);
+    const int cg = 3 * link.face1 + local_edge(F, link.face1, link.a, link.b);
+    // Opposite halfedges: the start corner of one meets the end corner of the other.
+    fans.unite(cf, next_corner(cg));
+    fans.unite(next_corner(cf), cg);
+  }
+  FanSplit out;
+  out.copies.assign(nv, 0);
+  for (int c = 0; c < 3 * nf; ++c)
+    if (fans.find(c) == c) ++out.copies[F(c / 3, c % 3)];
+  std::vector<int> primary(nv, -1);
+  for (int v = 0; v < nv; ++v)
+    if (out.copies[v] > 0) {
+      primary[v] = static_cast<int>(out.to_input.size());
+      out.to_input.push_back(v);
+    }
+  out.used = static_cast<int>(out.to_input.size());
+  std::vector<int> new_vertex(3 * nf, -1);
+  std::vector<bool> primary_taken(nv, false);
+  out.F.resize(nf, 3);
+  for (int c = 0; c < 3 * nf; ++c) {
+    const int root = fans.find(c);
+    if (new_vertex[root] < 0) {
+      const int v = F(c / 3, c % 3);
+      if (!primary_taken[v]) {
+        primary_taken[v] = true;
+        new_vertex[root] = primary[v];
+      } else {
+        new_vertex[root] = static_cast<int>(out.to_input.size());
+        out.to_input.push_back(v);
+      }
+    }
+    new_vertex[c] = new_vertex[root];
+    out.F(c / 3, c % 3) = new_vertex[c];
+  }
+  return out;
+}
+
+// Faces beyond the first opposite pair on an edge, or wound like the face they share it with.
+std::vector<int> faces_on_bad_edges(const Eigen::MatrixXi& F) {
+  std::vector<std::pair<std::uint64_t, int>> halfedges(3 * F.rows());
+  for (int c = 0; c < 3 * F.rows(); ++c) halfedges[c] = {edge_key(F(c / 3, c % 3), F(c / 3, (c % 3 + 1) % 3)), c};
+  std::sort(halfedges.begin(), halfedges.end());
+  std::vector<int> bad;
+  for (size_t i = 0; i < halfedges.size();) {
+    size_t j = i;
+    while (j < halfedges.size() && halfedges[j].first == halfedges[i].first) ++j;
+    if (j - i == 2 && F(halfedges[i].second / 3, halfedges[i].second % 3) ==
+                          F(halfedges[i + 1].second / 3, halfedges[i + 1].second % 3))
+      bad.push_back(halfedges[i + 1].second / 3);
+    for (size_t h = i + 2; h < j; ++h) bad.push_back(halfedges[h].second / 3);
+    i = j;
+  }
+  std::sort(bad.begin(), bad.end());
+  bad.erase(std::unique(bad.begin(), bad.end()), bad.end());
+  return bad;
+}
+
 }  // namespace
 
 bool RepairReport::any() const {
   return degenerate_faces || duplicate_faces || non_manifold_edges || non_manifold_vertices || flipped_faces ||
-         non_orientable_cuts;
+         non_orientable_cuts || detached_faces;
 }
 
 std::vector<std::string> RepairReport::lines() const {
@@ -157,6 +229,7 @@ std::vector<std::string> RepairReport::lines() const {
   add(non_manifold_vertices, "non-manifold vertices split, one copy per fan");
   add(flipped_faces, "faces re-oriented to agree with their component");
   add(non_orientable_cuts, "edges cut because the surface is non-orientable");
+  add(detached_faces, "faces detached where non-manifold sheets met on both ends of an edge");
   add(unreferenced_vertices, "unreferenced vertices left out");
   return out;
 }
@@ -215,42 +288,26 @@ RepairResult repair(const TriMesh& welded, const RepairOptions& options) {
   RepairResult result;
   result.face_flipped = orient(F, links, report, options.orient_consistently);
 
-  // One output vertex per fan: corners at the same vertex are joined through glued edges.
-  DisjointSets fans(3 * nf);
-  for (const Link& link : links) {
-    const int kf = local_edge(F, link.face0, link.a, link.b), kg = local_edge(F, link.face1, link.a, link.b);
-    const int cf = 3 * link.face0 + kf, cg = 3 * link.face1 + kg;
-    // Opposite halfedges: the start corner of one meets the end corner of the other.
-    fans.unite(cf, next_corner(cg));
-    fans.unite(next_corner(cf), cg);
+  // One output vertex per fan. A fan can pass the same neighbour twice (two sheets that meet
+  // around both ends of an edge); the output then still has an edge with more than two
+  // faces, so the extra faces are detached from their neighbours and the fans recomputed.
+  FanSplit split = split_fans(F, links, nv);
+  for (int pass = 0; pass < 8; ++pass) {
+    const std::vector<int> detach = faces_on_bad_edges(split.F);
+    if (detach.empty()) break;
+    std::vector<bool> detached(nf, false);
+    for (int f : detach) detached[f] = true;
+    std::vector<Link> kept_links;
+    for (const Link& link : links)
+      if (!detached[link.face0] && !detached[link.face1]) kept_links.push_back(link);
+    report.detached_faces += static_cast<int>(detach.size());
+    links = std::move(kept_links);
+    split = split_fans(F, links, nv);
   }
-  // Vertices keep their order (minus unused ones); the extra copies of split vertices follow.
-  std::vector<int> copies(nv, 0);
-  for (int c = 0; c < 3 * nf; ++c)
-    if (fans.find(c) == c) ++copies[F(c / 3, c % 3)];
-  std::vector<int> primary(nv, -1), to_input;
-  for (int v = 0; v < nv; ++v)
-    if (copies[v] > 0) {
-      primary[v] = static_cast<int>(to_input.size());
-      to_input.push_back(v);
-    }
-  const int used = static_cast<int>(to_input.size());
-  std::vector<int> new_vertex(3 * nf, -1);
-  std::vector<bool> primary_taken(nv, false);
-  for (int c = 0; c < 3 * nf; ++c) {
-    const int root = fans.find(c);
-    if (new_vertex[root] < 0) {
-      const int v = F(c / 3, c % 3);
-      if (!primary_taken[v]) {
-        primary_taken[v] = true;
-        new_vertex[root] = primary[v];
-      } else {
-        new_vertex[root] = static_cast<int>(to_input.size());
-        to_input.push_back(v);
-      }
-    }
-    new_vertex[c] = new_vertex[root];
-  }
+  if (!faces_on_bad_edges(split.F).empty()) throw InvalidInput("repair: could not separate the non-manifold edges");
+  const std::vector<int>& copies = split.copies;
+  const std::vector<int>& to_input = split.to_input;
+  const int used = split.used;
   for (int v = 0; v < nv; ++v)
     if (copies[v] > 1) ++report.non_manifold_vertices;
   if (!options.split_non_manifold && report.non_manifold_vertices > 0)
@@ -260,9 +317,9 @@ RepairResult repair(const TriMesh& welded, const RepairOptions& options) {
   result.mesh.V.resize(static_cast<Eigen::Index>(to_input.size()), 3);
   for (size_t i = 0; i < to_input.size(); ++i) result.mesh.V.row(i) = welded.V.row(to_input[i]);
   result.mesh.F.resize(nf, 3);
-  for (int c = 0; c < 3 * nf; ++c) result.mesh.F(c / 3, c % 3) = new_vertex[c];
+  result.mesh.F = split.F;
   result.to_input_face = Eigen::Map<Eigen::VectorXi>(kept.data(), nf);
-  result.to_input_vertex = Eigen::Map<Eigen::VectorXi>(to_input.data(), static_cast<Eigen::Index>(to_input.size()));
+  result.to_input_vertex = Eigen::Map<const Eigen::VectorXi>(to_input.data(), static_cast<Eigen::Index>(to_input.size()));
   if (welded.face_primitive.size() == welded.F.rows()) {
     result.mesh.face_primitive.resize(nf);
     for (int i = 0; i < nf; ++i) result.mesh.face_primitive(i) = welded.face_primitive(kept[i]);

@@ -22,6 +22,7 @@ struct RepairReport {
   int non_manifold_vertices = 0;      // vertices split into one copy per fan
   int flipped_faces = 0;              // faces re-oriented
   int non_orientable_cuts = 0;        // edges cut because no consistent orientation exists
+  int detached_faces = 0;             // faces cut loose where sheets met around both ends of an edge
   int unreferenced_vertices = 0;      // vertices no remaining face uses, left out
   bool any() const;
   std::vector<std::string> lines() const;  // "dropped 4 degenerate faces", ... for logs and reports

@@ -142,8 +142,17 @@ EdgeTopology build_edge_topology(const Eigen::MatrixXi& F, int num_vertices) {
 }
 
 ManifoldReport manifold_report(const Eigen::MatrixXi& F, int num_vertices) {
-  check_indices(F, num_vertices);
-  return build(F, num_vertices).report;
+  // Faces with a repeated or invalid index are degenerate, not a manifold question: left out.
+  std::vector<int> valid;
+  for (int f = 0; f < F.rows(); ++f) {
+    bool ok = true;
+    for (int k = 0; k < 3; ++k)
+      ok = ok && F(f, k) >= 0 && F(f, k) < num_vertices && F(f, k) != F(f, (k + 1) % 3);
+    if (ok) valid.push_back(f);
+  }
+  Eigen::MatrixXi G(static_cast<Eigen::Index>(valid.size()), 3);
+  for (size_t i = 0; i < valid.size(); ++i) G.row(i) = F.row(valid[i]);
+  return build(G, num_vertices).report;
 }
 
 std::vector<int> one_ring_corners(const EdgeTopology& topo, int v) {

@@ -136,6 +136,10 @@ TEST(Topology, RefusesNonManifoldAndInconsistent) {
   Eigen::MatrixXi out_of_range(1, 3);
   out_of_range << 0, 1, 7;
   EXPECT_THROW(build_edge_topology(out_of_range, 3), InvalidInput);
+  Eigen::MatrixXi repeated(2, 3);
+  repeated << 0, 1, 1, 0, 1, 2;
+  EXPECT_EQ(manifold_report(repeated, 3).non_manifold_edges, 0);  // the degenerate face is left out
+  EXPECT_THROW(build_edge_topology(repeated, 3), InvalidInput);
 }
 
 }  // namespace

@@ -1,0 +1,58 @@
+#pragma once
+// The one-shot pipeline: prepare -> seams -> cut -> ABF -> refine -> atlas -> bake.
+// Writing is left to the caller (texture::write_gltf) so a failed stage writes nothing.
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "abf/flatten.h"
+#include "abf/refine_lengths.h"
+#include "abf/uv_metrics.h"
+#include "pipeline/cut_surface.h"
+#include "pipeline/prepare.h"
+#include "texture/image_io.h"
+#include "texture/pack_charts.h"
+#include "texture/write_gltf.h"
+
+namespace pipeline {
+
+enum class BakeMode { none, checker, vertex_colors };
+std::string to_string(BakeMode mode);
+
+struct RunOptions {
+  PrepareOptions prepare;
+  CutOptions cut;                 // spanning-tree seams (always cut: skip_if_disks ignored)
+  abf::AbfOptions flatten;
+  bool refine = true;             // length refinement after ABF
+  abf::RefineOptions refine_options;
+  texture::PackOptions pack;
+  BakeMode bake = BakeMode::checker;
+  // Called at the start of each stage with its name; the long stages also pass their own
+  // fraction done through their options' callbacks.
+  std::function<void(const std::string& stage)> on_stage;
+};
+
+struct StageTime {
+  std::string stage;
+  double seconds = 0.0;
+};
+
+struct RunResult {
+  PreparedSurface prepared;
+  CutSurface cut;
+  abf::Flattening flattening;
+  std::optional<abf::RefineResult> refinement;
+  texture::PackResult packing;
+  texture::UvLayout layout;          // what write_gltf writes: model vertices split along seams
+  seams::TriMesh layout_mesh;        // the layout as a mesh (positions of its source vertices)
+  texture::Image base_color;         // baked baseColor (empty for BakeMode::none)
+  abf::UvMetrics metrics;            // of the final atlas UVs
+  std::vector<StageTime> times;
+  std::vector<std::string> warnings; // repairs, fallbacks, overlaps: every weaker result
+};
+
+// Throws seams::InvalidInput for unusable input (before any output exists).
+RunResult run(const texture::Model& model, const RunOptions& options = {});
+
+}  // namespace pipeline
