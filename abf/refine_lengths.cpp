@@ -1,0 +1,556 @@
+#include "abf/refine_lengths.h"
+
+#include <ceres/ceres.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <string>
+#include <thread>
+#include <unordered_map>
+
+#include "seams/errors.h"
+#include "seams/geometry.h"
+#include "seams/topology.h"
+
+namespace abf {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double seconds_since(Clock::time_point start) {
+  return std::chrono::duration<double>(Clock::now() - start).count();
+}
+
+// The affine map of a 3D triangle to its UV triangle has Jacobian J with rows
+// J(0,:) = (a . u, b . u), J(1,:) = (a . v, b . v), where u, v are the three UV
+// coordinates and a, b the gradients of the hat functions in the triangle's local
+// frame (p0 at the origin, x along p1 - p0): frame coordinates (0,0), (l,0), (bx,c).
+struct Frame {
+  double a[3];
+  double b[3];
+};
+
+// False for a degenerate 3D triangle (no frame exists).
+bool triangle_frame(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                    const Eigen::Vector3d& p2, Frame* frame) {
+  if (seams::is_degenerate_triangle(p0, p1, p2)) return false;
+  const Eigen::Vector3d e1 = p1 - p0, e2 = p2 - p0;
+  const double l = e1.norm();
+  const Eigen::Vector3d x = e1 / l;
+  const double bx = e2.dot(x);
+  const double c = (e2 - bx * x).norm();
+  if (!(l > 0.0) || !(c > 0.0)) return false;
+  frame->a[0] = -1.0 / l;
+  frame->a[1] = 1.0 / l;
+  frame->a[2] = 0.0;
+  frame->b[0] = bx / (l * c) - 1.0 / c;
+  frame->b[1] = -bx / (l * c);
+  frame->b[2] = 1.0 / c;
+  return true;
+}
+
+// Residuals of e_t (see the header) for UV coordinates q = (u0, v0, u1, v1, u2, v2).
+// With J split into a similarity part (E, H) and an anti-similarity part (F, G),
+// s = |(E,H)|, T = F^2 + G^2, det J = D = s^2 - T and s1 = s + t, s2 = s - t:
+//   (SD - 4) / 4 = (s - 1/s)^2 / 2 + T h / 2,   h = 1 + (3 s^2 - T) / (s^2 D^2)
+//   (MIPS - 2) / 2 = 2 T / D
+// so with alpha = sqrt_weight the residuals
+//   r0 = alpha sqrt(w) (s - 1/s),  (r1, r2) = alpha phi (F, G),
+//   phi^2 = w h + 4 (1 - w) / D
+// satisfy |r|^2 / 2 = weight * e_t, are smooth for D > 0 and vanish at an isometry.
+// jacobian: 3 x 6 row-major, or nullptr.
+bool evaluate_triangle(const Frame& fr, const double q[6], double alpha, double w,
+                       double* r, double* jacobian) {
+  const double u0 = q[0], v0 = q[1], u1 = q[2], v1 = q[3], u2 = q[4], v2 = q[5];
+  const double J00 = fr.a[0] * u0 + fr.a[1] * u1 + fr.a[2] * u2;
+  const double J01 = fr.b[0] * u0 + fr.b[1] * u1 + fr.b[2] * u2;
+  const double J10 = fr.a[0] * v0 + fr.a[1] * v1 + fr.a[2] * v2;
+  const double J11 = fr.b[0] * v0 + fr.b[1] * v1 + fr.b[2] * v2;
+  const double E = 0.5 * (J00 + J11), F = 0.5 * (J00 - J11);
+  const double G = 0.5 * (J10 + J01), H = 0.5 * (J10 - J01);
+  const double S2 = E * E + H * H, T = F * F + G * G;
+  const double D = S2 - T;
+  // The flip guard: rejecting the evaluation makes Ceres reject the step.
+  if (!(D > kMinAreaRatio) || !std::isfinite(D) || !std::isfinite(S2)) return false;
+  const double s = std::sqrt(S2);
+  const double sw = std::sqrt(w);
+  const double K = 3.0 * S2 - T;  // > 0 since S2 > T
+  const double A = K / (S2 * D * D);
+  const double Phi = w * (1.0 + A) + 4.0 * (1.0 - w) / D;
+  const double phi = std::sqrt(Phi);
+  r[0] = alpha * sw * (s - 1.0 / s);
+  r[1] = alpha * phi * F;
+  r[2] = alpha * phi * G;
+  if (!std::isfinite(r[0]) || !std::isfinite(r[1]) || !std::isfinite(r[2])) return false;
+  if (jacobian == nullptr) return true;
+
+  // d r / d (E, F, G, H).
+  const double dr0_ds = alpha * sw * (1.0 + 1.0 / S2);
+  const double dA_dS2 = A * (3.0 / K - 1.0 / S2 - 2.0 / D);
+  const double dA_dT = A * (-1.0 / K + 2.0 / D);
+  const double dPhi_dS2 = w * dA_dS2 - 4.0 * (1.0 - w) / (D * D);
+  const double dPhi_dT = w * dA_dT + 4.0 * (1.0 - w) / (D * D);
+  const double dphi_dS2 = dPhi_dS2 / (2.0 * phi), dphi_dT = dPhi_dT / (2.0 * phi);
+  const double dphi[4] = {2.0 * E * dphi_dS2, 2.0 * F * dphi_dT, 2.0 * G * dphi_dT,
+                          2.0 * H * dphi_dS2};
+  double dr[3][4];
+  dr[0][0] = dr0_ds * E / s;
+  dr[0][1] = 0.0;
+  dr[0][2] = 0.0;
+  dr[0][3] = dr0_ds * H / s;
+  for (int k = 0; k < 4; ++k) {
+    dr[1][k] = alpha * F * dphi[k];
+    dr[2][k] = alpha * G * dphi[k];
+  }
+  dr[1][1] += alpha * phi;
+  dr[2][2] += alpha * phi;
+
+  // Chain rule through E = (J00+J11)/2, F = (J00-J11)/2, G = (J10+J01)/2, H = (J10-J01)/2.
+  for (int i = 0; i < 3; ++i) {
+    const double dE = dr[i][0], dF = dr[i][1], dG = dr[i][2], dH = dr[i][3];
+    for (int k = 0; k < 3; ++k) {
+      jacobian[6 * i + 2 * k] = 0.5 * (fr.a[k] * (dE + dF) + fr.b[k] * (dG - dH));
+      jacobian[6 * i + 2 * k + 1] = 0.5 * (fr.b[k] * (dE - dF) + fr.a[k] * (dG + dH));
+    }
+  }
+  return true;
+}
+
+class TriangleCost final : public ceres::SizedCostFunction<3, 2, 2, 2> {
+ public:
+  TriangleCost(const Frame& frame, double alpha, double w) : frame_(frame), alpha_(alpha), w_(w) {}
+
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const double q[6] = {parameters[0][0], parameters[0][1], parameters[1][0],
+                         parameters[1][1], parameters[2][0], parameters[2][1]};
+    if (jacobians == nullptr) return evaluate_triangle(frame_, q, alpha_, w_, residuals, nullptr);
+    double jac[18];
+    if (!evaluate_triangle(frame_, q, alpha_, w_, residuals, jac)) return false;
+    for (int k = 0; k < 3; ++k) {
+      if (jacobians[k] == nullptr) continue;
+      for (int i = 0; i < 3; ++i) {
+        jacobians[k][2 * i] = jac[6 * i + 2 * k];
+        jacobians[k][2 * i + 1] = jac[6 * i + 2 * k + 1];
+      }
+    }
+    return true;
+  }
+
+ private:
+  Frame frame_;
+  double alpha_, w_;
+};
+
+double signed_area(const double* q0, const double* q1, const double* q2) {
+  return 0.5 * ((q1[0] - q0[0]) * (q2[1] - q0[1]) - (q2[0] - q0[0]) * (q1[1] - q0[1]));
+}
+
+// A face degenerate in 3D carries no energy, but its UV orientation is still guarded:
+// a zero residual whose evaluation fails once the UV triangle is no longer ccw.
+class OrientationGuard final : public ceres::SizedCostFunction<1, 2, 2, 2> {
+ public:
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    if (!(signed_area(parameters[0], parameters[1], parameters[2]) > 0.0)) return false;
+    residuals[0] = 0.0;
+    if (jacobians != nullptr) {
+      for (int k = 0; k < 3; ++k)
+        if (jacobians[k] != nullptr) jacobians[k][0] = jacobians[k][1] = 0.0;
+    }
+    return true;
+  }
+};
+
+class ProgressCallback final : public ceres::IterationCallback {
+ public:
+  ProgressCallback(const RefineOptions& options, bool* cancelled)
+      : options_(options), cancelled_(cancelled) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    const double by_iterations =
+        options_.max_iterations > 0 ? double(summary.iteration) / options_.max_iterations : 1.0;
+    const double by_time = summary.cumulative_time_in_seconds / options_.max_seconds;
+    const double fraction = std::clamp(std::max(by_iterations, by_time), 0.0, 1.0);
+    if (!options_.progress(fraction)) {
+      *cancelled_ = true;
+      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+    }
+    return ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  const RefineOptions& options_;
+  bool* cancelled_;
+};
+
+// Do segments p0p1 and q0q1 intersect (touching included)?
+int orientation(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+  const double d = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y());
+  return (d > 0.0) - (d < 0.0);
+}
+bool on_segment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p) {
+  return std::min(a.x(), b.x()) <= p.x() && p.x() <= std::max(a.x(), b.x()) &&
+         std::min(a.y(), b.y()) <= p.y() && p.y() <= std::max(a.y(), b.y());
+}
+bool segments_intersect(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1,
+                        const Eigen::Vector2d& q0, const Eigen::Vector2d& q1) {
+  const int o1 = orientation(p0, p1, q0), o2 = orientation(p0, p1, q1);
+  const int o3 = orientation(q0, q1, p0), o4 = orientation(q0, q1, p1);
+  if (o1 != o2 && o3 != o4) return true;
+  if (o1 == 0 && on_segment(p0, p1, q0)) return true;
+  if (o2 == 0 && on_segment(p0, p1, q1)) return true;
+  if (o3 == 0 && on_segment(q0, q1, p0)) return true;
+  if (o4 == 0 && on_segment(q0, q1, p1)) return true;
+  return false;
+}
+
+// True when two boundary edges of one chart that share no vertex intersect. A uniform
+// grid of about #segments cells (cell at least the mean segment length) bins the
+// segments by bounding box; only segments in a common cell are tested.
+bool boundary_overlaps(const std::vector<std::pair<int, int>>& segments, const Eigen::MatrixXd& UV) {
+  const int n = static_cast<int>(segments.size());
+  if (n < 3) return false;
+  Eigen::Vector2d lo(std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity());
+  Eigen::Vector2d hi = -lo;
+  double total_length = 0.0;
+  for (const auto& [i, j] : segments) {
+    const Eigen::Vector2d a = UV.row(i).transpose(), b = UV.row(j).transpose();
+    lo = lo.cwiseMin(a).cwiseMin(b);
+    hi = hi.cwiseMax(a).cwiseMax(b);
+    total_length += (b - a).norm();
+  }
+  const Eigen::Vector2d extent = (hi - lo).cwiseMax(1e-300);
+  const double cell = std::max(total_length / n, std::sqrt(extent.x() * extent.y() / n));
+  const int nx = std::clamp(static_cast<int>(extent.x() / cell) + 1, 1, 4096);
+  const int ny = std::clamp(static_cast<int>(extent.y() / cell) + 1, 1, 4096);
+  const double cx = extent.x() / nx, cy = extent.y() / ny;
+  std::vector<std::vector<int>> grid(static_cast<size_t>(nx) * ny);
+  auto cell_of = [&](double x, double lo_x, double size, int count) {
+    return std::clamp(static_cast<int>((x - lo_x) / size), 0, count - 1);
+  };
+  for (int s = 0; s < n; ++s) {
+    const Eigen::Vector2d a = UV.row(segments[s].first).transpose();
+    const Eigen::Vector2d b = UV.row(segments[s].second).transpose();
+    const int x0 = cell_of(std::min(a.x(), b.x()), lo.x(), cx, nx);
+    const int x1 = cell_of(std::max(a.x(), b.x()), lo.x(), cx, nx);
+    const int y0 = cell_of(std::min(a.y(), b.y()), lo.y(), cy, ny);
+    const int y1 = cell_of(std::max(a.y(), b.y()), lo.y(), cy, ny);
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) grid[static_cast<size_t>(y) * nx + x].push_back(s);
+  }
+  for (const auto& bucket : grid) {
+    for (size_t i = 0; i < bucket.size(); ++i) {
+      const auto [a0, a1] = segments[bucket[i]];
+      for (size_t j = i + 1; j < bucket.size(); ++j) {
+        const auto [b0, b1] = segments[bucket[j]];
+        if (a0 == b0 || a0 == b1 || a1 == b0 || a1 == b1) continue;
+        if (segments_intersect(UV.row(a0).transpose(), UV.row(a1).transpose(),
+                               UV.row(b0).transpose(), UV.row(b1).transpose()))
+          return true;
+      }
+    }
+  }
+  return false;
+}
+
+void check_input(const seams::TriMesh& mesh, const Eigen::MatrixXd& UV, const RefineOptions& o) {
+  const std::string fn = "refine_lengths: ";
+  if (!(o.length_weight >= 0.0 && o.length_weight <= 1.0))
+    throw seams::InvalidInput(fn + "length_weight " + std::to_string(o.length_weight) +
+                              " outside [0, 1]");
+  if (o.max_iterations < 0)
+    throw seams::InvalidInput(fn + "max_iterations " + std::to_string(o.max_iterations) + " < 0");
+  if (!(o.max_seconds > 0.0))
+    throw seams::InvalidInput(fn + "max_seconds " + std::to_string(o.max_seconds) + " not > 0");
+  if (!(o.relative_tolerance >= 0.0 && o.relative_tolerance < 1.0))
+    throw seams::InvalidInput(fn + "relative_tolerance " + std::to_string(o.relative_tolerance) +
+                              " outside [0, 1)");
+  if (o.threads < 0) throw seams::InvalidInput(fn + "threads " + std::to_string(o.threads) + " < 0");
+  if (mesh.V.cols() != 3 || mesh.F.cols() != 3)
+    throw seams::InvalidInput(fn + "mesh V must be #V x 3 and F #F x 3");
+  if (UV.rows() != mesh.V.rows() || UV.cols() != 2)
+    throw seams::InvalidInput(fn + "UV is " + std::to_string(UV.rows()) + " x " +
+                              std::to_string(UV.cols()) + ", expected " +
+                              std::to_string(mesh.V.rows()) + " x 2");
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (mesh.F(f, k) < 0 || mesh.F(f, k) >= mesh.num_vertices())
+        throw seams::InvalidInput(fn + "face " + std::to_string(f) + " has vertex index " +
+                                  std::to_string(mesh.F(f, k)) + " outside [0, " +
+                                  std::to_string(mesh.num_vertices()) + ")");
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int v = mesh.F(f, k);
+      if (!mesh.V.row(v).allFinite())
+        throw seams::InvalidInput(fn + "vertex " + std::to_string(v) + " has a non-finite position");
+      if (!UV.row(v).allFinite())
+        throw seams::InvalidInput(fn + "vertex " + std::to_string(v) + " has a non-finite UV");
+    }
+}
+
+std::string termination_text(const ceres::Solver::Summary& summary, bool cancelled,
+                             const RefineOptions& options) {
+  switch (summary.termination_type) {
+    case ceres::CONVERGENCE: return "converged";
+    case ceres::NO_CONVERGENCE:
+      return summary.iterations.size() > static_cast<size_t>(options.max_iterations)
+                 ? "max_iterations"
+                 : "max_seconds";
+    case ceres::USER_SUCCESS: return cancelled ? "cancelled" : "converged";
+    case ceres::USER_FAILURE:
+    case ceres::FAILURE: return "failed";
+  }
+  return "failed";
+}
+
+}  // namespace
+
+TriangleResiduals refine_triangle_residuals(const Eigen::Matrix3d& P,
+                                            const Eigen::Matrix<double, 3, 2>& Q,
+                                            double sqrt_weight, double w) {
+  TriangleResiduals out;
+  Frame frame;
+  if (!triangle_frame(P.row(0).transpose(), P.row(1).transpose(), P.row(2).transpose(), &frame))
+    return out;
+  const double q[6] = {Q(0, 0), Q(0, 1), Q(1, 0), Q(1, 1), Q(2, 0), Q(2, 1)};
+  double r[3], jac[18];
+  if (!evaluate_triangle(frame, q, sqrt_weight, w, r, jac)) return out;
+  out.valid = true;
+  out.residuals = Eigen::Vector3d(r[0], r[1], r[2]);
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 6; ++j) out.jacobian(i, j) = jac[6 * i + j];
+  return out;
+}
+
+RefineResult refine_lengths(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
+                            const RefineOptions& options) {
+  const auto start = Clock::now();
+  check_input(cut_mesh, UV, options);
+  const seams::TriMesh& mesh = cut_mesh;
+  const int nf = mesh.num_faces(), nv = mesh.num_vertices();
+  const double w = options.length_weight;
+
+  RefineResult result;
+  result.UV = UV;
+  if (nf == 0) {
+    result.termination = "converged";
+    result.seconds = seconds_since(start);
+    return result;
+  }
+
+  const seams::EdgeTopology topo = seams::build_edge_topology(mesh.F, nv);
+  int num_charts = 0;
+  const Eigen::VectorXi chart_of_face = seams::face_components(topo, &num_charts);
+  result.charts = num_charts;
+
+  // Per-face frames and 3D areas; per-chart 3D and UV areas.
+  std::vector<Frame> frames(nf);
+  std::vector<char> has_frame(nf, 0);
+  Eigen::VectorXd area3(nf);
+  std::vector<double> chart_area3(num_charts, 0.0), chart_area_uv(num_charts, 0.0);
+  auto uv_area = [&](const Eigen::MatrixXd& X, int f) {
+    return seams::signed_area_2d(X.row(mesh.F(f, 0)).transpose(), X.row(mesh.F(f, 1)).transpose(),
+                                 X.row(mesh.F(f, 2)).transpose());
+  };
+  for (int f = 0; f < nf; ++f) {
+    const Eigen::Vector3d p0 = mesh.V.row(mesh.F(f, 0)).transpose();
+    const Eigen::Vector3d p1 = mesh.V.row(mesh.F(f, 1)).transpose();
+    const Eigen::Vector3d p2 = mesh.V.row(mesh.F(f, 2)).transpose();
+    has_frame[f] = triangle_frame(p0, p1, p2, &frames[f]);
+    area3(f) = has_frame[f] ? seams::triangle_area(p0, p1, p2) : 0.0;
+    chart_area3[chart_of_face(f)] += area3(f);
+    if (has_frame[f]) chart_area_uv[chart_of_face(f)] += uv_area(UV, f);
+  }
+
+  // Per-chart uniform scale about the chart's vertex centroid to UV area = 3D area.
+  std::vector<int> chart_of_vertex(nv, -1);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) chart_of_vertex[mesh.F(f, k)] = chart_of_face(f);
+  std::vector<double> scale(num_charts, 1.0);
+  Eigen::MatrixXd centroid = Eigen::MatrixXd::Zero(num_charts, 2);
+  std::vector<int> chart_vertices(num_charts, 0);
+  for (int v = 0; v < nv; ++v) {
+    if (chart_of_vertex[v] < 0) continue;
+    centroid.row(chart_of_vertex[v]) += UV.row(v);
+    ++chart_vertices[chart_of_vertex[v]];
+  }
+  int unscaled_charts = 0;
+  for (int c = 0; c < num_charts; ++c) {
+    centroid.row(c) /= std::max(chart_vertices[c], 1);
+    if (chart_area3[c] > 0.0 && chart_area_uv[c] > 0.0)
+      scale[c] = std::sqrt(chart_area3[c] / chart_area_uv[c]);
+    else
+      ++unscaled_charts;
+  }
+  Eigen::MatrixXd X = UV;  // the area-normalized start
+  for (int v = 0; v < nv; ++v) {
+    const int c = chart_of_vertex[v];
+    if (c >= 0) X.row(v) = centroid.row(c) + scale[c] * (UV.row(v) - centroid.row(c));
+  }
+
+  auto count_flips = [&](const Eigen::MatrixXd& Y) {
+    int flips = 0;
+    for (int f = 0; f < nf; ++f)
+      if (has_frame[f] && !(uv_area(Y, f) / area3(f) > kMinAreaRatio)) ++flips;
+    return flips;
+  };
+  result.flipped_before = count_flips(X);
+  if (result.flipped_before > 0) {
+    result.flipped_after = result.flipped_before;
+    result.energy_before = result.energy_after = std::numeric_limits<double>::quiet_NaN();
+    result.termination = "refused_flipped_input";
+    result.warnings.push_back("refine_lengths: input has " + std::to_string(result.flipped_before) +
+                              " flipped or collapsed UV triangles; refinement skipped, UV unchanged");
+    result.seconds = seconds_since(start);
+    return result;
+  }
+  if (unscaled_charts > 0)
+    result.warnings.push_back("refine_lengths: " + std::to_string(unscaled_charts) +
+                              " charts with zero 3D or UV area were not rescaled");
+
+  const double total_area = area3.sum();
+  std::vector<double> alpha(nf, 0.0);
+  for (int f = 0; f < nf; ++f)
+    if (has_frame[f]) alpha[f] = std::sqrt(area3(f) / total_area);
+
+  // Parameters: interleaved (u, v) per vertex, one 2-vector block per vertex.
+  std::vector<double> params(2 * static_cast<size_t>(nv));
+  for (int v = 0; v < nv; ++v) {
+    params[2 * v] = X(v, 0);
+    params[2 * v + 1] = X(v, 1);
+  }
+  auto energy_of = [&](const std::vector<double>& p) {
+    double sum = 0.0;
+    for (int f = 0; f < nf; ++f) {
+      if (!has_frame[f]) continue;
+      const int i0 = mesh.F(f, 0), i1 = mesh.F(f, 1), i2 = mesh.F(f, 2);
+      const double q[6] = {p[2 * i0], p[2 * i0 + 1], p[2 * i1], p[2 * i1 + 1], p[2 * i2], p[2 * i2 + 1]};
+      double r[3];
+      if (!evaluate_triangle(frames[f], q, alpha[f], w, r, nullptr))
+        return std::numeric_limits<double>::infinity();
+      sum += 0.5 * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+    }
+    return sum;
+  };
+  result.energy_before = energy_of(params);
+
+  ceres::Problem::Options problem_options;
+  ceres::Problem problem(problem_options);
+  int unguarded = 0;
+  for (int f = 0; f < nf; ++f) {
+    double* b0 = &params[2 * mesh.F(f, 0)];
+    double* b1 = &params[2 * mesh.F(f, 1)];
+    double* b2 = &params[2 * mesh.F(f, 2)];
+    if (b0 == b1 || b1 == b2 || b2 == b0) {
+      ++unguarded;  // a face on a repeated vertex has no area to keep (Ceres refuses it)
+    } else if (has_frame[f]) {
+      problem.AddResidualBlock(new TriangleCost(frames[f], alpha[f], w), nullptr, b0, b1, b2);
+    } else if (signed_area(b0, b1, b2) > 0.0) {
+      problem.AddResidualBlock(new OrientationGuard(), nullptr, b0, b1, b2);
+    } else {
+      ++unguarded;
+    }
+  }
+  if (unguarded > 0)
+    result.warnings.push_back("refine_lengths: " + std::to_string(unguarded) +
+                              " faces degenerate in 3D with zero UV area (or a repeated vertex) are not orientation-guarded");
+  // Gauge: hold one vertex per chart fixed (the first vertex of its first face).
+  std::vector<char> chart_pinned(num_charts, 0);
+  for (int f = 0; f < nf; ++f) {
+    const int c = chart_of_face(f);
+    if (chart_pinned[c]) continue;
+    double* block = &params[2 * mesh.F(f, 0)];
+    if (problem.HasParameterBlock(block)) {
+      problem.SetParameterBlockConstant(block);
+      chart_pinned[c] = 1;
+    }
+  }
+
+  bool cancelled = false;
+  if (options.max_iterations == 0) {
+    result.termination = "max_iterations";
+  } else if (problem.NumResidualBlocks() > 0) {
+    ceres::Solver::Options so;
+    so.minimizer_type = ceres::TRUST_REGION;
+    so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+    so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+    if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
+      so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
+    } else {
+      so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+      result.warnings.push_back("refine_lengths: Ceres has no SuiteSparse, used Eigen's sparse Cholesky");
+    }
+    so.max_num_iterations = options.max_iterations;
+    so.max_solver_time_in_seconds = options.max_seconds;
+    so.function_tolerance = options.relative_tolerance;
+    so.num_threads = options.threads > 0
+                         ? options.threads
+                         : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+    so.logging_type = ceres::SILENT;
+    so.minimizer_progress_to_stdout = false;
+    std::unique_ptr<ProgressCallback> callback;
+    if (options.progress) {
+      callback = std::make_unique<ProgressCallback>(options, &cancelled);
+      so.callbacks.push_back(callback.get());
+    }
+    std::string why;
+    if (!so.IsValid(&why)) throw seams::SolverFailure("refine_lengths: Ceres options: " + why);
+    ceres::Solver::Summary summary;
+    ceres::Solve(so, &problem, &summary);
+    result.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
+    result.termination = termination_text(summary, cancelled, options);
+    if (result.termination == "failed")
+      result.warnings.push_back("refine_lengths: Ceres failed: " + summary.message);
+    else if (result.termination == "max_iterations" || result.termination == "max_seconds")
+      result.warnings.push_back("refine_lengths: stopped at " + result.termination + " after " +
+                                std::to_string(result.iterations) + " iterations, not converged");
+  } else {
+    result.termination = "converged";
+  }
+
+  // Final check: flip-free and not worse, else return the normalized start.
+  result.energy_after = energy_of(params);
+  Eigen::MatrixXd Y = X;
+  for (int v = 0; v < nv; ++v) {
+    if (chart_of_vertex[v] < 0) continue;
+    Y(v, 0) = params[2 * v];
+    Y(v, 1) = params[2 * v + 1];
+  }
+  result.flipped_after = count_flips(Y);
+  if (result.flipped_after > 0 || !(result.energy_after <= result.energy_before)) {
+    result.warnings.push_back("refine_lengths: refined layout had " +
+                              std::to_string(result.flipped_after) + " flips and energy " +
+                              std::to_string(result.energy_after) + " (start " +
+                              std::to_string(result.energy_before) +
+                              "); returned the area-normalized input");
+    result.termination = "failed";
+    Y = X;
+    result.energy_after = result.energy_before;
+    result.flipped_after = 0;
+  }
+  result.UV = Y;
+
+  if (options.check_boundary_overlap) {
+    std::vector<std::vector<std::pair<int, int>>> chart_segments(num_charts);
+    for (int e = 0; e < topo.num_edges(); ++e)
+      if (topo.is_boundary_edge(e))
+        chart_segments[chart_of_face(topo.EF(e, 0))].emplace_back(topo.EV(e, 0), topo.EV(e, 1));
+    for (int c = 0; c < num_charts; ++c) {
+      if (boundary_overlaps(chart_segments[c], result.UV)) {
+        result.overlapping_charts.push_back(c);
+      }
+    }
+    result.boundary_self_overlap = !result.overlapping_charts.empty();
+    if (result.boundary_self_overlap)
+      result.warnings.push_back("refine_lengths: " + std::to_string(result.overlapping_charts.size()) +
+                                " charts have a self-overlapping boundary (first: chart " +
+                                std::to_string(result.overlapping_charts.front()) + ")");
+  }
+  result.seconds = seconds_since(start);
+  return result;
+}
+
+}  // namespace abf

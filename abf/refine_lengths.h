@@ -1,0 +1,125 @@
+#pragma once
+// Length refinement after ABF (issue 5): moves the UVs of a flip-free chart layout to
+// lower length and area distortion against the isometric target, never flipping a
+// triangle. This is the post-step of Sheffer 2002 (its reference [16], Sheffer & de
+// Sturler 2002), solved with Ceres Solver (Levenberg-Marquardt, sparse normal Cholesky
+// through SuiteSparse, analytic derivatives, multithreaded).
+//
+// Energy (per 3D triangle t with area A_t, singular values s1 >= s2 > 0 of the Jacobian
+// J of the affine map 3D triangle -> UV triangle, uveval's "Per-triangle Jacobian"):
+//
+//   E = sum_t A_t e_t / sum_t A_t,
+//   e_t = w * (s1^2 + s1^-2 + s2^2 + s2^-2 - 4) / 4        (symmetric Dirichlet, length)
+//       + (1 - w) * (s1/s2 + s2/s1 - 2) / 2                (MIPS, conformal)
+//
+// with w = RefineOptions::length_weight. Both terms are 0 exactly for an isometry
+// (w = 1) or a similarity (the MIPS term), and both grow without bound as a UV triangle
+// collapses (det J -> 0), so the minimizer is repelled from flips on top of the hard
+// guard below. Why this energy: the symmetric Dirichlet term penalizes compression
+// (s2 -> 0, i.e. Sander's L2/Linf stretch of the texture) as strongly as expansion, so
+// minimizing it lowers exactly the stretch and area distortion ABF lets drift; the
+// MIPS term is scale-free and only sees shape, so lowering w keeps the layout closer
+// to ABF's angles. The normalization (/4, /2) makes both terms agree to second order
+// for a pure shear (2 eps^2 for s1,2 = 1 +- eps): w trades length against angle without changing the scale of
+// E. At w = 1, E = uveval's symmetricDirichletMean - 1 (area-weighted).
+// Each term is written as 3 smooth least-squares residuals per triangle (similarity /
+// anti-similarity split of J: s = |similar part|, t = |anti-similar part|, s1 = s + t,
+// s2 = s - t), smooth for det J > 0 and 0 at an isometry, so Ceres' Gauss-Newton
+// model is exact where the isometric target is reachable (developable charts).
+//
+// Flip guard: a triangle's residual evaluation fails when its normalized det J (the UV
+// to 3D area ratio) is <= kMinAreaRatio or not finite, which makes Ceres' trust region
+// reject that step and shrink; so every accepted iterate, and the output, is flip-free.
+// The result is checked again at the end; if a flip or a higher energy were found the
+// (normalized) input is returned with a warning.
+//
+// Scale: the target is isometric at the global scale (UV area = 3D area, so all charts
+// have one texel density, 1 UV unit per 3D unit). Each chart (connected component of
+// faces) is first scaled uniformly about its centroid so its UV area equals its 3D area
+// (angle-preserving, a good uniform start for an ABF layout); energy_before is measured
+// on that scaled input, and the output UV is in 3D units. The output is not rescaled
+// again: the energy's own optimal scale puts a curved chart's UV area within a few %
+// of its 3D area (tests: <= 5%; a rescale would raise E).
+// Rigid motion: the energy is invariant to per-chart rotation and translation; one
+// vertex per chart is held fixed (removes translation) and the remaining 1-D rotation
+// gauge is handled by Levenberg-Marquardt's damping (it changes no energy). Boundary
+// vertices are otherwise free.
+#include <Eigen/Core>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "seams/mesh.h"
+
+namespace abf {
+
+// A UV triangle with normalized det J (UV area / 3D area, after the per-chart area
+// normalization) at or below this counts as flipped / collapsed; it matches uveval's
+// zero-area test s1*s2 <= 1e-10.
+constexpr double kMinAreaRatio = 1e-10;
+
+struct RefineOptions {
+  double length_weight = 0.7;   // in [0, 1]: 1 = pure symmetric Dirichlet (isometric),
+                                // 0 = pure MIPS (conformal) term
+  int max_iterations = 50;      // Levenberg-Marquardt iterations (>= 0)
+  double max_seconds = 60;      // wall-clock limit of the Ceres solve (> 0)
+  // Converged when an iteration lowers E by less than this fraction of E (Ceres'
+  // function_tolerance; scale-free). 1e-4: later iterations change stretch in the 4th
+  // digit at most but each costs a sparse factorization.
+  double relative_tolerance = 1e-4;
+  int threads = 0;              // 0 = std::thread::hardware_concurrency()
+  bool check_boundary_overlap = true;  // segment-intersection test of each chart's boundary
+  // Called after each iteration with progress in [0, 1] (the larger of iterations and
+  // time used, as fractions of the limits); return false to stop early (termination
+  // "cancelled", the last accepted, flip-free iterate is returned). May be empty.
+  std::function<bool(double fraction)> progress;
+};
+
+struct RefineResult {
+  Eigen::MatrixXd UV;           // #V x 2 refined UVs, 3D units (isometric scale)
+  double energy_before = 0.0;   // E (above) of the area-normalized input (NaN if refused)
+  double energy_after = 0.0;    // E of UV; <= energy_before (NaN if refused)
+  int iterations = 0;           // Ceres iterations run
+  double seconds = 0.0;         // wall time of the whole call
+  int flipped_before = 0;       // non-degenerate 3D faces with det J <= kMinAreaRatio
+  int flipped_after = 0;        // the same on UV (0 unless the input was refused)
+  bool boundary_self_overlap = false;  // some chart's boundary crosses itself (if checked)
+  std::vector<int> overlapping_charts; // those charts, ids in seams::face_components order
+  int charts = 0;               // connected components of faces
+  std::string termination;      // "converged", "max_iterations", "max_seconds",
+                                // "cancelled", "refused_flipped_input", "failed" (Ceres
+                                // failed, or its result failed the final check and the
+                                // area-normalized input is returned; see warnings)
+  std::vector<std::string> warnings;  // weaker results, one line each
+};
+
+// cut_mesh: the cut (seamed) mesh, V #V x 3, F #F x 3 ccw; each connected component of
+// faces is a chart (a disk for ABF output; other topologies work but are not expected).
+// UV: #V x 2, math convention (ccw faces have positive signed UV area), flip-free.
+// If UV has flipped or collapsed triangles (flipped_before > 0) nothing is solved: the
+// input UV is returned unchanged with termination "refused_flipped_input" and a
+// warning. Vertices no face uses keep their UV. Faces degenerate in 3D
+// (seams::is_degenerate_triangle) carry no energy but still must keep their UV
+// orientation.
+// Throws seams::InvalidInput for UV not #V x 2, non-finite UV or positions, face
+// indices out of range, or options out of range.
+RefineResult refine_lengths(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
+                            const RefineOptions& options = {});
+
+// The per-triangle residuals behind E, exposed so tests can check the hand-written
+// Jacobian against numeric derivatives. P: the 3D triangle (rows p0, p1, p2), Q: its UV
+// triangle (rows q0, q1, q2), sqrt_weight: sqrt of the triangle's weight (A_t / sum A in
+// refine_lengths), w: length_weight. residuals (3) satisfy
+// residuals.squaredNorm() / 2 = weight * e_t; jacobian is d residuals / d (u0, v0, u1,
+// v1, u2, v2). valid is false (residuals undefined) when det J <= kMinAreaRatio or P is
+// degenerate.
+struct TriangleResiduals {
+  Eigen::Vector3d residuals = Eigen::Vector3d::Zero();
+  Eigen::Matrix<double, 3, 6> jacobian = Eigen::Matrix<double, 3, 6>::Zero();
+  bool valid = false;
+};
+TriangleResiduals refine_triangle_residuals(const Eigen::Matrix3d& P,
+                                            const Eigen::Matrix<double, 3, 2>& Q,
+                                            double sqrt_weight, double w);
+
+}  // namespace abf
