@@ -1,0 +1,139 @@
+#pragma once
+// Test helpers of the seams tests (and bench/seams_bench.cpp): a tiny OFF/OBJ reader for
+// the shared models (positions and faces only; polygons fan-triangulated), the
+// weld + repair step every stage expects, and the "every component is a disk" check.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "seams/errors.h"
+#include "seams/mesh.h"
+#include "seams/repair.h"
+#include "seams/topology.h"
+#include "seams/weld.h"
+
+namespace seams_test {
+
+inline void add_polygon(std::vector<int> poly, std::vector<Eigen::Vector3i>& faces) {
+  for (size_t i = 1; i + 1 < poly.size(); ++i) faces.emplace_back(poly[0], poly[i], poly[i + 1]);
+}
+
+inline seams::TriMesh to_mesh(const std::vector<Eigen::Vector3d>& verts, const std::vector<Eigen::Vector3i>& faces) {
+  seams::TriMesh m;
+  m.V.resize(static_cast<int>(verts.size()), 3);
+  for (size_t i = 0; i < verts.size(); ++i) m.V.row(static_cast<int>(i)) = verts[i].transpose();
+  m.F.resize(static_cast<int>(faces.size()), 3);
+  for (size_t i = 0; i < faces.size(); ++i) m.F.row(static_cast<int>(i)) = faces[i].transpose();
+  return m;
+}
+
+// OFF, NOFF, COFF (first three numbers of each vertex line are the position).
+inline seams::TriMesh read_off(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw seams::IoError("read_off: cannot open " + path);
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) {
+    const auto hash = line.find('#');
+    if (hash != std::string::npos) line.resize(hash);
+    if (line.find_first_not_of(" \t\r") != std::string::npos) lines.push_back(line);
+  }
+  size_t li = 0;
+  std::istringstream head(lines.at(li++));
+  std::string magic;
+  head >> magic;
+  int nv = 0, nf = 0;
+  if (!(head >> nv >> nf)) {
+    std::istringstream counts(lines.at(li++));
+    counts >> nv >> nf;
+  }
+  std::vector<Eigen::Vector3d> verts(nv);
+  for (int i = 0; i < nv; ++i) {
+    std::istringstream ls(lines.at(li++));
+    ls >> verts[i].x() >> verts[i].y() >> verts[i].z();
+  }
+  std::vector<Eigen::Vector3i> faces;
+  for (int i = 0; i < nf; ++i) {
+    std::istringstream ls(lines.at(li++));
+    int n = 0;
+    ls >> n;
+    std::vector<int> poly(n);
+    for (int& v : poly) ls >> v;
+    add_polygon(poly, faces);
+  }
+  return to_mesh(verts, faces);
+}
+
+inline seams::TriMesh read_obj(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw seams::IoError("read_obj: cannot open " + path);
+  std::vector<Eigen::Vector3d> verts;
+  std::vector<Eigen::Vector3i> faces;
+  for (std::string line; std::getline(in, line);) {
+    std::istringstream ls(line);
+    std::string tag;
+    ls >> tag;
+    if (tag == "v") {
+      Eigen::Vector3d p;
+      ls >> p.x() >> p.y() >> p.z();
+      verts.push_back(p);
+    } else if (tag == "f") {
+      std::vector<int> poly;
+      for (std::string tok; ls >> tok;) {
+        int idx = std::stoi(tok.substr(0, tok.find('/')));
+        poly.push_back(idx < 0 ? static_cast<int>(verts.size()) + idx : idx - 1);
+      }
+      add_polygon(poly, faces);
+    }
+  }
+  return to_mesh(verts, faces);
+}
+
+// Welded and repaired, ready for build_edge_topology.
+inline seams::TriMesh load_clean(const std::string& path) {
+  const std::string ext = std::filesystem::path(path).extension().string();
+  const seams::TriMesh raw = ext == ".off" ? read_off(path) : read_obj(path);
+  return seams::repair(seams::weld(raw).mesh).mesh;
+}
+
+inline std::string shared_dir() {
+#ifdef TEXFLAT_SHARED_DIR
+  return TEXFLAT_SHARED_DIR;
+#else
+  return (std::filesystem::path(__FILE__).parent_path() / ".." / ".." / ".." / "shared").string();
+#endif
+}
+
+// Models of shared/data/models readable here (OFF and OBJ, subfolders included).
+inline std::vector<std::string> shared_models() {
+  std::vector<std::string> out;
+  const std::filesystem::path dir = std::filesystem::path(shared_dir()) / "data" / "models";
+  if (!std::filesystem::is_directory(dir)) return out;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
+    const std::string ext = entry.path().extension().string();
+    if (entry.is_regular_file() && (ext == ".off" || ext == ".obj")) out.push_back(entry.path().string());
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Every component of `cut` is a disk (chi = 1, one boundary loop), and there are
+// `components` of them.
+inline ::testing::AssertionResult all_disks(const seams::TriMesh& cut, int components) {
+  const seams::EdgeTopology topo = seams::build_edge_topology(cut.F, cut.num_vertices());
+  const auto stats = seams::component_stats(topo, cut.F);
+  if (static_cast<int>(stats.size()) != components)
+    return ::testing::AssertionFailure() << stats.size() << " components after cutting, expected " << components;
+  for (size_t c = 0; c < stats.size(); ++c)
+    if (stats[c].euler_characteristic != 1 || stats[c].boundary_loops != 1)
+      return ::testing::AssertionFailure() << "component " << c << ": chi " << stats[c].euler_characteristic
+                                           << ", " << stats[c].boundary_loops << " boundary loops, "
+                                           << stats[c].faces << " faces";
+  return ::testing::AssertionSuccess();
+}
+
+}  // namespace seams_test
