@@ -6,24 +6,12 @@
 #include <numeric>
 #include <tuple>
 
+#include "seams/disjoint_sets.h"
 #include "seams/geometry.h"
 
 namespace seams {
 namespace {
 
-struct DisjointSets {
-  std::vector<int> parent;
-  explicit DisjointSets(int n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
-  int find(int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  }
-  void unite(int a, int b) {
-    a = find(a);
-    b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);  // the lowest index represents the set
-  }
-};
 
 using Cell = std::array<long long, 3>;
 
@@ -85,15 +73,15 @@ WeldResult weld(const TriMesh& mesh, const WeldOptions& options) {
   WeldResult result;
   result.to_welded = Eigen::VectorXi::Constant(nv, -1);
   std::vector<int> representatives;
-  for (int v = 0; v < nv; ++v) {  // increasing order: each set's root (its lowest index) comes first
+  std::vector<int> welded_of_root(nv, -1);
+  for (int v = 0; v < nv; ++v) {  // increasing order: each set is represented by its lowest vertex
     if (!used[v]) continue;
-    const int root = sets.find(v);
-    if (root == v) {
-      result.to_welded(v) = static_cast<int>(representatives.size());
+    int& w = welded_of_root[sets.find(v)];
+    if (w < 0) {
+      w = static_cast<int>(representatives.size());
       representatives.push_back(v);
-    } else {
-      result.to_welded(v) = result.to_welded(root);
     }
+    result.to_welded(v) = w;
   }
   const int nw = static_cast<int>(representatives.size());
   result.mesh.V.resize(nw, 3);
