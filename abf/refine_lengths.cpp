@@ -325,7 +325,9 @@ TriangleResiduals refine_triangle_residuals(const Eigen::Matrix3d& P,
   return out;
 }
 
-RefineResult refine_lengths(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
+namespace {
+
+RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
                             const RefineOptions& options) {
   const auto start = Clock::now();
   check_input(cut_mesh, UV, options);
@@ -550,6 +552,26 @@ RefineResult refine_lengths(const seams::TriMesh& cut_mesh, const Eigen::MatrixX
                                 std::to_string(result.overlapping_charts.front()) + ")");
   }
   result.seconds = seconds_since(start);
+  return result;
+}
+
+}  // namespace
+
+// Ceres' trust-region radius and parameter tolerance are absolute, so the solve runs in
+// units where the total 3D area is 1 and the UVs are centred: the result is then the same,
+// up to that similarity, at any scale and position (issue 8).
+RefineResult refine_lengths(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const RefineOptions& options) {
+  if (cut_mesh.num_faces() == 0 || UV.rows() != cut_mesh.num_vertices() || UV.cols() != 2)
+    return refine_in_unit_size(cut_mesh, UV, options);  // its checks name the problem
+  const double area = seams::face_areas(cut_mesh).sum();
+  const double unit = area > 0 && std::isfinite(area) ? std::sqrt(area) : 1.0;
+  seams::TriMesh scaled;
+  const Eigen::RowVector3d centre = cut_mesh.V.colwise().mean();
+  scaled.V = (cut_mesh.V.rowwise() - centre) / unit;
+  scaled.F = cut_mesh.F;
+  const Eigen::RowVector2d uv_centre = UV.allFinite() ? Eigen::RowVector2d(UV.colwise().mean()) : Eigen::RowVector2d::Zero();
+  RefineResult result = refine_in_unit_size(scaled, (UV.rowwise() - uv_centre) / unit, options);
+  result.UV = (result.UV * unit).rowwise() + uv_centre;
   return result;
 }
 

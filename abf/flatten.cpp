@@ -1,0 +1,152 @@
+#include "abf/flatten.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "abf/angles_to_uv.h"
+#include "abf/lscm.h"
+#include "seams/errors.h"
+#include "seams/geometry.h"
+#include "seams/topology.h"
+
+namespace abf {
+
+namespace {
+
+void validate(const seams::TriMesh& mesh) {
+  if (mesh.num_faces() == 0) throw seams::InvalidInput("abf::flatten: mesh has no faces");
+  if (mesh.V.cols() != 3 || mesh.F.cols() != 3)
+    throw seams::InvalidInput("abf::flatten: V must be #V x 3 and F #F x 3");
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (mesh.F(f, k) < 0 || mesh.F(f, k) >= mesh.num_vertices())
+        throw seams::InvalidInput("abf::flatten: face " + std::to_string(f) + " has vertex index " +
+                                  std::to_string(mesh.F(f, k)) + " out of range");
+  for (int v = 0; v < mesh.num_vertices(); ++v)
+    if (!mesh.V.row(v).allFinite())
+      throw seams::InvalidInput("abf::flatten: vertex " + std::to_string(v) + " has a non-finite position");
+}
+
+// UV angles of a laid-out chart, 3F.
+Eigen::VectorXd uv_angles(const seams::TriMesh& chart, const Eigen::MatrixXd& UV) {
+  Eigen::VectorXd angles(3 * chart.num_faces());
+  for (int f = 0; f < chart.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k)
+      angles(3 * f + k) = seams::angle_at_2d(UV.row(chart.F(f, k)).transpose(),
+                                             UV.row(chart.F(f, (k + 1) % 3)).transpose(),
+                                             UV.row(chart.F(f, (k + 2) % 3)).transpose());
+  return angles;
+}
+
+}  // namespace
+
+Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options) {
+  validate(cut_mesh);
+  const int nf = cut_mesh.num_faces(), nv = cut_mesh.num_vertices();
+  const seams::EdgeTopology topo = seams::build_edge_topology(cut_mesh.F, nv);
+  Flattening out;
+  out.face_component = seams::face_components(topo, &out.components);
+  const std::vector<seams::ComponentStats> stats = seams::component_stats(topo, cut_mesh.F);
+  for (int i = 0; i < static_cast<int>(stats.size()); ++i)
+    if (stats[i].boundary_loops != 1 || stats[i].euler_characteristic != 1)
+      throw seams::InvalidInput("abf::flatten: component " + std::to_string(i) + " (" +
+                                std::to_string(stats[i].faces) + " faces) is not a disk: " +
+                                std::to_string(stats[i].boundary_loops) + " boundary loops, Euler characteristic " +
+                                std::to_string(stats[i].euler_characteristic) + ", expected 1 and 1");
+
+  std::vector<std::vector<int>> faces(out.components);
+  for (int f = 0; f < nf; ++f) faces[out.face_component(f)].push_back(f);
+
+  out.UV = Eigen::MatrixXd::Zero(nv, 2);
+  out.corner_angles = Eigen::VectorXd::Zero(3 * nf);
+  out.iterations.assign(out.components, 0);
+  out.residual_history.assign(out.components, {});
+  out.component_method.assign(out.components, options.method);
+
+  struct Placed {
+    std::vector<int> to_old;
+    Eigen::MatrixXd UV;
+    Eigen::Vector2d size;
+  };
+  std::vector<Placed> charts(out.components);
+  int faces_done = 0;
+  for (int comp = 0; comp < out.components; ++comp) {
+    Placed& placed = charts[comp];
+    const seams::TriMesh chart = seams::submesh(cut_mesh, faces[comp], &placed.to_old);
+    const seams::EdgeTopology chart_topo = seams::build_edge_topology(chart.F, chart.num_vertices());
+    const std::string name = "component " + std::to_string(comp) + " (" + std::to_string(chart.num_faces()) + " faces)";
+
+    Layout layout;
+    Eigen::VectorXd angles;
+    bool done = false;
+    if (options.method == Method::abf) {
+      AbfOptions chart_options = options;
+      if (options.progress) {
+        const double before = static_cast<double>(faces_done) / nf, share = static_cast<double>(chart.num_faces()) / nf;
+        chart_options.progress = [&options, before, share](double fraction) {
+          return options.progress(before + share * fraction);
+        };
+      }
+      const AnglesResult angles_result = flatten_angles(chart, chart_topo, chart_options);
+      out.seconds_solve += angles_result.seconds;
+      out.iterations[comp] = angles_result.iterations;
+      out.residual_history[comp] = angles_result.residual_history;
+      if (angles_result.converged) {
+        try {
+          layout = angles_to_uv(chart, chart_topo, angles_result.corner_angles);
+          angles = angles_result.corner_angles;
+          done = true;
+          if (angles_result.clamped_angles > 0)
+            out.warnings.push_back(name + ": " + std::to_string(angles_result.clamped_angles) +
+                                   " ABF angles sit on the min_angle clamp");
+        } catch (const seams::SolverFailure& e) {
+          out.warnings.push_back(name + ": ABF layout failed (" + e.what() + "); used LSCM");
+        }
+        if (done) out.seconds_layout += layout.seconds;
+      } else {
+        out.warnings.push_back(name + ": ABF++ did not converge after " + std::to_string(angles_result.iterations) +
+                               " Newton steps (" + angles_result.failure + "); used LSCM");
+      }
+    }
+    if (!done) {
+      layout = lscm(chart, chart_topo);
+      out.seconds_layout += layout.seconds;
+      angles = uv_angles(chart, layout.UV);
+      out.component_method[comp] = Method::lscm;
+      out.method_used = Method::lscm;
+    }
+    if (layout.flipped_triangles > 0)
+      out.warnings.push_back(name + ": " + std::to_string(layout.flipped_triangles) + " flipped triangles (" +
+                             to_string(out.component_method[comp]) + ")");
+    out.flipped_triangles += layout.flipped_triangles;
+    for (int i = 0; i < chart.num_faces(); ++i)
+      out.corner_angles.segment<3>(3 * faces[comp][i]) = angles.segment<3>(3 * i);
+    placed.UV = std::move(layout.UV);
+    placed.size = placed.UV.colwise().maxCoeff().transpose();  // lower-left corner is at (0, 0)
+    faces_done += chart.num_faces();
+  }
+  if (options.method == Method::lscm) out.method_used = Method::lscm;
+
+  // Shelf placement: rows about as wide as the square root of the summed box areas, with
+  // a gap relative to the total size so the result does not depend on units.
+  double box_area = 0.0, widest = 0.0;
+  for (const Placed& p : charts) box_area += p.size.x() * p.size.y(), widest = std::max(widest, p.size.x());
+  const double gap = 0.02 * std::sqrt(box_area / std::max(1, out.components));
+  const double row_width = std::max(widest, 1.2 * std::sqrt(box_area));
+  double x = 0.0, y = 0.0, row_height = 0.0;
+  for (const Placed& p : charts) {
+    if (x > 0.0 && x + p.size.x() > row_width) {
+      x = 0.0;
+      y += row_height + gap;
+      row_height = 0.0;
+    }
+    for (int i = 0; i < static_cast<int>(p.to_old.size()); ++i)
+      out.UV.row(p.to_old[i]) = p.UV.row(i) + Eigen::RowVector2d(x, y);
+    x += p.size.x() + gap;
+    row_height = std::max(row_height, p.size.y());
+  }
+  return out;
+}
+
+}  // namespace abf

@@ -1,0 +1,43 @@
+#pragma once
+// Flattening of a cut mesh, one chart per connected component: ABF++ angles
+// (abf/flatten_angles.h) laid out by least squares (abf/angles_to_uv.h), with LSCM
+// (abf/lscm.h) as the fallback when Newton does not converge (a warning, never silent).
+#include <Eigen/Core>
+#include <string>
+#include <vector>
+
+#include "abf/flatten_angles.h"
+#include "seams/mesh.h"
+
+namespace abf {
+
+struct Flattening {
+  // #V x 2 per input (cut-mesh) vertex, math convention (v up; ccw faces have positive
+  // signed UV area, charts are never mirrored). Unit-free isometric scale: each chart's
+  // UV area equals its 3D area. Charts sit side by side (disjoint bounding boxes, shelf
+  // rows); rows of vertices no face uses are 0.
+  Eigen::MatrixXd UV;
+  // 3F radians: the solved ABF angles on ABF components; the angles of the UV layout
+  // on LSCM components.
+  Eigen::VectorXd corner_angles;
+  std::vector<int> iterations;                       // per component: Newton steps (0 for LSCM)
+  std::vector<std::vector<double>> residual_history; // per component: ABF relative constraint
+                                                     // residual per step (see AnglesResult);
+                                                     // kept for fallbacks, empty for LSCM-only
+  std::vector<Method> component_method;              // per component: method of its UVs
+  Method method_used = Method::abf;                  // abf iff every component used ABF
+  std::vector<std::string> warnings;                 // fallbacks, flips, clamped angles
+  int flipped_triangles = 0;                         // faces (not 3D-degenerate) with UV area <= 0
+  double seconds_solve = 0.0;                        // wall time of the angle solves
+  double seconds_layout = 0.0;                       // wall time of layouts (incl. LSCM)
+  int components = 0;
+  Eigen::VectorXi face_component;                    // #F component id (seams::face_components)
+};
+
+// cut_mesh: V #V x 3 finite, F #F x 3 ccw; every connected component a topological disk
+// (manifold, consistently oriented, one boundary loop).
+// Throws seams::InvalidInput naming the component/face otherwise (or without faces),
+// seams::SolverFailure when even LSCM cannot be solved or on cancel (options.progress).
+Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options = {});
+
+}  // namespace abf

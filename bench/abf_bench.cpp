@@ -1,0 +1,153 @@
+// ABF++ and LSCM on generated disks (10K / 100K / 1M faces: bumpy height field and
+// hemisphere, the meshes of ../shared/BASELINES.md) and on the shared models cut by the
+// seams stage, in one run. Counters: faces, Newton steps, numeric factorizations, solve and
+// layout seconds, mean angle error (degrees, as tools/uveval), flips, peak RSS (MB, whole
+// process so far: run one size alone with --benchmark_filter to read its own peak).
+#include <benchmark/benchmark.h>
+#include <sys/resource.h>
+
+#include <cstdlib>
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <string>
+
+#include "abf/flatten.h"
+#include "abf/flatten_angles.h"
+#include "abf/lscm.h"
+#include "seams/compute_seams.h"
+#include "seams/cut_mesh.h"
+#include "seams/geometry.h"
+#include "seams/repair.h"
+#include "seams/shapes.h"
+#include "seams/weld.h"
+#include "texture/load_model.h"
+
+namespace {
+
+double peak_rss_mb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss / 1024.0;
+}
+
+double mean_angle_error_degrees(const seams::TriMesh& m, const Eigen::MatrixXd& UV) {
+  const Eigen::VectorXd a3 = seams::corner_angles(m);
+  double sum = 0.0;
+  for (int f = 0; f < m.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k)
+      sum += std::abs(seams::angle_at_2d(UV.row(m.F(f, k)).transpose(), UV.row(m.F(f, (k + 1) % 3)).transpose(),
+                                         UV.row(m.F(f, (k + 2) % 3)).transpose()) -
+                      a3(3 * f + k));
+  return sum / (3.0 * m.num_faces()) * 180.0 / seams::kPi;
+}
+
+// Generated disks, built once per size. kind 0: bumpy grid, 1: hemisphere.
+const seams::TriMesh& generated(int kind, int faces) {
+  static std::map<std::pair<int, int>, seams::TriMesh> cache;
+  auto it = cache.find({kind, faces});
+  if (it != cache.end()) return it->second;
+  seams::TriMesh m;
+  if (kind == 0) {
+    const int n = static_cast<int>(std::lround(std::sqrt(faces / 2.0)));
+    m = seams::make_grid(n, n, 0.1, 3);
+  } else {
+    const int rings = static_cast<int>(std::lround(std::sqrt(faces / 4.0)));
+    m = seams::make_hemisphere(rings, 2 * rings);
+  }
+  return cache.emplace(std::make_pair(kind, faces), std::move(m)).first->second;
+}
+
+void report(benchmark::State& state, const seams::TriMesh& m, const abf::Flattening& r, abf::Method method) {
+  state.counters["faces"] = m.num_faces();
+  state.counters["charts"] = r.components;
+  int steps = 0;
+  for (int it : r.iterations) steps = std::max(steps, it);
+  state.counters["newton_steps"] = steps;
+  state.counters["solve_s"] = r.seconds_solve;
+  state.counters["layout_s"] = r.seconds_layout;
+  state.counters["angle_err_deg"] = mean_angle_error_degrees(m, r.UV);
+  state.counters["flips"] = r.flipped_triangles;
+  state.counters["fallbacks"] = method == abf::Method::abf ? static_cast<double>(std::count(
+                                   r.component_method.begin(), r.component_method.end(), abf::Method::lscm))
+                                                          : 0.0;
+  state.counters["peak_rss_mb"] = peak_rss_mb();
+}
+
+void run(benchmark::State& state, const seams::TriMesh& m, abf::Method method) {
+  abf::AbfOptions options;
+  options.method = method;
+  abf::Flattening r;
+  for (auto _ : state) {
+    r = abf::flatten(m, options);
+    benchmark::DoNotOptimize(r.UV.data());
+  }
+  report(state, m, r, method);
+}
+
+void BM_Grid_Abf(benchmark::State& s) { run(s, generated(0, static_cast<int>(s.range(0))), abf::Method::abf); }
+void BM_Grid_Lscm(benchmark::State& s) { run(s, generated(0, static_cast<int>(s.range(0))), abf::Method::lscm); }
+void BM_Hemisphere_Abf(benchmark::State& s) { run(s, generated(1, static_cast<int>(s.range(0))), abf::Method::abf); }
+void BM_Hemisphere_Lscm(benchmark::State& s) { run(s, generated(1, static_cast<int>(s.range(0))), abf::Method::lscm); }
+
+// The angle solve alone, strict ABF++ (one factorization per Newton step) versus reuse.
+void BM_Grid_AnglesStrict(benchmark::State& state) {
+  const seams::TriMesh& m = generated(0, static_cast<int>(state.range(0)));
+  const seams::EdgeTopology topo = seams::build_edge_topology(m.F, m.num_vertices());
+  abf::AbfOptions options;
+  options.reuse_factorization = state.range(1) != 0;
+  abf::AnglesResult r;
+  for (auto _ : state) r = abf::flatten_angles(m, topo, options);
+  state.counters["faces"] = m.num_faces();
+  state.counters["newton_steps"] = r.iterations;
+  state.counters["factorizations"] = r.factorizations;
+  state.counters["cg_iterations"] = r.cg_iterations;
+  state.counters["factor_nnz_M"] = r.factor_nonzeros / 1e6;
+  state.counters["solve_s"] = r.seconds;
+}
+
+#define SIZES Arg(10000)->Arg(100000)->Arg(1000000)->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime()
+BENCHMARK(BM_Grid_Abf)->SIZES;
+BENCHMARK(BM_Grid_Lscm)->SIZES;
+BENCHMARK(BM_Hemisphere_Abf)->SIZES;
+BENCHMARK(BM_Hemisphere_Lscm)->SIZES;
+BENCHMARK(BM_Grid_AnglesStrict)->Args({100000, 0})->Args({100000, 1})->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+
+// Shared models, cut by the seams stage (weld, repair, compute_seams, cut_mesh).
+void register_models() {
+  // $TEXFLAT_SHARED_DIR, else ../shared beside the source tree.
+  const char* env = std::getenv("TEXFLAT_SHARED_DIR");
+  const std::filesystem::path shared =
+      env ? std::filesystem::path(env) : std::filesystem::path(__FILE__).parent_path() / ".." / ".." / "shared";
+  const std::filesystem::path dir = shared / "data" / "models";
+  if (!std::filesystem::exists(dir)) return;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string ext = entry.path().extension().string();
+    if (ext != ".off" && ext != ".obj" && ext != ".ply") continue;
+    for (abf::Method method : {abf::Method::abf, abf::Method::lscm}) {
+      const std::string name = "BM_Model_" + abf::to_string(method) + "/" + entry.path().stem().string();
+      benchmark::RegisterBenchmark(name.c_str(), [path = entry.path(), method](benchmark::State& state) {
+        static std::map<std::string, seams::TriMesh> cut_cache;
+        auto it = cut_cache.find(path.string());
+        if (it == cut_cache.end()) {
+          const seams::TriMesh welded = seams::weld(texture::load_model(path).mesh).mesh;
+          const seams::TriMesh mesh = seams::repair(welded).mesh;
+          const seams::EdgeTopology topo = seams::build_edge_topology(mesh.F, mesh.num_vertices());
+          const seams::SeamResult seams_result = seams::compute_seams(mesh, topo);
+          it = cut_cache.emplace(path.string(), seams::cut_mesh(mesh, topo, seams_result.is_seam_edge).mesh).first;
+        }
+        run(state, it->second, method);
+      })->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
+    }
+  }
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  register_models();
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+}

@@ -1,0 +1,120 @@
+#include "abf/flatten_angles.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "abf/lscm.h"
+#include "seams/errors.h"
+#include "seams/geometry.h"
+#include "seams/shapes.h"
+#include "seams/topology.h"
+
+namespace {
+
+using seams::kPi;
+
+struct Residuals {
+  double triangle = 0.0, vertex = 0.0, wheel = 0.0;
+};
+
+// Constraint residuals recomputed independently: sums per face and per interior vertex,
+// and the sine-law product around every interior vertex (product form, not logs).
+Residuals residuals(const seams::TriMesh& mesh, const Eigen::VectorXd& alpha) {
+  const seams::EdgeTopology topo = seams::build_edge_topology(mesh.F, mesh.num_vertices());
+  Residuals r;
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    r.triangle = std::max(r.triangle, std::abs(alpha.segment<3>(3 * f).sum() - kPi));
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    if (topo.boundary_vertex[v] || topo.vertex_corner(v) < 0) continue;
+    double sum = 0.0, up = 1.0, down = 1.0;
+    for (int c : seams::one_ring_corners(topo, v)) {
+      sum += alpha(c);
+      up *= std::sin(alpha(seams::next_corner(c)));
+      down *= std::sin(alpha(seams::prev_corner(c)));
+    }
+    r.vertex = std::max(r.vertex, std::abs(sum - 2 * kPi));
+    r.wheel = std::max(r.wheel, std::abs(up / down - 1.0));
+  }
+  return r;
+}
+
+abf::AnglesResult solve(const seams::TriMesh& mesh, const abf::AbfOptions& options = {}) {
+  const seams::EdgeTopology topo = seams::build_edge_topology(mesh.F, mesh.num_vertices());
+  return abf::flatten_angles(mesh, topo, options);
+}
+
+TEST(FlattenAngles, FlatDiskKeepsItsAngles) {
+  const seams::TriMesh disk = seams::make_disk(8, 24);
+  const abf::AnglesResult r = solve(disk);
+  ASSERT_TRUE(r.converged) << r.failure;
+  EXPECT_EQ(r.iterations, 0);  // feasible at the targets: nothing to do
+  EXPECT_LT((r.corner_angles - seams::corner_angles(disk)).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT(r.energy, 1e-20);
+}
+
+TEST(FlattenAngles, HemisphereSatisfiesEveryConstraint) {
+  const seams::TriMesh mesh = seams::make_hemisphere(16, 48);
+  const abf::AnglesResult r = solve(mesh);
+  ASSERT_TRUE(r.converged) << r.failure;
+  EXPECT_LT(r.residual, 1e-10);
+  EXPECT_EQ(r.residual_history.size(), static_cast<size_t>(r.iterations + 1));
+  EXPECT_GT(r.residual_history.front(), 1e-3);  // the 3D angles are not flat
+  const Residuals res = residuals(mesh, r.corner_angles);
+  EXPECT_LT(res.triangle, 1e-10 * kPi);
+  EXPECT_LT(res.vertex, 1e-10 * 2 * kPi);
+  EXPECT_LT(res.wheel, 1e-9);
+  EXPECT_GT(r.corner_angles.minCoeff(), 0.0);
+  EXPECT_EQ(r.clamped_angles, 0);
+  EXPECT_TRUE(r.corner_angles.allFinite());
+}
+
+TEST(FlattenAngles, EnergyBelowThatOfAnotherFlatTriangulation) {
+  // The angles of LSCM's layout are feasible too (a planar triangulation), so the ABF
+  // minimizer's energy against the same targets cannot be larger.
+  for (const seams::TriMesh& mesh : {seams::make_hemisphere(10, 32), seams::make_grid(20, 20, 0.15, 2)}) {
+    const seams::EdgeTopology topo = seams::build_edge_topology(mesh.F, mesh.num_vertices());
+    const abf::AnglesResult r = abf::flatten_angles(mesh, topo);
+    ASSERT_TRUE(r.converged) << r.failure;
+    const abf::Layout l = abf::lscm(mesh, topo);
+    double lscm_energy = 0.0;
+    for (int f = 0; f < mesh.num_faces(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        const double a = seams::angle_at_2d(l.UV.row(mesh.F(f, k)).transpose(), l.UV.row(mesh.F(f, (k + 1) % 3)).transpose(),
+                                            l.UV.row(mesh.F(f, (k + 2) % 3)).transpose());
+        const double b = r.target_angles(3 * f + k);
+        lscm_energy += (a - b) * (a - b) / (b * b);
+      }
+    EXPECT_LT(r.energy, lscm_energy);
+    EXPECT_GT(r.energy, 0.0);
+  }
+}
+
+TEST(FlattenAngles, IterationCapIsReportedNotThrown) {
+  abf::AbfOptions options;
+  options.max_iterations = 1;
+  const abf::AnglesResult r = solve(seams::make_hemisphere(10, 32), options);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.iterations, 1);
+  EXPECT_FALSE(r.failure.empty());
+  EXPECT_TRUE(r.corner_angles.allFinite());
+}
+
+TEST(FlattenAngles, ProgressIsReportedAndCanCancel) {
+  int calls = 0;
+  abf::AbfOptions options;
+  options.progress = [&](double fraction) {
+    EXPECT_GE(fraction, 0.0);
+    EXPECT_LE(fraction, 1.0);
+    return ++calls < 2;
+  };
+  EXPECT_THROW(solve(seams::make_hemisphere(10, 32), options), seams::SolverFailure);
+  EXPECT_EQ(calls, 2);
+}
+
+TEST(FlattenAngles, MethodNames) {
+  EXPECT_EQ(abf::to_string(abf::Method::abf), "abf");
+  EXPECT_EQ(abf::to_string(abf::Method::lscm), "lscm");
+}
+
+}  // namespace
