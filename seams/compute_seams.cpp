@@ -47,11 +47,16 @@ SeamResult compute_seams(const TriMesh& mesh, const EdgeTopology& topo, const Se
   out.seconds_select = seconds_since(t_start);
   const auto t_tree = std::chrono::steady_clock::now();
 
+  // Weights are whole multiples of a quantum relative to the mean edge length, so path sums
+  // are exact and equal-length paths tie exactly: the same tree at any scale, position and
+  // rotation of the model (rounding would otherwise break the ties of symmetric meshes
+  // differently). A quantum of 2^-28 mean edge lengths keeps sums of up to 2^25 edges exact.
   Eigen::VectorXd length(ne), weight(ne);
-  const double epsilon = options.boundary_weight * mean_edge_length(mesh);
+  const double quantum = std::ldexp(mean_edge_length(mesh), -28);
+  const double epsilon = quantum * std::max(1.0, std::round(options.boundary_weight * mean_edge_length(mesh) / quantum));
   for (int e = 0; e < ne; ++e) {
     length(e) = (mesh.V.row(topo.EV(e, 0)) - mesh.V.row(topo.EV(e, 1))).norm();
-    weight(e) = topo.is_boundary_edge(e) ? epsilon : length(e);
+    weight(e) = topo.is_boundary_edge(e) ? epsilon : quantum * std::max(1.0, std::round(length(e) / quantum));
   }
   const EdgeGraph graph = edge_graph(nv, topo.EV, weight);
 

@@ -41,8 +41,9 @@ void expect_seams_valid(const TriMesh& m, const SeamRun& r) {
     len += (m.V.row(topo.EV(e, 0)) - m.V.row(topo.EV(e, 1))).norm();
   }
   EXPECT_NEAR(len, r.seams.total_length, 1e-9 * (1 + len));
+  // Weights are quantized to 2^-28 mean edge lengths (compute_seams.cpp): 1e-8 covers the rounding.
   // The Steiner part (seams minus the cut loops) is never above the MST weight.
-  EXPECT_LE(r.seams.total_length - r.seams.genus_loop_length, r.seams.steiner_weight * (1 + 1e-9) + 1e-12);
+  EXPECT_LE(r.seams.total_length - r.seams.genus_loop_length, r.seams.steiner_weight * (1 + 1e-8) + 1e-12);
   // Every selected node ends on the boundary of the cut mesh.
   const EdgeTopology after = build_edge_topology(r.cut.mesh.F, r.cut.mesh.num_vertices());
   std::vector<bool> on_boundary(m.num_vertices(), false);
