@@ -21,6 +21,7 @@
 #include "pipeline/uv_layout.h"
 #include "texture/image_io.h"
 #include "seams/errors.h"
+#include "seams/shapes.h"
 #include "texture/load_model.h"
 #include "texture/write_gltf.h"
 
@@ -166,6 +167,20 @@ void add_flatten(CLI::App& app) {
   });
 }
 
+void add_sample(CLI::App& app) {
+  auto* cmd = app.add_subcommand("sample", "Write the built-in default model: a closed sphere with six sharp horns");
+  static std::string out;
+  static int subdivisions = 4;
+  static bool force = false;
+  cmd->add_option("OUT", out, "Output .glb or .gltf")->required();
+  cmd->add_option("--subdivisions", subdivisions, "Icosphere subdivisions (20 * 4^n faces)")->check(CLI::Range(1, 8));
+  cmd->add_flag("--force", force, "Replace an existing output");
+  cmd->callback([] {
+    if (!force && std::filesystem::exists(out)) throw seams::InvalidInput(out + ": exists (use --force to replace it)");
+    texture::write_gltf(texture::model_from_mesh(seams::make_spiky_sphere(subdivisions), "spiky_sphere"), nullptr, out);
+  });
+}
+
 // Stage progress on stderr: a line per stage, only on a terminal and without --quiet.
 std::function<void(const std::string&)> stage_printer(bool quiet) {
   if (quiet || !isatty(2)) return {};
@@ -271,6 +286,7 @@ int run_cli(int argc, char** argv) {
   add_seams(app);
   add_flatten(app);
   add_run(app);
+  add_sample(app);
   // `texflat IN -o OUT` is `texflat run IN -o OUT`.
   std::vector<std::string> args(argv + 1, argv + argc);
   const auto is_subcommand = [&](const std::string& name) {

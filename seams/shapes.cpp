@@ -1,5 +1,6 @@
 #include "seams/shapes.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <map>
@@ -297,11 +298,16 @@ TriMesh make_hemisphere(int rings, int segments) {
 
 TriMesh make_spiky_sphere(int subdivisions) {
   TriMesh m = make_icosphere(subdivisions);
-  const Eigen::Vector3d axes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0.6, 0.8}, {0, -0.6, -0.8}};
+  // Horns along six of the icosahedron's vertex directions, so each tip is a mesh vertex.
+  const double t = (1.0 + std::sqrt(5.0)) / 2.0;
+  const Eigen::Vector3d axes[6] = {{1, t, 0}, {-1, -t, 0}, {0, 1, t}, {0, -1, -t}, {t, 0, 1}, {-t, 0, -1}};
   for (int v = 0; v < m.num_vertices(); ++v) {
     const Eigen::Vector3d p = m.V.row(v).transpose();
     double r = 1.0;
-    for (const auto& a : axes) r += 0.9 * std::pow(std::max(0.0, p.dot(a.normalized())), 24.0);
+    for (const auto& a : axes) {  // a cone-like horn: height falls off linearly-squared with the angle
+      const double angle = std::acos(std::clamp(p.dot(a.normalized()), -1.0, 1.0));
+      r += 1.2 * std::pow(std::max(0.0, 1.0 - angle / 0.45), 2.0);
+    }
     m.V.row(v) = r * p.transpose();
   }
   return m;

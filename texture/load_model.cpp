@@ -314,6 +314,12 @@ Model load_model(const std::filesystem::path& file, const LoadOptions& options) 
                       "' (expected .gltf, .glb, .obj, .ply or .off)");
   }
 
+  return model_from_read(file, read);
+}
+
+namespace detail {
+
+Model model_from_read(const std::filesystem::path& file, ReadResult& read) {
   // Shared validation: index range, finite positions of used vertices, at least one face.
   std::vector<PrimitiveGeometry> kept;
   for (PrimitiveGeometry& p : read.primitives) {
@@ -397,6 +403,24 @@ Model load_model(const std::filesystem::path& file, const LoadOptions& options) 
   }
   model.writer_data = source;
   return model;
+}
+
+}  // namespace detail
+
+Model model_from_mesh(const seams::TriMesh& mesh, const std::string& name) {
+  detail::ReadResult read;
+  detail::PrimitiveGeometry p;
+  p.info.mesh = 0;
+  p.info.primitive = 0;
+  p.info.name = name;
+  p.V = mesh.V;
+  p.F = mesh.F;
+  p.N = mesh.N;
+  p.C = mesh.C;
+  p.UV = mesh.UV;
+  p.where = "mesh 0 primitive 0";
+  read.primitives.push_back(std::move(p));
+  return detail::model_from_read(name + ".off", read);
 }
 
 }  // namespace texture

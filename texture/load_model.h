@@ -65,4 +65,8 @@ struct Model {
 // the element (JSON path, line, primitive, index). Degenerate faces are kept (seams::repair).
 Model load_model(const std::filesystem::path& file, const LoadOptions& options = {});
 
+// A generated mesh (V, F and any of N, UV, C) as a one-primitive model, writable by
+// write_gltf; `name` names the mesh and stands for the file in messages.
+Model model_from_mesh(const seams::TriMesh& mesh, const std::string& name);
+
 }  // namespace texture

@@ -78,6 +78,8 @@ struct ReadResult {
 };
 
 ReadResult read_gltf(const std::filesystem::path& file, const LoadOptions& options);
+// The shared validation and assembly of every format's ReadResult into a Model.
+Model model_from_read(const std::filesystem::path& file, ReadResult& read);
 ReadResult read_obj(const std::filesystem::path& file);
 ReadResult read_ply(const std::filesystem::path& file);
 ReadResult read_off(const std::filesystem::path& file);
