@@ -6,6 +6,7 @@
 #include <exception>
 #include <iomanip>
 #include <memory>
+#include <sstream>
 #include <unistd.h>
 #include <filesystem>
 #include <iostream>
@@ -17,6 +18,7 @@
 #include "pipeline/cut_surface.h"
 #include "pipeline/describe.h"
 #include "pipeline/prepare.h"
+#include "pipeline/report.h"
 #include "pipeline/run.h"
 #include "pipeline/uv_layout.h"
 #include "texture/image_io.h"
@@ -62,9 +64,9 @@ struct SeamFlags {
   bool saddles = false, reference = false;
   void add(CLI::App* cmd) {
     cmd->add_option("--r", r, "Region radius magnitude r of Cr (paper section 2); 0 gives C0")->check(CLI::NonNegativeNumber);
-    cmd->add_option("--c0", c0, "Threshold C~0: nodes with C0 below it are selected")->check(CLI::Range(0.0, 2.0));
-    cmd->add_option("--c00", c00, "Threshold C~00 > C~0: nodes between the two are tested with Cr")->check(CLI::Range(0.0, 2.0));
-    cmd->add_option("--cr", cr, "Threshold C~r on the region curvature")->check(CLI::Range(0.0, 2.0));
+    cmd->add_option("--c0", c0, "Threshold C~0: nodes with C0 below it are selected")->check(CLI::Range(0.0, 1.0));
+    cmd->add_option("--c00", c00, "Threshold C~00 > C~0: nodes between the two are tested with Cr")->check(CLI::Range(0.0, 1.0));
+    cmd->add_option("--cr", cr, "Threshold C~r on the region curvature")->check(CLI::Range(0.0, 1.0));
     cmd->add_flag("--saddles", saddles, "Also select saddle nodes with C0 > 1/C~0 (not in the paper)");
     cmd->add_flag("--reference", reference, "Use the paper's literal all-pairs Dijkstra + Kruskal (slow)");
   }
@@ -167,6 +169,43 @@ void add_flatten(CLI::App& app) {
   });
 }
 
+std::vector<double> parse_radii(const std::string& text) {
+  std::vector<double> radii;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    try {
+      size_t used = 0;
+      const double r = std::stod(item, &used);
+      if (used != item.size() || !(r >= 0)) throw std::invalid_argument(item);
+      radii.push_back(r);
+    } catch (const std::exception&) {
+      throw seams::InvalidInput("--r: '" + item + "' is not a non-negative number");
+    }
+  }
+  if (radii.empty()) throw seams::InvalidInput("--r: no radius given");
+  return radii;
+}
+
+void add_report(CLI::App& app) {
+  auto* cmd = app.add_subcommand("report", "Distortion before and after cutting: report.json, report.md, report.html");
+  static std::string in, dir, radii = "1";
+  static bool no_pictures = false;
+  cmd->add_option("IN", in, "Input model")->required();
+  cmd->add_option("-o,--output", dir, "Output folder")->required();
+  cmd->add_option("--r", radii, "Comma-separated region radii of the spanning-tree runs, e.g. 1,2");
+  cmd->add_flag("--no-pictures", no_pictures, "Skip the rendered panels");
+  cmd->callback([] {
+    const texture::Model model = texture::load_model(in);
+    ReportOptions options;
+    options.radii = parse_radii(radii);
+    options.pictures = !no_pictures;
+    Report report = make_report(model, options);
+    write_report(model, options, report, dir);
+    std::cout << "texflat: report in " << dir << "/report.html\n";
+  });
+}
+
 void add_sample(CLI::App& app) {
   auto* cmd = app.add_subcommand("sample", "Write the built-in default model: a closed sphere with six sharp horns");
   static std::string out;
@@ -224,7 +263,7 @@ nlohmann::json summary_json(const texture::Model& model, const RunResult& r) {
 
 void add_run(CLI::App& app) {
   auto* cmd = app.add_subcommand("run", "The whole pipeline (also: texflat IN -o OUT): seams, ABF++, refine, atlas, bake, glTF");
-  static std::string in, out, bake = "checker";
+  static std::string in, out, bake = "checker", report_dir;
   static bool no_refine = false, json = false, force = false, quiet = false;
   static double length_weight = 0.7;
   static int resolution = 2048, padding = 4;
@@ -239,6 +278,7 @@ void add_run(CLI::App& app) {
   cmd->add_flag("--json", json, "Print the summary as JSON on stdout");
   cmd->add_flag("--force", force, "Replace an existing output");
   cmd->add_flag("-q,--quiet", quiet, "No progress on stderr");
+  cmd->add_option("--report", report_dir, "Also write the distortion report into this folder");
   flags.add(cmd);
   cmd->callback([] {
     if (!force && std::filesystem::exists(out)) throw seams::InvalidInput(out + ": exists (use --force to replace it)");
@@ -258,6 +298,13 @@ void add_run(CLI::App& app) {
         write_options.baked.push_back({material, "image/png", png_bytes(r.base_color), "texflat_base_color"});
     }
     texture::write_gltf(model, &r.layout, out, write_options);
+    if (!report_dir.empty()) {
+      ReportOptions report_options;
+      report_options.run = options;
+      report_options.radii = {flags.r};
+      Report report = make_report(model, report_options);
+      write_report(model, report_options, report, report_dir);
+    }
     const nlohmann::json summary = summary_json(model, r);
     if (json) {
       std::cout << summary.dump(2) << "\n";
@@ -287,6 +334,7 @@ int run_cli(int argc, char** argv) {
   add_flatten(app);
   add_run(app);
   add_sample(app);
+  add_report(app);
   // `texflat IN -o OUT` is `texflat run IN -o OUT`.
   std::vector<std::string> args(argv + 1, argv + argc);
   const auto is_subcommand = [&](const std::string& name) {

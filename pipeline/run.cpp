@@ -98,7 +98,9 @@ RunResult run(const texture::Model& model, const RunOptions& options) {
     texture::RasterOptions raster_options;
     raster_options.width = raster_options.height = options.pack.resolution;
     const texture::RasterResult raster = texture::rasterize(r.layout.F, r.layout.uv, raster_options);
-    texture::Image image = bake == BakeMode::checker ? texture::bake_checker(r.layout_mesh, raster)
+    texture::CheckerOptions checker = options.checker;
+    checker.texel_density = r.packing.texel_density;
+    texture::Image image = bake == BakeMode::checker ? texture::bake_checker(r.layout_mesh, raster, checker)
                                                      : texture::bake_vertex_colors(r.layout_mesh, raster);
     texture::DilateOptions dilate_options;
     dilate_options.rings = std::max(2 * options.pack.padding, 4);

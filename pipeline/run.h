@@ -11,6 +11,7 @@
 #include "abf/uv_metrics.h"
 #include "pipeline/cut_surface.h"
 #include "pipeline/prepare.h"
+#include "texture/bake.h"
 #include "texture/image_io.h"
 #include "texture/pack_charts.h"
 #include "texture/write_gltf.h"
@@ -28,6 +29,9 @@ struct RunOptions {
   abf::RefineOptions refine_options;
   texture::PackOptions pack;
   BakeMode bake = BakeMode::checker;
+  // The paper's demonstration texture: a checker in texture space, so that distortion shows
+  // on the model as cells that are not squares of equal size.
+  texture::CheckerOptions checker{texture::CheckerSpace::kTexture};
   // Called at the start of each stage with its name; the long stages also pass their own
   // fraction done through their options' callbacks.
   std::function<void(const std::string& stage)> on_stage;
