@@ -96,7 +96,9 @@ Image read_from(OIIO::ImageInput& in, const std::string& what) {
   }
   Image image(spec.width, spec.height, spec.nchannels);
   if (!in.read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data())) {
-    throw seams::IoError("read_image: reading " + what + " failed: " + in.geterror());
+    const std::string err = in.geterror();
+    in.close();
+    throw seams::IoError("read_image: reading " + what + " failed: " + err);
   }
   in.close();
   return image;
