@@ -15,6 +15,7 @@
 
 #include "abf/flatten.h"
 #include "abf/refine_lengths.h"
+#include "pipeline/batch.h"
 #include "pipeline/cut_surface.h"
 #include "pipeline/describe.h"
 #include "pipeline/prepare.h"
@@ -57,6 +58,11 @@ void add_convert(CLI::App& app) {
     texture::write_gltf(model, nullptr, out);
   });
 }
+
+// Some assets of a batch failed: reported already, the exit code says it.
+struct BatchFailed : std::runtime_error {
+  explicit BatchFailed(int n) : std::runtime_error(std::to_string(n) + " inputs failed") {}
+};
 
 // Flags shared by the commands that run the seams stage; range-checked here, once.
 struct SeamFlags {
@@ -206,6 +212,43 @@ void add_report(CLI::App& app) {
   });
 }
 
+void add_batch(CLI::App& app) {
+  auto* cmd = app.add_subcommand("batch", "Texture many models; failures are reported and skipped");
+  static std::vector<std::string> inputs;
+  static std::string dir;
+  static int jobs = 1;
+  static bool force = false, no_refine = false;
+  cmd->add_option("INPUTS", inputs, "Input models")->required();
+  cmd->add_option("-o,--output", dir, "Output folder (one .glb per input)")->required();
+  cmd->add_option("--jobs", jobs, "Models processed at once")->check(CLI::Range(1, 64));
+  cmd->add_flag("--force", force, "Redo outputs that are up to date");
+  cmd->add_flag("--no-refine", no_refine, "Skip the length refinement");
+  cmd->callback([] {
+    BatchOptions options;
+    options.output_dir = dir;
+    options.jobs = jobs;
+    options.force = force;
+    options.run.refine = !no_refine;
+    options.run.refine_options.threads = 1;  // the jobs are the parallelism
+    const std::vector<std::filesystem::path> paths(inputs.begin(), inputs.end());
+    const auto entries = run_batch(paths, options);
+    int failed = 0;
+    std::cout << std::left << std::setw(32) << "input" << std::setw(12) << "status" << std::right << std::setw(9)
+              << "faces" << std::setw(8) << "charts" << std::setw(8) << "seams" << std::setw(10) << "angle" << std::setw(9)
+              << "stretch" << std::setw(9) << "s" << "\n";
+    for (const auto& e : entries) {
+      failed += e.status == BatchStatus::failed;
+      std::cout << std::left << std::setw(32) << e.input.filename().string() << std::setw(12) << to_string(e.status)
+                << std::right << std::setw(9) << e.faces << std::setw(8) << e.charts << std::setw(8) << e.seam_edges
+                << std::setw(10) << std::setprecision(3) << e.angle_distortion_mean << std::setw(9) << e.stretch_l2
+                << std::setw(9) << e.seconds << "\n";
+      if (!e.error.empty()) std::cout << "  error: " << e.error << "\n";
+    }
+    std::cout << entries.size() - failed << " succeeded, " << failed << " failed\n";
+    if (failed > 0) throw BatchFailed(failed);
+  });
+}
+
 void add_sample(CLI::App& app) {
   auto* cmd = app.add_subcommand("sample", "Write the built-in default model: a closed sphere with six sharp horns");
   static std::string out;
@@ -335,6 +378,7 @@ int run_cli(int argc, char** argv) {
   add_run(app);
   add_sample(app);
   add_report(app);
+  add_batch(app);
   // `texflat IN -o OUT` is `texflat run IN -o OUT`.
   std::vector<std::string> args(argv + 1, argv + argc);
   const auto is_subcommand = [&](const std::string& name) {
@@ -353,6 +397,8 @@ int run_cli(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);
+    return kExitBadInput;
+  } catch (const BatchFailed&) {
     return kExitBadInput;
   } catch (const seams::InvalidInput& e) {
     std::cerr << "texflat: error: " << e.what() << "\n";
