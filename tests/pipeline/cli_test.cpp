@@ -1,0 +1,128 @@
+// The command line as a user meets it: exit codes, no partial outputs, JSON keys, and
+// agreement with the independent judge ../shared/tools/uveval.
+#include <gtest/gtest.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <sys/wait.h>
+#include <unistd.h>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Output {
+  int code = -1;
+  std::string out;
+};
+
+Output run(const std::string& args) {
+  const fs::path log = fs::temp_directory_path() / ("texflat_cli_" + std::to_string(::getpid()) + ".out");
+  const std::string command = std::string(TEXFLAT_BINARY) + " " + args + " > " + log.string() + " 2>/dev/null";
+  const int status = std::system(command.c_str());
+  Output o;
+  o.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  o.out = text.str();
+  fs::remove(log);
+  return o;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("texflat_cli_test_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string path(const std::string& name) const { return (dir_ / name).string(); }
+  fs::path dir_;
+};
+
+TEST_F(Cli, SampleInfoAndRun) {
+  ASSERT_EQ(run("sample " + path("spiky.glb") + " --subdivisions 3").code, 0);
+  const Output info = run("info --json " + path("spiky.glb"));
+  ASSERT_EQ(info.code, 0);
+  const auto j = nlohmann::json::parse(info.out);
+  EXPECT_EQ(j["faces"], 1280);
+  EXPECT_EQ(j["vertices"], 642);
+  EXPECT_EQ(j["components"], 1);
+  EXPECT_EQ(j["boundary_loops"], 0);
+  EXPECT_EQ(j["genus"], 0);
+  EXPECT_EQ(j["non_manifold_edges"], 0);
+  EXPECT_EQ(j["degenerate_faces"], 0);
+  ASSERT_EQ(j["component_list"].size(), 1u);
+
+  const Output seams = run("seams --json " + path("spiky.glb"));
+  ASSERT_EQ(seams.code, 0);
+  const auto s = nlohmann::json::parse(seams.out);
+  EXPECT_EQ(s["selected_nodes"], 6);  // the six horn tips
+  EXPECT_GT(s["seam_edges"].get<int>(), 0);
+  for (const char* key : {"faces", "selected_nodes", "seam_edges", "seam_length", "seconds"}) EXPECT_TRUE(s.contains(key));
+
+  const Output done = run(path("spiky.glb") + " -o " + path("out.glb") + " --resolution 512 --json -q");
+  ASSERT_EQ(done.code, 0);
+  const auto r = nlohmann::json::parse(done.out);
+  EXPECT_EQ(r["charts"], 1);
+  EXPECT_EQ(r["flipped_triangles"], 0);
+  EXPECT_LT(r["stretch_l2"].get<double>(), 1.1);
+  EXPECT_TRUE(fs::exists(path("out.glb")));
+  // An existing output is replaced only with --force.
+  EXPECT_EQ(run(path("spiky.glb") + " -o " + path("out.glb") + " -q").code, 2);
+  EXPECT_EQ(run(path("spiky.glb") + " -o " + path("out.glb") + " --resolution 512 -q --force").code, 0);
+}
+
+TEST_F(Cli, BadInputExitsTwoWithoutOutput) {
+  {
+    std::ofstream bad(path("nan.obj"));
+    bad << "v 0 0 0\nv 1 0 0\nv nan 1 0\nf 1 2 3\n";
+  }
+  EXPECT_EQ(run(path("nan.obj") + " -o " + path("nan.glb") + " -q").code, 2);
+  EXPECT_FALSE(fs::exists(path("nan.glb")));
+  { std::ofstream empty(path("empty.off")); }
+  EXPECT_EQ(run("info " + path("empty.off")).code, 2);
+  EXPECT_EQ(run("info " + path("missing.glb")).code, 2);
+  EXPECT_EQ(run("flatten --method nonsense " + path("nan.obj") + " -o " + path("x.glb")).code, 2);
+  EXPECT_EQ(run("").code, 2);  // a subcommand or an input is required
+  // Nothing but the inputs is left in the folder: no temporary files either.
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir_)) files += e.is_regular_file();
+  EXPECT_EQ(files, 2);
+}
+
+// uveval, run on texflat's output, must agree with texflat's own numbers.
+TEST_F(Cli, AgreesWithUveval) {
+  const fs::path uveval = fs::path(TEXFLAT_SHARED_DIR) / "tools" / "uveval" / "uveval";
+  const fs::path cow = fs::path(TEXFLAT_SHARED_DIR) / "data" / "models" / "cow.obj";
+  if (!fs::exists(uveval) || !fs::exists(cow)) GTEST_SKIP() << "../shared is absent";
+  if (std::system("command -v node > /dev/null 2>&1") != 0) GTEST_SKIP() << "node is absent";
+  const Output done = run(cow.string() + " -o " + path("cow.glb") + " --resolution 1024 --json -q");
+  ASSERT_EQ(done.code, 0);
+  const auto ours = nlohmann::json::parse(done.out);
+  const std::string command = uveval.string() + " --json --res 1024 " + path("cow.glb") + " > " + path("uveval.json");
+  ASSERT_EQ(std::system(command.c_str()), 0);
+  std::ifstream in(path("uveval.json"));
+  const auto judge = nlohmann::json::parse(in);
+  const auto& file = judge["files"][0];
+  const auto& total = file["total"];
+  EXPECT_EQ(file["validation"]["numErrors"], 0);
+  EXPECT_EQ(total["flippedTriangles"], 0);
+  EXPECT_EQ(total["mirroredCharts"], 0);
+  EXPECT_EQ(total["charts"], ours["charts"]);
+  EXPECT_EQ(total["seamEdges"], ours["seam_edges"]);
+  EXPECT_NEAR(total["seamLength"].get<double>(), ours["seam_length"].get<double>(), 1e-6);
+  EXPECT_NEAR(total["angleDistortionMean"].get<double>(), ours["angle_distortion_mean"].get<double>(), 1e-6);
+  EXPECT_NEAR(total["areaDistortionMean"].get<double>(), ours["area_distortion_mean"].get<double>(), 1e-6);
+  EXPECT_NEAR(total["stretchL2"].get<double>(), ours["stretch_l2"].get<double>(), 1e-6);
+  EXPECT_NEAR(total["symmetricDirichletMean"].get<double>(), ours["symmetric_dirichlet_mean"].get<double>(), 1e-6);
+}
+
+}  // namespace
