@@ -571,7 +571,8 @@ RefineResult refine_lengths(const seams::TriMesh& cut_mesh, const Eigen::MatrixX
   scaled.F = cut_mesh.F;
   const Eigen::RowVector2d uv_centre = UV.allFinite() ? Eigen::RowVector2d(UV.colwise().mean()) : Eigen::RowVector2d::Zero();
   RefineResult result = refine_in_unit_size(scaled, (UV.rowwise() - uv_centre) / unit, options);
-  result.UV = (result.UV * unit).rowwise() + uv_centre;
+  if (std::isnan(result.energy_before)) result.UV = UV;  // refused: the input exactly as given
+  else result.UV = (result.UV * unit).rowwise() + uv_centre;
   return result;
 }
 
