@@ -91,19 +91,34 @@ struct SeamFlags {
 
 void add_seams(CLI::App& app) {
   auto* cmd = app.add_subcommand("seams", "Cut spanning-tree seams (Sheffer 2002) and print the paper's counts");
-  static std::string file;
-  static bool json = false;
+  static std::string file, out;
+  static bool json = false, force = false;
   static SeamFlags flags;
   cmd->add_option("IN", file, "Model")->required();
+  cmd->add_option("-o,--output", out, "Also write the surface with its seam vertices coloured blue (.glb/.gltf)");
+  cmd->add_flag("--force", force, "Replace an existing output");
   cmd->add_flag("--json", json, "Print JSON (faces, selected_nodes, seam_edges, seam_length, seconds)");
   flags.add(cmd);
   cmd->callback([] {
     const texture::Model model = texture::load_model(file);
     const PreparedSurface prepared = prepare_surface(model);
+    if (!out.empty() && !force && std::filesystem::exists(out))
+      throw seams::InvalidInput(out + ": exists (use --force to replace it)");
     CutOptions options;
     options.seams = flags.options();
     const CutSurface cut = cut_surface(prepared, options);
     const auto& s = cut.seams;
+    if (!out.empty()) {
+      // A coloured edge strip: vertices on seams blue, the rest light grey (COLOR_0).
+      seams::TriMesh shown;
+      shown.V = prepared.surface.V;
+      shown.F = prepared.surface.F;
+      shown.C = Eigen::MatrixXd::Constant(shown.num_vertices(), 4, 0.8);
+      shown.C.col(3).setOnes();
+      for (int e : s.edges)
+        for (int k = 0; k < 2; ++k) shown.C.row(prepared.topology.EV(e, k)) << 0.02, 0.1, 0.9, 1.0;
+      texture::write_gltf(texture::model_from_mesh(shown, "seams"), nullptr, out);
+    }
     nlohmann::json j = {{"file", file},
                         {"faces", prepared.surface.num_faces()},
                         {"selected_nodes", s.selected_nodes},
