@@ -24,6 +24,7 @@ RunOptions topology_only(RunOptions o) {
   o.cut.seams.select.c00_threshold = 1e-9;
   o.cut.seams.select.cr_threshold = 1e-9;
   o.cut.seams.select.select_saddles = false;
+  o.target_area_distortion = 0;
   return o;
 }
 
@@ -146,9 +147,17 @@ Report make_report(const texture::Model& model, const ReportOptions& options) {
   for (double r : options.radii) {
     RunOptions o = base;
     o.cut.seams.select.r = r;
+    o.target_area_distortion = 0;  // the paper's seams alone
     std::ostringstream name;
     name << "spanning tree r=" << r;
     add_runs(name.str(), o, true, r);
+  }
+  if (base.target_area_distortion > 0 && !options.radii.empty()) {
+    RunOptions o = base;
+    o.cut.seams.select.r = options.radii.front();
+    std::ostringstream name;
+    name << "spanning tree r=" << options.radii.front() << " + distortion terminals";
+    add_runs(name.str(), o, true, options.radii.front());
   }
   return report;
 }

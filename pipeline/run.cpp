@@ -1,8 +1,11 @@
 #include "pipeline/run.h"
 
+#include <algorithm>
 #include <chrono>
+#include <cmath>
 
 #include "pipeline/uv_layout.h"
+#include "seams/geometry.h"
 #include "texture/bake.h"
 #include "texture/dilate.h"
 #include "texture/rasterize.h"
@@ -45,6 +48,43 @@ seams::TriMesh mesh_of_layout(const texture::Model& model, const texture::UvLayo
   return m;
 }
 
+// Surface vertices where the flattening's area distortion peaks: local maxima over the
+// one-ring of the area-weighted |log(s1 s2)| of their faces, highest first, at most `count`.
+std::vector<int> distortion_peaks(const PreparedSurface& prepared, const seams::CutMesh& cut, const Eigen::MatrixXd& UV,
+                                  const std::vector<bool>& taken, int count) {
+  const seams::TriMesh& m = cut.mesh;
+  const double k = abf::uv_metrics(m, UV).uv_scale;
+  const int nv = prepared.surface.num_vertices();
+  std::vector<double> sum(nv, 0.0), weight(nv, 0.0);
+  for (int f = 0; f < m.num_faces(); ++f) {
+    const Eigen::Vector3d p0 = m.V.row(m.F(f, 0)), p1 = m.V.row(m.F(f, 1)), p2 = m.V.row(m.F(f, 2));
+    if (seams::is_degenerate_triangle(p0, p1, p2)) continue;
+    const auto d = abf::triangle_distortion(p0, p1, p2, UV.row(m.F(f, 0)), UV.row(m.F(f, 1)), UV.row(m.F(f, 2)), k);
+    const double j = d.s1 * d.s2;
+    if (!(j > 0) || !std::isfinite(j)) continue;
+    const double a = seams::triangle_area(p0, p1, p2);
+    for (int c = 0; c < 3; ++c) {
+      const int v = cut.to_original_vertex(m.F(f, c));
+      sum[v] += a * std::abs(std::log(j));
+      weight[v] += a;
+    }
+  }
+  std::vector<double> value(nv, 0.0);
+  for (int v = 0; v < nv; ++v) value[v] = weight[v] > 0 ? sum[v] / weight[v] : 0.0;
+  std::vector<std::pair<double, int>> peaks;
+  for (int v = 0; v < nv; ++v) {
+    if (taken[v] || prepared.topology.boundary_vertex[v] || prepared.topology.vertex_corner(v) < 0) continue;
+    bool is_max = value[v] > 0;
+    for (int u : seams::one_ring_vertices(prepared.topology, prepared.surface.F, v))
+      is_max = is_max && (value[v] > value[u] || (value[v] == value[u] && v < u));
+    if (is_max) peaks.push_back({-value[v], v});
+  }
+  std::sort(peaks.begin(), peaks.end());
+  std::vector<int> out;
+  for (size_t i = 0; i < peaks.size() && static_cast<int>(i) < count; ++i) out.push_back(peaks[i].second);
+  return out;
+}
+
 }  // namespace
 
 std::string to_string(BakeMode mode) {
@@ -70,6 +110,26 @@ RunResult run(const texture::Model& model, const RunOptions& options) {
 
   clock.start("flatten");
   r.flattening = abf::flatten(r.cut.cut.mesh, options.flatten);
+  r.flatten_rounds = 1;
+  std::vector<bool> taken(r.prepared.surface.num_vertices(), false);
+  for (int v = 0; v < r.prepared.surface.num_vertices(); ++v) taken[v] = r.cut.seams.selection.selected[v];
+  while (options.target_area_distortion > 0 &&
+         static_cast<int>(r.added_terminals.size()) < options.max_added_terminals &&
+         abf::uv_metrics(r.cut.cut.mesh, r.flattening.UV).area_distortion_mean > options.target_area_distortion) {
+    // One peak, then twice as many each round, so that large models need few rounds.
+    const int count = std::min(1 + static_cast<int>(r.added_terminals.size()),
+                               options.max_added_terminals - static_cast<int>(r.added_terminals.size()));
+    const std::vector<int> peaks = distortion_peaks(r.prepared, r.cut.cut, r.flattening.UV, taken, count);
+    if (peaks.empty()) break;
+    for (int v : peaks) {
+      taken[v] = true;
+      r.added_terminals.push_back(v);
+    }
+    cut_options.seams.extra_terminals = r.added_terminals;
+    r.cut = cut_surface(r.prepared, cut_options);
+    r.flattening = abf::flatten(r.cut.cut.mesh, options.flatten);
+    ++r.flatten_rounds;
+  }
   for (const auto& w : r.flattening.warnings) r.warnings.push_back("flatten: " + w);
   Eigen::MatrixXd uv = r.flattening.UV;
 

@@ -25,6 +25,11 @@ struct RunOptions {
   PrepareOptions prepare;
   CutOptions cut;                 // spanning-tree seams (always cut: skip_if_disks ignored)
   abf::AbfOptions flatten;
+  // Beyond the paper: while the flattened model's mean area distortion (uveval's
+  // areaDistortionMean) exceeds this, the vertices where it peaks join the seam terminals and
+  // the model is cut and flattened again. 0 keeps the paper's seams alone.
+  double target_area_distortion = 1.25;
+  int max_added_terminals = 48;     // at most this many such terminals in all
   bool refine = true;             // length refinement after ABF
   abf::RefineOptions refine_options;
   texture::PackOptions pack;
@@ -46,6 +51,8 @@ struct RunResult {
   PreparedSurface prepared;
   CutSurface cut;
   abf::Flattening flattening;
+  std::vector<int> added_terminals;  // surface vertices added for distortion (in order)
+  int flatten_rounds = 0;            // cut + flatten passes
   std::optional<abf::RefineResult> refinement;
   texture::PackResult packing;
   texture::UvLayout layout;          // what write_gltf writes: model vertices split along seams

@@ -67,13 +67,17 @@ SeamResult compute_seams(const TriMesh& mesh, const EdgeTopology& topo, const Se
   for (int v = 0; v < nv; ++v)
     if (topo.vertex_corner(v) >= 0) vertex_comp[v] = face_comp(topo.vertex_corner(v) / 3);
 
-  std::vector<bool> is_terminal(nv, false);
+  std::vector<bool> is_terminal(nv, false), extra(nv, false);
+  for (int v : options.extra_terminals) {
+    if (v < 0 || v >= nv) throw InvalidInput("compute_seams: extra terminal " + std::to_string(v) + " out of range");
+    extra[v] = true;
+  }
   std::vector<int> terminals, per_comp(nc, 0), first_terminal(nc, -1), first_vertex(nc, -1);
   for (int v = 0; v < nv; ++v) {
     const int c = vertex_comp[v];
     if (c < 0) continue;
     if (first_vertex[c] < 0) first_vertex[c] = v;
-    if (!out.selection.selected[v] && !topo.boundary_vertex[v]) continue;
+    if (!out.selection.selected[v] && !topo.boundary_vertex[v] && !extra[v]) continue;
     is_terminal[v] = true;
     terminals.push_back(v);
     if (per_comp[c]++ == 0) first_terminal[c] = v;

@@ -16,6 +16,8 @@ struct SeamOptions {
   SelectOptions select;               // node selection, §2
   bool reference_algorithm = false;   // literal all-pairs Dijkstra + Kruskal (§3.2-3.3), O(|S| E log V);
                                       // default: Mehlhorn's Voronoi MST, O(E log V), the same tree weight
+  std::vector<int> extra_terminals;   // vertices joined to the tree besides S' (the pipeline's
+                                      // distortion-driven terminals); ids of mesh vertices
   double boundary_weight = 1e-9;      // epsilon of §3.1 step 2.1: weight of boundary edges, x mean_edge_length
 };
 

@@ -2,6 +2,8 @@
 // agreement with the independent judge ../shared/tools/uveval.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -118,11 +120,13 @@ TEST_F(Cli, AgreesWithUveval) {
   EXPECT_EQ(total["mirroredCharts"], 0);
   EXPECT_EQ(total["charts"], ours["charts"]);
   EXPECT_EQ(total["seamEdges"], ours["seam_edges"]);
-  EXPECT_NEAR(total["seamLength"].get<double>(), ours["seam_length"].get<double>(), 1e-6);
-  EXPECT_NEAR(total["angleDistortionMean"].get<double>(), ours["angle_distortion_mean"].get<double>(), 1e-6);
-  EXPECT_NEAR(total["areaDistortionMean"].get<double>(), ours["area_distortion_mean"].get<double>(), 1e-6);
-  EXPECT_NEAR(total["stretchL2"].get<double>(), ours["stretch_l2"].get<double>(), 1e-6);
-  EXPECT_NEAR(total["symmetricDirichletMean"].get<double>(), ours["symmetric_dirichlet_mean"].get<double>(), 1e-6);
+  // The GLB stores float32 positions and UVs; texflat computed in double: 1e-6 relative.
+  const auto near = [](double a, double b) { return std::abs(a - b) <= 1e-6 * std::max(1.0, std::abs(b)); };
+  EXPECT_PRED2(near, total["seamLength"].get<double>(), ours["seam_length"].get<double>());
+  EXPECT_PRED2(near, total["angleDistortionMean"].get<double>(), ours["angle_distortion_mean"].get<double>());
+  EXPECT_PRED2(near, total["areaDistortionMean"].get<double>(), ours["area_distortion_mean"].get<double>());
+  EXPECT_PRED2(near, total["stretchL2"].get<double>(), ours["stretch_l2"].get<double>());
+  EXPECT_PRED2(near, total["symmetricDirichletMean"].get<double>(), ours["symmetric_dirichlet_mean"].get<double>());
 }
 
 }  // namespace
