@@ -6,8 +6,6 @@
 #include <thread>
 
 #include "seams/errors.h"
-#include "texture/image_io.h"
-#include "texture/write_gltf.h"
 
 namespace pipeline {
 namespace {
@@ -28,13 +26,7 @@ BatchEntry process(const fs::path& input, const fs::path& output, const BatchOpt
   try {
     const texture::Model model = texture::load_model(input);
     const RunResult r = run(model, options.run);
-    texture::WriteOptions write_options;
-    if (!r.base_color.empty()) {
-      const auto png = texture::encode_image(r.base_color);
-      for (int material = -1; material < static_cast<int>(model.materials.size()); ++material)
-        write_options.baked.push_back({material, "image/png", {png.begin(), png.end()}, "texflat_base_color"});
-    }
-    texture::write_gltf(model, &r.layout, output, write_options);
+    write_result(model, r, output);
     entry.status = BatchStatus::done;
     entry.faces = r.prepared.surface.num_faces();
     entry.charts = r.packing.charts;

@@ -288,11 +288,6 @@ std::function<void(const std::string&)> stage_printer(bool quiet) {
   };
 }
 
-std::vector<unsigned char> png_bytes(const texture::Image& image) {
-  const auto bytes = texture::encode_image(image);
-  return {bytes.begin(), bytes.end()};
-}
-
 nlohmann::json summary_json(const texture::Model& model, const RunResult& r) {
   nlohmann::json times = nlohmann::json::object();
   double total = 0;
@@ -350,12 +345,7 @@ void add_run(CLI::App& app) {
     options.bake = bake == "none" ? BakeMode::none : bake == "vertex-colors" ? BakeMode::vertex_colors : BakeMode::checker;
     options.on_stage = stage_printer(quiet);
     const RunResult r = run(model, options);
-    texture::WriteOptions write_options;
-    if (!r.base_color.empty()) {
-      for (int material = -1; material < static_cast<int>(model.materials.size()); ++material)
-        write_options.baked.push_back({material, "image/png", png_bytes(r.base_color), "texflat_base_color"});
-    }
-    texture::write_gltf(model, &r.layout, out, write_options);
+    write_result(model, r, out);
     if (!report_dir.empty()) {
       ReportOptions report_options;
       report_options.run = options;

@@ -170,4 +170,14 @@ RunResult run(const texture::Model& model, const RunOptions& options) {
   return r;
 }
 
+void write_result(const texture::Model& model, const RunResult& result, const std::filesystem::path& out) {
+  texture::WriteOptions write_options;
+  if (!result.base_color.empty()) {
+    const auto png = texture::encode_image(result.base_color);
+    for (int material = -1; material < static_cast<int>(model.materials.size()); ++material)
+      write_options.baked.push_back({material, "image/png", {png.begin(), png.end()}, "texflat_base_color"});
+  }
+  texture::write_gltf(model, &result.layout, out, write_options);
+}
+
 }  // namespace pipeline

@@ -1,6 +1,7 @@
 #pragma once
 // The one-shot pipeline: prepare -> seams -> cut -> ABF -> refine -> atlas -> bake.
 // Writing is left to the caller (texture::write_gltf) so a failed stage writes nothing.
+#include <filesystem>
 #include <functional>
 #include <optional>
 #include <string>
@@ -65,5 +66,9 @@ struct RunResult {
 
 // Throws seams::InvalidInput for unusable input (before any output exists).
 RunResult run(const texture::Model& model, const RunOptions& options = {});
+
+// Writes the result as glTF (texture::write_gltf, atomic): the new UVs, and the baked image
+// as the baseColor texture of every material (and of primitives without one).
+void write_result(const texture::Model& model, const RunResult& result, const std::filesystem::path& out);
 
 }  // namespace pipeline
