@@ -6,6 +6,8 @@
 
 #include "abf/angles_to_uv.h"
 #include "abf/lscm.h"
+
+#include <optional>
 #include "seams/errors.h"
 #include "seams/geometry.h"
 #include "seams/topology.h"
@@ -78,7 +80,8 @@ Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options) {
     const std::string name = "component " + std::to_string(comp) + " (" + std::to_string(chart.num_faces()) + " faces)";
 
     Layout layout;
-    Eigen::VectorXd angles;
+    Eigen::VectorXd angles, unconverged_angles;
+    std::optional<Layout> unconverged;  // the layout of angles that missed the tolerance
     bool done = false;
     if (options.method == Method::abf) {
       AbfOptions chart_options = options;
@@ -105,16 +108,35 @@ Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options) {
         }
         if (done) out.seconds_layout += layout.seconds;
       } else {
+        // Not converged: the angles are still nearly consistent; their layout competes with
+        // LSCM's below and is kept when it has no more flipped triangles.
+        try {
+          if (angles_result.corner_angles.allFinite()) {
+            unconverged = angles_to_uv(chart, chart_topo, angles_result.corner_angles);
+            unconverged_angles = angles_result.corner_angles;
+          }
+        } catch (const seams::SolverFailure&) {
+          unconverged.reset();
+        }
         out.warnings.push_back(name + ": ABF++ did not converge after " + std::to_string(angles_result.iterations) +
-                               " Newton steps (" + angles_result.failure + "); used LSCM");
+                               " Newton steps (" + angles_result.failure + ")");
       }
     }
     if (!done) {
       layout = lscm(chart, chart_topo);
       out.seconds_layout += layout.seconds;
-      angles = uv_angles(chart, layout.UV);
-      out.component_method[comp] = Method::lscm;
-      out.method_used = Method::lscm;
+      if (unconverged && unconverged->flipped_triangles <= layout.flipped_triangles) {
+        out.warnings.push_back(name + ": kept the unconverged ABF++ layout (" +
+                               std::to_string(unconverged->flipped_triangles) + " flipped triangles, LSCM " +
+                               std::to_string(layout.flipped_triangles) + ")");
+        layout = std::move(*unconverged);
+        angles = unconverged_angles;
+      } else {
+        if (unconverged) out.warnings.push_back(name + ": used LSCM");
+        angles = uv_angles(chart, layout.UV);
+        out.component_method[comp] = Method::lscm;
+        out.method_used = Method::lscm;
+      }
     }
     if (layout.flipped_triangles > 0)
       out.warnings.push_back(name + ": " + std::to_string(layout.flipped_triangles) + " flipped triangles (" +

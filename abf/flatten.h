@@ -1,7 +1,8 @@
 #pragma once
 // Flattening of a cut mesh, one chart per connected component: ABF++ angles
 // (abf/flatten_angles.h) laid out by least squares (abf/angles_to_uv.h), with LSCM
-// (abf/lscm.h) as the fallback when Newton does not converge (a warning, never silent).
+// (abf/lscm.h) as the fallback when Newton does not converge (a warning, never silent); the
+// layout of the unconverged angles is kept instead when it has no more flipped triangles.
 #include <Eigen/Core>
 #include <string>
 #include <vector>

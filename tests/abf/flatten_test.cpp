@@ -148,16 +148,22 @@ TEST(Flatten, ScaleInvariant) {
   EXPECT_EQ(a.iterations, b.iterations);
 }
 
-TEST(Flatten, NonConvergenceFallsBackToLscmWithAWarning) {
+TEST(Flatten, NonConvergenceKeepsTheLayoutWithFewerFlipsAndWarns) {
   const seams::TriMesh m = seams::make_hemisphere(10, 30);
   abf::AbfOptions options;
   options.max_iterations = 1;
   const abf::Flattening r = abf::flatten(m, options);
-  EXPECT_EQ(r.method_used, abf::Method::lscm);
-  ASSERT_EQ(r.warnings.size(), 1u);
+  const abf::Flattening fallback = abf::lscm(m);
+  ASSERT_EQ(r.warnings.size(), 2u);  // never silent: what failed, and what was kept
   EXPECT_NE(r.warnings[0].find("did not converge"), std::string::npos);
   EXPECT_EQ(r.residual_history[0].size(), 2u);  // the failed attempt is kept
-  EXPECT_LT((r.UV - abf::lscm(m).UV).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LE(r.flipped_triangles, fallback.flipped_triangles);
+  if (r.method_used == abf::Method::lscm) {
+    EXPECT_NE(r.warnings[1].find("used LSCM"), std::string::npos);
+    EXPECT_LT((r.UV - fallback.UV).cwiseAbs().maxCoeff(), 1e-12);
+  } else {
+    EXPECT_NE(r.warnings[1].find("kept the unconverged ABF++ layout"), std::string::npos);
+  }
 }
 
 TEST(Flatten, ReusedFactorizationGivesTheSameResult) {
