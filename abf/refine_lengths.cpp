@@ -561,7 +561,9 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
 // units where the total 3D area is 1 and the UVs are centred: the result is then the same,
 // up to that similarity, at any scale and position (issue 8).
 RefineResult refine_lengths(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const RefineOptions& options) {
-  if (cut_mesh.num_faces() == 0 || UV.rows() != cut_mesh.num_vertices() || UV.cols() != 2)
+  const bool indices_valid = cut_mesh.F.size() == 0 || (cut_mesh.F.minCoeff() >= 0 && cut_mesh.F.maxCoeff() < cut_mesh.num_vertices());
+  if (cut_mesh.num_faces() == 0 || UV.rows() != cut_mesh.num_vertices() || UV.cols() != 2 || !indices_valid ||
+      !cut_mesh.V.allFinite())
     return refine_in_unit_size(cut_mesh, UV, options);  // its checks name the problem
   const double area = seams::face_areas(cut_mesh).sum();
   const double unit = area > 0 && std::isfinite(area) ? std::sqrt(area) : 1.0;
