@@ -1,0 +1,53 @@
+#include "pipeline/cut_surface.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+
+#include "seams/shapes.h"
+#include "texture/load_model.h"
+
+namespace pipeline {
+namespace {
+
+// Issue 3: after cutting, every component of every shared model is a disk (Euler
+// characteristic 1, one boundary loop), whatever its format, genus or boundaries.
+TEST(CutSurface, EverySharedModelBecomesDisks) {
+  const std::filesystem::path dir = std::filesystem::path(TEXFLAT_SHARED_DIR) / "data" / "models";
+  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is absent";
+  int models = 0;
+  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
+    const std::string ext = entry.path().extension().string();
+    if (ext != ".off" && ext != ".obj" && ext != ".ply" && ext != ".glb" && ext != ".gltf") continue;
+    SCOPED_TRACE(entry.path().string());
+    const texture::Model model = texture::load_model(entry.path());
+    const PreparedSurface prepared = prepare_surface(model);
+    const CutSurface cut = cut_surface(prepared);
+    const auto& m = cut.cut.mesh;
+    const seams::EdgeTopology topo = seams::build_edge_topology(m.F, m.num_vertices());
+    EXPECT_TRUE(all_disks(topo, m.F));
+    // Cutting keeps the components: one chart per component of the surface.
+    EXPECT_EQ(seams::component_stats(topo, m.F).size(),
+              seams::component_stats(prepared.topology, prepared.surface.F).size());
+    ++models;
+  }
+  EXPECT_GE(models, 17);
+}
+
+TEST(CutSurface, DisksAreLeftWholeOnlyWhenAsked) {
+  texture::Model model;
+  model.mesh = seams::make_hemisphere(8, 24);
+  model.source = "hemisphere";
+  const PreparedSurface prepared = prepare_surface(model);
+  CutOptions keep;
+  keep.skip_if_disks = true;
+  const CutSurface whole = cut_surface(prepared, keep);
+  EXPECT_TRUE(whole.skipped);
+  EXPECT_EQ(whole.cut.mesh.num_vertices(), prepared.surface.num_vertices());
+  const CutSurface cut = cut_surface(prepared);
+  EXPECT_FALSE(cut.skipped);
+  EXPECT_TRUE(all_disks(seams::build_edge_topology(cut.cut.mesh.F, cut.cut.mesh.num_vertices()), cut.cut.mesh.F));
+}
+
+}  // namespace
+}  // namespace pipeline
