@@ -636,14 +636,8 @@ Camera frame_model(const seams::TriMesh& mesh, double azimuth_degrees, double el
   if (!std::isfinite(azimuth_degrees) || !std::isfinite(elevation_degrees)) {
     throw seams::InvalidInput("frame_model: azimuth/elevation not finite");
   }
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d hi = -lo;
-  for (int f = 0; f < mesh.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) {
-      const Eigen::Vector3d p = mesh.V.row(mesh.F(f, k)).transpose();
-      lo = lo.cwiseMin(p);
-      hi = hi.cwiseMax(p);
-    }
+  Eigen::Vector3d lo, hi;
+  seams::bounding_box(mesh, lo, hi);
   const Eigen::Vector3d centre = 0.5 * (lo + hi);
   double radius = 0.0;  // the bounding sphere around the box centre: farthest used vertex
   for (int f = 0; f < mesh.num_faces(); ++f)

@@ -43,16 +43,21 @@ double signed_area_2d(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const 
   return 0.5 * ((b.x() - a.x()) * (c.y() - a.y()) - (b.y() - a.y()) * (c.x() - a.x()));
 }
 
-double bounding_box_diagonal(const TriMesh& mesh) {
-  if (mesh.num_faces() == 0) return 0.0;
-  Eigen::Vector3d lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector3d hi = -lo;
+void bounding_box(const TriMesh& mesh, Eigen::Vector3d& lo, Eigen::Vector3d& hi) {
+  lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  hi = -lo;
   for (int f = 0; f < mesh.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) {
       const Eigen::Vector3d p = mesh.V.row(mesh.F(f, k)).transpose();
       lo = lo.cwiseMin(p);
       hi = hi.cwiseMax(p);
     }
+}
+
+double bounding_box_diagonal(const TriMesh& mesh) {
+  if (mesh.num_faces() == 0) return 0.0;
+  Eigen::Vector3d lo, hi;
+  bounding_box(mesh, lo, hi);
   return (hi - lo).norm();
 }
 

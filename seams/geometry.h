@@ -24,6 +24,9 @@ double signed_area_2d(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const 
 // Every size-relative tolerance of texflat is scaled by this or by mean_edge_length.
 double bounding_box_diagonal(const TriMesh& mesh);
 
+// Axis-aligned box of the vertices used by faces; lo = +inf, hi = -inf for no faces.
+void bounding_box(const TriMesh& mesh, Eigen::Vector3d& lo, Eigen::Vector3d& hi);
+
 // Mean length of the face edges (each face's three edges counted once per face).
 double mean_edge_length(const TriMesh& mesh);
 
