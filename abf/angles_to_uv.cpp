@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <complex>
 #include <limits>
 #include <string>
 
@@ -50,7 +51,6 @@ Layout angles_to_uv(const seams::TriMesh& chart, const seams::EdgeTopology& topo
 
   Layout layout;
   pick_pins(chart, topo, layout.pinned);
-  Eigen::Vector2d pin_uv[2] = {Eigen::Vector2d(0.0, 0.0), Eigen::Vector2d(1.0, 0.0)};
 
   // Unknowns: (u, v) of every used, unpinned vertex.
   std::vector<int> id(nv, -1);
@@ -65,21 +65,32 @@ Layout angles_to_uv(const seams::TriMesh& chart, const seams::EdgeTopology& topo
     edge_nodes(e, 0) = (a >= 0 && b >= 0) ? a : -1;
     edge_nodes(e, 1) = (a >= 0 && b >= 0) ? b : -1;
   }
-  BlockPattern pattern = block_pattern(unknowns, edge_nodes);
-  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(2 * unknowns);
+  // The 2x2 blocks of this system are all of the form [a -b; b a]: it is solved as a
+  // Hermitian system in z = u + i v (half the flops of the real 2n x 2n one).
+  HermitianPattern pattern = hermitian_pattern(unknowns, edge_nodes);
+  Eigen::VectorXd rhs = Eigen::VectorXd::Zero(2 * unknowns);  // (re, im) per unknown
+  const std::complex<double> pin_z[2] = {{0.0, 0.0}, {1.0, 0.0}};
 
-  // Adds block B coupling vertex a's unknowns (rows) to vertex b's (columns), a != b, along
-  // edge e: into the matrix when both are unknowns, into the right-hand side (-B x_b or
-  // -B^T x_a) when one is pinned.
-  auto couple = [&](int e, int a, int b, const Eigen::Matrix2d& B) {
+  // Adds h = H(a, b) coupling vertex a (row) to vertex b (column), a != b, along edge e:
+  // into the matrix when both are unknowns, into the right-hand side (-h z_b, or
+  // -conj(h) z_a) when one is pinned.
+  auto couple = [&](int e, int a, int b, std::complex<double> h) {
     const int ia = id[a], ib = id[b];
+    std::complex<double> moved;
+    int row = -1;
     if (ia >= 0 && ib >= 0) {
-      add_edge_block(pattern, edge_nodes, e, edge_nodes(e, 0) == ia ? B : Eigen::Matrix2d(B.transpose()));
-    } else if (ia >= 0) {
-      rhs.segment<2>(2 * ia) -= B * pin_uv[pin_of(b)];
-    } else if (ib >= 0) {
-      rhs.segment<2>(2 * ib) -= B.transpose() * pin_uv[pin_of(a)];
+      add_edge_value(pattern, edge_nodes, e, edge_nodes(e, 0) == ia ? h : std::conj(h));
+      return;
     }
+    if (ia >= 0) {
+      moved = -h * pin_z[pin_of(b)], row = ia;
+    } else if (ib >= 0) {
+      moved = -std::conj(h) * pin_z[pin_of(a)], row = ib;
+    } else {
+      return;
+    }
+    rhs(2 * row) += moved.real();
+    rhs(2 * row + 1) += moved.imag();
   };
 
   const double lo = options.min_angle, hi = seams::kPi - options.min_angle;
@@ -89,19 +100,17 @@ Layout angles_to_uv(const seams::TriMesh& chart, const seams::EdgeTopology& topo
       const double angle = std::clamp(corner_angles(3 * f + k), lo, hi);
       const double w = 0.25 * std::cos(angle) / std::sin(angle);
       const int a = F(f, (k + 1) % 3), b = F(f, (k + 2) % 3);
-      const Eigen::Matrix2d W = w * Eigen::Matrix2d::Identity();
-      if (id[a] >= 0) add_node_block(pattern, id[a], W);
-      if (id[b] >= 0) add_node_block(pattern, id[b], W);
-      couple(topo.FE(f, (k + 1) % 3), a, b, -W);
+      if (id[a] >= 0) add_node_value(pattern, id[a], w);
+      if (id[b] >= 0) add_node_value(pattern, id[b], w);
+      couple(topo.FE(f, (k + 1) % 3), a, b, -w);
     }
   }
-  // Minus the signed area, 1/2 sum over boundary halfedges a -> b of (u_a v_b - u_b v_a).
-  Eigen::Matrix2d area;
-  area << 0.0, -0.25, 0.25, 0.0;
+  // Minus the signed area, 1/2 sum over boundary halfedges a -> b of (u_a v_b - u_b v_a):
+  // the real block [0 -1/4; 1/4 0], i.e. i/4.
   for (int c = 0; c < 3 * nf; ++c) {
     if (topo.twin(c) >= 0) continue;
     const int a = F(c / 3, c % 3), b = F(c / 3, (c % 3 + 1) % 3);
-    couple(topo.FE(c / 3, c % 3), a, b, area);
+    couple(topo.FE(c / 3, c % 3), a, b, {0.0, 0.25});
   }
 
   SparseCholesky cholesky;
@@ -114,7 +123,7 @@ Layout angles_to_uv(const seams::TriMesh& chart, const seams::EdgeTopology& topo
     if (id[v] >= 0)
       layout.UV.row(v) = x.segment<2>(2 * id[v]).transpose();
     else if (pin_of(v) >= 0)
-      layout.UV.row(v) = pin_uv[pin_of(v)].transpose();
+      layout.UV.row(v) << pin_z[pin_of(v)].real(), pin_z[pin_of(v)].imag();
   }
 
   auto signed_area = [&](int f) {

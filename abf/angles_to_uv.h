@@ -10,8 +10,9 @@
 // not depend on each reference triangle's size, so the sine-law ratios are all it needs).
 // The area terms add up to the boundary integral, so the matrix is the cotangent
 // Laplacian on u and v plus a u-v coupling on boundary edges only. Two boundary vertices
-// far apart in 3D are pinned at (0, 0) and (1, 0); the reduced system is SPD and
-// solved with CHOLMOD (abf/sparse_cholesky.h). The minimizer is counter-clockwise
+// far apart in 3D are pinned at (0, 0) and (1, 0); the reduced system is SPD and, since
+// its 2x2 blocks all have the form [a -b; b a], solved with CHOLMOD as a Hermitian system
+// in z = u + i v (abf/sparse_cholesky.h). The minimizer is counter-clockwise
 // (positive signed area), never mirrored. Angles exactly compatible with a planar
 // triangulation (a converged ABF solve) give that triangulation up to similarity.
 #include <Eigen/Core>

@@ -11,6 +11,7 @@
 #include <thread>
 #include <unordered_map>
 
+#include "abf/sparse_cholesky.h"
 #include "seams/errors.h"
 #include "seams/geometry.h"
 #include "seams/topology.h"
@@ -501,6 +502,7 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
     std::string why;
     if (!so.IsValid(&why)) throw seams::SolverFailure("refine_lengths: Ceres options: " + why);
     ceres::Solver::Summary summary;
+    use_huge_pages_in_suitesparse();  // Ceres factorizes with CHOLMOD
     ceres::Solve(so, &problem, &summary);
     result.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
     result.termination = termination_text(summary, cancelled, options);

@@ -1,9 +1,14 @@
 #include "abf/sparse_cholesky.h"
 
+#include <SuiteSparse_config.h>
 #include <cholmod.h>
+#include <sys/mman.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdlib>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 
@@ -11,58 +16,75 @@
 
 namespace abf {
 
-BlockPattern block_pattern(int nodes, const Eigen::MatrixXi& edges) {
-  if (nodes < 0) throw std::invalid_argument("abf::block_pattern: negative node count");
+namespace {
+
+// Per node j, the edges {i, j} with i < j, sorted by i: edges[start[j] .. start[j+1]).
+struct LowerEdges {
+  std::vector<int> start;
+  std::vector<int> edge;
+};
+
+LowerEdges lower_edges(int nodes, const Eigen::MatrixXi& edges, const char* who) {
+  if (nodes < 0) throw std::invalid_argument(std::string(who) + ": negative node count");
   const int num_edges = static_cast<int>(edges.rows());
-  // Per higher node, the edges to lower nodes (counting sort by the higher node).
-  std::vector<int> count(nodes + 1, 0);
+  LowerEdges lower;
+  // Counting sort by the higher node.
+  lower.start.assign(nodes + 1, 0);
   for (int e = 0; e < num_edges; ++e) {
     const int i = edges(e, 0), j = edges(e, 1);
     if (i < 0 || j < 0) continue;
     if (i >= nodes || j >= nodes || i == j)
-      throw std::invalid_argument("abf::block_pattern: bad edge " + std::to_string(e) + " (" +
+      throw std::invalid_argument(std::string(who) + ": bad edge " + std::to_string(e) + " (" +
                                   std::to_string(i) + ", " + std::to_string(j) + ")");
-    ++count[std::max(i, j) + 1];
+    ++lower.start[std::max(i, j) + 1];
   }
-  for (int v = 0; v < nodes; ++v) count[v + 1] += count[v];
-  std::vector<int> lower_edges(count[nodes]);
-  {
-    std::vector<int> fill(count.begin(), count.end() - 1);
-    for (int e = 0; e < num_edges; ++e) {
-      const int i = edges(e, 0), j = edges(e, 1);
-      if (i < 0 || j < 0) continue;
-      lower_edges[fill[std::max(i, j)]++] = e;
-    }
+  for (int v = 0; v < nodes; ++v) lower.start[v + 1] += lower.start[v];
+  lower.edge.resize(lower.start[nodes]);
+  std::vector<int> fill(lower.start.begin(), lower.start.end() - 1);
+  for (int e = 0; e < num_edges; ++e) {
+    const int i = edges(e, 0), j = edges(e, 1);
+    if (i < 0 || j < 0) continue;
+    lower.edge[fill[std::max(i, j)]++] = e;
   }
+  auto lower_node = [&](int e) { return std::min(edges(e, 0), edges(e, 1)); };
+  for (int j = 0; j < nodes; ++j) {
+    auto begin = lower.edge.begin() + lower.start[j], end = lower.edge.begin() + lower.start[j + 1];
+    std::sort(begin, end, [&](int a, int b) { return lower_node(a) < lower_node(b); });
+    for (auto it = begin; it != end && it + 1 != end; ++it)
+      if (lower_node(*it) == lower_node(*(it + 1)))
+        throw std::invalid_argument(std::string(who) + ": repeated edge (" + std::to_string(lower_node(*it)) +
+                                    ", " + std::to_string(j) + ")");
+  }
+  return lower;
+}
+
+}  // namespace
+
+BlockPattern block_pattern(int nodes, const Eigen::MatrixXi& edges) {
+  const LowerEdges lower = lower_edges(nodes, edges, "abf::block_pattern");
   auto lower_node = [&](int e) { return std::min(edges(e, 0), edges(e, 1)); };
 
   BlockPattern pattern;
   SymmetricSparse& A = pattern.matrix;
   A.n = 2 * nodes;
+  A.block_size = 2;
   A.col_start.assign(A.n + 1, 0);
   pattern.diag_pos.resize(nodes, 2);
-  pattern.edge_pos = Eigen::MatrixXi::Constant(num_edges, 2, -1);
+  pattern.edge_pos = Eigen::MatrixXi::Constant(edges.rows(), 2, -1);
   // Column 2j holds 2 rows per lower neighbour + 1 diagonal row; column 2j+1 one more.
   for (int j = 0; j < nodes; ++j) {
-    const int lower = count[j + 1] - count[j];
-    A.col_start[2 * j + 1] = A.col_start[2 * j] + 2 * lower + 1;
-    A.col_start[2 * j + 2] = A.col_start[2 * j + 1] + 2 * lower + 2;
+    const int count = lower.start[j + 1] - lower.start[j];
+    A.col_start[2 * j + 1] = A.col_start[2 * j] + 2 * count + 1;
+    A.col_start[2 * j + 2] = A.col_start[2 * j + 1] + 2 * count + 2;
   }
   A.row.resize(A.col_start[A.n]);
   A.value.assign(A.col_start[A.n], 0.0);
   for (int j = 0; j < nodes; ++j) {
-    auto begin = lower_edges.begin() + count[j], end = lower_edges.begin() + count[j + 1];
-    std::sort(begin, end, [&](int a, int b) { return lower_node(a) < lower_node(b); });
     int p0 = A.col_start[2 * j], p1 = A.col_start[2 * j + 1];
-    int previous = -1;
-    for (auto it = begin; it != end; ++it) {
-      const int i = lower_node(*it);
-      if (i == previous)
-        throw std::invalid_argument("abf::block_pattern: repeated edge (" + std::to_string(i) +
-                                    ", " + std::to_string(j) + ")");
-      previous = i;
-      pattern.edge_pos(*it, 0) = p0;
-      pattern.edge_pos(*it, 1) = p1;
+    for (int q = lower.start[j]; q < lower.start[j + 1]; ++q) {
+      const int e = lower.edge[q], i = lower_node(e);
+      pattern.edge_pos(e, 0) = p0;
+      pattern.edge_pos(e, 1) = p1;
       A.row[p0++] = 2 * i;
       A.row[p0++] = 2 * i + 1;
       A.row[p1++] = 2 * i;
@@ -75,6 +97,43 @@ BlockPattern block_pattern(int nodes, const Eigen::MatrixXi& edges) {
     A.row[p1 + 1] = 2 * j + 1;
   }
   return pattern;
+}
+
+HermitianPattern hermitian_pattern(int nodes, const Eigen::MatrixXi& edges) {
+  const LowerEdges lower = lower_edges(nodes, edges, "abf::hermitian_pattern");
+  HermitianPattern pattern;
+  SymmetricSparse& A = pattern.matrix;
+  A.n = nodes;
+  A.is_complex = true;
+  A.col_start.assign(nodes + 1, 0);
+  for (int j = 0; j < nodes; ++j) A.col_start[j + 1] = A.col_start[j] + (lower.start[j + 1] - lower.start[j]) + 1;
+  A.row.resize(A.col_start[nodes]);
+  A.value.assign(2 * A.col_start[nodes], 0.0);
+  pattern.diag_pos.resize(nodes);
+  pattern.edge_pos.assign(edges.rows(), -1);
+  for (int j = 0; j < nodes; ++j) {
+    int p = A.col_start[j];
+    for (int q = lower.start[j]; q < lower.start[j + 1]; ++q) {
+      const int e = lower.edge[q];
+      pattern.edge_pos[e] = p;
+      A.row[p++] = std::min(edges(e, 0), edges(e, 1));
+    }
+    pattern.diag_pos[j] = p;
+    A.row[p] = j;
+  }
+  return pattern;
+}
+
+void add_edge_value(HermitianPattern& pattern, const Eigen::MatrixXi& edges, int e, std::complex<double> z) {
+  // The stored entry is (lower, higher): z itself when edge e is listed lower node first.
+  if (edges(e, 0) > edges(e, 1)) z = std::conj(z);
+  double* value = pattern.matrix.value.data() + 2 * pattern.edge_pos[e];
+  value[0] += z.real();
+  value[1] += z.imag();
+}
+
+void add_node_value(HermitianPattern& pattern, int i, double value) {
+  pattern.matrix.value[2 * pattern.diag_pos[i]] += value;
 }
 
 void add_edge_block(BlockPattern& pattern, const Eigen::MatrixXi& edges, int e,
@@ -102,6 +161,7 @@ void add_node_block(BlockPattern& pattern, int i, const Eigen::Matrix2d& B) {
 }
 
 Eigen::VectorXd multiply(const SymmetricSparse& A, const Eigen::VectorXd& x) {
+  if (A.is_complex) throw std::invalid_argument("abf::multiply: real matrices only");
   if (x.size() != A.n) throw std::invalid_argument("abf::multiply: vector size differs from n");
   Eigen::VectorXd y = Eigen::VectorXd::Zero(A.n);
   for (int j = 0; j < A.n; ++j) {
@@ -118,6 +178,43 @@ Eigen::VectorXd multiply(const SymmetricSparse& A, const Eigen::VectorXd& x) {
   return y;
 }
 
+namespace {
+
+// Huge pages cut the page faults 512-fold (see use_huge_pages_in_suitesparse).
+void advise_huge_pages(void* p, size_t bytes) {
+  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
+  if (p == nullptr || bytes < 4 * kHuge) return;
+  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
+  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHuge - 1);
+  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // a hint only
+}
+void* huge_malloc(size_t bytes) {
+  void* p = std::malloc(bytes);
+  advise_huge_pages(p, bytes);
+  return p;
+}
+void* huge_calloc(size_t count, size_t size) {
+  void* p = std::calloc(count, size);
+  if (size != 0 && count <= SIZE_MAX / size) advise_huge_pages(p, count * size);
+  return p;
+}
+void* huge_realloc(void* old, size_t bytes) {
+  void* p = std::realloc(old, bytes);
+  advise_huge_pages(p, bytes);
+  return p;
+}
+}  // namespace
+
+void use_huge_pages_in_suitesparse() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    SuiteSparse_config.malloc_func = huge_malloc;
+    SuiteSparse_config.calloc_func = huge_calloc;
+    SuiteSparse_config.realloc_func = huge_realloc;
+    SuiteSparse_config.free_func = std::free;
+  });
+}
+
 struct SparseCholesky::Impl {
   cholmod_common common;
   cholmod_factor* factor = nullptr;
@@ -125,8 +222,10 @@ struct SparseCholesky::Impl {
   int nnz = 0;
   bool factorized = false;
   bool empty = false;  // a 0 x 0 system: nothing for CHOLMOD to do
+  bool complex = false;
 
   Impl() {
+    use_huge_pages_in_suitesparse();
     cholmod_start(&common);
     common.print = 0;
     common.error_handler = nullptr;
@@ -140,6 +239,51 @@ struct SparseCholesky::Impl {
     cholmod_finish(&common);
   }
 
+  // Orderings for a graph of `nodes` nodes: AMD (fast, best on small meshes), and also METIS
+  // from this size on, where nested dissection usually wins; CHOLMOD keeps the better one.
+  void choose_orderings(int nodes) {
+    constexpr int kMetisFromNodes = 200000;
+    common.nmethods = nodes >= kMetisFromNodes ? 2 : 1;
+    common.method[0].ordering = CHOLMOD_AMD;
+    common.method[1].ordering = CHOLMOD_METIS;
+  }
+
+  // Fill-reducing permutation of A's unknowns: the node graph's ordering with each node's
+  // block kept together (ordering the expanded graph costs ~block_size^2 times more).
+  std::vector<int> block_ordering(const SymmetricSparse& A) {
+    const int b = A.block_size, nodes = A.n / b;
+    std::vector<int> col_start(nodes + 1, 0), rows;
+    rows.reserve(A.row.size() / (b * b) + nodes);
+    for (int j = 0; j < nodes; ++j) {
+      for (int p = A.col_start[j * b]; p < A.col_start[j * b + 1]; ++p)
+        if (A.row[p] % b == 0) rows.push_back(A.row[p] / b);
+      col_start[j + 1] = static_cast<int>(rows.size());
+    }
+    cholmod_sparse g{};
+    g.nrow = g.ncol = static_cast<size_t>(nodes);
+    g.nzmax = rows.size();
+    g.p = col_start.data();
+    g.i = rows.data();
+    g.stype = 1;
+    g.itype = CHOLMOD_INT;
+    g.xtype = CHOLMOD_PATTERN;
+    g.dtype = CHOLMOD_DOUBLE;
+    g.sorted = 1;
+    g.packed = 1;
+    choose_orderings(nodes);
+    cholmod_factor* symbolic = cholmod_analyze(&g, &common);
+    if (!symbolic) {
+      check("analyze");
+      throw seams::SolverFailure("abf::SparseCholesky::analyze: CHOLMOD returned no node ordering");
+    }
+    const int* node_perm = static_cast<const int*>(symbolic->Perm);
+    std::vector<int> permutation(A.n);
+    for (int k = 0; k < nodes; ++k)
+      for (int t = 0; t < b; ++t) permutation[k * b + t] = node_perm[k] * b + t;
+    cholmod_free_factor(&symbolic, &common);
+    return permutation;
+  }
+
   // A CHOLMOD view of A's arrays (no copy). CHOLMOD does not write through it.
   cholmod_sparse view(const SymmetricSparse& A) {
     cholmod_sparse s{};
@@ -150,7 +294,7 @@ struct SparseCholesky::Impl {
     s.x = const_cast<double*>(A.value.data());
     s.stype = 1;  // upper triangle stored
     s.itype = CHOLMOD_INT;
-    s.xtype = CHOLMOD_REAL;
+    s.xtype = A.is_complex ? CHOLMOD_COMPLEX : CHOLMOD_REAL;
     s.dtype = CHOLMOD_DOUBLE;
     s.sorted = 1;
     s.packed = 1;
@@ -192,8 +336,19 @@ void SparseCholesky::analyze(const SymmetricSparse& A) {
     throw std::invalid_argument("abf::SparseCholesky::analyze: inconsistent matrix arrays");
   m.empty = A.n == 0;
   if (m.empty) return;
+  if (A.block_size < 1 || A.n % A.block_size != 0)
+    throw std::invalid_argument("abf::SparseCholesky::analyze: n is not a multiple of the block size");
   cholmod_sparse s = m.view(A);
-  m.factor = cholmod_analyze(&s, &m.common);
+  m.complex = A.is_complex;
+  if (A.block_size == 1) {
+    m.choose_orderings(A.n);
+    m.factor = cholmod_analyze(&s, &m.common);
+  } else {
+    const std::vector<int> permutation = m.block_ordering(A);
+    m.common.nmethods = 1;
+    m.common.method[0].ordering = CHOLMOD_GIVEN;
+    m.factor = cholmod_analyze_p(&s, const_cast<int*>(permutation.data()), nullptr, 0, &m.common);
+  }
   if (!m.factor) {
     m.check("analyze");
     throw seams::SolverFailure("abf::SparseCholesky::analyze: CHOLMOD returned no factor");
@@ -208,7 +363,7 @@ void SparseCholesky::factorize(const SymmetricSparse& A) {
     return;
   }
   if (!m.factor) throw std::logic_error("abf::SparseCholesky::factorize: analyze() first");
-  if (A.n != m.n || A.nonzeros() != m.nnz)
+  if (A.n != m.n || A.nonzeros() != m.nnz || A.is_complex != m.complex)
     throw std::invalid_argument("abf::SparseCholesky::factorize: pattern differs from analyze()");
   m.factorized = false;
   cholmod_sparse s = m.view(A);
@@ -223,8 +378,9 @@ void SparseCholesky::factorize(const SymmetricSparse& A) {
 Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) const {
   Impl& m = *impl_;
   if (!m.factorized) throw seams::SolverFailure("abf::SparseCholesky::solve: no factorization");
-  if (b.size() != m.n) throw std::invalid_argument("abf::SparseCholesky::solve: rhs size differs from n");
-  Eigen::VectorXd x(m.n);
+  const int doubles = m.complex ? 2 * m.n : m.n;
+  if (b.size() != doubles) throw std::invalid_argument("abf::SparseCholesky::solve: rhs size differs from n");
+  Eigen::VectorXd x(doubles);
   if (m.n == 0) return x;
   cholmod_dense rhs{};
   rhs.nrow = static_cast<size_t>(m.n);
@@ -232,7 +388,7 @@ Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) const {
   rhs.nzmax = static_cast<size_t>(m.n);
   rhs.d = static_cast<size_t>(m.n);
   rhs.x = const_cast<double*>(b.data());
-  rhs.xtype = CHOLMOD_REAL;
+  rhs.xtype = m.complex ? CHOLMOD_COMPLEX : CHOLMOD_REAL;
   rhs.dtype = CHOLMOD_DOUBLE;
   cholmod_dense* sol = cholmod_solve(CHOLMOD_A, m.factor, &rhs, &m.common);
   if (!sol) {
@@ -240,7 +396,7 @@ Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) const {
     throw seams::SolverFailure("abf::SparseCholesky::solve: CHOLMOD returned no solution");
   }
   const double* xs = static_cast<const double*>(sol->x);
-  std::copy(xs, xs + m.n, x.data());
+  std::copy(xs, xs + doubles, x.data());
   cholmod_free_dense(&sol, &m.common);
   m.check("solve");
   if (!x.allFinite()) throw seams::SolverFailure("abf::SparseCholesky::solve: non-finite solution");

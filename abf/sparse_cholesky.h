@@ -6,19 +6,29 @@
 // Usage: build the pattern once, analyze once (fill-reducing ordering + symbolic
 // factorization), then per step overwrite SymmetricSparse::value, factorize, solve.
 // CHOLMOD's status is translated to exceptions here (STYLE.md "Convert at the boundary").
+//
+// Two kinds of systems: real ones with 2x2 blocks per graph node (ABF++ multipliers), and
+// complex Hermitian ones with one entry per node (the layout: its real 2x2 blocks all have
+// the form [a -b; b a], so z = u + i v halves the factorization's flops). The fill-reducing
+// ordering is always computed on the node graph, never on the expanded unknowns.
 #include <Eigen/Core>
+#include <complex>
 #include <memory>
 #include <vector>
 
 namespace abf {
 
-// Upper triangle (row <= column) of a symmetric n x n matrix in compressed columns,
-// 0-based int indices, rows sorted and unique within each column.
+// Upper triangle (row <= column) of a symmetric (real) or Hermitian (complex) n x n matrix
+// in compressed columns, 0-based int indices, rows sorted and unique within each column.
 struct SymmetricSparse {
-  int n = 0;
+  int n = 0;                   // unknowns (complex ones when is_complex)
+  bool is_complex = false;     // value holds (real, imaginary) pairs: 2 doubles per entry
+  int block_size = 1;          // unknowns per graph node, the unit of the fill-reducing
+                               // ordering (2 for BlockPattern); n is a multiple of it and
+                               // every node block is stored in full
   std::vector<int> col_start;  // n + 1
   std::vector<int> row;        // nnz
-  std::vector<double> value;   // nnz
+  std::vector<double> value;   // nnz, or 2 nnz when is_complex
   int nonzeros() const { return static_cast<int>(row.size()); }
 };
 
@@ -49,10 +59,32 @@ void add_edge_block(BlockPattern& pattern, const Eigen::MatrixXi& edges, int e,
 // Adds the symmetric 2x2 block B to node i's diagonal block (uses B's upper triangle).
 void add_node_block(BlockPattern& pattern, int i, const Eigen::Matrix2d& B);
 
-// y = A x for the symmetric matrix whose upper triangle A stores (x has A.n entries).
+// The pattern of a Hermitian matrix with one complex unknown per graph node and one entry
+// per graph edge (same edge rules as block_pattern).
+struct HermitianPattern {
+  SymmetricSparse matrix;      // is_complex, n = nodes
+  std::vector<int> diag_pos;   // node i: entry index of (i, i)
+  std::vector<int> edge_pos;   // edge e: entry index of its (lower, higher) node pair; -1 if skipped
+};
+HermitianPattern hermitian_pattern(int nodes, const Eigen::MatrixXi& edges);
+// H(edges(e,0), edges(e,1)) += z and, by Hermitian symmetry, H(edges(e,1), edges(e,0)) += conj(z).
+void add_edge_value(HermitianPattern& pattern, const Eigen::MatrixXi& edges, int e, std::complex<double> z);
+// H(i, i) += value (a Hermitian diagonal is real).
+void add_node_value(HermitianPattern& pattern, int i, double value);
+
+// y = A x for the real symmetric matrix whose upper triangle A stores (x has A.n entries).
 Eigen::VectorXd multiply(const SymmetricSparse& A, const Eigen::VectorXd& x);
 
-// CHOLMOD Cholesky factorization L L^T = P A P^T of a symmetric positive-definite matrix.
+// Makes SuiteSparse (CHOLMOD here and inside Ceres) allocate through malloc wrappers that
+// ask for transparent huge pages on arrays of 8 MB and more: the factor and its workspace are
+// touched page by page on first use, and on virtual machines each 4 KiB page fault is costly
+// (a quarter of a 100K-face ABF++ solve here). Same memory, same semantics as malloc.
+// Process-wide and idempotent; SparseCholesky calls it itself.
+void use_huge_pages_in_suitesparse();
+
+// CHOLMOD Cholesky factorization L L^H = P A P^T of a symmetric or Hermitian positive-definite
+// matrix. Complex systems take and return vectors of 2n doubles, (real, imaginary) interleaved:
+// the same memory as the real 2x2-block form's (u_i, v_i) pairs.
 class SparseCholesky {
  public:
   SparseCholesky();
@@ -60,14 +92,15 @@ class SparseCholesky {
   SparseCholesky(const SparseCholesky&) = delete;
   SparseCholesky& operator=(const SparseCholesky&) = delete;
 
-  // Fill-reducing ordering and symbolic factorization of A's pattern (values ignored).
+  // Fill-reducing ordering (of the node graph: AMD, and also METIS on large graphs, keeping
+  // the one with less fill) and symbolic factorization of A's pattern (values ignored).
   // Every later factorize() must pass a matrix with this same pattern.
   // Throws seams::SolverFailure on CHOLMOD errors (out of memory, ...).
   void analyze(const SymmetricSparse& A);
   // Numeric factorization of A (same pattern as analyze()). Throws seams::SolverFailure
   // when A is not positive definite (naming the failing column) or on CHOLMOD errors.
   void factorize(const SymmetricSparse& A);
-  // x = A^{-1} b with the last factorization; b has n entries. Throws seams::SolverFailure
+  // x = A^{-1} b with the last factorization; b has n entries (2n for a complex A). Throws seams::SolverFailure
   // if nothing is factorized or the result is not finite.
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
 

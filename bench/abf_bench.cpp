@@ -1,7 +1,7 @@
 // ABF++ and LSCM on generated disks (10K / 100K / 1M faces: bumpy height field and
 // hemisphere, the meshes of ../shared/BASELINES.md) and on the shared models cut by the
 // seams stage, in one run. Counters: faces, Newton steps, numeric factorizations, solve and
-// layout seconds, mean angle error (degrees, as tools/uveval), flips, peak RSS (MB, whole
+// layout seconds (wall), process CPU seconds (cpu_s, all threads), mean angle error (degrees, as tools/uveval), flips, peak RSS (MB, whole
 // process so far: run one size alone with --benchmark_filter to read its own peak).
 #include <benchmark/benchmark.h>
 #include <sys/resource.h>
@@ -22,6 +22,7 @@
 #include "seams/repair.h"
 #include "seams/shapes.h"
 #include "seams/weld.h"
+#include "pipeline/tune_allocator.h"
 #include "texture/load_model.h"
 
 namespace {
@@ -30,6 +31,15 @@ double peak_rss_mb() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
   return usage.ru_maxrss / 1024.0;
+}
+
+// CPU seconds of the whole process (all threads, user + system): robust to a loaded machine
+// where wall time is not.
+double process_cpu_seconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  auto seconds = [](const timeval& t) { return t.tv_sec + 1e-6 * t.tv_usec; };
+  return seconds(usage.ru_utime) + seconds(usage.ru_stime);
 }
 
 double mean_angle_error_degrees(const seams::TriMesh& m, const Eigen::MatrixXd& UV) {
@@ -79,11 +89,15 @@ void run(benchmark::State& state, const seams::TriMesh& m, abf::Method method) {
   abf::AbfOptions options;
   options.method = method;
   abf::Flattening r;
+  double cpu = 0.0;
   for (auto _ : state) {
+    const double before = process_cpu_seconds();
     r = abf::flatten(m, options);
+    cpu += process_cpu_seconds() - before;
     benchmark::DoNotOptimize(r.UV.data());
   }
   report(state, m, r, method);
+  state.counters["cpu_s"] = cpu / static_cast<double>(state.iterations());
 }
 
 void BM_Grid_Abf(benchmark::State& s) { run(s, generated(0, static_cast<int>(s.range(0))), abf::Method::abf); }
@@ -98,7 +112,13 @@ void BM_Grid_AnglesStrict(benchmark::State& state) {
   abf::AbfOptions options;
   options.reuse_factorization = state.range(1) != 0;
   abf::AnglesResult r;
-  for (auto _ : state) r = abf::flatten_angles(m, topo, options);
+  double cpu = 0.0;
+  for (auto _ : state) {
+    const double before = process_cpu_seconds();
+    r = abf::flatten_angles(m, topo, options);
+    cpu += process_cpu_seconds() - before;
+  }
+  state.counters["cpu_s"] = cpu / static_cast<double>(state.iterations());
   state.counters["faces"] = m.num_faces();
   state.counters["newton_steps"] = r.iterations;
   state.counters["factorizations"] = r.factorizations;
@@ -146,6 +166,7 @@ void register_models() {
 }  // namespace
 
 int main(int argc, char** argv) {
+  pipeline::tune_allocator();  // as the texflat program does
   register_models();
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();

@@ -4,6 +4,7 @@
 #include <benchmark/benchmark.h>
 
 #include "abf/refine_lengths.h"
+#include "pipeline/tune_allocator.h"
 #include "seams/shapes.h"
 
 namespace {
@@ -33,4 +34,9 @@ void BM_RefineBumpyGrid(benchmark::State& state) {
 // 224^2 * 2 = 100,352 faces; 707^2 * 2 = 999,698 faces.
 BENCHMARK(BM_RefineBumpyGrid)->Arg(224)->Arg(707)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  pipeline::tune_allocator();  // as the texflat program does
+  benchmark::Initialize(&argc, argv);
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+}

@@ -3,7 +3,10 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <array>
+#include <complex>
 #include <stdexcept>
+#include <vector>
 
 #include "seams/errors.h"
 
@@ -107,6 +110,79 @@ TEST(SparseCholesky, EmptySystemAndMismatchedPattern) {
   abf::SparseCholesky cholesky;
   cholesky.analyze(small.matrix);
   EXPECT_THROW(cholesky.factorize(abf::block_pattern(4, edges()).matrix), std::invalid_argument);
+}
+
+// The real 2n x 2n form of a Hermitian matrix: entry h becomes the block [re -im; im re].
+Eigen::MatrixXd real_form(const abf::SymmetricSparse& H) {
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(2 * H.n, 2 * H.n);
+  for (int j = 0; j < H.n; ++j)
+    for (int p = H.col_start[j]; p < H.col_start[j + 1]; ++p) {
+      const int i = H.row[p];
+      const std::complex<double> h(H.value[2 * p], H.value[2 * p + 1]);
+      Eigen::Matrix2d B;
+      B << h.real(), -h.imag(), h.imag(), h.real();
+      D.block<2, 2>(2 * i, 2 * j) = B;
+      if (i != j) D.block<2, 2>(2 * j, 2 * i) = B.transpose();  // conj(h)
+    }
+  return D;
+}
+
+TEST(HermitianPattern, SolvesLikeTheRealTwoByTwoForm) {
+  const Eigen::MatrixXi E = edges();
+  abf::HermitianPattern pattern = abf::hermitian_pattern(4, E);
+  EXPECT_TRUE(pattern.matrix.is_complex);
+  EXPECT_EQ(pattern.matrix.n, 4);
+  EXPECT_EQ(pattern.matrix.nonzeros(), 4 + 4);
+  EXPECT_EQ(pattern.edge_pos[4], -1);
+  for (int i = 0; i < 4; ++i) abf::add_node_value(pattern, i, 6.0 + i);
+  for (int e = 0; e < 4; ++e) abf::add_edge_value(pattern, E, e, {-1.0, 0.25 * (e + 1)});
+  // Edge 1 is given high node first: the stored (1, 2) entry is the conjugate.
+  const int p = pattern.edge_pos[1];
+  EXPECT_DOUBLE_EQ(pattern.matrix.value[2 * p + 1], -0.5);
+
+  abf::SparseCholesky cholesky;
+  cholesky.analyze(pattern.matrix);
+  cholesky.factorize(pattern.matrix);
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(8, -2.0, 3.0);  // (re, im) pairs
+  const Eigen::VectorXd z = cholesky.solve(b);
+  const Eigen::VectorXd expected = real_form(pattern.matrix).llt().solve(b);
+  EXPECT_LT((z - expected).norm(), 1e-12 * expected.norm());
+  EXPECT_THROW(cholesky.solve(Eigen::VectorXd::Ones(4)), std::invalid_argument);
+  EXPECT_THROW(abf::multiply(pattern.matrix, Eigen::VectorXd::Ones(4)), std::invalid_argument);
+}
+
+// The ordering computed on the node graph and expanded to 2x2 blocks: a supernodal-size
+// grid system solves to its residual with near-linear fill.
+TEST(SparseCholesky, LargeBlockSystemMatchesItsResidual) {
+  const int side = 320;  // 102,400 nodes: 204,800 unknowns
+  std::vector<std::array<int, 2>> list;
+  auto node = [&](int x, int y) { return y * side + x; };
+  for (int y = 0; y < side; ++y)
+    for (int x = 0; x < side; ++x) {
+      if (x + 1 < side) list.push_back({node(x, y), node(x + 1, y)});
+      if (y + 1 < side) list.push_back({node(x + 1 < side ? x + 1 : x, y + 1), node(x, y)});
+    }
+  Eigen::MatrixXi E(list.size(), 2);
+  for (size_t e = 0; e < list.size(); ++e) E.row(e) << list[e][0], list[e][1];
+  abf::BlockPattern pattern = abf::block_pattern(side * side, E);
+  for (int i = 0; i < side * side; ++i) {
+    Eigen::Matrix2d B;
+    B << 5.0, 0.5, 0.5, 6.0;
+    abf::add_node_block(pattern, i, B);
+  }
+  for (int e = 0; e < E.rows(); ++e) {
+    Eigen::Matrix2d B;
+    B << -1.0, 0.2, -0.1, -1.0;
+    abf::add_edge_block(pattern, E, e, B);
+  }
+  abf::SparseCholesky cholesky;
+  cholesky.analyze(pattern.matrix);
+  cholesky.factorize(pattern.matrix);
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(pattern.matrix.n, -1.0, 1.0);
+  const Eigen::VectorXd x = cholesky.solve(b);
+  EXPECT_LT((abf::multiply(pattern.matrix, x) - b).norm(), 1e-10 * b.norm());
+  // Fill stays near-linear (nested dissection / AMD on a 2D grid), far below dense.
+  EXPECT_LT(cholesky.factor_nonzeros(), 80.0 * pattern.matrix.n);
 }
 
 }  // namespace
