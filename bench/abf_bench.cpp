@@ -10,6 +10,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <map>
 #include <string>
 
@@ -163,10 +164,39 @@ void register_models() {
   }
 }
 
+// Wavefront OBJ of a mesh's positions and faces (Blender 3.4's glTF importer fails with
+// Debian 12's numpy; its OBJ importer is C++).
+void write_obj(const seams::TriMesh& m, const std::filesystem::path& path) {
+  std::ofstream out(path);
+  out.precision(17);
+  for (int v = 0; v < m.num_vertices(); ++v) out << "v " << m.V(v, 0) << ' ' << m.V(v, 1) << ' ' << m.V(v, 2) << '\n';
+  for (int f = 0; f < m.num_faces(); ++f)
+    out << "f " << m.F(f, 0) + 1 << ' ' << m.F(f, 1) + 1 << ' ' << m.F(f, 2) + 1 << '\n';
+}
+
+// --export=DIR writes the generated disks as OBJ (no UVs) for bench/blender_compare and exits.
+bool export_generated(int argc, char** argv) {
+  const std::string flag = "--export=";
+  for (int i = 1; i < argc; ++i) {
+    const std::string arg = argv[i];
+    if (arg.rfind(flag, 0) != 0) continue;
+    const std::filesystem::path dir = arg.substr(flag.size());
+    std::filesystem::create_directories(dir);
+    for (int kind : {0, 1})
+      for (int faces : {10000, 100000, 1000000}) {
+        const std::string name = std::string(kind == 0 ? "grid" : "hemisphere") + "_" + std::to_string(faces);
+        write_obj(generated(kind, faces), dir / (name + ".obj"));
+      }
+    return true;
+  }
+  return false;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   pipeline::tune_allocator();  // as the texflat program does
+  if (export_generated(argc, argv)) return 0;
   register_models();
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();

@@ -1,38 +1,62 @@
-// abf::refine_lengths on bumpy grids of ~100K and ~1M faces, starting from the planar
-// projection of make_grid (flip-free). Reports wall seconds per solve plus the Ceres
-// iterations, energy before/after and seconds per iteration as counters.
+// abf::refine_lengths after abf::flatten (as the pipeline runs them) on bumpy grids of ~100K
+// and ~1M faces, in one run: wall and process CPU seconds of each stage, their ratio
+// (issue 5: the refinement should not cost more than the ABF solve it follows), the Ceres
+// iterations, energy before/after and flips after.
 #include <benchmark/benchmark.h>
+#include <sys/resource.h>
 
+#include <algorithm>
+
+#include "abf/flatten.h"
 #include "abf/refine_lengths.h"
 #include "pipeline/tune_allocator.h"
 #include "seams/shapes.h"
 
 namespace {
 
-void BM_RefineBumpyGrid(benchmark::State& state) {
+double process_cpu_seconds() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  auto seconds = [](const timeval& t) { return t.tv_sec + 1e-6 * t.tv_usec; };
+  return seconds(usage.ru_utime) + seconds(usage.ru_stime);
+}
+
+void BM_FlattenThenRefine(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   const seams::TriMesh mesh = seams::make_grid(n, n, 0.1, 3);
-  const Eigen::MatrixXd UV = mesh.V.leftCols(2);  // z-up grid: ccw in the xy plane
   abf::RefineOptions options;
   options.max_seconds = 600;
-  abf::RefineResult result;
+  abf::Flattening flat;
+  abf::RefineResult refined;
+  double abf_cpu = 0.0, refine_cpu = 0.0;
   for (auto _ : state) {
-    result = abf::refine_lengths(mesh, UV, options);
-    benchmark::DoNotOptimize(result.UV.data());
+    const double t0 = process_cpu_seconds();
+    flat = abf::flatten(mesh);
+    const double t1 = process_cpu_seconds();
+    refined = abf::refine_lengths(mesh, flat.UV, options);
+    refine_cpu = process_cpu_seconds() - t1;
+    abf_cpu = t1 - t0;
+    benchmark::DoNotOptimize(refined.UV.data());
   }
+  const double abf_s = flat.seconds_solve + flat.seconds_layout;
   state.counters["faces"] = mesh.num_faces();
-  state.counters["iterations"] = result.iterations;
-  state.counters["energy_before"] = result.energy_before;
-  state.counters["energy_after"] = result.energy_after;
-  state.counters["flipped_after"] = result.flipped_after;
-  state.counters["s_per_iteration"] = result.seconds / std::max(1, result.iterations);
-  state.SetLabel(result.termination);
+  state.counters["abf_s"] = abf_s;
+  state.counters["refine_s"] = refined.seconds;
+  state.counters["refine_over_abf"] = refined.seconds / abf_s;
+  state.counters["abf_cpu_s"] = abf_cpu;
+  state.counters["refine_cpu_s"] = refine_cpu;
+  state.counters["refine_over_abf_cpu"] = refine_cpu / abf_cpu;
+  state.counters["iterations"] = refined.iterations;
+  state.counters["energy_before"] = refined.energy_before;
+  state.counters["energy_after"] = refined.energy_after;
+  state.counters["flipped_after"] = refined.flipped_after;
+  state.SetLabel(refined.termination);
 }
 
 }  // namespace
 
 // 224^2 * 2 = 100,352 faces; 707^2 * 2 = 999,698 faces.
-BENCHMARK(BM_RefineBumpyGrid)->Arg(224)->Arg(707)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_FlattenThenRefine)->Arg(224)->Arg(707)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 int main(int argc, char** argv) {
   pipeline::tune_allocator();  // as the texflat program does
