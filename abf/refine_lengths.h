@@ -64,9 +64,11 @@ struct RefineOptions {
   int max_iterations = 50;      // Levenberg-Marquardt iterations (>= 0)
   double max_seconds = 60;      // wall-clock limit of the Ceres solve (> 0)
   // Converged when an iteration lowers E by less than this fraction of E (Ceres'
-  // function_tolerance; scale-free). 1e-4: later iterations change stretch in the 4th
-  // digit at most but each costs a sparse factorization.
-  double relative_tolerance = 1e-4;
+  // function_tolerance; scale-free). Each iteration costs a sparse factorization, and the
+  // first one does nearly all the work: on a 100K-face bumpy grid after ABF, E goes
+  // 0.1090 -> 0.04931 -> 0.04803 -> 0.04787 (1e-3 stops here, 3 iterations) -> 0.04783
+  // (1e-4: 6 iterations, twice the time, E 0.08% lower).
+  double relative_tolerance = 1e-3;
   int threads = 0;              // 0 = std::thread::hardware_concurrency()
   bool check_boundary_overlap = true;  // segment-intersection test of each chart's boundary
   // Called after each iteration with progress in [0, 1] (the larger of iterations and
