@@ -2,12 +2,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numeric>
+#include <optional>
 #include <string>
 
 #include "abf/angles_to_uv.h"
 #include "abf/lscm.h"
-
-#include <optional>
 #include "seams/errors.h"
 #include "seams/geometry.h"
 #include "seams/topology.h"
@@ -72,11 +72,24 @@ Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options) {
     Eigen::Vector2d size;
   };
   std::vector<Placed> charts(out.components);
+  bool whole_mesh = out.components == 1;
+  for (int v = 0; v < nv && whole_mesh; ++v) whole_mesh = topo.vertex_corner(v) >= 0;
   int faces_done = 0;
   for (int comp = 0; comp < out.components; ++comp) {
     Placed& placed = charts[comp];
-    const seams::TriMesh chart = seams::submesh(cut_mesh, faces[comp], &placed.to_old);
-    const seams::EdgeTopology chart_topo = seams::build_edge_topology(chart.F, chart.num_vertices());
+    // A single component using every vertex (the common case) is solved in place: no copy of
+    // the mesh and its topology (a few hundred MB at 1M faces).
+    std::optional<seams::TriMesh> chart_copy;
+    std::optional<seams::EdgeTopology> topo_copy;
+    if (whole_mesh) {
+      placed.to_old.resize(nv);
+      std::iota(placed.to_old.begin(), placed.to_old.end(), 0);
+    } else {
+      chart_copy = seams::submesh(cut_mesh, faces[comp], &placed.to_old);
+      topo_copy = seams::build_edge_topology(chart_copy->F, chart_copy->num_vertices());
+    }
+    const seams::TriMesh& chart = whole_mesh ? cut_mesh : *chart_copy;
+    const seams::EdgeTopology& chart_topo = whole_mesh ? topo : *topo_copy;
     const std::string name = "component " + std::to_string(comp) + " (" + std::to_string(chart.num_faces()) + " faces)";
 
     Layout layout;
