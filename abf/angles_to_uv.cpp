@@ -36,6 +36,34 @@ void pick_pins(const seams::TriMesh& chart, const seams::EdgeTopology& topo, int
 
 }  // namespace
 
+void finish_layout(const seams::TriMesh& chart, const seams::EdgeTopology& topo, bool isometric_scale,
+                   Layout& layout) {
+  const Eigen::MatrixXi& F = chart.F;
+  const int nf = chart.num_faces(), nv = chart.num_vertices();
+  auto signed_area = [&](int f) {
+    return seams::signed_area_2d(layout.UV.row(F(f, 0)).transpose(), layout.UV.row(F(f, 1)).transpose(),
+                                 layout.UV.row(F(f, 2)).transpose());
+  };
+  double uv_area = 0.0;
+  for (int f = 0; f < nf; ++f) uv_area += signed_area(f);
+  if (isometric_scale) {
+    const double area3d = seams::face_areas(chart).sum();
+    const double scale = (uv_area != 0.0 && area3d > 0.0) ? std::sqrt(area3d / std::abs(uv_area)) : 1.0;
+    Eigen::RowVector2d low = Eigen::RowVector2d::Constant(std::numeric_limits<double>::infinity());
+    for (int v = 0; v < nv; ++v)
+      if (topo.vertex_corner(v) >= 0) low = low.cwiseMin(layout.UV.row(v));
+    for (int v = 0; v < nv; ++v)
+      if (topo.vertex_corner(v) >= 0) layout.UV.row(v) = (layout.UV.row(v) - low) * scale;
+    uv_area *= scale * scale;
+  }
+  layout.signed_area = uv_area;
+  for (int f = 0; f < nf; ++f) {
+    const bool degenerate3d = seams::is_degenerate_triangle(
+        chart.V.row(F(f, 0)).transpose(), chart.V.row(F(f, 1)).transpose(), chart.V.row(F(f, 2)).transpose());
+    if (!degenerate3d && !(signed_area(f) > 0.0)) ++layout.flipped_triangles;
+  }
+}
+
 Layout angles_to_uv(const seams::TriMesh& chart, const seams::EdgeTopology& topo,
                     const Eigen::VectorXd& corner_angles, const LayoutOptions& options) {
   const auto start = std::chrono::steady_clock::now();
@@ -59,12 +87,7 @@ Layout angles_to_uv(const seams::TriMesh& chart, const seams::EdgeTopology& topo
     if (topo.vertex_corner(v) >= 0 && v != layout.pinned[0] && v != layout.pinned[1]) id[v] = unknowns++;
   auto pin_of = [&](int v) { return v == layout.pinned[0] ? 0 : (v == layout.pinned[1] ? 1 : -1); };
 
-  Eigen::MatrixXi edge_nodes(topo.num_edges(), 2);
-  for (int e = 0; e < topo.num_edges(); ++e) {
-    const int a = id[topo.EV(e, 0)], b = id[topo.EV(e, 1)];
-    edge_nodes(e, 0) = (a >= 0 && b >= 0) ? a : -1;
-    edge_nodes(e, 1) = (a >= 0 && b >= 0) ? b : -1;
-  }
+  const Eigen::MatrixXi edge_nodes = unknown_edges(topo.EV, id);
   // The 2x2 blocks of this system are all of the form [a -b; b a]: it is solved as a
   // Hermitian system in z = u + i v (half the flops of the real 2n x 2n one).
   HermitianPattern pattern = hermitian_pattern(unknowns, edge_nodes);
@@ -126,28 +149,7 @@ Layout angles_to_uv(const seams::TriMesh& chart, const seams::EdgeTopology& topo
       layout.UV.row(v) << pin_z[pin_of(v)].real(), pin_z[pin_of(v)].imag();
   }
 
-  auto signed_area = [&](int f) {
-    return seams::signed_area_2d(layout.UV.row(F(f, 0)).transpose(), layout.UV.row(F(f, 1)).transpose(),
-                                 layout.UV.row(F(f, 2)).transpose());
-  };
-  double uv_area = 0.0;
-  for (int f = 0; f < nf; ++f) uv_area += signed_area(f);
-  if (options.isometric_scale) {
-    const double area3d = seams::face_areas(chart).sum();
-    const double scale = (uv_area != 0.0 && area3d > 0.0) ? std::sqrt(area3d / std::abs(uv_area)) : 1.0;
-    Eigen::RowVector2d low = Eigen::RowVector2d::Constant(std::numeric_limits<double>::infinity());
-    for (int v = 0; v < nv; ++v)
-      if (topo.vertex_corner(v) >= 0) low = low.cwiseMin(layout.UV.row(v));
-    for (int v = 0; v < nv; ++v)
-      if (topo.vertex_corner(v) >= 0) layout.UV.row(v) = (layout.UV.row(v) - low) * scale;
-    uv_area *= scale * scale;
-  }
-  layout.signed_area = uv_area;
-  for (int f = 0; f < nf; ++f) {
-    const bool degenerate3d = seams::is_degenerate_triangle(
-        chart.V.row(F(f, 0)).transpose(), chart.V.row(F(f, 1)).transpose(), chart.V.row(F(f, 2)).transpose());
-    if (!degenerate3d && !(signed_area(f) > 0.0)) ++layout.flipped_triangles;
-  }
+  finish_layout(chart, topo, options.isometric_scale, layout);
   layout.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return layout;
 }

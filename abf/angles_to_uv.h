@@ -49,4 +49,10 @@ struct Layout {
 Layout angles_to_uv(const seams::TriMesh& chart, const seams::EdgeTopology& topo,
                     const Eigen::VectorXd& corner_angles, const LayoutOptions& options = {});
 
+// The common end of every layout method: with isometric_scale, scales layout.UV so its UV
+// area equals the chart's 3D area and moves its bounding box's lower-left corner to (0, 0);
+// sets layout.signed_area and layout.flipped_triangles.
+void finish_layout(const seams::TriMesh& chart, const seams::EdgeTopology& topo, bool isometric_scale,
+                   Layout& layout);
+
 }  // namespace abf

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "abf/angles_to_uv.h"
+#include "abf/convex_embedding.h"
 #include "abf/lscm.h"
 #include "seams/errors.h"
 #include "seams/geometry.h"
@@ -148,11 +149,24 @@ Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options) {
         if (unconverged) out.warnings.push_back(name + ": used LSCM");
         angles = uv_angles(chart, layout.UV);
         out.component_method[comp] = Method::lscm;
-        out.method_used = Method::lscm;
+      }
+    }
+    if (layout.flipped_triangles > 0) {
+      // Both solvers flip (CAD slivers and needles): Tutte's embedding cannot, and the length
+      // refinement can start from it.
+      Layout convex = convex_embedding(chart, chart_topo);
+      out.warnings.push_back(name + ": " + std::to_string(layout.flipped_triangles) + " flipped triangles (" +
+                             to_string(out.component_method[comp]) + "); convex embedding: " +
+                             std::to_string(convex.flipped_triangles));
+      if (convex.flipped_triangles < layout.flipped_triangles) {
+        out.seconds_layout += convex.seconds;
+        layout = std::move(convex);
+        angles = uv_angles(chart, layout.UV);
+        out.component_method[comp] = Method::convex;
       }
     }
     if (layout.flipped_triangles > 0)
-      out.warnings.push_back(name + ": " + std::to_string(layout.flipped_triangles) + " flipped triangles (" +
+      out.warnings.push_back(name + ": " + std::to_string(layout.flipped_triangles) + " flipped triangles remain (" +
                              to_string(out.component_method[comp]) + ")");
     out.flipped_triangles += layout.flipped_triangles;
     for (int i = 0; i < chart.num_faces(); ++i)
@@ -161,7 +175,8 @@ Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options) {
     placed.size = placed.UV.colwise().maxCoeff().transpose();  // lower-left corner is at (0, 0)
     faces_done += chart.num_faces();
   }
-  if (options.method == Method::lscm) out.method_used = Method::lscm;
+  auto used = [&](Method m) { return std::count(out.component_method.begin(), out.component_method.end(), m) > 0; };
+  out.method_used = used(Method::convex) ? Method::convex : used(Method::lscm) ? Method::lscm : Method::abf;
 
   // Shelf placement: rows about as wide as the square root of the summed box areas, with
   // a gap relative to the total size so the result does not depend on units.

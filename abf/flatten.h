@@ -3,6 +3,8 @@
 // (abf/flatten_angles.h) laid out by least squares (abf/angles_to_uv.h), with LSCM
 // (abf/lscm.h) as the fallback when Newton does not converge (a warning, never silent); the
 // layout of the unconverged angles is kept instead when it has no more flipped triangles.
+// A component whose layout still flips triangles gets Tutte's convex embedding
+// (abf/convex_embedding.h) instead, which cannot flip (warned too).
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -26,7 +28,8 @@ struct Flattening {
                                                      // residual per step (see AnglesResult);
                                                      // kept for fallbacks, empty for LSCM-only
   std::vector<Method> component_method;              // per component: method of its UVs
-  Method method_used = Method::abf;                  // abf iff every component used ABF
+  Method method_used = Method::abf;                  // abf iff every component used ABF, else
+                                                     // convex if any component needed it, else lscm
   std::vector<std::string> warnings;                 // fallbacks, flips, clamped angles
   int flipped_triangles = 0;                         // faces (not 3D-degenerate) with UV area <= 0
   double seconds_solve = 0.0;                        // wall time of the angle solves

@@ -15,6 +15,7 @@ std::string to_string(Method method) {
   switch (method) {
     case Method::abf: return "abf";
     case Method::lscm: return "lscm";
+    case Method::convex: return "convex";
   }
   return "unknown";
 }
@@ -124,12 +125,7 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
   Eigen::VectorXd alpha = beta;
 
   // Multiplier system pattern: 2x2 blocks on interior-vertex adjacency.
-  Eigen::MatrixXi edge_nodes(topo.num_edges(), 2);
-  for (int e = 0; e < topo.num_edges(); ++e) {
-    const int a = id[topo.EV(e, 0)], b = id[topo.EV(e, 1)];
-    edge_nodes(e, 0) = (a >= 0 && b >= 0) ? a : -1;
-    edge_nodes(e, 1) = (a >= 0 && b >= 0) ? b : -1;
-  }
+  const Eigen::MatrixXi edge_nodes = unknown_edges(topo.EV, id);
   BlockPattern pattern = block_pattern(interior, edge_nodes);
   SparseCholesky cholesky;
   cholesky.analyze(pattern.matrix);

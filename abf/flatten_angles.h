@@ -32,8 +32,9 @@
 
 namespace abf {
 
-enum class Method { abf, lscm };
-// "abf" / "lscm".
+// convex: the flip-free last resort of abf::flatten (abf/convex_embedding.h), never a choice.
+enum class Method { abf, lscm, convex };
+// "abf" / "lscm" / "convex".
 std::string to_string(Method method);
 
 struct AbfOptions {

@@ -136,6 +136,16 @@ void add_node_value(HermitianPattern& pattern, int i, double value) {
   pattern.matrix.value[2 * pattern.diag_pos[i]] += value;
 }
 
+Eigen::MatrixXi unknown_edges(const Eigen::MatrixXi& EV, const std::vector<int>& id) {
+  Eigen::MatrixXi edges(EV.rows(), 2);
+  for (int e = 0; e < EV.rows(); ++e) {
+    const int a = id[EV(e, 0)], b = id[EV(e, 1)];
+    edges(e, 0) = (a >= 0 && b >= 0) ? a : -1;
+    edges(e, 1) = (a >= 0 && b >= 0) ? b : -1;
+  }
+  return edges;
+}
+
 void add_edge_block(BlockPattern& pattern, const Eigen::MatrixXi& edges, int e,
                     const Eigen::Matrix2d& B) {
   double* value = pattern.matrix.value.data();

@@ -51,6 +51,10 @@ struct BlockPattern {
 // Throws std::invalid_argument on ids >= nodes, loops or repeated edges. O(nodes + edges).
 BlockPattern block_pattern(int nodes, const Eigen::MatrixXi& edges);
 
+// The graph edges between unknowns: row e is (id[EV(e,0)], id[EV(e,1)]) when both mesh
+// vertices are unknowns (id >= 0), else (-1, -1). id maps mesh vertices to unknowns.
+Eigen::MatrixXi unknown_edges(const Eigen::MatrixXi& EV, const std::vector<int>& id);
+
 // Adds the 2x2 block B to the block of nodes (i, j) of edge e, where node i is edge row
 // e's column 0 entry (edges(e,0)) and B maps node j's unknowns to node i's: the matrix
 // gets A(2i+a, 2j+b) += B(a, b) and, by symmetry, A(2j+b, 2i+a) += B(a, b).
