@@ -2,6 +2,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <mutex>
 #include <set>
 #include <thread>
 
@@ -65,8 +66,15 @@ std::vector<BatchEntry> run_batch(const std::vector<fs::path>& inputs, const Bat
   }
   std::vector<BatchEntry> entries(inputs.size());
   std::atomic<size_t> next{0};
+  std::mutex ended_mutex;
+  int ended = 0;
   const auto worker = [&] {
-    for (size_t i; (i = next++) < inputs.size();) entries[i] = process(inputs[i], output_of[i], options);
+    for (size_t i; (i = next++) < inputs.size();) {
+      entries[i] = process(inputs[i], output_of[i], options);
+      if (!options.on_entry) continue;
+      const std::lock_guard<std::mutex> lock(ended_mutex);
+      options.on_entry(entries[i], ++ended, static_cast<int>(inputs.size()));
+    }
   };
   std::vector<std::thread> threads;
   const int n = std::min<int>(options.jobs, static_cast<int>(std::max<size_t>(inputs.size(), 1)));

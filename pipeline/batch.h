@@ -1,6 +1,7 @@
 #pragma once
 // `texflat batch`: many assets, each independent; a failure is reported and skipped.
 #include <filesystem>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -8,11 +9,16 @@
 
 namespace pipeline {
 
+struct BatchEntry;
+
 struct BatchOptions {
   std::filesystem::path output_dir;
   int jobs = 1;                    // assets processed at once (>= 1)
   bool force = false;              // redo outputs that are up to date
   RunOptions run;
+  // Called as each asset ends (done, skipped or failed) with the number ended so far and
+  // the number of inputs; from the asset's worker thread, one call at a time. May be empty.
+  std::function<void(const BatchEntry& entry, int ended, int total)> on_entry;
 };
 
 enum class BatchStatus { done, skipped_up_to_date, failed };
