@@ -2,7 +2,6 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <chrono>
 #include <exception>
 #include <iomanip>
 #include <memory>
@@ -19,6 +18,7 @@
 #include "pipeline/cut_surface.h"
 #include "pipeline/describe.h"
 #include "pipeline/prepare.h"
+#include "pipeline/progress.h"
 #include "pipeline/report.h"
 #include "pipeline/run.h"
 #include "pipeline/uv_layout.h"
@@ -89,6 +89,52 @@ struct SeamFlags {
   }
 };
 
+// --progress auto|always|never and -q/--quiet (= never): the bars on stderr.
+struct ProgressFlags {
+  std::string mode = "auto";
+  bool quiet = false;
+  void add(CLI::App* cmd, const std::string& quiet_help = "No progress on stderr") {
+    cmd->add_option("--progress", mode, "Progress bars on stderr: auto (when it is a terminal), always, never")
+        ->check(CLI::IsMember({"auto", "always", "never"}));
+    cmd->add_flag("-q,--quiet", quiet, quiet_help);
+  }
+  std::unique_ptr<Progress> make() const {
+    ProgressOptions options;
+    options.enabled = progress_enabled(quiet ? ProgressMode::never : parse_progress_mode(mode), isatty(2));
+    return std::make_unique<Progress>(std::cerr, options);
+  }
+};
+
+// Draws the stages of pipeline::run (and of each run of a report) on `progress`.
+void show_progress(Progress& progress, RunOptions& options) {
+  if (!progress.enabled()) return;
+  options.on_stage = [&progress](const std::string& stage) { progress.start(stage); };
+  options.flatten.progress = progress.callback();
+  options.refine_options.progress = progress.callback();
+  options.pack.progress = progress.callback();
+}
+
+// The report's runs one after the other ("report run k" before each), then the pictures
+// (their runs and the rendering) as one stage.
+Report report_with_progress(Progress& progress, const texture::Model& model, ReportOptions options,
+                            const std::filesystem::path& dir) {
+  show_progress(progress, options.run);
+  if (progress.enabled()) {
+    auto runs = std::make_shared<int>(0);
+    options.run.on_stage = [&progress, runs](const std::string& stage) {
+      if (stage == "prepare") progress.message("report run " + std::to_string(++*runs));
+      progress.start(stage);
+    };
+  }
+  Report report = make_report(model, options);
+  options.run.on_stage = {};
+  options.run.flatten.progress = options.run.refine_options.progress = options.run.pack.progress = {};
+  progress.start(options.pictures ? "pictures" : "write");
+  write_report(model, options, report, dir);
+  progress.finish();
+  return report;
+}
+
 void add_seams(CLI::App& app) {
   auto* cmd = app.add_subcommand("seams", "Cut spanning-tree seams (Sheffer 2002) and print the paper's counts");
   static std::string file, out;
@@ -146,6 +192,7 @@ void add_flatten(CLI::App& app) {
   static bool refine = false, no_refine = false, always_cut = false, json = false, force = false;
   static double length_weight = 0.7;
   static SeamFlags flags;
+  static ProgressFlags progress_flags;
   cmd->add_option("IN", in, "Input model")->required();
   cmd->add_option("-o,--output", out, "Output .glb or .gltf")->required();
   cmd->add_option("--method", method, "abf (ABF++, LSCM fallback) or lscm")->check(CLI::IsMember({"abf", "lscm"}));
@@ -156,16 +203,23 @@ void add_flatten(CLI::App& app) {
   cmd->add_flag("--json", json, "Print a JSON summary");
   cmd->add_flag("--force", force, "Replace an existing output");
   flags.add(cmd);
+  progress_flags.add(cmd);
   cmd->callback([] {
     if (!force && std::filesystem::exists(out)) throw seams::InvalidInput(out + ": exists (use --force to replace it)");
-    const texture::Model model = texture::load_model(in);
-    const PreparedSurface prepared = prepare_surface(model);
     CutOptions cut_options;
     cut_options.seams = flags.options();
     cut_options.skip_if_disks = !always_cut;
+    const auto progress = progress_flags.make();
+    progress->start("load");
+    const texture::Model model = texture::load_model(in);
+    progress->start("prepare");
+    const PreparedSurface prepared = prepare_surface(model);
+    progress->start("seams");
     const CutSurface cut = cut_surface(prepared, cut_options);
     abf::AbfOptions abf_options;
     abf_options.method = method == "lscm" ? abf::Method::lscm : abf::Method::abf;
+    if (progress->enabled()) abf_options.progress = progress->callback();
+    progress->start("flatten");
     const abf::Flattening flat = abf::flatten(cut.cut.mesh, abf_options);
     Eigen::MatrixXd uv = flat.UV;
     nlohmann::json j = {{"file", in}, {"output", out}, {"faces", prepared.surface.num_faces()},
@@ -176,14 +230,18 @@ void add_flatten(CLI::App& app) {
     if (refine && !no_refine) {
       abf::RefineOptions refine_options;
       refine_options.length_weight = length_weight;
+      if (progress->enabled()) refine_options.progress = progress->callback();
+      progress->start("refine");
       const abf::RefineResult refined = abf::refine_lengths(cut.cut.mesh, uv, refine_options);
       uv = refined.UV;
       j["refine"] = {{"energy_before", refined.energy_before}, {"energy_after", refined.energy_after},
                      {"iterations", refined.iterations}, {"seconds", refined.seconds},
                      {"flipped_after", refined.flipped_after}, {"termination", refined.termination}};
     }
+    progress->start("write");
     const texture::UvLayout layout = uv_layout(model, prepared, cut.cut, unit_square_uv(uv));
     texture::write_gltf(model, &layout, out);
+    progress->finish();
     if (json) std::cout << j.dump(2) << "\n";
     else std::cout << in << " -> " << out << ": " << flat.components << " charts, " << j["method"] << ", "
                    << flat.flipped_triangles << " flipped\n";
@@ -212,17 +270,20 @@ void add_report(CLI::App& app) {
   auto* cmd = app.add_subcommand("report", "Distortion before and after cutting: report.json, report.md, report.html");
   static std::string in, dir, radii = "1";
   static bool no_pictures = false;
+  static ProgressFlags progress_flags;
   cmd->add_option("IN", in, "Input model")->required();
   cmd->add_option("-o,--output", dir, "Output folder")->required();
   cmd->add_option("--r", radii, "Comma-separated region radii of the spanning-tree runs, e.g. 1,2");
   cmd->add_flag("--no-pictures", no_pictures, "Skip the rendered panels");
+  progress_flags.add(cmd);
   cmd->callback([] {
-    const texture::Model model = texture::load_model(in);
     ReportOptions options;
     options.radii = parse_radii(radii);
     options.pictures = !no_pictures;
-    Report report = make_report(model, options);
-    write_report(model, options, report, dir);
+    const auto progress = progress_flags.make();
+    progress->start("load");
+    const texture::Model model = texture::load_model(in);
+    report_with_progress(*progress, model, options, dir);
     std::cout << "texflat: report in " << dir << "/report.html\n";
   });
 }
@@ -233,13 +294,23 @@ void add_batch(CLI::App& app) {
   static std::string dir;
   static int jobs = 1;
   static bool force = false, no_refine = false;
+  static ProgressFlags progress_flags;
   cmd->add_option("INPUTS", inputs, "Input models")->required();
   cmd->add_option("-o,--output", dir, "Output folder (one .glb per input)")->required();
   cmd->add_option("--jobs", jobs, "Models processed at once")->check(CLI::Range(1, 64));
   cmd->add_flag("--force", force, "Redo outputs that are up to date");
   cmd->add_flag("--no-refine", no_refine, "Skip the length refinement");
+  progress_flags.add(cmd, "No progress on stderr (one line per asset otherwise)");
   cmd->callback([] {
+    const auto progress = progress_flags.make();
     BatchOptions options;
+    if (progress->enabled())
+      options.on_entry = [&progress](const BatchEntry& e, int ended, int total) {
+        std::ostringstream line;
+        line << "[" << ended << "/" << total << "] " << e.input.filename().string() << " " << to_string(e.status);
+        if (e.status == BatchStatus::done) line << " in " << format_duration(e.seconds);
+        progress->message(line.str());
+      };
     options.output_dir = dir;
     options.jobs = jobs;
     options.force = force;
@@ -278,16 +349,6 @@ void add_sample(CLI::App& app) {
   });
 }
 
-// Stage progress on stderr: a line per stage, only on a terminal and without --quiet.
-std::function<void(const std::string&)> stage_printer(bool quiet) {
-  if (quiet || !isatty(2)) return {};
-  auto start = std::make_shared<std::chrono::steady_clock::time_point>(std::chrono::steady_clock::now());
-  return [start](const std::string& stage) {
-    const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - *start).count();
-    std::cerr << "texflat: [" << std::fixed << std::setprecision(1) << t << " s] " << stage << "\n";
-  };
-}
-
 nlohmann::json summary_json(const texture::Model& model, const RunResult& r) {
   nlohmann::json times = nlohmann::json::object();
   double total = 0;
@@ -317,10 +378,11 @@ nlohmann::json summary_json(const texture::Model& model, const RunResult& r) {
 void add_run(CLI::App& app) {
   auto* cmd = app.add_subcommand("run", "The whole pipeline (also: texflat IN -o OUT): seams, ABF++, refine, atlas, bake, glTF");
   static std::string in, out, bake = "checker", report_dir;
-  static bool no_refine = false, json = false, force = false, quiet = false;
+  static bool no_refine = false, json = false, force = false;
   static double length_weight = 0.7;
   static int resolution = 2048, padding = 4;
   static SeamFlags flags;
+  static ProgressFlags progress_flags;
   cmd->add_option("IN", in, "Input model")->required();
   cmd->add_option("-o,--output", out, "Output .glb (images embedded) or .gltf")->required();
   cmd->add_option("--resolution", resolution, "Atlas size in texels")->check(CLI::Range(64, 16384));
@@ -330,11 +392,13 @@ void add_run(CLI::App& app) {
   cmd->add_option("--length-weight", length_weight, "Refinement: 1 = lengths only, 0 = angles only")->check(CLI::Range(0.0, 1.0));
   cmd->add_flag("--json", json, "Print the summary as JSON on stdout");
   cmd->add_flag("--force", force, "Replace an existing output");
-  cmd->add_flag("-q,--quiet", quiet, "No progress on stderr");
+  progress_flags.add(cmd, "No progress and no summary on stderr");
   cmd->add_option("--report", report_dir, "Also write the distortion report into this folder");
   flags.add(cmd);
   cmd->callback([] {
     if (!force && std::filesystem::exists(out)) throw seams::InvalidInput(out + ": exists (use --force to replace it)");
+    const auto progress = progress_flags.make();
+    progress->start("load");
     const texture::Model model = texture::load_model(in);
     RunOptions options;
     options.cut.seams = flags.options();
@@ -343,22 +407,24 @@ void add_run(CLI::App& app) {
     options.pack.resolution = resolution;
     options.pack.padding = padding;
     options.bake = bake == "none" ? BakeMode::none : bake == "vertex-colors" ? BakeMode::vertex_colors : BakeMode::checker;
-    options.on_stage = stage_printer(quiet);
-    const RunResult r = run(model, options);
+    RunOptions shown = options;
+    show_progress(*progress, shown);
+    const RunResult r = run(model, shown);
+    progress->start("write");
     write_result(model, r, out);
     if (!report_dir.empty()) {
       ReportOptions report_options;
       report_options.run = options;
       report_options.radii = {flags.r};
-      Report report = make_report(model, report_options);
-      write_report(model, report_options, report, report_dir);
+      report_with_progress(*progress, model, report_options, report_dir);
     }
+    progress->finish();
     const nlohmann::json summary = summary_json(model, r);
     if (json) {
       std::cout << summary.dump(2) << "\n";
       return;
     }
-    if (quiet) return;
+    if (progress_flags.quiet) return;
     std::cerr << "texflat: " << in << " -> " << out << "\n"
               << "  faces " << summary["faces"] << ", selected nodes " << summary["selected_nodes"] << ", seam edges "
               << summary["seam_edges"] << ", charts " << summary["charts"] << "\n"
