@@ -61,9 +61,35 @@ texflat_module(pipeline PUBLIC texture PRIVATE nlohmann_json::nlohmann_json Open
 add_executable(texflat pipeline/main.cpp)
 target_link_libraries(texflat PRIVATE pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)
 
+# cmake --install: the four libraries, the command, the headers (seams/ abf/ texture/
+# pipeline/ under include/) and a CMake package with the targets texflat::<module>.
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+set(TEXFLAT_PACKAGE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/texflat")
+foreach(module seams abf texture pipeline)
+  install(DIRECTORY ${module}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${module} FILES_MATCHING PATTERN "*.h")
+endforeach()
+install(TARGETS seams abf texture pipeline EXPORT texflatTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(TARGETS texflat RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(EXPORT texflatTargets NAMESPACE texflat:: DESTINATION ${TEXFLAT_PACKAGE_DIR})
+configure_package_config_file(cmake/texflatConfig.cmake.in "${PROJECT_BINARY_DIR}/texflatConfig.cmake"
+                              INSTALL_DESTINATION ${TEXFLAT_PACKAGE_DIR})
+write_basic_package_version_file("${PROJECT_BINARY_DIR}/texflatConfigVersion.cmake" COMPATIBILITY SameMinorVersion)
+install(FILES "${PROJECT_BINARY_DIR}/texflatConfig.cmake" "${PROJECT_BINARY_DIR}/texflatConfigVersion.cmake"
+              cmake/FindCHOLMOD.cmake DESTINATION ${TEXFLAT_PACKAGE_DIR})
+
 if(TEXFLAT_TESTS)
   enable_testing()
   add_subdirectory(tests)
+  # Installs this build into a temporary prefix, builds examples/flatten_model against it
+  # and checks the numbers it prints. Not in sanitizer builds: the installed libraries
+  # would need the sanitizer runtime in the example's link.
+  if(NOT TEXFLAT_SANITIZE)
+    add_test(NAME install_example
+             COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${PROJECT_BINARY_DIR} -DSOURCE_DIR=${PROJECT_SOURCE_DIR}
+                     -DWORK_DIR=${PROJECT_BINARY_DIR}/install_example -P ${PROJECT_SOURCE_DIR}/tests/install_example.cmake)
+    set_tests_properties(install_example PROPERTIES LABELS install TIMEOUT 600)
+  endif()
 endif()
 if(TEXFLAT_BENCH AND NOT TEXFLAT_SANITIZE)
   find_package(benchmark REQUIRED)

@@ -1,0 +1,53 @@
+// texflat's stages called one by one, as a library: seams, cut, ABF++, length refinement,
+// atlas, metrics. Without an argument it flattens the built-in spiky sphere; with one it
+// loads that model (glTF, OBJ, PLY, OFF) and welds and repairs it first.
+//   flatten_model [MODEL]
+// Prints one "name value" line per number.
+#include <exception>
+#include <iostream>
+
+#include "abf/flatten.h"
+#include "abf/refine_lengths.h"
+#include "abf/uv_metrics.h"
+#include "pipeline/prepare.h"
+#include "seams/compute_seams.h"
+#include "seams/cut_mesh.h"
+#include "seams/shapes.h"
+#include "seams/topology.h"
+#include "texture/load_model.h"
+#include "texture/pack_charts.h"
+
+int main(int argc, char** argv) {
+  try {
+    seams::TriMesh surface;
+    if (argc > 1) {
+      const texture::Model model = texture::load_model(argv[1]);
+      surface = pipeline::prepare_surface(model).surface;  // welded, repaired
+    } else {
+      surface = seams::make_spiky_sphere(3);
+    }
+    const seams::EdgeTopology topology = seams::build_edge_topology(surface.F, surface.num_vertices());
+
+    const seams::SeamResult seams = seams::compute_seams(surface, topology);  // Sheffer 2002
+    const seams::CutMesh cut = seams::cut_mesh(surface, topology, seams.is_seam_edge);
+    const abf::Flattening flat = abf::flatten(cut.mesh);                       // ABF++
+    const abf::RefineResult refined = abf::refine_lengths(cut.mesh, flat.UV);  // Ceres
+    const texture::PackResult atlas = texture::pack_charts(cut.mesh, refined.UV);
+    const abf::UvMetrics m = abf::uv_metrics(cut.mesh, atlas.UV, /*v_up=*/false);
+
+    std::cout << "faces " << surface.num_faces() << "\n"
+              << "selected_nodes " << seams.selected_nodes << "\n"
+              << "seam_edges " << seams.seam_edges << "\n"
+              << "method " << abf::to_string(flat.method_used) << "\n"
+              << "charts " << m.charts << "\n"
+              << "flips " << m.flipped_triangles << "\n"
+              << "angle_distortion_mean " << m.angle_distortion_mean << "\n"
+              << "stretch_l2 " << m.stretch_l2 << "\n"
+              << "utilization " << atlas.utilization << "\n";
+    for (const auto& w : flat.warnings) std::cout << "warning " << w << "\n";
+  } catch (const std::exception& e) {
+    std::cerr << "flatten_model: " << e.what() << "\n";
+    return 1;
+  }
+  return 0;
+}
