@@ -229,18 +229,20 @@ TEST_F(ProgressCli, ForcedBarReachesOneHundredPercentPerStage) {
 }
 
 TEST_F(ProgressCli, BatchPrintsOneLinePerAsset) {
-  fs::copy_file(path("spiky.glb"), path("second.glb"));
-  const Captured batch = run_texflat("batch " + path("spiky.glb") + " " + path("second.glb") + " " + path("missing.glb") +
+  // Small models (80 faces): the 2048-texel bake of each asset is most of the time.
+  ASSERT_EQ(run_texflat("sample " + path("small.glb") + " --subdivisions 1", dir_).code, 0);
+  fs::copy_file(path("small.glb"), path("second.glb"));
+  const Captured batch = run_texflat("batch " + path("small.glb") + " " + path("second.glb") + " " + path("missing.glb") +
                                          " -o " + path("out") + " --no-refine --progress always",
                                      dir_);
   EXPECT_EQ(batch.code, 2);  // one input failed
   EXPECT_EQ(count(batch.err, "\n"), 3) << batch.err;
-  EXPECT_NE(batch.err.find("] spiky.glb done"), std::string::npos) << batch.err;
+  EXPECT_NE(batch.err.find("] small.glb done in "), std::string::npos) << batch.err;
   EXPECT_NE(batch.err.find("] second.glb done"), std::string::npos) << batch.err;
   EXPECT_NE(batch.err.find("] missing.glb failed"), std::string::npos) << batch.err;
   EXPECT_NE(batch.err.find("[3/3]"), std::string::npos) << batch.err;
 
-  const Captured quiet = run_texflat("batch " + path("spiky.glb") + " -o " + path("out") + " --force", dir_);
+  const Captured quiet = run_texflat("batch " + path("small.glb") + " -o " + path("out") + " --force", dir_);
   EXPECT_EQ(quiet.code, 0);
   EXPECT_EQ(quiet.err, "");
 }
