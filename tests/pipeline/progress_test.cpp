@@ -192,6 +192,12 @@ class ProgressCli : public ::testing::Test {
   fs::path dir_;
 };
 
+// "flatten    [########################] 100%": a stage's finished line, without its time.
+std::string done_line(const std::string& stage) {
+  const std::string line = progress_line(stage, 1.0, 0.0);
+  return line.substr(0, line.find("100%") + 4);
+}
+
 bool has_bar(const std::string& err) { return err.find('\r') != std::string::npos || err.find("%") != std::string::npos; }
 
 TEST_F(ProgressCli, NoBarWhenStderrIsAFile) {
@@ -205,15 +211,25 @@ TEST_F(ProgressCli, NoBarWhenStderrIsAFile) {
   EXPECT_EQ(flat.err, "");
 }
 
+TEST_F(ProgressCli, AutoDrawsOnATerminal) {
+  // util-linux `script` runs the command on a pseudo-terminal and copies what it shows.
+  if (std::system("command -v script > /dev/null 2>&1") != 0) GTEST_SKIP() << "no `script` to make a terminal";
+  const fs::path log = dir_ / "terminal.txt";
+  const std::string command = std::string(TEXFLAT_BINARY) + " flatten " + path("spiky.glb") + " -o " + path("t.glb");
+  ASSERT_EQ(std::system(("script -qec '" + command + "' /dev/null > " + log.string()).c_str()), 0);
+  std::ifstream in(log);
+  std::stringstream text;
+  text << in.rdbuf();
+  for (const char* stage : {"load", "prepare", "seams", "flatten", "write"})
+    EXPECT_EQ(count(text.str(), done_line(stage)), 1) << stage << "\n" << text.str();
+}
+
 TEST_F(ProgressCli, ForcedBarReachesOneHundredPercentPerStage) {
   const Captured flat =
       run_texflat("flatten " + path("spiky.glb") + " -o " + path("f.glb") + " --progress always --refine", dir_);
   ASSERT_EQ(flat.code, 0) << flat.err;
-  for (const char* stage : {"load", "prepare", "seams", "flatten", "refine", "write"}) {
-    const std::string done = std::string(stage) + std::string(10 - std::string(stage).size(), ' ') +
-                             " [########################] 100%";
-    EXPECT_EQ(count(flat.err, done), 1) << stage << "\n" << flat.err;
-  }
+  for (const char* stage : {"load", "prepare", "seams", "flatten", "refine", "write"})
+    EXPECT_EQ(count(flat.err, done_line(stage)), 1) << stage << "\n" << flat.err;
 
   const Captured run = run_texflat(path("spiky.glb") + " -o " + path("a.glb") + " --resolution 256 --progress=always", dir_);
   ASSERT_EQ(run.code, 0) << run.err;
