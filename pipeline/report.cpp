@@ -191,11 +191,11 @@ void write_report(const texture::Model& model, const ReportOptions& options, Rep
       add(tag + "_uv.png", render_uv_layout(r.layout.F, r.layout.uv, options.picture_size), "Flat parameterization");
       add(tag + "_textured.png", render_textured(r.layout_mesh, r.layout.uv, r.base_color, view),
           "Checker baked through the surface, seen on the model");
-      const Eigen::MatrixXf colors = stretch_colors(r.cut.cut.mesh, r.packing.UV, r.metrics.uv_scale);
+      const Eigen::MatrixXf colors = stretch_colors(r.atlas_cut.mesh, r.packing.UV, r.metrics.uv_scale);
       RenderOptions heat = view;
-      heat.camera = frame_model(r.cut.cut.mesh);
+      heat.camera = frame_model(r.atlas_cut.mesh);
       heat.shading = Shading::kFlat;
-      add(tag + "_stretch.png", render_shaded(r.cut.cut.mesh, heat, &colors), "L2 stretch per face: blue 1, red 2 or more");
+      add(tag + "_stretch.png", render_shaded(r.atlas_cut.mesh, heat, &colors), "L2 stretch per face: blue 1, red 2 or more");
     }
   }
   report.pictures.clear();

@@ -142,9 +142,10 @@ RunResult run(const texture::Model& model, const RunOptions& options) {
 
   clock.start("pack");
   r.packing = texture::pack_charts(r.cut.cut.mesh, uv, options.pack);
-  r.layout = uv_layout(model, r.prepared, r.cut.cut, r.packing.UV);
+  r.atlas_cut = atlas_cut(r.cut.cut, r.packing);
+  r.layout = uv_layout(model, r.prepared, r.atlas_cut, r.packing.UV);
   r.layout_mesh = mesh_of_layout(model, r.layout);
-  r.metrics = abf::uv_metrics(r.cut.cut.mesh, r.packing.UV, /*v_up=*/false);
+  r.metrics = abf::uv_metrics(r.atlas_cut.mesh, r.packing.UV, /*v_up=*/false);
   if (r.metrics.flipped_triangles > 0)
     r.warnings.push_back(std::to_string(r.metrics.flipped_triangles) + " flipped triangles in the atlas");
 

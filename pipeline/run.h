@@ -56,6 +56,7 @@ struct RunResult {
   int flatten_rounds = 0;            // cut + flatten passes
   std::optional<abf::RefineResult> refinement;
   texture::PackResult packing;
+  seams::CutMesh atlas_cut;          // cut.cut with the packer's splits; packing.UV is per vertex of it
   texture::UvLayout layout;          // what write_gltf writes: model vertices split along seams
   seams::TriMesh layout_mesh;        // the layout as a mesh (positions of its source vertices)
   texture::Image base_color;         // baked baseColor (empty for BakeMode::none)

@@ -42,6 +42,28 @@ texture::UvLayout uv_layout(const texture::Model& model, const PreparedSurface& 
   return layout;
 }
 
+seams::CutMesh atlas_cut(const seams::CutMesh& cut, const texture::PackResult& packing) {
+  const Eigen::VectorXi& from = packing.to_input_vertex;
+  if (from.size() == cut.mesh.num_vertices()) return cut;
+  auto rows = [&](const Eigen::MatrixXd& M) {
+    if (M.rows() != cut.mesh.num_vertices()) return M;
+    Eigen::MatrixXd out(from.size(), M.cols());
+    for (Eigen::Index i = 0; i < from.size(); ++i) out.row(i) = M.row(from(i));
+    return out;
+  };
+  seams::CutMesh out;
+  out.mesh.V = rows(cut.mesh.V);
+  out.mesh.N = rows(cut.mesh.N);
+  for (const Eigen::MatrixXd& uv : cut.mesh.UV) out.mesh.UV.push_back(rows(uv));
+  out.mesh.C = rows(cut.mesh.C);
+  out.mesh.F = packing.F;
+  out.mesh.face_primitive = cut.mesh.face_primitive;
+  out.to_original_vertex.resize(from.size());
+  for (Eigen::Index i = 0; i < from.size(); ++i) out.to_original_vertex(i) = cut.to_original_vertex(from(i));
+  out.split_vertices = cut.split_vertices + static_cast<int>(from.size() - cut.mesh.num_vertices());
+  return out;
+}
+
 Eigen::MatrixXd unit_square_uv(const Eigen::MatrixXd& math_uv) {
   Eigen::MatrixXd out(math_uv.rows(), 2);
   if (math_uv.rows() == 0) return out;

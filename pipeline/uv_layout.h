@@ -6,6 +6,7 @@
 
 #include "pipeline/prepare.h"
 #include "seams/cut_mesh.h"
+#include "texture/pack_charts.h"
 #include "texture/write_gltf.h"
 
 namespace pipeline {
@@ -14,6 +15,11 @@ namespace pipeline {
 // surface's faces in order (seams::cut_mesh keeps them).
 texture::UvLayout uv_layout(const texture::Model& model, const PreparedSurface& prepared,
                             const seams::CutMesh& cut, const Eigen::MatrixXd& UV);
+
+// The cut mesh with the atlas packer's splits (texture::PackResult::F / to_input_vertex):
+// vertices copied with their attributes, faces renumbered, to_original_vertex composed, so that
+// packing.UV is per vertex of the result. Returns `cut` unchanged when nothing was split.
+seams::CutMesh atlas_cut(const seams::CutMesh& cut, const texture::PackResult& packing);
 
 // Charts laid side by side (abf::flatten's math-convention layout) mapped into [0,1]^2 in
 // glTF convention (v down) by one uniform scale, so nothing is mirrored or distorted.

@@ -12,87 +12,13 @@
 #include "seams/geometry.h"
 #include "seams/mesh.h"
 #include "seams/shapes.h"
+#include "texture/chart_fixtures.h"
 #include "texture/rasterize.h"
 
 namespace {
 
-// A planar grid chart in 3D: nx x ny cells of size h, cells with drop(i, j) removed, placed in
-// the plane z = z0 and rotated by a random rotation in 3D. Its input UV is the in-plane
-// coordinate (isometric), rotated by `uv_angle` and scaled by `uv_scale` (which the packer must
-// normalize away), appended to mesh / UV.
-template <class Drop>
-void append_grid_chart(seams::TriMesh& mesh, Eigen::MatrixXd& UV, int nx, int ny, double h,
-                       double uv_angle, double uv_scale, std::mt19937& rng, Drop drop) {
-  std::uniform_real_distribution<double> U(-1.0, 1.0);
-  const Eigen::Matrix3d R =
-      Eigen::Quaterniond(U(rng), U(rng), U(rng), U(rng)).normalized().toRotationMatrix();
-  const Eigen::Vector3d t(10 * U(rng), 10 * U(rng), 10 * U(rng));
-  const Eigen::Rotation2Dd ruv(uv_angle);
-  const int base = mesh.num_vertices();
-  const int nv = (nx + 1) * (ny + 1);
-  Eigen::MatrixXd V(base + nv, 3);
-  V.topRows(base) = mesh.V;
-  Eigen::MatrixXd UV2(base + nv, 2);
-  UV2.topRows(base) = UV;
-  for (int j = 0; j <= ny; ++j) {
-    for (int i = 0; i <= nx; ++i) {
-      const Eigen::Vector2d q(i * h, j * h);
-      V.row(base + j * (nx + 1) + i) = (R * Eigen::Vector3d(q.x(), q.y(), 0.0) + t).transpose();
-      UV2.row(base + j * (nx + 1) + i) = (uv_scale * (ruv * q)).transpose();
-    }
-  }
-  std::vector<Eigen::Vector3i> faces;
-  for (int j = 0; j < ny; ++j) {
-    for (int i = 0; i < nx; ++i) {
-      if (drop(i, j)) continue;
-      const int a = base + j * (nx + 1) + i, b = a + 1, c = a + nx + 1, d = c + 1;
-      faces.emplace_back(a, b, d);
-      faces.emplace_back(a, d, c);
-    }
-  }
-  Eigen::MatrixXi F(mesh.num_faces() + static_cast<int>(faces.size()), 3);
-  F.topRows(mesh.num_faces()) = mesh.F;
-  for (size_t k = 0; k < faces.size(); ++k) F.row(mesh.num_faces() + k) = faces[k].transpose();
-  // Unused vertices (of dropped cells) are allowed; they keep UV 0.
-  mesh.V = V;
-  mesh.F = F;
-  UV = UV2;
-}
-
-// Many random charts: rectangles of random aspect, L shapes, rings (with a hole), diagonal
-// strips; random UV rotation and scale.
-void random_charts(int count, unsigned seed, seams::TriMesh& mesh, Eigen::MatrixXd& UV) {
-  std::mt19937 rng(seed);
-  mesh = seams::TriMesh();
-  mesh.V.resize(0, 3);
-  mesh.F.resize(0, 3);
-  UV.resize(0, 2);
-  std::uniform_int_distribution<int> size(1, 12), kind(0, 3);
-  std::uniform_real_distribution<double> angle(0.0, 2 * seams::kPi), logscale(-2.0, 2.0),
-      cell(0.05, 0.3);
-  for (int c = 0; c < count; ++c) {
-    const int nx = size(rng), ny = size(rng), k = kind(rng);
-    const double a = angle(rng), s = std::exp(logscale(rng)), h = cell(rng);
-    switch (k) {
-      case 0:
-        append_grid_chart(mesh, UV, nx, ny, h, a, s, rng, [](int, int) { return false; });
-        break;
-      case 1:  // L shape
-        append_grid_chart(mesh, UV, nx + 2, ny + 2, h, a, s, rng,
-                          [&](int i, int j) { return i > (nx + 2) / 2 && j > (ny + 2) / 2; });
-        break;
-      case 2:  // frame with a hole
-        append_grid_chart(mesh, UV, nx + 3, ny + 3, h, a, s, rng, [&](int i, int j) {
-          return i > 0 && j > 0 && i < nx + 2 && j < ny + 2;
-        });
-        break;
-      default:  // staircase strip
-        append_grid_chart(mesh, UV, nx + 4, nx + 4, h, a, s, rng,
-                          [&](int i, int j) { return std::abs(i - j) > 1; });
-        break;
-    }
-  }
-}
+using texture_test::append_grid_chart;
+using texture_test::random_charts;
 
 // The charts of a cut grid: a 40 x 40 grid split into Voronoi pieces around random seeds,
 // every piece with its own copy of its vertices (a cut mesh); UV = planar (x, y).
@@ -142,11 +68,11 @@ void voronoi_pieces(int pieces, unsigned seed, seams::TriMesh& cut, Eigen::Matri
 }
 
 // Texel chart map of the packed UVs (texel centres, -1 empty).
-Eigen::VectorXi chart_map(const seams::TriMesh& mesh, const texture::PackResult& pack, int res,
+Eigen::VectorXi chart_map(const texture::PackResult& pack, int res,
                           long long* overlapping) {
   texture::RasterOptions ro;
   ro.width = ro.height = res;
-  const texture::RasterResult r = texture::rasterize(mesh.F, pack.UV, ro);
+  const texture::RasterResult r = texture::rasterize(pack.F, pack.UV, ro);
   *overlapping = r.overlapping_texels;
   Eigen::VectorXi map = r.face;
   for (Eigen::Index i = 0; i < map.size(); ++i) map[i] = map[i] >= 0 ? pack.face_chart[map[i]] : -1;
@@ -174,10 +100,36 @@ int min_chart_gap(const Eigen::VectorXi& map, int res, int cap) {
   return best;
 }
 
-void expect_valid_pack(const seams::TriMesh& mesh, const Eigen::MatrixXd& UV_in,
-                       const texture::PackResult& pack, const texture::PackOptions& opt) {
-  ASSERT_EQ(pack.UV.rows(), mesh.num_vertices());
+// The packed mesh: input vertices copied where splitting duplicated them (pack.F,
+// pack.to_input_vertex); the input UV carried along.
+void packed_mesh(const seams::TriMesh& in, const Eigen::MatrixXd& UV_in, const texture::PackResult& pack,
+                 seams::TriMesh& mesh, Eigen::MatrixXd& UV) {
+  const int n = static_cast<int>(pack.to_input_vertex.size());
+  mesh.V.resize(n, 3);
+  UV.resize(n, 2);
+  for (int i = 0; i < n; ++i) {
+    mesh.V.row(i) = in.V.row(pack.to_input_vertex(i));
+    UV.row(i) = UV_in.row(pack.to_input_vertex(i));
+  }
+  mesh.F = pack.F;
+}
+
+// isometric: the input UV has the 3D edge lengths up to a per-chart scale (then one texel
+// density is checked edge by edge).
+void expect_valid_pack(const seams::TriMesh& input, const Eigen::MatrixXd& input_UV,
+                       const texture::PackResult& pack, const texture::PackOptions& opt, bool isometric = true) {
   ASSERT_FALSE(pack.cancelled);
+  ASSERT_EQ(pack.UV.rows(), pack.to_input_vertex.size());
+  ASSERT_GE(pack.UV.rows(), input.num_vertices());
+  ASSERT_EQ(pack.F.rows(), input.num_faces());
+  for (int v = 0; v < input.num_vertices(); ++v) ASSERT_EQ(pack.to_input_vertex(v), v);
+  // Every face keeps its corners' input vertices.
+  for (int f = 0; f < input.num_faces(); ++f) {
+    for (int k = 0; k < 3; ++k) ASSERT_EQ(pack.to_input_vertex(pack.F(f, k)), input.F(f, k));
+  }
+  seams::TriMesh mesh;
+  Eigen::MatrixXd UV_in;
+  packed_mesh(input, input_UV, pack, mesh, UV_in);
   const double margin = ((opt.padding + 1) / 2) / double(opt.resolution);
   std::vector<bool> used(mesh.num_vertices(), false);
   for (int f = 0; f < mesh.num_faces(); ++f) {
@@ -212,9 +164,11 @@ void expect_valid_pack(const seams::TriMesh& mesh, const Eigen::MatrixXd& UV_in,
       worst = std::max(worst, std::abs(luv / l3 / pack.texel_density - 1.0));
     }
   }
-  EXPECT_LT(worst, 1e-9);
+  if (isometric) {
+    EXPECT_LT(worst, 1e-9);
+  }
   long long overlapping = 0;
-  const Eigen::VectorXi map = chart_map(mesh, pack, opt.resolution, &overlapping);
+  const Eigen::VectorXi map = chart_map(pack, opt.resolution, &overlapping);
   EXPECT_EQ(overlapping, 0);
   EXPECT_GE(min_chart_gap(map, opt.resolution, opt.padding), opt.padding);
   // Utilization two ways: the reported UV area and the covered texel fraction.
@@ -235,7 +189,7 @@ TEST(PackCharts, RandomChartsFitWithoutOverlapAndWithPadding) {
   opt.resolution = 1024;
   opt.padding = 4;
   const texture::PackResult pack = texture::pack_charts(mesh, UV, opt);
-  EXPECT_EQ(pack.charts, 40);
+  EXPECT_EQ(pack.charts, 40 + pack.neck_pieces);
   expect_valid_pack(mesh, UV, pack, opt);
   EXPECT_GE(pack.utilization, 0.7);
   std::printf("40 random charts, 1024, padding 4: utilization %.3f, %d packings\n",
@@ -250,7 +204,7 @@ TEST(PackCharts, ManySmallChartsFitWithoutOverlapAndWithPadding) {
   opt.resolution = 512;
   opt.padding = 3;
   const texture::PackResult pack = texture::pack_charts(mesh, UV, opt);
-  EXPECT_EQ(pack.charts, 120);
+  EXPECT_EQ(pack.charts, 120 + pack.neck_pieces);
   expect_valid_pack(mesh, UV, pack, opt);
   EXPECT_GE(pack.utilization, 0.62);
   std::printf("120 random charts, 512, padding 3: utilization %.3f\n", pack.utilization);
@@ -264,7 +218,7 @@ TEST(PackCharts, VoronoiPiecesOfACutGrid) {
   opt.resolution = 1024;
   opt.padding = 4;
   const texture::PackResult pack = texture::pack_charts(mesh, UV, opt);
-  EXPECT_EQ(pack.charts, 30);
+  EXPECT_EQ(pack.charts, 30 + pack.neck_pieces);
   expect_valid_pack(mesh, UV, pack, opt);
   EXPECT_GE(pack.utilization, 0.63);
   std::printf("30 Voronoi pieces, 1024, padding 4: utilization %.3f\n", pack.utilization);
@@ -287,16 +241,13 @@ TEST(PackCharts, DeterministicByteForByte) {
 TEST(PackCharts, MathToGltfFlipGivesNegativeAreaForCcwFaces) {
   // One triangle, ccw in math convention; no rotation: the packed chart is the input
   // translated and scaled, with v flipped (v_gltf = c - s * v_math).
-  seams::TriMesh mesh;
-  mesh.V.resize(3, 3);
-  mesh.V << 0, 0, 0, 1, 0, 0, 0, 1, 0;
-  mesh.F.resize(1, 3);
-  mesh.F << 0, 1, 2;
+  const seams::TriMesh mesh = texture_test::one_triangle();
   Eigen::MatrixXd UV = mesh.V.leftCols(2);
   texture::PackOptions opt;
   opt.resolution = 64;
   opt.padding = 2;
   opt.allow_rotation = false;
+  opt.max_splits = 0;
   const texture::PackResult pack = texture::pack_charts(mesh, UV, opt);
   const double s = pack.texel_density / opt.resolution;
   EXPECT_LT(seams::signed_area_2d(pack.UV.row(0).transpose(), pack.UV.row(1).transpose(),
@@ -326,6 +277,7 @@ TEST(PackCharts, RotationAlignsADiagonalSquare) {
   texture::PackOptions opt;
   opt.resolution = 256;
   opt.padding = 2;
+  opt.max_splits = 0;  // one chart: rotation alone
   const texture::PackResult rotated = texture::pack_charts(mesh, UV, opt);
   opt.allow_rotation = false;
   const texture::PackResult fixed = texture::pack_charts(mesh, UV, opt);
@@ -410,6 +362,88 @@ TEST(PackCharts, ProgressCanCancel) {
   EXPECT_TRUE(pack.cancelled);
   EXPECT_EQ(pack.UV.rows(), 0);
   EXPECT_EQ(calls, 2);
+}
+
+}  // namespace
+
+namespace {
+
+// A strip 48 x 3 cells (one chart far from square): alone it fills a square atlas by 1/16
+// (lying flat) to 0.11 (on the diagonal).
+void long_strip(seams::TriMesh& mesh, Eigen::MatrixXd& UV, double h) {
+  std::mt19937 rng(21);
+  mesh = seams::TriMesh();
+  mesh.V.resize(0, 3);
+  mesh.F.resize(0, 3);
+  UV.resize(0, 2);
+  append_grid_chart(mesh, UV, 48, 3, h, 0.2, 1.0, rng, [](int, int) { return false; });
+}
+
+texture::PackOptions options_at(int resolution, int max_splits) {
+  texture::PackOptions opt;
+  opt.resolution = resolution;
+  opt.max_splits = max_splits;
+  return opt;
+}
+
+TEST(PackCharts, NeckCutsRaiseUtilizationAndAreReported) {
+  seams::TriMesh mesh;
+  Eigen::MatrixXd UV;
+  const double h = 0.05;
+  long_strip(mesh, UV, h);
+  texture::PackOptions opt = options_at(512, 0);
+  const texture::PackResult one = texture::pack_charts(mesh, UV, opt);
+  EXPECT_EQ(one.charts, 1);
+  EXPECT_EQ(one.neck_pieces, 0);
+  EXPECT_EQ(one.added_seam_length, 0.0);
+  EXPECT_EQ(one.UV.rows(), mesh.num_vertices());
+  EXPECT_LT(one.utilization, 0.12);  // 1/16 lying flat, 0.109 along the diagonal
+  opt.max_splits = 12;
+  const texture::PackResult cut = texture::pack_charts(mesh, UV, opt);
+  expect_valid_pack(mesh, UV, cut, opt);
+  EXPECT_GT(cut.charts, 1);
+  EXPECT_EQ(cut.charts, 1 + cut.neck_pieces);
+  EXPECT_GT(cut.utilization, 3 * one.utilization);
+  // Every cut crosses the strip along a grid line: 3 edges of length h each, and one copy of
+  // each of the 4 vertices on it.
+  EXPECT_NEAR(cut.added_seam_length, 3 * h * cut.neck_pieces, 1e-9);
+  EXPECT_EQ(cut.UV.rows(), mesh.num_vertices() + 4 * cut.neck_pieces);
+  std::printf("48 x 3 strip, 512: utilization %.3f alone, %.3f in %d pieces\n", one.utilization,
+              cut.utilization, cut.charts);
+}
+
+TEST(PackCharts, SelfOverlappingChartIsSplitBeforePacking) {
+  seams::TriMesh mesh;
+  Eigen::MatrixXd UV;
+  texture_test::spiral_strip(120, 1.5, mesh, UV);
+  texture::PackOptions opt = options_at(512, 0);
+  const texture::PackResult pack = texture::pack_charts(mesh, UV, opt);
+  EXPECT_EQ(pack.overlap_pieces, 1);
+  EXPECT_EQ(pack.charts, 2);
+  expect_valid_pack(mesh, UV, pack, opt, /*isometric=*/false);  // includes: no texel covered twice
+  // Only the three vertices across the strip where the pieces meet are copied.
+  EXPECT_EQ(pack.UV.rows(), mesh.num_vertices() + 3);
+  opt.split_overlapping = false;
+  const texture::PackResult kept = texture::pack_charts(mesh, UV, opt);
+  EXPECT_EQ(kept.charts, 1);
+  long long overlapping = 0;
+  chart_map(kept, opt.resolution, &overlapping);
+  EXPECT_GT(overlapping, 100);
+}
+
+TEST(PackCharts, DeterministicWithSplits) {
+  seams::TriMesh mesh;
+  Eigen::MatrixXd UV;
+  long_strip(mesh, UV, 0.05);
+  texture::PackOptions opt;
+  opt.resolution = 256;
+  const texture::PackResult a = texture::pack_charts(mesh, UV, opt);
+  const texture::PackResult b = texture::pack_charts(mesh, UV, opt);
+  ASSERT_GT(a.charts, 1);
+  ASSERT_EQ(a.UV.size(), b.UV.size());
+  EXPECT_EQ(std::memcmp(a.UV.data(), b.UV.data(), sizeof(double) * a.UV.size()), 0);
+  EXPECT_EQ(a.F, b.F);
+  EXPECT_EQ(a.to_input_vertex, b.to_input_vertex);
 }
 
 }  // namespace

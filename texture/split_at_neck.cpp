@@ -1,0 +1,150 @@
+#include "texture/split_at_neck.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <tuple>
+
+#include "seams/errors.h"
+#include "seams/geometry.h"
+
+namespace texture {
+
+NeckSplitResult split_at_neck(const seams::TriMesh& mesh, const Eigen::MatrixXd& UV,
+                              const std::vector<int>& faces, const NeckSplitOptions& options) {
+  if (!(options.min_piece_area > 0.0 && options.min_piece_area <= 0.5)) {
+    throw seams::InvalidInput("split_at_neck: min_piece_area = " + std::to_string(options.min_piece_area) +
+                              ", expected in (0, 0.5]");
+  }
+  if (options.directions < 1) {
+    throw seams::InvalidInput("split_at_neck: directions = " + std::to_string(options.directions) +
+                              ", expected >= 1");
+  }
+  NeckSplitResult result;
+  const int n = static_cast<int>(faces.size());
+  std::vector<Eigen::Vector2d> centroid(n);
+  std::vector<double> area(n);
+  std::vector<std::tuple<int, int, int>> edges;  // (lower vertex, upper vertex, local face)
+  std::vector<std::pair<int, int>> vertex_face;  // (vertex, local face)
+  double total = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const int f = faces[i];
+    if (f < 0 || f >= mesh.num_faces()) {
+      throw seams::InvalidInput("split_at_neck: face " + std::to_string(f) + " out of range");
+    }
+    std::array<Eigen::Vector2d, 3> p;
+    for (int k = 0; k < 3; ++k) {
+      const int v = mesh.F(f, k), w = mesh.F(f, (k + 1) % 3);
+      if (v < 0 || v >= UV.rows() || v >= mesh.num_vertices()) {
+        throw seams::InvalidInput("split_at_neck: face " + std::to_string(f) + " has vertex " +
+                                  std::to_string(v) + " out of range");
+      }
+      p[k] = UV.row(v).transpose();
+      edges.emplace_back(std::min(v, w), std::max(v, w), i);
+      vertex_face.emplace_back(v, i);
+    }
+    centroid[i] = (p[0] + p[1] + p[2]) / 3.0;
+    area[i] = std::abs(seams::signed_area_2d(p[0], p[1], p[2]));
+    total += area[i];
+  }
+  if (n < 2 || !(total > 0.0)) return result;
+  std::sort(edges.begin(), edges.end());
+  struct Interior {
+    int a, b;
+    double length;
+  };
+  std::vector<Interior> interior;
+  for (size_t e = 0; e + 1 < edges.size(); ++e) {
+    const auto& [u, v, i] = edges[e];
+    const auto& [u2, v2, j] = edges[e + 1];
+    if (u != u2 || v != v2) continue;
+    interior.push_back({i, j, (mesh.V.row(u) - mesh.V.row(v)).norm()});
+    ++e;
+  }
+
+  // Principal axis of the area-weighted centroids.
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (int i = 0; i < n; ++i) mean += area[i] * centroid[i];
+  mean /= total;
+  double sxx = 0.0, syy = 0.0, sxy = 0.0;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2d d = centroid[i] - mean;
+    sxx += area[i] * d.x() * d.x(), syy += area[i] * d.y() * d.y(), sxy += area[i] * d.x() * d.y();
+  }
+  const double axis = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
+
+  double best_cut = std::numeric_limits<double>::infinity();
+  std::vector<int> best_rank;
+  int best_p = -1;
+  std::vector<int> order(n), rank(n);
+  std::vector<double> t(n), diff(n);
+  for (int k = 0; k < options.directions; ++k) {
+    const double theta = axis + k * seams::kPi / options.directions;
+    const Eigen::Vector2d d(std::cos(theta), std::sin(theta));
+    for (int i = 0; i < n; ++i) t[i] = centroid[i].dot(d);
+    std::iota(order.begin(), order.end(), 0);
+    std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return t[a] < t[b]; });
+    for (int r = 0; r < n; ++r) rank[order[r]] = r;
+    // The edge between ranks r1 < r2 is cut by every position p in [r1, r2).
+    std::fill(diff.begin(), diff.end(), 0.0);
+    for (const Interior& e : interior) {
+      const int r1 = std::min(rank[e.a], rank[e.b]), r2 = std::max(rank[e.a], rank[e.b]);
+      diff[r1] += e.length;
+      diff[r2] -= e.length;
+    }
+    double cut = 0.0, left = 0.0;
+    for (int p = 0; p + 1 < n; ++p) {
+      cut += diff[p];
+      left += area[order[p]];
+      if (left < options.min_piece_area * total || total - left < options.min_piece_area * total) continue;
+      if (cut < best_cut * (1.0 - 1e-12)) {
+        best_cut = cut;
+        best_p = p;
+        best_rank = rank;
+      }
+    }
+  }
+  if (best_p < 0) return result;
+  result.cut_length = best_cut;
+
+  // Vertex-connected components of each side.
+  std::vector<int> parent(n);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  auto side = [&](int i) { return best_rank[i] <= best_p ? 0 : 1; };
+  std::sort(vertex_face.begin(), vertex_face.end());
+  for (size_t a = 0; a < vertex_face.size();) {
+    size_t b = a;
+    int last[2] = {-1, -1};
+    for (; b < vertex_face.size() && vertex_face[b].first == vertex_face[a].first; ++b) {
+      const int i = vertex_face[b].second, s = side(i);
+      if (last[s] >= 0) {
+        const int x = find(last[s]), y = find(i);
+        if (x != y) parent[std::max(x, y)] = std::min(x, y);
+      }
+      last[s] = i;
+    }
+    a = b;
+  }
+  std::vector<int> piece_of_root(n, -1);
+  std::vector<std::pair<int, int>> by_face(n);  // (face id, local) to emit pieces in face order
+  for (int i = 0; i < n; ++i) by_face[i] = {faces[i], i};
+  std::sort(by_face.begin(), by_face.end());
+  for (const auto& [f, i] : by_face) {
+    const int root = find(i);
+    if (piece_of_root[root] < 0) {
+      piece_of_root[root] = static_cast<int>(result.pieces.size());
+      result.pieces.emplace_back();
+    }
+    result.pieces[piece_of_root[root]].push_back(f);
+  }
+  return result;
+}
+
+}  // namespace texture
