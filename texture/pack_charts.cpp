@@ -135,8 +135,10 @@ std::vector<int> corner_copies(const Eigen::MatrixXi& F, int vertices, bool fans
   return copy;
 }
 
+// trace_boundary: the chart's triangles do not overlap (split_overlapping ran), so its
+// footprint may be traced from its boundary.
 Chart make_chart(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, std::vector<int> faces,
-                 bool rotate, std::vector<int>& local) {
+                 bool rotate, bool trace_boundary, std::vector<int>& local) {
   Chart ch;
   ch.faces = std::move(faces);
   ch.place.F.resize(static_cast<Eigen::Index>(ch.faces.size()), 3);
@@ -157,6 +159,25 @@ Chart make_chart(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, std:
                                               UV.row(cut_mesh.F(f, 2)).transpose()));
   }
   for (int v : ch.vertices) local[v] = -1;
+  if (trace_boundary) {
+    std::vector<std::pair<int, int>> edges;  // (lower, upper) local vertex per face edge
+    for (int f = 0; f < ch.place.F.rows(); ++f) {
+      for (int k = 0; k < 3; ++k) {
+        const int a = ch.place.F(f, k), b = ch.place.F(f, (k + 1) % 3);
+        edges.emplace_back(std::min(a, b), std::max(a, b));
+      }
+    }
+    std::sort(edges.begin(), edges.end());
+    std::vector<std::pair<int, int>> odd;
+    for (size_t e = 0; e < edges.size();) {
+      size_t end = e;
+      while (end < edges.size() && edges[end] == edges[e]) ++end;
+      if ((end - e) % 2 == 1) odd.push_back(edges[e]);
+      e = end;
+    }
+    ch.place.boundary.resize(static_cast<Eigen::Index>(odd.size()), 2);
+    for (size_t e = 0; e < odd.size(); ++e) ch.place.boundary.row(e) << odd[e].first, odd[e].second;
+  }
   // One texel density for all charts: each chart's UV area becomes its 3D area. A chart
   // without UV or 3D area keeps its UV scale.
   const double k = (area_uv > 0.0 && area3d > 0.0) ? std::sqrt(area3d / area_uv) : 1.0;
@@ -287,7 +308,7 @@ PackResult pack_charts(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV
     }
     const bool split = pieces.size() > 1;
     for (std::vector<int>& piece : pieces) {
-      charts.push_back(make_chart(cut_mesh, UV, std::move(piece), options.allow_rotation, local));
+      charts.push_back(make_chart(cut_mesh, UV, std::move(piece), options.allow_rotation, options.split_overlapping, local));
       charts.back().piece = split;
     }
   }
@@ -325,7 +346,7 @@ PackResult pack_charts(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV
     }
     std::vector<Chart> pieces;
     for (std::vector<int>& piece : cut.pieces) {
-      pieces.push_back(make_chart(cut_mesh, UV, std::move(piece), options.allow_rotation, local));
+      pieces.push_back(make_chart(cut_mesh, UV, std::move(piece), options.allow_rotation, options.split_overlapping, local));
       pieces.back().piece = true;
     }
     neck_pieces += static_cast<int>(pieces.size()) - 1;

@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <bit>
+#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -39,7 +40,51 @@ constexpr double kCoverEps = 1e-6;
 struct Span {
   int a, b;  // inclusive column range
 };
-using Rows = std::vector<std::vector<Span>>;  // spans per bitmap row
+struct RowSpan {
+  int row, a, b;
+};
+
+// Spans per bitmap row, stored flat (a few allocations per footprint, not one per row): row j
+// holds spans[start[j] .. start[j + 1]), sorted, disjoint and not touching.
+struct Rows {
+  std::vector<int> start;
+  std::vector<Span> spans;
+  struct View {
+    const Span *first, *last;
+    const Span* begin() const { return first; }
+    const Span* end() const { return last; }
+  };
+  View row(int j) const { return {spans.data() + start[j], spans.data() + start[j + 1]}; }
+};
+
+// Rows of h rows from loose spans: bucketed by row (counting sort), each row sorted, and
+// merged where they overlap or touch.
+Rows rows_of(const std::vector<RowSpan>& items, int h) {
+  std::vector<int> offset(h + 1, 0);
+  for (const RowSpan& it : items) ++offset[it.row + 1];
+  for (int j = 0; j < h; ++j) offset[j + 1] += offset[j];
+  std::vector<Span> bucket(items.size());
+  std::vector<int> fill(offset.begin(), offset.end() - 1);
+  for (const RowSpan& it : items) bucket[fill[it.row]++] = {it.a, it.b};
+  Rows rows;
+  rows.start.assign(h + 1, 0);
+  rows.spans.reserve(items.size());
+  for (int j = 0; j < h; ++j) {
+    Span* first = bucket.data() + offset[j];
+    Span* last = bucket.data() + offset[j + 1];
+    std::sort(first, last, [](const Span& x, const Span& y) { return x.a < y.a || (x.a == y.a && x.b < y.b); });
+    const size_t row_start = rows.spans.size();
+    for (const Span* it = first; it != last; ++it) {
+      if (rows.spans.size() > row_start && it->a <= rows.spans.back().b + 1) {
+        rows.spans.back().b = std::max(rows.spans.back().b, it->b);
+      } else {
+        rows.spans.push_back(*it);
+      }
+    }
+    rows.start[j + 1] = static_cast<int>(rows.spans.size());
+  }
+  return rows;
+}
 
 // A chart at one scale and one orientation.
 struct Footprint {
@@ -47,13 +92,13 @@ struct Footprint {
   Rows raw;                 // h rows
   Rows dilated;             // h + 2p rows, columns shifted by p
   std::vector<int> widest;  // per dilated row: its widest span
-  Eigen::Vector2d min_corner{0.0, 0.0};  // subtracted from s * M_r q
+  Eigen::Vector2d min_corner{0.0, 0.0};  // subtracted from scale * rotate(q)
 };
 
 // Adds to rows the cells of [0,w) x [0,h) that triangle abc touches, one span per row (row
 // slabs clipped exactly, widened by kCoverEps).
 void cover_triangle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
-                    int w, int h, Rows& rows) {
+                    int w, int h, std::vector<RowSpan>& rows) {
   const Eigen::Vector2d p[3] = {a, b, c};
   const double ymin = std::min({a.y(), b.y(), c.y()}), ymax = std::max({a.y(), b.y(), c.y()});
   const int j0 = std::max(0, static_cast<int>(std::floor(ymin - kCoverEps)));
@@ -82,22 +127,8 @@ void cover_triangle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Ei
     if (xmin > xmax) continue;
     const int i0 = std::max(0, static_cast<int>(std::floor(xmin - kCoverEps)));
     const int i1 = std::min(w - 1, static_cast<int>(std::floor(xmax + kCoverEps)));
-    rows[j].push_back({i0, i1});
+    rows.push_back({j, i0, i1});
   }
-}
-
-// Sorts a row's spans and merges those that overlap or touch.
-void merge_spans(std::vector<Span>& row) {
-  std::sort(row.begin(), row.end(), [](const Span& x, const Span& y) { return x.a < y.a || (x.a == y.a && x.b < y.b); });
-  size_t k = 0;
-  for (size_t i = 0; i < row.size(); ++i) {
-    if (k > 0 && row[i].a <= row[k - 1].b + 1) {
-      row[k - 1].b = std::max(row[k - 1].b, row[i].b);
-    } else {
-      row[k++] = row[i];
-    }
-  }
-  row.resize(k);
 }
 
 // Footprints are kept as spans, never as dense cell arrays: a large chart at a large scale
@@ -117,24 +148,51 @@ Footprint make_footprint(const PlaceChart& chart, double scale, int o, int orien
   const Eigen::Vector2d ext = hi - lo;
   fp.w = static_cast<int>(std::floor(ext.x() + kCoverEps)) + 1;
   fp.h = static_cast<int>(std::floor(ext.y() + kCoverEps)) + 1;
-  fp.raw.assign(fp.h, {});
-  for (int f = 0; f < chart.F.rows(); ++f) {
-    cover_triangle(pts[chart.F(f, 0)], pts[chart.F(f, 1)], pts[chart.F(f, 2)], fp.w, fp.h, fp.raw);
+  std::vector<RowSpan> items;
+  if (chart.boundary.rows() == 0) {
+    for (int f = 0; f < chart.F.rows(); ++f) {
+      cover_triangle(pts[chart.F(f, 0)], pts[chart.F(f, 1)], pts[chart.F(f, 2)], fp.w, fp.h, items);
+    }
+  } else {
+    // A region without overlaps covers the cells its boundary touches and the cells whose
+    // centre is inside: a cell it meets without touching the boundary lies wholly inside.
+    // Inside is decided on each row's centre line by the even-odd rule.
+    std::vector<std::pair<int, double>> crossings;  // (row, x)
+    for (int e = 0; e < chart.boundary.rows(); ++e) {
+      const Eigen::Vector2d& a = pts[chart.boundary(e, 0)];
+      const Eigen::Vector2d& b = pts[chart.boundary(e, 1)];
+      cover_triangle(a, b, b, fp.w, fp.h, items);
+      if (a.y() == b.y()) continue;
+      const double y0 = std::min(a.y(), b.y()), y1 = std::max(a.y(), b.y());
+      // Rows whose centre j + 1/2 lies in [y0, y1).
+      const int j0 = std::max(0, static_cast<int>(std::ceil(y0 - 0.5)));
+      const int j1 = std::min(fp.h - 1, static_cast<int>(std::ceil(y1 - 0.5)) - 1);
+      for (int j = j0; j <= j1; ++j) {
+        const double yc = j + 0.5;
+        crossings.emplace_back(j, a.x() + (yc - a.y()) * (b.x() - a.x()) / (b.y() - a.y()));
+      }
+    }
+    std::sort(crossings.begin(), crossings.end());
+    for (size_t i = 0; i + 1 < crossings.size(); i += 2) {
+      assert(crossings[i].first == crossings[i + 1].first && "a closed boundary crosses each row evenly");
+      const int i0 = std::clamp(static_cast<int>(std::floor(crossings[i].second)), 0, fp.w - 1);
+      const int i1 = std::clamp(static_cast<int>(std::floor(crossings[i + 1].second)), 0, fp.w - 1);
+      items.push_back({crossings[i].first, i0, i1});
+    }
   }
-  for (std::vector<Span>& row : fp.raw) merge_spans(row);
+  fp.raw = rows_of(items, fp.h);
   // Chebyshev dilation by pad: dilated cell (i, j) covers raw cells i-2p..i, j-2p..j.
   const int hd = fp.h + 2 * pad;
-  fp.dilated.assign(hd, {});
-  for (int j = 0; j < hd; ++j) {
-    std::vector<Span>& row = fp.dilated[j];
-    for (int src = std::max(0, j - 2 * pad); src <= std::min(fp.h - 1, j); ++src) {
-      for (const Span& sp : fp.raw[src]) row.push_back({sp.a, sp.b + 2 * pad});
+  items.clear();
+  for (int src = 0; src < fp.h; ++src) {
+    for (const Span& sp : fp.raw.row(src)) {
+      for (int j = src; j <= src + 2 * pad; ++j) items.push_back({j, sp.a, sp.b + 2 * pad});
     }
-    merge_spans(row);
   }
+  fp.dilated = rows_of(items, hd);
   fp.widest.assign(hd, 0);
   for (int j = 0; j < hd; ++j) {
-    for (const Span& sp : fp.dilated[j]) fp.widest[j] = std::max(fp.widest[j], sp.b - sp.a + 1);
+    for (const Span& sp : fp.dilated.row(j)) fp.widest[j] = std::max(fp.widest[j], sp.b - sp.a + 1);
   }
   return fp;
 }
@@ -210,7 +268,7 @@ bool first_fit(const Bitmap& atlas, const Footprint& fp, int pad, int y_limit, i
     // Quick reject: some footprint row needs a longer free run than its atlas row has.
     bool possible = true;
     for (int rr = 0; rr < hd && possible; ++rr) {
-      const int r = (hint + rr) % hd;
+      const int r = hint + rr < hd ? hint + rr : hint + rr - hd;
       if (atlas.longest_run(y + r) < fp.widest[r]) {
         possible = false;
         hint = r;
@@ -221,8 +279,8 @@ bool first_fit(const Bitmap& atlas, const Footprint& fp, int pad, int y_limit, i
     while (x <= G - wd) {
       int jump = -1;
       for (int rr = 0; rr < hd && jump < 0; ++rr) {
-        const int r = (hint + rr) % hd;
-        for (const Span& s : fp.dilated[r]) {
+        const int r = hint + rr < hd ? hint + rr : hint + rr - hd;
+        for (const Span& s : fp.dilated.row(r)) {
           const int p = atlas.find_set(y + r, x + s.a, x + s.b);
           if (p >= 0) {
             const int q = atlas.find_clear(y + r, p);  // end of the blocking run + 1
@@ -274,7 +332,7 @@ bool pack_at_scale(const std::vector<PlaceChart>& charts, const std::vector<int>
     }
     if (best_o < 0) return false;
     for (int j = 0; j < best_fp.h; ++j) {
-      for (const Span& s : best_fp.raw[j]) atlas.set(best_y + pad + j, best_x + pad + s.a, best_x + pad + s.b);
+      for (const Span& s : best_fp.raw.row(j)) atlas.set(best_y + pad + j, best_x + pad + s.a, best_x + pad + s.b);
       atlas.update_longest_run(best_y + pad + j);
     }
     Placement& pl = placements[c];
@@ -320,37 +378,60 @@ PlaceResult place_charts(const std::vector<PlaceChart>& charts, const PlaceOptio
 
   // Area bound: at s_max the charts alone would fill the atlas.
   const double s_max = total_area > 0.0 ? R / std::sqrt(total_area) : 1.0;
-  std::vector<Placement> placements;
-  double lo = 0.0, hi = s_max;
-  double s = options.initial_scale > 0.0 ? std::min(options.initial_scale, s_max) : 0.8 * s_max;
+  auto fail = [&]() {
+    return seams::InvalidInput("pack_charts: " + std::to_string(charts.size()) + " charts do not fit into " +
+                               std::to_string(R) + "^2 texels with padding " + std::to_string(pad) + " at any scale");
+  };
   int iterations = 0;
-  // Bracket the largest feasible scale, then bisect geometrically.
-  while (true) {
-    if (options.progress && !options.progress(std::min(1.0, iterations / 12.0))) {
+  // Bracket the largest feasible scale from `start` in steps of `step`, then bisect
+  // geometrically until the bracket is `tolerance` wide. Returns 0 when cancelled.
+  auto search = [&](const PlaceOptions& at, double start, double upper, double step, double tolerance,
+                    std::vector<Placement>& best) {
+    std::vector<Placement> placements;
+    double lo = 0.0, hi = upper, s = std::min(start, upper);
+    while (true) {
+      if (options.progress && !options.progress(std::min(1.0, iterations / 12.0))) return 0.0;
+      ++iterations;
+      if (pack_at_scale(charts, order, fine, s, at, placements)) {
+        lo = s;
+        best = placements;
+      } else {
+        hi = s;
+      }
+      if (lo > 0.0 && hi / lo <= 1.0 + tolerance) return lo;
+      if (lo == 0.0) {
+        s /= step;
+        if (s < upper * 1e-6) throw fail();
+      } else if (hi == upper && lo * step < upper) {
+        s = lo * step;
+      } else {
+        s = std::sqrt(lo * hi);
+      }
+    }
+  };
+  double start = options.initial_scale > 0.0 ? std::min(options.initial_scale, s_max) : 0.8 * s_max;
+  double step = 1.25;
+  // A coarse bitmap (at most 512 texels a side) finds the scale roughly and cheaply; the full
+  // resolution then only refines it.
+  const int k = R / 512;
+  if (k >= 2) {
+    PlaceOptions coarse = options;
+    coarse.resolution = R / k;
+    coarse.padding = (pad + k - 1) / k;
+    std::vector<Placement> unused;
+    const double sc = search(coarse, start / k, s_max / k, step, 0.02, unused);
+    if (sc == 0.0) {
       result.cancelled = true;
       return result;
     }
-    ++iterations;
-    if (pack_at_scale(charts, order, fine, s, options, placements)) {
-      lo = s;
-      result.placements = placements;
-    } else {
-      hi = s;
-    }
-    if (lo > 0.0 && hi / lo <= 1.0 + options.scale_tolerance) break;
-    if (lo == 0.0) {
-      s *= 0.7;
-      if (s < s_max * 1e-6) {
-        throw seams::InvalidInput("pack_charts: " + std::to_string(charts.size()) + " charts do not fit into " +
-                                  std::to_string(R) + "^2 texels with padding " + std::to_string(pad) +
-                                  " at any scale");
-      }
-    } else if (hi == s_max && lo == s) {
-      // Feasible so far: grow towards the area bound instead of bisecting a wide bracket.
-      s = std::min(std::sqrt(lo * hi), lo * 1.1);
-    } else {
-      s = std::sqrt(lo * hi);
-    }
+    start = sc * k;
+    step = 1.03;
+  }
+  const double lo = search(options, start, s_max, step, options.scale_tolerance, result.placements);
+  if (lo == 0.0) {
+    result.cancelled = true;
+    result.placements.clear();
+    return result;
   }
   result.iterations = iterations;
   result.scale = lo;

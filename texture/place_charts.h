@@ -12,6 +12,10 @@ struct PlaceChart {
   std::vector<Eigen::Vector2d> q;  // per local vertex: UV at unit texel density (UV area = 3D
                                    // area), math convention (v up), box-aligned
   Eigen::MatrixXi F;               // #faces x 3 local vertex ids
+  Eigen::MatrixXi boundary;        // #B x 2 local vertex pairs: the edges of F used an odd number
+                                   // of times. Only for a chart whose triangles do not overlap
+                                   // (then its footprint is traced from these alone); empty:
+                                   // every triangle is rasterized
 };
 
 struct PlaceOptions {
