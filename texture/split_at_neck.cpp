@@ -23,9 +23,13 @@ NeckSplitResult split_at_neck(const seams::TriMesh& mesh, const Eigen::MatrixXd&
     throw seams::InvalidInput("split_at_neck: directions = " + std::to_string(options.directions) +
                               ", expected >= 1");
   }
+  if (!(options.cut_weight >= 0.0)) {
+    throw seams::InvalidInput("split_at_neck: cut_weight = " + std::to_string(options.cut_weight) + ", expected >= 0");
+  }
   NeckSplitResult result;
   const int n = static_cast<int>(faces.size());
   std::vector<Eigen::Vector2d> centroid(n);
+  std::vector<std::array<Eigen::Vector2d, 3>> corner(n);
   std::vector<double> area(n);
   std::vector<std::tuple<int, int, int>> edges;  // (lower vertex, upper vertex, local face)
   std::vector<std::pair<int, int>> vertex_face;  // (vertex, local face)
@@ -47,6 +51,7 @@ NeckSplitResult split_at_neck(const seams::TriMesh& mesh, const Eigen::MatrixXd&
       vertex_face.emplace_back(v, i);
     }
     centroid[i] = (p[0] + p[1] + p[2]) / 3.0;
+    corner[i] = p;
     area[i] = std::abs(seams::signed_area_2d(p[0], p[1], p[2]));
     total += area[i];
   }
@@ -76,31 +81,56 @@ NeckSplitResult split_at_neck(const seams::TriMesh& mesh, const Eigen::MatrixXd&
   }
   const double axis = 0.5 * std::atan2(2.0 * sxy, sxx - syy);
 
-  double best_cut = std::numeric_limits<double>::infinity();
+  const double unit = std::sqrt(total);
+  double best_score = std::numeric_limits<double>::infinity(), best_cut = 0.0;
   std::vector<int> best_rank;
   int best_p = -1;
   std::vector<int> order(n), rank(n);
   std::vector<double> t(n), diff(n);
+  // Extents of the faces before (prefix) and after (suffix) each position, along d and e.
+  std::vector<Eigen::Vector4d> prefix(n), suffix(n);  // (min t, max t, min s, max s)
+  std::vector<Eigen::Vector4d> extent(n);
+  auto join = [](const Eigen::Vector4d& a, const Eigen::Vector4d& b) {
+    return Eigen::Vector4d(std::min(a[0], b[0]), std::max(a[1], b[1]), std::min(a[2], b[2]), std::max(a[3], b[3]));
+  };
+  auto square = [](const Eigen::Vector4d& x) {
+    const double side = std::max(x[1] - x[0], x[3] - x[2]);
+    return side * side;
+  };
   for (int k = 0; k < options.directions; ++k) {
     const double theta = axis + k * seams::kPi / options.directions;
-    const Eigen::Vector2d d(std::cos(theta), std::sin(theta));
-    for (int i = 0; i < n; ++i) t[i] = centroid[i].dot(d);
+    const Eigen::Vector2d d(std::cos(theta), std::sin(theta)), e(-d.y(), d.x());
+    for (int i = 0; i < n; ++i) {
+      t[i] = centroid[i].dot(d);
+      const double inf = std::numeric_limits<double>::infinity();
+      extent[i] = Eigen::Vector4d(inf, -inf, inf, -inf);
+      for (const Eigen::Vector2d& q : corner[i]) {
+        const double a = q.dot(d), b = q.dot(e);
+        extent[i] = join(extent[i], Eigen::Vector4d(a, a, b, b));
+      }
+    }
     std::iota(order.begin(), order.end(), 0);
     std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return t[a] < t[b]; });
     for (int r = 0; r < n; ++r) rank[order[r]] = r;
+    prefix[0] = extent[order[0]];
+    for (int r = 1; r < n; ++r) prefix[r] = join(prefix[r - 1], extent[order[r]]);
+    suffix[n - 1] = extent[order[n - 1]];
+    for (int r = n - 2; r >= 0; --r) suffix[r] = join(suffix[r + 1], extent[order[r]]);
     // The edge between ranks r1 < r2 is cut by every position p in [r1, r2).
     std::fill(diff.begin(), diff.end(), 0.0);
-    for (const Interior& e : interior) {
-      const int r1 = std::min(rank[e.a], rank[e.b]), r2 = std::max(rank[e.a], rank[e.b]);
-      diff[r1] += e.length;
-      diff[r2] -= e.length;
+    for (const Interior& edge : interior) {
+      const int r1 = std::min(rank[edge.a], rank[edge.b]), r2 = std::max(rank[edge.a], rank[edge.b]);
+      diff[r1] += edge.length;
+      diff[r2] -= edge.length;
     }
     double cut = 0.0, left = 0.0;
     for (int p = 0; p + 1 < n; ++p) {
       cut += diff[p];
       left += area[order[p]];
       if (left < options.min_piece_area * total || total - left < options.min_piece_area * total) continue;
-      if (cut < best_cut * (1.0 - 1e-12)) {
+      const double score = (square(prefix[p]) + square(suffix[p + 1])) / total + options.cut_weight * cut / unit;
+      if (score < best_score * (1.0 - 1e-12)) {
+        best_score = score;
         best_cut = cut;
         best_p = p;
         best_rank = rank;

@@ -15,6 +15,8 @@ struct NeckSplitOptions {
                                 // at least (in (0, 0.5])
   int directions = 8;           // cut directions tried, evenly over 180 degrees starting
                                 // across the chart's principal (longest) axis
+  double cut_weight = 1.0;      // price of the cut's length per sqrt(chart area), against the
+                                // pieces' square boxes per chart area
 };
 
 struct NeckSplitResult {
@@ -26,12 +28,15 @@ struct NeckSplitResult {
 
 // Sweeps a line across the chart in each direction: faces whose UV centroid lies before the
 // line form one side. Among positions where each side keeps at least min_piece_area of the
-// area, the one whose cut (interior edges between the sides) is shortest in 3D wins; ties go
-// to the first direction, then the first position. Each side's vertex-connected components
+// area, the one with the lowest score wins: the squares around the two sides (side = the
+// longer side of each side's box along the sweep) per chart area, plus cut_weight x the cut's
+// 3D length (interior edges between the sides) per sqrt(chart area) — short cuts across
+// narrow necks that leave compact pieces. Ties go to the first direction, then the first
+// position. Each side's vertex-connected components
 // become pieces. Deterministic.
 // mesh: V #V x 3, F #F x 3; UV: #V x 2 (the chart's flattening, any convention); faces: one
 // chart's face ids. Throws seams::InvalidInput for a face or vertex id out of range or
-// min_piece_area outside (0, 0.5] or directions < 1.
+// min_piece_area outside (0, 0.5], directions < 1 or cut_weight < 0.
 NeckSplitResult split_at_neck(const seams::TriMesh& mesh, const Eigen::MatrixXd& UV,
                               const std::vector<int>& faces, const NeckSplitOptions& options = {});
 

@@ -180,7 +180,9 @@ void expect_valid_pack(const seams::TriMesh& input, const Eigen::MatrixXd& input
 
 // Utilization measured when written (Release): 40 charts at 1024 / padding 4: 0.711;
 // 120 charts at 512 / padding 3: 0.649 (many small charts: the padding ring costs ~25% of
-// their area); 30 Voronoi pieces with jagged boundaries at 1024 / padding 4: 0.663.
+// their area); 30 Voronoi pieces with jagged boundaries at 1024 / padding 4: 0.663. With 16
+// orientations, the lowest-top placement score and the coarse-to-fine scale search (which
+// find other local optima: feasibility is not monotone in the scale): 0.688, 0.636, 0.669.
 TEST(PackCharts, RandomChartsFitWithoutOverlapAndWithPadding) {
   seams::TriMesh mesh;
   Eigen::MatrixXd UV;
@@ -191,7 +193,7 @@ TEST(PackCharts, RandomChartsFitWithoutOverlapAndWithPadding) {
   const texture::PackResult pack = texture::pack_charts(mesh, UV, opt);
   EXPECT_EQ(pack.charts, 40 + pack.neck_pieces);
   expect_valid_pack(mesh, UV, pack, opt);
-  EXPECT_GE(pack.utilization, 0.7);
+  EXPECT_GE(pack.utilization, 0.68);
   std::printf("40 random charts, 1024, padding 4: utilization %.3f, %d packings\n",
               pack.utilization, pack.scale_iterations);
 }
@@ -404,10 +406,20 @@ TEST(PackCharts, NeckCutsRaiseUtilizationAndAreReported) {
   EXPECT_GT(cut.charts, 1);
   EXPECT_EQ(cut.charts, 1 + cut.neck_pieces);
   EXPECT_GT(cut.utilization, 3 * one.utilization);
-  // Every cut crosses the strip along a grid line: 3 edges of length h each, and one copy of
-  // each of the 4 vertices on it.
-  EXPECT_NEAR(cut.added_seam_length, 3 * h * cut.neck_pieces, 1e-9);
-  EXPECT_EQ(cut.UV.rows(), mesh.num_vertices() + 4 * cut.neck_pieces);
+  // Every cut crosses the strip, 3 cells wide: at least 3 edges of length h each.
+  EXPECT_GE(cut.added_seam_length, 3 * h * cut.neck_pieces - 1e-9);
+  EXPECT_LE(cut.added_seam_length, 8 * h * cut.neck_pieces);
+  // Vertex copies two ways: one per distinct (chart, input vertex) pair.
+  std::vector<std::pair<int, int>> pairs;
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) pairs.emplace_back(cut.face_chart[f], mesh.F(f, k));
+  std::sort(pairs.begin(), pairs.end());
+  pairs.erase(std::unique(pairs.begin(), pairs.end()), pairs.end());
+  std::vector<bool> used(mesh.num_vertices(), false);
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) used[mesh.F(f, k)] = true;
+  const int unused = static_cast<int>(std::count(used.begin(), used.end(), false));
+  EXPECT_EQ(cut.UV.rows(), static_cast<Eigen::Index>(pairs.size()) + unused);
   std::printf("48 x 3 strip, 512: utilization %.3f alone, %.3f in %d pieces\n", one.utilization,
               cut.utilization, cut.charts);
 }
