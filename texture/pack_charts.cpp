@@ -327,48 +327,71 @@ PackResult pack_charts(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV
     for (const Chart& ch : cs) pcs.push_back(ch.place);
     return place_charts(pcs, place);
   };
+  // The unsplit charts at full resolution; then, when utilization is short of the target,
+  // rounds of one cut each, compared by their coarse scale estimates (cheap); the best round
+  // is packed at full resolution at the end.
   PlaceResult best = pack(charts);
   int iterations = best.iterations;
-  double best_utilization = utilization_of(charts, best.scale, options.resolution);
+  const PlaceResult unsplit = best;
+  const std::vector<Chart> unsplit_charts = charts;
   std::vector<Chart> best_charts = charts;
   int neck_pieces = 0, best_neck_pieces = 0, since_best = 0;
   double total_area = 0.0;
   for (const Chart& ch : charts) total_area += ch.area;
-  for (int split = 0; !best.cancelled && split < options.max_splits && since_best < options.split_patience &&
-                      best_utilization < options.target_utilization;
-       ++split) {
-    const int c = most_wasteful(charts, options.min_split_waste * total_area);
-    if (c < 0) break;
-    NeckSplitResult cut = split_at_neck(cut_mesh, UV, charts[c].faces);
-    if (cut.pieces.size() < 2) {
-      charts[c].splittable = false;
-      continue;
-    }
-    std::vector<Chart> pieces;
-    for (std::vector<int>& piece : cut.pieces) {
-      pieces.push_back(make_chart(cut_mesh, UV, std::move(piece), options.allow_rotation, options.split_overlapping, local));
-      pieces.back().piece = true;
-    }
-    neck_pieces += static_cast<int>(pieces.size()) - 1;
-    charts.erase(charts.begin() + c);
-    charts.insert(charts.begin() + c, pieces.begin(), pieces.end());
-    round = split + 1;
+  if (!best.cancelled && options.max_splits > 0 &&
+      utilization_of(charts, best.scale, options.resolution) < options.target_utilization) {
+    place.estimate_only = true;
     place.initial_scale = best.scale;
-    const PlaceResult trial = pack(charts);
-    iterations += trial.iterations;
-    if (trial.cancelled) {
-      best.cancelled = true;
-      break;
+    PlaceResult estimate = pack(charts);
+    iterations += estimate.iterations;
+    double best_estimate = utilization_of(charts, estimate.scale, options.resolution);
+    bool cancelled = estimate.cancelled;
+    for (int split = 0; !cancelled && split < options.max_splits && since_best < options.split_patience &&
+                        best_estimate < options.target_utilization;
+         ++split) {
+      const int c = most_wasteful(charts, options.min_split_waste * total_area);
+      if (c < 0) break;
+      NeckSplitResult cut = split_at_neck(cut_mesh, UV, charts[c].faces);
+      if (cut.pieces.size() < 2) {
+        charts[c].splittable = false;
+        continue;
+      }
+      std::vector<Chart> pieces;
+      for (std::vector<int>& piece : cut.pieces) {
+        pieces.push_back(make_chart(cut_mesh, UV, std::move(piece), options.allow_rotation, options.split_overlapping, local));
+        pieces.back().piece = true;
+      }
+      neck_pieces += static_cast<int>(pieces.size()) - 1;
+      charts.erase(charts.begin() + c);
+      charts.insert(charts.begin() + c, pieces.begin(), pieces.end());
+      round = split + 1;
+      const PlaceResult trial = pack(charts);
+      iterations += trial.iterations;
+      cancelled = trial.cancelled;
+      const double u = utilization_of(charts, trial.scale, options.resolution);
+      if (!cancelled && u > best_estimate) {
+        best_estimate = u;
+        best_charts = charts;
+        best_neck_pieces = neck_pieces;
+        since_best = 0;
+      } else {
+        ++since_best;
+      }
     }
-    const double u = utilization_of(charts, trial.scale, options.resolution);
-    if (u > best_utilization) {
-      best = trial;
-      best_utilization = u;
-      best_charts = charts;
-      best_neck_pieces = neck_pieces;
-      since_best = 0;
-    } else {
-      ++since_best;
+    if (cancelled) {
+      best.cancelled = true;
+    } else if (best_neck_pieces > 0) {
+      place.estimate_only = false;
+      place.initial_scale = 0.0;
+      best = pack(best_charts);
+      iterations += best.iterations;
+      // Refined, the cut packing may still lose to the unsplit one: keep the better.
+      if (!best.cancelled && utilization_of(best_charts, best.scale, options.resolution) <=
+                                 utilization_of(unsplit_charts, unsplit.scale, options.resolution)) {
+        best = unsplit;
+        best_charts = unsplit_charts;
+        best_neck_pieces = 0;
+      }
     }
   }
   result.scale_iterations = iterations;

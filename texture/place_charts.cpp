@@ -426,6 +426,11 @@ PlaceResult place_charts(const std::vector<PlaceChart>& charts, const PlaceOptio
     }
     start = sc * k;
     step = 1.03;
+    if (options.estimate_only) {
+      result.iterations = iterations;
+      result.scale = start;
+      return result;
+    }
   }
   const double lo = search(options, start, s_max, step, options.scale_tolerance, result.placements);
   if (lo == 0.0) {

@@ -27,6 +27,8 @@ struct PlaceOptions {
                                     // try quarter turns only (they fill gaps either way)
   double scale_tolerance = 0.005;   // relative bracket width that ends the scale search
   double initial_scale = 0.0;       // first scale tried (texels per unit); 0: 0.8 x area bound
+  bool estimate_only = false;       // stop after the coarse search (resolution >= 1024): scale is
+                                    // an estimate, placements are empty
   std::function<bool(double)> progress;  // fraction in [0,1]; false cancels
 };
 
