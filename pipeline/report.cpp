@@ -33,8 +33,8 @@ ReportRun summarize(const std::string& name, const RunResult& r, double area) {
   run.name = name;
   run.faces = r.prepared.surface.num_faces();
   run.selected_nodes = r.cut.seams.selected_nodes;
-  run.seam_edges = r.cut.seams.seam_edges;
-  run.seam_length = r.cut.seams.total_length;
+  run.seam_edges = r.cut.seams.seam_edges + r.packing.added_seam_edges;
+  run.seam_length = r.cut.seams.total_length + r.packing.added_seam_length;
   run.seam_length_normalized = area > 0 ? run.seam_length / std::sqrt(area) : 0.0;
   run.charts = r.packing.charts;
   run.utilization = r.packing.utilization;

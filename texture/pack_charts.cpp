@@ -457,7 +457,10 @@ PackResult pack_charts(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV
     const auto& [a, b, f] = edges[e];
     const auto& [a2, b2, g] = edges[e + 1];
     if (a != a2 || b != b2) continue;
-    if (result.face_chart[f] != result.face_chart[g]) result.added_seam_length += (cut_mesh.V.row(a) - cut_mesh.V.row(b)).norm();
+    if (result.face_chart[f] != result.face_chart[g]) {
+      ++result.added_seam_edges;
+      result.added_seam_length += (cut_mesh.V.row(a) - cut_mesh.V.row(b)).norm();
+    }
     ++e;
   }
 

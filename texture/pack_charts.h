@@ -38,10 +38,12 @@ struct PackResult {
                               // two or more charts (#V' = #V when nothing was split)
   Eigen::MatrixXi F;          // #F x 3: cut_mesh.F renumbered into UV's rows
   Eigen::VectorXi to_input_vertex;  // #V' -> vertex of cut_mesh (identity on the first #V)
-  int overlap_pieces = 0;     // charts added by splitting self-overlapping charts
+  int overlap_pieces = 0;     // charts added by splitting self-overlapping charts (or charts
+                              // whose faces hang together by a vertex only)
   int neck_pieces = 0;        // charts added by neck cuts (target_utilization)
-  double added_seam_length = 0.0;  // 3D length (model units) of the interior edges of cut_mesh
-                                   // whose two faces ended in different charts
+  int added_seam_edges = 0;        // interior edges of cut_mesh whose two faces ended in
+                                   // different charts (seams the splits added)
+  double added_seam_length = 0.0;  // their 3D length (model units)
   double utilization = 0.0;   // chart UV area / atlas area
   int charts = 0;             // after splitting
   double texel_density = 0.0; // texels per 3D unit of length

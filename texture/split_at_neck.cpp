@@ -32,7 +32,6 @@ NeckSplitResult split_at_neck(const seams::TriMesh& mesh, const Eigen::MatrixXd&
   std::vector<std::array<Eigen::Vector2d, 3>> corner(n);
   std::vector<double> area(n);
   std::vector<std::tuple<int, int, int>> edges;  // (lower vertex, upper vertex, local face)
-  std::vector<std::pair<int, int>> vertex_face;  // (vertex, local face)
   double total = 0.0;
   for (int i = 0; i < n; ++i) {
     const int f = faces[i];
@@ -48,7 +47,6 @@ NeckSplitResult split_at_neck(const seams::TriMesh& mesh, const Eigen::MatrixXd&
       }
       p[k] = UV.row(v).transpose();
       edges.emplace_back(std::min(v, w), std::max(v, w), i);
-      vertex_face.emplace_back(v, i);
     }
     centroid[i] = (p[0] + p[1] + p[2]) / 3.0;
     corner[i] = p;
@@ -140,7 +138,8 @@ NeckSplitResult split_at_neck(const seams::TriMesh& mesh, const Eigen::MatrixXd&
   if (best_p < 0) return result;
   result.cut_length = best_cut;
 
-  // Vertex-connected components of each side.
+  // Components of each side, faces joined through shared edges (a piece never hangs on a
+  // single vertex).
   std::vector<int> parent(n);
   std::iota(parent.begin(), parent.end(), 0);
   auto find = [&](int x) {
@@ -148,19 +147,10 @@ NeckSplitResult split_at_neck(const seams::TriMesh& mesh, const Eigen::MatrixXd&
     return x;
   };
   auto side = [&](int i) { return best_rank[i] <= best_p ? 0 : 1; };
-  std::sort(vertex_face.begin(), vertex_face.end());
-  for (size_t a = 0; a < vertex_face.size();) {
-    size_t b = a;
-    int last[2] = {-1, -1};
-    for (; b < vertex_face.size() && vertex_face[b].first == vertex_face[a].first; ++b) {
-      const int i = vertex_face[b].second, s = side(i);
-      if (last[s] >= 0) {
-        const int x = find(last[s]), y = find(i);
-        if (x != y) parent[std::max(x, y)] = std::min(x, y);
-      }
-      last[s] = i;
-    }
-    a = b;
+  for (const Interior& edge : interior) {
+    if (side(edge.a) != side(edge.b)) continue;
+    const int x = find(edge.a), y = find(edge.b);
+    if (x != y) parent[std::max(x, y)] = std::min(x, y);
   }
   std::vector<int> piece_of_root(n, -1);
   std::vector<std::pair<int, int>> by_face(n);  // (face id, local) to emit pieces in face order

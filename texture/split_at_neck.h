@@ -21,7 +21,7 @@ struct NeckSplitOptions {
 
 struct NeckSplitResult {
   std::vector<std::vector<int>> pieces;  // face ids of mesh.F, sorted; together exactly
-                                         // `faces`, each connected through shared vertices;
+                                         // `faces`, each connected through shared edges;
                                          // empty when no admissible cut exists
   double cut_length = 0.0;               // 3D length of the edges the cut opens (model units)
 };
@@ -32,8 +32,7 @@ struct NeckSplitResult {
 // longer side of each side's box along the sweep) per chart area, plus cut_weight x the cut's
 // 3D length (interior edges between the sides) per sqrt(chart area) — short cuts across
 // narrow necks that leave compact pieces. Ties go to the first direction, then the first
-// position. Each side's vertex-connected components
-// become pieces. Deterministic.
+// position. Each side's edge-connected components become pieces. Deterministic.
 // mesh: V #V x 3, F #F x 3; UV: #V x 2 (the chart's flattening, any convention); faces: one
 // chart's face ids. Throws seams::InvalidInput for a face or vertex id out of range or
 // min_piece_area outside (0, 0.5], directions < 1 or cut_weight < 0.

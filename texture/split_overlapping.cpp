@@ -6,6 +6,7 @@
 #include <deque>
 #include <limits>
 #include <string>
+#include <tuple>
 #include <utility>
 
 #include "seams/errors.h"
@@ -44,7 +45,7 @@ OverlapSplitResult split_overlapping(const Eigen::MatrixXi& F, const Eigen::Matr
   const int n = static_cast<int>(faces.size());
   if (n == 0) return result;
   std::vector<Tri> tri(n);
-  std::vector<std::pair<int, int>> vertex_face;  // (vertex, local face), sorted: faces around a vertex
+  std::vector<std::tuple<int, int, int>> edge_face;  // (lower vertex, upper vertex, local face)
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   for (int i = 0; i < n; ++i) {
     const int f = faces[i];
@@ -61,10 +62,25 @@ OverlapSplitResult split_overlapping(const Eigen::MatrixXi& F, const Eigen::Matr
       tri[i][k] = UV.row(v).transpose();
       lo = lo.cwiseMin(tri[i][k]);
       hi = hi.cwiseMax(tri[i][k]);
-      vertex_face.emplace_back(v, i);
+      const int w = F(f, (k + 1) % 3);
+      edge_face.emplace_back(std::min(v, w), std::max(v, w), i);
     }
   }
-  std::sort(vertex_face.begin(), vertex_face.end());
+  std::sort(edge_face.begin(), edge_face.end());
+  // Faces across each shared edge (CSR): the region grows through edges, so a piece never
+  // hangs on a single vertex.
+  std::vector<std::pair<int, int>> adjacent;
+  for (size_t a = 0; a < edge_face.size();) {
+    size_t b = a;
+    while (b < edge_face.size() && std::get<0>(edge_face[b]) == std::get<0>(edge_face[a]) &&
+           std::get<1>(edge_face[b]) == std::get<1>(edge_face[a]))
+      ++b;
+    for (size_t x = a; x < b; ++x)
+      for (size_t y = a; y < b; ++y)
+        if (x != y) adjacent.emplace_back(std::get<2>(edge_face[x]), std::get<2>(edge_face[y]));
+    a = b;
+  }
+  std::sort(adjacent.begin(), adjacent.end());
   const double diag = (hi - lo).norm();
   const double eps = options.tolerance * diag;
   // Uniform grid with about one face per cell.
@@ -119,14 +135,12 @@ OverlapSplitResult split_overlapping(const Eigen::MatrixXi& F, const Eigen::Matr
           }
         }
       }
-      for (int k = 0; k < 3; ++k) {
-        auto it = std::lower_bound(vertex_face.begin(), vertex_face.end(), std::make_pair(F(faces[i], k), -1));
-        for (; it != vertex_face.end() && it->first == F(faces[i], k); ++it) {
-          const int j = it->second;
-          if (piece_of[j] < 0 && seen[j] != piece) {
-            seen[j] = piece;
-            queue.push_back(j);
-          }
+      for (auto it = std::lower_bound(adjacent.begin(), adjacent.end(), std::make_pair(i, -1));
+           it != adjacent.end() && it->first == i; ++it) {
+        const int j = it->second;
+        if (piece_of[j] < 0 && seen[j] != piece) {
+          seen[j] = piece;
+          queue.push_back(j);
         }
       }
     }

@@ -14,12 +14,12 @@ struct OverlapSplitOptions {
 
 struct OverlapSplitResult {
   std::vector<std::vector<int>> pieces;  // face ids of F; together exactly `faces`; each piece
-                                         // connected through shared vertices and free of
+                                         // connected through shared edges and free of
                                          // overlaps; one piece (= faces) when nothing overlaps
 };
 
 // Region growing in face order: a piece starts at the first face not yet taken and grows in
-// breadth-first order through faces sharing a vertex, taking a face only when its UV
+// breadth-first order through faces sharing an edge, taking a face only when its UV
 // triangle overlaps none of the piece's faces (separating-axis test, candidates from a
 // uniform grid over the chart's UV box); faces left over start the next piece. Triangles with
 // zero UV area overlap nothing. Deterministic.

@@ -191,7 +191,7 @@ TEST(PackCharts, RandomChartsFitWithoutOverlapAndWithPadding) {
   opt.resolution = 1024;
   opt.padding = 4;
   const texture::PackResult pack = texture::pack_charts(mesh, UV, opt);
-  EXPECT_EQ(pack.charts, 40 + pack.neck_pieces);
+  EXPECT_EQ(pack.charts, 40 + pack.neck_pieces + pack.overlap_pieces);
   expect_valid_pack(mesh, UV, pack, opt);
   EXPECT_GE(pack.utilization, 0.68);
   std::printf("40 random charts, 1024, padding 4: utilization %.3f, %d packings\n",
@@ -206,7 +206,7 @@ TEST(PackCharts, ManySmallChartsFitWithoutOverlapAndWithPadding) {
   opt.resolution = 512;
   opt.padding = 3;
   const texture::PackResult pack = texture::pack_charts(mesh, UV, opt);
-  EXPECT_EQ(pack.charts, 120 + pack.neck_pieces);
+  EXPECT_EQ(pack.charts, 120 + pack.neck_pieces + pack.overlap_pieces);
   expect_valid_pack(mesh, UV, pack, opt);
   EXPECT_GE(pack.utilization, 0.62);
   std::printf("120 random charts, 512, padding 3: utilization %.3f\n", pack.utilization);
@@ -220,7 +220,7 @@ TEST(PackCharts, VoronoiPiecesOfACutGrid) {
   opt.resolution = 1024;
   opt.padding = 4;
   const texture::PackResult pack = texture::pack_charts(mesh, UV, opt);
-  EXPECT_EQ(pack.charts, 30 + pack.neck_pieces);
+  EXPECT_EQ(pack.charts, 30 + pack.neck_pieces + pack.overlap_pieces);
   expect_valid_pack(mesh, UV, pack, opt);
   EXPECT_GE(pack.utilization, 0.63);
   std::printf("30 Voronoi pieces, 1024, padding 4: utilization %.3f\n", pack.utilization);
