@@ -33,8 +33,8 @@ ReportRun summarize(const std::string& name, const RunResult& r, double area) {
   run.name = name;
   run.faces = r.prepared.surface.num_faces();
   run.selected_nodes = r.cut.seams.selected_nodes;
-  run.seam_edges = r.cut.seams.seam_edges;
-  run.seam_length = r.cut.seams.total_length;
+  run.seam_edges = r.cut.seams.seam_edges + r.packing.added_seam_edges;
+  run.seam_length = r.cut.seams.total_length + r.packing.added_seam_length;
   run.seam_length_normalized = area > 0 ? run.seam_length / std::sqrt(area) : 0.0;
   run.charts = r.packing.charts;
   run.utilization = r.packing.utilization;
@@ -191,11 +191,11 @@ void write_report(const texture::Model& model, const ReportOptions& options, Rep
       add(tag + "_uv.png", render_uv_layout(r.layout.F, r.layout.uv, options.picture_size), "Flat parameterization");
       add(tag + "_textured.png", render_textured(r.layout_mesh, r.layout.uv, r.base_color, view),
           "Checker baked through the surface, seen on the model");
-      const Eigen::MatrixXf colors = stretch_colors(r.cut.cut.mesh, r.packing.UV, r.metrics.uv_scale);
+      const Eigen::MatrixXf colors = stretch_colors(r.atlas_cut.mesh, r.packing.UV, r.metrics.uv_scale);
       RenderOptions heat = view;
-      heat.camera = frame_model(r.cut.cut.mesh);
+      heat.camera = frame_model(r.atlas_cut.mesh);
       heat.shading = Shading::kFlat;
-      add(tag + "_stretch.png", render_shaded(r.cut.cut.mesh, heat, &colors), "L2 stretch per face: blue 1, red 2 or more");
+      add(tag + "_stretch.png", render_shaded(r.atlas_cut.mesh, heat, &colors), "L2 stretch per face: blue 1, red 2 or more");
     }
   }
   report.pictures.clear();
