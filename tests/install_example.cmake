@@ -34,7 +34,7 @@ message(STATUS "flatten_model:\n${step_output}")
 
 # The built-in spiky sphere at 3 subdivisions: 1280 faces, its six horn tips selected, one
 # chart, no flipped triangle, ABF++ converged.
-foreach(expected "faces 1280" "selected_nodes 6" "charts 1" "flips 0" "method abf")
+foreach(expected "faces 1280" "selected_nodes 6" "flattened_charts 1" "flips 0" "method abf")
   if(NOT step_output MATCHES "(^|\n)${expected}\n")
     message(FATAL_ERROR "install_example: expected the line '${expected}'\n${step_output}")
   endif()

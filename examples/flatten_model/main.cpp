@@ -10,6 +10,7 @@
 #include "abf/refine_lengths.h"
 #include "abf/uv_metrics.h"
 #include "pipeline/prepare.h"
+#include "pipeline/uv_layout.h"
 #include "seams/compute_seams.h"
 #include "seams/cut_mesh.h"
 #include "seams/shapes.h"
@@ -33,13 +34,18 @@ int main(int argc, char** argv) {
     const abf::Flattening flat = abf::flatten(cut.mesh);                       // ABF++
     const abf::RefineResult refined = abf::refine_lengths(cut.mesh, flat.UV);  // Ceres
     const texture::PackResult atlas = texture::pack_charts(cut.mesh, refined.UV);
-    const abf::UvMetrics m = abf::uv_metrics(cut.mesh, atlas.UV, /*v_up=*/false);
+    // The packer may split charts (self-overlap, wasteful necks): its UVs are per vertex of
+    // the cut mesh with those splits.
+    const seams::CutMesh atlas_mesh = pipeline::atlas_cut(cut, atlas);
+    const abf::UvMetrics m = abf::uv_metrics(atlas_mesh.mesh, atlas.UV, /*v_up=*/false);
 
     std::cout << "faces " << surface.num_faces() << "\n"
               << "selected_nodes " << seams.selected_nodes << "\n"
               << "seam_edges " << seams.seam_edges << "\n"
               << "method " << abf::to_string(flat.method_used) << "\n"
-              << "charts " << m.charts << "\n"
+              << "flattened_charts " << flat.components << "\n"
+              << "atlas_charts " << m.charts << "\n"
+              << "neck_pieces " << atlas.neck_pieces << "\n"
               << "flips " << m.flipped_triangles << "\n"
               << "angle_distortion_mean " << m.angle_distortion_mean << "\n"
               << "stretch_l2 " << m.stretch_l2 << "\n"
