@@ -317,7 +317,7 @@ nlohmann::json summary_json(const texture::Model& model, const RunResult& r) {
 void add_run(CLI::App& app) {
   auto* cmd = app.add_subcommand("run", "The whole pipeline (also: texflat IN -o OUT): seams, ABF++, refine, atlas, bake, glTF");
   static std::string in, out, bake = "checker", report_dir;
-  static bool no_refine = false, json = false, force = false, quiet = false;
+  static bool no_refine = false, json = false, force = false, quiet = false, keep_old_uvs = false;
   static double length_weight = 0.7;
   static int resolution = 2048, padding = 4;
   static SeamFlags flags;
@@ -325,7 +325,9 @@ void add_run(CLI::App& app) {
   cmd->add_option("-o,--output", out, "Output .glb (images embedded) or .gltf")->required();
   cmd->add_option("--resolution", resolution, "Atlas size in texels")->check(CLI::Range(64, 16384));
   cmd->add_option("--padding", padding, "Texels between charts")->check(CLI::Range(0, 64));
-  cmd->add_option("--bake", bake, "checker, vertex-colors or none")->check(CLI::IsMember({"checker", "vertex-colors", "none"}));
+  cmd->add_option("--bake", bake, "checker, vertex-colors, transfer (the input's textures onto the new UVs) or none")
+      ->check(CLI::IsMember({"checker", "vertex-colors", "transfer", "none"}));
+  cmd->add_flag("--keep-old-uvs", keep_old_uvs, "Keep the input's TEXCOORD_n as TEXCOORD_n+1");
   cmd->add_flag("--no-refine", no_refine, "Skip the length refinement after ABF");
   cmd->add_option("--length-weight", length_weight, "Refinement: 1 = lengths only, 0 = angles only")->check(CLI::Range(0.0, 1.0));
   cmd->add_flag("--json", json, "Print the summary as JSON on stdout");
@@ -342,10 +344,15 @@ void add_run(CLI::App& app) {
     options.refine_options.length_weight = length_weight;
     options.pack.resolution = resolution;
     options.pack.padding = padding;
-    options.bake = bake == "none" ? BakeMode::none : bake == "vertex-colors" ? BakeMode::vertex_colors : BakeMode::checker;
+    options.bake = bake == "none"            ? BakeMode::none
+                   : bake == "vertex-colors" ? BakeMode::vertex_colors
+                   : bake == "transfer"      ? BakeMode::transfer
+                                             : BakeMode::checker;
     options.on_stage = stage_printer(quiet);
     const RunResult r = run(model, options);
-    write_result(model, r, out);
+    WriteResultOptions write_options;
+    write_options.keep_old_uvs = keep_old_uvs;
+    write_result(model, r, out, write_options);
     if (!report_dir.empty()) {
       ReportOptions report_options;
       report_options.run = options;

@@ -92,6 +92,7 @@ std::string to_string(BakeMode mode) {
     case BakeMode::none: return "none";
     case BakeMode::checker: return "checker";
     case BakeMode::vertex_colors: return "vertex-colors";
+    case BakeMode::transfer: return "transfer";
   }
   return "unknown";
 }
@@ -158,21 +159,49 @@ RunResult run(const texture::Model& model, const RunOptions& options) {
     texture::RasterOptions raster_options;
     raster_options.width = raster_options.height = options.pack.resolution;
     const texture::RasterResult raster = texture::rasterize(r.layout.F, r.layout.uv, raster_options);
-    texture::CheckerOptions checker = options.checker;
-    checker.texel_density = r.packing.texel_density;
-    texture::Image image = bake == BakeMode::checker ? texture::bake_checker(r.layout_mesh, raster, checker)
-                                                     : texture::bake_vertex_colors(r.layout_mesh, raster);
-    texture::DilateOptions dilate_options;
-    dilate_options.rings = std::max(2 * options.pack.padding, 4);
-    r.base_color = texture::dilate(image, raster.face, dilate_options).image;
+    const int rings = std::max(2 * options.pack.padding, 4);
+    if (bake == BakeMode::transfer) {
+      TransferTexturesOptions transfer_options;
+      transfer_options.dilate_rings = rings;
+      TransferTexturesResult transfer = transferred_textures(model, r.layout, r.layout_mesh, raster, transfer_options);
+      for (const auto& w : transfer.warnings) r.warnings.push_back("bake: " + w);
+      r.transferred = std::move(transfer.textures);
+      for (const TransferredTexture& t : r.transferred)
+        if (t.slot == texture::TextureSlot::kBaseColor) r.base_color = t.image;
+      if (r.transferred.empty()) {
+        bake = r.layout_mesh.C.rows() > 0 ? BakeMode::vertex_colors : BakeMode::checker;
+        r.warnings.push_back("bake: no material of the model has a texture to transfer; baked the " +
+                             std::string(bake == BakeMode::checker ? "checker" : "vertex colors") + " instead");
+      }
+    }
+    if (bake != BakeMode::transfer) {
+      texture::CheckerOptions checker = options.checker;
+      checker.texel_density = r.packing.texel_density;
+      texture::Image image = bake == BakeMode::checker ? texture::bake_checker(r.layout_mesh, raster, checker)
+                                                       : texture::bake_vertex_colors(r.layout_mesh, raster);
+      texture::DilateOptions dilate_options;
+      dilate_options.rings = rings;
+      r.base_color = texture::dilate(image, raster.face, dilate_options).image;
+    }
   }
   clock.stop();
   return r;
 }
 
-void write_result(const texture::Model& model, const RunResult& result, const std::filesystem::path& out) {
+void write_result(const texture::Model& model, const RunResult& result, const std::filesystem::path& out,
+                  const WriteResultOptions& options) {
   texture::WriteOptions write_options;
-  if (!result.base_color.empty()) {
+  write_options.keep_old_uv_as_texcoord1 = options.keep_old_uvs;
+  if (!result.transferred.empty()) {
+    for (const TransferredTexture& t : result.transferred) {
+      texture::WriteImageOptions image_options;
+      image_options.srgb = texture::is_color_slot(t.slot);
+      const auto png = texture::encode_image(t.image, image_options);
+      for (int material : t.materials)
+        write_options.baked.push_back(
+            {material, "image/png", {png.begin(), png.end()}, "texflat_" + texture::to_string(t.slot), t.slot});
+    }
+  } else if (!result.base_color.empty()) {
     const auto png = texture::encode_image(result.base_color);
     for (int material = -1; material < static_cast<int>(model.materials.size()); ++material)
       write_options.baked.push_back({material, "image/png", {png.begin(), png.end()}, "texflat_base_color"});

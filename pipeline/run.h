@@ -12,6 +12,7 @@
 #include "abf/uv_metrics.h"
 #include "pipeline/cut_surface.h"
 #include "pipeline/prepare.h"
+#include "pipeline/transferred_textures.h"
 #include "texture/bake.h"
 #include "texture/image_io.h"
 #include "texture/pack_charts.h"
@@ -19,7 +20,9 @@
 
 namespace pipeline {
 
-enum class BakeMode { none, checker, vertex_colors };
+// transfer: the input's material textures re-baked into the atlas (pipeline/transferred_textures.h);
+// without any, vertex colours when present, else the checker (with a warning).
+enum class BakeMode { none, checker, vertex_colors, transfer };
 std::string to_string(BakeMode mode);
 
 struct RunOptions {
@@ -58,7 +61,9 @@ struct RunResult {
   texture::PackResult packing;
   texture::UvLayout layout;          // what write_gltf writes: model vertices split along seams
   seams::TriMesh layout_mesh;        // the layout as a mesh (positions of its source vertices)
-  texture::Image base_color;         // baked baseColor (empty for BakeMode::none)
+  texture::Image base_color;         // baked baseColor (empty for BakeMode::none; for transfer the
+                                     // transferred baseColor, empty when no material has one)
+  std::vector<TransferredTexture> transferred;  // BakeMode::transfer: every transferred slot
   abf::UvMetrics metrics;            // of the final atlas UVs
   std::vector<StageTime> times;
   std::vector<std::string> warnings; // repairs, fallbacks, overlaps: every weaker result
@@ -67,8 +72,15 @@ struct RunResult {
 // Throws seams::InvalidInput for unusable input (before any output exists).
 RunResult run(const texture::Model& model, const RunOptions& options = {});
 
-// Writes the result as glTF (texture::write_gltf, atomic): the new UVs, and the baked image
-// as the baseColor texture of every material (and of primitives without one).
-void write_result(const texture::Model& model, const RunResult& result, const std::filesystem::path& out);
+struct WriteResultOptions {
+  bool keep_old_uvs = false;  // the input's TEXCOORD_n are kept as TEXCOORD_n+1
+};
+
+// Writes the result as glTF (texture::write_gltf, atomic): the new UVs, and either the
+// transferred textures (each material's slots point at the atlas images of its slots; factors
+// unchanged; the old images dropped; PNG tagged sRGB for colour slots, linear for data slots)
+// or the baked image as the baseColor texture of every material (and of primitives without one).
+void write_result(const texture::Model& model, const RunResult& result, const std::filesystem::path& out,
+                  const WriteResultOptions& options = {});
 
 }  // namespace pipeline

@@ -19,6 +19,7 @@
 #include <unordered_map>
 
 #include "seams/errors.h"
+#include "texture/gltf_texture_refs.h"
 #include "texture/readers.h"
 
 namespace texture {
@@ -152,6 +153,7 @@ class Writer {
  public:
   Writer(const Model& model, const UvLayout* layout, const WriteOptions& options)
       : model_(model), layout_(layout), options_(options) {
+    for (const BakedTexture& b : options.baked) drop_tangents_ |= b.slot == TextureSlot::kNormal;
     src_ = std::static_pointer_cast<const detail::SourceData>(model.writer_data);
     if (!src_) bad_layout("the model has no writer data (it was not made by load_model)");
     if (src_->primitives.size() != model.primitives.size())
@@ -184,6 +186,7 @@ class Writer {
     embed_images();
     for (size_t p = 0; p < model_.primitives.size(); ++p) rewrite_primitive(static_cast<int>(p));
     add_baked_textures();
+    if (!options_.baked.empty() && compaction_safe(doc_)) detail::drop_unused_textures(doc_);
     drop_unused_draco();
     if (src_->is_gltf && compaction_safe(doc_)) compact();
     return {doc_, assemble()};
@@ -446,6 +449,7 @@ class Writer {
       return name.rfind("TEXCOORD_", 0) == 0 ? std::atoi(name.c_str() + 9) : -1;
     };
     for (const auto& [name, like] : data.attributes) {
+      if (drop_tangents_ && name == "TANGENT") continue;
       std::string out_name = name;
       const int set = texcoord_set(name);
       if (layout_ && set >= 0) {
@@ -475,6 +479,7 @@ class Writer {
       for (size_t t = 0; t < data.targets.size(); ++t) {
         json target = json::object();
         for (const auto& [name, like] : data.targets[t]) {
+          if (drop_tangents_ && name == "TANGENT") continue;
           std::string out_name = name;
           const int set = texcoord_set(name);
           if (layout_ && set >= 0) {
@@ -515,29 +520,35 @@ class Writer {
   }
 
   void add_baked_textures() {
+    std::map<std::pair<std::string, std::vector<unsigned char>>, int> texture_of;  // equal images embedded once
+    int default_material = -1;
     for (const BakedTexture& b : options_.baked) {
       if (b.bytes.empty()) bad_layout("baked texture for material " + std::to_string(b.material) + " has no bytes");
-      json image = {{"bufferView", add_view(b.bytes, 0)}, {"mimeType", b.mime_type}};
-      if (!b.name.empty()) image["name"] = b.name;
-      if (!doc_.contains("images")) doc_["images"] = json::array();
-      doc_["images"].push_back(image);
-      if (!doc_.contains("textures")) doc_["textures"] = json::array();
-      doc_["textures"].push_back({{"source", doc_["images"].size() - 1}});
-      const int texture = static_cast<int>(doc_["textures"].size()) - 1;
+      auto [it, inserted] = texture_of.try_emplace({b.mime_type, b.bytes}, 0);
+      if (inserted) {
+        json image = {{"bufferView", add_view(b.bytes, 0)}, {"mimeType", b.mime_type}};
+        if (!b.name.empty()) image["name"] = b.name;
+        if (!doc_.contains("images")) doc_["images"] = json::array();
+        doc_["images"].push_back(image);
+        if (!doc_.contains("textures")) doc_["textures"] = json::array();
+        doc_["textures"].push_back({{"source", doc_["images"].size() - 1}});
+        it->second = static_cast<int>(doc_["textures"].size()) - 1;
+      }
       if (!doc_.contains("materials")) doc_["materials"] = json::array();
       int material = b.material;
-      if (material < 0) {
+      if (material < 0 && default_material < 0) {
         doc_["materials"].push_back({{"name", "texflat_baked"}, {"pbrMetallicRoughness", {{"metallicFactor", 0.0}}}});
-        material = static_cast<int>(doc_["materials"].size()) - 1;
+        default_material = static_cast<int>(doc_["materials"].size()) - 1;
         for (const auto& [m, p] : rewritten_) {
           json& prim = doc_["meshes"][m]["primitives"][p];
-          if (!prim.contains("material")) prim["material"] = material;
+          if (!prim.contains("material")) prim["material"] = default_material;
         }
       }
+      if (material < 0) material = default_material;
       if (material >= static_cast<int>(doc_["materials"].size()))
         bad_layout("baked texture names material " + std::to_string(material) + ", but there are only " +
                    std::to_string(doc_["materials"].size()));
-      doc_["materials"][material]["pbrMetallicRoughness"]["baseColorTexture"] = {{"index", texture}};
+      detail::set_material_texture(doc_, material, b.slot, it->second);
     }
   }
 
@@ -547,15 +558,7 @@ class Writer {
       for (const json& m : doc_["meshes"])
         for (const json& p : m["primitives"])
           used |= p.contains("extensions") && p["extensions"].contains("KHR_draco_mesh_compression");
-    if (used) return;
-    for (const char* list : {"extensionsUsed", "extensionsRequired"}) {
-      if (!doc_.contains(list)) continue;
-      json kept = json::array();
-      for (const json& e : doc_[list])
-        if (e != "KHR_draco_mesh_compression") kept.push_back(e);
-      if (kept.empty()) doc_.erase(list);
-      else doc_[list] = kept;
-    }
+    if (!used) detail::undeclare_extension(doc_, "KHR_draco_mesh_compression");
   }
 
   // Drops accessors and bufferViews nothing references any more, renumbering the rest.
@@ -616,6 +619,7 @@ class Writer {
   std::vector<View> views_;
   std::map<int, std::unordered_map<std::string, int>> position_maps_;
   std::set<std::pair<int, int>> rewritten_;
+  bool drop_tangents_ = false;
 };
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "texture/load_model.h"
+#include "texture/material_textures.h"
 
 namespace texture {
 
@@ -23,19 +24,25 @@ struct UvLayout {
   Eigen::VectorXi source_face;
 };
 
-// An encoded image (PNG/JPEG bytes) to embed as the base colour texture of a material.
+// An encoded image (PNG/JPEG bytes) to embed as a texture of a material.
 struct BakedTexture {
   int material = -1;              // index into Model::materials; -1: primitives without a material
                                   // get a new material "texflat_baked" with this texture
   std::string mime_type = "image/png";
   std::vector<unsigned char> bytes;
   std::string name;               // image name in the output (optional)
+  TextureSlot slot = TextureSlot::kBaseColor;  // the material's texture info to point at it
 };
 
 struct WriteOptions {
   bool keep_old_uv_as_texcoord1 = false;  // layout given: the input TEXCOORD_n become TEXCOORD_n+1
                                           // (else the old TEXCOORD_0 is dropped, others kept)
-  std::vector<BakedTexture> baked;        // replace baseColorTexture (texCoord 0) of these materials
+  // Point these materials' slots at the images (texCoord 0; the texture info keeps its other
+  // fields, drops KHR_texture_transform). Equal bytes are embedded once and shared. With any
+  // baked texture, textures, images and samplers no material uses any more are dropped; with a
+  // baked normal map, TANGENT attributes are dropped (they belong to the old UVs; viewers derive
+  // tangents from the new TEXCOORD_0).
+  std::vector<BakedTexture> baked;
 };
 
 // Writes .glb (binary, one embedded buffer) or .gltf (+ "<stem>.bin" beside it) by the

@@ -1,0 +1,406 @@
+// --bake transfer end to end: the input's textures, seen through the old UVs, against the
+// written output's textures seen through its new UVs, at random surface points (both read
+// back from files); the output's structure, validity and determinism.
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cstring>
+#include <cmath>
+#include <fstream>
+#include <iterator>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+#include <unistd.h>
+
+#include "gltf_validator.h"
+#include "pipeline/run.h"
+#include "seams/geometry.h"
+#include "seams/shapes.h"
+#include "texture/bake.h"
+#include "texture/material_textures.h"
+#include "texture/write_gltf.h"
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using texture::TextureSlot;
+
+const fs::path kAssimp = "/usr/share/assimp/models/glTF2";
+fs::path shared_model(const std::string& rel) { return fs::path(TEXFLAT_SHARED_DIR) / "data/models" / rel; }
+
+fs::path temp_path(const std::string& name) {
+  return fs::temp_directory_path() / ("texflat_transfer_" + std::to_string(::getpid()) + "_" + name);
+}
+
+std::string file_bytes(const fs::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  return std::string(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+json glb_json(const fs::path& file) {
+  const std::string b = file_bytes(file);
+  uint32_t n = 0;
+  std::memcpy(&n, b.data() + 12, 4);
+  return json::parse(b.begin() + 20, b.begin() + 20 + n);
+}
+
+struct Transferred {
+  texture::Model in, out;
+  pipeline::RunResult result;
+  fs::path file;
+};
+
+Transferred transfer(const fs::path& input, const std::string& name, int resolution = 1024, bool keep_old_uvs = false) {
+  Transferred t;
+  t.in = texture::load_model(input);
+  pipeline::RunOptions options;
+  options.bake = pipeline::BakeMode::transfer;
+  options.pack.resolution = resolution;
+  t.result = pipeline::run(t.in, options);
+  t.file = temp_path(name + ".glb");
+  pipeline::WriteResultOptions write_options;
+  write_options.keep_old_uvs = keep_old_uvs;
+  pipeline::write_result(t.in, t.result, t.file, write_options);
+  t.out = texture::load_model(t.file);
+  return t;
+}
+
+struct SlotImage {
+  texture::TextureReference ref;
+  texture::Image image;
+};
+
+// Decoded texture of `slot` of every material (nullopt where unset).
+std::vector<std::optional<SlotImage>> slot_images(const texture::Model& model, TextureSlot slot) {
+  std::vector<std::optional<SlotImage>> out;
+  for (const texture::MaterialTextures& m : texture::material_textures(model)) {
+    out.emplace_back();
+    for (const texture::TextureReference& ref : m.slots)
+      if (ref.slot == slot) out.back() = SlotImage{ref, texture::material_image(model, ref.image)};
+  }
+  return out;
+}
+
+Eigen::Vector3d decode_normal(const Eigen::VectorXf& v) {
+  const Eigen::Vector3d n(2.0 * v[0] - 1.0, 2.0 * v[1] - 1.0, 2.0 * v[2] - 1.0);
+  return n.normalized();
+}
+
+struct Fidelity {
+  int samples = 0;
+  double psnr_db = 0.0;            // colour/data slots: over the old image's channels
+  std::vector<double> angles_deg;  // normal slot: object-space angle per sample, sorted
+  double angle_quantile(double q) const { return angles_deg[static_cast<size_t>(q * (angles_deg.size() - 1))]; }
+};
+
+// `samples` random points of the output: a random face among those whose material has the
+// slot (by_area: with probability proportional to its area, so points are uniform on the
+// surface; else every face alike), then uniform barycentrics. Output face i of primitive p is the i-th layout face of p
+// (write_gltf keeps their order); its corners are matched to the input face by position.
+Fidelity fidelity(const Transferred& t, TextureSlot slot, int samples, bool by_area = true) {
+  const auto old_images = slot_images(t.in, slot);
+  const auto new_images = slot_images(t.out, slot);
+  const texture::UvLayout& L = t.result.layout;
+  EXPECT_EQ(t.out.primitives.size(), t.in.primitives.size());
+  std::vector<int> out_to_layout(t.out.mesh.num_faces(), -1);
+  std::vector<int> seen(t.in.primitives.size(), 0);
+  for (int f = 0; f < L.F.rows(); ++f) {
+    const int p = L.face_primitive(f);
+    out_to_layout[t.out.primitives[p].first_face + seen[p]++] = f;
+  }
+  std::vector<int> candidates;
+  std::vector<double> weights;
+  for (int f = 0; f < t.out.mesh.num_faces(); ++f) {
+    const int m = t.out.primitives[t.out.mesh.face_primitive(f)].material;
+    if (m < 0 || !old_images[m] || out_to_layout[f] < 0) continue;
+    candidates.push_back(f);
+    weights.push_back(by_area ? seams::triangle_area(t.out.mesh.V.row(t.out.mesh.F(f, 0)), t.out.mesh.V.row(t.out.mesh.F(f, 1)),
+                                                     t.out.mesh.V.row(t.out.mesh.F(f, 2)))
+                              : 1.0);
+  }
+  Fidelity result;
+  if (candidates.empty()) return result;
+  std::mt19937 rng(12345);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  std::discrete_distribution<size_t> pick(weights.begin(), weights.end());
+  double squared_error = 0.0;
+  long long values = 0;
+  for (int s = 0; s < samples; ++s) {
+    const int f = candidates[pick(rng)];
+    const int m = t.out.primitives[t.out.mesh.face_primitive(f)].material;
+    const int sf = L.source_face(out_to_layout[f]);
+    const double r1 = std::sqrt(uniform(rng)), r2 = uniform(rng);
+    const Eigen::Vector3d b(1.0 - r1, r1 * (1.0 - r2), r1 * r2);
+    const SlotImage& o = *old_images[m];
+    if (!new_images[m]) {
+      ADD_FAILURE() << "material " << m << " lost its " << texture::to_string(slot);
+      return result;
+    }
+    const SlotImage& n = *new_images[m];
+    EXPECT_EQ(n.ref.texcoord, 0);
+    EXPECT_FALSE(n.ref.has_transform);
+    Eigen::Vector3d P[3];
+    Eigen::Vector2d uv_old[3], uv_new[3];
+    Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) {
+      const int ov = t.out.mesh.F(f, k);
+      P[k] = t.out.mesh.V.row(ov).transpose();
+      uv_new[k] = t.out.mesh.UV[0].row(ov).transpose();
+      normal += b[k] * t.out.mesh.N.row(ov).transpose();
+      int best = t.in.mesh.F(sf, 0);
+      for (int c = 0; c < 3; ++c)
+        if ((t.in.mesh.V.row(t.in.mesh.F(sf, c)) - t.out.mesh.V.row(ov)).squaredNorm() <
+            (t.in.mesh.V.row(best) - t.out.mesh.V.row(ov)).squaredNorm())
+          best = t.in.mesh.F(sf, c);
+      uv_old[k] = t.in.mesh.UV[o.ref.texcoord].row(best).transpose();
+    }
+    const Eigen::Vector2d old_uv = b[0] * uv_old[0] + b[1] * uv_old[1] + b[2] * uv_old[2];
+    const Eigen::Vector2d new_uv = b[0] * uv_new[0] + b[1] * uv_new[1] + b[2] * uv_new[2];
+    const Eigen::VectorXf a = texture::sample_bilinear(o.image, texture::apply_texture_transform(o.ref.transform, old_uv),
+                                                       o.ref.wrap_u, o.ref.wrap_v);
+    const Eigen::VectorXf z = texture::sample_bilinear(n.image, new_uv, n.ref.wrap_u, n.ref.wrap_v);
+    ++result.samples;
+    if (slot == TextureSlot::kNormal) {
+      const Eigen::Matrix3d frame_old = texture::uv_tangent_frame(P[0], P[1], P[2], uv_old[0], uv_old[1], uv_old[2], normal.normalized());
+      const Eigen::Matrix3d frame_new = texture::uv_tangent_frame(P[0], P[1], P[2], uv_new[0], uv_new[1], uv_new[2], normal.normalized());
+      const Eigen::Vector3d n_old = (frame_old * decode_normal(a)).normalized();
+      const Eigen::Vector3d n_new = (frame_new * decode_normal(z)).normalized();
+      result.angles_deg.push_back(std::acos(std::clamp(n_old.dot(n_new), -1.0, 1.0)) * 180.0 / seams::kPi);
+      continue;
+    }
+    for (int c = 0; c < o.image.channels; ++c) {
+      // A grey old image is widened to RGB: its value is the new red channel.
+      const double e = a[c] - z[std::min(c, n.image.channels - 1)];
+      squared_error += e * e;
+      ++values;
+    }
+  }
+  std::sort(result.angles_deg.begin(), result.angles_deg.end());
+  const double mse = values ? squared_error / values : 0.0;
+  result.psnr_db = mse > 0 ? 10.0 * std::log10(1.0 / mse) : 99.0;
+  return result;
+}
+
+int count_images(const json& doc) { return doc.contains("images") ? static_cast<int>(doc["images"].size()) : 0; }
+
+// No rewritten texture info keeps a texCoord or KHR_texture_transform; factors are unchanged.
+void expect_rewritten_materials(const json& out) {
+  for (size_t m = 0; m < out["materials"].size(); ++m) {
+    const json& mat = out["materials"][m];
+    for (const char* key : {"normalTexture", "occlusionTexture", "emissiveTexture"})
+      if (mat.contains(key)) {
+        EXPECT_FALSE(mat[key].contains("texCoord")) << m << " " << key;
+        EXPECT_FALSE(mat[key].contains("extensions")) << m << " " << key;
+      }
+    if (mat.contains("pbrMetallicRoughness"))
+      for (const char* key : {"baseColorTexture", "metallicRoughnessTexture"})
+        if (mat["pbrMetallicRoughness"].contains(key)) {
+          EXPECT_FALSE(mat["pbrMetallicRoughness"][key].contains("texCoord")) << m << " " << key;
+          EXPECT_FALSE(mat["pbrMetallicRoughness"][key].contains("extensions")) << m << " " << key;
+        }
+  }
+}
+
+// 0 errors, and no warning the input did not have.
+void expect_valid(const fs::path& file, const fs::path& input) {
+  const auto issues = test_support::validate_gltf(file);
+  if (!issues) return;
+  const auto input_issues = test_support::validate_gltf(input);
+  EXPECT_EQ(issues->errors, 0) << file << "\n" << issues->messages;
+  EXPECT_LE(issues->warnings, input_issues->warnings) << file << "\n" << issues->messages << "input:\n" << input_issues->messages;
+}
+
+// ---- core: a generated textured asset -----------------------------------------------------
+
+// A bumpy grid (smooth normals, TEXCOORD_0 = (x, y), TEXCOORD_1 = a shrunk copy) as .gltf with
+// external images: baseColor RGBA with KHR_texture_transform under a mirrored-repeat / clamp
+// sampler, a tangent-space normal map (scale 0.7), metallicRoughness (also the occlusion, read
+// through TEXCOORD_1), and a JPEG emissive map.
+fs::path textured_grid(const fs::path& dir) {
+  fs::create_directories(dir);
+  seams::TriMesh mesh = seams::make_grid(24, 24, 0.06, 2);
+  mesh.N = Eigen::MatrixXd::Zero(mesh.num_vertices(), 3);
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
+    for (int k = 0; k < 3; ++k) mesh.N.row(mesh.F(f, k)) += (b - a).cross(c - a).transpose();
+  }
+  mesh.N.rowwise().normalize();
+  mesh.UV = {mesh.V.leftCols(2), (mesh.V.leftCols(2).array() * 0.5 + 0.25).matrix()};
+  texture::write_gltf(texture::model_from_mesh(mesh, "grid"), nullptr, dir / "grid.gltf");
+
+  const double two_pi = 2.0 * seams::kPi;
+  texture::Image base(128, 128, 4), normal(128, 128, 3), mr(96, 96, 3), emissive(64, 64, 3);
+  for (int y = 0; y < 128; ++y)
+    for (int x = 0; x < 128; ++x) {
+      const double u = (x + 0.5) / 128, v = (y + 0.5) / 128;
+      base.at(x, y, 0) = static_cast<float>(0.5 + 0.4 * std::sin(two_pi * 3 * u));
+      base.at(x, y, 1) = static_cast<float>(0.5 + 0.4 * std::cos(two_pi * 2 * v));
+      base.at(x, y, 2) = static_cast<float>(0.5 + 0.4 * std::sin(two_pi * 2 * (u + v)));
+      base.at(x, y, 3) = static_cast<float>(0.6 + 0.3 * u);
+      // Height 0.02 sin(3 2pi u) sin(2 2pi v): n = (-dh/du, -dh/dv, 1 / 8) normalized (tilts up to ~35 deg).
+      const double du = 0.02 * two_pi * 3 * std::cos(two_pi * 3 * u) * std::sin(two_pi * 2 * v);
+      const double dv = 0.02 * two_pi * 2 * std::sin(two_pi * 3 * u) * std::cos(two_pi * 2 * v);
+      const Eigen::Vector3d n = Eigen::Vector3d(-du, -dv, 0.125).normalized();
+      for (int c = 0; c < 3; ++c) normal.at(x, y, c) = static_cast<float>(0.5 * (n[c] + 1.0));
+    }
+  for (int y = 0; y < 96; ++y)
+    for (int x = 0; x < 96; ++x) {
+      mr.at(x, y, 0) = static_cast<float>(0.3 + 0.6 * x / 95.0);
+      mr.at(x, y, 1) = static_cast<float>(0.5 + 0.4 * std::sin(two_pi * 2 * y / 96.0));
+      mr.at(x, y, 2) = static_cast<float>(0.2 + 0.7 * y / 95.0);
+    }
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x)
+      for (int c = 0; c < 3; ++c) emissive.at(x, y, c) = static_cast<float>(0.5 + 0.3 * std::sin(two_pi * (x + 2 * c * y) / 64.0));
+  texture::write_image((dir / "base.png").string(), base);
+  texture::WriteImageOptions linear;
+  linear.srgb = false;
+  texture::write_image((dir / "normal.png").string(), normal, linear);
+  texture::write_image((dir / "mr.png").string(), mr, linear);
+  texture::write_image((dir / "emissive.jpg").string(), emissive);
+
+  json doc = json::parse(file_bytes(dir / "grid.gltf"));
+  doc["images"] = {{{"uri", "base.png"}}, {{"uri", "normal.png"}}, {{"uri", "mr.png"}}, {{"uri", "emissive.jpg"}}};
+  doc["samplers"] = {{{"wrapS", 33648}, {"wrapT", 33071}}};
+  doc["textures"] = {{{"source", 0}, {"sampler", 0}}, {{"source", 1}}, {{"source", 2}}, {{"source", 3}}};
+  const json transform = {{"offset", {0.1, -0.2}}, {"rotation", 0.4}, {"scale", {1.3, 0.9}}};
+  doc["materials"] = {{{"name", "textured"},
+                       {"pbrMetallicRoughness",
+                        {{"baseColorFactor", {0.9, 0.8, 0.7, 1.0}},
+                         {"baseColorTexture", {{"index", 0}, {"extensions", {{"KHR_texture_transform", transform}}}}},
+                         {"metallicRoughnessTexture", {{"index", 2}}}}},
+                       {"normalTexture", {{"index", 1}, {"scale", 0.7}}},
+                       {"occlusionTexture", {{"index", 2}, {"texCoord", 1}, {"strength", 0.5}}},
+                       {"emissiveTexture", {{"index", 3}}},
+                       {"emissiveFactor", {1.0, 1.0, 1.0}}}};
+  doc["meshes"][0]["primitives"][0]["material"] = 0;
+  doc["extensionsUsed"] = {"KHR_texture_transform"};
+  std::ofstream(dir / "grid.gltf") << doc.dump(2);
+  return dir / "grid.gltf";
+}
+
+TEST(Transfer, EverySlotOfAGeneratedAsset) {
+  const fs::path dir = temp_path("grid");
+  const fs::path in = textured_grid(dir);
+  // The input's one warning: a normal map without TANGENT (viewers generate the tangents).
+  const auto input_issues = test_support::validate_gltf(in);
+  if (input_issues) {
+    ASSERT_EQ(input_issues->errors, 0) << input_issues->messages;
+    ASSERT_EQ(input_issues->warnings, 1) << input_issues->messages;
+  }
+  const Transferred t = transfer(in, "grid", 1024);
+  std::vector<TextureSlot> slots;
+  for (const auto& x : t.result.transferred) slots.push_back(x.slot);
+  EXPECT_EQ(slots, (std::vector<TextureSlot>{TextureSlot::kBaseColor, TextureSlot::kMetallicRoughness,
+                                             TextureSlot::kNormal, TextureSlot::kOcclusion, TextureSlot::kEmissive}));
+  EXPECT_EQ(t.result.transferred[0].image.channels, 4);  // alpha kept
+  for (TextureSlot slot : {TextureSlot::kBaseColor, TextureSlot::kMetallicRoughness, TextureSlot::kOcclusion,
+                           TextureSlot::kEmissive}) {
+    const Fidelity f = fidelity(t, slot, 3000);
+    EXPECT_EQ(f.samples, 3000);
+    EXPECT_GE(f.psnr_db, 35.0) << texture::to_string(slot);
+    RecordProperty(texture::to_string(slot) + "_psnr_db", std::to_string(f.psnr_db));
+  }
+  const Fidelity n = fidelity(t, TextureSlot::kNormal, 3000);
+  ASSERT_EQ(n.angles_deg.size(), 3000u);
+  EXPECT_LE(n.angle_quantile(0.5), 1.0);
+  EXPECT_LE(n.angle_quantile(0.95), 3.0);
+  RecordProperty("normal_median_deg", std::to_string(n.angle_quantile(0.5)));
+  RecordProperty("normal_p95_deg", std::to_string(n.angle_quantile(0.95)));
+
+  const json doc = glb_json(t.file);
+  expect_rewritten_materials(doc);
+  const json& mat = doc["materials"][0];
+  EXPECT_EQ(mat["pbrMetallicRoughness"]["baseColorFactor"], json({0.9, 0.8, 0.7, 1.0}));
+  EXPECT_EQ(mat["emissiveFactor"], json({1.0, 1.0, 1.0}));
+  EXPECT_EQ(mat["normalTexture"]["scale"], 0.7);
+  EXPECT_EQ(mat["occlusionTexture"]["strength"], 0.5);
+  // Occlusion and metallicRoughness read one image through different UV sets: two images.
+  // With the old four dropped, five slots make five images, none sampled through a sampler.
+  EXPECT_EQ(count_images(doc), 5);
+  EXPECT_FALSE(doc.contains("samplers"));
+  EXPECT_FALSE(doc.contains("extensionsUsed"));
+  expect_valid(t.file, in);
+  fs::remove(t.file);
+  fs::remove_all(dir);
+}
+
+TEST(Transfer, RerunsAreByteIdenticalAndOldUvsCanBeKept) {
+  const fs::path in = kAssimp / "BoxTextured-glTF/BoxTextured.gltf";
+  if (!fs::exists(in)) GTEST_SKIP() << "assimp-testmodels not installed";
+  const Transferred a = transfer(in, "box_a", 512, true);
+  const Transferred b = transfer(in, "box_b", 512, true);
+  EXPECT_EQ(file_bytes(a.file), file_bytes(b.file));
+  EXPECT_GE(fidelity(a, TextureSlot::kBaseColor, 2000).psnr_db, 35.0);
+  // TEXCOORD_1 of each output corner is the input's TEXCOORD_0 at the same position.
+  ASSERT_GE(a.out.mesh.UV.size(), 2u);
+  int checked = 0;
+  for (int f = 0; f < a.out.mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int v = a.out.mesh.F(f, k);
+      bool found = false;
+      for (int g = 0; g < a.in.mesh.num_faces() && !found; ++g)
+        for (int c = 0; c < 3; ++c) {
+          const int u = a.in.mesh.F(g, c);
+          found |= a.in.mesh.V.row(u) == a.out.mesh.V.row(v) &&
+                   (a.in.mesh.UV[0].row(u) - a.out.mesh.UV[1].row(v)).norm() < 1e-6;
+        }
+      EXPECT_TRUE(found) << "face " << f << " corner " << k;
+      ++checked;
+    }
+  EXPECT_EQ(checked, 36);
+  expect_valid(a.file, in);
+  fs::remove(a.file);
+  fs::remove(b.file);
+}
+
+TEST(Transfer, WithoutTexturesFallsBackWithAWarning) {
+  seams::TriMesh sphere = seams::make_icosphere(2);
+  const texture::Model plain = texture::model_from_mesh(sphere, "sphere");
+  pipeline::RunOptions options;
+  options.bake = pipeline::BakeMode::transfer;
+  options.pack.resolution = 256;
+  const pipeline::RunResult checker = pipeline::run(plain, options);
+  EXPECT_TRUE(checker.transferred.empty());
+  EXPECT_FALSE(checker.base_color.empty());
+  EXPECT_TRUE(std::any_of(checker.warnings.begin(), checker.warnings.end(),
+                          [](const std::string& w) { return w.find("baked the checker instead") != std::string::npos; }));
+
+  sphere.C = Eigen::MatrixXd::Ones(sphere.num_vertices(), 4);
+  sphere.C.col(0) = (sphere.V.col(0).array() + 1.0) / 2.0;
+  const pipeline::RunResult colors = pipeline::run(texture::model_from_mesh(sphere, "sphere"), options);
+  EXPECT_TRUE(std::any_of(colors.warnings.begin(), colors.warnings.end(),
+                          [](const std::string& w) { return w.find("baked the vertex colors instead") != std::string::npos; }));
+  // Vertex colours, not the checker: the two bakes differ.
+  EXPECT_NE(colors.base_color.pixels, checker.base_color.pixels);
+}
+
+// ---- the shared models (skipped without ../shared) ----------------------------------------
+
+class SharedTransfer : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(SharedTransfer, BaseColorPsnr) {
+  const fs::path in = shared_model(GetParam());
+  if (!fs::exists(in)) GTEST_SKIP() << "../shared is absent";
+  const Transferred t = transfer(in, fs::path(GetParam()).stem().string(), 2048);
+  const Fidelity f = fidelity(t, TextureSlot::kBaseColor, 3000);
+  EXPECT_EQ(f.samples, 3000);
+  EXPECT_GE(f.psnr_db, 35.0);
+  RecordProperty("base_color_psnr_db", std::to_string(f.psnr_db));
+  // Every face alike (small faces, e.g. the Duck's eyes, which the old UVs magnify, weigh more).
+  RecordProperty("base_color_psnr_db_per_face", std::to_string(fidelity(t, TextureSlot::kBaseColor, 3000, false).psnr_db));
+  expect_rewritten_materials(glb_json(t.file));
+  expect_valid(t.file, in);
+  fs::remove(t.file);
+}
+
+INSTANTIATE_TEST_SUITE_P(Models, SharedTransfer,
+                         ::testing::Values("Duck/Duck.gltf", "BoxTextured/BoxTextured.gltf",
+                                           "CesiumMilkTruck/CesiumMilkTruck.gltf"),
+                         [](const auto& info) { return fs::path(info.param).stem().string(); });
+
+}  // namespace
