@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
+#include <cstdlib>
 #include <unistd.h>
 
 #include "gltf_validator.h"
@@ -356,6 +357,20 @@ TEST(Transfer, RerunsAreByteIdenticalAndOldUvsCanBeKept) {
   expect_valid(a.file, in);
   fs::remove(a.file);
   fs::remove(b.file);
+}
+
+TEST(Transfer, CommandLine) {
+  const fs::path in = kAssimp / "BoxTextured-glTF/BoxTextured.gltf";
+  if (!fs::exists(in)) GTEST_SKIP() << "assimp-testmodels not installed";
+  const fs::path out = temp_path("cli.glb");
+  const std::string command = std::string(TEXFLAT_BINARY) + " run '" + in.string() + "' -o '" + out.string() +
+                              "' --bake transfer --keep-old-uvs --resolution 256 -q --force";
+  ASSERT_EQ(std::system(command.c_str()), 0) << command;
+  const json doc = glb_json(out);
+  ASSERT_EQ(count_images(doc), 1);
+  EXPECT_EQ(doc["images"][0]["name"], "texflat_baseColorTexture");
+  EXPECT_TRUE(doc["meshes"][0]["primitives"][0]["attributes"].contains("TEXCOORD_1"));
+  fs::remove(out);
 }
 
 TEST(Transfer, WithoutTexturesFallsBackWithAWarning) {
