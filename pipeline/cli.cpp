@@ -380,10 +380,10 @@ nlohmann::json summary_json(const texture::Model& model, const RunResult& r) {
 
 void add_run(CLI::App& app) {
   auto* cmd = app.add_subcommand("run", "The whole pipeline (also: texflat IN -o OUT): seams, ABF++, refine, atlas, bake, glTF");
-  static std::string in, out, bake = "checker", report_dir;
+  static std::string in, out, bake = "checker", report_dir, texture_format = "png";
   static bool no_refine = false, json = false, force = false, keep_old_uvs = false;
   static double length_weight = 0.7;
-  static int resolution = 2048, padding = 4;
+  static int resolution = 2048, padding = 4, texture_bits = 8;
   static SeamFlags flags;
   static ProgressFlags progress_flags;
   cmd->add_option("IN", in, "Input model")->required();
@@ -393,6 +393,8 @@ void add_run(CLI::App& app) {
   cmd->add_option("--bake", bake, "checker, vertex-colors, transfer (the input's textures onto the new UVs) or none")
       ->check(CLI::IsMember({"checker", "vertex-colors", "transfer", "none"}));
   cmd->add_flag("--keep-old-uvs", keep_old_uvs, "Keep the input's TEXCOORD_n as TEXCOORD_n+1");
+  cmd->add_option("--texture-format", texture_format, "Baked images: png or jpeg")->check(CLI::IsMember({"png", "jpeg"}));
+  cmd->add_option("--texture-bits", texture_bits, "PNG bits per channel: 8 or 16")->check(CLI::IsMember({8, 16}));
   cmd->add_flag("--no-refine", no_refine, "Skip the length refinement after ABF");
   cmd->add_option("--length-weight", length_weight, "Refinement: 1 = lengths only, 0 = angles only")->check(CLI::Range(0.0, 1.0));
   cmd->add_flag("--json", json, "Print the summary as JSON on stdout");
@@ -421,6 +423,8 @@ void add_run(CLI::App& app) {
     progress->start("write");
     WriteResultOptions write_options;
     write_options.keep_old_uvs = keep_old_uvs;
+    write_options.image_format = texture_format == "jpeg" ? texture::ImageFormat::kJpeg : texture::ImageFormat::kPng;
+    write_options.image_bits = texture_bits;
     write_result(model, r, out, write_options);
     if (!report_dir.empty()) {
       ReportOptions report_options;

@@ -193,19 +193,26 @@ void write_result(const texture::Model& model, const RunResult& result, const st
                   const WriteResultOptions& options) {
   texture::WriteOptions write_options;
   write_options.keep_old_uv_as_texcoord1 = options.keep_old_uvs;
+  const bool jpeg = options.image_format == texture::ImageFormat::kJpeg;
+  auto bake = [&](const texture::Image& image, texture::TextureSlot slot, const std::vector<int>& materials,
+                  const std::string& name) {
+    texture::WriteImageOptions image_options;
+    image_options.format = options.image_format;
+    image_options.bits = jpeg ? 8 : options.image_bits;
+    image_options.srgb = texture::is_color_slot(slot);
+    const auto bytes = texture::encode_image(image, image_options);
+    for (int material : materials)
+      write_options.baked.push_back(
+          {material, jpeg ? "image/jpeg" : "image/png", {bytes.begin(), bytes.end()}, name, slot});
+  };
   if (!result.transferred.empty()) {
-    for (const TransferredTexture& t : result.transferred) {
-      texture::WriteImageOptions image_options;
-      image_options.srgb = texture::is_color_slot(t.slot);
-      const auto png = texture::encode_image(t.image, image_options);
-      for (int material : t.materials)
-        write_options.baked.push_back(
-            {material, "image/png", {png.begin(), png.end()}, "texflat_" + texture::to_string(t.slot), t.slot});
-    }
+    for (const TransferredTexture& t : result.transferred)
+      bake(t.image, t.slot, t.materials, "texflat_" + texture::to_string(t.slot));
   } else if (!result.base_color.empty()) {
-    const auto png = texture::encode_image(result.base_color);
+    std::vector<int> every_material;  // -1: primitives without a material
     for (int material = -1; material < static_cast<int>(model.materials.size()); ++material)
-      write_options.baked.push_back({material, "image/png", {png.begin(), png.end()}, "texflat_base_color"});
+      every_material.push_back(material);
+    bake(result.base_color, texture::TextureSlot::kBaseColor, every_material, "texflat_base_color");
   }
   texture::write_gltf(model, &result.layout, out, write_options);
 }

@@ -75,6 +75,9 @@ RunResult run(const texture::Model& model, const RunOptions& options = {});
 
 struct WriteResultOptions {
   bool keep_old_uvs = false;  // the input's TEXCOORD_n are kept as TEXCOORD_n+1
+  // Baked images: PNG (8 or 16 bits per channel) or JPEG (8 bits, no alpha, quality 95).
+  texture::ImageFormat image_format = texture::ImageFormat::kPng;
+  int image_bits = 8;
 };
 
 // Writes the result as glTF (texture::write_gltf, atomic): the new UVs, and either the

@@ -49,6 +49,17 @@ json glb_json(const fs::path& file) {
   return json::parse(b.begin() + 20, b.begin() + 20 + n);
 }
 
+// The stored bytes of image `image` of a GLB (its bufferView in the BIN chunk).
+std::string glb_image_bytes(const fs::path& file, int image) {
+  const std::string b = file_bytes(file);
+  uint32_t n = 0;
+  std::memcpy(&n, b.data() + 12, 4);
+  const json doc = json::parse(b.begin() + 20, b.begin() + 20 + n);
+  const json& view = doc["bufferViews"][doc["images"][image]["bufferView"].get<int>()];
+  const size_t bin = 20 + n + 8;  // after the JSON chunk and the BIN chunk's header
+  return b.substr(bin + view.value("byteOffset", 0), view["byteLength"].get<size_t>());
+}
+
 struct Transferred {
   texture::Model in, out;
   pipeline::RunResult result;
@@ -371,6 +382,43 @@ TEST(Transfer, CommandLine) {
   EXPECT_EQ(doc["images"][0]["name"], "texflat_baseColorTexture");
   EXPECT_TRUE(doc["meshes"][0]["primitives"][0]["attributes"].contains("TEXCOORD_1"));
   fs::remove(out);
+}
+
+// --texture-format jpeg and --texture-bits 16: the baked image is stored as asked and still
+// decodes to the same picture (within JPEG's loss).
+TEST(Transfer, ImageFormatsOnRequest) {
+  const fs::path in = kAssimp / "BoxTextured-glTF/BoxTextured.gltf";
+  if (!fs::exists(in)) GTEST_SKIP() << "assimp-testmodels not installed";
+  auto bake = [&](const std::string& name, const std::string& flags) {
+    const fs::path out = temp_path(name);
+    const std::string command = std::string(TEXFLAT_BINARY) + " run '" + in.string() + "' -o '" + out.string() +
+                                "' --bake transfer --resolution 256 -q --force " + flags;
+    EXPECT_EQ(std::system(command.c_str()), 0) << command;
+    return out;
+  };
+  const fs::path png8 = bake("png8.glb", ""), png16 = bake("png16.glb", "--texture-bits 16"),
+                 jpeg = bake("jpeg.glb", "--texture-format jpeg");
+  EXPECT_EQ(glb_json(png8)["images"][0]["mimeType"], "image/png");
+  EXPECT_EQ(glb_json(png16)["images"][0]["mimeType"], "image/png");
+  EXPECT_EQ(glb_json(jpeg)["images"][0]["mimeType"], "image/jpeg");
+  // PNG IHDR bit depth (byte 24 of the file); JPEG's SOI marker.
+  EXPECT_EQ(static_cast<unsigned char>(glb_image_bytes(png8, 0)[24]), 8);
+  EXPECT_EQ(static_cast<unsigned char>(glb_image_bytes(png16, 0)[24]), 16);
+  EXPECT_EQ(glb_image_bytes(jpeg, 0).substr(0, 2), std::string("\xFF\xD8"));
+  const texture::Image a = texture::material_image(texture::load_model(png8), 0);
+  const texture::Image b = texture::material_image(texture::load_model(png16), 0);
+  const texture::Image c = texture::material_image(texture::load_model(jpeg), 0);
+  ASSERT_EQ(a.pixels.size(), b.pixels.size());
+  ASSERT_EQ(a.width, c.width);
+  double worst16 = 0.0, mean_jpeg = 0.0;
+  for (size_t i = 0; i < a.pixels.size(); ++i) worst16 = std::max(worst16, std::abs(double(a.pixels[i]) - b.pixels[i]));
+  for (int y = 0; y < a.height; ++y)
+    for (int x = 0; x < a.width; ++x)
+      for (int k = 0; k < 3; ++k) mean_jpeg += std::abs(double(a.at(x, y, k)) - c.at(x, y, k));
+  EXPECT_LE(worst16, 0.5 / 255.0 + 1e-6);  // the 8-bit file rounds what the 16-bit one keeps
+  EXPECT_LT(mean_jpeg / (3.0 * a.width * a.height), 0.02);
+  expect_valid(jpeg, in);
+  for (const fs::path& f : {png8, png16, jpeg}) fs::remove(f);
 }
 
 TEST(Transfer, WithoutTexturesFallsBackWithAWarning) {
