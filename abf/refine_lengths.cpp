@@ -478,10 +478,7 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
   } else if (problem.NumResidualBlocks() > 0) {
     ceres::Solver::Options so;
     so.minimizer_type = ceres::TRUST_REGION;
-    // Dogleg: one factorization per iteration, and a rejected step only shrinks the region
-    // (no new factorization, unlike Levenberg-Marquardt's damping change). On a 100K grid
-    // after ABF: 3 factorizations instead of 4, lower final energy.
-    so.trust_region_strategy_type = ceres::DOGLEG;
+    so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
     so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
     if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
       so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;

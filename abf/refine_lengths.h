@@ -2,7 +2,7 @@
 // Length refinement after ABF (issue 5): moves the UVs of a flip-free chart layout to
 // lower length and area distortion against the isometric target, never flipping a
 // triangle. This is the post-step of Sheffer 2002 (its reference [16], Sheffer & de
-// Sturler 2002), solved with Ceres Solver (trust region, Powell's dogleg, sparse normal Cholesky
+// Sturler 2002), solved with Ceres Solver (Levenberg-Marquardt, sparse normal Cholesky
 // through SuiteSparse, analytic derivatives, multithreaded).
 //
 // Energy (per 3D triangle t with area A_t, singular values s1 >= s2 > 0 of the Jacobian
@@ -42,7 +42,7 @@
 // of its 3D area (tests: <= 5%; a rescale would raise E).
 // Rigid motion: the energy is invariant to per-chart rotation and translation; one
 // vertex per chart is held fixed (removes translation) and the remaining 1-D rotation
-// gauge is handled by the trust region's diagonal regularization (it changes no energy). Boundary
+// gauge is handled by Levenberg-Marquardt's damping (it changes no energy). Boundary
 // vertices are otherwise free.
 #include <Eigen/Core>
 #include <functional>
@@ -61,12 +61,14 @@ constexpr double kMinAreaRatio = 1e-10;
 struct RefineOptions {
   double length_weight = 0.7;   // in [0, 1]: 1 = pure symmetric Dirichlet (isometric),
                                 // 0 = pure MIPS (conformal) term
-  int max_iterations = 50;      // trust-region iterations (>= 0)
+  int max_iterations = 50;      // Levenberg-Marquardt iterations (>= 0)
   double max_seconds = 60;      // wall-clock limit of the Ceres solve (> 0)
   // Converged when an iteration lowers E by less than this fraction of E (Ceres'
   // function_tolerance; scale-free). Each iteration costs a sparse factorization, and the
   // first one does nearly all the work: on a 100K-face bumpy grid after ABF, E goes
-  // 0.1090 -> 0.0479 in 2 dogleg iterations (1e-4 would add iterations for the 4th digit).
+  // 0.1090 -> 0.04931 -> 0.04803 -> 0.04787 (1e-3 stops here, 3 iterations) -> 0.04783
+  // (1e-4: 6 iterations, twice the time, E 0.08% lower). Powell's dogleg needs fewer
+  // factorizations on that grid but ends higher on hard charts (ogre: E_d 5.14 against 4.32).
   double relative_tolerance = 1e-3;
   int threads = 0;              // 0 = std::thread::hardware_concurrency()
   bool check_boundary_overlap = true;  // segment-intersection test of each chart's boundary
