@@ -383,13 +383,18 @@ void add_run(CLI::App& app) {
   static std::string in, out, bake = "checker", report_dir, texture_format = "png";
   static bool no_refine = false, json = false, force = false, keep_old_uvs = false;
   static double length_weight = 0.7;
-  static int resolution = 2048, padding = 4, texture_bits = 8;
+  static int resolution = 2048, padding = 4, texture_bits = 8, max_splits = 12;
+  static double target_utilization = 0.7;
   static SeamFlags flags;
   static ProgressFlags progress_flags;
   cmd->add_option("IN", in, "Input model")->required();
   cmd->add_option("-o,--output", out, "Output .glb (images embedded) or .gltf")->required();
   cmd->add_option("--resolution", resolution, "Atlas size in texels")->check(CLI::Range(64, 16384));
   cmd->add_option("--padding", padding, "Texels between charts")->check(CLI::Range(0, 64));
+  cmd->add_option("--max-splits", max_splits, "Atlas: neck cuts tried at most for utilization (0: one chart per component)")
+      ->check(CLI::Range(0, 1000));
+  cmd->add_option("--target-utilization", target_utilization, "Atlas: cut charts at necks while utilization is below this")
+      ->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--bake", bake, "checker, vertex-colors, transfer (the input's textures onto the new UVs) or none")
       ->check(CLI::IsMember({"checker", "vertex-colors", "transfer", "none"}));
   cmd->add_flag("--keep-old-uvs", keep_old_uvs, "Keep the input's TEXCOORD_n as TEXCOORD_n+1");
@@ -413,6 +418,8 @@ void add_run(CLI::App& app) {
     options.refine_options.length_weight = length_weight;
     options.pack.resolution = resolution;
     options.pack.padding = padding;
+    options.pack.max_splits = max_splits;
+    options.pack.target_utilization = target_utilization;
     options.bake = bake == "none"            ? BakeMode::none
                    : bake == "vertex-colors" ? BakeMode::vertex_colors
                    : bake == "transfer"      ? BakeMode::transfer

@@ -78,6 +78,13 @@ TEST_F(Cli, SampleInfoAndRun) {
   EXPECT_EQ(r["flipped_triangles"], 0);
   EXPECT_LT(r["stretch_l2"].get<double>(), 1.1);
   EXPECT_TRUE(fs::exists(path("out.glb")));
+  // --max-splits 0: one chart per component, whatever the utilization.
+  const Output one = run(path("spiky.glb") + " -o " + path("one.glb") + " --resolution 512 --max-splits 0 --json -q");
+  ASSERT_EQ(one.code, 0);
+  const auto o = nlohmann::json::parse(one.out);
+  EXPECT_EQ(o["neck_pieces"], 0);
+  EXPECT_EQ(o["charts"], 1 + o["overlap_pieces"].get<int>());
+  EXPECT_LE(o["seam_edges"].get<int>(), r["seam_edges"].get<int>());
   // An existing output is replaced only with --force.
   EXPECT_EQ(run(path("spiky.glb") + " -o " + path("out.glb") + " -q").code, 2);
   EXPECT_EQ(run(path("spiky.glb") + " -o " + path("out.glb") + " --resolution 512 -q --force").code, 0);
