@@ -19,6 +19,10 @@ class Model;
 
 namespace texture::detail {
 
+// Strict type and reference checks of a parsed glTF document (texture/gltf_check.cpp).
+// Throws seams::InvalidInput naming the file and the JSON path.
+void check_gltf_json(const std::filesystem::path& file, const nlohmann::json& doc);
+
 // glTF component types.
 constexpr int kByte = 5120, kUnsignedByte = 5121, kShort = 5122, kUnsignedShort = 5123,
               kUnsignedInt = 5125, kFloat = 5126;
