@@ -82,7 +82,9 @@ Eigen::VectorXd multiply(const SymmetricSparse& A, const Eigen::VectorXd& x);
 // Makes SuiteSparse (CHOLMOD here and inside Ceres) allocate through malloc wrappers that
 // ask for transparent huge pages on arrays of 8 MB and more: the factor and its workspace are
 // touched page by page on first use, and on virtual machines each 4 KiB page fault is costly
-// (a quarter of a 100K-face ABF++ solve here). Same memory, same semantics as malloc.
+// (kernel time was a quarter of a 100K-face ABF++ profile here; with the advice, the measured
+// gain was within this loaded machine's noise at 100K and about 15% of wall time on a 1M LSCM).
+// Same memory, same semantics as malloc.
 // Process-wide and idempotent; SparseCholesky calls it itself.
 void use_huge_pages_in_suitesparse();
 
