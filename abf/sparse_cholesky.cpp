@@ -215,6 +215,17 @@ void* huge_realloc(void* old, size_t bytes) {
 }
 }  // namespace
 
+// OpenBLAS's own entry point; weak, so the program still links and runs on another BLAS.
+extern "C" void openblas_set_num_threads(int threads) __attribute__((weak));
+
+void use_single_threaded_blas() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    if (openblas_set_num_threads != nullptr && std::getenv("OPENBLAS_NUM_THREADS") == nullptr)
+      openblas_set_num_threads(1);
+  });
+}
+
 void use_huge_pages_in_suitesparse() {
   static std::once_flag once;
   std::call_once(once, [] {
@@ -236,6 +247,7 @@ struct SparseCholesky::Impl {
 
   Impl() {
     use_huge_pages_in_suitesparse();
+    use_single_threaded_blas();
     cholmod_start(&common);
     common.print = 0;
     common.error_handler = nullptr;

@@ -88,6 +88,13 @@ Eigen::VectorXd multiply(const SymmetricSparse& A, const Eigen::VectorXd& x);
 // Process-wide and idempotent; SparseCholesky calls it itself.
 void use_huge_pages_in_suitesparse();
 
+// Runs OpenBLAS on one thread unless OPENBLAS_NUM_THREADS says otherwise. A mesh's
+// supernodes are small but for the last few separators, and OpenBLAS's idle threads spin on
+// sched_yield between calls: on this project's 2-core machine the 1M-face ABF++ factorization
+// took 7.1 s on two threads and 6.0 s on one. Process-wide and idempotent; SparseCholesky
+// calls it itself. No effect with another BLAS.
+void use_single_threaded_blas();
+
 // CHOLMOD Cholesky factorization L L^H = P A P^T of a symmetric or Hermitian positive-definite
 // matrix. Complex systems take and return vectors of 2n doubles, (real, imaginary) interleaved:
 // the same memory as the real 2x2-block form's (u_i, v_i) pairs.
