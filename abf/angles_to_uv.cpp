@@ -65,7 +65,8 @@ void finish_layout(const seams::TriMesh& chart, const seams::EdgeTopology& topo,
 }
 
 Layout angles_to_uv(const seams::TriMesh& chart, const seams::EdgeTopology& topo,
-                    const Eigen::VectorXd& corner_angles, const LayoutOptions& options) {
+                    const Eigen::VectorXd& corner_angles, const LayoutOptions& options,
+                    const std::vector<int>& vertex_rank) {
   const auto start = std::chrono::steady_clock::now();
   const Eigen::MatrixXi& F = chart.F;
   const int nf = chart.num_faces(), nv = chart.num_vertices();
@@ -137,7 +138,7 @@ Layout angles_to_uv(const seams::TriMesh& chart, const seams::EdgeTopology& topo
   }
 
   SparseCholesky cholesky;
-  cholesky.analyze(pattern.matrix);
+  cholesky.analyze(pattern.matrix, unknown_rank(vertex_rank, id, unknowns));
   cholesky.factorize(pattern.matrix);
   const Eigen::VectorXd x = cholesky.solve(rhs);
 

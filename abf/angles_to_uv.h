@@ -16,6 +16,7 @@
 // (positive signed area), never mirrored. Angles exactly compatible with a planar
 // triangulation (a converged ABF solve) give that triangulation up to similarity.
 #include <Eigen/Core>
+#include <vector>
 
 #include "seams/mesh.h"
 #include "seams/topology.h"
@@ -46,8 +47,11 @@ struct Layout {
 // Throws seams::InvalidInput when the chart has no faces or no boundary, or corner_angles
 // has the wrong size or non-finite entries; seams::SolverFailure when the system cannot
 // be factorized.
+// vertex_rank: optional fill-reducing order of the chart's vertices (abf::fill_reducing_rank
+// on topo.EV), shared with the chart's other solves; empty: computed here.
 Layout angles_to_uv(const seams::TriMesh& chart, const seams::EdgeTopology& topo,
-                    const Eigen::VectorXd& corner_angles, const LayoutOptions& options = {});
+                    const Eigen::VectorXd& corner_angles, const LayoutOptions& options = {},
+                    const std::vector<int>& vertex_rank = {});
 
 // The common end of every layout method: with isometric_scale, scales layout.UV so its UV
 // area equals the chart's 3D area and moves its bounding box's lower-left corner to (0, 0);

@@ -1,6 +1,7 @@
 #include "abf/flatten.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <optional>
@@ -9,6 +10,7 @@
 #include "abf/angles_to_uv.h"
 #include "abf/convex_embedding.h"
 #include "abf/lscm.h"
+#include "abf/sparse_cholesky.h"
 #include "seams/errors.h"
 #include "seams/geometry.h"
 #include "seams/topology.h"
@@ -93,6 +95,13 @@ Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options) {
     const seams::EdgeTopology& chart_topo = whole_mesh ? topo : *topo_copy;
     const std::string name = "component " + std::to_string(comp) + " (" + std::to_string(chart.num_faces()) + " faces)";
 
+    // One fill-reducing order for all of this chart's systems (ABF++, layout, LSCM): its
+    // cost is counted in the first solve's time.
+    const auto ordering_start = std::chrono::steady_clock::now();
+    const std::vector<int> rank = fill_reducing_rank(chart.num_vertices(), chart_topo.EV);
+    (options.method == Method::abf ? out.seconds_solve : out.seconds_layout) +=
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - ordering_start).count();
+
     Layout layout;
     Eigen::VectorXd angles, unconverged_angles;
     std::optional<Layout> unconverged;  // the layout of angles that missed the tolerance
@@ -105,13 +114,13 @@ Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options) {
           return options.progress(before + share * fraction);
         };
       }
-      const AnglesResult angles_result = flatten_angles(chart, chart_topo, chart_options);
+      const AnglesResult angles_result = flatten_angles(chart, chart_topo, chart_options, rank);
       out.seconds_solve += angles_result.seconds;
       out.iterations[comp] = angles_result.iterations;
       out.residual_history[comp] = angles_result.residual_history;
       if (angles_result.converged) {
         try {
-          layout = angles_to_uv(chart, chart_topo, angles_result.corner_angles);
+          layout = angles_to_uv(chart, chart_topo, angles_result.corner_angles, {}, rank);
           angles = angles_result.corner_angles;
           done = true;
           if (angles_result.clamped_angles > 0)
@@ -126,7 +135,7 @@ Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options) {
         // LSCM's below and is kept when it has no more flipped triangles.
         try {
           if (angles_result.corner_angles.allFinite()) {
-            unconverged = angles_to_uv(chart, chart_topo, angles_result.corner_angles);
+            unconverged = angles_to_uv(chart, chart_topo, angles_result.corner_angles, {}, rank);
             unconverged_angles = angles_result.corner_angles;
           }
         } catch (const seams::SolverFailure&) {
@@ -137,7 +146,7 @@ Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options) {
       }
     }
     if (!done) {
-      layout = lscm(chart, chart_topo);
+      layout = lscm(chart, chart_topo, {}, rank);
       out.seconds_layout += layout.seconds;
       if (unconverged && unconverged->flipped_triangles <= layout.flipped_triangles) {
         out.warnings.push_back(name + ": kept the unconverged ABF++ layout (" +

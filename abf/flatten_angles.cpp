@@ -93,7 +93,7 @@ bool preconditioned_cg(const SymmetricSparse& A, const SparseCholesky& precondit
 }  // namespace
 
 AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopology& topo,
-                            const AbfOptions& options) {
+                            const AbfOptions& options, const std::vector<int>& vertex_rank) {
   const auto start = std::chrono::steady_clock::now();
   const Eigen::MatrixXi& F = chart.F;
   const int nf = chart.num_faces(), nv = chart.num_vertices();
@@ -128,7 +128,7 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
   const Eigen::MatrixXi edge_nodes = unknown_edges(topo.EV, id);
   BlockPattern pattern = block_pattern(interior, edge_nodes);
   SparseCholesky cholesky;
-  cholesky.analyze(pattern.matrix);
+  cholesky.analyze(pattern.matrix, unknown_rank(vertex_rank, id, interior));
   result.factor_nonzeros = cholesky.factor_nonzeros();
 
   Eigen::VectorXd log_sin(3 * nf), cot(3 * nf);

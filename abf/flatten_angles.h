@@ -78,7 +78,9 @@ struct AnglesResult {
 // topo: build_edge_topology(chart.F, chart.num_vertices()).
 // Throws seams::InvalidInput for a mesh without faces, seams::SolverFailure on cancel.
 // A Newton failure (non-SPD system, NaN, iteration cap) is reported in the result.
+// vertex_rank: optional fill-reducing order of the chart's vertices (abf::fill_reducing_rank
+// on topo.EV), shared with the chart's other solves; empty: computed here.
 AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopology& topo,
-                            const AbfOptions& options = {});
+                            const AbfOptions& options = {}, const std::vector<int>& vertex_rank = {});
 
 }  // namespace abf

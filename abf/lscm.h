@@ -11,9 +11,9 @@
 namespace abf {
 
 // One chart (a connected disk, V #V x 3, F #F x 3 ccw) and its edge topology. Throws as
-// angles_to_uv does.
+// angles_to_uv does (vertex_rank too).
 Layout lscm(const seams::TriMesh& chart, const seams::EdgeTopology& topo,
-            const LayoutOptions& options = {});
+            const LayoutOptions& options = {}, const std::vector<int>& vertex_rank = {});
 
 // Every component of a cut mesh by LSCM: flatten() with options.method = Method::lscm
 // (same validation, scaling, placement and diagnostics).

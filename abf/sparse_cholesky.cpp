@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <cstdlib>
 #include <mutex>
+#include <numeric>
 #include <stdexcept>
 #include <string>
 
@@ -261,26 +262,12 @@ struct SparseCholesky::Impl {
     cholmod_finish(&common);
   }
 
-  // Orderings for a graph of `nodes` nodes: AMD (fast, best on small meshes), and also METIS
-  // from this size on, where nested dissection usually wins; CHOLMOD keeps the better one.
-  void choose_orderings(int nodes) {
+  // A fill-reducing permutation of a graph given as the upper-triangle pattern of its
+  // adjacency (col_start, rows): AMD (fast, best on small meshes), and also METIS from
+  // kMetisFromNodes nodes on, where nested dissection usually wins; CHOLMOD keeps the one
+  // with less fill.
+  std::vector<int> order_graph(int nodes, std::vector<int>& col_start, std::vector<int>& rows) {
     constexpr int kMetisFromNodes = 200000;
-    common.nmethods = nodes >= kMetisFromNodes ? 2 : 1;
-    common.method[0].ordering = CHOLMOD_AMD;
-    common.method[1].ordering = CHOLMOD_METIS;
-  }
-
-  // Fill-reducing permutation of A's unknowns: the node graph's ordering with each node's
-  // block kept together (ordering the expanded graph costs ~block_size^2 times more).
-  std::vector<int> block_ordering(const SymmetricSparse& A) {
-    const int b = A.block_size, nodes = A.n / b;
-    std::vector<int> col_start(nodes + 1, 0), rows;
-    rows.reserve(A.row.size() / (b * b) + nodes);
-    for (int j = 0; j < nodes; ++j) {
-      for (int p = A.col_start[j * b]; p < A.col_start[j * b + 1]; ++p)
-        if (A.row[p] % b == 0) rows.push_back(A.row[p] / b);
-      col_start[j + 1] = static_cast<int>(rows.size());
-    }
     cholmod_sparse g{};
     g.nrow = g.ncol = static_cast<size_t>(nodes);
     g.nzmax = rows.size();
@@ -292,18 +279,31 @@ struct SparseCholesky::Impl {
     g.dtype = CHOLMOD_DOUBLE;
     g.sorted = 1;
     g.packed = 1;
-    choose_orderings(nodes);
+    common.nmethods = nodes >= kMetisFromNodes ? 2 : 1;
+    common.method[0].ordering = CHOLMOD_AMD;
+    common.method[1].ordering = CHOLMOD_METIS;
     cholmod_factor* symbolic = cholmod_analyze(&g, &common);
     if (!symbolic) {
       check("analyze");
-      throw seams::SolverFailure("abf::SparseCholesky::analyze: CHOLMOD returned no node ordering");
+      throw seams::SolverFailure("abf::SparseCholesky: CHOLMOD returned no node ordering");
     }
-    const int* node_perm = static_cast<const int*>(symbolic->Perm);
-    std::vector<int> permutation(A.n);
-    for (int k = 0; k < nodes; ++k)
-      for (int t = 0; t < b; ++t) permutation[k * b + t] = node_perm[k] * b + t;
+    const int* perm = static_cast<const int*>(symbolic->Perm);
+    std::vector<int> permutation(perm, perm + nodes);
     cholmod_free_factor(&symbolic, &common);
     return permutation;
+  }
+
+  // The node graph of A (one node per block of block_size unknowns), ordered.
+  std::vector<int> order_nodes(const SymmetricSparse& A) {
+    const int b = A.block_size, nodes = A.n / b;
+    std::vector<int> col_start(nodes + 1, 0), rows;
+    rows.reserve(A.row.size() / (b * b) + nodes);
+    for (int j = 0; j < nodes; ++j) {
+      for (int p = A.col_start[j * b]; p < A.col_start[j * b + 1]; ++p)
+        if (A.row[p] % b == 0) rows.push_back(A.row[p] / b);
+      col_start[j + 1] = static_cast<int>(rows.size());
+    }
+    return order_graph(nodes, col_start, rows);
   }
 
   // A CHOLMOD view of A's arrays (no copy). CHOLMOD does not write through it.
@@ -347,7 +347,7 @@ bool SparseCholesky::analyzed() const { return impl_->factor != nullptr || impl_
 
 double SparseCholesky::factor_nonzeros() const { return impl_->empty ? 0.0 : impl_->common.lnz; }
 
-void SparseCholesky::analyze(const SymmetricSparse& A) {
+void SparseCholesky::analyze(const SymmetricSparse& A, const std::vector<int>& node_rank) {
   Impl& m = *impl_;
   if (m.factor) cholmod_free_factor(&m.factor, &m.common);
   m.factorized = false;
@@ -360,22 +360,54 @@ void SparseCholesky::analyze(const SymmetricSparse& A) {
   if (m.empty) return;
   if (A.block_size < 1 || A.n % A.block_size != 0)
     throw std::invalid_argument("abf::SparseCholesky::analyze: n is not a multiple of the block size");
+  const int b = A.block_size, nodes = A.n / b;
+  std::vector<int> node_perm;
+  if (node_rank.empty()) {
+    node_perm = m.order_nodes(A);
+  } else {
+    if (static_cast<int>(node_rank.size()) != nodes)
+      throw std::invalid_argument("abf::SparseCholesky::analyze: node_rank size differs from the node count");
+    node_perm.resize(nodes);
+    std::iota(node_perm.begin(), node_perm.end(), 0);
+    std::sort(node_perm.begin(), node_perm.end(), [&](int x, int y) { return node_rank[x] < node_rank[y]; });
+  }
+  // Each node's block stays together (ordering the expanded graph costs ~b^2 times more).
+  std::vector<int> permutation(A.n);
+  for (int k = 0; k < nodes; ++k)
+    for (int t = 0; t < b; ++t) permutation[k * b + t] = node_perm[k] * b + t;
   cholmod_sparse s = m.view(A);
   m.complex = A.is_complex;
-  if (A.block_size == 1) {
-    m.choose_orderings(A.n);
-    m.factor = cholmod_analyze(&s, &m.common);
-  } else {
-    const std::vector<int> permutation = m.block_ordering(A);
-    m.common.nmethods = 1;
-    m.common.method[0].ordering = CHOLMOD_GIVEN;
-    m.factor = cholmod_analyze_p(&s, const_cast<int*>(permutation.data()), nullptr, 0, &m.common);
-  }
+  m.common.nmethods = 1;
+  m.common.method[0].ordering = CHOLMOD_GIVEN;
+  m.factor = cholmod_analyze_p(&s, permutation.data(), nullptr, 0, &m.common);
   if (!m.factor) {
     m.check("analyze");
     throw seams::SolverFailure("abf::SparseCholesky::analyze: CHOLMOD returned no factor");
   }
   m.check("analyze");
+}
+
+std::vector<int> fill_reducing_rank(int nodes, const Eigen::MatrixXi& edges) {
+  const LowerEdges lower = lower_edges(nodes, edges, "abf::fill_reducing_rank");
+  std::vector<int> col_start(lower.start), rows(lower.edge.size());
+  for (size_t q = 0; q < rows.size(); ++q)
+    rows[q] = std::min(edges(lower.edge[q], 0), edges(lower.edge[q], 1));
+  std::vector<int> rank(nodes);
+  if (nodes == 0) return rank;
+  SparseCholesky orderer;
+  const std::vector<int> perm = orderer.impl_->order_graph(nodes, col_start, rows);
+  for (int k = 0; k < nodes; ++k) rank[perm[k]] = k;
+  return rank;
+}
+
+std::vector<int> unknown_rank(const std::vector<int>& vertex_rank, const std::vector<int>& id, int unknowns) {
+  if (vertex_rank.empty()) return {};
+  if (vertex_rank.size() != id.size())
+    throw std::invalid_argument("abf::unknown_rank: vertex_rank size differs from the vertex count");
+  std::vector<int> rank(unknowns);
+  for (size_t v = 0; v < id.size(); ++v)
+    if (id[v] >= 0) rank[id[v]] = vertex_rank[v];
+  return rank;
 }
 
 void SparseCholesky::factorize(const SymmetricSparse& A) {

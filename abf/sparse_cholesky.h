@@ -88,6 +88,17 @@ Eigen::VectorXd multiply(const SymmetricSparse& A, const Eigen::VectorXd& x);
 // Process-wide and idempotent; SparseCholesky calls it itself.
 void use_huge_pages_in_suitesparse();
 
+// A fill-reducing order of a graph's nodes: rank[node] is its position (AMD, and also METIS
+// on large graphs, keeping the one with less fill). Computed once per chart on the graph of
+// all its vertices and shared by every system on a subset of them (ABF++ multipliers on the
+// interior vertices, the layout on all but two): removing nodes from a nested-dissection
+// order keeps its separators, and on a 1M-face mesh the ordering costs 2.5 s, a third of a
+// factorization. Same edge rules as block_pattern.
+std::vector<int> fill_reducing_rank(int nodes, const Eigen::MatrixXi& edges);
+// vertex_rank restricted to the unknowns (id maps mesh vertices to unknowns, -1 for none):
+// rank[id[v]] = vertex_rank[v]. Empty when vertex_rank is empty.
+std::vector<int> unknown_rank(const std::vector<int>& vertex_rank, const std::vector<int>& id, int unknowns);
+
 // Runs OpenBLAS on one thread unless OPENBLAS_NUM_THREADS says otherwise. A mesh's
 // supernodes are small but for the last few separators, and OpenBLAS's idle threads spin on
 // sched_yield between calls: on this project's 2-core machine the 1M-face ABF++ factorization
@@ -105,11 +116,12 @@ class SparseCholesky {
   SparseCholesky(const SparseCholesky&) = delete;
   SparseCholesky& operator=(const SparseCholesky&) = delete;
 
-  // Fill-reducing ordering (of the node graph: AMD, and also METIS on large graphs, keeping
-  // the one with less fill) and symbolic factorization of A's pattern (values ignored).
-  // Every later factorize() must pass a matrix with this same pattern.
-  // Throws seams::SolverFailure on CHOLMOD errors (out of memory, ...).
-  void analyze(const SymmetricSparse& A);
+  // Fill-reducing ordering of A's node graph (A.n / A.block_size nodes) and symbolic
+  // factorization of A's pattern (values ignored). node_rank, when given, is that ordering
+  // (distinct values, nodes taken in increasing rank; see unknown_rank); otherwise it is
+  // computed as fill_reducing_rank does. Every later factorize() must pass a matrix with
+  // this same pattern. Throws seams::SolverFailure on CHOLMOD errors (out of memory, ...).
+  void analyze(const SymmetricSparse& A, const std::vector<int>& node_rank = {});
   // Numeric factorization of A (same pattern as analyze()). Throws seams::SolverFailure
   // when A is not positive definite (naming the failing column) or on CHOLMOD errors.
   void factorize(const SymmetricSparse& A);
@@ -122,6 +134,7 @@ class SparseCholesky {
   double factor_nonzeros() const;
 
  private:
+  friend std::vector<int> fill_reducing_rank(int nodes, const Eigen::MatrixXi& edges);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <array>
 #include <complex>
 #include <stdexcept>
@@ -151,10 +152,8 @@ TEST(HermitianPattern, SolvesLikeTheRealTwoByTwoForm) {
   EXPECT_THROW(abf::multiply(pattern.matrix, Eigen::VectorXd::Ones(4)), std::invalid_argument);
 }
 
-// The ordering computed on the node graph and expanded to 2x2 blocks: a supernodal-size
-// grid system solves to its residual with near-linear fill.
-TEST(SparseCholesky, LargeBlockSystemMatchesItsResidual) {
-  const int side = 320;  // 102,400 nodes: 204,800 unknowns
+// Edges of a side x side triangulated grid of nodes.
+Eigen::MatrixXi grid_edges(int side) {
   std::vector<std::array<int, 2>> list;
   auto node = [&](int x, int y) { return y * side + x; };
   for (int y = 0; y < side; ++y)
@@ -164,8 +163,13 @@ TEST(SparseCholesky, LargeBlockSystemMatchesItsResidual) {
     }
   Eigen::MatrixXi E(list.size(), 2);
   for (size_t e = 0; e < list.size(); ++e) E.row(e) << list[e][0], list[e][1];
-  abf::BlockPattern pattern = abf::block_pattern(side * side, E);
-  for (int i = 0; i < side * side; ++i) {
+  return E;
+}
+
+// A diagonally dominant 2x2-block system on the graph.
+abf::BlockPattern grid_system(int nodes, const Eigen::MatrixXi& E) {
+  abf::BlockPattern pattern = abf::block_pattern(nodes, E);
+  for (int i = 0; i < nodes; ++i) {
     Eigen::Matrix2d B;
     B << 5.0, 0.5, 0.5, 6.0;
     abf::add_node_block(pattern, i, B);
@@ -173,8 +177,17 @@ TEST(SparseCholesky, LargeBlockSystemMatchesItsResidual) {
   for (int e = 0; e < E.rows(); ++e) {
     Eigen::Matrix2d B;
     B << -1.0, 0.2, -0.1, -1.0;
-    abf::add_edge_block(pattern, E, e, B);
+    if (E(e, 0) >= 0) abf::add_edge_block(pattern, E, e, B);
   }
+  return pattern;
+}
+
+// The ordering computed on the node graph and expanded to 2x2 blocks: a supernodal-size
+// grid system solves to its residual with near-linear fill.
+TEST(SparseCholesky, LargeBlockSystemMatchesItsResidual) {
+  const int side = 320;  // 102,400 nodes: 204,800 unknowns
+  const Eigen::MatrixXi E = grid_edges(side);
+  abf::BlockPattern pattern = grid_system(side * side, E);
   abf::SparseCholesky cholesky;
   cholesky.analyze(pattern.matrix);
   cholesky.factorize(pattern.matrix);
@@ -183,6 +196,39 @@ TEST(SparseCholesky, LargeBlockSystemMatchesItsResidual) {
   EXPECT_LT((abf::multiply(pattern.matrix, x) - b).norm(), 1e-10 * b.norm());
   // Fill stays near-linear (nested dissection / AMD on a 2D grid), far below dense.
   EXPECT_LT(cholesky.factor_nonzeros(), 80.0 * pattern.matrix.n);
+}
+
+// One order of the whole graph, restricted to a subset (the interior, as ABF++ does with
+// the layout's order): the same solution, and fill close to the subset's own ordering
+// (25% more on this small AMD-ordered grid; on the 100K and 1M benchmark disks, between 5%
+// less and 1% more).
+TEST(SparseCholesky, SharedRankRestrictedToASubsetKeepsTheFill) {
+  const int side = 160;
+  const Eigen::MatrixXi E = grid_edges(side);
+  const std::vector<int> rank = abf::fill_reducing_rank(side * side, E);
+  std::vector<int> sorted = rank;
+  std::sort(sorted.begin(), sorted.end());
+  for (int k = 0; k < side * side; ++k) ASSERT_EQ(sorted[k], k);  // a permutation
+
+  std::vector<int> id(side * side, -1);
+  int interior = 0;
+  for (int y = 1; y + 1 < side; ++y)
+    for (int x = 1; x + 1 < side; ++x) id[y * side + x] = interior++;
+  const Eigen::MatrixXi sub_edges = abf::unknown_edges(E, id);
+  abf::BlockPattern pattern = grid_system(interior, sub_edges);
+  const std::vector<int> sub_rank = abf::unknown_rank(rank, id, interior);
+  ASSERT_EQ(static_cast<int>(sub_rank.size()), interior);
+
+  abf::SparseCholesky own, shared;
+  own.analyze(pattern.matrix);
+  shared.analyze(pattern.matrix, sub_rank);
+  EXPECT_LT(shared.factor_nonzeros(), 1.3 * own.factor_nonzeros());
+  own.factorize(pattern.matrix);
+  shared.factorize(pattern.matrix);
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(pattern.matrix.n, -1.0, 1.0);
+  EXPECT_LT((shared.solve(b) - own.solve(b)).norm(), 1e-10 * own.solve(b).norm());
+  EXPECT_THROW(shared.analyze(pattern.matrix, std::vector<int>(3, 0)), std::invalid_argument);
+  EXPECT_TRUE(abf::unknown_rank({}, id, interior).empty());
 }
 
 }  // namespace
