@@ -68,6 +68,8 @@ Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options) {
   out.iterations.assign(out.components, 0);
   out.residual_history.assign(out.components, {});
   out.component_method.assign(out.components, options.method);
+  out.vertex_rank.assign(nv, -1);
+  int ranked = 0;  // vertices ranked so far: the next chart's ranks start here
 
   struct Placed {
     std::vector<int> to_old;
@@ -101,6 +103,8 @@ Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options) {
     const std::vector<int> rank = fill_reducing_rank(chart.num_vertices(), chart_topo.EV);
     (options.method == Method::abf ? out.seconds_solve : out.seconds_layout) +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - ordering_start).count();
+    for (int i = 0; i < chart.num_vertices(); ++i) out.vertex_rank[placed.to_old[i]] = ranked + rank[i];
+    ranked += chart.num_vertices();
 
     Layout layout;
     Eigen::VectorXd angles, unconverged_angles;
@@ -184,6 +188,8 @@ Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options) {
     placed.size = placed.UV.colwise().maxCoeff().transpose();  // lower-left corner is at (0, 0)
     faces_done += chart.num_faces();
   }
+  for (int& r : out.vertex_rank)
+    if (r < 0) r = ranked++;  // vertices no face uses
   auto used = [&](Method m) { return std::count(out.component_method.begin(), out.component_method.end(), m) > 0; };
   out.method_used = used(Method::convex) ? Method::convex : used(Method::lscm) ? Method::lscm : Method::abf;
 

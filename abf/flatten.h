@@ -36,6 +36,10 @@ struct Flattening {
   double seconds_layout = 0.0;                       // wall time of layouts (incl. LSCM)
   int components = 0;
   Eigen::VectorXi face_component;                    // #F component id (seams::face_components)
+  // #V: a fill-reducing order of the cut mesh's vertices (abf::fill_reducing_rank of each
+  // chart, charts one after another, unused vertices last), for later sparse solves on the
+  // same mesh: pass it to abf::refine_lengths (the ordering of a 1M-face mesh costs 3 s).
+  std::vector<int> vertex_rank;
 };
 
 // cut_mesh: V #V x 3 finite, F #F x 3 ccw; every connected component a topological disk

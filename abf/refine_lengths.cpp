@@ -329,7 +329,7 @@ TriangleResiduals refine_triangle_residuals(const Eigen::Matrix3d& P,
 namespace {
 
 RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
-                            const RefineOptions& options) {
+                                 const RefineOptions& options, const std::vector<int>& vertex_rank) {
   const auto start = Clock::now();
   check_input(cut_mesh, UV, options);
   const seams::TriMesh& mesh = cut_mesh;
@@ -486,6 +486,17 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
       so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
       result.warnings.push_back("refine_lengths: Ceres has no SuiteSparse, used Eigen's sparse Cholesky");
     }
+    // Ceres factorizes J^T J in its parameter blocks' order (CAMD keeps one block per group
+    // in group order): give it the nested-dissection order ABF++ uses, which has far less
+    // fill on large meshes than the AMD order Ceres computes by default.
+    if (!vertex_rank.empty() && static_cast<int>(vertex_rank.size()) != nv)
+      throw seams::InvalidInput("refine_lengths: vertex_rank has " + std::to_string(vertex_rank.size()) +
+                                " entries for " + std::to_string(nv) + " vertices");
+    const std::vector<int> rank = vertex_rank.empty() ? fill_reducing_rank(nv, topo.EV) : vertex_rank;
+    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+    for (int v = 0; v < nv; ++v)
+      if (problem.HasParameterBlock(&params[2 * v])) ordering->AddElementToGroup(&params[2 * v], rank[v]);
+    so.linear_solver_ordering = ordering;
     so.max_num_iterations = options.max_iterations;
     so.max_solver_time_in_seconds = options.max_seconds;
     so.function_tolerance = options.relative_tolerance;
@@ -562,11 +573,12 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
 // Ceres' trust-region radius and parameter tolerance are absolute, so the solve runs in
 // units where the total 3D area is 1 and the UVs are centred: the result is then the same,
 // up to that similarity, at any scale and position (issue 8).
-RefineResult refine_lengths(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const RefineOptions& options) {
+RefineResult refine_lengths(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const RefineOptions& options,
+                            const std::vector<int>& vertex_rank) {
   const bool indices_valid = cut_mesh.F.size() == 0 || (cut_mesh.F.minCoeff() >= 0 && cut_mesh.F.maxCoeff() < cut_mesh.num_vertices());
   if (cut_mesh.num_faces() == 0 || UV.rows() != cut_mesh.num_vertices() || UV.cols() != 2 || !indices_valid ||
       !cut_mesh.V.allFinite())
-    return refine_in_unit_size(cut_mesh, UV, options);  // its checks name the problem
+    return refine_in_unit_size(cut_mesh, UV, options, vertex_rank);  // its checks name the problem
   const double area = seams::face_areas(cut_mesh).sum();
   const double unit = area > 0 && std::isfinite(area) ? std::sqrt(area) : 1.0;
   seams::TriMesh scaled;
@@ -574,7 +586,7 @@ RefineResult refine_lengths(const seams::TriMesh& cut_mesh, const Eigen::MatrixX
   scaled.V = (cut_mesh.V.rowwise() - centre) / unit;
   scaled.F = cut_mesh.F;
   const Eigen::RowVector2d uv_centre = UV.allFinite() ? Eigen::RowVector2d(UV.colwise().mean()) : Eigen::RowVector2d::Zero();
-  RefineResult result = refine_in_unit_size(scaled, (UV.rowwise() - uv_centre) / unit, options);
+  RefineResult result = refine_in_unit_size(scaled, (UV.rowwise() - uv_centre) / unit, options, vertex_rank);
   if (std::isnan(result.energy_before)) result.UV = UV;  // refused: the input exactly as given
   else result.UV = (result.UV * unit).rowwise() + uv_centre;
   return result;

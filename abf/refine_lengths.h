@@ -106,8 +106,10 @@ struct RefineResult {
 // orientation.
 // Throws seams::InvalidInput for UV not #V x 2, non-finite UV or positions, face
 // indices out of range, or options out of range.
+// vertex_rank: optional fill-reducing order of cut_mesh's vertices for Ceres' sparse
+// Cholesky (Flattening::vertex_rank); empty: computed here (abf::fill_reducing_rank).
 RefineResult refine_lengths(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
-                            const RefineOptions& options = {});
+                            const RefineOptions& options = {}, const std::vector<int>& vertex_rank = {});
 
 // The per-triangle residuals behind E, exposed so tests can check the hand-written
 // Jacobian against numeric derivatives. P: the 3D triangle (rows p0, p1, p2), Q: its UV

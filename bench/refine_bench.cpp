@@ -33,7 +33,7 @@ void BM_FlattenThenRefine(benchmark::State& state) {
     const double t0 = process_cpu_seconds();
     flat = abf::flatten(mesh);
     const double t1 = process_cpu_seconds();
-    refined = abf::refine_lengths(mesh, flat.UV, options);
+    refined = abf::refine_lengths(mesh, flat.UV, options, flat.vertex_rank);
     refine_cpu = process_cpu_seconds() - t1;
     abf_cpu = t1 - t0;
     benchmark::DoNotOptimize(refined.UV.data());

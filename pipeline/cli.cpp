@@ -232,7 +232,7 @@ void add_flatten(CLI::App& app) {
       refine_options.length_weight = length_weight;
       if (progress->enabled()) refine_options.progress = progress->callback();
       progress->start("refine");
-      const abf::RefineResult refined = abf::refine_lengths(cut.cut.mesh, uv, refine_options);
+      const abf::RefineResult refined = abf::refine_lengths(cut.cut.mesh, uv, refine_options, flat.vertex_rank);
       uv = refined.UV;
       j["refine"] = {{"energy_before", refined.energy_before}, {"energy_after", refined.energy_after},
                      {"iterations", refined.iterations}, {"seconds", refined.seconds},

@@ -136,7 +136,7 @@ RunResult run(const texture::Model& model, const RunOptions& options) {
 
   if (options.refine) {
     clock.start("refine");
-    r.refinement = abf::refine_lengths(r.cut.cut.mesh, uv, options.refine_options);
+    r.refinement = abf::refine_lengths(r.cut.cut.mesh, uv, options.refine_options, r.flattening.vertex_rank);
     for (const auto& w : r.refinement->warnings) r.warnings.push_back("refine: " + w);
     uv = r.refinement->UV;
   }

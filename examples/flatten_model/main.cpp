@@ -32,7 +32,7 @@ int main(int argc, char** argv) {
     const seams::SeamResult seams = seams::compute_seams(surface, topology);  // Sheffer 2002
     const seams::CutMesh cut = seams::cut_mesh(surface, topology, seams.is_seam_edge);
     const abf::Flattening flat = abf::flatten(cut.mesh);                       // ABF++
-    const abf::RefineResult refined = abf::refine_lengths(cut.mesh, flat.UV);  // Ceres
+    const abf::RefineResult refined = abf::refine_lengths(cut.mesh, flat.UV, {}, flat.vertex_rank);  // Ceres
     const texture::PackResult atlas = texture::pack_charts(cut.mesh, refined.UV);
     // The packer may split charts (self-overlap, wasteful necks): its UVs are per vertex of
     // the cut mesh with those splits.

@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/LU>
+#include <algorithm>
 
 #include <cmath>
 #include <cstdio>
 #include <random>
 
+#include "abf/flatten.h"
 #include "seams/errors.h"
 #include "seams/geometry.h"
 #include "seams/shapes.h"
@@ -324,6 +326,29 @@ TEST(RefineLengths, ChartsGetOneTexelDensity) {
   const Eigen::MatrixXd UVb = r.UV.bottomRows(b.num_vertices());
   EXPECT_NEAR(total_uv_area(a, UVa) / seams::face_areas(a).sum(), 1.0, 0.02);
   EXPECT_NEAR(total_uv_area(b, UVb) / seams::face_areas(b).sum(), 1.0, 0.05);
+}
+
+// The flattening's vertex order (two charts, one after the other) is a permutation and
+// gives Ceres the same problem: the same refined layout as Ceres' own ordering.
+TEST(RefineLengths, FlatteningVertexRankGivesTheSameResult) {
+  seams::TriMesh a = seams::make_grid(14, 14, 0.1, 2);
+  seams::TriMesh b = seams::make_hemisphere(6, 16);
+  b.V.col(0).array() += 5.0;
+  const seams::TriMesh mesh = seams::concatenate(a, b);
+  const abf::Flattening flat = abf::flatten(mesh);
+  ASSERT_EQ(static_cast<int>(flat.vertex_rank.size()), mesh.num_vertices());
+  std::vector<int> sorted = flat.vertex_rank;
+  std::sort(sorted.begin(), sorted.end());
+  for (int k = 0; k < mesh.num_vertices(); ++k) ASSERT_EQ(sorted[k], k);
+  // Chart a's vertices come first.
+  for (int v = 0; v < a.num_vertices(); ++v) EXPECT_LT(flat.vertex_rank[v], a.num_vertices());
+
+  const abf::RefineResult own = abf::refine_lengths(mesh, flat.UV);
+  const abf::RefineResult shared = abf::refine_lengths(mesh, flat.UV, {}, flat.vertex_rank);
+  EXPECT_EQ(shared.flipped_after, 0);
+  EXPECT_NEAR(shared.energy_after, own.energy_after, 1e-9);
+  EXPECT_LT((shared.UV - own.UV).cwiseAbs().maxCoeff(), 1e-6);
+  EXPECT_THROW(abf::refine_lengths(mesh, flat.UV, {}, std::vector<int>(3, 0)), seams::InvalidInput);
 }
 
 TEST(RefineLengths, RefusesFlippedInputAndReturnsItUnchanged) {
