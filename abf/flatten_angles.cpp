@@ -188,21 +188,34 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
       return h;
     };
 
+    // One face's terms, shared by the assembly and the back substitution: inverse Hessian
+    // d, energy gradient g, q = sum d, r1 = triangle residual + d . g, interior node ids.
+    struct FaceTerms {
+      double d[3], g[3], q = 0.0, r1 = 0.0;
+      int node[3];
+    };
+    auto face_terms = [&](int f) {
+      FaceTerms t;
+      t.r1 = C.tri(f);
+      for (int k = 0; k < 3; ++k) {
+        const int c = 3 * f + k;
+        t.d[k] = 1.0 / hessian(f, k);
+        t.g[k] = -2.0 * (alpha(c) - beta(c)) / (beta(c) * beta(c));
+        t.q += t.d[k];
+        t.r1 += t.d[k] * t.g[k];
+        t.node[k] = id[F(f, k)];
+      }
+      return t;
+    };
+
     std::fill(pattern.matrix.value.begin(), pattern.matrix.value.end(), 0.0);
     Eigen::VectorXd rhs = C.c2;  // J2 D g - b2 with b2 = -C2; the J2 D g part is added below
     double G[6][3];
     double m[6];
-    int node[3];
     for (int f = 0; f < nf; ++f) {
-      double d[3], g[3], q = 0.0, r1 = C.tri(f);
-      for (int k = 0; k < 3; ++k) {
-        const int c = 3 * f + k;
-        d[k] = 1.0 / hessian(f, k);
-        g[k] = -2.0 * (alpha(c) - beta(c)) / (beta(c) * beta(c));
-        q += d[k];
-        r1 += d[k] * g[k];
-        node[k] = id[F(f, k)];
-      }
+      const FaceTerms t = face_terms(f);
+      const double *d = t.d, *g = t.g, q = t.q, r1 = t.r1;
+      const int* node = t.node;
       for (int k = 0; k < 3; ++k) {
         for (int j = 0; j < 3; ++j) G[2 * k][j] = G[2 * k + 1][j] = 0.0;
         G[2 * k][k] = 1.0;
@@ -269,15 +282,9 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
     last_step = 0.0;
     bool finite = true;
     for (int f = 0; f < nf; ++f) {
-      double d[3], g[3], q = 0.0, r1 = C.tri(f);
-      for (int k = 0; k < 3; ++k) {
-        const int c = 3 * f + k;
-        d[k] = 1.0 / hessian(f, k);
-        g[k] = -2.0 * (alpha(c) - beta(c)) / (beta(c) * beta(c));
-        q += d[k];
-        r1 += d[k] * g[k];
-        node[k] = id[F(f, k)];
-      }
+      const FaceTerms t = face_terms(f);
+      const double *d = t.d, *g = t.g, q = t.q, r1 = t.r1;
+      const int* node = t.node;
       // J2^T lambda2 restricted to this face's corners, and m . lambda2.
       double jt[3] = {0.0, 0.0, 0.0};
       for (int k = 0; k < 3; ++k) {
