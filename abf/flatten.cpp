@@ -100,7 +100,7 @@ Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options) {
     // One fill-reducing order for all of this chart's systems (ABF++, layout, LSCM): its
     // cost is counted in the first solve's time.
     const auto ordering_start = std::chrono::steady_clock::now();
-    const std::vector<int> rank = fill_reducing_rank(chart.num_vertices(), chart_topo.EV);
+    const std::vector<int> rank = fill_reducing_rank(chart.num_vertices(), chart_topo.EV, chart.V);
     (options.method == Method::abf ? out.seconds_solve : out.seconds_layout) +=
         std::chrono::duration<double>(std::chrono::steady_clock::now() - ordering_start).count();
     for (int i = 0; i < chart.num_vertices(); ++i) out.vertex_rank[placed.to_old[i]] = ranked + rank[i];

@@ -492,7 +492,7 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
     if (!vertex_rank.empty() && static_cast<int>(vertex_rank.size()) != nv)
       throw seams::InvalidInput("refine_lengths: vertex_rank has " + std::to_string(vertex_rank.size()) +
                                 " entries for " + std::to_string(nv) + " vertices");
-    const std::vector<int> rank = vertex_rank.empty() ? fill_reducing_rank(nv, topo.EV) : vertex_rank;
+    const std::vector<int> rank = vertex_rank.empty() ? fill_reducing_rank(nv, topo.EV, mesh.V) : vertex_rank;
     auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
     for (int v = 0; v < nv; ++v)
       if (problem.HasParameterBlock(&params[2 * v])) ordering->AddElementToGroup(&params[2 * v], rank[v]);

@@ -13,6 +13,7 @@
 #include <stdexcept>
 #include <string>
 
+#include "abf/coordinate_dissection.h"
 #include "seams/errors.h"
 
 namespace abf {
@@ -263,11 +264,15 @@ struct SparseCholesky::Impl {
   }
 
   // A fill-reducing permutation of a graph given as the upper-triangle pattern of its
-  // adjacency (col_start, rows): AMD (fast, best on small meshes), and also METIS from
-  // kMetisFromNodes nodes on, where nested dissection usually wins; CHOLMOD keeps the one
-  // with less fill.
-  std::vector<int> order_graph(int nodes, std::vector<int>& col_start, std::vector<int>& rows) {
-    constexpr int kMetisFromNodes = 200000;
+  // adjacency (col_start, rows): AMD (fast, best on small meshes), and from kLargeGraph
+  // nodes on also a nested dissection, keeping the one with less fill. With positions that
+  // dissection is coordinate_dissection's when its fill is below kGeometricGain times AMD's
+  // (1M-face grid: 0.82, hemisphere 0.79; METIS 0.81 and 0.71, in 3 s against 0.6 s), else
+  // METIS's.
+  std::vector<int> order_graph(int nodes, std::vector<int>& col_start, std::vector<int>& rows,
+                               const Eigen::MatrixXd& positions) {
+    constexpr int kLargeGraph = 200000;
+    constexpr double kGeometricGain = 0.9;
     cholmod_sparse g{};
     g.nrow = g.ncol = static_cast<size_t>(nodes);
     g.nzmax = rows.size();
@@ -279,18 +284,42 @@ struct SparseCholesky::Impl {
     g.dtype = CHOLMOD_DOUBLE;
     g.sorted = 1;
     g.packed = 1;
-    common.nmethods = nodes >= kMetisFromNodes ? 2 : 1;
-    common.method[0].ordering = CHOLMOD_AMD;
-    common.method[1].ordering = CHOLMOD_METIS;
-    cholmod_factor* symbolic = cholmod_analyze(&g, &common);
-    if (!symbolic) {
-      check("analyze");
-      throw seams::SolverFailure("abf::SparseCholesky: CHOLMOD returned no node ordering");
+    // The symbolic analysis of one ordering: its (postordered) permutation and fill.
+    auto analyze_with = [&](int ordering, int* given) {
+      common.nmethods = 1;
+      common.method[0].ordering = ordering;
+      cholmod_factor* symbolic = given ? cholmod_analyze_p(&g, given, nullptr, 0, &common)
+                                       : cholmod_analyze(&g, &common);
+      if (!symbolic) {
+        check("analyze");
+        throw seams::SolverFailure("abf::SparseCholesky: CHOLMOD returned no node ordering");
+      }
+      const int* perm = static_cast<const int*>(symbolic->Perm);
+      std::pair<std::vector<int>, double> result(std::vector<int>(perm, perm + nodes), common.lnz);
+      cholmod_free_factor(&symbolic, &common);
+      return result;
+    };
+    auto amd = analyze_with(CHOLMOD_AMD, nullptr);
+    if (nodes < kLargeGraph) return amd.first;
+    if (positions.rows() == nodes) {
+      std::vector<int> adjacency_start(nodes + 1, 0), adjacency(2 * rows.size());
+      for (int j = 0; j < nodes; ++j)
+        for (int p = col_start[j]; p < col_start[j + 1]; ++p)
+          if (rows[p] != j) ++adjacency_start[rows[p] + 1], ++adjacency_start[j + 1];
+      for (int v = 0; v < nodes; ++v) adjacency_start[v + 1] += adjacency_start[v];
+      std::vector<int> fill(adjacency_start.begin(), adjacency_start.end() - 1);
+      for (int j = 0; j < nodes; ++j)
+        for (int p = col_start[j]; p < col_start[j + 1]; ++p)
+          if (rows[p] != j) adjacency[fill[rows[p]]++] = j, adjacency[fill[j]++] = rows[p];
+      std::vector<int> sets = coordinate_dissection(adjacency_start, adjacency, positions);
+      std::vector<int> camd_perm(nodes);
+      if (cholmod_camd(&g, nullptr, 0, sets.data(), camd_perm.data(), &common)) {
+        auto geometric = analyze_with(CHOLMOD_GIVEN, camd_perm.data());
+        if (geometric.second <= kGeometricGain * amd.second) return geometric.first;
+      }
     }
-    const int* perm = static_cast<const int*>(symbolic->Perm);
-    std::vector<int> permutation(perm, perm + nodes);
-    cholmod_free_factor(&symbolic, &common);
-    return permutation;
+    auto metis = analyze_with(CHOLMOD_METIS, nullptr);
+    return metis.second < amd.second ? metis.first : amd.first;
   }
 
   // The node graph of A (one node per block of block_size unknowns), ordered.
@@ -303,7 +332,7 @@ struct SparseCholesky::Impl {
         if (A.row[p] % b == 0) rows.push_back(A.row[p] / b);
       col_start[j + 1] = static_cast<int>(rows.size());
     }
-    return order_graph(nodes, col_start, rows);
+    return order_graph(nodes, col_start, rows, Eigen::MatrixXd());
   }
 
   // A CHOLMOD view of A's arrays (no copy). CHOLMOD does not write through it.
@@ -387,7 +416,7 @@ void SparseCholesky::analyze(const SymmetricSparse& A, const std::vector<int>& n
   m.check("analyze");
 }
 
-std::vector<int> fill_reducing_rank(int nodes, const Eigen::MatrixXi& edges) {
+std::vector<int> fill_reducing_rank(int nodes, const Eigen::MatrixXi& edges, const Eigen::MatrixXd& positions) {
   const LowerEdges lower = lower_edges(nodes, edges, "abf::fill_reducing_rank");
   std::vector<int> col_start(lower.start), rows(lower.edge.size());
   for (size_t q = 0; q < rows.size(); ++q)
@@ -395,7 +424,7 @@ std::vector<int> fill_reducing_rank(int nodes, const Eigen::MatrixXi& edges) {
   std::vector<int> rank(nodes);
   if (nodes == 0) return rank;
   SparseCholesky orderer;
-  const std::vector<int> perm = orderer.impl_->order_graph(nodes, col_start, rows);
+  const std::vector<int> perm = orderer.impl_->order_graph(nodes, col_start, rows, positions);
   for (int k = 0; k < nodes; ++k) rank[perm[k]] = k;
   return rank;
 }

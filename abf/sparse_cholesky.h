@@ -88,13 +88,15 @@ Eigen::VectorXd multiply(const SymmetricSparse& A, const Eigen::VectorXd& x);
 // Process-wide and idempotent; SparseCholesky calls it itself.
 void use_huge_pages_in_suitesparse();
 
-// A fill-reducing order of a graph's nodes: rank[node] is its position (AMD, and also METIS
-// on large graphs, keeping the one with less fill). Computed once per chart on the graph of
+// A fill-reducing order of a graph's nodes: rank[node] is its position (AMD, and from 200K
+// nodes also a nested dissection, keeping the one with less fill: coordinate_dissection's
+// when positions (#nodes rows) are given and it beats AMD clearly, else METIS's). Computed once per chart on the graph of
 // all its vertices and shared by every system on a subset of them (ABF++ multipliers on the
 // interior vertices, the layout on all but two): removing nodes from a nested-dissection
 // order keeps its separators, and on a 1M-face mesh the ordering costs 2.5 s, a third of a
 // factorization. Same edge rules as block_pattern.
-std::vector<int> fill_reducing_rank(int nodes, const Eigen::MatrixXi& edges);
+std::vector<int> fill_reducing_rank(int nodes, const Eigen::MatrixXi& edges,
+                                    const Eigen::MatrixXd& positions = Eigen::MatrixXd());
 // vertex_rank restricted to the unknowns (id maps mesh vertices to unknowns, -1 for none):
 // rank[id[v]] = vertex_rank[v]. Empty when vertex_rank is empty.
 std::vector<int> unknown_rank(const std::vector<int>& vertex_rank, const std::vector<int>& id, int unknowns);
@@ -134,7 +136,8 @@ class SparseCholesky {
   double factor_nonzeros() const;
 
  private:
-  friend std::vector<int> fill_reducing_rank(int nodes, const Eigen::MatrixXi& edges);
+  friend std::vector<int> fill_reducing_rank(int nodes, const Eigen::MatrixXi& edges,
+                                             const Eigen::MatrixXd& positions);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

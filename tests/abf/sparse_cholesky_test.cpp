@@ -5,6 +5,7 @@
 #include <Eigen/Dense>
 #include <algorithm>
 #include <array>
+#include <cmath>
 #include <complex>
 #include <stdexcept>
 #include <vector>
@@ -229,6 +230,28 @@ TEST(SparseCholesky, SharedRankRestrictedToASubsetKeepsTheFill) {
   EXPECT_LT((shared.solve(b) - own.solve(b)).norm(), 1e-10 * own.solve(b).norm());
   EXPECT_THROW(shared.analyze(pattern.matrix, std::vector<int>(3, 0)), std::invalid_argument);
   EXPECT_TRUE(abf::unknown_rank({}, id, interior).empty());
+}
+
+// Above 200K nodes with positions, the coordinate dissection stands in for METIS: on a
+// bumpy grid its fill is METIS's to within a few percent, and far below AMD's.
+TEST(SparseCholesky, CoordinateDissectionMatchesMetisFillOnAGrid) {
+  const int side = 450;  // 202,500 nodes
+  const Eigen::MatrixXi E = grid_edges(side);
+  Eigen::MatrixXd positions(side * side, 3);
+  for (int y = 0; y < side; ++y)
+    for (int x = 0; x < side; ++x)
+      positions.row(y * side + x) << x, y, 0.3 * std::sin(0.1 * x) * std::cos(0.07 * y);
+  const std::vector<int> geometric = abf::fill_reducing_rank(side * side, E, positions);
+  const std::vector<int> metis = abf::fill_reducing_rank(side * side, E);  // AMD or METIS
+  std::vector<int> sorted = geometric;
+  std::sort(sorted.begin(), sorted.end());
+  for (int k = 0; k < side * side; ++k) ASSERT_EQ(sorted[k], k);
+
+  abf::BlockPattern pattern = grid_system(side * side, E);
+  abf::SparseCholesky by_geometry, by_metis;
+  by_geometry.analyze(pattern.matrix, geometric);
+  by_metis.analyze(pattern.matrix, metis);
+  EXPECT_LT(by_geometry.factor_nonzeros(), 1.05 * by_metis.factor_nonzeros());
 }
 
 }  // namespace

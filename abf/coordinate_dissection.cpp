@@ -1,0 +1,106 @@
+#include "abf/coordinate_dissection.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace abf {
+
+std::vector<int> coordinate_dissection(const std::vector<int>& start, const std::vector<int>& adjacency,
+                                       const Eigen::MatrixXd& positions, int leaf_size) {
+  const int n = static_cast<int>(start.size()) - 1;
+  if (n < 0 || positions.rows() != n || positions.cols() < 1)
+    throw std::invalid_argument("abf::coordinate_dissection: positions must have one row per node");
+  leaf_size = std::max(leaf_size, 1);
+  std::vector<int> order(n), set(n, -1), part(n, -1);
+  for (int i = 0; i < n; ++i) order[i] = i;
+
+  // Parts are ranges of `order`, split into [lower | upper | separator] (the separator
+  // taken from one of the halves); both halves are numbered before their separator. An
+  // explicit stack: degenerate splits could recurse deeper than the 20 levels of 1M nodes.
+  struct Task {
+    int begin, end;
+    int separator_begin;  // >= 0: the halves are done, number the separator [separator_begin, end)
+  };
+  std::vector<Task> stack = {{0, n, -1}};
+  int next_set = 0, next_part = 0;
+  while (!stack.empty()) {
+    const Task task = stack.back();
+    stack.pop_back();
+    if (task.separator_begin >= 0) {
+      for (int i = task.separator_begin; i < task.end; ++i) set[order[i]] = next_set;
+      ++next_set;
+      continue;
+    }
+    const int size = task.end - task.begin;
+    if (size <= leaf_size) {
+      for (int i = task.begin; i < task.end; ++i) set[order[i]] = next_set;
+      ++next_set;
+      continue;
+    }
+    // Split at the median along each axis and keep the axis and side with the smallest
+    // separator (on a dome, rings and meridians differ; where the density changes across
+    // the cut, one side's boundary is shorter). Ties (vertices of one grid column) are
+    // broken by the other coordinates, so a split follows a straight line and its separator
+    // stays one vertex thick. Separator: the vertices of one half with a neighbour in the other.
+    const int middle = task.begin + size / 2;
+    const Eigen::Index dims = positions.cols();
+    int lower = -1, upper = -1;
+    auto touches = [&](int v, int other) {
+      for (int p = start[v]; p < start[v + 1]; ++p)
+        if (part[adjacency[p]] == other) return true;
+      return false;
+    };
+    auto split = [&](Eigen::Index axis) {
+      std::nth_element(order.begin() + task.begin, order.begin() + middle, order.begin() + task.end,
+                       [&](int a, int b) {
+                         for (Eigen::Index k = 0; k < dims; ++k) {
+                           const Eigen::Index c = (axis + k) % dims;
+                           if (positions(a, c) != positions(b, c)) return positions(a, c) < positions(b, c);
+                         }
+                         return a < b;
+                       });
+      lower = next_part++;
+      upper = next_part++;
+      for (int i = task.begin; i < task.end; ++i) part[order[i]] = i < middle ? lower : upper;
+      int on_lower = 0, on_upper = 0;
+      for (int i = task.begin; i < middle; ++i) on_lower += touches(order[i], upper);
+      for (int i = middle; i < task.end; ++i) on_upper += touches(order[i], lower);
+      return std::make_pair(on_lower, on_upper);
+    };
+    Eigen::Index best_axis = 0;
+    int best = -1;
+    bool lower_side = false;
+    for (Eigen::Index axis = 0; axis < dims; ++axis) {
+      const auto [on_lower, on_upper] = split(axis);
+      if (best < 0 || std::min(on_lower, on_upper) < best)
+        best = std::min(on_lower, on_upper), best_axis = axis, lower_side = on_lower < on_upper;
+    }
+    if (best_axis != dims - 1) split(best_axis);  // the last split tried is still in place
+    // Reorder the range as [lower half | upper half | separator], each stably.
+    const int separator_part = lower_side ? lower : upper, other_part = lower_side ? upper : lower;
+    std::vector<int> key(static_cast<size_t>(size));
+    for (int i = task.begin; i < task.end; ++i) {
+      const int v = order[i];
+      key[i - task.begin] = (part[v] == separator_part && touches(v, other_part)) ? 2 : (i < middle ? 0 : 1);
+    }
+    std::vector<int> sorted(static_cast<size_t>(size));
+    int count[3] = {0, 0, 0};
+    for (int k : key) ++count[k];
+    int offset[3] = {0, count[0], count[0] + count[1]};
+    for (int i = task.begin; i < task.end; ++i) sorted[offset[key[i - task.begin]]++] = order[i];
+    std::copy(sorted.begin(), sorted.end(), order.begin() + task.begin);
+    const int upper_begin = task.begin + count[0], write = upper_begin + count[1];
+    if (count[0] == 0 || count[1] == 0) {
+      // A whole half touches the other (a tiny or degenerate part): stop here.
+      for (int i = task.begin; i < task.end; ++i) set[order[i]] = next_set;
+      ++next_set;
+      continue;
+    }
+    stack.push_back({task.begin, task.end, write});  // separator, after both halves
+    stack.push_back({upper_begin, write, -1});       // upper half (minus separator)
+    stack.push_back({task.begin, upper_begin, -1});  // lower half (minus separator), first
+  }
+  return set;
+}
+
+}  // namespace abf
