@@ -332,6 +332,9 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
                                  const RefineOptions& options, const std::vector<int>& vertex_rank) {
   const auto start = Clock::now();
   check_input(cut_mesh, UV, options);
+  if (!vertex_rank.empty() && static_cast<int>(vertex_rank.size()) != cut_mesh.num_vertices())
+    throw seams::InvalidInput("refine_lengths: vertex_rank has " + std::to_string(vertex_rank.size()) +
+                              " entries for " + std::to_string(cut_mesh.num_vertices()) + " vertices");
   const seams::TriMesh& mesh = cut_mesh;
   const int nf = mesh.num_faces(), nv = mesh.num_vertices();
   const double w = options.length_weight;
@@ -489,9 +492,6 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
     // Ceres factorizes J^T J in its parameter blocks' order (CAMD keeps one block per group
     // in group order): give it the nested-dissection order ABF++ uses, which has far less
     // fill on large meshes than the AMD order Ceres computes by default.
-    if (!vertex_rank.empty() && static_cast<int>(vertex_rank.size()) != nv)
-      throw seams::InvalidInput("refine_lengths: vertex_rank has " + std::to_string(vertex_rank.size()) +
-                                " entries for " + std::to_string(nv) + " vertices");
     const std::vector<int> rank = vertex_rank.empty() ? fill_reducing_rank(nv, topo.EV, mesh.V) : vertex_rank;
     auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
     for (int v = 0; v < nv; ++v)

@@ -104,10 +104,10 @@ struct RefineResult {
 // warning. Vertices no face uses keep their UV. Faces degenerate in 3D
 // (seams::is_degenerate_triangle) carry no energy but still must keep their UV
 // orientation.
-// Throws seams::InvalidInput for UV not #V x 2, non-finite UV or positions, face
-// indices out of range, or options out of range.
 // vertex_rank: optional fill-reducing order of cut_mesh's vertices for Ceres' sparse
 // Cholesky (Flattening::vertex_rank); empty: computed here (abf::fill_reducing_rank).
+// Throws seams::InvalidInput for UV not #V x 2, non-finite UV or positions, face
+// indices out of range, options out of range, or vertex_rank not empty and not #V long.
 RefineResult refine_lengths(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
                             const RefineOptions& options = {}, const std::vector<int>& vertex_rank = {});
 
