@@ -15,7 +15,7 @@
 namespace abf {
 
 // adjacency: CSR of a symmetric graph without self loops (neighbours of node i are
-// adjacency[start[i] .. start[i+1])); positions: #nodes x 3 (or 2).
+// adjacency[start[i] .. start[i+1])); positions: #nodes x 3 (or 2), finite.
 // Returns constraint sets in [0, number of sets), one per node.
 std::vector<int> coordinate_dissection(const std::vector<int>& start, const std::vector<int>& adjacency,
                                        const Eigen::MatrixXd& positions, int leaf_size = 128);

@@ -301,7 +301,7 @@ struct SparseCholesky::Impl {
     };
     auto amd = analyze_with(CHOLMOD_AMD, nullptr);
     if (nodes < kLargeGraph) return amd.first;
-    if (positions.rows() == nodes) {
+    if (positions.rows() == nodes && positions.allFinite()) {  // NaN would break the median split
       std::vector<int> adjacency_start(nodes + 1, 0), adjacency(2 * rows.size());
       for (int j = 0; j < nodes; ++j)
         for (int p = col_start[j]; p < col_start[j + 1]; ++p)
