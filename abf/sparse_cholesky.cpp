@@ -267,8 +267,8 @@ struct SparseCholesky::Impl {
   // adjacency (col_start, rows): AMD (fast, best on small meshes), and from kLargeGraph
   // nodes on also a nested dissection, keeping the one with less fill. With positions that
   // dissection is coordinate_dissection's when its fill is below kGeometricGain times AMD's
-  // (1M-face grid: 0.82, hemisphere 0.79; METIS 0.81 and 0.71, in 3 s against 0.6 s), else
-  // METIS's.
+  // (1M-face grid: 0.82, hemisphere 0.79; METIS 0.81 and 0.71, in 3 s against under 1 s
+  // for AMD and the dissection together), else METIS's.
   std::vector<int> order_graph(int nodes, std::vector<int>& col_start, std::vector<int>& rows,
                                const Eigen::MatrixXd& positions) {
     constexpr int kLargeGraph = 200000;
