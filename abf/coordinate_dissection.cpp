@@ -15,7 +15,7 @@ std::vector<int> coordinate_dissection(const std::vector<int>& start, const std:
   for (int i = 0; i < n; ++i) order[i] = i;
 
   // Parts are ranges of `order`, split into [lower | upper | separator] (the separator
-  // taken from one of the halves); both halves are numbered before their separator. An
+  // taken from the upper half); both halves are numbered before their separator. An
   // explicit stack: degenerate splits could recurse deeper than the 20 levels of 1M nodes.
   struct Task {
     int begin, end;
@@ -37,14 +37,13 @@ std::vector<int> coordinate_dissection(const std::vector<int>& start, const std:
       ++next_set;
       continue;
     }
-    // Split at the median along each axis and keep the axis and side with the smallest
-    // separator (on a dome, rings and meridians differ; where the density changes across
-    // the cut, one side's boundary is shorter). Ties (vertices of one grid column) are
-    // broken by the other coordinates, so a split follows a straight line and its separator
-    // stays one vertex thick. Separator: the vertices of one half with a neighbour in the other.
+    // Split at the median along each axis and keep the axis with the smallest separator (on
+    // a dome, rings and meridians differ). Ties (vertices of one grid column) are broken by
+    // the other coordinates, so a split follows a straight line and its separator stays one
+    // vertex thick. Separator: the upper half's vertices with a neighbour in the lower half.
     const int middle = task.begin + size / 2;
     const Eigen::Index dims = positions.cols();
-    int lower = -1, upper = -1;
+    int lower = -1;
     auto touches = [&](int v, int other) {
       for (int p = start[v]; p < start[v + 1]; ++p)
         if (part[adjacency[p]] == other) return true;
@@ -60,29 +59,23 @@ std::vector<int> coordinate_dissection(const std::vector<int>& start, const std:
                          return a < b;
                        });
       lower = next_part++;
-      upper = next_part++;
+      const int upper = next_part++;
       for (int i = task.begin; i < task.end; ++i) part[order[i]] = i < middle ? lower : upper;
-      int on_lower = 0, on_upper = 0;
-      for (int i = task.begin; i < middle; ++i) on_lower += touches(order[i], upper);
-      for (int i = middle; i < task.end; ++i) on_upper += touches(order[i], lower);
-      return std::make_pair(on_lower, on_upper);
+      int on_separator = 0;
+      for (int i = middle; i < task.end; ++i) on_separator += touches(order[i], lower);
+      return on_separator;
     };
     Eigen::Index best_axis = 0;
     int best = -1;
-    bool lower_side = false;
     for (Eigen::Index axis = 0; axis < dims; ++axis) {
-      const auto [on_lower, on_upper] = split(axis);
-      if (best < 0 || std::min(on_lower, on_upper) < best)
-        best = std::min(on_lower, on_upper), best_axis = axis, lower_side = on_lower < on_upper;
+      const int on_separator = split(axis);
+      if (best < 0 || on_separator < best) best = on_separator, best_axis = axis;
     }
     if (best_axis != dims - 1) split(best_axis);  // the last split tried is still in place
     // Reorder the range as [lower half | upper half | separator], each stably.
-    const int separator_part = lower_side ? lower : upper, other_part = lower_side ? upper : lower;
     std::vector<int> key(static_cast<size_t>(size));
-    for (int i = task.begin; i < task.end; ++i) {
-      const int v = order[i];
-      key[i - task.begin] = (part[v] == separator_part && touches(v, other_part)) ? 2 : (i < middle ? 0 : 1);
-    }
+    for (int i = task.begin; i < task.end; ++i)
+      key[i - task.begin] = i < middle ? 0 : (touches(order[i], lower) ? 2 : 1);
     std::vector<int> sorted(static_cast<size_t>(size));
     int count[3] = {0, 0, 0};
     for (int k : key) ++count[k];

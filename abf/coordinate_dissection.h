@@ -1,11 +1,11 @@
 #pragma once
 // Nested dissection of a mesh graph by its vertex positions: a fast stand-in for METIS's
-// node bisection when a graph has coordinates (METIS takes 3 s on a 500K-vertex graph on
-// this project's machine, a fifth of a 1M-face ABF++ run; this takes a tenth of that).
+// node bisection when a graph has coordinates (on a 500K-vertex graph on this project's
+// machine METIS takes 3 s, a fifth of a 1M-face ABF++ run; this about 0.5 s).
 //
 // Each part is split at the median of the coordinate axis giving the smallest separator;
-// the vertices of the upper half that touch the lower half form the separator, numbered after both halves, and
-// the halves are split again down to `leaf_size` vertices. The result is a constraint set
+// the vertices of the upper half that touch the lower half form the separator, numbered
+// after both halves, and the halves are split again down to `leaf_size` vertices. The result is a constraint set
 // per vertex (children before their separator) for a constrained minimum-degree ordering
 // (CAMD), which orders within each set. Any ordering is correct; a poor one only adds fill,
 // which SparseCholesky's callers compare against AMD's and METIS's.
