@@ -38,7 +38,7 @@ struct Flattening {
   Eigen::VectorXi face_component;                    // #F component id (seams::face_components)
   // #V: a fill-reducing order of the cut mesh's vertices (abf::fill_reducing_rank of each
   // chart, charts one after another, unused vertices last), for later sparse solves on the
-  // same mesh: pass it to abf::refine_lengths (the ordering of a 1M-face mesh costs 3 s).
+  // same mesh: pass it to abf::refine_lengths (ordering a 1M-face mesh costs about 1 s).
   std::vector<int> vertex_rank;
 };
 

@@ -490,8 +490,9 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
       result.warnings.push_back("refine_lengths: Ceres has no SuiteSparse, used Eigen's sparse Cholesky");
     }
     // Ceres factorizes J^T J in its parameter blocks' order (CAMD keeps one block per group
-    // in group order): give it the nested-dissection order ABF++ uses, which has far less
-    // fill on large meshes than the AMD order Ceres computes by default.
+    // in group order): give it the nested-dissection order ABF++ uses, which has less fill
+    // on large meshes than the AMD order Ceres computes by default (about 18% fewer factor
+    // nonzeros on the 1M-face grid; refinement 55.5 s -> 48.3 s there).
     const std::vector<int> rank = vertex_rank.empty() ? fill_reducing_rank(nv, topo.EV, mesh.V) : vertex_rank;
     auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
     for (int v = 0; v < nv; ++v)

@@ -93,8 +93,8 @@ void use_huge_pages_in_suitesparse();
 // when positions (#nodes rows) are given and it beats AMD clearly, else METIS's). Computed once per chart on the graph of
 // all its vertices and shared by every system on a subset of them (ABF++ multipliers on the
 // interior vertices, the layout on all but two): removing nodes from a nested-dissection
-// order keeps its separators, and on a 1M-face mesh the ordering costs 2.5 s, a third of a
-// factorization. Same edge rules as block_pattern.
+// order keeps its separators, and on a 1M-face mesh an ordering costs about 1 s (3 s with
+// METIS) against a 6 s factorization. Same edge rules as block_pattern.
 std::vector<int> fill_reducing_rank(int nodes, const Eigen::MatrixXi& edges,
                                     const Eigen::MatrixXd& positions = Eigen::MatrixXd());
 // vertex_rank restricted to the unknowns (id maps mesh vertices to unknowns, -1 for none):

@@ -4,7 +4,7 @@
 # CHOLMOD's supernodal factorization spends its time in BLAS (dgemm, dsyrk, dtrsm). Debian's
 # Ceres package links ATLAS's generic (untuned) libf77blas, and whichever BLAS comes first in
 # the program's library list serves every caller; OpenBLAS (libopenblas-dev) is put first
-# here: the 1M-face ABF++ factorization took 6.0 s with it against 9.0 s with ATLAS.
+# here: the 1M-face ABF++ benchmark took 19 s with it against 25.7 s with ATLAS first.
 find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse)
 find_library(CHOLMOD_LIBRARY cholmod)
 find_library(SUITESPARSE_CONFIG_LIBRARY suitesparseconfig)
