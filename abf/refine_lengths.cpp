@@ -187,6 +187,35 @@ class ProgressCallback final : public ceres::IterationCallback {
   bool* cancelled_;
 };
 
+// Stops when the energy still to be gained, extrapolated geometrically from the decreases
+// D_{k-1}, D_k of the last two (consecutive, accepted) steps, E_k - E* ~ D_k r / (1 - r)
+// with r = D_k / D_{k-1} < 1, is below tolerance * E_k. Ceres' own test (a step that
+// lowers E by less than the tolerance) has to compute one more step, a sparse
+// factorization, to find that out, and then drops it. 100K-face bumpy grid: E 0.1090 ->
+// 0.04898 -> 0.047853 (r = 0.019: 2.2e-5 = 4.7e-4 E to go; the third step, which Ceres'
+// test would compute, gains 4.4e-4 E).
+class ExtrapolatedConvergence final : public ceres::IterationCallback {
+ public:
+  explicit ExtrapolatedConvergence(double tolerance) : tolerance_(tolerance) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    if (summary.iteration == 0) return ceres::SOLVER_CONTINUE;
+    if (!summary.step_is_successful || !(summary.cost_change > 0.0)) {
+      last_decrease_ = 0.0;  // a rejected step says nothing about the rate
+      return ceres::SOLVER_CONTINUE;
+    }
+    const double decrease = summary.cost_change, previous = last_decrease_;
+    last_decrease_ = decrease;
+    if (!(previous > 0.0) || !(decrease < previous)) return ceres::SOLVER_CONTINUE;
+    const double rate = decrease / previous;
+    const double to_go = decrease * rate / (1.0 - rate);
+    return to_go < tolerance_ * summary.cost ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  double tolerance_;
+  double last_decrease_ = 0.0;
+};
+
 // Do segments p0p1 and q0q1 intersect (touching included)?
 int orientation(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
   const double d = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y());
@@ -499,6 +528,14 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
       if (problem.HasParameterBlock(&params[2 * v])) ordering->AddElementToGroup(&params[2 * v], rank[v]);
     so.linear_solver_ordering = ordering;
     so.max_num_iterations = options.max_iterations;
+    // The initial trust-region radius R damps the first step by 1/R of J^T J's Jacobi-scaled
+    // diagonal. A chart's smoothest deformations have a curvature of a few times 1/#vertices
+    // there, so with Ceres' default R = 1e4 a large chart moved only its stiffer modes until R
+    // had grown past #vertices: 1M-face grid 5 steps to E = 0.047690, from R = #vertices 2
+    // (0.047713); 100K: 3 steps (0.047870) -> 2 (0.047881). Meshes under 1e4 vertices keep
+    // 1e4: hard charts that use all 50 steps end lower from it (spot with the paper's seams
+    // only: L2 stretch 8.7 from 1e4, 10.8 from 3e4, 11.2 from 1e8).
+    so.initial_trust_region_radius = std::max(1e4, double(problem.NumParameterBlocks()));
     so.max_solver_time_in_seconds = options.max_seconds;
     so.function_tolerance = options.relative_tolerance;
     so.num_threads = options.threads > 0
@@ -506,6 +543,8 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
                          : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
     so.logging_type = ceres::SILENT;
     so.minimizer_progress_to_stdout = false;
+    ExtrapolatedConvergence convergence(options.relative_tolerance);
+    so.callbacks.push_back(&convergence);
     std::unique_ptr<ProgressCallback> callback;
     if (options.progress) {
       callback = std::make_unique<ProgressCallback>(options, &cancelled);

@@ -63,12 +63,12 @@ struct RefineOptions {
                                 // 0 = pure MIPS (conformal) term
   int max_iterations = 50;      // Levenberg-Marquardt iterations (>= 0)
   double max_seconds = 60;      // wall-clock limit of the Ceres solve (> 0)
-  // Converged when an iteration lowers E by less than this fraction of E (Ceres'
-  // function_tolerance; scale-free). Each iteration costs a sparse factorization, and the
-  // first one does nearly all the work: on a 100K-face bumpy grid after ABF, E goes
-  // 0.1090 -> 0.04931 -> 0.04803 -> 0.04787 (1e-3 stops here, 3 iterations) -> 0.04783
-  // (1e-4: 6 iterations, twice the time, E 0.08% lower). Powell's dogleg needs fewer
-  // factorizations on that grid but ends higher on hard charts (ogre: E_d 5.14 against 4.32).
+  // Converged when the decrease still to come, extrapolated geometrically from the last two
+  // steps' decreases, or else the decrease of the step just computed (Ceres'
+  // function_tolerance), is below this fraction of E (scale-free). Each iteration costs a
+  // sparse factorization: on a 100K-face bumpy grid after ABF, E goes 0.1090 -> 0.04899
+  // -> 0.047853 (1e-3 stops here: 2 iterations) -> 0.047832 (1e-4: 3 iterations) ->
+  // 0.047831. Powell's dogleg ended higher on hard charts (ogre: E_d 5.14 against 4.32).
   double relative_tolerance = 1e-3;
   int threads = 0;              // 0 = std::thread::hardware_concurrency()
   bool check_boundary_overlap = true;  // segment-intersection test of each chart's boundary
