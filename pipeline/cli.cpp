@@ -366,6 +366,7 @@ nlohmann::json summary_json(const texture::Model& model, const RunResult& r) {
           {"atlas_cut_edges", r.packing.added_seam_edges},
           {"neck_pieces", r.packing.neck_pieces},
           {"overlap_pieces", r.packing.overlap_pieces},
+          {"uv_float_repairs", r.packing.float_repairs},
           {"method", abf::to_string(r.flattening.method_used)},
           {"flipped_triangles", m.flipped_triangles},
           {"angle_distortion_mean", m.angle_distortion_mean},

@@ -13,6 +13,7 @@
 #include "seams/errors.h"
 #include "seams/geometry.h"
 #include "texture/place_charts.h"
+#include "texture/snap_to_float.h"
 #include "texture/split_at_neck.h"
 #include "texture/split_overlapping.h"
 
@@ -463,6 +464,9 @@ PackResult pack_charts(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV
     }
     ++e;
   }
+
+  // The atlas as the file will hold it (float UVs), every face keeping its orientation.
+  result.float_repairs = snap_uv_to_float(result.F, result.UV, -1).repaired;
 
   double uv_area = 0.0;
   for (int f = 0; f < nf; ++f) {

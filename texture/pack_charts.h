@@ -49,6 +49,8 @@ struct PackResult {
   double texel_density = 0.0; // texels per 3D unit of length
   Eigen::VectorXi face_chart; // #F chart id, 0..charts-1 in order of first face
   int scale_iterations = 0;   // packings tried by the scale search
+  int float_repairs = 0;      // faces that rounding UV to glTF's floats inverted, repaired
+                              // by moving a vertex a few float steps (snap_uv_to_float)
   bool cancelled = false;     // progress returned false: UV is empty
 };
 

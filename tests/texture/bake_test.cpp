@@ -182,7 +182,7 @@ TEST(Bake, VertexColorsInterpolateAffineColoursExactly) {
 TEST(Bake, StretchHeatmapMatchesClosedForm) {
   const Baked b = packed_cube(64, true, 2);
   const texture::HeatmapResult iso = texture::bake_stretch_heatmap(b.mesh, b.pack.UV, b.raster, {});
-  EXPECT_LT((iso.face_stretch.array() - 1.0).abs().maxCoeff(), 1e-9);
+  EXPECT_LT((iso.face_stretch.array() - 1.0).abs().maxCoeff(), 1e-6);  // float UVs (glTF)
   for (int i = 0; i < 64 * 64; ++i) {
     if (b.raster.face[i] < 0) continue;
     EXPECT_EQ(iso.image.pixels[3 * i + 2], 1.0f);  // blue
@@ -193,7 +193,7 @@ TEST(Bake, StretchHeatmapMatchesClosedForm) {
   Eigen::MatrixXd UV = b.pack.UV;
   UV.col(0) *= 2.0;
   const texture::HeatmapResult st = texture::bake_stretch_heatmap(b.mesh, UV, b.raster, {});
-  EXPECT_LT((st.face_stretch.array() - std::sqrt(1.25)).abs().maxCoeff(), 1e-9);
+  EXPECT_LT((st.face_stretch.array() - std::sqrt(1.25)).abs().maxCoeff(), 1e-6);
   EXPECT_THROW(texture::bake_stretch_heatmap(b.mesh, UV.leftCols(1), b.raster, {}), seams::InvalidInput);
 }
 

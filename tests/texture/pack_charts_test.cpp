@@ -154,18 +154,19 @@ void expect_valid_pack(const seams::TriMesh& input, const Eigen::MatrixXd& input
     if (before != 0.0 && !(before * after < 0.0)) ++flipped;
   }
   EXPECT_EQ(flipped, 0);
-  // One texel density: every edge's atlas length (texels) / 3D length == texel_density.
+  // One texel density: every edge's atlas length (texels) == 3D length * texel_density, up to
+  // the rounding of the UVs to glTF's floats (under 3e-8 per coordinate, 1e-7 per edge).
   double worst = 0.0;
   for (int f = 0; f < mesh.num_faces(); ++f) {
     for (int k = 0; k < 3; ++k) {
       const int a = mesh.F(f, k), b = mesh.F(f, (k + 1) % 3);
       const double l3 = (mesh.V.row(a) - mesh.V.row(b)).norm();
       const double luv = (pack.UV.row(a) - pack.UV.row(b)).norm() * opt.resolution;
-      worst = std::max(worst, std::abs(luv / l3 / pack.texel_density - 1.0));
+      worst = std::max(worst, std::abs(luv - l3 * pack.texel_density) / opt.resolution);
     }
   }
   if (isometric) {
-    EXPECT_LT(worst, 1e-9);
+    EXPECT_LT(worst, 1e-7);
   }
   long long overlapping = 0;
   const Eigen::VectorXi map = chart_map(pack, opt.resolution, &overlapping);
@@ -255,10 +256,11 @@ TEST(PackCharts, MathToGltfFlipGivesNegativeAreaForCcwFaces) {
   EXPECT_LT(seams::signed_area_2d(pack.UV.row(0).transpose(), pack.UV.row(1).transpose(),
                                   pack.UV.row(2).transpose()),
             0.0);
-  // u grows with u_math, v_gltf falls as v_math grows: vertex 2 (v_math = 1) is above vertex 0.
-  EXPECT_NEAR(pack.UV(1, 0) - pack.UV(0, 0), s, 1e-12);
-  EXPECT_NEAR(pack.UV(1, 1) - pack.UV(0, 1), 0.0, 1e-12);
-  EXPECT_NEAR(pack.UV(2, 1) - pack.UV(0, 1), -s, 1e-12);
+  // u grows with u_math, v_gltf falls as v_math grows: vertex 2 (v_math = 1) is above vertex 0
+  // (to float precision: the UVs are glTF's floats).
+  EXPECT_NEAR(pack.UV(1, 0) - pack.UV(0, 0), s, 1e-7);
+  EXPECT_NEAR(pack.UV(1, 1) - pack.UV(0, 1), 0.0, 1e-7);
+  EXPECT_NEAR(pack.UV(2, 1) - pack.UV(0, 1), -s, 1e-7);
   // A mirrored input face (cw in math convention) stays mirrored: positive area.
   Eigen::MatrixXd mirrored = UV;
   mirrored.col(0) *= -1.0;
