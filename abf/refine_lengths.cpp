@@ -191,9 +191,9 @@ class ProgressCallback final : public ceres::IterationCallback {
 // D_{k-1}, D_k of the last two (consecutive, accepted) steps, E_k - E* ~ D_k r / (1 - r)
 // with r = D_k / D_{k-1} < 1, is below tolerance * E_k. Ceres' own test (a step that
 // lowers E by less than the tolerance) has to compute one more step, a sparse
-// factorization, to find that out, and then drops it. 100K-face bumpy grid: E 0.1090 ->
-// 0.04898 -> 0.047853 (r = 0.019: 2.2e-5 = 4.7e-4 E to go; the third step, which Ceres'
-// test would compute, gains 4.4e-4 E).
+// factorization, to find that out, and then drops it. 100K-face bumpy grid, trust region
+// from 1e8: E 0.1090 -> 0.04898 -> 0.047853 (r = 0.019: 2.2e-5 = 4.7e-4 E to go; the third
+// step, which Ceres' test would compute, gains 4.4e-4 E).
 class ExtrapolatedConvergence final : public ceres::IterationCallback {
  public:
   explicit ExtrapolatedConvergence(double tolerance) : tolerance_(tolerance) {}

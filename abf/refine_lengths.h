@@ -66,9 +66,10 @@ struct RefineOptions {
   // Converged when the decrease still to come, extrapolated geometrically from the last two
   // steps' decreases, or else the decrease of the step just computed (Ceres'
   // function_tolerance), is below this fraction of E (scale-free). Each iteration costs a
-  // sparse factorization: on a 100K-face bumpy grid after ABF, E goes 0.1090 -> 0.04899
-  // -> 0.047853 (1e-3 stops here: 2 iterations) -> 0.047832 (1e-4: 3 iterations) ->
-  // 0.047831. Powell's dogleg ended higher on hard charts (ogre: E_d 5.14 against 4.32).
+  // sparse factorization. The extrapolation is an estimate: on a 12K-vertex bumpy grid after
+  // ABF, E 0.10844 -> 0.048453 in 2 iterations at 1e-3, 1.1e-3 above the 0.048400 of a 1e-7
+  // run (7 iterations); 100K- and 1M-face grids: 2 iterations. Powell's dogleg ended higher
+  // on hard charts (ogre: E_d 5.14 against 4.32).
   double relative_tolerance = 1e-3;
   int threads = 0;              // 0 = std::thread::hardware_concurrency()
   bool check_boundary_overlap = true;  // segment-intersection test of each chart's boundary

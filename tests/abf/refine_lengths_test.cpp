@@ -351,6 +351,30 @@ TEST(RefineLengths, FlatteningVertexRankGivesTheSameResult) {
   EXPECT_THROW(abf::refine_lengths(mesh, flat.UV, {}, std::vector<int>(3, 0)), seams::InvalidInput);
 }
 
+// The run stops once the decrease still expected is below relative_tolerance * E, so its
+// energy is within about that fraction of a run converged much further (an extrapolation
+// from the first steps: 1.1e-3 here at 1e-3), in fewer iterations.
+// A bumpy grid of 12K vertices after ABF (above 1e4 vertices the trust region starts at
+// the vertex count).
+TEST(RefineLengths, StopsWithinItsToleranceOfTheConvergedEnergy) {
+  const seams::TriMesh mesh = seams::make_grid(109, 109, 0.1, 3);
+  ASSERT_GT(mesh.num_vertices(), 10000);
+  const abf::Flattening flat = abf::flatten(mesh);
+  abf::RefineOptions tight;
+  tight.relative_tolerance = 1e-7;
+  const abf::RefineResult converged = abf::refine_lengths(mesh, flat.UV, tight, flat.vertex_rank);
+  const abf::RefineResult r = abf::refine_lengths(mesh, flat.UV, {}, flat.vertex_rank);
+  EXPECT_EQ(r.termination, "converged");
+  EXPECT_EQ(r.flipped_after, 0);
+  EXPECT_LT(r.energy_after, 0.5 * r.energy_before);
+  EXPECT_LE(r.energy_after, converged.energy_after * (1 + 2 * abf::RefineOptions{}.relative_tolerance));
+  EXPECT_GE(r.energy_after, converged.energy_after * (1 - 1e-9));
+  EXPECT_LE(r.iterations, 3);
+  EXPECT_LT(r.iterations, converged.iterations);
+  std::printf("    E %.6g -> %.6g in %d it (tolerance 1e-7: %.6g in %d it)\n", r.energy_before,
+              r.energy_after, r.iterations, converged.energy_after, converged.iterations);
+}
+
 TEST(RefineLengths, RefusesFlippedInputAndReturnsItUnchanged) {
   const seams::TriMesh mesh = seams::make_grid(6, 6);
   Eigen::MatrixXd UV = planar_projection(mesh);
