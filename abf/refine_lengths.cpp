@@ -518,14 +518,19 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
       so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
       result.warnings.push_back("refine_lengths: Ceres has no SuiteSparse, used Eigen's sparse Cholesky");
     }
-    // Ceres factorizes J^T J in its parameter blocks' order (CAMD keeps one block per group
-    // in group order): give it the nested-dissection order ABF++ uses, which has less fill
-    // on large meshes than the AMD order Ceres computes by default (about 18% fewer factor
-    // nonzeros on the 1M-face grid; refinement 55.5 s -> 48.3 s there).
+    // Ceres factorizes J^T J in an order its CAMD computes with the groups as constraints
+    // (groups in order, minimum degree within each): give it the nested-dissection order ABF++
+    // uses, which has less fill on large meshes than the AMD order Ceres computes by default
+    // (about 18% fewer factor nonzeros on the 1M-face grid; refinement 55.5 s -> 48.3 s
+    // there, 5 steps). Runs of kRanksPerGroup consecutive ranks share a group: with one
+    // vertex per group CAMD took 4 of the 5.8 s of Ceres' preprocessing at 1M faces; 256 per
+    // group: 1.7 s, the same energies to 7 digits and the same factorization time.
+    constexpr int kRanksPerGroup = 256;
     const std::vector<int> rank = vertex_rank.empty() ? fill_reducing_rank(nv, topo.EV, mesh.V) : vertex_rank;
     auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
     for (int v = 0; v < nv; ++v)
-      if (problem.HasParameterBlock(&params[2 * v])) ordering->AddElementToGroup(&params[2 * v], rank[v]);
+      if (problem.HasParameterBlock(&params[2 * v]))
+        ordering->AddElementToGroup(&params[2 * v], rank[v] / kRanksPerGroup);
     so.linear_solver_ordering = ordering;
     so.max_num_iterations = options.max_iterations;
     // The initial trust-region radius R damps the first step by 1/R of J^T J's Jacobi-scaled
