@@ -524,7 +524,7 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
     // (about 18% fewer factor nonzeros on the 1M-face grid; refinement 55.5 s -> 48.3 s
     // there, 5 steps). Runs of kRanksPerGroup consecutive ranks share a group: with one
     // vertex per group CAMD took 4 of the 5.8 s of Ceres' preprocessing at 1M faces; 256 per
-    // group: 1.7 s, the same energies to 7 digits and the same factorization time.
+    // group: 1.7 s, the same energies to 7 digits, factorization times within the noise.
     constexpr int kRanksPerGroup = 256;
     const std::vector<int> rank = vertex_rank.empty() ? fill_reducing_rank(nv, topo.EV, mesh.V) : vertex_rank;
     auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
