@@ -4,12 +4,14 @@
 #include <limits>
 #include <vector>
 
+#include "seams/geometry.h"
+
 namespace texture {
 namespace {
 
 double signed_area(const Eigen::MatrixXd& UV, const Eigen::MatrixXi& F, int f) {
-  const Eigen::RowVector2d a = UV.row(F(f, 0)), b = UV.row(F(f, 1)), c = UV.row(F(f, 2));
-  return 0.5 * ((b(0) - a(0)) * (c(1) - a(1)) - (c(0) - a(0)) * (b(1) - a(1)));
+  return seams::signed_area_2d(UV.row(F(f, 0)).transpose(), UV.row(F(f, 1)).transpose(),
+                               UV.row(F(f, 2)).transpose());
 }
 
 // x moved by `steps` float steps (negative: down), as a double.
