@@ -58,18 +58,16 @@ Constraints constraints(const Eigen::MatrixXi& F, const std::vector<int>& id, in
 }
 
 // Conjugate gradients on A x = b preconditioned by a factorization of a nearby matrix
-// (the previous Newton step's), from x. Returns false when the relative residual does
-// not reach `tolerance` within `max_iterations`.
+// (the previous Newton step's), from x. The tolerance is relative to the residual at the
+// start, b - A x: x holds the previous multipliers, so what is solved is their change and
+// its accuracy follows the Newton step, not the size of the multipliers. Returns false when
+// that is not reached within `max_iterations`.
 bool preconditioned_cg(const SymmetricSparse& A, const SparseCholesky& preconditioner, const Eigen::VectorXd& b,
                        Eigen::VectorXd& x, double tolerance, int max_iterations, int& iterations) {
-  const double b_norm = b.norm();
   iterations = 0;
-  if (b_norm == 0.0) {
-    x.setZero();
-    return true;
-  }
   Eigen::VectorXd r = b - multiply(A, x);
-  if (r.norm() <= tolerance * b_norm) return true;
+  const double target = tolerance * r.norm();
+  if (r.norm() == 0.0) return true;
   Eigen::VectorXd z = preconditioner.solve(r);
   Eigen::VectorXd p = z;
   double rz = r.dot(z);
@@ -81,7 +79,7 @@ bool preconditioned_cg(const SymmetricSparse& A, const SparseCholesky& precondit
     x += step * p;
     r -= step * Ap;
     if (!x.allFinite()) return false;
-    if (r.norm() <= tolerance * b_norm) return true;
+    if (r.norm() <= target) return true;
     z = preconditioner.solve(r);
     const double rz_next = r.dot(z);
     p = z + (rz_next / rz) * p;
@@ -143,7 +141,7 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
 
   // Factorization reuse: CG on the current system preconditioned by the last factorization
   // needs a few cheap solves where a new factorization costs O(n^1.5).
-  constexpr double kCgTolerance = 1e-12;  // relative residual of the multiplier system
+  constexpr double kCgTolerance = 1e-12;  // residual of the multiplier system relative to the start
   constexpr int kCgMaxIterations = 25;    // beyond this, refactorize
   bool factorized = false;
   Eigen::VectorXd previous_lambda2 = Eigen::VectorXd::Zero(2 * interior);
@@ -172,49 +170,61 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
       break;
     }
 
-    // Per-corner diagonal Hessian h, its inverse d and the energy gradient g.
-    // Wheel second derivatives: d^2/dalpha^2 log sin = -1/sin^2; corner c enters the
-    // wheel of F(prev c) with + and that of F(next c) with -.
-    auto hessian = [&](int f, int k) {
-      const int c = 3 * f + k;
-      const double w = 1.0 / (beta(c) * beta(c));
-      double h = 2.0 * w;
-      const int ip = id[F(f, (k + 2) % 3)], in = id[F(f, (k + 1) % 3)];
-      const double inv_sin2 = 1.0 + cot(c) * cot(c);
-      double wheel = 0.0;
-      if (ip >= 0) wheel -= wheel_multiplier(ip) * inv_sin2;
-      if (in >= 0) wheel += wheel_multiplier(in) * inv_sin2;
-      h += std::max(wheel, -w);  // keep h >= w > 0: SPD system, a descent step
-      return h;
-    };
-
-    // One face's terms, shared by the assembly and the back substitution: inverse Hessian
-    // d, energy gradient g, q = sum d, r1 = triangle residual + d . g, interior node ids.
+    // One face's terms, shared by the assembly and the back substitution. The Lagrangian
+    // Hessian is diagonal per corner: h = e + wheel, energy e = 2/beta^2, wheel second
+    // derivatives (d^2/dalpha^2 log sin = -1/sin^2; corner c enters the wheel of F(prev c)
+    // with + and that of F(next c) with -). Eliminating the triangle constraint needs h
+    // positive definite only on the face's plane sum(delta alpha) = 0, not per corner:
+    //   P = Z (Z^T H Z)^-1 Z^T = [[h1+h2, -h2, -h1], [-h2, h0+h2, -h0], [-h1, -h0, h0+h1]] / s,
+    //   u = H^-1 1 / (1^T H^-1 1) = (h1 h2, h0 h2, h0 h1) / s,   s = h0 h1 + h0 h2 + h1 h2,
+    // so the step is delta alpha = P (g - J2^T lambda2) - u * (triangle residual). The exact h
+    // is kept when the plane's smallest curvature stays above half the energy's; otherwise
+    // (needles under large wheel multipliers) each corner's negative wheel term is clamped
+    // to -e/2, which keeps every h >= e/2 > 0: an SPD system and a descent step.
     struct FaceTerms {
-      double d[3], g[3], q = 0.0, r1 = 0.0;
+      double P[3][3], u[3], g[3], tri = 0.0;
       int node[3];
+    };
+    auto plane_curvature = [](const double h[3]) {  // smallest eigenvalue of Z^T H Z, or <= 0
+      const double trace = 2.0 * (h[0] + h[1] + h[2]) / 3.0;
+      const double det = (h[0] * h[1] + h[0] * h[2] + h[1] * h[2]) / 3.0;
+      if (!(trace > 0.0 && det > 0.0)) return 0.0;
+      return det / (0.5 * trace + std::sqrt(std::max(0.0, 0.25 * trace * trace - det)));
     };
     auto face_terms = [&](int f) {
       FaceTerms t;
-      t.r1 = C.tri(f);
+      t.tri = C.tri(f);
+      double e[3], wheel[3], h[3];
       for (int k = 0; k < 3; ++k) {
         const int c = 3 * f + k;
-        t.d[k] = 1.0 / hessian(f, k);
-        t.g[k] = -2.0 * (alpha(c) - beta(c)) / (beta(c) * beta(c));
-        t.q += t.d[k];
-        t.r1 += t.d[k] * t.g[k];
+        const double w = 1.0 / (beta(c) * beta(c));
+        e[k] = 2.0 * w;
+        t.g[k] = -2.0 * (alpha(c) - beta(c)) * w;
         t.node[k] = id[F(f, k)];
+        const int ip = id[F(f, (k + 2) % 3)], in = id[F(f, (k + 1) % 3)];
+        const double inv_sin2 = 1.0 + cot(c) * cot(c);
+        wheel[k] = 0.0;
+        if (ip >= 0) wheel[k] -= wheel_multiplier(ip) * inv_sin2;
+        if (in >= 0) wheel[k] += wheel_multiplier(in) * inv_sin2;
+        h[k] = e[k] + wheel[k];
+      }
+      if (!(plane_curvature(h) >= 0.5 * plane_curvature(e)))
+        for (int k = 0; k < 3; ++k) h[k] = e[k] + std::max(wheel[k], -0.5 * e[k]);
+      const double s = h[0] * h[1] + h[0] * h[2] + h[1] * h[2];
+      for (int k = 0; k < 3; ++k) {
+        const int k1 = (k + 1) % 3, k2 = (k + 2) % 3;
+        t.P[k][k] = (h[k1] + h[k2]) / s;
+        t.P[k1][k2] = t.P[k2][k1] = -h[k] / s;
+        t.u[k] = h[k1] * h[k2] / s;
       }
       return t;
     };
 
     std::fill(pattern.matrix.value.begin(), pattern.matrix.value.end(), 0.0);
-    Eigen::VectorXd rhs = C.c2;  // J2 D g - b2 with b2 = -C2; the J2 D g part is added below
-    double G[6][3];
-    double m[6];
+    Eigen::VectorXd rhs = C.c2;  // J2 (P g - u tri) - b2 with b2 = -C2; the J2 part is added below
+    double G[6][3], PG[3][6];
     for (int f = 0; f < nf; ++f) {
       const FaceTerms t = face_terms(f);
-      const double *d = t.d, *g = t.g, q = t.q, r1 = t.r1;
       const int* node = t.node;
       for (int k = 0; k < 3; ++k) {
         for (int j = 0; j < 3; ++j) G[2 * k][j] = G[2 * k + 1][j] = 0.0;
@@ -222,24 +232,24 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
         G[2 * k + 1][(k + 1) % 3] = cot(3 * f + (k + 1) % 3);
         G[2 * k + 1][(k + 2) % 3] = -cot(3 * f + (k + 2) % 3);
       }
-      for (int r = 0; r < 6; ++r) m[r] = G[r][0] * d[0] + G[r][1] * d[1] + G[r][2] * d[2];
-      // Right-hand side: J2 D g - M q^-1 r1.
+      for (int i = 0; i < 3; ++i)
+        for (int r = 0; r < 6; ++r) PG[i][r] = t.P[i][0] * G[r][0] + t.P[i][1] * G[r][1] + t.P[i][2] * G[r][2];
+      // Right-hand side: J2 (P g - u tri).
       for (int k = 0; k < 3; ++k) {
         if (node[k] < 0) continue;
         for (int s = 0; s < 2; ++s) {
           const int r = 2 * k + s;
-          rhs(2 * node[k] + s) += G[r][0] * d[0] * g[0] + G[r][1] * d[1] * g[1] +
-                                  G[r][2] * d[2] * g[2] - m[r] * r1 / q;
+          rhs(2 * node[k] + s) += PG[0][r] * t.g[0] + PG[1][r] * t.g[1] + PG[2][r] * t.g[2] -
+                                  (G[r][0] * t.u[0] + G[r][1] * t.u[1] + G[r][2] * t.u[2]) * t.tri;
         }
       }
-      // Local Schur complement G D G^T - m m^T / q, scattered into 2x2 blocks.
+      // Local Schur complement G P G^T, scattered into 2x2 blocks.
       auto local = [&](int a, int b) {
         Eigen::Matrix2d B;
         for (int s = 0; s < 2; ++s)
           for (int t = 0; t < 2; ++t) {
             const int r = 2 * a + s, u = 2 * b + t;
-            B(s, t) = G[r][0] * d[0] * G[u][0] + G[r][1] * d[1] * G[u][1] +
-                      G[r][2] * d[2] * G[u][2] - m[r] * m[u] / q;
+            B(s, t) = G[r][0] * PG[0][u] + G[r][1] * PG[1][u] + G[r][2] * PG[2][u];
           }
         return B;
       };
@@ -270,7 +280,8 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
         cholesky.factorize(pattern.matrix);
         factorized = true;
         ++result.factorizations;
-        lambda2 = cholesky.solve(rhs);
+        // The change from the previous multipliers, for the same reason as in the CG.
+        lambda2 = previous_lambda2 + cholesky.solve(rhs - multiply(pattern.matrix, previous_lambda2));
       }
       previous_lambda2 = lambda2;
     } catch (const seams::SolverFailure& e) {
@@ -278,27 +289,23 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
       break;
     }
 
-    // Back substitution: lambda1 per face, then delta alpha = D (g - J^T lambda).
+    // Back substitution: delta alpha = P (g - J2^T lambda2) - u tri per face.
     last_step = 0.0;
     bool finite = true;
     for (int f = 0; f < nf; ++f) {
       const FaceTerms t = face_terms(f);
-      const double *d = t.d, *g = t.g, q = t.q, r1 = t.r1;
-      const int* node = t.node;
-      // J2^T lambda2 restricted to this face's corners, and m . lambda2.
-      double jt[3] = {0.0, 0.0, 0.0};
+      // g - J2^T lambda2 restricted to this face's corners.
+      double r[3] = {t.g[0], t.g[1], t.g[2]};
       for (int k = 0; k < 3; ++k) {
-        if (node[k] < 0) continue;
-        const double plan = lambda2(2 * node[k]), wheel = lambda2(2 * node[k] + 1);
-        jt[k] += plan;
-        jt[(k + 1) % 3] += wheel * cot(3 * f + (k + 1) % 3);
-        jt[(k + 2) % 3] -= wheel * cot(3 * f + (k + 2) % 3);
+        if (t.node[k] < 0) continue;
+        const double plan = lambda2(2 * t.node[k]), wheel = lambda2(2 * t.node[k] + 1);
+        r[k] -= plan;
+        r[(k + 1) % 3] -= wheel * cot(3 * f + (k + 1) % 3);
+        r[(k + 2) % 3] += wheel * cot(3 * f + (k + 2) % 3);
       }
-      const double m_lambda = d[0] * jt[0] + d[1] * jt[1] + d[2] * jt[2];
-      const double lambda1 = (r1 - m_lambda) / q;
       for (int k = 0; k < 3; ++k) {
         const int c = 3 * f + k;
-        const double step = d[k] * (g[k] - lambda1 - jt[k]);
+        const double step = t.P[k][0] * r[0] + t.P[k][1] * r[1] + t.P[k][2] * r[2] - t.u[k] * t.tri;
         if (!std::isfinite(step)) finite = false;
         last_step = std::max(last_step, std::abs(step));
         alpha(c) = std::clamp(alpha(c) + step, lo, hi);

@@ -14,9 +14,11 @@
 // are clamped to [min_angle, pi - min_angle]; a clamp only bites on degenerate corners.
 //
 // Newton on the Lagrangian, ABF++ elimination (paper section 4): the Hessian block is
-// diagonal (energy 2/beta^2 plus the wheel constraint's own diagonal second derivative,
-// kept only while it leaves the diagonal above half the energy term), the triangle
-// block is eliminated in closed form per face, leaving one sparse symmetric positive
+// diagonal (energy 2/beta^2 plus the wheel constraints' second derivatives), the triangle
+// block is eliminated in closed form per face, which only needs the face's Hessian to be
+// positive definite on its plane sum(delta alpha) = 0 (exact Hessian kept while that plane's
+// curvature stays above half the energy's; otherwise its negative wheel terms are clamped
+// to half the energy term per corner), leaving one sparse symmetric positive
 // definite system over the vertex and wheel multipliers (2 unknowns per interior vertex,
 // 2x2 blocks on the vertex adjacency), factorized by CHOLMOD (abf/sparse_cholesky.h:
 // pattern and symbolic analysis once, numeric factorization per step, or reused as a

@@ -69,6 +69,26 @@ TEST(FlattenAngles, HemisphereSatisfiesEveryConstraint) {
   EXPECT_TRUE(r.corner_angles.allFinite());
 }
 
+TEST(FlattenAngles, StronglyCurvedChartsConvergeInFewNewtonSteps) {
+  // Bumpy grids whose wheel multipliers make some corners' Lagrangian Hessian negative: with
+  // each face's Hessian kept exact on its triangle plane, Newton converges quadratically
+  // (5 and 6 steps; 9 and 11 with the negative terms clamped per corner). The steeper grid
+  // needs its multipliers solved as a change from the previous ones: solved whole, the
+  // constraint residual stalled near 2e-9 for 18 steps (32 in all, 14 now).
+  struct Case {
+    int n;
+    double amplitude;
+    int max_steps;
+  };
+  for (const Case c : {Case{16, 0.20, 6}, Case{16, 0.25, 7}, Case{30, 0.40, 16}}) {
+    const abf::AnglesResult r = solve(seams::make_grid(c.n, c.n, c.amplitude, 3));
+    ASSERT_TRUE(r.converged) << r.failure;
+    EXPECT_LE(r.iterations, c.max_steps) << c.n << " " << c.amplitude;
+    EXPECT_LT(r.residual, 1e-10);
+    EXPECT_LT(r.last_step, 1e-8);
+  }
+}
+
 TEST(FlattenAngles, EnergyBelowThatOfAnotherFlatTriangulation) {
   // The angles of LSCM's layout are feasible too (a planar triangulation), so the ABF
   // minimizer's energy against the same targets cannot be larger.
