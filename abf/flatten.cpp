@@ -6,6 +6,8 @@
 #include <numeric>
 #include <optional>
 #include <string>
+#include <string_view>
+#include <unordered_map>
 
 #include "abf/angles_to_uv.h"
 #include "abf/convex_embedding.h"
@@ -44,9 +46,101 @@ Eigen::VectorXd uv_angles(const seams::TriMesh& chart, const Eigen::MatrixXd& UV
   return angles;
 }
 
+// ABF++ (or LSCM) on one chart with the fallbacks of flatten(): the unconverged angles'
+// layout when it flips no more than LSCM's, Tutte's embedding when both flip.
+ChartFlattening flatten_chart(const seams::TriMesh& chart, const seams::EdgeTopology& topo, const AbfOptions& options,
+                              double& seconds_solve, double& seconds_layout) {
+  ChartFlattening out;
+  out.method = options.method;
+  // One fill-reducing order for all of this chart's systems (ABF++, layout, LSCM): its
+  // cost is counted in the first solve's time.
+  const auto ordering_start = std::chrono::steady_clock::now();
+  out.rank = fill_reducing_rank(chart.num_vertices(), topo.EV, chart.V);
+  (options.method == Method::abf ? seconds_solve : seconds_layout) +=
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - ordering_start).count();
+
+  Layout layout;
+  Eigen::VectorXd angles, unconverged_angles;
+  std::optional<Layout> unconverged;  // the layout of angles that missed the tolerance
+  bool done = false;
+  if (options.method == Method::abf) {
+    const AnglesResult angles_result = flatten_angles(chart, topo, options, out.rank);
+    seconds_solve += angles_result.seconds;
+    out.iterations = angles_result.iterations;
+    out.residual_history = angles_result.residual_history;
+    if (angles_result.converged) {
+      try {
+        layout = angles_to_uv(chart, topo, angles_result.corner_angles, {}, out.rank);
+        angles = angles_result.corner_angles;
+        done = true;
+        if (angles_result.clamped_angles > 0)
+          out.warnings.push_back(std::to_string(angles_result.clamped_angles) + " ABF angles sit on the min_angle clamp");
+      } catch (const seams::SolverFailure& e) {
+        out.warnings.push_back(std::string("ABF layout failed (") + e.what() + "); used LSCM");
+      }
+      if (done) seconds_layout += layout.seconds;
+    } else {
+      // Not converged: the angles are still nearly consistent; their layout competes with
+      // LSCM's below and is kept when it has no more flipped triangles.
+      try {
+        if (angles_result.corner_angles.allFinite()) {
+          unconverged = angles_to_uv(chart, topo, angles_result.corner_angles, {}, out.rank);
+          unconverged_angles = angles_result.corner_angles;
+        }
+      } catch (const seams::SolverFailure&) {
+        unconverged.reset();
+      }
+      out.warnings.push_back("ABF++ did not converge after " + std::to_string(angles_result.iterations) +
+                             " Newton steps (" + angles_result.failure + ")");
+    }
+  }
+  if (!done) {
+    layout = lscm(chart, topo, {}, out.rank);
+    seconds_layout += layout.seconds;
+    if (unconverged && unconverged->flipped_triangles <= layout.flipped_triangles) {
+      out.warnings.push_back("kept the unconverged ABF++ layout (" + std::to_string(unconverged->flipped_triangles) +
+                             " flipped triangles, LSCM " + std::to_string(layout.flipped_triangles) + ")");
+      layout = std::move(*unconverged);
+      angles = unconverged_angles;
+    } else {
+      if (unconverged) out.warnings.push_back("used LSCM");
+      angles = uv_angles(chart, layout.UV);
+      out.method = Method::lscm;
+    }
+  }
+  if (layout.flipped_triangles > 0) {
+    // Both solvers flip (CAD slivers and needles): Tutte's embedding cannot, and the length
+    // refinement can start from it.
+    Layout convex = convex_embedding(chart, topo);
+    out.warnings.push_back(std::to_string(layout.flipped_triangles) + " flipped triangles (" + to_string(out.method) +
+                           "); convex embedding: " + std::to_string(convex.flipped_triangles));
+    if (convex.flipped_triangles < layout.flipped_triangles) {
+      seconds_layout += convex.seconds;
+      layout = std::move(convex);
+      angles = uv_angles(chart, layout.UV);
+      out.method = Method::convex;
+    }
+  }
+  if (layout.flipped_triangles > 0)
+    out.warnings.push_back(std::to_string(layout.flipped_triangles) + " flipped triangles remain (" +
+                           to_string(out.method) + ")");
+  out.flipped_triangles = layout.flipped_triangles;
+  out.UV = std::move(layout.UV);
+  out.corner_angles = std::move(angles);
+  return out;
+}
+
+// Hash of a chart's positions and faces, the key of ChartCache lookups (equality is
+// checked on the full arrays).
+size_t chart_hash(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
+  const std::string_view v(reinterpret_cast<const char*>(V.data()), sizeof(double) * V.size());
+  const std::string_view f(reinterpret_cast<const char*>(F.data()), sizeof(int) * F.size());
+  return std::hash<std::string_view>{}(v) * 31 + std::hash<std::string_view>{}(f);
+}
+
 }  // namespace
 
-Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options) {
+Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options, ChartCache* cache) {
   validate(cut_mesh);
   const int nf = cut_mesh.num_faces(), nv = cut_mesh.num_vertices();
   const seams::EdgeTopology topo = seams::build_edge_topology(cut_mesh.F, nv);
@@ -79,38 +173,36 @@ Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options) {
   std::vector<Placed> charts(out.components);
   bool whole_mesh = out.components == 1;
   for (int v = 0; v < nv && whole_mesh; ++v) whole_mesh = topo.vertex_corner(v) >= 0;
+  std::unordered_multimap<size_t, const ChartFlattening*> cached;
+  if (cache)
+    for (const ChartFlattening& c : cache->charts) cached.emplace(chart_hash(c.V, c.F), &c);
+  std::vector<ChartFlattening> next_cache;
   int faces_done = 0;
   for (int comp = 0; comp < out.components; ++comp) {
     Placed& placed = charts[comp];
     // A single component using every vertex (the common case) is solved in place: no copy of
     // the mesh and its topology (a few hundred MB at 1M faces).
     std::optional<seams::TriMesh> chart_copy;
-    std::optional<seams::EdgeTopology> topo_copy;
     if (whole_mesh) {
       placed.to_old.resize(nv);
       std::iota(placed.to_old.begin(), placed.to_old.end(), 0);
     } else {
       chart_copy = seams::submesh(cut_mesh, faces[comp], &placed.to_old);
-      topo_copy = seams::build_edge_topology(chart_copy->F, chart_copy->num_vertices());
     }
     const seams::TriMesh& chart = whole_mesh ? cut_mesh : *chart_copy;
-    const seams::EdgeTopology& chart_topo = whole_mesh ? topo : *topo_copy;
     const std::string name = "component " + std::to_string(comp) + " (" + std::to_string(chart.num_faces()) + " faces)";
 
-    // One fill-reducing order for all of this chart's systems (ABF++, layout, LSCM): its
-    // cost is counted in the first solve's time.
-    const auto ordering_start = std::chrono::steady_clock::now();
-    const std::vector<int> rank = fill_reducing_rank(chart.num_vertices(), chart_topo.EV, chart.V);
-    (options.method == Method::abf ? out.seconds_solve : out.seconds_layout) +=
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - ordering_start).count();
-    for (int i = 0; i < chart.num_vertices(); ++i) out.vertex_rank[placed.to_old[i]] = ranked + rank[i];
-    ranked += chart.num_vertices();
-
-    Layout layout;
-    Eigen::VectorXd angles, unconverged_angles;
-    std::optional<Layout> unconverged;  // the layout of angles that missed the tolerance
-    bool done = false;
-    if (options.method == Method::abf) {
+    const ChartFlattening* found = nullptr;
+    if (chart_copy) {
+      const auto range = cached.equal_range(chart_hash(chart.V, chart.F));
+      for (auto it = range.first; it != range.second && !found; ++it)
+        if (it->second->V == chart.V && it->second->F == chart.F) found = it->second;
+    }
+    ChartFlattening result;
+    if (found) {
+      result = *found;
+      ++out.reused_charts;
+    } else {
       AbfOptions chart_options = options;
       if (options.progress) {
         const double before = static_cast<double>(faces_done) / nf, share = static_cast<double>(chart.num_faces()) / nf;
@@ -118,76 +210,32 @@ Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options) {
           return options.progress(before + share * fraction);
         };
       }
-      const AnglesResult angles_result = flatten_angles(chart, chart_topo, chart_options, rank);
-      out.seconds_solve += angles_result.seconds;
-      out.iterations[comp] = angles_result.iterations;
-      out.residual_history[comp] = angles_result.residual_history;
-      if (angles_result.converged) {
-        try {
-          layout = angles_to_uv(chart, chart_topo, angles_result.corner_angles, {}, rank);
-          angles = angles_result.corner_angles;
-          done = true;
-          if (angles_result.clamped_angles > 0)
-            out.warnings.push_back(name + ": " + std::to_string(angles_result.clamped_angles) +
-                                   " ABF angles sit on the min_angle clamp");
-        } catch (const seams::SolverFailure& e) {
-          out.warnings.push_back(name + ": ABF layout failed (" + e.what() + "); used LSCM");
-        }
-        if (done) out.seconds_layout += layout.seconds;
+      if (whole_mesh) {
+        result = flatten_chart(chart, topo, chart_options, out.seconds_solve, out.seconds_layout);
       } else {
-        // Not converged: the angles are still nearly consistent; their layout competes with
-        // LSCM's below and is kept when it has no more flipped triangles.
-        try {
-          if (angles_result.corner_angles.allFinite()) {
-            unconverged = angles_to_uv(chart, chart_topo, angles_result.corner_angles, {}, rank);
-            unconverged_angles = angles_result.corner_angles;
-          }
-        } catch (const seams::SolverFailure&) {
-          unconverged.reset();
-        }
-        out.warnings.push_back(name + ": ABF++ did not converge after " + std::to_string(angles_result.iterations) +
-                               " Newton steps (" + angles_result.failure + ")");
+        const seams::EdgeTopology chart_topo = seams::build_edge_topology(chart.F, chart.num_vertices());
+        result = flatten_chart(chart, chart_topo, chart_options, out.seconds_solve, out.seconds_layout);
       }
     }
-    if (!done) {
-      layout = lscm(chart, chart_topo, {}, rank);
-      out.seconds_layout += layout.seconds;
-      if (unconverged && unconverged->flipped_triangles <= layout.flipped_triangles) {
-        out.warnings.push_back(name + ": kept the unconverged ABF++ layout (" +
-                               std::to_string(unconverged->flipped_triangles) + " flipped triangles, LSCM " +
-                               std::to_string(layout.flipped_triangles) + ")");
-        layout = std::move(*unconverged);
-        angles = unconverged_angles;
-      } else {
-        if (unconverged) out.warnings.push_back(name + ": used LSCM");
-        angles = uv_angles(chart, layout.UV);
-        out.component_method[comp] = Method::lscm;
-      }
-    }
-    if (layout.flipped_triangles > 0) {
-      // Both solvers flip (CAD slivers and needles): Tutte's embedding cannot, and the length
-      // refinement can start from it.
-      Layout convex = convex_embedding(chart, chart_topo);
-      out.warnings.push_back(name + ": " + std::to_string(layout.flipped_triangles) + " flipped triangles (" +
-                             to_string(out.component_method[comp]) + "); convex embedding: " +
-                             std::to_string(convex.flipped_triangles));
-      if (convex.flipped_triangles < layout.flipped_triangles) {
-        out.seconds_layout += convex.seconds;
-        layout = std::move(convex);
-        angles = uv_angles(chart, layout.UV);
-        out.component_method[comp] = Method::convex;
-      }
-    }
-    if (layout.flipped_triangles > 0)
-      out.warnings.push_back(name + ": " + std::to_string(layout.flipped_triangles) + " flipped triangles remain (" +
-                             to_string(out.component_method[comp]) + ")");
-    out.flipped_triangles += layout.flipped_triangles;
+    for (const std::string& w : result.warnings) out.warnings.push_back(name + ": " + w);
+    out.iterations[comp] = result.iterations;
+    out.residual_history[comp] = result.residual_history;
+    out.component_method[comp] = result.method;
+    out.flipped_triangles += result.flipped_triangles;
+    for (int i = 0; i < chart.num_vertices(); ++i) out.vertex_rank[placed.to_old[i]] = ranked + result.rank[i];
+    ranked += chart.num_vertices();
     for (int i = 0; i < chart.num_faces(); ++i)
-      out.corner_angles.segment<3>(3 * faces[comp][i]) = angles.segment<3>(3 * i);
-    placed.UV = std::move(layout.UV);
+      out.corner_angles.segment<3>(3 * faces[comp][i]) = result.corner_angles.segment<3>(3 * i);
+    placed.UV = result.UV;
     placed.size = placed.UV.colwise().maxCoeff().transpose();  // lower-left corner is at (0, 0)
+    if (cache && chart_copy) {
+      result.V = std::move(chart_copy->V);
+      result.F = std::move(chart_copy->F);
+      next_cache.push_back(std::move(result));
+    }
     faces_done += chart.num_faces();
   }
+  if (cache) cache->charts = std::move(next_cache);
   for (int& r : out.vertex_rank)
     if (r < 0) r = ranked++;  // vertices no face uses
   auto used = [&](Method m) { return std::count(out.component_method.begin(), out.component_method.end(), m) > 0; };

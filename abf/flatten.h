@@ -35,6 +35,7 @@ struct Flattening {
   double seconds_solve = 0.0;                        // wall time of the angle solves
   double seconds_layout = 0.0;                       // wall time of layouts (incl. LSCM)
   int components = 0;
+  int reused_charts = 0;                             // taken unchanged from the ChartCache
   Eigen::VectorXi face_component;                    // #F component id (seams::face_components)
   // #V: a fill-reducing order of the cut mesh's vertices (abf::fill_reducing_rank of each
   // chart, charts one after another, unused vertices last), for later sparse solves on the
@@ -42,10 +43,34 @@ struct Flattening {
   std::vector<int> vertex_rank;
 };
 
+// One component's flattening, in the vertex order of seams::submesh of its faces.
+struct ChartFlattening {
+  Eigen::MatrixXd V;                  // the chart itself: what a cache entry is matched on
+  Eigen::MatrixXi F;
+  Eigen::MatrixXd UV;                 // lower-left corner of its box at (0, 0)
+  Eigen::VectorXd corner_angles;      // 3F, as Flattening::corner_angles
+  std::vector<int> rank;              // fill-reducing order of its vertices
+  int iterations = 0;
+  std::vector<double> residual_history;
+  Method method = Method::abf;
+  std::vector<std::string> warnings;  // without the "component i (n faces): " prefix
+  int flipped_triangles = 0;
+};
+
+// The charts of the last abf::flatten call that was given this cache (same AbfOptions
+// assumed): a chart whose positions and faces are identical in the next call is taken
+// from here instead of being solved again (the pipeline's distortion rounds re-cut a model
+// near a few vertices and leave most charts as they were). A mesh that is one component
+// using every vertex is solved in place and not cached.
+struct ChartCache {
+  std::vector<ChartFlattening> charts;
+};
+
 // cut_mesh: V #V x 3 finite, F #F x 3 ccw; every connected component a topological disk
 // (manifold, consistently oriented, one boundary loop).
 // Throws seams::InvalidInput naming the component/face otherwise (or without faces),
 // seams::SolverFailure when even LSCM cannot be solved or on cancel (options.progress).
-Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options = {});
+// cache: optional, read and then replaced by this call's charts.
+Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options = {}, ChartCache* cache = nullptr);
 
 }  // namespace abf

@@ -110,7 +110,8 @@ RunResult run(const texture::Model& model, const RunOptions& options) {
   r.cut = cut_surface(r.prepared, cut_options);
 
   clock.start("flatten");
-  r.flattening = abf::flatten(r.cut.cut.mesh, options.flatten);
+  abf::ChartCache charts;  // each round re-solves only the charts its new seams changed
+  r.flattening = abf::flatten(r.cut.cut.mesh, options.flatten, &charts);
   r.flatten_rounds = 1;
   std::vector<bool> taken(r.prepared.surface.num_vertices(), false);
   for (int v = 0; v < r.prepared.surface.num_vertices(); ++v) taken[v] = r.cut.seams.selection.selected[v];
@@ -128,7 +129,8 @@ RunResult run(const texture::Model& model, const RunOptions& options) {
     }
     cut_options.seams.extra_terminals = r.added_terminals;
     r.cut = cut_surface(r.prepared, cut_options);
-    r.flattening = abf::flatten(r.cut.cut.mesh, options.flatten);
+    r.flattening = abf::flatten(r.cut.cut.mesh, options.flatten, &charts);
+    r.reused_charts += r.flattening.reused_charts;
     ++r.flatten_rounds;
   }
   for (const auto& w : r.flattening.warnings) r.warnings.push_back("flatten: " + w);

@@ -57,6 +57,7 @@ struct RunResult {
   abf::Flattening flattening;
   std::vector<int> added_terminals;  // surface vertices added for distortion (in order)
   int flatten_rounds = 0;            // cut + flatten passes
+  int reused_charts = 0;             // charts later passes took unchanged from earlier ones
   std::optional<abf::RefineResult> refinement;
   texture::PackResult packing;
   seams::CutMesh atlas_cut;          // cut.cut with the packer's splits; packing.UV is per vertex of it

@@ -114,6 +114,33 @@ TEST(Flatten, AbfBeatsLscmOnCurvedDisks) {
   }
 }
 
+TEST(Flatten, ChartCacheReusesOnlyUnchangedCharts) {
+  const seams::TriMesh m = seams::concatenate(seams::concatenate(seams::make_hemisphere(8, 24), seams::make_disk(4, 12)),
+                                              seams::make_grid(6, 6, 0.2));
+  abf::ChartCache cache;
+  const abf::Flattening first = abf::flatten(m, {}, &cache);
+  ASSERT_EQ(first.components, 3);
+  EXPECT_EQ(first.reused_charts, 0);
+  ASSERT_EQ(cache.charts.size(), 3u);
+
+  const abf::Flattening again = abf::flatten(m, {}, &cache);
+  EXPECT_EQ(again.reused_charts, 3);
+  EXPECT_EQ(again.UV, first.UV);
+  EXPECT_EQ(again.corner_angles, first.corner_angles);
+  EXPECT_EQ(again.iterations, first.iterations);
+  EXPECT_EQ(again.vertex_rank, first.vertex_rank);
+  EXPECT_EQ(again.seconds_solve, 0.0);
+
+  // Moving one vertex of the last component (the grid) changes that chart only.
+  seams::TriMesh moved = m;
+  moved.V(moved.num_vertices() - 1, 2) += 0.05;
+  const abf::Flattening changed = abf::flatten(moved, {}, &cache);
+  EXPECT_EQ(changed.reused_charts, 2);
+  const abf::Flattening fresh = abf::flatten(moved);
+  EXPECT_EQ(changed.UV, fresh.UV);
+  EXPECT_EQ(changed.corner_angles, fresh.corner_angles);
+}
+
 TEST(Flatten, ComponentsAreScaledSeparatelyAndPlacedApart) {
   seams::TriMesh big = seams::make_hemisphere(8, 24);
   big.V *= 3.0;
