@@ -141,7 +141,7 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
 
   // Factorization reuse: CG on the current system preconditioned by the last factorization
   // needs a few cheap solves where a new factorization costs O(n^1.5).
-  constexpr double kCgTolerance = 1e-12;  // residual of the multiplier system relative to the start
+  constexpr double kCgTolerance = 1e-8;  // residual of the multiplier change, relative to the start
   constexpr int kCgMaxIterations = 25;    // beyond this, refactorize
   bool factorized = false;
   Eigen::VectorXd previous_lambda2 = Eigen::VectorXd::Zero(2 * interior);

@@ -47,9 +47,10 @@ struct AbfOptions {
                                 // angle change below this (optimality, not only feasibility)
   double min_angle = 1e-4;      // radians; beta and alpha are clamped to [min_angle, pi - min_angle]
   // Newton steps after the first solve their multiplier system by conjugate gradients
-  // preconditioned with the last Cholesky factorization (warm-started, relative residual
-  // 1e-12), refactorizing only when that needs more than 25 iterations. Off: one
-  // numeric factorization per step, as in the paper. Same iterates up to round-off.
+  // preconditioned with the last Cholesky factorization (from the previous multipliers, to
+  // 1e-8 of the starting residual: an inexact Newton step whose error shrinks with the
+  // step), refactorizing only when that needs more than 25 iterations. Off: one numeric
+  // factorization per step, as in the paper. Same step counts on the tested meshes.
   bool reuse_factorization = true;
   // Called after every Newton step with the fraction of the work done, in [0, 1]; return
   // false to cancel (the call then throws seams::SolverFailure "cancelled").
