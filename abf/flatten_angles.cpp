@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 
 #include "abf/sparse_cholesky.h"
@@ -23,6 +24,12 @@ std::string to_string(Method method) {
 namespace {
 
 using seams::kPi;
+
+std::string scientific(double x) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.1e", x);
+  return text;
+}
 
 struct Constraints {
   double residual = 0.0;
@@ -104,9 +111,6 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
   for (int v = 0; v < nv; ++v)
     if (topo.vertex_corner(v) >= 0 && !topo.boundary_vertex[v]) id[v] = interior++;
 
-  AnglesResult result;
-  result.interior_vertices = interior;
-
   // Targets: 3D angles, scaled to 2 pi around interior vertices, clamped.
   Eigen::VectorXd beta = seams::corner_angles(chart);
   {
@@ -120,23 +124,25 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
       beta(c) = std::clamp(beta(c), lo, hi);
     }
   }
-  Eigen::VectorXd alpha = beta;
 
   // Multiplier system pattern: 2x2 blocks on interior-vertex adjacency.
   const Eigen::MatrixXi edge_nodes = unknown_edges(topo.EV, id);
   BlockPattern pattern = block_pattern(interior, edge_nodes);
   SparseCholesky cholesky;
   cholesky.analyze(pattern.matrix, unknown_rank(vertex_rank, id, interior));
-  result.factor_nonzeros = cholesky.factor_nonzeros();
 
-  Eigen::VectorXd log_sin(3 * nf), cot(3 * nf);
-  Eigen::VectorXd wheel_multiplier = Eigen::VectorXd::Zero(interior);
-  auto update_trig = [&] {
-    for (int c = 0; c < 3 * nf; ++c) {
-      const double s = std::sin(alpha(c));
-      log_sin(c) = std::log(s);
-      cot(c) = std::cos(alpha(c)) / s;
-    }
+  // One Newton solve from alpha = beta; exact_where_convex: see face_terms.
+  auto newton = [&](bool exact_where_convex, double progress_share) {
+    AnglesResult result;
+    Eigen::VectorXd alpha = beta;
+    Eigen::VectorXd log_sin(3 * nf), cot(3 * nf);
+    Eigen::VectorXd wheel_multiplier = Eigen::VectorXd::Zero(interior);
+    auto update_trig = [&] {
+      for (int c = 0; c < 3 * nf; ++c) {
+        const double s = std::sin(alpha(c));
+        log_sin(c) = std::log(s);
+        cot(c) = std::cos(alpha(c)) / s;
+      }
   };
 
   // Factorization reuse: CG on the current system preconditioned by the last factorization
@@ -149,6 +155,11 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
   // alpha = beta is the unconstrained minimum (E = 0): feasible there means optimal, so
   // the step criterion starts satisfied.
   double last_step = 0.0;
+  // Full Newton steps without a merit function: on a hard chart the iterates can drift away
+  // from feasibility for a while, so an unconverged solve hands out its most feasible one.
+  Eigen::VectorXd best_alpha = alpha;
+  double best_residual = std::numeric_limits<double>::infinity();
+  int best_iteration = 0;
   for (int iteration = 0;; ++iteration) {
     update_trig();
     const Constraints C = constraints(F, id, interior, alpha, log_sin);
@@ -160,13 +171,18 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
       result.failure = "non-finite constraint residual";
       break;
     }
+    if (C.residual < best_residual) {
+      best_residual = C.residual;
+      best_alpha = alpha;
+      best_iteration = iteration;
+    }
     if (C.residual < options.tolerance && last_step < options.step_tolerance) {
       result.converged = true;
       break;
     }
     if (iteration >= options.max_iterations) {
-      result.failure = "iteration cap " + std::to_string(options.max_iterations) +
-                       " reached, residual " + std::to_string(C.residual);
+      result.failure = "iteration cap " + std::to_string(options.max_iterations) + " reached, residual " +
+                       scientific(C.residual);
       break;
     }
 
@@ -178,9 +194,10 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
     //   P = Z (Z^T H Z)^-1 Z^T = [[h1+h2, -h2, -h1], [-h2, h0+h2, -h0], [-h1, -h0, h0+h1]] / s,
     //   u = H^-1 1 / (1^T H^-1 1) = (h1 h2, h0 h2, h0 h1) / s,   s = h0 h1 + h0 h2 + h1 h2,
     // so the step is delta alpha = P (g - J2^T lambda2) - u * (triangle residual). The exact h
-    // is kept when the plane's smallest curvature stays above half the energy's; otherwise
-    // (needles under large wheel multipliers) each corner's negative wheel term is clamped
-    // to -e/2, which keeps every h >= e/2 > 0: an SPD system and a descent step.
+    // is kept on faces whose plane curvature stays above half the energy's (first attempt
+    // only, see below); otherwise (needles under large wheel multipliers) each corner's
+    // negative wheel term is clamped to -e/2, which keeps every h >= e/2 > 0: an SPD system
+    // and a descent step.
     struct FaceTerms {
       double P[3][3], u[3], g[3], tri = 0.0;
       int node[3];
@@ -191,24 +208,30 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
       if (!(trace > 0.0 && det > 0.0)) return 0.0;
       return det / (0.5 * trace + std::sqrt(std::max(0.0, 0.25 * trace * trace - det)));
     };
-    auto face_terms = [&](int f) {
-      FaceTerms t;
-      t.tri = C.tri(f);
-      double e[3], wheel[3], h[3];
+    // Energy and wheel parts of one face's diagonal Hessian.
+    auto hessian_parts = [&](int f, double e[3], double wheel[3]) {
       for (int k = 0; k < 3; ++k) {
         const int c = 3 * f + k;
-        const double w = 1.0 / (beta(c) * beta(c));
-        e[k] = 2.0 * w;
-        t.g[k] = -2.0 * (alpha(c) - beta(c)) * w;
-        t.node[k] = id[F(f, k)];
+        e[k] = 2.0 / (beta(c) * beta(c));
         const int ip = id[F(f, (k + 2) % 3)], in = id[F(f, (k + 1) % 3)];
         const double inv_sin2 = 1.0 + cot(c) * cot(c);
         wheel[k] = 0.0;
         if (ip >= 0) wheel[k] -= wheel_multiplier(ip) * inv_sin2;
         if (in >= 0) wheel[k] += wheel_multiplier(in) * inv_sin2;
+      }
+    };
+    auto face_terms = [&](int f) {
+      FaceTerms t;
+      t.tri = C.tri(f);
+      double e[3], wheel[3], h[3];
+      hessian_parts(f, e, wheel);
+      for (int k = 0; k < 3; ++k) {
+        const int c = 3 * f + k;
+        t.g[k] = -e[k] * (alpha(c) - beta(c));
+        t.node[k] = id[F(f, k)];
         h[k] = e[k] + wheel[k];
       }
-      if (!(plane_curvature(h) >= 0.5 * plane_curvature(e)))
+      if (!exact_where_convex || !(plane_curvature(h) >= 0.5 * plane_curvature(e)))
         for (int k = 0; k < 3; ++k) h[k] = e[k] + std::max(wheel[k], -0.5 * e[k]);
       const double s = h[0] * h[1] + h[0] * h[2] + h[1] * h[2];
       for (int k = 0; k < 3; ++k) {
@@ -318,10 +341,37 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
     for (int i = 0; i < interior; ++i) wheel_multiplier(i) = lambda2(2 * i + 1);
 
     if (options.progress &&
-        !options.progress(std::min(1.0, (iteration + 1.0) / std::max(1, options.max_iterations))))
+        !options.progress(std::min(1.0, progress_share * (iteration + 1.0) / std::max(1, options.max_iterations) +
+                                            (1.0 - progress_share))))
       throw seams::SolverFailure("abf::flatten_angles: cancelled");
   }
 
+  if (!result.converged && best_residual < result.residual) {
+    alpha = best_alpha;
+    result.residual = best_residual;
+    result.failure += "; kept step " + std::to_string(best_iteration) + ", residual " + scientific(best_residual);
+  }
+  result.corner_angles = std::move(alpha);
+  return result;
+  };
+
+  // First with the exact Hessian on convex faces (quadratic convergence on most charts);
+  // where that does not converge (its iterates can wander on charts with many needles, as
+  // on ogre), again with every negative wheel term clamped, keeping the more feasible.
+  AnglesResult result = newton(true, 1.0);
+  if (!result.converged) {
+    AnglesResult clamped = newton(false, 0.0);
+    const int factorizations = result.factorizations + clamped.factorizations;
+    const int cg_iterations = result.cg_iterations + clamped.cg_iterations;
+    const int steps = result.iterations + clamped.iterations;
+    if (clamped.converged || clamped.residual <= result.residual) result = std::move(clamped);
+    result.discarded_steps = steps - result.iterations;
+    result.factorizations = factorizations;
+    result.cg_iterations = cg_iterations;
+  }
+  result.interior_vertices = interior;
+  result.factor_nonzeros = cholesky.factor_nonzeros();
+  Eigen::VectorXd alpha = std::move(result.corner_angles);
   if (!alpha.allFinite()) {  // never hand out NaN: fall back to the targets
     alpha = beta;
     result.converged = false;

@@ -64,7 +64,9 @@ struct AnglesResult {
   // Relative constraint residual before the first step and after each step:
   // max of |triangle sum - pi| / pi, |vertex sum - 2 pi| / (2 pi), |wheel| (dimensionless).
   std::vector<double> residual_history;
-  double residual = 0.0;              // last entry of residual_history
+  double residual = 0.0;              // of the returned angles: the last entry of residual_history,
+                                      // or, when an unconverged solve returns its most feasible
+                                      // iterate instead of the last, that one's
   double last_step = 0.0;             // radians, largest |delta alpha| of the last step
   double energy = 0.0;                // sum (alpha - beta)^2 / beta^2
   bool converged = false;             // residual < tolerance and last_step < step_tolerance
@@ -72,8 +74,12 @@ struct AnglesResult {
   int interior_vertices = 0;
   int clamped_angles = 0;             // corners whose alpha sits on a clamp bound at the end
   double factor_nonzeros = 0.0;       // nonzeros of the Cholesky factor (memory)
-  int factorizations = 0;             // numeric Cholesky factorizations
-  int cg_iterations = 0;              // preconditioned CG iterations (reuse_factorization)
+  // Newton steps of the solve that was not kept: a first attempt with the exact Hessian on
+  // convex faces that did not converge is followed by one with all negative wheel terms
+  // clamped, and the more feasible (or the converged) of the two is returned.
+  int discarded_steps = 0;
+  int factorizations = 0;             // numeric Cholesky factorizations (both attempts)
+  int cg_iterations = 0;              // preconditioned CG iterations (reuse_factorization; both)
   double seconds = 0.0;               // wall time of the solve
 };
 

@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "abf/lscm.h"
 #include "seams/errors.h"
@@ -118,6 +120,19 @@ TEST(FlattenAngles, IterationCapIsReportedNotThrown) {
   EXPECT_EQ(r.iterations, 1);
   EXPECT_FALSE(r.failure.empty());
   EXPECT_TRUE(r.corner_angles.allFinite());
+}
+
+TEST(FlattenAngles, UnconvergedSolveReturnsItsMostFeasibleIterate) {
+  // A steep bumpy grid without seams: full Newton steps wander (residual 0.3 at the targets,
+  // then between 2 and 9), so the targets themselves are the most feasible iterate.
+  const abf::AnglesResult r = solve(seams::make_grid(30, 30, 0.5, 3));
+  ASSERT_FALSE(r.converged);
+  const double best = *std::min_element(r.residual_history.begin(), r.residual_history.end());
+  EXPECT_LT(best, r.residual_history.back());
+  EXPECT_EQ(r.residual, best);
+  EXPECT_NE(r.failure.find("kept step"), std::string::npos) << r.failure;
+  EXPECT_TRUE(r.corner_angles.allFinite());
+  EXPECT_EQ(static_cast<int>(r.residual_history.size()), r.iterations + 1);
 }
 
 TEST(FlattenAngles, ProgressIsReportedAndCanCancel) {
