@@ -131,6 +131,7 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
   SparseCholesky cholesky;
   cholesky.analyze(pattern.matrix, unknown_rank(vertex_rank, id, interior));
 
+  constexpr double kWanderResidual = 1e-2;
   // One Newton solve from alpha = beta; exact_where_convex: see face_terms.
   auto newton = [&](bool exact_where_convex, double progress_share) {
     AnglesResult result;
@@ -183,6 +184,15 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
     if (iteration >= options.max_iterations) {
       result.failure = "iteration cap " + std::to_string(options.max_iterations) + " reached, residual " +
                        scientific(C.residual);
+      break;
+    }
+    // Near feasibility a converging Newton iteration does not lose it twice in a row: the
+    // mixed Hessian is wandering, and the clamped attempt takes over.
+    const size_t n = result.residual_history.size();
+    if (exact_where_convex && n >= 3 && result.residual_history[n - 3] < kWanderResidual &&
+        result.residual_history[n - 2] > result.residual_history[n - 3] &&
+        result.residual_history[n - 1] > result.residual_history[n - 2]) {
+      result.failure = "residual rose twice below " + scientific(kWanderResidual);
       break;
     }
 
@@ -355,11 +365,13 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
   return result;
   };
 
-  // First with the exact Hessian on convex faces (quadratic convergence on most charts);
-  // where that does not converge (its iterates can wander on charts with many needles, as
-  // on ogre), again with every negative wheel term clamped, keeping the more feasible.
+  // First with the exact Hessian on convex faces (quadratic convergence on most charts).
+  // When that attempt wanders (on charts with many needles, as on ogre, its residual can
+  // climb from 1e-5 to 1e-3 over 40 steps) or fails, again with every negative wheel term
+  // clamped, keeping the converged or more feasible one. Reaching the cap is not redone:
+  // there both attempts converge linearly to about the same residual.
   AnglesResult result = newton(true, 1.0);
-  if (!result.converged) {
+  if (!result.converged && result.failure.rfind("iteration cap", 0) != 0) {
     AnglesResult clamped = newton(false, 0.0);
     const int factorizations = result.factorizations + clamped.factorizations;
     const int cg_iterations = result.cg_iterations + clamped.cg_iterations;

@@ -75,8 +75,9 @@ struct AnglesResult {
   int clamped_angles = 0;             // corners whose alpha sits on a clamp bound at the end
   double factor_nonzeros = 0.0;       // nonzeros of the Cholesky factor (memory)
   // Newton steps of the solve that was not kept: a first attempt with the exact Hessian on
-  // convex faces that did not converge is followed by one with all negative wheel terms
-  // clamped, and the more feasible (or the converged) of the two is returned.
+  // convex faces that wanders (residual rising twice in a row below 1e-2) or fails is
+  // followed by one with all negative wheel terms clamped, and the converged (or more
+  // feasible) of the two is returned.
   int discarded_steps = 0;
   int factorizations = 0;             // numeric Cholesky factorizations (both attempts)
   int cg_iterations = 0;              // preconditioned CG iterations (reuse_factorization; both)
