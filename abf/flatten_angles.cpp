@@ -241,7 +241,9 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
         t.node[k] = id[F(f, k)];
         h[k] = e[k] + wheel[k];
       }
-      if (!exact_where_convex || !(plane_curvature(h) >= 0.5 * plane_curvature(e)))
+      // h >= e/2 per corner already bounds the plane's curvature by half the energy's.
+      const bool per_corner = wheel[0] >= -0.5 * e[0] && wheel[1] >= -0.5 * e[1] && wheel[2] >= -0.5 * e[2];
+      if (!exact_where_convex || !(per_corner || plane_curvature(h) >= 0.5 * plane_curvature(e)))
         for (int k = 0; k < 3; ++k) h[k] = e[k] + std::max(wheel[k], -0.5 * e[k]);
       const double s = h[0] * h[1] + h[0] * h[2] + h[1] * h[2];
       for (int k = 0; k < 3; ++k) {
