@@ -173,9 +173,9 @@ Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options, Ch
   std::vector<Placed> charts(out.components);
   bool whole_mesh = out.components == 1;
   for (int v = 0; v < nv && whole_mesh; ++v) whole_mesh = topo.vertex_corner(v) >= 0;
-  std::unordered_multimap<size_t, const ChartFlattening*> cached;
+  std::unordered_multimap<size_t, ChartFlattening*> cached;
   if (cache)
-    for (const ChartFlattening& c : cache->charts) cached.emplace(chart_hash(c.V, c.F), &c);
+    for (ChartFlattening& c : cache->charts) cached.emplace(chart_hash(c.V, c.F), &c);
   std::vector<ChartFlattening> next_cache;
   int faces_done = 0;
   for (int comp = 0; comp < out.components; ++comp) {
@@ -192,15 +192,17 @@ Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options, Ch
     const seams::TriMesh& chart = whole_mesh ? cut_mesh : *chart_copy;
     const std::string name = "component " + std::to_string(comp) + " (" + std::to_string(chart.num_faces()) + " faces)";
 
-    const ChartFlattening* found = nullptr;
+    ChartFlattening* found = nullptr;
     if (chart_copy) {
       const auto range = cached.equal_range(chart_hash(chart.V, chart.F));
       for (auto it = range.first; it != range.second && !found; ++it)
-        if (it->second->V == chart.V && it->second->F == chart.F) found = it->second;
+        if (it->second->V.rows() == chart.V.rows() && it->second->F.rows() == chart.F.rows() &&
+            it->second->V == chart.V && it->second->F == chart.F)
+          found = it->second;
     }
     ChartFlattening result;
     if (found) {
-      result = *found;
+      result = std::move(*found);  // the old cache is replaced below; a moved-from entry no longer matches
       ++out.reused_charts;
     } else {
       AbfOptions chart_options = options;
