@@ -559,6 +559,7 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
     if (!so.IsValid(&why)) throw seams::SolverFailure("refine_lengths: Ceres options: " + why);
     ceres::Solver::Summary summary;
     use_huge_pages_in_suitesparse();  // Ceres factorizes with CHOLMOD
+    use_single_threaded_factorization();
     ceres::Solve(so, &problem, &summary);
     result.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
     result.termination = termination_text(summary, cancelled, options);

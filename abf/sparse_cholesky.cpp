@@ -217,14 +217,22 @@ void* huge_realloc(void* old, size_t bytes) {
 }
 }  // namespace
 
-// OpenBLAS's own entry point; weak, so the program still links and runs on another BLAS.
+// OpenBLAS's and OpenMP's own entry points; weak, so the program still links and runs with
+// another BLAS or OpenMP runtime.
 extern "C" void openblas_set_num_threads(int threads) __attribute__((weak));
+extern "C" void omp_set_max_active_levels(int levels) __attribute__((weak));
 
-void use_single_threaded_blas() {
+void use_single_threaded_factorization() {
   static std::once_flag once;
   std::call_once(once, [] {
     if (openblas_set_num_threads != nullptr && std::getenv("OPENBLAS_NUM_THREADS") == nullptr)
       openblas_set_num_threads(1);
+    // No active level: every parallel region, whatever its num_threads clause, runs on the
+    // thread that meets it.
+    const bool omp_configured = std::getenv("OMP_NUM_THREADS") != nullptr ||
+                                std::getenv("OMP_THREAD_LIMIT") != nullptr ||
+                                std::getenv("OMP_MAX_ACTIVE_LEVELS") != nullptr;
+    if (omp_set_max_active_levels != nullptr && !omp_configured) omp_set_max_active_levels(0);
   });
 }
 
@@ -249,7 +257,7 @@ struct SparseCholesky::Impl {
 
   Impl() {
     use_huge_pages_in_suitesparse();
-    use_single_threaded_blas();
+    use_single_threaded_factorization();
     cholmod_start(&common);
     common.print = 0;
     common.error_handler = nullptr;

@@ -101,12 +101,18 @@ std::vector<int> fill_reducing_rank(int nodes, const Eigen::MatrixXi& edges,
 // rank[id[v]] = vertex_rank[v]. Empty when vertex_rank is empty.
 std::vector<int> unknown_rank(const std::vector<int>& vertex_rank, const std::vector<int>& id, int unknowns);
 
-// Runs OpenBLAS on one thread unless OPENBLAS_NUM_THREADS says otherwise. A mesh's
-// supernodes are small but for the last few separators, and OpenBLAS's idle threads spin on
-// sched_yield between calls: on this project's 2-core machine the 1M-face ABF++ factorization
-// took 7.1 s on two threads and 6.0 s on one. Process-wide and idempotent; SparseCholesky
-// calls it itself. No effect with another BLAS.
-void use_single_threaded_blas();
+// Runs the factorizations' libraries on one thread unless the environment says otherwise:
+// OpenBLAS (unless OPENBLAS_NUM_THREADS is set) and CHOLMOD's OpenMP loops (unless one of
+// OMP_NUM_THREADS, OMP_THREAD_LIMIT, OMP_MAX_ACTIVE_LEVELS is set). A mesh's supernodes are
+// small but for the last few separators: OpenBLAS's idle threads spin on sched_yield between
+// calls, and CHOLMOD opens a 4-thread OpenMP region (a fixed count) for each large enough
+// update of a supernode, each a round of futex wake-ups. On this project's 2-core machine the
+// 1M-face ABF++ factorization took 7.1 s on two BLAS threads and 6.0 s on one; the whole 1M
+// ABF++ flattening took 18.5 s with CHOLMOD's OpenMP, 16.5 s with it limited to 2 threads and
+// 13.8 s with it serial (bench/abf_bench, one run, same machine; a fifth of the first run's
+// time was kernel scheduling). Process-wide and idempotent; SparseCholesky and the refine
+// step call it themselves. No effect with another BLAS or OpenMP runtime.
+void use_single_threaded_factorization();
 
 // CHOLMOD Cholesky factorization L L^H = P A P^T of a symmetric or Hermitian positive-definite
 // matrix. Complex systems take and return vectors of 2n doubles, (real, imaginary) interleaved:

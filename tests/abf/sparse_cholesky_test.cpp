@@ -7,10 +7,13 @@
 #include <array>
 #include <cmath>
 #include <complex>
+#include <cstdlib>
 #include <stdexcept>
 #include <vector>
 
 #include "seams/errors.h"
+
+extern "C" int omp_get_max_active_levels() __attribute__((weak));
 
 namespace {
 
@@ -252,6 +255,16 @@ TEST(SparseCholesky, CoordinateDissectionMatchesMetisFillOnAGrid) {
   by_geometry.analyze(pattern.matrix, geometric);
   by_metis.analyze(pattern.matrix, metis);
   EXPECT_LT(by_geometry.factor_nonzeros(), 1.05 * by_metis.factor_nonzeros());
+}
+
+// CHOLMOD's OpenMP regions (a fixed 4 threads each, several per supernode) run serially once
+// a factorization exists, unless the user configured OpenMP.
+TEST(SparseCholesky, RunsCholmodsOpenMpRegionsSerially) {
+  if (omp_get_max_active_levels == nullptr) GTEST_SKIP() << "no OpenMP runtime";
+  if (std::getenv("OMP_NUM_THREADS") || std::getenv("OMP_THREAD_LIMIT") || std::getenv("OMP_MAX_ACTIVE_LEVELS"))
+    GTEST_SKIP() << "OpenMP configured by the environment";
+  abf::SparseCholesky cholesky;
+  EXPECT_EQ(omp_get_max_active_levels(), 0);
 }
 
 }  // namespace
