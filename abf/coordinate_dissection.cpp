@@ -14,6 +14,33 @@ std::vector<int> coordinate_dissection(const std::vector<int>& start, const std:
   std::vector<int> order(n), set(n, -1), part(n, -1);
   for (int i = 0; i < n; ++i) order[i] = i;
 
+  // Each axis's order of all nodes, as a rank per node: by that coordinate, ties broken by
+  // the other coordinates (cyclically), then by index, so a split follows a straight line and
+  // its separator stays one vertex thick on a grid column. The medians below compare ranks:
+  // sorting contiguous keys once is far cheaper than reading scattered positions in every
+  // comparison of every level (a 500K-vertex graph: 0.5 s of comparisons before).
+  const Eigen::Index dims = positions.cols();
+  std::vector<std::vector<int>> axis_rank(static_cast<size_t>(dims), std::vector<int>(n));
+  {
+    struct Key {
+      double c[3];
+      int node;
+    };
+    std::vector<Key> keys(static_cast<size_t>(n));
+    for (Eigen::Index axis = 0; axis < dims; ++axis) {
+      for (int v = 0; v < n; ++v) {
+        keys[v].node = v;
+        for (int k = 0; k < 3; ++k) keys[v].c[k] = k < dims ? positions(v, (axis + k) % dims) : 0.0;
+      }
+      std::sort(keys.begin(), keys.end(), [](const Key& a, const Key& b) {
+        for (int k = 0; k < 3; ++k)
+          if (a.c[k] != b.c[k]) return a.c[k] < b.c[k];
+        return a.node < b.node;
+      });
+      for (int r = 0; r < n; ++r) axis_rank[axis][keys[r].node] = r;
+    }
+  }
+
   // Parts are ranges of `order`, split into [lower | upper | separator] (the separator
   // taken from the upper half); both halves are numbered before their separator. An
   // explicit stack: degenerate splits could recurse deeper than the 20 levels of 1M nodes.
@@ -38,11 +65,9 @@ std::vector<int> coordinate_dissection(const std::vector<int>& start, const std:
       continue;
     }
     // Split at the median along each axis and keep the axis with the smallest separator (on
-    // a dome, rings and meridians differ). Ties (vertices of one grid column) are broken by
-    // the other coordinates, so a split follows a straight line and its separator stays one
-    // vertex thick. Separator: the upper half's vertices with a neighbour in the lower half.
+    // a dome, rings and meridians differ). Separator: the upper half's vertices with a
+    // neighbour in the lower half.
     const int middle = task.begin + size / 2;
-    const Eigen::Index dims = positions.cols();
     int lower = -1;
     auto touches = [&](int v, int other) {
       for (int p = start[v]; p < start[v + 1]; ++p)
@@ -50,14 +75,9 @@ std::vector<int> coordinate_dissection(const std::vector<int>& start, const std:
       return false;
     };
     auto split = [&](Eigen::Index axis) {
+      const std::vector<int>& rank = axis_rank[axis];
       std::nth_element(order.begin() + task.begin, order.begin() + middle, order.begin() + task.end,
-                       [&](int a, int b) {
-                         for (Eigen::Index k = 0; k < dims; ++k) {
-                           const Eigen::Index c = (axis + k) % dims;
-                           if (positions(a, c) != positions(b, c)) return positions(a, c) < positions(b, c);
-                         }
-                         return a < b;
-                       });
+                       [&](int a, int b) { return rank[a] < rank[b]; });
       lower = next_part++;
       const int upper = next_part++;
       for (int i = task.begin; i < task.end; ++i) part[order[i]] = i < middle ? lower : upper;

@@ -1,7 +1,7 @@
 #pragma once
 // Nested dissection of a mesh graph by its vertex positions: a fast stand-in for METIS's
 // node bisection when a graph has coordinates (on a 500K-vertex graph on this project's
-// machine METIS takes 3 s, a fifth of a 1M-face ABF++ run; this about 0.5 s).
+// machine METIS takes 3 s, a fifth of a 1M-face ABF++ run; this 0.4-0.7 s).
 //
 // Each part is split at the median of the coordinate axis giving the smallest separator;
 // the vertices of the upper half that touch the lower half form the separator, numbered
