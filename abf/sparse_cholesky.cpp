@@ -266,7 +266,7 @@ struct SparseCholesky::Impl {
     common.supernodal = CHOLMOD_AUTO;
     common.final_ll = 1;  // LL^T: a non-positive pivot is reported (LDL^T would accept it)
     // Coarser supernodes than CHOLMOD's defaults (nrelax 4/16/48, zrelax 0.8/0.1/0.05): each
-    // descendant update is a BLAS call plus OpenMP region, and mesh supernodes are small.
+    // descendant update is two BLAS calls and two OpenMP regions, and mesh supernodes are small.
     // Measured in bench/abf_bench, two interleaved runs each: 1M grid 11.9-13.0 -> 10.7-10.8 s,
     // 1M hemisphere 12.1-15.2 -> 11.4 s, igea 6.5 -> 5.1 s, stanford-bunny 1.65 -> 1.2 s,
     // for a factor 11% larger (1M grid peak RSS 1.49 -> 1.66 GB).

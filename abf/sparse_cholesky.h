@@ -105,8 +105,8 @@ std::vector<int> unknown_rank(const std::vector<int>& vertex_rank, const std::ve
 // OpenBLAS (unless OPENBLAS_NUM_THREADS is set) and CHOLMOD's OpenMP loops (unless one of
 // OMP_NUM_THREADS, OMP_THREAD_LIMIT, OMP_MAX_ACTIVE_LEVELS is set). A mesh's supernodes are
 // small but for the last few separators: OpenBLAS's idle threads spin on sched_yield between
-// calls, and CHOLMOD opens a 4-thread OpenMP region (a fixed count) for each large enough
-// update of a supernode, each a round of futex wake-ups. On this project's 2-core machine the
+// calls, and CHOLMOD opens 4-thread OpenMP regions (a fixed count) for three steps of each
+// supernode and two of each update from a descendant, each a round of futex wake-ups. On this project's 2-core machine the
 // 1M-face ABF++ factorization took 7.1 s on two BLAS threads and 6.0 s on one; the whole 1M
 // ABF++ flattening took 18.5 s with CHOLMOD's OpenMP, 16.5 s with it limited to 2 threads and
 // 13.8 s with it serial (bench/abf_bench, one run, same machine; a fifth of the first run's

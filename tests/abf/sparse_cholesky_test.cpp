@@ -258,7 +258,7 @@ TEST(SparseCholesky, CoordinateDissectionMatchesMetisFillOnAGrid) {
 }
 
 // CHOLMOD's OpenMP regions (a fixed 4 threads each, several per supernode) run serially once
-// a factorization exists, unless the user configured OpenMP.
+// a SparseCholesky exists, unless the user configured OpenMP.
 TEST(SparseCholesky, RunsCholmodsOpenMpRegionsSerially) {
   if (omp_get_max_active_levels == nullptr) GTEST_SKIP() << "no OpenMP runtime";
   if (std::getenv("OMP_NUM_THREADS") || std::getenv("OMP_THREAD_LIMIT") || std::getenv("OMP_MAX_ACTIVE_LEVELS"))
