@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <deque>
 #include <limits>
 #include <memory>
 #include <string>
@@ -472,7 +473,14 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
   };
   result.energy_before = energy_of(params);
 
+  // The cost functions live in a deque (allocated in chunks, not one per face: at 1M faces
+  // the Problem's construction and destruction took 1.3 s); the faces were checked above, so
+  // Ceres' per-block checks are skipped.
+  std::deque<TriangleCost> triangle_costs;
+  OrientationGuard orientation_guard;  // stateless, shared
   ceres::Problem::Options problem_options;
+  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  problem_options.disable_all_safety_checks = true;
   ceres::Problem problem(problem_options);
   int unguarded = 0;
   for (int f = 0; f < nf; ++f) {
@@ -482,9 +490,9 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
     if (b0 == b1 || b1 == b2 || b2 == b0) {
       ++unguarded;  // a face on a repeated vertex has no area to keep (Ceres refuses it)
     } else if (has_frame[f]) {
-      problem.AddResidualBlock(new TriangleCost(frames[f], alpha[f], w), nullptr, b0, b1, b2);
+      problem.AddResidualBlock(&triangle_costs.emplace_back(frames[f], alpha[f], w), nullptr, b0, b1, b2);
     } else if (signed_area(b0, b1, b2) > 0.0) {
-      problem.AddResidualBlock(new OrientationGuard(), nullptr, b0, b1, b2);
+      problem.AddResidualBlock(&orientation_guard, nullptr, b0, b1, b2);
     } else {
       ++unguarded;
     }
