@@ -9,6 +9,7 @@
 #include "abf/sparse_cholesky.h"
 #include "seams/errors.h"
 #include "seams/geometry.h"
+#include "seams/stopwatch.h"
 
 namespace abf {
 
@@ -131,6 +132,15 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
   SparseCholesky cholesky;
   cholesky.analyze(pattern.matrix, unknown_rank(vertex_rank, id, interior));
 
+  // What a factorization is worth in CG iterations: its flops over one iteration's (a solve
+  // with the factor, 4 per factor nonzero, and a product with the matrix, 4 per stored entry),
+  // over the factorization's higher flop rate (dense kernels on supernodes): measured 2.5x the
+  // CG's on ogre's 52K-face chart, 1-5x on grids of 10K-500K faces.
+  constexpr double kFactorizationFlopRate = 2.0;
+  const double cg_iterations_per_factorization =
+      cholesky.factor_flops() /
+      (kFactorizationFlopRate * (4.0 * cholesky.factor_nonzeros() + 4.0 * pattern.matrix.nonzeros()) + 1.0);
+
   constexpr double kWanderResidual = 1e-2;
   // One Newton solve from alpha = beta; exact_where_convex: see face_terms.
   auto newton = [&](bool exact_where_convex, double progress_share) {
@@ -151,6 +161,12 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
     constexpr double kCgTolerance = 1e-8;  // residual of the multiplier change, relative to the start
     constexpr int kCgMaxIterations = 25;    // beyond this, refactorize
     bool factorized = false;
+    // A CG solve that took more iterations than a factorization is worth makes the next step
+    // refactorize; the step after that tries CG again. Where the Newton iteration converges
+    // only linearly (ogre's 52K-face chart: 6 CG iterations per step after a factorization,
+    // rising to the cap of 25, at 7.5 ms each against a 65 ms factorization) CG would
+    // otherwise cost the most. Counted, not timed, so that reruns give identical results.
+    bool refactorize_next = false;
     Eigen::VectorXd previous_lambda2 = Eigen::VectorXd::Zero(2 * interior);
 
     // alpha = beta is the unconstrained minimum (E = 0): feasible there means optimal, so
@@ -304,15 +320,17 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
       Eigen::VectorXd lambda2;
       try {
         bool solved = false;
-        if (options.reuse_factorization && factorized) {
+        if (options.reuse_factorization && factorized && !refactorize_next) {
           lambda2 = previous_lambda2;
           int cg_iterations = 0;
           solved = preconditioned_cg(pattern.matrix, cholesky, rhs, lambda2, kCgTolerance, kCgMaxIterations,
                                      cg_iterations);
+          refactorize_next = cg_iterations > cg_iterations_per_factorization;
           result.cg_iterations += cg_iterations;
         }
         if (!solved) {
           cholesky.factorize(pattern.matrix);
+          refactorize_next = false;
           factorized = true;
           ++result.factorizations;
           // The change from the previous multipliers, for the same reason as in the CG.
@@ -396,7 +414,7 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
     if (alpha(c) <= lo || alpha(c) >= hi) ++result.clamped_angles;
   result.corner_angles = std::move(alpha);
   result.target_angles = std::move(beta);
-  result.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  result.seconds = seams::seconds_since(start);
   return result;
 }
 

@@ -49,8 +49,10 @@ struct AbfOptions {
   // Newton steps after the first solve their multiplier system by conjugate gradients
   // preconditioned with the last Cholesky factorization (from the previous multipliers, to
   // 1e-8 of the starting residual: an inexact Newton step whose error shrinks with the
-  // step), refactorizing only when that needs more than 25 iterations. Off: one numeric
-  // factorization per step, as in the paper. Same step counts on the tested meshes.
+  // step), refactorizing when that needs more than 25 iterations, and at the step after a CG
+  // solve that took more iterations than a factorization's flops are worth (see
+  // flatten_angles.cpp). Off: one numeric factorization per step, as in the paper. Same step
+  // counts on the tested meshes.
   bool reuse_factorization = true;
   // Called after every Newton step with the fraction of the work done, in [0, 1]; return
   // false to cancel (the call then throws seams::SolverFailure "cancelled").

@@ -15,16 +15,13 @@
 #include "abf/sparse_cholesky.h"
 #include "seams/errors.h"
 #include "seams/geometry.h"
+#include "seams/stopwatch.h"
 #include "seams/topology.h"
 
 namespace abf {
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point start) {
-  return std::chrono::duration<double>(Clock::now() - start).count();
-}
 
 // The affine map of a 3D triangle to its UV triangle has Jacobian J with rows
 // J(0,:) = (a . u, b . u), J(1,:) = (a . v, b . v), where u, v are the three UV
@@ -373,7 +370,7 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
   result.UV = UV;
   if (nf == 0) {
     result.termination = "converged";
-    result.seconds = seconds_since(start);
+    result.seconds = seams::seconds_since(start);
     return result;
   }
 
@@ -440,7 +437,7 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
     result.termination = "refused_flipped_input";
     result.warnings.push_back("refine_lengths: input has " + std::to_string(result.flipped_before) +
                               " flipped or collapsed UV triangles; refinement skipped, UV unchanged");
-    result.seconds = seconds_since(start);
+    result.seconds = seams::seconds_since(start);
     return result;
   }
   if (unscaled_charts > 0)
@@ -618,7 +615,7 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
                                 " charts have a self-overlapping boundary (first: chart " +
                                 std::to_string(result.overlapping_charts.front()) + ")");
   }
-  result.seconds = seconds_since(start);
+  result.seconds = seams::seconds_since(start);
   return result;
 }
 

@@ -394,6 +394,7 @@ SparseCholesky::~SparseCholesky() = default;
 bool SparseCholesky::analyzed() const { return impl_->factor != nullptr || impl_->empty; }
 
 double SparseCholesky::factor_nonzeros() const { return impl_->empty ? 0.0 : impl_->common.lnz; }
+double SparseCholesky::factor_flops() const { return impl_->empty ? 0.0 : impl_->common.fl; }
 
 void SparseCholesky::analyze(const SymmetricSparse& A, const std::vector<int>& node_rank) {
   Impl& m = *impl_;

@@ -140,6 +140,8 @@ class SparseCholesky {
   bool analyzed() const;
   // Nonzeros of the factor L (symbolic count after analyze()), for memory estimates.
   double factor_nonzeros() const;
+  // Floating-point operations of one numeric factorization (CHOLMOD's count after analyze()).
+  double factor_flops() const;
 
  private:
   friend std::vector<int> fill_reducing_rank(int nodes, const Eigen::MatrixXi& edges,

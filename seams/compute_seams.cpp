@@ -9,13 +9,10 @@
 #include "seams/geometry.h"
 #include "seams/shortest_paths.h"
 #include "seams/steiner_tree.h"
+#include "seams/stopwatch.h"
 
 namespace seams {
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t).count();
-}
 
 // Per component, the reached vertex farthest from the sweep's source (lowest id on ties).
 std::vector<int> farthest_per_component(const ShortestPaths& sp, const std::vector<int>& vertex_comp, int nc) {
