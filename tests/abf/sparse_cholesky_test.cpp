@@ -90,7 +90,11 @@ TEST(SparseCholesky, SolvesLikeADenseFactorizationAndRefactorizes) {
     const Eigen::VectorXd expected = dense(pattern.matrix).llt().solve(b);
     EXPECT_LT((x - expected).norm(), 1e-12 * expected.norm());
   }
-  EXPECT_GT(cholesky.factor_nonzeros(), 0.0);
+  // The 4-cycle a-b-c-d: eliminating a links b and d, then the path b-c-d fills nothing, so
+  // L has 4 diagonal 2x2 blocks (3 entries each) and 5 off-diagonal ones (a-b, a-d, b-c, b-d,
+  // c-d): 32 entries. Flops sum_j |L(:,j)|^2 over the 8 columns' counts 6,5,6,5,4,3,2,1: 152.
+  EXPECT_DOUBLE_EQ(cholesky.factor_nonzeros(), 32.0);
+  EXPECT_DOUBLE_EQ(cholesky.factor_flops(), 152.0);
 }
 
 TEST(SparseCholesky, IndefiniteMatrixThrowsSolverFailure) {
