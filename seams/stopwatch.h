@@ -1,6 +1,6 @@
 #pragma once
-// Wall-clock seconds for the stages' timing fields (and the ABF++ solver's choice between a
-// refactorization and CG, abf/flatten_angles.cpp).
+// Wall-clock seconds for the stages' timing fields. Reported only: beyond the time limits a
+// user sets, no result may depend on the machine's speed.
 #include <chrono>
 
 namespace seams {
