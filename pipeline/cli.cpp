@@ -2,6 +2,7 @@
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
+#include <cmath>
 #include <exception>
 #include <iomanip>
 #include <memory>
@@ -24,6 +25,7 @@
 #include "pipeline/uv_layout.h"
 #include "texture/image_io.h"
 #include "seams/errors.h"
+#include "seams/geometry.h"
 #include "seams/shapes.h"
 #include "texture/load_model.h"
 #include "texture/write_gltf.h"
@@ -88,6 +90,12 @@ struct SeamFlags {
     return o;
   }
 };
+
+// E_d is at least 4 (isometry): a bound must lie above it, or be 0 (none).
+void check_max_distortion(double bound) {
+  if (bound > 0 && bound <= 4.0)
+    throw seams::InvalidInput("--max-distortion: " + std::to_string(bound) + " is not above 4 (isometry); 0 turns the bound off");
+}
 
 // --progress auto|always|never and -q/--quiet (= never): the bars on stderr.
 struct ProgressFlags {
@@ -270,14 +278,21 @@ void add_report(CLI::App& app) {
   auto* cmd = app.add_subcommand("report", "Distortion before and after cutting: report.json, report.md, report.html");
   static std::string in, dir, radii = "1";
   static bool no_pictures = false;
+  static double max_distortion = RunOptions{}.max_distortion;
   static ProgressFlags progress_flags;
   cmd->add_option("IN", in, "Input model")->required();
   cmd->add_option("-o,--output", dir, "Output folder")->required();
+  cmd->add_option("--max-distortion", max_distortion,
+                  "The final run's seams: the shortest found with E_d at most this; 0: no such run")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--r", radii, "Comma-separated region radii of the spanning-tree runs, e.g. 1,2");
   cmd->add_flag("--no-pictures", no_pictures, "Skip the rendered panels");
   progress_flags.add(cmd);
   cmd->callback([] {
     ReportOptions options;
+    check_max_distortion(max_distortion);
+    options.run.max_distortion = max_distortion;
     options.radii = parse_radii(radii);
     options.pictures = !no_pictures;
     const auto progress = progress_flags.make();
@@ -357,18 +372,36 @@ nlohmann::json summary_json(const texture::Model& model, const RunResult& r) {
     total += t.seconds;
   }
   const auto& m = r.metrics;
+  const double seam_length = r.cut.seams.total_length + r.packing.added_seam_length;
+  const double area = seams::face_areas(r.prepared.surface).sum();
+  nlohmann::json rounds = nlohmann::json::array();
+  for (const SeamRound& round : r.rounds)
+    rounds.push_back({{"predicted_E_d", round.predicted}, {"target_predicted_E_d", round.target},
+                      {"E_d", round.layout}, {"seam_edges", round.seam_edges}, {"solves", round.solves}});
   return {{"file", model.source.string()},
           {"faces", r.prepared.surface.num_faces()},
           {"selected_nodes", r.cut.seams.selected_nodes},
           {"seam_edges", r.cut.seams.seam_edges + r.packing.added_seam_edges},
-          {"seam_length", r.cut.seams.total_length + r.packing.added_seam_length},
+          {"seam_length", seam_length},
+          {"seam_length_normalized", area > 0 ? seam_length / std::sqrt(area) : 0.0},
+          {"neck_cut_length", r.packing.added_seam_length},
+          {"paper_seam_edges", r.paper_seam_edges},
+          {"max_distortion", r.max_distortion},
+          {"E_d", 4.0 * m.symmetric_dirichlet_mean},
+          {"predicted_E_d", r.seam_search.predicted_energy},
+          {"layout_E_d", r.layout_distortion},
+          {"bound_met", r.bound_met},
           {"charts", r.packing.charts},
           {"atlas_cut_edges", r.packing.added_seam_edges},
           {"neck_pieces", r.packing.neck_pieces},
           {"overlap_pieces", r.packing.overlap_pieces},
           {"uv_float_repairs", r.packing.float_repairs},
-          {"added_terminals", r.added_terminals.size()},
+          {"added_branches", r.added_branches},
+          {"pruned_branches", r.pruned_branches},
+          {"predictions", r.predictions},
           {"flatten_rounds", r.flatten_rounds},
+          {"flatten_solves", r.flatten_solves},
+          {"rounds", rounds},
           {"reused_charts", r.reused_charts},
           {"method", abf::to_string(r.flattening.method_used)},
           {"flipped_triangles", m.flipped_triangles},
@@ -388,7 +421,8 @@ void add_run(CLI::App& app) {
   static bool no_refine = false, json = false, force = false, keep_old_uvs = false;
   static double length_weight = 0.7;
   static int resolution = 2048, padding = 4, texture_bits = 8, max_splits = 12;
-  static double target_utilization = 0.7;
+  static double target_utilization = texture::PackOptions{}.target_utilization;
+  static double max_distortion = RunOptions{}.max_distortion;
   static SeamFlags flags;
   static ProgressFlags progress_flags;
   cmd->add_option("IN", in, "Input model")->required();
@@ -399,6 +433,10 @@ void add_run(CLI::App& app) {
       ->check(CLI::Range(0, 1000));
   cmd->add_option("--target-utilization", target_utilization, "Atlas: cut charts at necks while utilization is below this")
       ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--max-distortion", max_distortion,
+                  "Seams: the shortest found with the final E_d (4 = isometric) at most this; 0: the paper's tree alone")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_option("--bake", bake, "checker, vertex-colors, transfer (the input's textures onto the new UVs) or none")
       ->check(CLI::IsMember({"checker", "vertex-colors", "transfer", "none"}));
   cmd->add_flag("--keep-old-uvs", keep_old_uvs, "Keep the input's TEXCOORD_n as TEXCOORD_n+1");
@@ -418,6 +456,8 @@ void add_run(CLI::App& app) {
     const texture::Model model = texture::load_model(in);
     RunOptions options;
     options.cut.seams = flags.options();
+    check_max_distortion(max_distortion);
+    options.max_distortion = max_distortion;
     options.refine = !no_refine;
     options.refine_options.length_weight = length_weight;
     options.pack.resolution = resolution;
@@ -455,7 +495,9 @@ void add_run(CLI::App& app) {
               << summary["seam_edges"] << ", charts " << summary["charts"] << "\n"
               << "  angle error " << r.metrics.angle_distortion_mean << " deg, area distortion "
               << r.metrics.area_distortion_mean << ", L2 stretch " << r.metrics.stretch_l2 << ", flips "
-              << r.metrics.flipped_triangles << ", utilization " << r.packing.utilization << "\n  time";
+              << r.metrics.flipped_triangles << ", utilization " << r.packing.utilization << "\n"
+              << "  E_d " << summary["E_d"] << (r.bound_met ? "" : " (above the bound)") << ", seam / sqrt(area) "
+              << summary["seam_length_normalized"] << ", ABF++ chart solves " << r.flatten_solves << "\n  time";
     for (const auto& t : r.times) std::cerr << " " << t.stage << " " << t.seconds << " s";
     std::cerr << "\n";
     for (const auto& w : r.warnings) std::cerr << "  warning: " << w << "\n";

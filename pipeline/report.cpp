@@ -24,7 +24,7 @@ RunOptions topology_only(RunOptions o) {
   o.cut.seams.select.c00_threshold = 1e-9;
   o.cut.seams.select.cr_threshold = 1e-9;
   o.cut.seams.select.select_saddles = false;
-  o.target_area_distortion = 0;
+  o.max_distortion = 0;
   return o;
 }
 
@@ -147,16 +147,16 @@ Report make_report(const texture::Model& model, const ReportOptions& options) {
   for (double r : options.radii) {
     RunOptions o = base;
     o.cut.seams.select.r = r;
-    o.target_area_distortion = 0;  // the paper's seams alone
+    o.max_distortion = 0;  // the paper's seams alone
     std::ostringstream name;
     name << "spanning tree r=" << r;
     add_runs(name.str(), o, true, r);
   }
-  if (base.target_area_distortion > 0 && !options.radii.empty()) {
+  if (base.max_distortion > 0 && !options.radii.empty()) {
     RunOptions o = base;
     o.cut.seams.select.r = options.radii.front();
     std::ostringstream name;
-    name << "spanning tree r=" << options.radii.front() << " + distortion terminals";
+    name << "spanning tree r=" << options.radii.front() << " + seams to the distortion bound";
     add_runs(name.str(), o, true, options.radii.front());
   }
   return report;

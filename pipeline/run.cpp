@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <optional>
+#include <sstream>
 
 #include "pipeline/uv_layout.h"
 #include "seams/geometry.h"
@@ -22,9 +24,15 @@ class StageClock {
     begin_ = std::chrono::steady_clock::now();
     if (options_.on_stage) options_.on_stage(stage);
   }
+  // A stage that runs again (the seams and flatten rounds) adds to its first entry.
   void stop() {
     if (stage_.empty()) return;
-    result_.times.push_back({stage_, std::chrono::duration<double>(std::chrono::steady_clock::now() - begin_).count()});
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - begin_).count();
+    auto it = std::find_if(result_.times.begin(), result_.times.end(), [&](const StageTime& t) { return t.stage == stage_; });
+    if (it == result_.times.end())
+      result_.times.push_back({stage_, seconds});
+    else
+      it->seconds += seconds;
     stage_.clear();
   }
 
@@ -48,41 +56,110 @@ seams::TriMesh mesh_of_layout(const texture::Model& model, const texture::UvLayo
   return m;
 }
 
-// Surface vertices where the flattening's area distortion peaks: local maxima over the
-// one-ring of the area-weighted |log(s1 s2)| of their faces, highest first, at most `count`.
-std::vector<int> distortion_peaks(const PreparedSurface& prepared, const seams::CutMesh& cut, const Eigen::MatrixXd& UV,
-                                  const std::vector<bool>& taken, int count) {
-  const seams::TriMesh& m = cut.mesh;
-  const double k = abf::uv_metrics(m, UV).uv_scale;
-  const int nv = prepared.surface.num_vertices();
-  std::vector<double> sum(nv, 0.0), weight(nv, 0.0);
-  for (int f = 0; f < m.num_faces(); ++f) {
-    const Eigen::Vector3d p0 = m.V.row(m.F(f, 0)), p1 = m.V.row(m.F(f, 1)), p2 = m.V.row(m.F(f, 2));
-    if (seams::is_degenerate_triangle(p0, p1, p2)) continue;
-    const auto d = abf::triangle_distortion(p0, p1, p2, UV.row(m.F(f, 0)), UV.row(m.F(f, 1)), UV.row(m.F(f, 2)), k);
-    const double j = d.s1 * d.s2;
-    if (!(j > 0) || !std::isfinite(j)) continue;
-    const double a = seams::triangle_area(p0, p1, p2);
-    for (int c = 0; c < 3; ++c) {
-      const int v = cut.to_original_vertex(m.F(f, c));
-      sum[v] += a * std::abs(std::log(j));
-      weight[v] += a;
-    }
+double seam_length(const PreparedSurface& prepared, const std::vector<bool>& is_seam_edge) {
+  const auto& topo = prepared.topology;
+  double length = 0.0;
+  for (int e = 0; e < topo.num_edges(); ++e)
+    if (is_seam_edge[e]) length += (prepared.surface.V.row(topo.EV(e, 0)) - prepared.surface.V.row(topo.EV(e, 1))).norm();
+  return length;
+}
+
+// The cut along other seams: edges, counts and length of `cut.seams` follow them (the
+// paper's selection and tree figures stay).
+void use_seams(const PreparedSurface& prepared, const std::vector<bool>& is_seam_edge, CutSurface& cut) {
+  const auto& topo = prepared.topology;
+  seams::SeamResult& s = cut.seams;
+  s.is_seam_edge = is_seam_edge;
+  s.edges.clear();
+  for (int e = 0; e < topo.num_edges(); ++e)
+    if (is_seam_edge[e]) s.edges.push_back(e);
+  s.total_length = seam_length(prepared, is_seam_edge);
+  s.seam_edges = static_cast<int>(s.edges.size());
+  cut.cut = seams::cut_mesh(prepared.surface, topo, is_seam_edge);
+}
+
+// The shortest seams topology needs: no curvature node selected; a closed genus-0
+// component is opened by a short path from its vertex of largest angle defect, from which
+// the search grows; handles get their loops and boundary loops are joined as
+// compute_seams does.
+std::vector<bool> topology_seams(const PreparedSurface& prepared, seams::SeamOptions options) {
+  const auto& topo = prepared.topology;
+  const auto& F = prepared.surface.F;
+  options.select.c0_threshold = options.select.c00_threshold = options.select.cr_threshold = 1e-9;
+  options.select.select_saddles = false;
+  options.extra_terminals.clear();
+  const Eigen::VectorXd angles = seams::corner_angles(prepared.surface);
+  Eigen::VectorXd defect = Eigen::VectorXd::Constant(prepared.surface.num_vertices(), 2 * M_PI);
+  for (int c = 0; c < angles.size(); ++c) defect(F(c / 3, c % 3)) -= angles(c);
+  const Eigen::VectorXi comp = seams::face_components(topo);
+  const std::vector<seams::ComponentStats> stats = seams::component_stats(topo, F);
+  std::vector<int> peak(stats.size(), -1);
+  for (int v = 0; v < prepared.surface.num_vertices(); ++v) {
+    if (topo.vertex_corner(v) < 0) continue;
+    const int c = comp(topo.vertex_corner(v) / 3);
+    if (stats[c].genus == 0 && stats[c].boundary_loops == 0 && (peak[c] < 0 || defect(v) > defect(peak[c]))) peak[c] = v;
   }
-  std::vector<double> value(nv, 0.0);
-  for (int v = 0; v < nv; ++v) value[v] = weight[v] > 0 ? sum[v] / weight[v] : 0.0;
-  std::vector<std::pair<double, int>> peaks;
-  for (int v = 0; v < nv; ++v) {
-    if (taken[v] || prepared.topology.boundary_vertex[v] || prepared.topology.vertex_corner(v) < 0) continue;
-    bool is_max = value[v] > 0;
-    for (int u : seams::one_ring_vertices(prepared.topology, prepared.surface.F, v))
-      is_max = is_max && (value[v] > value[u] || (value[v] == value[u] && v < u));
-    if (is_max) peaks.push_back({-value[v], v});
+  // One seam edge alone would cut nothing (its two ends stay whole), so the start runs to
+  // the vertex two edges away of largest defect.
+  for (int v : peak) {
+    if (v < 0) continue;
+    const std::vector<int> ring = seams::one_ring_vertices(topo, F, v);
+    int best = -1;
+    for (int u : ring)
+      for (int w : seams::one_ring_vertices(topo, F, u))
+        if (w != v && std::find(ring.begin(), ring.end(), w) == ring.end() && (best < 0 || defect(w) > defect(best)))
+          best = w;
+    if (best < 0) continue;  // every vertex next to v: compute_seams' farthest pair
+    options.extra_terminals.push_back(v);
+    options.extra_terminals.push_back(best);
   }
-  std::sort(peaks.begin(), peaks.end());
-  std::vector<int> out;
-  for (size_t i = 0; i < peaks.size() && static_cast<int>(i) < count; ++i) out.push_back(peaks[i].second);
-  return out;
+  return seams::compute_seams(prepared.surface, topo, options).is_seam_edge;
+}
+
+
+// a is the better search result: it reached its target and b did not, or both did (or both
+// did not) and a's seams are shorter (ties, within round-off, go to b).
+bool shorter(const PreparedSurface& prepared, const BoundedSeamsResult& a, const BoundedSeamsResult& b) {
+  const bool ra = a.status == BoundedSeamsStatus::reached, rb = b.status == BoundedSeamsStatus::reached;
+  if (ra != rb) return ra;
+  const double la = seam_length(prepared, a.is_seam_edge), lb = seam_length(prepared, b.is_seam_edge);
+  return la < lb * (1 - 1e-9);
+}
+
+double layout_energy(const seams::TriMesh& mesh, const Eigen::MatrixXd& UV) {
+  return 4.0 * abf::uv_metrics(mesh, UV).symmetric_dirichlet_mean;
+}
+
+// Predicted E_d that the search must reach so that the real one lands at `aim`. The real
+// excess over isometry grows about as the square root of the predicted one (the refinement
+// trades the conformal map's area distortion for angles): real - 4 = scale sqrt(predicted - 4).
+double predictor_target(double aim, double scale) {
+  const double excess = (aim - 4.0) / scale;
+  return 4.0 + excess * excess;
+}
+
+// One round's cut and layout, kept while a later round tries shorter seams.
+struct KeptRound {
+  CutSurface cut;
+  BoundedSeamsResult search;
+  abf::Flattening flattening;
+  std::optional<abf::RefineResult> refinement;
+  Eigen::MatrixXd uv;
+  double energy = 0.0;
+};
+
+KeptRound keep_round(const RunResult& r, const Eigen::MatrixXd& uv) {
+  return {r.cut, r.seam_search, r.flattening, r.refinement, uv, r.layout_distortion};
+}
+
+void restore_round(KeptRound kept, RunResult& r, Eigen::MatrixXd& uv) {
+  r.cut = std::move(kept.cut);
+  r.seam_search = std::move(kept.search);
+  r.flattening = std::move(kept.flattening);
+  r.refinement = std::move(kept.refinement);
+  uv = std::move(kept.uv);
+  r.layout_distortion = kept.energy;
+  r.bound_met = true;
 }
 
 }  // namespace
@@ -107,41 +184,80 @@ RunResult run(const texture::Model& model, const RunOptions& options) {
   clock.start("seams");
   CutOptions cut_options = options.cut;
   cut_options.skip_if_disks = false;
-  r.cut = cut_surface(r.prepared, cut_options);
-
-  clock.start("flatten");
-  abf::ChartCache charts;  // each round re-solves only the charts its new seams changed
-  r.flattening = abf::flatten(r.cut.cut.mesh, options.flatten, &charts);
-  r.flatten_rounds = 1;
-  std::vector<bool> taken(r.prepared.surface.num_vertices(), false);
-  for (int v = 0; v < r.prepared.surface.num_vertices(); ++v) taken[v] = r.cut.seams.selection.selected[v];
-  while (options.target_area_distortion > 0 &&
-         static_cast<int>(r.added_terminals.size()) < options.max_added_terminals &&
-         abf::uv_metrics(r.cut.cut.mesh, r.flattening.UV).area_distortion_mean > options.target_area_distortion) {
-    // One peak, then twice as many each round, so that large models need few rounds.
-    const int count = std::min(1 + static_cast<int>(r.added_terminals.size()),
-                               options.max_added_terminals - static_cast<int>(r.added_terminals.size()));
-    const std::vector<int> peaks = distortion_peaks(r.prepared, r.cut.cut, r.flattening.UV, taken, count);
-    if (peaks.empty()) break;
-    for (int v : peaks) {
-      taken[v] = true;
-      r.added_terminals.push_back(v);
+  r.cut = cut_surface(r.prepared, cut_options);  // the paper's tree: the search's start
+  r.paper_seam_edges = r.cut.seams.seam_edges;
+  r.paper_seam_length = r.cut.seams.total_length;
+  r.max_distortion = std::max(0.0, options.max_distortion);
+  const bool bounded = options.max_distortion > 0;
+  std::optional<abf::DistortionPredictor> predictor;
+  double excess_scale = options.predictor_scale;
+  auto search_seams = [&](const std::vector<bool>& start, double aim) {
+    if (!predictor) predictor.emplace(r.prepared.surface, r.prepared.topology);
+    BoundedSeamsOptions search = options.seam_search;
+    search.target_energy = predictor_target(aim, excess_scale);
+    r.seam_search = bounded_seams(r.prepared, start, *predictor, search);
+    r.added_branches += r.seam_search.added_branches;
+    r.pruned_branches += r.seam_search.pruned_branches;
+    r.predictions += r.seam_search.predictions;
+    use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);
+  };
+  // Calibrated rounds aim a little below the bound: the predictor's error is not constant.
+  const double aim = 4.0 + 0.92 * (options.max_distortion - 4.0);
+  if (bounded) {
+    // Two starts, the shorter result kept: the paper's tree pruned (and grown where needed),
+    // and the cut topology alone needs grown branch by branch.
+    search_seams(r.cut.seams.is_seam_edge, aim);
+    BoundedSeamsResult from_tree = r.seam_search;
+    search_seams(topology_seams(r.prepared, options.cut.seams), aim);
+    if (!shorter(r.prepared, r.seam_search, from_tree)) {
+      r.seam_search = std::move(from_tree);
+      use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);
     }
-    cut_options.seams.extra_terminals = r.added_terminals;
-    r.cut = cut_surface(r.prepared, cut_options);
+  }
+
+  abf::ChartCache charts;  // each round re-solves only the charts its new seams changed
+  Eigen::MatrixXd uv;
+  std::optional<KeptRound> best;  // the shortest round within the bound so far
+  while (true) {
+    clock.start("flatten");
     r.flattening = abf::flatten(r.cut.cut.mesh, options.flatten, &charts);
     r.reused_charts += r.flattening.reused_charts;
+    r.flatten_solves += r.flattening.components - r.flattening.reused_charts;
     ++r.flatten_rounds;
+    uv = r.flattening.UV;
+    r.refinement.reset();
+    if (options.refine) {
+      clock.start("refine");
+      r.refinement = abf::refine_lengths(r.cut.cut.mesh, uv, options.refine_options, r.flattening.vertex_rank);
+      uv = r.refinement->UV;
+    }
+    r.layout_distortion = layout_energy(r.cut.cut.mesh, uv);
+    r.rounds.push_back({r.seam_search.predicted_energy, r.seam_search.target_energy, r.layout_distortion,
+                        r.cut.seams.seam_edges, r.flattening.components - r.flattening.reused_charts});
+    if (!bounded) break;
+    r.bound_met = r.layout_distortion <= options.max_distortion;
+    if (r.bound_met) best = keep_round(r, uv);
+    if (r.flatten_rounds >= options.max_rounds) break;
+    // Within the bound and close to it: little seam left to save.
+    if (r.bound_met && r.layout_distortion >= 4.0 + 0.8 * (options.max_distortion - 4.0)) break;
+    const double predicted_excess = r.seam_search.predicted_energy - 4.0;
+    if (!(predicted_excess > 0) || !(r.layout_distortion > 4.0)) break;
+    excess_scale = (r.layout_distortion - 4.0) / std::sqrt(predicted_excess);
+    clock.start("seams");
+    const std::vector<bool> solved = r.seam_search.is_seam_edge;
+    search_seams(solved, aim);
+    if (r.seam_search.is_seam_edge == solved) break;
+  }
+  if (best && !r.bound_met) restore_round(std::move(*best), r, uv);
+  if (bounded && !r.bound_met) {
+    std::ostringstream w;
+    w << "bound not met: E_d " << r.layout_distortion << " > " << options.max_distortion << " after "
+      << r.flatten_rounds << " rounds (seam search: " << to_string(r.seam_search.status) << ")";
+    r.warnings.push_back(w.str());
   }
   for (const auto& w : r.flattening.warnings) r.warnings.push_back("flatten: " + w);
-  Eigen::MatrixXd uv = r.flattening.UV;
-
-  if (options.refine) {
-    clock.start("refine");
-    r.refinement = abf::refine_lengths(r.cut.cut.mesh, uv, options.refine_options, r.flattening.vertex_rank);
+  if (r.refinement)
     for (const auto& w : r.refinement->warnings) r.warnings.push_back("refine: " + w);
-    uv = r.refinement->UV;
-  }
 
   clock.start("pack");
   r.packing = texture::pack_charts(r.cut.cut.mesh, uv, options.pack);

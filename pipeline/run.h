@@ -10,6 +10,7 @@
 #include "abf/flatten.h"
 #include "abf/refine_lengths.h"
 #include "abf/uv_metrics.h"
+#include "pipeline/bounded_seams.h"
 #include "pipeline/cut_surface.h"
 #include "pipeline/prepare.h"
 #include "pipeline/transferred_textures.h"
@@ -29,11 +30,19 @@ struct RunOptions {
   PrepareOptions prepare;
   CutOptions cut;                 // spanning-tree seams (always cut: skip_if_disks ignored)
   abf::AbfOptions flatten;
-  // Beyond the paper: while the flattened model's mean area distortion (uveval's
-  // areaDistortionMean) exceeds this, the vertices where it peaks join the seam terminals and
-  // the model is cut and flattened again. 0 keeps the paper's seams alone.
-  double target_area_distortion = 1.25;
-  int max_added_terminals = 48;     // at most this many such terminals in all
+  // Beyond the paper: the seams are the shortest this project finds for which the final
+  // layout (after refinement) has E_d <= max_distortion, E_d the area-weighted mean of
+  // s1^2 + s1^-2 + s2^2 + s2^-2 (OptCuts' measure, 4 = isometric): grown from the paper's
+  // tree and pruned by a predictor (pipeline/bounded_seams.h), then checked on the real
+  // layout. 0 keeps the paper's seams alone.
+  double max_distortion = 4.1;
+  // The refined layout's excess E_d - 4 over the square root of the predictor's, assumed
+  // before the first real layout; each further round recalibrates it from the layout just
+  // made, pruning seams when the layout is well within the bound and adding some when not.
+  double predictor_scale = 0.16;
+  int max_rounds = 3;               // cut + flatten + refine passes at most (the best one within
+                                    // the bound is kept)
+  BoundedSeamsOptions seam_search;  // its target_energy is set from max_distortion
   bool refine = true;             // length refinement after ABF
   abf::RefineOptions refine_options;
   texture::PackOptions pack;
@@ -51,13 +60,32 @@ struct StageTime {
   double seconds = 0.0;
 };
 
+// One cut + flatten + refine pass of the seam search.
+struct SeamRound {
+  double predicted = 4.0;   // the predictor's E_d of its seams
+  double target = 4.0;      // the predicted E_d the search aimed at
+  double layout = 4.0;      // E_d of its refined layout
+  int seam_edges = 0;
+  int solves = 0;           // charts ABF++ solved (the others came from the cache)
+};
+
 struct RunResult {
   PreparedSurface prepared;
   CutSurface cut;
   abf::Flattening flattening;
-  std::vector<int> added_terminals;  // surface vertices added for distortion (in order)
-  int flatten_rounds = 0;            // cut + flatten passes
+  int paper_seam_edges = 0;          // the paper's tree alone (cut.seams holds the final seams)
+  double paper_seam_length = 0.0;
+  BoundedSeamsResult seam_search;    // the last round's (empty when max_distortion is 0)
+  int added_branches = 0;            // seam branches the search added beyond the paper's tree, all rounds
+  int pruned_branches = 0;           // branches it removed again (the paper's among them)
+  int predictions = 0;               // predictor solves, all rounds
+  int flatten_rounds = 0;            // cut + flatten + refine passes
+  std::vector<SeamRound> rounds;     // each pass, in order
+  int flatten_solves = 0;            // ABF++ chart solves over all passes (charts reused: not counted)
   int reused_charts = 0;             // charts later passes took unchanged from earlier ones
+  double layout_distortion = 0.0;    // E_d of the last refined (or flattened) layout before packing
+  double max_distortion = 0.0;       // the bound asked for (0: none)
+  bool bound_met = true;             // layout_distortion <= max_distortion (true when there is no bound)
   std::optional<abf::RefineResult> refinement;
   texture::PackResult packing;
   seams::CutMesh atlas_cut;          // cut.cut with the packer's splits; packing.UV is per vertex of it

@@ -237,10 +237,11 @@ PackResult pack_charts(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV
                               ", max_splits = " + std::to_string(options.max_splits) +
                               ", expected in [0, 1] and >= 0");
   }
-  if (!(options.min_split_waste >= 0.0) || options.split_patience < 1) {
+  if (!(options.min_split_waste >= 0.0) || !(options.min_gain_per_seam >= 0.0) || options.split_patience < 1) {
     throw seams::InvalidInput("pack_charts: min_split_waste = " + std::to_string(options.min_split_waste) +
+                              ", min_gain_per_seam = " + std::to_string(options.min_gain_per_seam) +
                               ", split_patience = " + std::to_string(options.split_patience) +
-                              ", expected >= 0 and >= 1");
+                              ", expected >= 0, >= 0 and >= 1");
   }
   if (!(options.scale_tolerance > 0.0 && options.scale_tolerance < 0.5)) {
     throw seams::InvalidInput("pack_charts: scale_tolerance = " +
@@ -346,6 +347,7 @@ PackResult pack_charts(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV
     PlaceResult estimate = pack(charts);
     iterations += estimate.iterations;
     double best_estimate = utilization_of(charts, estimate.scale, options.resolution);
+    double cut_since_best = 0.0;  // neck-cut length (model units) since the best packing
     bool cancelled = estimate.cancelled;
     for (int split = 0; !cancelled && split < options.max_splits && since_best < options.split_patience &&
                         best_estimate < options.target_utilization;
@@ -363,6 +365,7 @@ PackResult pack_charts(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV
         pieces.back().piece = true;
       }
       neck_pieces += static_cast<int>(pieces.size()) - 1;
+      cut_since_best += cut.cut_length;
       charts.erase(charts.begin() + c);
       charts.insert(charts.begin() + c, pieces.begin(), pieces.end());
       round = split + 1;
@@ -370,8 +373,10 @@ PackResult pack_charts(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV
       iterations += trial.iterations;
       cancelled = trial.cancelled;
       const double u = utilization_of(charts, trial.scale, options.resolution);
-      if (!cancelled && u > best_estimate) {
+      const double needed = options.min_gain_per_seam * cut_since_best / std::sqrt(total_area);
+      if (!cancelled && u > best_estimate + needed) {
         best_estimate = u;
+        cut_since_best = 0.0;
         best_charts = charts;
         best_neck_pieces = neck_pieces;
         since_best = 0;

@@ -17,10 +17,13 @@ struct PackOptions {
                                 // 4 = quarter turns only), when allow_rotation
   bool split_overlapping = true;  // split a chart whose UV layout overlaps itself into pieces
                                   // that do not (texture/split_overlapping.h)
-  double target_utilization = 0.7;  // while utilization is below this, cut the chart that wastes
+  double target_utilization = 0.6;  // while utilization is below this, cut the chart that wastes
                                     // the most of its square box at its narrowest neck
                                     // (texture/split_at_neck.h) and pack again; the best packing
                                     // tried is kept
+  // Neck cuts are seams too: a packing with more of them counts as better only when its
+  // utilization gain is at least this per unit of cut length over sqrt(total chart area).
+  double min_gain_per_seam = 0.05;
   int max_splits = 12;          // neck cuts tried at most; 0 keeps one chart per component
   double min_split_waste = 0.05;  // a chart is cut only if its square box leaves at least this
                                   // fraction of the total chart area empty

@@ -204,7 +204,7 @@ TEST_F(ProgressCli, NoBarWhenStderrIsAFile) {
   const Captured run = run_texflat(path("spiky.glb") + " -o " + path("a.glb") + " --resolution 256", dir_);
   ASSERT_EQ(run.code, 0) << run.err;
   EXPECT_FALSE(has_bar(run.err)) << run.err;
-  EXPECT_NE(run.err.find("charts 1"), std::string::npos) << run.err;  // the summary stays
+  EXPECT_NE(run.err.find("faces 1280, selected nodes 6,"), std::string::npos) << run.err;  // the summary stays
 
   const Captured flat = run_texflat("flatten " + path("spiky.glb") + " -o " + path("f.glb"), dir_);
   ASSERT_EQ(flat.code, 0) << flat.err;

@@ -1,0 +1,175 @@
+#include "abf/predict_distortion.h"
+
+#include <algorithm>
+#include <Eigen/Geometry>
+#include <cmath>
+
+#include "abf/sparse_cholesky.h"
+#include "seams/disjoint_sets.h"
+#include "seams/geometry.h"
+
+namespace abf {
+namespace {
+
+constexpr double kPi = 3.14159265358979323846;
+// A log scale beyond this is a failed cut already (area ratio e^40); clamping keeps the
+// energies finite so that such a seam set simply loses every comparison.
+constexpr double kMaxLogScale = 20.0;
+
+// Cotangent weights per edge (half the cotangents of the opposite angles) and angle defects
+// per vertex, skipping degenerate faces (their cotangents are unbounded).
+void cotangent_weights_and_defects(const seams::TriMesh& mesh, const seams::EdgeTopology& topo, Eigen::VectorXd& w,
+                                   Eigen::VectorXd& defect, Eigen::VectorXd& area) {
+  const int nf = mesh.num_faces();
+  w = Eigen::VectorXd::Zero(topo.num_edges());
+  defect = Eigen::VectorXd::Constant(mesh.num_vertices(), 2 * kPi);
+  area = Eigen::VectorXd::Zero(nf);
+  for (int f = 0; f < nf; ++f) {
+    const Eigen::Vector3d p[3] = {mesh.V.row(mesh.F(f, 0)), mesh.V.row(mesh.F(f, 1)), mesh.V.row(mesh.F(f, 2))};
+    for (int k = 0; k < 3; ++k) defect(mesh.F(f, k)) -= seams::angle_at(p[k], p[(k + 1) % 3], p[(k + 2) % 3]);
+    if (seams::is_degenerate_triangle(p[0], p[1], p[2])) continue;
+    area(f) = seams::triangle_area(p[0], p[1], p[2]);
+    for (int k = 0; k < 3; ++k) {
+      const Eigen::Vector3d a = p[(k + 1) % 3] - p[k], b = p[(k + 2) % 3] - p[k];
+      w(topo.FE(f, (k + 1) % 3)) += 0.5 * a.dot(b) / a.cross(b).norm();
+    }
+  }
+}
+
+}  // namespace
+
+struct DistortionPredictor::Impl {
+  const seams::TriMesh& mesh;
+  const seams::EdgeTopology& topo;
+  Eigen::VectorXd weight, defect, area;
+  SymmetricSparse L;              // upper triangle over all vertices, one entry per edge
+  std::vector<int> diag_pos, edge_pos;
+  SparseCholesky cholesky;
+
+  Impl(const seams::TriMesh& m, const seams::EdgeTopology& t) : mesh(m), topo(t) {
+    cotangent_weights_and_defects(mesh, topo, weight, defect, area);
+    build_pattern();
+    Eigen::MatrixXi edges = topo.EV;
+    cholesky.analyze(L, fill_reducing_rank(mesh.num_vertices(), edges, mesh.V));
+  }
+
+  void build_pattern() {
+    const int nv = mesh.num_vertices(), ne = topo.num_edges();
+    std::vector<std::vector<std::pair<int, int>>> above(nv);  // column j: (row i < j, edge)
+    for (int e = 0; e < ne; ++e) {
+      const int i = std::min(topo.EV(e, 0), topo.EV(e, 1)), j = std::max(topo.EV(e, 0), topo.EV(e, 1));
+      above[j].push_back({i, e});
+    }
+    L.n = nv;
+    L.block_size = 1;
+    L.col_start.assign(nv + 1, 0);
+    diag_pos.assign(nv, -1);
+    edge_pos.assign(ne, -1);
+    for (int j = 0; j < nv; ++j) {
+      std::sort(above[j].begin(), above[j].end());
+      for (const auto& [i, e] : above[j]) {
+        edge_pos[e] = static_cast<int>(L.row.size());
+        L.row.push_back(i);
+      }
+      diag_pos[j] = static_cast<int>(L.row.size());
+      L.row.push_back(j);
+      L.col_start[j + 1] = static_cast<int>(L.row.size());
+    }
+    L.value.assign(L.row.size(), 0.0);
+  }
+
+  // The Laplacian with Dirichlet rows: identity on fixed vertices, the cotangent Laplacian
+  // elsewhere (its diagonal keeps the weights to fixed neighbours).
+  Eigen::VectorXd solve(const std::vector<bool>& fixed) {
+    const int nv = mesh.num_vertices();
+    std::fill(L.value.begin(), L.value.end(), 0.0);
+    double total = 0.0;
+    for (int e = 0; e < topo.num_edges(); ++e) {
+      const int a = topo.EV(e, 0), b = topo.EV(e, 1);
+      L.value[diag_pos[a]] += weight(e);
+      L.value[diag_pos[b]] += weight(e);
+      if (!fixed[a] && !fixed[b]) L.value[edge_pos[e]] = -weight(e);
+      total += std::abs(weight(e));
+    }
+    // A chart without any fixed vertex is singular (a closed surface without seams); the
+    // small shift makes it solvable with huge scales, so the seam set that leaves one loses.
+    const double shift = 1e-9 * total / std::max(1, topo.num_edges());
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(nv);
+    for (int v = 0; v < nv; ++v) {
+      if (fixed[v]) {
+        L.value[diag_pos[v]] = 1.0;
+      } else {
+        L.value[diag_pos[v]] += shift;
+        b(v) = -defect(v);
+      }
+    }
+    cholesky.factorize(L);
+    return cholesky.solve(b);
+  }
+};
+
+DistortionPredictor::DistortionPredictor(const seams::TriMesh& mesh, const seams::EdgeTopology& topo)
+    : impl_(std::make_unique<Impl>(mesh, topo)) {}
+
+DistortionPredictor::~DistortionPredictor() = default;
+
+DistortionPrediction DistortionPredictor::predict(const std::vector<bool>& is_seam_edge) {
+  const Impl& m = *impl_;
+  const int nv = m.mesh.num_vertices(), nf = m.mesh.num_faces(), ne = m.topo.num_edges();
+  std::vector<bool> fixed(nv, false);
+  for (int v = 0; v < nv; ++v) fixed[v] = m.topo.boundary_vertex[v] || m.topo.vertex_corner(v) < 0;
+  for (int e = 0; e < ne; ++e)
+    if (is_seam_edge[e]) fixed[m.topo.EV(e, 0)] = fixed[m.topo.EV(e, 1)] = true;
+
+  DistortionPrediction out;
+  out.u = impl_->solve(fixed);
+  for (int v = 0; v < nv; ++v)
+    if (fixed[v]) out.u(v) = 0.0;
+  ++predictions_;
+  out.absorbed = Eigen::VectorXd::Zero(nv);
+  for (int e = 0; e < ne; ++e) {
+    const int a = m.topo.EV(e, 0), b = m.topo.EV(e, 1);
+    if (fixed[a]) out.absorbed(a) += m.weight(e) * (out.u(a) - out.u(b));
+    if (fixed[b]) out.absorbed(b) += m.weight(e) * (out.u(b) - out.u(a));
+  }
+  for (int v = 0; v < nv; ++v) out.absorbed(v) = fixed[v] ? std::abs(out.absorbed(v) + m.defect(v)) : 0.0;
+
+  seams::DisjointSets sets(nf);
+  for (int e = 0; e < ne; ++e)
+    if (!m.topo.is_boundary_edge(e) && !is_seam_edge[e]) sets.unite(m.topo.EF(e, 0), m.topo.EF(e, 1));
+  out.face_chart.resize(nf);
+  std::vector<int> chart_of_root(nf, -1);
+  for (int f = 0; f < nf; ++f) {
+    int& id = chart_of_root[sets.find(f)];
+    if (id < 0) id = out.charts++;
+    out.face_chart(f) = id;
+  }
+
+  // Each chart is scaled so that its flat area equals its 3D area, as abf::flatten does.
+  Eigen::VectorXd grow(nf), shrink(nf);  // mean of e^{2u} and e^{-2u} over each face's corners
+  std::vector<double> chart_area(out.charts, 0.0), chart_flat(out.charts, 0.0);
+  for (int f = 0; f < nf; ++f) {
+    grow(f) = shrink(f) = 0.0;
+    for (int k = 0; k < 3; ++k) {
+      const double u = std::clamp(out.u(m.mesh.F(f, k)), -kMaxLogScale, kMaxLogScale);
+      grow(f) += std::exp(2 * u) / 3;
+      shrink(f) += std::exp(-2 * u) / 3;
+    }
+    chart_area[out.face_chart(f)] += m.area(f);
+    chart_flat[out.face_chart(f)] += m.area(f) * grow(f);
+  }
+  out.face_area = m.area;
+  out.face_energy.resize(nf);
+  double sum = 0.0, total = 0.0;
+  for (int f = 0; f < nf; ++f) {
+    const int c = out.face_chart(f);
+    const double k2 = chart_flat[c] > 0 ? chart_area[c] / chart_flat[c] : 1.0;
+    out.face_energy(f) = 2 * (k2 * grow(f) + shrink(f) / k2);
+    sum += m.area(f) * out.face_energy(f);
+    total += m.area(f);
+  }
+  out.energy = total > 0 ? sum / total : 4.0;
+  return out;
+}
+
+}  // namespace abf

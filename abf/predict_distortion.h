@@ -1,0 +1,52 @@
+#pragma once
+// A cheap predictor of how far a set of seams lets a surface flatten: the conformal map
+// whose log scale u vanishes on the cut and the boundary (the minimal-area-distortion
+// conformal flattening of Springborn et al. and BFF) solves one Poisson problem,
+// L u = -K, with L the cotangent Laplacian and K the angle defects. Cutting along a seam
+// only adds Dirichlet vertices, so every seam set of one surface shares one matrix
+// pattern, analyzed once; each prediction is a numeric factorization and a solve,
+// a fraction of one ABF++ Newton step. The pipeline's seam search (pipeline/bounded_seams.h)
+// ranks and prunes seams with it and checks the real flattening only at the end.
+#include <Eigen/Core>
+#include <memory>
+#include <vector>
+
+#include "seams/mesh.h"
+#include "seams/topology.h"
+
+namespace abf {
+
+struct DistortionPrediction {
+  Eigen::VectorXd u;            // #V log scale; 0 on cut, boundary and unused vertices
+  Eigen::VectorXd face_energy;  // #F predicted E_d (sigma1^2 + sigma1^-2 + sigma2^2 + sigma2^-2) of each
+                                // face, with each chart scaled to its 3D area (as abf::flatten does)
+  Eigen::VectorXd face_area;    // #F 3D areas (0 for degenerate faces)
+  Eigen::VectorXi face_chart;   // #F chart id: faces joined across edges that are neither seam nor boundary
+  int charts = 0;
+  double energy = 4.0;          // area-weighted mean of face_energy (4 = isometric)
+  // #V: at fixed vertices the curvature the cut concentrates there, |K_v + (L u)_v| (the
+  // cone a seam vertex absorbs; what its removal would spread over the chart); 0 elsewhere.
+  Eigen::VectorXd absorbed;
+};
+
+class DistortionPredictor {
+ public:
+  // Analyzes the Laplacian's pattern once. mesh manifold and oriented, topo its topology.
+  DistortionPredictor(const seams::TriMesh& mesh, const seams::EdgeTopology& topo);
+  ~DistortionPredictor();
+  DistortionPredictor(const DistortionPredictor&) = delete;
+  DistortionPredictor& operator=(const DistortionPredictor&) = delete;
+
+  // The prediction for cutting along is_seam_edge (#E). Throws seams::SolverFailure when
+  // the factorization fails.
+  DistortionPrediction predict(const std::vector<bool>& is_seam_edge);
+
+  int predictions() const { return predictions_; }
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+  int predictions_ = 0;
+};
+
+}  // namespace abf

@@ -1,0 +1,230 @@
+#include "pipeline/bounded_seams.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+
+#include "seams/geometry.h"
+#include "seams/shortest_paths.h"
+
+namespace pipeline {
+namespace {
+
+// Scores compare as equal within this relative tolerance, and ties go to the lower vertex
+// or edge id: the choices must not flip on round-off (a model scaled by 1e4 rounds its
+// cotangents differently).
+constexpr double kTieTolerance = 1e-9;
+
+bool better(double a, int ia, double b, int ib) {
+  if (std::abs(a - b) > kTieTolerance * std::max(std::abs(a), std::abs(b))) return a > b;
+  return ia < ib;
+}
+
+bool within(double energy, double target) { return energy <= target * (1 + kTieTolerance); }
+
+// Edge lengths as whole multiples of a quantum of the mean edge length (as compute_seams
+// weighs them), so equal paths tie exactly at any scale.
+seams::EdgeGraph length_graph(const PreparedSurface& prepared) {
+  const auto& topo = prepared.topology;
+  const auto& mesh = prepared.surface;
+  const double quantum = std::ldexp(seams::mean_edge_length(mesh), -28);
+  Eigen::VectorXd w(topo.num_edges());
+  for (int e = 0; e < topo.num_edges(); ++e) {
+    const double length = (mesh.V.row(topo.EV(e, 0)) - mesh.V.row(topo.EV(e, 1))).norm();
+    w(e) = quantum * std::max(1.0, std::round(length / quantum));
+  }
+  return seams::edge_graph(mesh.num_vertices(), topo.EV, w);
+}
+
+struct Branch {
+  std::vector<int> edges;
+  double length = 0.0;
+  double absorbed = 0.0;  // curvature its vertices (junction excluded) concentrate
+};
+
+// Leaf branches of the seam graph: from a seam vertex of degree 1 off the boundary along
+// vertices of degree 2 to the first junction or boundary vertex. A path that ends in
+// another leaf is a component's whole cut and is not listed.
+std::vector<Branch> leaf_branches(const PreparedSurface& prepared, const seams::EdgeGraph& graph,
+                                  const std::vector<bool>& seam, const abf::DistortionPrediction& p) {
+  const auto& topo = prepared.topology;
+  const int nv = prepared.surface.num_vertices();
+  std::vector<int> degree(nv, 0);
+  for (int e = 0; e < topo.num_edges(); ++e)
+    if (seam[e]) ++degree[topo.EV(e, 0)], ++degree[topo.EV(e, 1)];
+  std::vector<Branch> out;
+  for (int leaf = 0; leaf < nv; ++leaf) {
+    if (degree[leaf] != 1 || topo.boundary_vertex[leaf]) continue;
+    Branch b;
+    int v = leaf, came = -1;
+    bool ends_in_leaf = false;
+    while (true) {
+      int next_edge = -1;
+      for (int k = graph.offsets(v); k < graph.offsets(v + 1); ++k)
+        if (seam[graph.edges(k)] && graph.edges(k) != came) next_edge = graph.edges(k);
+      b.edges.push_back(next_edge);
+      b.length += graph.weights(next_edge);
+      b.absorbed += p.absorbed(v);
+      came = next_edge;
+      v = seams::other_endpoint(graph, next_edge, v);
+      if (topo.boundary_vertex[v] || degree[v] != 2) {
+        ends_in_leaf = degree[v] == 1 && !topo.boundary_vertex[v];
+        break;
+      }
+    }
+    if (!ends_in_leaf) out.push_back(std::move(b));
+  }
+  return out;
+}
+
+// Per-vertex excess over isometry, (E_f - 4) A_f shared among each face's corners.
+Eigen::VectorXd vertex_excess(const PreparedSurface& prepared, const abf::DistortionPrediction& p) {
+  const auto& F = prepared.surface.F;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(prepared.surface.num_vertices());
+  for (int f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) x(F(f, k)) += p.face_area(f) * (p.face_energy(f) - 4.0) / 3;
+  return x;
+}
+
+struct Candidate {
+  int peak = -1;
+  double score = 0.0;
+};
+
+// The peak of |u| whose basin (the vertices whose steepest ascent of |u| ends there) holds
+// the most predicted excess per unit of length of its shortest path to the cut.
+Candidate best_candidate(const PreparedSurface& prepared, const seams::EdgeGraph& graph, const std::vector<bool>& fixed,
+                         const abf::DistortionPrediction& p, seams::ShortestPaths& paths) {
+  const int nv = prepared.surface.num_vertices();
+  std::vector<int> sources;
+  for (int v = 0; v < nv; ++v)
+    if (fixed[v]) sources.push_back(v);
+  paths = seams::shortest_paths(graph, sources);
+  auto higher = [&](int a, int b) {  // a strictly above b in (|u|, -id) order
+    const double ua = std::abs(p.u(a)), ub = std::abs(p.u(b));
+    return ua != ub ? ua > ub : a < b;
+  };
+  std::vector<int> order;
+  for (int v = 0; v < nv; ++v)
+    if (!fixed[v]) order.push_back(v);
+  std::sort(order.begin(), order.end(), higher);
+  const Eigen::VectorXd excess = vertex_excess(prepared, p);
+  std::vector<int> basin(nv, -1);
+  std::vector<double> held(nv, 0.0);
+  for (int v : order) {
+    int up = v;
+    for (int k = graph.offsets(v); k < graph.offsets(v + 1); ++k) {
+      const int w = graph.neighbors(k);
+      if (!fixed[w] && higher(w, up)) up = w;
+    }
+    basin[v] = up == v ? v : basin[up];
+    held[basin[v]] += excess(v);
+  }
+  Candidate best;
+  for (int v : order) {
+    if (basin[v] != v || !std::isfinite(paths.distance(v)) || paths.distance(v) <= 0) continue;
+    const double score = held[v] / paths.distance(v);
+    if (score > 0 && (best.peak < 0 || better(score, v, best.score, best.peak))) best = {v, score};
+  }
+  return best;
+}
+
+}  // namespace
+
+std::string to_string(BoundedSeamsStatus status) {
+  switch (status) {
+    case BoundedSeamsStatus::reached: return "reached";
+    case BoundedSeamsStatus::branch_cap: return "branch cap";
+    case BoundedSeamsStatus::prediction_cap: return "prediction cap";
+    case BoundedSeamsStatus::no_candidate: return "no candidate";
+  }
+  return "unknown";
+}
+
+BoundedSeamsResult bounded_seams(const PreparedSurface& prepared, const std::vector<bool>& start,
+                                 abf::DistortionPredictor& predictor, const BoundedSeamsOptions& options) {
+  const auto& topo = prepared.topology;
+  const int nv = prepared.surface.num_vertices();
+  const seams::EdgeGraph graph = length_graph(prepared);
+  BoundedSeamsResult out;
+  out.is_seam_edge = start;
+  auto predict = [&](const std::vector<bool>& seam) {
+    ++out.predictions;
+    return predictor.predict(seam);
+  };
+  abf::DistortionPrediction current = predict(out.is_seam_edge);
+  out.start_energy = current.energy;
+  out.target_energy = options.target_energy;
+
+  auto fixed_vertices = [&](const std::vector<bool>& seam) {
+    std::vector<bool> fixed(nv, false);
+    for (int v = 0; v < nv; ++v) fixed[v] = topo.boundary_vertex[v] || topo.vertex_corner(v) < 0;
+    for (int e = 0; e < topo.num_edges(); ++e)
+      if (seam[e]) fixed[topo.EV(e, 0)] = fixed[topo.EV(e, 1)] = true;
+    return fixed;
+  };
+
+  // Grow: one branch at a time, the one removing most excess per unit length.
+  while (!within(current.energy, options.target_energy)) {
+    if (out.added_branches >= options.max_added_branches) {
+      out.status = BoundedSeamsStatus::branch_cap;
+      break;
+    }
+    if (out.predictions >= options.max_predictions) {
+      out.status = BoundedSeamsStatus::prediction_cap;
+      break;
+    }
+    seams::ShortestPaths paths;
+    const Candidate c = best_candidate(prepared, graph, fixed_vertices(out.is_seam_edge), current, paths);
+    if (c.peak < 0) {
+      out.status = BoundedSeamsStatus::no_candidate;
+      break;
+    }
+    for (int v = c.peak; paths.pred_edge(v) >= 0; v = seams::other_endpoint(graph, paths.pred_edge(v), v))
+      out.is_seam_edge[paths.pred_edge(v)] = true;
+    ++out.added_branches;
+    current = predict(out.is_seam_edge);
+  }
+
+  // Prune: leaf branches in order of length saved per curvature absorbed, each kept out
+  // when the prediction stays within the target.
+  if (options.prune && within(current.energy, options.target_energy)) {
+    int refused = 0;
+    std::vector<bool> tried(topo.num_edges(), false);  // leaf edges of branches refused once:
+                                                       // later removals only raise the energy
+    bool removed = true;
+    while (removed && refused < options.max_refused_prunes && out.predictions < options.max_predictions) {
+      removed = false;
+      std::vector<Branch> branches = leaf_branches(prepared, graph, out.is_seam_edge, current);
+      std::vector<int> order(branches.size());
+      std::iota(order.begin(), order.end(), 0);
+      auto worth = [&](int i) { return branches[i].length / (branches[i].absorbed + 1e-12); };
+      std::sort(order.begin(), order.end(), [&](int a, int b) {
+        return better(worth(a), branches[a].edges.front(), worth(b), branches[b].edges.front());
+      });
+      for (int i : order) {
+        if (refused >= options.max_refused_prunes || out.predictions >= options.max_predictions) break;
+        if (tried[branches[i].edges.front()]) continue;
+        std::vector<bool> trial = out.is_seam_edge;
+        for (int e : branches[i].edges) trial[e] = false;
+        abf::DistortionPrediction p = predict(trial);
+        if (!within(p.energy, options.target_energy)) {
+          tried[branches[i].edges.front()] = true;
+          ++refused;
+          continue;
+        }
+        out.is_seam_edge = std::move(trial);
+        current = std::move(p);
+        ++out.pruned_branches;
+        refused = 0;
+        removed = true;
+        break;  // branches change shape once one is removed: list them again
+      }
+    }
+  }
+  if (within(current.energy, options.target_energy)) out.status = BoundedSeamsStatus::reached;
+  out.predicted_energy = current.energy;
+  return out;
+}
+
+}  // namespace pipeline

@@ -1,0 +1,48 @@
+#pragma once
+// Seams to a predicted distortion bound: from a starting cut (the paper's spanning tree),
+// branches are added where they remove the most predicted distortion per unit of length
+// and removed again where the bound does not need them, all judged by
+// abf::DistortionPredictor (one Poisson solve per trial, no ABF++).
+#include <string>
+#include <vector>
+
+#include "abf/predict_distortion.h"
+#include "pipeline/prepare.h"
+
+namespace pipeline {
+
+struct BoundedSeamsOptions {
+  double target_energy = 4.2;   // predicted E_d to reach (area-weighted mean, 4 = isometric)
+  int max_added_branches = 64;  // growth stops after this many branches
+  int max_predictions = 400;    // predictor solves in all (each a numeric factorization)
+  bool prune = true;            // remove branches the target does not need
+  // A trial removal is tried only while this many removals in a row were refused.
+  int max_refused_prunes = 1000;
+};
+
+enum class BoundedSeamsStatus {
+  reached,            // predicted E_d <= target
+  branch_cap,         // max_added_branches reached above the target
+  prediction_cap,     // max_predictions reached above the target
+  no_candidate,       // no vertex left to cut towards
+};
+std::string to_string(BoundedSeamsStatus status);
+
+struct BoundedSeamsResult {
+  std::vector<bool> is_seam_edge;   // #E of prepared.topology; never boundary edges
+  double predicted_energy = 4.0;    // of is_seam_edge
+  double start_energy = 4.0;        // of the starting seams
+  double target_energy = 4.0;       // options.target_energy
+  int added_branches = 0;
+  int pruned_branches = 0;
+  int predictions = 0;              // predictor solves of this call
+  BoundedSeamsStatus status = BoundedSeamsStatus::reached;
+};
+
+// start: #E seam edges to begin from (they must cut every component into disks: the
+// result keeps every cycle and boundary connection of it and only adds or removes leaf
+// branches, so it cuts into disks too).
+BoundedSeamsResult bounded_seams(const PreparedSurface& prepared, const std::vector<bool>& start,
+                                 abf::DistortionPredictor& predictor, const BoundedSeamsOptions& options = {});
+
+}  // namespace pipeline

@@ -1,0 +1,135 @@
+// Seams to a distortion bound (pipeline/bounded_seams.h, RunOptions::max_distortion).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+
+#include "abf/predict_distortion.h"
+#include "pipeline/bounded_seams.h"
+#include "pipeline/cut_surface.h"
+#include "pipeline/run.h"
+#include "seams/shapes.h"
+#include "texture/load_model.h"
+
+namespace pipeline {
+namespace {
+
+const std::filesystem::path kModels = std::filesystem::path(TEXFLAT_SHARED_DIR) / "data" / "models";
+
+texture::Model model_of(const seams::TriMesh& mesh) {
+  texture::Model model;
+  model.mesh = mesh;
+  model.source = "generated";
+  return model;
+}
+
+RunOptions quick_options() {
+  RunOptions o;
+  o.bake = BakeMode::none;
+  o.pack.resolution = 512;
+  o.refine_options.threads = 1;  // a fixed summation order
+  return o;
+}
+
+int count(const std::vector<bool>& v) { return static_cast<int>(std::count(v.begin(), v.end(), true)); }
+
+TEST(DistortionPredictor, DevelopableSurfacesPredictIsometry) {
+  for (const seams::TriMesh& shape : {seams::make_open_cylinder(8, 24), seams::make_open_cone(8, 24)}) {
+    const PreparedSurface prepared = prepare_surface(model_of(shape));
+    CutOptions cut;
+    const CutSurface seams_cut = cut_surface(prepared, cut);
+    abf::DistortionPredictor predictor(prepared.surface, prepared.topology);
+    const abf::DistortionPrediction p = predictor.predict(seams_cut.seams.is_seam_edge);
+    EXPECT_NEAR(p.energy, 4.0, 1e-6);
+    EXPECT_EQ(p.charts, 1);
+  }
+}
+
+TEST(DistortionPredictor, SphereCutShortIsFarFromIsometric) {
+  // An icosphere opened by a short path flattens like a stereographic projection.
+  const PreparedSurface prepared = prepare_surface(model_of(seams::make_icosphere(3)));
+  const CutSurface cut = cut_surface(prepared);  // the farthest-apart pair: half a great circle
+  abf::DistortionPredictor predictor(prepared.surface, prepared.topology);
+  const abf::DistortionPrediction p = predictor.predict(cut.seams.is_seam_edge);
+  EXPECT_GT(p.energy, 5.0);
+  EXPECT_TRUE(std::isfinite(p.energy));
+  // More seam, less predicted distortion: add every edge of one hemisphere's meridians.
+  std::vector<bool> more = cut.seams.is_seam_edge;
+  BoundedSeamsOptions options;
+  options.target_energy = 4.3;
+  options.prune = false;
+  const BoundedSeamsResult grown = bounded_seams(prepared, more, predictor, options);
+  EXPECT_EQ(grown.status, BoundedSeamsStatus::reached);
+  EXPECT_LE(grown.predicted_energy, 4.3 * (1 + 1e-9));
+  EXPECT_GT(grown.added_branches, 0);
+  EXPECT_GT(count(grown.is_seam_edge), count(cut.seams.is_seam_edge));
+}
+
+TEST(BoundedSeams, DevelopableSurfacesNeedNoSeamBeyondTopology) {
+  RunOptions o = quick_options();
+  o.pack.max_splits = 0;  // the unrolled tube is long: the atlas would cut it for utilization
+  // The cylinder's two boundary loops are joined by one path, and nothing more.
+  const RunResult tube = run(model_of(seams::make_open_cylinder(8, 24)), o);
+  EXPECT_EQ(tube.added_branches, 0);
+  EXPECT_EQ(tube.cut.seams.seam_edges, tube.paper_seam_edges);
+  EXPECT_EQ(tube.cut.seams.seam_edges, 8);  // one edge per ring
+  EXPECT_TRUE(tube.bound_met);
+  EXPECT_NEAR(tube.layout_distortion, 4.0, 1e-6);
+  EXPECT_EQ(tube.packing.charts, 1);
+  // The cone is a disk; flat it needs its apex opened, one path down to the base.
+  const RunResult cone = run(model_of(seams::make_open_cone(8, 24)), o);
+  EXPECT_LE(cone.cut.seams.seam_edges, 8);
+  EXPECT_TRUE(cone.bound_met);
+  EXPECT_LE(cone.layout_distortion, 4.0 + 1e-3);
+  EXPECT_EQ(cone.packing.charts, 1);
+}
+
+TEST(BoundedSeams, UnreachableBoundIsReported) {
+  RunOptions o = quick_options();
+  o.max_distortion = 4.0 + 1e-9;  // no curved surface reaches it
+  o.seam_search.max_added_branches = 4;
+  const RunResult r = run(model_of(seams::make_spiky_sphere(2)), o);
+  EXPECT_FALSE(r.bound_met);
+  EXPECT_GT(r.layout_distortion, o.max_distortion);
+  bool warned = false;
+  for (const auto& w : r.warnings) warned = warned || w.find("bound not met") != std::string::npos;
+  EXPECT_TRUE(warned);
+}
+
+TEST(BoundedSeams, BoundHoldsAfterPruningAndSolvesStayFew) {
+  for (const char* name : {"cat.off", "rabbit.off", "suzanne.obj", "spot/spot.obj", "cow.obj", "Duck/Duck.gltf"}) {
+    SCOPED_TRACE(name);
+    const texture::Model model = texture::load_model(kModels / name);
+    const RunResult r = run(model, quick_options());
+    EXPECT_TRUE(r.bound_met);
+    EXPECT_LE(r.layout_distortion, 4.1);
+    EXPECT_LE(4.0 * r.metrics.symmetric_dirichlet_mean, 4.1);  // packing splits move no UV
+    EXPECT_EQ(r.metrics.flipped_triangles, 0);
+    EXPECT_LE(r.flatten_solves, 2 * r.packing.charts);
+    EXPECT_LE(r.flatten_rounds, 3);
+    // The seams kept are those of a round within the bound (a later, shorter one may fail it).
+    const auto kept = std::find_if(r.rounds.begin(), r.rounds.end(),
+                                   [&](const SeamRound& s) { return s.seam_edges == r.cut.seams.seam_edges; });
+    ASSERT_NE(kept, r.rounds.end());
+    EXPECT_LE(kept->layout, 4.1);
+  }
+}
+
+TEST(BoundedSeams, ScaledCowGivesTheSameSeamsAndCharts) {
+  const texture::Model cow = texture::load_model(kModels / "cow.obj");
+  const RunResult base = run(cow, quick_options());
+  for (double scale : {1e-4, 1e4}) {
+    SCOPED_TRACE(scale);
+    texture::Model scaled = cow;
+    scaled.mesh.V *= scale;
+    const RunResult r = run(scaled, quick_options());
+    EXPECT_EQ(r.cut.seams.is_seam_edge, base.cut.seams.is_seam_edge);
+    EXPECT_EQ(r.packing.charts, base.packing.charts);
+    EXPECT_EQ(r.packing.added_seam_edges, base.packing.added_seam_edges);
+    EXPECT_EQ(r.flatten_rounds, base.flatten_rounds);
+  }
+}
+
+}  // namespace
+}  // namespace pipeline
