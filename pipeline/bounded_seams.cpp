@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numeric>
 
 #include "seams/geometry.h"
@@ -91,9 +92,10 @@ struct Candidate {
   double score = 0.0;
 };
 
-// The peak of |u| whose basin (the vertices whose steepest ascent of |u| ends there) holds
-// the most predicted excess per unit of length of its shortest path to the cut.
-Candidate best_candidate(const PreparedSurface& prepared, const seams::EdgeGraph& graph, const std::vector<bool>& fixed,
+// Peaks of |u| ranked by the predicted excess their basin (the vertices whose steepest
+// ascent of |u| ends there) holds per unit of length of their shortest path to the cut,
+// best first.
+std::vector<Candidate> ranked_candidates(const PreparedSurface& prepared, const seams::EdgeGraph& graph, const std::vector<bool>& fixed,
                          const abf::DistortionPrediction& p, seams::ShortestPaths& paths) {
   const int nv = prepared.surface.num_vertices();
   std::vector<int> sources;
@@ -120,13 +122,15 @@ Candidate best_candidate(const PreparedSurface& prepared, const seams::EdgeGraph
     basin[v] = up == v ? v : basin[up];
     held[basin[v]] += excess(v);
   }
-  Candidate best;
+  std::vector<Candidate> out;
   for (int v : order) {
     if (basin[v] != v || !std::isfinite(paths.distance(v)) || paths.distance(v) <= 0) continue;
     const double score = held[v] / paths.distance(v);
-    if (score > 0 && (best.peak < 0 || better(score, v, best.score, best.peak))) best = {v, score};
+    if (score > 0) out.push_back({v, score});
   }
-  return best;
+  std::sort(out.begin(), out.end(),
+            [](const Candidate& a, const Candidate& b) { return better(a.score, a.peak, b.score, b.peak); });
+  return out;
 }
 
 }  // namespace
@@ -148,6 +152,10 @@ BoundedSeamsResult bounded_seams(const PreparedSurface& prepared, const std::vec
   const seams::EdgeGraph graph = length_graph(prepared);
   BoundedSeamsResult out;
   out.is_seam_edge = start;
+  const int max_predictions = std::max(
+      1, std::min(options.max_predictions,
+                  std::max(options.min_predictions,
+                           static_cast<int>(options.prediction_budget / std::max(1, prepared.surface.num_faces())))));
   auto predict = [&](const std::vector<bool>& seam) {
     ++out.predictions;
     return predictor.predict(seam);
@@ -164,62 +172,70 @@ BoundedSeamsResult bounded_seams(const PreparedSurface& prepared, const std::vec
     return fixed;
   };
 
-  // Grow: one branch at a time, the one removing most excess per unit length.
+  // Grow: the branches removing most excess per unit length, a few per prediction (one,
+  // then half as many as are in already), so that a model needing many takes few solves.
   while (!within(current.energy, options.target_energy)) {
     if (out.added_branches >= options.max_added_branches) {
       out.status = BoundedSeamsStatus::branch_cap;
       break;
     }
-    if (out.predictions >= options.max_predictions) {
+    if (out.predictions >= max_predictions) {
       out.status = BoundedSeamsStatus::prediction_cap;
       break;
     }
     seams::ShortestPaths paths;
-    const Candidate c = best_candidate(prepared, graph, fixed_vertices(out.is_seam_edge), current, paths);
-    if (c.peak < 0) {
+    const std::vector<Candidate> candidates =
+        ranked_candidates(prepared, graph, fixed_vertices(out.is_seam_edge), current, paths);
+    if (candidates.empty()) {
       out.status = BoundedSeamsStatus::no_candidate;
       break;
     }
-    for (int v = c.peak; paths.pred_edge(v) >= 0; v = seams::other_endpoint(graph, paths.pred_edge(v), v))
-      out.is_seam_edge[paths.pred_edge(v)] = true;
-    ++out.added_branches;
+    const int batch = std::min({1 + out.added_branches / 2, options.max_added_branches - out.added_branches,
+                                static_cast<int>(candidates.size())});  // one, then half as many as are in
+    // Paths follow one shortest-path forest: one that meets another runs on along it, so
+    // the added edges stay a forest hanging off the cut.
+    for (int i = 0; i < batch && candidates[i].score >= 0.5 * candidates[0].score; ++i) {
+      for (int v = candidates[i].peak; paths.pred_edge(v) >= 0; v = seams::other_endpoint(graph, paths.pred_edge(v), v))
+        out.is_seam_edge[paths.pred_edge(v)] = true;
+      ++out.added_branches;
+    }
     current = predict(out.is_seam_edge);
   }
 
-  // Prune: leaf branches in order of length saved per curvature absorbed, each kept out
-  // when the prediction stays within the target.
+  // Prune: leaf branches in order of length saved per curvature absorbed, tried in groups
+  // (half of those left, halved on refusal down to one), each group kept out when the
+  // prediction stays within the target; a branch refused alone is not tried again.
   if (options.prune && within(current.energy, options.target_energy)) {
-    int refused = 0;
-    std::vector<bool> tried(topo.num_edges(), false);  // leaf edges of branches refused once:
-                                                       // later removals only raise the energy
-    bool removed = true;
-    while (removed && refused < options.max_refused_prunes && out.predictions < options.max_predictions) {
-      removed = false;
+    std::vector<bool> refused(topo.num_edges(), false);  // leaf edges of branches refused alone
+    int refused_in_row = 0;
+    int group = std::numeric_limits<int>::max();
+    while (out.predictions < max_predictions) {
       std::vector<Branch> branches = leaf_branches(prepared, graph, out.is_seam_edge, current);
-      std::vector<int> order(branches.size());
-      std::iota(order.begin(), order.end(), 0);
-      auto worth = [&](int i) { return branches[i].length / (branches[i].absorbed + 1e-12); };
-      std::sort(order.begin(), order.end(), [&](int a, int b) {
-        return better(worth(a), branches[a].edges.front(), worth(b), branches[b].edges.front());
+      branches.erase(std::remove_if(branches.begin(), branches.end(),
+                                    [&](const Branch& b) { return refused[b.edges.front()]; }),
+                     branches.end());
+      if (branches.empty()) break;
+      auto worth = [](const Branch& b) { return b.length / (b.absorbed + 1e-12); };
+      std::sort(branches.begin(), branches.end(), [&](const Branch& a, const Branch& b) {
+        return better(worth(a), a.edges.front(), worth(b), b.edges.front());
       });
-      for (int i : order) {
-        if (refused >= options.max_refused_prunes || out.predictions >= options.max_predictions) break;
-        if (tried[branches[i].edges.front()]) continue;
-        std::vector<bool> trial = out.is_seam_edge;
+      group = std::min(group, std::max(1, static_cast<int>(branches.size()) / 2));
+      std::vector<bool> trial = out.is_seam_edge;
+      for (int i = 0; i < group; ++i)
         for (int e : branches[i].edges) trial[e] = false;
-        abf::DistortionPrediction p = predict(trial);
-        if (!within(p.energy, options.target_energy)) {
-          tried[branches[i].edges.front()] = true;
-          ++refused;
-          continue;
-        }
+      abf::DistortionPrediction p = predict(trial);
+      if (within(p.energy, options.target_energy)) {
         out.is_seam_edge = std::move(trial);
         current = std::move(p);
-        ++out.pruned_branches;
-        refused = 0;
-        removed = true;
-        break;  // branches change shape once one is removed: list them again
+        out.pruned_branches += group;
+      } else if (group > 1) {
+        group /= 2;
+      } else {
+        refused[branches[0].edges.front()] = true;
+        if (++refused_in_row >= options.max_refused_prunes) break;
+        continue;
       }
+      refused_in_row = 0;
     }
   }
   if (within(current.energy, options.target_energy)) out.status = BoundedSeamsStatus::reached;

@@ -13,11 +13,16 @@ namespace pipeline {
 
 struct BoundedSeamsOptions {
   double target_energy = 4.2;   // predicted E_d to reach (area-weighted mean, 4 = isometric)
-  int max_added_branches = 64;  // growth stops after this many branches
-  int max_predictions = 400;    // predictor solves in all (each a numeric factorization)
+  int max_added_branches = 1024;  // growth stops after this many branches
+  // Predictor solves in all (each a numeric factorization, whose cost grows with the mesh):
+  // at most max_predictions, and at most prediction_budget / faces (at least min_predictions),
+  // so that on large meshes the search costs about what one ABF++ solve does.
+  int max_predictions = 400;
+  double prediction_budget = 1.6e7;
+  int min_predictions = 8;
   bool prune = true;            // remove branches the target does not need
-  // A trial removal is tried only while this many removals in a row were refused.
-  int max_refused_prunes = 1000;
+  // Pruning stops after this many branches in a row were refused alone.
+  int max_refused_prunes = 16;
 };
 
 enum class BoundedSeamsStatus {

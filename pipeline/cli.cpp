@@ -351,16 +351,24 @@ void add_batch(CLI::App& app) {
 }
 
 void add_sample(CLI::App& app) {
-  auto* cmd = app.add_subcommand("sample", "Write the built-in default model: a closed sphere with six sharp horns");
-  static std::string out;
-  static int subdivisions = 4;
+  auto* cmd = app.add_subcommand("sample", "Write a built-in model: the default, a closed sphere with six sharp horns, or a bumpy sphere");
+  static std::string out, shape = "spiky";
+  static int subdivisions = 4, faces = 100000;
   static bool force = false;
   cmd->add_option("OUT", out, "Output .glb or .gltf")->required();
-  cmd->add_option("--subdivisions", subdivisions, "Icosphere subdivisions (20 * 4^n faces)")->check(CLI::Range(1, 8));
+  cmd->add_option("--shape", shape, "spiky: a sphere with six horns; bumpy: a sphere with many small bumps")
+      ->check(CLI::IsMember({"spiky", "bumpy"}))
+      ->capture_default_str();
+  cmd->add_option("--subdivisions", subdivisions, "spiky: icosphere subdivisions (20 * 4^n faces)")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
+  cmd->add_option("--faces", faces, "bumpy: about this many faces")->check(CLI::Range(100, 20000000))->capture_default_str();
   cmd->add_flag("--force", force, "Replace an existing output");
   cmd->callback([] {
     if (!force && std::filesystem::exists(out)) throw seams::InvalidInput(out + ": exists (use --force to replace it)");
-    texture::write_gltf(texture::model_from_mesh(seams::make_spiky_sphere(subdivisions), "spiky_sphere"), nullptr, out);
+    const bool bumpy = shape == "bumpy";
+    const seams::TriMesh mesh = bumpy ? seams::make_bumpy_sphere(faces) : seams::make_spiky_sphere(subdivisions);
+    texture::write_gltf(texture::model_from_mesh(mesh, bumpy ? "bumpy_sphere" : "spiky_sphere"), nullptr, out);
   });
 }
 
@@ -401,6 +409,7 @@ nlohmann::json summary_json(const texture::Model& model, const RunResult& r) {
           {"predictions", r.predictions},
           {"flatten_rounds", r.flatten_rounds},
           {"flatten_solves", r.flatten_solves},
+          {"seam_start", r.seam_start},
           {"rounds", rounds},
           {"reused_charts", r.reused_charts},
           {"method", abf::to_string(r.flattening.method_used)},

@@ -205,12 +205,18 @@ RunResult run(const texture::Model& model, const RunOptions& options) {
   const double aim = 4.0 + 0.92 * (options.max_distortion - 4.0);
   if (bounded) {
     // Two starts, the shorter result kept: the paper's tree pruned (and grown where needed),
-    // and the cut topology alone needs grown branch by branch.
+    // and the cut topology alone needs grown branch by branch. Large meshes, where each
+    // prediction costs more, take the paper's tree alone.
     search_seams(r.cut.seams.is_seam_edge, aim);
+    r.seam_start = "paper tree";
     BoundedSeamsResult from_tree = r.seam_search;
-    search_seams(topology_seams(r.prepared, options.cut.seams), aim);
-    if (!shorter(r.prepared, r.seam_search, from_tree)) {
+    if (r.prepared.surface.num_faces() <= options.two_starts_max_faces) {
+      search_seams(topology_seams(r.prepared, options.cut.seams), aim);
+      r.seam_start = "topology";
+    }
+    if (r.seam_start == "topology" && !shorter(r.prepared, r.seam_search, from_tree)) {
       r.seam_search = std::move(from_tree);
+      r.seam_start = "paper tree";
       use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);
     }
   }
@@ -236,10 +242,11 @@ RunResult run(const texture::Model& model, const RunOptions& options) {
                         r.cut.seams.seam_edges, r.flattening.components - r.flattening.reused_charts});
     if (!bounded) break;
     r.bound_met = r.layout_distortion <= options.max_distortion;
-    if (r.bound_met) best = keep_round(r, uv);
+    if (r.bound_met && (!best || r.cut.seams.total_length < best->cut.seams.total_length)) best = keep_round(r, uv);
     if (r.flatten_rounds >= options.max_rounds) break;
+    if (!r.bound_met && best) break;  // pruning overshot: the round before stands
     // Within the bound and close to it: little seam left to save.
-    if (r.bound_met && r.layout_distortion >= 4.0 + 0.8 * (options.max_distortion - 4.0)) break;
+    if (r.bound_met && r.layout_distortion >= 4.0 + 0.6 * (options.max_distortion - 4.0)) break;
     const double predicted_excess = r.seam_search.predicted_energy - 4.0;
     if (!(predicted_excess > 0) || !(r.layout_distortion > 4.0)) break;
     excess_scale = (r.layout_distortion - 4.0) / std::sqrt(predicted_excess);
@@ -248,7 +255,8 @@ RunResult run(const texture::Model& model, const RunOptions& options) {
     search_seams(solved, aim);
     if (r.seam_search.is_seam_edge == solved) break;
   }
-  if (best && !r.bound_met) restore_round(std::move(*best), r, uv);
+  if (best && (!r.bound_met || best->cut.seams.total_length < r.cut.seams.total_length))
+    restore_round(std::move(*best), r, uv);
   if (bounded && !r.bound_met) {
     std::ostringstream w;
     w << "bound not met: E_d " << r.layout_distortion << " > " << options.max_distortion << " after "

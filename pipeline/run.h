@@ -40,9 +40,10 @@ struct RunOptions {
   // before the first real layout; each further round recalibrates it from the layout just
   // made, pruning seams when the layout is well within the bound and adding some when not.
   double predictor_scale = 0.16;
-  int max_rounds = 3;               // cut + flatten + refine passes at most (the best one within
+  int max_rounds = 2;               // cut + flatten + refine passes at most (the best one within
                                     // the bound is kept)
   BoundedSeamsOptions seam_search;  // its target_energy is set from max_distortion
+  int two_starts_max_faces = 100000;  // above, the search starts from the paper's tree alone
   bool refine = true;             // length refinement after ABF
   abf::RefineOptions refine_options;
   texture::PackOptions pack;
@@ -75,6 +76,7 @@ struct RunResult {
   abf::Flattening flattening;
   int paper_seam_edges = 0;          // the paper's tree alone (cut.seams holds the final seams)
   double paper_seam_length = 0.0;
+  std::string seam_start;            // the search's start that won: "paper tree" or "topology"
   BoundedSeamsResult seam_search;    // the last round's (empty when max_distortion is 0)
   int added_branches = 0;            // seam branches the search added beyond the paper's tree, all rounds
   int pruned_branches = 0;           // branches it removed again (the paper's among them)

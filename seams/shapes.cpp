@@ -313,6 +313,17 @@ TriMesh make_spiky_sphere(int subdivisions) {
   return m;
 }
 
+TriMesh make_bumpy_sphere(int faces, double amplitude, int frequency) {
+  const int rings = std::max(3, static_cast<int>(std::lround(std::sqrt(faces / 2.0))));
+  TriMesh m = make_uv_sphere(rings, rings + 1);
+  for (int v = 0; v < m.num_vertices(); ++v) {
+    const Eigen::Vector3d p = m.V.row(v).transpose();
+    const double theta = std::acos(std::clamp(p.z(), -1.0, 1.0)), phi = std::atan2(p.y(), p.x());
+    m.V.row(v) = (1.0 + amplitude * std::sin(frequency * theta) * std::sin(frequency * phi)) * p.transpose();
+  }
+  return m;
+}
+
 TriMesh concatenate(const TriMesh& a, const TriMesh& b) {
   TriMesh m;
   m.V.resize(a.V.rows() + b.V.rows(), 3);

@@ -25,6 +25,10 @@ TriMesh make_hemisphere(int rings, int segments);
 // The built-in default model: a closed genus-0 "star" (a sphere with six sharp horns),
 // the kind of shape whose distortion spanning-tree seams remove.
 TriMesh make_spiky_sphere(int subdivisions = 4);
+// A UV sphere of about `faces` triangles (2 x rings x segments, segments = rings + 1) whose
+// radius carries bumps: 1 + amplitude sin(frequency theta) sin(frequency phi), the
+// benchmark model of a scanned surface with many small features.
+TriMesh make_bumpy_sphere(int faces, double amplitude = 0.08, int frequency = 12);
 // Two meshes as one, vertices and faces appended.
 TriMesh concatenate(const TriMesh& a, const TriMesh& b);
 

@@ -107,7 +107,7 @@ TEST(BoundedSeams, BoundHoldsAfterPruningAndSolvesStayFew) {
     EXPECT_LE(4.0 * r.metrics.symmetric_dirichlet_mean, 4.1);  // packing splits move no UV
     EXPECT_EQ(r.metrics.flipped_triangles, 0);
     EXPECT_LE(r.flatten_solves, 2 * r.packing.charts);
-    EXPECT_LE(r.flatten_rounds, 3);
+    EXPECT_LE(r.flatten_rounds, 2);
     // The seams kept are those of a round within the bound (a later, shorter one may fail it).
     const auto kept = std::find_if(r.rounds.begin(), r.rounds.end(),
                                    [&](const SeamRound& s) { return s.seam_edges == r.cut.seams.seam_edges; });
