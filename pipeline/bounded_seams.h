@@ -17,8 +17,8 @@ struct BoundedSeamsOptions {
   // Predictor solves in all (each a numeric factorization, whose cost grows with the mesh):
   // at most max_predictions, and at most prediction_budget / faces (at least min_predictions),
   // so that on large meshes the search costs about what one ABF++ solve does.
-  int max_predictions = 400;
-  double prediction_budget = 1.6e7;
+  int max_predictions = 150;
+  double prediction_budget = 8e6;
   int min_predictions = 8;
   bool prune = true;            // remove branches the target does not need
   // Pruning stops after this many branches in a row were refused alone.

@@ -8,7 +8,9 @@
 #include <memory>
 #include <sstream>
 #include <unistd.h>
+#include <chrono>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include <nlohmann/json.hpp>
@@ -26,6 +28,7 @@
 #include "texture/image_io.h"
 #include "seams/errors.h"
 #include "seams/geometry.h"
+#include "seams/stopwatch.h"
 #include "seams/shapes.h"
 #include "texture/load_model.h"
 #include "texture/write_gltf.h"
@@ -35,6 +38,22 @@ namespace {
 
 constexpr int kExitBadInput = 2;
 constexpr int kExitInternal = 1;
+
+// Seconds since this process started (Linux: /proc), so that reported totals include what
+// runs before main, loading the shared libraries; -1 where it cannot be read.
+double seconds_since_process_start() {
+  std::ifstream stat("/proc/self/stat"), uptime("/proc/uptime");
+  std::string line;
+  double now = 0.0;
+  if (!std::getline(stat, line) || !(uptime >> now)) return -1.0;
+  std::istringstream fields(line.substr(line.rfind(')') + 2));  // after "pid (name) "
+  std::string field;
+  for (int i = 3; i <= 22 && fields >> field; ++i)
+    if (i == 22) return now - std::stod(field) / static_cast<double>(sysconf(_SC_CLK_TCK));
+  return -1.0;
+}
+
+double startup_seconds = -1.0;  // seconds_since_process_start() when run_cli began
 
 void add_info(CLI::App& app) {
   auto* cmd = app.add_subcommand("info", "Print vertices, faces, components, boundary loops, genus and defects");
@@ -372,13 +391,20 @@ void add_sample(CLI::App& app) {
   });
 }
 
-nlohmann::json summary_json(const texture::Model& model, const RunResult& r) {
+// The run's stages, plus the command's own: startup (before main), load and write.
+nlohmann::json summary_json(const texture::Model& model, const RunResult& r, double load_seconds = 0.0,
+                            double write_seconds = 0.0) {
   nlohmann::json times = nlohmann::json::object();
   double total = 0;
+  if (startup_seconds >= 0) times["startup"] = startup_seconds;
+  times["load"] = load_seconds;
   for (const auto& t : r.times) {
     times[t.stage] = t.seconds;
     total += t.seconds;
   }
+  times["write"] = write_seconds;
+  const double process = seconds_since_process_start();
+  times["total"] = process >= 0 ? process : total + load_seconds + write_seconds;
   const auto& m = r.metrics;
   const double seam_length = r.cut.seams.total_length + r.packing.added_seam_length;
   const double area = seams::face_areas(r.prepared.surface).sum();
@@ -420,7 +446,7 @@ nlohmann::json summary_json(const texture::Model& model, const RunResult& r) {
           {"symmetric_dirichlet_mean", m.symmetric_dirichlet_mean},
           {"utilization", r.packing.utilization},
           {"seconds", times},
-          {"seconds_total", total},
+          {"seconds_total", times["total"]},
           {"warnings", r.warnings}};
 }
 
@@ -462,7 +488,9 @@ void add_run(CLI::App& app) {
     if (!force && std::filesystem::exists(out)) throw seams::InvalidInput(out + ": exists (use --force to replace it)");
     const auto progress = progress_flags.make();
     progress->start("load");
+    const auto load_start = std::chrono::steady_clock::now();
     const texture::Model model = texture::load_model(in);
+    const double load_seconds = seams::seconds_since(load_start);
     RunOptions options;
     options.cut.seams = flags.options();
     check_max_distortion(max_distortion);
@@ -481,11 +509,13 @@ void add_run(CLI::App& app) {
     show_progress(*progress, shown);
     const RunResult r = run(model, shown);
     progress->start("write");
+    const auto write_start = std::chrono::steady_clock::now();
     WriteResultOptions write_options;
     write_options.keep_old_uvs = keep_old_uvs;
     write_options.image_format = texture_format == "jpeg" ? texture::ImageFormat::kJpeg : texture::ImageFormat::kPng;
     write_options.image_bits = texture_bits;
     write_result(model, r, out, write_options);
+    const double write_seconds = seams::seconds_since(write_start);
     if (!report_dir.empty()) {
       ReportOptions report_options;
       report_options.run = options;
@@ -493,22 +523,33 @@ void add_run(CLI::App& app) {
       report_with_progress(*progress, model, report_options, report_dir);
     }
     progress->finish();
-    const nlohmann::json summary = summary_json(model, r);
+    const nlohmann::json summary = summary_json(model, r, load_seconds, write_seconds);
     if (json) {
       std::cout << summary.dump(2) << "\n";
       return;
     }
     if (progress_flags.quiet) return;
-    std::cerr << "texflat: " << in << " -> " << out << "\n"
-              << "  faces " << summary["faces"] << ", selected nodes " << summary["selected_nodes"] << ", seam edges "
-              << summary["seam_edges"] << ", charts " << summary["charts"] << "\n"
-              << "  angle error " << r.metrics.angle_distortion_mean << " deg, area distortion "
-              << r.metrics.area_distortion_mean << ", L2 stretch " << r.metrics.stretch_l2 << ", flips "
-              << r.metrics.flipped_triangles << ", utilization " << r.packing.utilization << "\n"
-              << "  E_d " << summary["E_d"] << (r.bound_met ? "" : " (above the bound)") << ", seam / sqrt(area) "
-              << summary["seam_length_normalized"] << ", ABF++ chart solves " << r.flatten_solves << "\n  time";
-    for (const auto& t : r.times) std::cerr << " " << t.stage << " " << t.seconds << " s";
-    std::cerr << "\n";
+    const auto& m = r.metrics;
+    std::ostringstream text;
+    text << std::fixed << std::setprecision(3) << "texflat: " << in << " -> " << out << "\n"
+         << "  faces " << summary["faces"] << ", selected nodes " << summary["selected_nodes"] << ", seam edges "
+         << summary["seam_edges"] << ", charts " << summary["charts"] << "\n"
+         << "  E_d " << summary["E_d"].get<double>() << (r.bound_met ? "" : " (above the bound)") << ", seam / sqrt(area) "
+         << summary["seam_length_normalized"].get<double>() << ", ABF++ chart solves " << r.flatten_solves << "\n"
+         << "  angle error " << m.angle_distortion_mean << " deg, area distortion " << m.area_distortion_mean
+         << ", L2 stretch " << m.stretch_l2 << ", flips " << m.flipped_triangles << ", utilization "
+         << r.packing.utilization << "\n"
+         << std::setprecision(2) << "  time";
+    const nlohmann::json& seconds = summary["seconds"];
+    auto stage = [&](const std::string& name) {
+      if (seconds.contains(name)) text << " " << name << " " << seconds[name].get<double>() << " s";
+    };
+    stage("startup");
+    stage("load");
+    for (const auto& t : r.times) stage(t.stage);
+    stage("write");
+    text << ", total " << seconds["total"].get<double>() << " s\n";
+    std::cerr << text.str();
     for (const auto& w : r.warnings) std::cerr << "  warning: " << w << "\n";
   });
 }
@@ -516,6 +557,7 @@ void add_run(CLI::App& app) {
 }  // namespace
 
 int run_cli(int argc, char** argv) {
+  if (startup_seconds < 0) startup_seconds = seconds_since_process_start();
   CLI::App app{"texflat: spanning-tree seams, angle based flattening and texture baking for triangle meshes"};
   app.require_subcommand(1);
   add_info(app);
