@@ -33,6 +33,7 @@ foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
     set_target_properties(OpenImageIO::OpenImageIO PROPERTIES ${prop} "${dirs}")
   endif()
 endforeach()
+find_package(PNG REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(draco REQUIRED)
@@ -54,9 +55,20 @@ endfunction()
 
 texflat_module(seams PUBLIC Eigen3::Eigen)
 texflat_module(abf PUBLIC seams PRIVATE SuiteSparse::CHOLMOD Ceres::ceres TBB::tbb)
-texflat_module(texture PUBLIC abf PRIVATE OpenImageIO::OpenImageIO TinyGLTF::TinyGLTF
+# Image formats other than PNG go through OpenImageIO in a module that texture loads on first
+# use (texture/oiio_module/oiio_module.h: its ~260 shared libraries cost a process about
+# half a second to load); PNG, the format of every baked image, goes through libpng.
+add_library(texflat_oiio MODULE texture/oiio_module/oiio_module.cpp)
+target_include_directories(texflat_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(texflat_oiio PRIVATE OpenImageIO::OpenImageIO)
+include(GNUInstallDirs)
+set(TEXFLAT_OIIO_MODULE_INSTALLED "${CMAKE_INSTALL_FULL_LIBDIR}/texflat/$<TARGET_FILE_NAME:texflat_oiio>")
+texflat_module(texture PUBLIC abf PRIVATE PNG::PNG ${CMAKE_DL_LIBS} TinyGLTF::TinyGLTF
                tinyobjloader::tinyobjloader draco::draco nlohmann_json::nlohmann_json TBB::tbb)
-texflat_module(pipeline PUBLIC texture PRIVATE nlohmann_json::nlohmann_json OpenImageIO::OpenImageIO)
+target_compile_definitions(texture PRIVATE TEXFLAT_OIIO_MODULE_BUILD="$<TARGET_FILE:texflat_oiio>"
+                           TEXFLAT_OIIO_MODULE_INSTALLED="${TEXFLAT_OIIO_MODULE_INSTALLED}")
+add_dependencies(texture texflat_oiio)
+texflat_module(pipeline PUBLIC texture PRIVATE nlohmann_json::nlohmann_json)
 
 add_executable(texflat pipeline/main.cpp)
 target_link_libraries(texflat PRIVATE pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)
@@ -71,6 +83,7 @@ foreach(module seams abf texture pipeline)
 endforeach()
 install(TARGETS seams abf texture pipeline EXPORT texflatTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS texflat RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(TARGETS texflat_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/texflat)
 install(EXPORT texflatTargets NAMESPACE texflat:: DESTINATION ${TEXFLAT_PACKAGE_DIR})
 configure_package_config_file(cmake/texflatConfig.cmake.in "${PROJECT_BINARY_DIR}/texflatConfig.cmake"
                               INSTALL_DESTINATION ${TEXFLAT_PACKAGE_DIR})

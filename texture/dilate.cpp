@@ -26,11 +26,19 @@ DilateResult dilate(const Image& image, const Eigen::VectorXi& texel_face,
   result.image = image;
   std::vector<uint8_t> filled(n, 0);
   std::vector<int> frontier;
+  for (size_t i = 0; i < n; ++i) filled[i] = texel_face[i] >= 0;
+  // The first ring grows from the filled texels next to an empty one only: the others have
+  // no empty neighbour to fill.
   for (size_t i = 0; i < n; ++i) {
-    if (texel_face[i] >= 0) {
-      filled[i] = 1;
-      frontier.push_back(static_cast<int>(i));
-    }
+    if (!filled[i]) continue;
+    const int x = static_cast<int>(i % W), y = static_cast<int>(i / W);
+    bool edge = false;
+    for (int dy = -1; dy <= 1 && !edge; ++dy)
+      for (int dx = -1; dx <= 1 && !edge; ++dx) {
+        const int nx = x + dx, ny = y + dy;
+        edge = nx >= 0 && ny >= 0 && nx < W && ny < H && !filled[static_cast<size_t>(ny) * W + nx];
+      }
+    if (edge) frontier.push_back(static_cast<int>(i));
   }
   // Each ring only reads texels filled by earlier rings (filled == 1), and marks its own
   // texels 2 while it runs, so the values do not depend on the visiting order.

@@ -1,14 +1,24 @@
 #include "texture/image_io.h"
 
-#include <OpenImageIO/filesystem.h>
-#include <OpenImageIO/imageio.h>
+#include <dlfcn.h>
+#include <png.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cctype>
+#include <cerrno>
 #include <cmath>
+#include <csetjmp>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <mutex>
 #include <string>
 
 #include "seams/errors.h"
+#include "texture/oiio_module/oiio_module.h"
 
 namespace texture {
 namespace {
@@ -42,72 +52,239 @@ void check_writable(const char* fn, const Image& image, const WriteImageOptions&
   }
 }
 
-// Quantizes ourselves (clamp, round half up) so the bytes never depend on OIIO's conversion.
-// JPEG keeps at most 3 channels (alpha dropped) and always 8 bits.
-void write_to(OIIO::ImageOutput& out, const std::string& name, const Image& image,
-              const WriteImageOptions& options, ImageFormat format, const std::string& what) {
-  const bool jpeg = format == ImageFormat::kJpeg;
-  const int channels = jpeg ? std::min(image.channels, image.channels == 2 ? 1 : 3) : image.channels;
-  const int bits = jpeg ? 8 : options.bits;
-  const OIIO::TypeDesc type = bits == 16 ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::UINT8;
-  OIIO::ImageSpec spec(image.width, image.height, channels, type);
-  spec.attribute("oiio:ColorSpace", options.srgb ? "sRGB" : "linear");
-  // The buffer holds straight (unassociated) alpha, as glTF images do: no premultiplication.
-  spec.attribute("oiio:UnassociatedAlpha", 1);
-  if (jpeg) spec.attribute("Compression", "jpeg:" + std::to_string(options.jpeg_quality));
+// Quantizes ourselves (clamp, round half up) so the bytes never depend on a codec's
+// conversion. JPEG keeps at most 3 channels (alpha dropped) and always 8 bits. 16-bit
+// values are stored big-endian for PNG (its byte order), native for OpenImageIO.
+struct Quantized {
+  int channels = 0, bits = 8;
+  std::vector<unsigned char> bytes;  // rows top first, channels interleaved
+};
 
+Quantized quantize(const Image& image, int channels, int bits, bool big_endian) {
+  Quantized q;
+  q.channels = channels;
+  q.bits = bits;
   const size_t n = static_cast<size_t>(image.width) * image.height;
-  const double maxv = bits == 16 ? 65535.0 : 255.0;
-  auto quantize = [&](float v) {
-    double x = std::isfinite(v) ? std::clamp(static_cast<double>(v), 0.0, 1.0) : 0.0;
-    return static_cast<unsigned>(std::floor(x * maxv + 0.5));
-  };
-  std::vector<unsigned char> bytes8;
-  std::vector<unsigned short> bytes16;
-  if (bits == 16) bytes16.resize(n * channels); else bytes8.resize(n * channels);
-  for (size_t i = 0; i < n; ++i) {
-    for (int c = 0; c < channels; ++c) {
-      const unsigned q = quantize(image.pixels[i * image.channels + c]);
-      if (bits == 16) bytes16[i * channels + c] = static_cast<unsigned short>(q);
-      else bytes8[i * channels + c] = static_cast<unsigned char>(q);
+  const float maxv = bits == 16 ? 65535.0f : 255.0f;
+  const int bytes_per_value = bits / 8;
+  q.bytes.resize(n * channels * bytes_per_value);
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 14), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t i = range.begin(); i < range.end(); ++i) {
+      for (int c = 0; c < channels; ++c) {
+        float x = image.pixels[i * image.channels + c];
+        x = std::isfinite(x) ? std::clamp(x, 0.0f, 1.0f) : 0.0f;
+        const unsigned value = static_cast<unsigned>(x * maxv + 0.5f);
+        unsigned char* out = &q.bytes[(i * channels + c) * bytes_per_value];
+        if (bits == 8) {
+          out[0] = static_cast<unsigned char>(value);
+        } else {
+          const unsigned short v16 = static_cast<unsigned short>(value);
+          if (big_endian) {
+            out[0] = static_cast<unsigned char>(v16 >> 8);
+            out[1] = static_cast<unsigned char>(v16 & 0xFF);
+          } else {
+            std::memcpy(out, &v16, 2);
+          }
+        }
+      }
     }
-  }
-  if (!out.open(name, spec)) {
-    throw seams::IoError("write_image: cannot open " + what + ": " + out.geterror());
-  }
-  const void* data = bits == 16 ? static_cast<const void*>(bytes16.data())
-                                : static_cast<const void*>(bytes8.data());
-  if (!out.write_image(type, data)) {
-    const std::string err = out.geterror();
-    out.close();
-    throw seams::IoError("write_image: writing " + what + " failed: " + err);
-  }
-  if (!out.close()) {
-    throw seams::IoError("write_image: closing " + what + " failed: " + out.geterror());
-  }
+  });
+  return q;
 }
 
-Image read_from(OIIO::ImageInput& in, const std::string& what) {
-  const OIIO::ImageSpec& spec = in.spec();
-  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth != 1) {
-    throw seams::IoError("read_image: " + what + " has an unsupported shape " +
-                         std::to_string(spec.width) + "x" + std::to_string(spec.height) + "x" +
-                         std::to_string(spec.nchannels));
+// ---- PNG, with libpng: the format of every baked image, kept off OpenImageIO's load cost.
+
+struct PngError {
+  std::string message;
+  std::jmp_buf jump;
+};
+
+void png_error_to(png_structp png, png_const_charp message) {
+  auto* e = static_cast<PngError*>(png_get_error_ptr(png));
+  e->message = message ? message : "unknown libpng error";
+  std::longjmp(e->jump, 1);
+}
+
+void png_ignore_warning(png_structp, png_const_charp) {}
+
+void png_append(png_structp png, png_bytep data, png_size_t length) {
+  auto* out = static_cast<std::vector<std::uint8_t>*>(png_get_io_ptr(png));
+  out->insert(out->end(), data, data + length);
+}
+
+void png_no_flush(png_structp) {}
+
+// PNG bytes of the image; the colour space is tagged sRGB (sRGB, gAMA and cHRM chunks) or
+// linear (gAMA 1.0). No time or text chunk: equal images give equal bytes.
+std::vector<std::uint8_t> encode_png(const Image& image, int bits, bool srgb) {
+  const Quantized q = quantize(image, image.channels, bits, /*big_endian=*/true);
+  const size_t row_bytes = static_cast<size_t>(image.width) * q.channels * (bits / 8);
+  std::vector<png_bytep> rows(image.height);
+  for (int y = 0; y < image.height; ++y)
+    rows[y] = const_cast<png_bytep>(q.bytes.data() + static_cast<size_t>(y) * row_bytes);
+  std::vector<std::uint8_t> out;
+  PngError error;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &error, png_error_to, png_ignore_warning);
+  if (!png) throw seams::IoError("encode_image: libpng could not start");
+  png_infop info = png_create_info_struct(png);
+  if (!info || setjmp(error.jump)) {
+    png_destroy_write_struct(&png, &info);
+    throw seams::IoError("encode_image: libpng: " + error.message);
   }
-  Image image(spec.width, spec.height, spec.nchannels);
-  if (!in.read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data())) {
-    const std::string err = in.geterror();
-    in.close();
-    throw seams::IoError("read_image: reading " + what + " failed: " + err);
+  static const int color_types[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB,
+                                    PNG_COLOR_TYPE_RGB_ALPHA};
+  png_set_write_fn(png, &out, png_append, png_no_flush);
+  png_set_IHDR(png, info, image.width, image.height, bits, color_types[q.channels - 1], PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  if (srgb)
+    png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+  else
+    png_set_gAMA_fixed(png, info, PNG_FP_1);
+  // The "up" filter alone: as small as libpng's adaptive choice on atlases, and faster.
+  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_UP);
+  png_set_rows(png, info, rows.data());
+  png_write_png(png, info, PNG_TRANSFORM_IDENTITY, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return out;
+}
+
+struct PngReader {
+  const std::uint8_t* data;
+  size_t size, offset;
+};
+
+void png_take(png_structp png, png_bytep out, png_size_t length) {
+  auto* r = static_cast<PngReader*>(png_get_io_ptr(png));
+  if (r->size - r->offset < length) png_error(png, "the data end inside the image");
+  std::memcpy(out, r->data + r->offset, length);
+  r->offset += length;
+}
+
+bool is_png(const std::vector<std::uint8_t>& bytes) {
+  return bytes.size() >= 8 && png_sig_cmp(bytes.data(), 0, 8) == 0;
+}
+
+// The stored values as floats in [0,1]: palettes and low bit depths expanded, a tRNS chunk
+// made an alpha channel, no gamma or colour conversion.
+Image decode_png(const std::vector<std::uint8_t>& bytes, const std::string& what) {
+  PngReader reader{bytes.data(), bytes.size(), 0};
+  PngError error;
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &error, png_error_to, png_ignore_warning);
+  if (!png) throw seams::IoError("read_image: libpng could not start for " + what);
+  png_infop info = png_create_info_struct(png);
+  Image image;
+  std::vector<unsigned char> buffer;
+  std::vector<png_bytep> rows;
+  if (!info || setjmp(error.jump)) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    throw seams::IoError("read_image: reading " + what + " failed: " + error.message);
   }
-  in.close();
+  png_set_read_fn(png, &reader, png_take);
+  // Images larger than this many texels per side are refused before any allocation.
+  png_set_user_limits(png, 1 << 15, 1 << 15);
+  png_read_info(png, info);
+  png_set_expand(png);  // palette -> RGB, gray < 8 bits -> 8, tRNS -> alpha
+  png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  const int width = static_cast<int>(png_get_image_width(png, info));
+  const int height = static_cast<int>(png_get_image_height(png, info));
+  const int channels = png_get_channels(png, info), bits = png_get_bit_depth(png, info);
+  const size_t row_bytes = png_get_rowbytes(png, info);
+  buffer.resize(row_bytes * height);
+  rows.resize(height);
+  for (int y = 0; y < height; ++y) rows[y] = buffer.data() + static_cast<size_t>(y) * row_bytes;
+  png_read_image(png, rows.data());
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  image = Image(width, height, channels);
+  const size_t n = static_cast<size_t>(width) * height * channels;
+  for (size_t i = 0; i < n; ++i)
+    image.pixels[i] = bits == 16 ? static_cast<float>((buffer[2 * i] << 8 | buffer[2 * i + 1]) / 65535.0)
+                                 : static_cast<float>(buffer[i] / 255.0);
   return image;
 }
 
-OIIO::ImageSpec read_config() {
-  OIIO::ImageSpec config;
-  config.attribute("oiio:UnassociatedAlpha", 1);  // keep straight alpha as stored
-  return config;
+// ---- Every other format, with OpenImageIO, loaded on first use.
+
+struct OiioModule {
+  texflat_oiio_read_fn read = nullptr;
+  texflat_oiio_write_fn write = nullptr;
+  texflat_oiio_free_fn free = nullptr;
+  std::string error;
+};
+
+// The module beside the build's libraries, else the installed one (paths fixed at build time).
+const OiioModule& oiio_module() {
+  static OiioModule module;
+  static std::once_flag once;
+  std::call_once(once, [] {
+    void* handle = nullptr;
+    std::string tried;
+    for (const char* path : {TEXFLAT_OIIO_MODULE_BUILD, TEXFLAT_OIIO_MODULE_INSTALLED}) {
+      handle = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+      if (handle) break;
+      const char* why = dlerror();
+      if (!tried.empty()) tried += "; ";
+      tried += why ? why : path;
+    }
+    if (!handle) {
+      module.error = "the OpenImageIO module could not be loaded (" + tried + ")";
+      return;
+    }
+    module.read = reinterpret_cast<texflat_oiio_read_fn>(dlsym(handle, "texflat_oiio_read"));
+    module.write = reinterpret_cast<texflat_oiio_write_fn>(dlsym(handle, "texflat_oiio_write"));
+    module.free = reinterpret_cast<texflat_oiio_free_fn>(dlsym(handle, "texflat_oiio_free"));
+    if (!module.read || !module.write || !module.free) module.error = "the OpenImageIO module lacks its functions";
+  });
+  if (!module.error.empty()) throw seams::IoError("image I/O: " + module.error);
+  return module;
+}
+
+std::string take_error(const OiioModule& module, char* error) {
+  std::string message = error ? error : "unknown OpenImageIO error";
+  module.free(error);
+  return message;
+}
+
+Image oiio_read(const std::string& path, const std::vector<std::uint8_t>* bytes, const std::string& what) {
+  const OiioModule& module = oiio_module();
+  int width = 0, height = 0, channels = 0;
+  float* pixels = nullptr;
+  char* error = nullptr;
+  if (module.read(path.c_str(), bytes ? bytes->data() : nullptr, bytes ? bytes->size() : 0, &width, &height,
+                  &channels, &pixels, &error) != 0)
+    throw seams::IoError("read_image: cannot read " + what + ": " + take_error(module, error));
+  Image image(width, height, channels);
+  std::memcpy(image.pixels.data(), pixels, image.pixels.size() * sizeof(float));
+  module.free(pixels);
+  return image;
+}
+
+// JPEG through the module: 8 bits, alpha dropped.
+std::vector<std::uint8_t> oiio_write_jpeg(const std::string& path, bool to_memory, const Image& image,
+                                          const WriteImageOptions& options) {
+  const int channels = std::min(image.channels, image.channels == 2 ? 1 : 3);
+  const Quantized q = quantize(image, channels, 8, /*big_endian=*/false);
+  const OiioModule& module = oiio_module();
+  unsigned char* out = nullptr;
+  size_t size = 0;
+  char* error = nullptr;
+  if (module.write(path.c_str(), image.width, image.height, channels, 8, q.bytes.data(), options.srgb ? 1 : 0,
+                   options.jpeg_quality, to_memory ? &out : nullptr, to_memory ? &size : nullptr, &error) != 0)
+    throw seams::IoError("write_image: " + (to_memory ? std::string("memory image") : path) + ": " +
+                         take_error(module, error));
+  std::vector<std::uint8_t> bytes;
+  if (out) {
+    bytes.assign(out, out + size);
+    module.free(out);
+  }
+  return bytes;
+}
+
+std::vector<std::uint8_t> read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw seams::IoError("read_image: cannot open " + path + ": " + std::strerror(errno));
+  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
 }
 
 }  // namespace
@@ -115,53 +292,44 @@ OIIO::ImageSpec read_config() {
 void write_image(const std::string& path, const Image& image, const WriteImageOptions& options) {
   check_writable("write_image", image, options);
   const std::string ext = lower_extension(path);
-  ImageFormat format;
-  if (ext == "png") format = ImageFormat::kPng;
-  else if (ext == "jpg" || ext == "jpeg") format = ImageFormat::kJpeg;
-  else throw seams::InvalidInput("write_image: " + path + ": unknown extension '" + ext +
-                                 "', expected .png, .jpg or .jpeg");
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) throw seams::IoError("write_image: no writer for " + path + ": " + OIIO::geterror());
-  write_to(*out, path, image, options, format, path);
+  if (ext == "jpg" || ext == "jpeg") {
+    oiio_write_jpeg(path, false, image, options);
+    return;
+  }
+  if (ext != "png")
+    throw seams::InvalidInput("write_image: " + path + ": unknown extension '" + ext +
+                              "', expected .png, .jpg or .jpeg");
+  const std::vector<std::uint8_t> bytes = encode_png(image, options.bits, options.srgb);
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw seams::IoError("write_image: cannot open " + path + ": " + std::strerror(errno));
+  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.close();
+  if (!out) throw seams::IoError("write_image: writing " + path + " failed: " + std::strerror(errno));
 }
 
 std::vector<std::uint8_t> encode_image(const Image& image, const WriteImageOptions& options) {
   check_writable("encode_image", image, options);
-  const std::string name = options.format == ImageFormat::kJpeg ? "memory.jpg" : "memory.png";
-  std::vector<unsigned char> buffer;
-  OIIO::Filesystem::IOVecOutput proxy(buffer);
-  auto out = OIIO::ImageOutput::create(name, &proxy);
-  if (!out) throw seams::IoError("encode_image: no writer: " + OIIO::geterror());
-  write_to(*out, name, image, options, options.format, "memory image");
-  return std::vector<std::uint8_t>(buffer.begin(), buffer.end());
+  if (options.format == ImageFormat::kJpeg) return oiio_write_jpeg("memory.jpg", true, image, options);
+  return encode_png(image, options.bits, options.srgb);
 }
 
 Image read_image(const std::string& path) {
-  const OIIO::ImageSpec config = read_config();
-  auto in = OIIO::ImageInput::open(path, &config);
-  if (!in) throw seams::IoError("read_image: cannot open " + path + ": " + OIIO::geterror());
-  return read_from(*in, path);
+  {
+    std::ifstream probe(path, std::ios::binary);
+    if (!probe) throw seams::IoError("read_image: cannot open " + path + ": " + std::strerror(errno));
+    char signature[8] = {};
+    probe.read(signature, 8);
+    if (probe.gcount() == 8 && png_sig_cmp(reinterpret_cast<png_const_bytep>(signature), 0, 8) == 0)
+      return decode_png(read_file(path), path);
+  }
+  return oiio_read(path, nullptr, path);
 }
 
 Image decode_image(const std::vector<std::uint8_t>& bytes) {
-  std::string name;
-  if (bytes.size() >= 8 && bytes[0] == 0x89 && bytes[1] == 'P' && bytes[2] == 'N' && bytes[3] == 'G') {
-    name = "memory.png";
-  } else if (bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF) {
-    name = "memory.jpg";
-  } else {
-    throw seams::IoError("decode_image: " + std::to_string(bytes.size()) +
-                         " bytes are neither PNG nor JPEG");
-  }
-  OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
-  OIIO::ImageSpec config = read_config();
-  // The reader takes the proxy from the configuration hints (a proxy passed beside them is
-  // replaced by the hint's, which would be none).
-  OIIO::Filesystem::IOProxy* proxy_ptr = &proxy;
-  config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &proxy_ptr);
-  auto in = OIIO::ImageInput::open(name, &config, &proxy);
-  if (!in) throw seams::IoError("decode_image: cannot decode " + name + ": " + OIIO::geterror());
-  return read_from(*in, "in-memory " + name);
+  if (is_png(bytes)) return decode_png(bytes, "in-memory memory.png");
+  if (bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF)
+    return oiio_read("memory.jpg", &bytes, "in-memory memory.jpg");
+  throw seams::IoError("decode_image: " + std::to_string(bytes.size()) + " bytes are neither PNG nor JPEG");
 }
 
 }  // namespace texture
