@@ -213,11 +213,38 @@ void add_seams(CLI::App& app) {
   });
 }
 
+// texflat flatten --max-distortion B: run's seams to the bound, ABF++ and refinement, the
+// charts side by side as flatten writes them.
+void flatten_within_bound(const texture::Model& model, const std::string& out, const CutOptions& cut,
+                          double length_weight, double max_distortion, bool json, Progress& progress) {
+  RunOptions options;
+  options.cut = cut;
+  options.max_distortion = max_distortion;
+  options.refine_options.length_weight = length_weight;
+  show_progress(progress, options);
+  const RunResult r = flatten_to_bound(model, options);
+  progress.start("write");
+  const texture::UvLayout layout = uv_layout(model, r.prepared, r.cut.cut, unit_square_uv(r.flat_uv));
+  texture::write_gltf(model, &layout, out);
+  progress.finish();
+  const nlohmann::json j = {{"file", model.source.string()}, {"output", out},
+                            {"faces", r.prepared.surface.num_faces()}, {"seam_edges", r.cut.seams.seam_edges},
+                            {"charts", r.flattening.components}, {"method", abf::to_string(r.flattening.method_used)},
+                            {"max_distortion", max_distortion}, {"E_d", r.layout_distortion},
+                            {"bound_met", r.bound_met}, {"flatten_solves", r.flatten_solves},
+                            {"flatten_rounds", r.flatten_rounds}, {"warnings", r.warnings}};
+  if (json)
+    std::cout << j.dump(2) << "\n";
+  else
+    std::cout << model.source.string() << " -> " << out << ": " << r.flattening.components << " charts, E_d "
+              << r.layout_distortion << (r.bound_met ? "" : " (above the bound)") << "\n";
+}
+
 void add_flatten(CLI::App& app) {
   auto* cmd = app.add_subcommand("flatten", "Cut seams where needed, flatten by ABF++ (or LSCM), write TEXCOORD_0");
   static std::string in, out, method = "abf";
   static bool refine = false, no_refine = false, always_cut = false, json = false, force = false;
-  static double length_weight = 0.7;
+  static double length_weight = 0.7, max_distortion = 0.0;
   static SeamFlags flags;
   static ProgressFlags progress_flags;
   cmd->add_option("IN", in, "Input model")->required();
@@ -227,6 +254,10 @@ void add_flatten(CLI::App& app) {
   cmd->add_flag("--no-refine", no_refine, "Do not refine (default for flatten)");
   cmd->add_option("--length-weight", length_weight, "Refinement: 1 = lengths only, 0 = angles only")->check(CLI::Range(0.0, 1.0));
   cmd->add_flag("--cut", always_cut, "Cut spanning-tree seams even where the input is already a disk");
+  cmd->add_option("--max-distortion", max_distortion,
+                  "Seams to this bound on the refined E_d instead (as texflat run; implies --refine); 0: off")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cmd->add_flag("--json", json, "Print a JSON summary");
   cmd->add_flag("--force", force, "Replace an existing output");
   flags.add(cmd);
@@ -241,6 +272,11 @@ void add_flatten(CLI::App& app) {
     const texture::Model model = texture::load_model(in);
     progress->start("prepare");
     const PreparedSurface prepared = prepare_surface(model);
+    check_max_distortion(max_distortion);
+    if (max_distortion > 0) {
+      flatten_within_bound(model, out, cut_options, length_weight, max_distortion, json, *progress);
+      return;
+    }
     progress->start("seams");
     const CutSurface cut = cut_surface(prepared, cut_options);
     abf::AbfOptions abf_options;

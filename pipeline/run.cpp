@@ -138,6 +138,42 @@ double predictor_target(double aim, double scale) {
   return 4.0 + excess * excess;
 }
 
+// The refined excess over the square root of the predicted one, chart by chart, and their
+// area-weighted median: a chart whose flattening failed (ABF++ not converging, a convex
+// embedding far from isometric) is off any such relation and must not make every other
+// chart cut to nothing. `fallback` when no chart has a predicted excess.
+double chart_excess_scale(const RunResult& r, const Eigen::MatrixXd& uv, abf::DistortionPredictor& predictor,
+                          double fallback) {
+  const abf::DistortionPrediction p = predictor.predict(r.seam_search.is_seam_edge);
+  const seams::TriMesh& mesh = r.cut.cut.mesh;  // faces in the surface's order
+  const double k = abf::uv_metrics(mesh, uv).uv_scale;
+  std::vector<double> area(p.charts, 0.0), predicted(p.charts, 0.0), real(p.charts, 0.0);
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    const int c = p.face_chart(f);
+    const double a = p.face_area(f);
+    if (!(a > 0)) continue;
+    const auto d = abf::triangle_distortion(mesh.V.row(mesh.F(f, 0)), mesh.V.row(mesh.F(f, 1)), mesh.V.row(mesh.F(f, 2)),
+                                            uv.row(mesh.F(f, 0)), uv.row(mesh.F(f, 1)), uv.row(mesh.F(f, 2)), k);
+    if (!(d.s2 > 0) || !std::isfinite(d.s1)) continue;
+    area[c] += a;
+    predicted[c] += a * (p.face_energy(f) - 4.0);
+    real[c] += a * (d.s1 * d.s1 + 1 / (d.s1 * d.s1) + d.s2 * d.s2 + 1 / (d.s2 * d.s2) - 4.0);
+  }
+  std::vector<std::pair<double, double>> scales;  // (scale, area)
+  double total = 0.0;
+  for (int c = 0; c < p.charts; ++c) {
+    if (!(area[c] > 0) || !(predicted[c] > 1e-9 * area[c])) continue;
+    scales.push_back({std::max(0.0, real[c] / area[c]) / std::sqrt(predicted[c] / area[c]), area[c]});
+    total += area[c];
+  }
+  if (scales.empty()) return fallback;
+  std::sort(scales.begin(), scales.end());
+  double below = 0.0;
+  for (const auto& [scale, a] : scales)
+    if ((below += a) >= total / 2) return scale;
+  return scales.back().first;
+}
+
 // One round's cut and layout, kept while a later round tries shorter seams.
 struct KeptRound {
   CutSurface cut;
@@ -174,9 +210,10 @@ std::string to_string(BakeMode mode) {
   return "unknown";
 }
 
-RunResult run(const texture::Model& model, const RunOptions& options) {
-  RunResult r;
-  StageClock clock(r, options);
+namespace {
+
+// Prepare, seams to the bound, ABF++ and refinement: fills r up to r.flat_uv.
+void flatten_stages(const texture::Model& model, const RunOptions& options, RunResult& r, StageClock& clock) {
   clock.start("prepare");
   r.prepared = prepare_surface(model, options.prepare);
   for (const auto& line : r.prepared.repairs.lines()) r.warnings.push_back("repair: " + line);
@@ -249,7 +286,9 @@ RunResult run(const texture::Model& model, const RunOptions& options) {
     if (r.bound_met && r.layout_distortion >= 4.0 + 0.6 * (options.max_distortion - 4.0)) break;
     const double predicted_excess = r.seam_search.predicted_energy - 4.0;
     if (!(predicted_excess > 0) || !(r.layout_distortion > 4.0)) break;
-    excess_scale = (r.layout_distortion - 4.0) / std::sqrt(predicted_excess);
+    // The whole model's ratio, unless a few failed charts inflate it beyond the median chart's.
+    excess_scale = std::min((r.layout_distortion - 4.0) / std::sqrt(predicted_excess),
+                            chart_excess_scale(r, uv, *predictor, excess_scale));
     clock.start("seams");
     const std::vector<bool> solved = r.seam_search.is_seam_edge;
     search_seams(solved, aim);
@@ -267,6 +306,24 @@ RunResult run(const texture::Model& model, const RunOptions& options) {
   if (r.refinement)
     for (const auto& w : r.refinement->warnings) r.warnings.push_back("refine: " + w);
 
+  r.flat_uv = uv;
+}
+
+}  // namespace
+
+RunResult flatten_to_bound(const texture::Model& model, const RunOptions& options) {
+  RunResult r;
+  StageClock clock(r, options);
+  flatten_stages(model, options, r, clock);
+  clock.stop();
+  return r;
+}
+
+RunResult run(const texture::Model& model, const RunOptions& options) {
+  RunResult r;
+  StageClock clock(r, options);
+  flatten_stages(model, options, r, clock);
+  const Eigen::MatrixXd& uv = r.flat_uv;
   clock.start("pack");
   r.packing = texture::pack_charts(r.cut.cut.mesh, uv, options.pack);
   r.atlas_cut = atlas_cut(r.cut.cut, r.packing);

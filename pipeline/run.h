@@ -89,6 +89,8 @@ struct RunResult {
   double max_distortion = 0.0;       // the bound asked for (0: none)
   bool bound_met = true;             // layout_distortion <= max_distortion (true when there is no bound)
   std::optional<abf::RefineResult> refinement;
+  Eigen::MatrixXd flat_uv;           // the layout before packing, per vertex of cut.cut.mesh: the
+                                     // refined one (ABF++'s without refinement), charts side by side
   texture::PackResult packing;
   seams::CutMesh atlas_cut;          // cut.cut with the packer's splits; packing.UV is per vertex of it
   texture::UvLayout layout;          // what write_gltf writes: model vertices split along seams
@@ -103,6 +105,11 @@ struct RunResult {
 
 // Throws seams::InvalidInput for unusable input (before any output exists).
 RunResult run(const texture::Model& model, const RunOptions& options = {});
+
+// The stages of run up to the flat layout (prepare, seams to the bound, ABF++, refinement;
+// no atlas, no bake): RunResult::flat_uv and the fields before it. `texflat flatten
+// --max-distortion` is this.
+RunResult flatten_to_bound(const texture::Model& model, const RunOptions& options = {});
 
 struct WriteResultOptions {
   bool keep_old_uvs = false;  // the input's TEXCOORD_n are kept as TEXCOORD_n+1

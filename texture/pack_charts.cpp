@@ -347,10 +347,14 @@ PackResult pack_charts(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV
     PlaceResult estimate = pack(charts);
     iterations += estimate.iterations;
     double best_estimate = utilization_of(charts, estimate.scale, options.resolution);
+    // The coarse bitmap packs looser or tighter than the full one: judge the target on the
+    // estimates scaled by their ratio for the unsplit charts.
+    const double fine_over_coarse =
+        best_estimate > 0 ? utilization_of(charts, best.scale, options.resolution) / best_estimate : 1.0;
     double cut_since_best = 0.0;  // neck-cut length (model units) since the best packing
     bool cancelled = estimate.cancelled;
     for (int split = 0; !cancelled && split < options.max_splits && since_best < options.split_patience &&
-                        best_estimate < options.target_utilization;
+                        best_estimate * fine_over_coarse < options.target_utilization;
          ++split) {
       const int c = most_wasteful(charts, options.min_split_waste * total_area);
       if (c < 0) break;

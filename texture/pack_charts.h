@@ -23,7 +23,7 @@ struct PackOptions {
                                     // tried is kept
   // Neck cuts are seams too: a packing with more of them counts as better only when its
   // utilization gain is at least this per unit of cut length over sqrt(total chart area).
-  double min_gain_per_seam = 0.05;
+  double min_gain_per_seam = 0.02;
   int max_splits = 12;          // neck cuts tried at most; 0 keeps one chart per component
   double min_split_waste = 0.05;  // a chart is cut only if its square box leaves at least this
                                   // fraction of the total chart area empty

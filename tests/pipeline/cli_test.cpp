@@ -135,6 +135,32 @@ TEST_F(Cli, AgreesWithUveval) {
   EXPECT_PRED2(near, total["areaDistortionMean"].get<double>(), ours["area_distortion_mean"].get<double>());
   EXPECT_PRED2(near, total["stretchL2"].get<double>(), ours["stretch_l2"].get<double>());
   EXPECT_PRED2(near, total["symmetricDirichletMean"].get<double>(), ours["symmetric_dirichlet_mean"].get<double>());
+  // The seams to the bound: E_d and the normalized seam length as uveval measures them.
+  EXPECT_EQ(ours["max_distortion"], 4.1);
+  EXPECT_TRUE(ours["bound_met"].get<bool>());
+  EXPECT_LE(ours["E_d"].get<double>(), 4.1);
+  EXPECT_PRED2(near, 4.0 * total["symmetricDirichletMean"].get<double>(), ours["E_d"].get<double>());
+  EXPECT_PRED2(near, total["seamLengthNormalized"].get<double>(), ours["seam_length_normalized"].get<double>());
+  EXPECT_LE(ours["neck_cut_length"].get<double>(), ours["seam_length"].get<double>());
+  EXPECT_LE(ours["flatten_solves"].get<int>(), 2 * ours["charts"].get<int>());
+  for (const char* stage : {"startup", "load", "prepare", "seams", "flatten", "refine", "pack", "bake", "write", "total"})
+    EXPECT_TRUE(ours["seconds"].contains(stage)) << stage;
+
+  // texflat flatten --max-distortion: the same search, the charts side by side.
+  const Output flat = run("flatten " + cow.string() + " -o " + path("cow_flat.glb") + " --max-distortion 4.1 --json -q");
+  ASSERT_EQ(flat.code, 0);
+  const auto f = nlohmann::json::parse(flat.out);
+  EXPECT_TRUE(f["bound_met"].get<bool>());
+  const std::string flat_command =
+      uveval.string() + " --json --no-validate " + path("cow_flat.glb") + " > " + path("uveval_flat.json");
+  ASSERT_EQ(std::system(flat_command.c_str()), 0);
+  std::ifstream flat_in(path("uveval_flat.json"));
+  const auto flat_judge = nlohmann::json::parse(flat_in)["files"][0]["total"];
+  EXPECT_PRED2(near, 4.0 * flat_judge["symmetricDirichletMean"].get<double>(), f["E_d"].get<double>());
+  EXPECT_LE(4.0 * flat_judge["symmetricDirichletMean"].get<double>(), 4.1 + 1e-6);
+  // A bound at or below isometry is refused.
+  EXPECT_EQ(run(cow.string() + " -o " + path("bad.glb") + " --max-distortion 3.9 -q").code, 2);
+  EXPECT_FALSE(fs::exists(path("bad.glb")));
 }
 
 }  // namespace
