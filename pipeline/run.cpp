@@ -281,6 +281,7 @@ void flatten_stages(const texture::Model& model, const RunOptions& options, RunR
     r.bound_met = r.layout_distortion <= options.max_distortion;
     if (r.bound_met && (!best || r.cut.seams.total_length < best->cut.seams.total_length)) best = keep_round(r, uv);
     if (r.flatten_rounds >= options.max_rounds) break;
+    if (r.prepared.surface.num_faces() > options.second_round_max_faces) break;
     if (!r.bound_met && best) break;  // pruning overshot: the round before stands
     // Within the bound and close to it: little seam left to save.
     if (r.bound_met && r.layout_distortion >= 4.0 + 0.6 * (options.max_distortion - 4.0)) break;

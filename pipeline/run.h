@@ -44,6 +44,9 @@ struct RunOptions {
                                     // the bound is kept)
   BoundedSeamsOptions seam_search;  // its target_energy is set from max_distortion
   int two_starts_max_faces = 100000;  // above, the search starts from the paper's tree alone
+  // A second round re-solves and refines most of the model (the refinement of a 1M-face
+  // chart takes about a minute here): above this many faces, one round only.
+  int second_round_max_faces = 300000;
   bool refine = true;             // length refinement after ABF
   abf::RefineOptions refine_options;
   texture::PackOptions pack;
