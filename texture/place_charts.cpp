@@ -1,5 +1,7 @@
 #include "texture/place_charts.h"
 
+#include <tbb/parallel_for.h>
+
 #include <Eigen/Geometry>
 
 #include <algorithm>
@@ -316,8 +318,12 @@ bool pack_at_scale(const std::vector<PlaceChart>& charts, const std::vector<int>
     long long best_score = std::numeric_limits<long long>::max();
     Footprint best_fp;
     const int step = fine[c] ? 1 : std::max(1, n / 4);
+    // The footprints do not depend on the atlas: traced in parallel, tried in order.
+    std::vector<Footprint> footprints((n + step - 1) / step);
+    tbb::parallel_for(0, static_cast<int>(footprints.size()),
+                      [&](int i) { footprints[i] = make_footprint(charts[c], scale, i * step, n, pad); });
     for (int o = 0; o < n; o += step) {
-      Footprint fp = make_footprint(charts[c], scale, o, n, pad);
+      Footprint& fp = footprints[o / step];
       const int hd = fp.h + 2 * pad;
       // Only a footprint whose top ends lower than the best so far can win.
       const int limit = best_o < 0 ? G : static_cast<int>(best_score / G) - hd;
