@@ -68,6 +68,17 @@ Quantized quantize(const Image& image, int channels, int bits, bool big_endian) 
   const float maxv = bits == 16 ? 65535.0f : 255.0f;
   const int bytes_per_value = bits / 8;
   q.bytes.resize(n * channels * bytes_per_value);
+  if (bits == 8 && channels == image.channels) {  // the common case, one value after another
+    const float* in = image.pixels.data();
+    unsigned char* out = q.bytes.data();
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n * channels, 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t k = r.begin(); k < r.end(); ++k) {
+        const float x = std::isfinite(in[k]) ? std::clamp(in[k], 0.0f, 1.0f) : 0.0f;
+        out[k] = static_cast<unsigned char>(x * 255.0f + 0.5f);
+      }
+    });
+    return q;
+  }
   tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 14), [&](const tbb::blocked_range<size_t>& range) {
     for (size_t i = range.begin(); i < range.end(); ++i) {
       for (int c = 0; c < channels; ++c) {
