@@ -11,7 +11,6 @@
 namespace abf {
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
 // A log scale beyond this is a failed cut already (area ratio e^40); clamping keeps the
 // energies finite so that such a seam set simply loses every comparison.
 constexpr double kMaxLogScale = 20.0;
@@ -22,11 +21,10 @@ void cotangent_weights_and_defects(const seams::TriMesh& mesh, const seams::Edge
                                    Eigen::VectorXd& defect, Eigen::VectorXd& area) {
   const int nf = mesh.num_faces();
   w = Eigen::VectorXd::Zero(topo.num_edges());
-  defect = Eigen::VectorXd::Constant(mesh.num_vertices(), 2 * kPi);
+  defect = seams::angle_defects(mesh);
   area = Eigen::VectorXd::Zero(nf);
   for (int f = 0; f < nf; ++f) {
     const Eigen::Vector3d p[3] = {mesh.V.row(mesh.F(f, 0)), mesh.V.row(mesh.F(f, 1)), mesh.V.row(mesh.F(f, 2))};
-    for (int k = 0; k < 3; ++k) defect(mesh.F(f, k)) -= seams::angle_at(p[k], p[(k + 1) % 3], p[(k + 2) % 3]);
     if (seams::is_degenerate_triangle(p[0], p[1], p[2])) continue;
     area(f) = seams::triangle_area(p[0], p[1], p[2]);
     for (int k = 0; k < 3; ++k) {

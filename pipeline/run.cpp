@@ -88,9 +88,7 @@ std::vector<bool> topology_seams(const PreparedSurface& prepared, seams::SeamOpt
   options.select.c0_threshold = options.select.c00_threshold = options.select.cr_threshold = 1e-9;
   options.select.select_saddles = false;
   options.extra_terminals.clear();
-  const Eigen::VectorXd angles = seams::corner_angles(prepared.surface);
-  Eigen::VectorXd defect = Eigen::VectorXd::Constant(prepared.surface.num_vertices(), 2 * M_PI);
-  for (int c = 0; c < angles.size(); ++c) defect(F(c / 3, c % 3)) -= angles(c);
+  const Eigen::VectorXd defect = seams::angle_defects(prepared.surface);
   const Eigen::VectorXi comp = seams::face_components(topo);
   const std::vector<seams::ComponentStats> stats = seams::component_stats(topo, F);
   std::vector<int> peak(stats.size(), -1);

@@ -17,6 +17,13 @@ double angle_at_2d(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eig
   return std::atan2(std::abs(u.x() * v.y() - u.y() * v.x()), u.dot(v));
 }
 
+Eigen::VectorXd angle_defects(const TriMesh& mesh) {
+  const Eigen::VectorXd angles = corner_angles(mesh);
+  Eigen::VectorXd defect = Eigen::VectorXd::Constant(mesh.num_vertices(), 2 * 3.14159265358979323846);
+  for (int c = 0; c < angles.size(); ++c) defect(mesh.F(c / 3, c % 3)) -= angles(c);
+  return defect;
+}
+
 Eigen::VectorXd corner_angles(const TriMesh& mesh) {
   Eigen::VectorXd angles(3 * mesh.num_faces());
   for (int f = 0; f < mesh.num_faces(); ++f)

@@ -13,6 +13,10 @@ double angle_at_2d(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eig
 // 3F corner angles in radians (corner convention of mesh.h).
 Eigen::VectorXd corner_angles(const TriMesh& mesh);
 
+// #V: 2 pi minus the sum of the corner angles at each vertex (the angle defect, the discrete
+// Gaussian curvature of interior vertices; 2 pi at unused vertices).
+Eigen::VectorXd angle_defects(const TriMesh& mesh);
+
 // #F face areas.
 Eigen::VectorXd face_areas(const TriMesh& mesh);
 double triangle_area(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c);
