@@ -7,6 +7,7 @@
 #include "abf/sparse_cholesky.h"
 #include "seams/disjoint_sets.h"
 #include "seams/geometry.h"
+#include "seams/shortest_paths.h"
 
 namespace abf {
 namespace {
@@ -14,6 +15,13 @@ namespace {
 // A log scale beyond this is a failed cut already (area ratio e^40); clamping keeps the
 // energies finite so that such a seam set simply loses every comparison.
 constexpr double kMaxLogScale = 20.0;
+
+// A row modification runs at memory speed along the elimination tree while a factorization
+// runs dense kernels, so a modification's flops count this many times a factorization's;
+// the first modification after a factorization also copies the factor into simplicial
+// form, at about this many factorization flops per factor entry.
+constexpr double kModificationCost = 1.5;
+constexpr double kConversionCost = 16.0;
 
 // Cotangent weights per edge (half the cotangents of the opposite angles) and angle defects
 // per vertex, skipping degenerate faces (their cotangents are unbounded).
@@ -43,12 +51,22 @@ struct DistortionPredictor::Impl {
   SymmetricSparse L;              // upper triangle over all vertices, one entry per edge
   std::vector<int> diag_pos, edge_pos;
   SparseCholesky cholesky;
+  seams::EdgeGraph ring;             // each vertex's edges and neighbours
+  std::vector<bool> factored_fixed;  // the Dirichlet vertices of the factorization as it stands
+  double shift = 0.0;
+  int full_factorizations = 0;
 
   Impl(const seams::TriMesh& m, const seams::EdgeTopology& t) : mesh(m), topo(t) {
     cotangent_weights_and_defects(mesh, topo, weight, defect, area);
     build_pattern();
+    ring = seams::edge_graph(mesh.num_vertices(), topo.EV, Eigen::VectorXd::Zero(topo.num_edges()));
     Eigen::MatrixXi edges = topo.EV;
     cholesky.analyze(L, fill_reducing_rank(mesh.num_vertices(), edges, mesh.V));
+    double total = 0.0;
+    for (int e = 0; e < topo.num_edges(); ++e) total += std::abs(weight(e));
+    // A chart without any fixed vertex is singular (a closed surface without seams); the
+    // small shift makes it solvable with huge scales, so the seam set that leaves one loses.
+    shift = 1e-9 * total / std::max(1, topo.num_edges());
   }
 
   void build_pattern() {
@@ -78,30 +96,58 @@ struct DistortionPredictor::Impl {
 
   // The Laplacian with Dirichlet rows: identity on fixed vertices, the cotangent Laplacian
   // elsewhere (its diagonal keeps the weights to fixed neighbours).
-  Eigen::VectorXd solve(const std::vector<bool>& fixed) {
-    const int nv = mesh.num_vertices();
+  void factorize(const std::vector<bool>& fixed) {
     std::fill(L.value.begin(), L.value.end(), 0.0);
-    double total = 0.0;
     for (int e = 0; e < topo.num_edges(); ++e) {
       const int a = topo.EV(e, 0), b = topo.EV(e, 1);
       L.value[diag_pos[a]] += weight(e);
       L.value[diag_pos[b]] += weight(e);
       if (!fixed[a] && !fixed[b]) L.value[edge_pos[e]] = -weight(e);
-      total += std::abs(weight(e));
     }
-    // A chart without any fixed vertex is singular (a closed surface without seams); the
-    // small shift makes it solvable with huge scales, so the seam set that leaves one loses.
-    const double shift = 1e-9 * total / std::max(1, topo.num_edges());
-    Eigen::VectorXd b = Eigen::VectorXd::Zero(nv);
-    for (int v = 0; v < nv; ++v) {
-      if (fixed[v]) {
-        L.value[diag_pos[v]] = 1.0;
-      } else {
-        L.value[diag_pos[v]] += shift;
-        b(v) = -defect(v);
-      }
-    }
+    for (int v = 0; v < mesh.num_vertices(); ++v) L.value[diag_pos[v]] = fixed[v] ? 1.0 : L.value[diag_pos[v]] + shift;
     cholesky.factorize(L);
+    factored_fixed = fixed;
+    ++full_factorizations;
+  }
+
+  // Column v of the matrix with v free: its diagonal and its free neighbours.
+  void free_vertex(int v) {
+    std::vector<int> rows = {v};
+    std::vector<double> values = {shift};
+    for (int k = ring.offsets(v); k < ring.offsets(v + 1); ++k) {
+      const int e = ring.edges(k), w = ring.neighbors(k);
+      values[0] += weight(e);
+      if (!factored_fixed[w]) rows.push_back(w), values.push_back(-weight(e));
+    }
+    cholesky.restore_row(v, rows, values);
+    factored_fixed[v] = false;
+  }
+
+  // Moves the factorization to the fixed set `fixed`: row modifications when the vertices
+  // that change cost less than a new factorization, else a new factorization.
+  void update(const std::vector<bool>& fixed) {
+    if (factored_fixed.empty()) return factorize(fixed);
+    std::vector<int> now_fixed, now_free;
+    double flops = cholesky.modified() ? 0.0 : kConversionCost * cholesky.factor_nonzeros();
+    const double budget = cholesky.factor_flops();
+    for (int v = 0; v < mesh.num_vertices() && flops <= budget; ++v) {
+      if (fixed[v] == factored_fixed[v]) continue;
+      (fixed[v] ? now_fixed : now_free).push_back(v);
+      flops += kModificationCost * cholesky.modification_flops(v);
+    }
+    if (flops > budget) return factorize(fixed);
+    for (int v : now_fixed) {
+      cholesky.set_identity_row(v);
+      factored_fixed[v] = true;
+    }
+    for (int v : now_free) free_vertex(v);
+  }
+
+  Eigen::VectorXd solve(const std::vector<bool>& fixed) {
+    update(fixed);
+    Eigen::VectorXd b = Eigen::VectorXd::Zero(mesh.num_vertices());
+    for (int v = 0; v < mesh.num_vertices(); ++v)
+      if (!fixed[v]) b(v) = -defect(v);
     return cholesky.solve(b);
   }
 };
@@ -110,6 +156,8 @@ DistortionPredictor::DistortionPredictor(const seams::TriMesh& mesh, const seams
     : impl_(std::make_unique<Impl>(mesh, topo)) {}
 
 DistortionPredictor::~DistortionPredictor() = default;
+
+int DistortionPredictor::factorizations() const { return impl_->full_factorizations; }
 
 DistortionPrediction DistortionPredictor::predict(const std::vector<bool>& is_seam_edge) {
   const Impl& m = *impl_;
@@ -144,14 +192,15 @@ DistortionPrediction DistortionPredictor::predict(const std::vector<bool>& is_se
   }
 
   // Each chart is scaled so that its flat area equals its 3D area, as abf::flatten does.
+  Eigen::VectorXd scale(nv);  // e^{2u} per vertex
+  for (int v = 0; v < nv; ++v) scale(v) = std::exp(2 * std::clamp(out.u(v), -kMaxLogScale, kMaxLogScale));
   Eigen::VectorXd grow(nf), shrink(nf);  // mean of e^{2u} and e^{-2u} over each face's corners
   std::vector<double> chart_area(out.charts, 0.0), chart_flat(out.charts, 0.0);
   for (int f = 0; f < nf; ++f) {
     grow(f) = shrink(f) = 0.0;
     for (int k = 0; k < 3; ++k) {
-      const double u = std::clamp(out.u(m.mesh.F(f, k)), -kMaxLogScale, kMaxLogScale);
-      grow(f) += std::exp(2 * u) / 3;
-      shrink(f) += std::exp(-2 * u) / 3;
+      grow(f) += scale(m.mesh.F(f, k)) / 3;
+      shrink(f) += 1.0 / (3 * scale(m.mesh.F(f, k)));
     }
     chart_area[out.face_chart(f)] += m.area(f);
     chart_flat[out.face_chart(f)] += m.area(f) * grow(f);

@@ -4,8 +4,9 @@
 // conformal flattening of Springborn et al. and BFF) solves one Poisson problem,
 // L u = -K, with L the cotangent Laplacian and K the angle defects. Cutting along a seam
 // only adds Dirichlet vertices, so every seam set of one surface shares one matrix
-// pattern, analyzed once; each prediction is a numeric factorization and a solve,
-// a fraction of one ABF++ Newton step. The pipeline's seam search (pipeline/bounded_seams.h)
+// pattern, analyzed once. A prediction moves the last factorization to its seams by row
+// modifications (a rank-2 update per vertex that changes) when few vertices change, else
+// factorizes anew; then one solve: a fraction of one ABF++ Newton step. The pipeline's seam search (pipeline/bounded_seams.h)
 // ranks and prunes seams with it and checks the real flattening only at the end.
 #include <Eigen/Core>
 #include <memory>
@@ -42,6 +43,8 @@ class DistortionPredictor {
   DistortionPrediction predict(const std::vector<bool>& is_seam_edge);
 
   int predictions() const { return predictions_; }
+  // Numeric factorizations among them; the others moved the last one by row modifications.
+  int factorizations() const;
 
  private:
   struct Impl;

@@ -246,9 +246,33 @@ void use_huge_pages_in_suitesparse() {
   });
 }
 
+// A CHOLMOD view of compressed-column int arrays (no copy; CHOLMOD does not write through
+// it): stype 1 for a symmetric matrix's upper triangle, 0 for a general one; no values
+// (x null) for a pattern.
+cholmod_sparse csc_view(size_t nrow, size_t ncol, size_t nonzeros, const int* p, const int* i, const double* x,
+                        int stype, int xtype) {
+  cholmod_sparse s{};
+  s.nrow = nrow;
+  s.ncol = ncol;
+  s.nzmax = nonzeros;
+  s.p = const_cast<int*>(p);
+  s.i = const_cast<int*>(i);
+  s.x = const_cast<double*>(x);
+  s.stype = stype;
+  s.itype = CHOLMOD_INT;
+  s.xtype = x ? xtype : CHOLMOD_PATTERN;
+  s.dtype = CHOLMOD_DOUBLE;
+  s.sorted = 1;
+  s.packed = 1;
+  return s;
+}
+
 struct SparseCholesky::Impl {
   cholmod_common common;
   cholmod_factor* factor = nullptr;
+  cholmod_factor* modified = nullptr;  // simplicial LDL^T copy of factor, once rows changed
+  std::vector<int> position;           // A's index -> the factor's (permuted) index
+  std::vector<double> path_entries;    // per permuted column: entries of L on its etree path
   int n = 0;
   int nnz = 0;
   bool factorized = false;
@@ -278,6 +302,7 @@ struct SparseCholesky::Impl {
     common.zrelax[2] = 0.1;
   }
   ~Impl() {
+    drop_modified();
     if (factor) cholmod_free_factor(&factor, &common);
     cholmod_finish(&common);
   }
@@ -292,17 +317,8 @@ struct SparseCholesky::Impl {
                                const Eigen::MatrixXd& positions) {
     constexpr int kLargeGraph = 200000;
     constexpr double kGeometricGain = 0.9;
-    cholmod_sparse g{};
-    g.nrow = g.ncol = static_cast<size_t>(nodes);
-    g.nzmax = rows.size();
-    g.p = col_start.data();
-    g.i = rows.data();
-    g.stype = 1;
-    g.itype = CHOLMOD_INT;
-    g.xtype = CHOLMOD_PATTERN;
-    g.dtype = CHOLMOD_DOUBLE;
-    g.sorted = 1;
-    g.packed = 1;
+    cholmod_sparse g = csc_view(static_cast<size_t>(nodes), static_cast<size_t>(nodes), rows.size(), col_start.data(),
+                                rows.data(), nullptr, 1, CHOLMOD_PATTERN);
     // The symbolic analysis of one ordering: its (postordered) permutation and fill.
     auto analyze_with = [&](int ordering, int* given) {
       common.nmethods = 1;
@@ -356,19 +372,56 @@ struct SparseCholesky::Impl {
 
   // A CHOLMOD view of A's arrays (no copy). CHOLMOD does not write through it.
   cholmod_sparse view(const SymmetricSparse& A) {
-    cholmod_sparse s{};
-    s.nrow = s.ncol = static_cast<size_t>(A.n);
-    s.nzmax = A.row.size();
-    s.p = const_cast<int*>(A.col_start.data());
-    s.i = const_cast<int*>(A.row.data());
-    s.x = const_cast<double*>(A.value.data());
-    s.stype = 1;  // upper triangle stored
-    s.itype = CHOLMOD_INT;
-    s.xtype = A.is_complex ? CHOLMOD_COMPLEX : CHOLMOD_REAL;
-    s.dtype = CHOLMOD_DOUBLE;
-    s.sorted = 1;
-    s.packed = 1;
-    return s;
+    return csc_view(static_cast<size_t>(A.n), static_cast<size_t>(A.n), A.row.size(), A.col_start.data(), A.row.data(),
+                    A.value.data(), 1, A.is_complex ? CHOLMOD_COMPLEX : CHOLMOD_REAL);
+  }
+
+  void drop_modified() {
+    if (modified) cholmod_free_factor(&modified, &common);
+  }
+
+  // The etree path costs of the factor's pattern (fixed by analyze()): a rank-1 update
+  // starting at column k touches every column on the path from k to its root.
+  void compute_path_entries() {
+    const int* perm = static_cast<const int*>(factor->Perm);
+    position.assign(n, 0);
+    for (int k = 0; k < n; ++k) position[perm[k]] = k;
+    std::vector<int> parent(n, -1), count(n, 1);
+    if (factor->is_super) {
+      const int* super = static_cast<const int*>(factor->super);
+      const int* pi = static_cast<const int*>(factor->pi);
+      const int* rows = static_cast<const int*>(factor->s);
+      for (size_t s = 0; s < factor->nsuper; ++s) {
+        const int first = super[s], last = super[s + 1], nrows = pi[s + 1] - pi[s];
+        for (int j = first; j < last; ++j) {
+          count[j] = nrows - (j - first);
+          parent[j] = j + 1 < last ? j + 1 : (nrows > last - first ? rows[pi[s] + (last - first)] : -1);
+        }
+      }
+    } else {
+      const int* p = static_cast<const int*>(factor->p);
+      const int* rows = static_cast<const int*>(factor->i);
+      const int* nz = static_cast<const int*>(factor->nz);
+      for (int j = 0; j < n; ++j) {
+        count[j] = nz[j];
+        for (int q = p[j]; q < p[j] + nz[j]; ++q)
+          if (rows[q] > j && (parent[j] < 0 || rows[q] < parent[j])) parent[j] = rows[q];
+      }
+    }
+    path_entries.assign(n, 0.0);
+    for (int j = n - 1; j >= 0; --j) path_entries[j] = count[j] + (parent[j] >= 0 ? path_entries[parent[j]] : 0.0);
+  }
+
+  // The factor rows are modified on: a simplicial LDL^T copy, made on first use.
+  cholmod_factor* modifiable(const char* what) {
+    if (!factorized || empty) throw std::logic_error(std::string("abf::SparseCholesky::") + what + ": no factorization");
+    if (complex) throw std::invalid_argument(std::string("abf::SparseCholesky::") + what + ": real systems only");
+    if (modified) return modified;
+    modified = cholmod_copy_factor(factor, &common);
+    if (!modified) check(what);
+    cholmod_change_factor(CHOLMOD_REAL, 0, 0, 0, 1, modified, &common);
+    check(what);
+    return modified;
   }
 
   void check(const char* what) const {
@@ -398,6 +451,8 @@ double SparseCholesky::factor_flops() const { return impl_->empty ? 0.0 : impl_-
 
 void SparseCholesky::analyze(const SymmetricSparse& A, const std::vector<int>& node_rank) {
   Impl& m = *impl_;
+  m.drop_modified();
+  m.path_entries.clear();
   if (m.factor) cholmod_free_factor(&m.factor, &m.common);
   m.factorized = false;
   m.empty = false;
@@ -469,6 +524,7 @@ void SparseCholesky::factorize(const SymmetricSparse& A) {
   if (A.n != m.n || A.nonzeros() != m.nnz || A.is_complex != m.complex)
     throw std::invalid_argument("abf::SparseCholesky::factorize: pattern differs from analyze()");
   m.factorized = false;
+  m.drop_modified();
   cholmod_sparse s = m.view(A);
   cholmod_factorize(&s, m.factor, &m.common);
   if (m.common.status == CHOLMOD_NOT_POSDEF)
@@ -493,7 +549,7 @@ Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) const {
   rhs.x = const_cast<double*>(b.data());
   rhs.xtype = m.complex ? CHOLMOD_COMPLEX : CHOLMOD_REAL;
   rhs.dtype = CHOLMOD_DOUBLE;
-  cholmod_dense* sol = cholmod_solve(CHOLMOD_A, m.factor, &rhs, &m.common);
+  cholmod_dense* sol = cholmod_solve(CHOLMOD_A, m.modified ? m.modified : m.factor, &rhs, &m.common);
   if (!sol) {
     m.check("solve");
     throw seams::SolverFailure("abf::SparseCholesky::solve: CHOLMOD returned no solution");
@@ -504,6 +560,44 @@ Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) const {
   m.check("solve");
   if (!x.allFinite()) throw seams::SolverFailure("abf::SparseCholesky::solve: non-finite solution");
   return x;
+}
+
+double SparseCholesky::modification_flops(int i) {
+  Impl& m = *impl_;
+  if (!m.factorized || m.empty || i < 0 || i >= m.n) return 0.0;
+  if (m.path_entries.empty()) m.compute_path_entries();
+  // A row change is a rank-2 update: two sweeps along the path, a multiply-add per entry.
+  return 4.0 * m.path_entries[m.position[i]];
+}
+
+bool SparseCholesky::modified() const { return impl_->modified != nullptr; }
+
+void SparseCholesky::set_identity_row(int i) {
+  Impl& m = *impl_;
+  if (i < 0 || i >= m.n) throw std::invalid_argument("abf::SparseCholesky::set_identity_row: row out of range");
+  cholmod_factor* L = m.modifiable("set_identity_row");
+  if (m.position.empty()) m.compute_path_entries();
+  cholmod_rowdel(static_cast<size_t>(m.position[i]), nullptr, L, &m.common);
+  m.check("set_identity_row");
+}
+
+void SparseCholesky::restore_row(int i, const std::vector<int>& rows, const std::vector<double>& values) {
+  Impl& m = *impl_;
+  if (i < 0 || i >= m.n || rows.size() != values.size())
+    throw std::invalid_argument("abf::SparseCholesky::restore_row: row out of range or sizes differ");
+  cholmod_factor* L = m.modifiable("restore_row");
+  if (m.position.empty()) m.compute_path_entries();
+  std::vector<std::pair<int, double>> column;
+  column.reserve(rows.size());
+  for (size_t t = 0; t < rows.size(); ++t) column.push_back({m.position.at(rows[t]), values[t]});
+  std::sort(column.begin(), column.end());
+  std::vector<int> start = {0, static_cast<int>(column.size())}, index(column.size());
+  std::vector<double> x(column.size());
+  for (size_t t = 0; t < column.size(); ++t) index[t] = column[t].first, x[t] = column[t].second;
+  cholmod_sparse R = csc_view(static_cast<size_t>(m.n), 1, column.size(), start.data(), index.data(), x.data(), 0,
+                               CHOLMOD_REAL);
+  cholmod_rowadd(static_cast<size_t>(m.position[i]), &R, L, &m.common);
+  m.check("restore_row");
 }
 
 }  // namespace abf

@@ -137,6 +137,24 @@ class SparseCholesky {
   // if nothing is factorized or the result is not finite.
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
 
+  // Row modifications of the last factorization (CHOLMOD's Modify module), for real
+  // systems: row and column i of A become the identity's, or take new values back. Each is
+  // a rank-2 update along the elimination tree, far cheaper than a new factorization when
+  // few rows change (a Dirichlet vertex added to or removed from a Poisson problem). The
+  // first one after factorize() works on a simplicial LDL^T copy of the factor, which
+  // solve() then uses until the next factorize(). Indices are A's own (not permuted).
+  // Estimated floating-point operations of modifying row i, comparable to factor_flops()
+  // (0 until a factorization exists).
+  double modification_flops(int i);
+  // Whether rows were modified since the last factorize() (solve() uses the modified copy).
+  bool modified() const;
+  // Row and column i become those of the identity (A(i,i) = 1, the rest of both 0).
+  void set_identity_row(int i);
+  // Row and column i, now the identity's, take the values of column i of the new A: rows
+  // and values list its nonzeros (the diagonal included; rows whose own row is the
+  // identity's must not appear).
+  void restore_row(int i, const std::vector<int>& rows, const std::vector<double>& values);
+
   bool analyzed() const;
   // Nonzeros of the factor L (symbolic count after analyze()), for memory estimates.
   double factor_nonzeros() const;

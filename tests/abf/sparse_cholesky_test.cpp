@@ -97,6 +97,67 @@ TEST(SparseCholesky, SolvesLikeADenseFactorizationAndRefactorizes) {
   EXPECT_DOUBLE_EQ(cholesky.factor_flops(), 152.0);
 }
 
+// A grid Laplacian plus identity, as SymmetricSparse (upper triangle), with its dense form.
+abf::SymmetricSparse grid_matrix(int side, Eigen::MatrixXd& D) {
+  const int n = side * side;
+  D = Eigen::MatrixXd::Zero(n, n);
+  for (int y = 0; y < side; ++y)
+    for (int x = 0; x < side; ++x) {
+      const int i = y * side + x;
+      D(i, i) += 1.0 + 0.01 * i;
+      for (int j : {x + 1 < side ? i + 1 : -1, y + 1 < side ? i + side : -1}) {
+        if (j < 0) continue;
+        const double w = 1.0 + 0.1 * ((i + j) % 7);
+        D(i, i) += w, D(j, j) += w, D(i, j) -= w, D(j, i) -= w;
+      }
+    }
+  abf::SymmetricSparse A;
+  A.n = n;
+  A.col_start.assign(n + 1, 0);
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i <= j; ++i)
+      if (D(i, j) != 0.0) A.row.push_back(i), A.value.push_back(D(i, j));
+    A.col_start[j + 1] = A.nonzeros();
+  }
+  return A;
+}
+
+TEST(SparseCholesky, RowModificationsSolveLikeTheModifiedMatrix) {
+  Eigen::MatrixXd D;
+  abf::SymmetricSparse A = grid_matrix(9, D);
+  abf::SparseCholesky cholesky;
+  cholesky.analyze(A);
+  cholesky.factorize(A);
+  EXPECT_FALSE(cholesky.modified());
+  EXPECT_GT(cholesky.modification_flops(40), 0.0);
+  EXPECT_LT(cholesky.modification_flops(40), cholesky.factor_flops());
+  // Rows 40, 41 and 3 become the identity's; then 41 comes back with its old column.
+  Eigen::MatrixXd M = D;
+  for (int i : {40, 41, 3}) {
+    cholesky.set_identity_row(i);
+    M.row(i).setZero();
+    M.col(i).setZero();
+    M(i, i) = 1.0;
+  }
+  EXPECT_TRUE(cholesky.modified());
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(81, -2.0, 3.0);
+  Eigen::VectorXd expected = M.llt().solve(b);
+  EXPECT_LT((cholesky.solve(b) - expected).norm(), 1e-10 * expected.norm());
+  std::vector<int> rows;
+  std::vector<double> values;
+  for (int r = 0; r < 81; ++r)
+    if (D(r, 41) != 0.0 && r != 40 && r != 3) rows.push_back(r), values.push_back(D(r, 41));
+  cholesky.restore_row(41, rows, values);
+  for (int r : rows) M(r, 41) = M(41, r) = D(r, 41);
+  expected = M.llt().solve(b);
+  EXPECT_LT((cholesky.solve(b) - expected).norm(), 1e-10 * expected.norm());
+  // A new factorization drops the modifications.
+  cholesky.factorize(A);
+  EXPECT_FALSE(cholesky.modified());
+  expected = D.llt().solve(b);
+  EXPECT_LT((cholesky.solve(b) - expected).norm(), 1e-10 * expected.norm());
+}
+
 TEST(SparseCholesky, IndefiniteMatrixThrowsSolverFailure) {
   const Eigen::MatrixXi E = edges();
   abf::BlockPattern pattern = abf::block_pattern(4, E);

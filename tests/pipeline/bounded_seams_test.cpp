@@ -66,6 +66,49 @@ TEST(DistortionPredictor, SphereCutShortIsFarFromIsometric) {
   EXPECT_GT(count(grown.is_seam_edge), count(cut.seams.is_seam_edge));
 }
 
+TEST(DistortionPredictor, RowUpdatesPredictLikeAFreshFactorization) {
+  // One predictor walks through seam sets that differ by a few edges (row modifications)
+  // and by many (new factorizations); each prediction must equal a fresh predictor's.
+  const PreparedSurface prepared = prepare_surface(model_of(seams::make_icosphere(3)));
+  const CutSurface cut = cut_surface(prepared);
+  abf::DistortionPredictor walker(prepared.surface, prepared.topology);
+  std::vector<bool> seam = cut.seams.is_seam_edge;
+  const int ne = prepared.topology.num_edges();
+  std::vector<std::vector<bool>> sets = {seam};
+  for (int step = 0; step < 6; ++step) {
+    // Grow by one edge touching the cut, or by many (every 7th edge), or shrink back.
+    if (step == 3) {
+      for (int e = 0; e < ne; e += 7) seam[e] = true;
+    } else if (step == 5) {
+      seam = sets[1];
+    } else {
+      for (int e = 0; e < ne; ++e) {
+        const int a = prepared.topology.EV(e, 0), b = prepared.topology.EV(e, 1);
+        bool touches = false;
+        for (int f = 0; f < ne && !touches; ++f)
+          touches = seam[f] && (prepared.topology.EV(f, 0) == a || prepared.topology.EV(f, 1) == a ||
+                                prepared.topology.EV(f, 0) == b || prepared.topology.EV(f, 1) == b);
+        if (!seam[e] && touches) {
+          seam[e] = true;
+          break;
+        }
+      }
+    }
+    sets.push_back(seam);
+  }
+  for (const std::vector<bool>& s : sets) {
+    const abf::DistortionPrediction walked = walker.predict(s);
+    abf::DistortionPredictor fresh(prepared.surface, prepared.topology);
+    const abf::DistortionPrediction p = fresh.predict(s);
+    EXPECT_LT((walked.u - p.u).cwiseAbs().maxCoeff(), 1e-9 * (1 + p.u.cwiseAbs().maxCoeff()));
+    EXPECT_NEAR(walked.energy, p.energy, 1e-9 * p.energy);
+    EXPECT_EQ(walked.charts, p.charts);
+  }
+  EXPECT_EQ(walker.predictions(), static_cast<int>(sets.size()));
+  EXPECT_LT(walker.factorizations(), walker.predictions());  // the small steps were modifications
+  EXPECT_GE(walker.factorizations(), 2);                     // the large one was not
+}
+
 TEST(BoundedSeams, DevelopableSurfacesNeedNoSeamBeyondTopology) {
   RunOptions o = quick_options();
   o.pack.max_splits = 0;  // the unrolled tube is long: the atlas would cut it for utilization
