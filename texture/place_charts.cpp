@@ -88,6 +88,67 @@ Rows rows_of(const std::vector<RowSpan>& items, int h) {
   return rows;
 }
 
+// Appends to out the union of two rows (each sorted, disjoint, not touching), merging
+// spans that overlap or touch: one linear pass.
+void merge_rows(Rows::View x, Rows::View y, std::vector<Span>& out) {
+  const size_t row_start = out.size();
+  auto push = [&](Span s) {
+    if (out.size() > row_start && s.a <= out.back().b + 1) {
+      out.back().b = std::max(out.back().b, s.b);
+    } else {
+      out.push_back(s);
+    }
+  };
+  const Span *i = x.begin(), *j = y.begin();
+  while (i != x.end() || j != y.end()) {
+    if (j == y.end() || (i != x.end() && i->a <= j->a)) {
+      push(*i++);
+    } else {
+      push(*j++);
+    }
+  }
+}
+
+// Rows out of rows row(0..h), each built by merge(j, spans).
+template <typename Merge>
+Rows build_rows(int h, Merge merge) {
+  Rows rows;
+  rows.start.assign(h + 1, 0);
+  for (int j = 0; j < h; ++j) {
+    merge(j, rows.spans);
+    rows.start[j + 1] = static_cast<int>(rows.spans.size());
+  }
+  return rows;
+}
+
+// Chebyshev dilation by d = 2 pad of raw rows (h rows): dilated cell (i, j) covers raw cells
+// i-d..i, j-d..j (h + d rows). Rows widen by d, then unions over windows of d + 1 rows are
+// built by doubling (windows of 1, 2, 4, ... rows), so each row costs a few linear merges.
+Rows dilate_rows(const Rows& raw, int h, int d) {
+  const Rows::View none{nullptr, nullptr};
+  const int hd = h + d;
+  // Window of 1: raw row j (j < h) widened; empty beyond.
+  Rows window = build_rows(hd, [&](int j, std::vector<Span>& out) {
+    if (j >= h) return;
+    std::vector<Span> widened;
+    for (const Span& sp : raw.row(j)) widened.push_back({sp.a, sp.b + d});
+    merge_rows({widened.data(), widened.data() + widened.size()}, none, out);
+  });
+  int size = 1;
+  auto row_or_none = [&](const Rows& r, int j) { return j >= 0 ? r.row(j) : none; };
+  while (2 * size <= d + 1) {
+    window = build_rows(hd, [&](int j, std::vector<Span>& out) {
+      merge_rows(window.row(j), row_or_none(window, j - size), out);
+    });
+    size *= 2;
+  }
+  if (size == d + 1) return window;
+  // Two overlapping windows of `size` rows cover the d + 1 rows ending at j.
+  return build_rows(hd, [&](int j, std::vector<Span>& out) {
+    merge_rows(window.row(j), row_or_none(window, j - (d + 1 - size)), out);
+  });
+}
+
 // A chart at one scale and one orientation.
 struct Footprint {
   int w = 0, h = 0;         // raw footprint size (cells)
@@ -133,6 +194,25 @@ void cover_triangle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Ei
   }
 }
 
+struct RowCrossing {
+  int row;
+  double x;
+};
+
+// Sorts by (row, x): a counting sort over the h rows, then each row's few crossings.
+void sort_by_row(std::vector<RowCrossing>& crossings, int h) {
+  std::vector<int> start(h + 1, 0);
+  for (const RowCrossing& c : crossings) ++start[c.row + 1];
+  for (int j = 0; j < h; ++j) start[j + 1] += start[j];
+  std::vector<RowCrossing> sorted(crossings.size());
+  std::vector<int> fill(start.begin(), start.end() - 1);
+  for (const RowCrossing& c : crossings) sorted[fill[c.row]++] = c;
+  for (int j = 0; j < h; ++j)
+    std::sort(sorted.begin() + start[j], sorted.begin() + start[j + 1],
+              [](const RowCrossing& p, const RowCrossing& q) { return p.x < q.x; });
+  crossings = std::move(sorted);
+}
+
 // Footprints are kept as spans, never as dense cell arrays: a large chart at a large scale
 // costs its triangle-row crossings, not its box area.
 Footprint make_footprint(const PlaceChart& chart, double scale, int o, int orientations, int pad) {
@@ -159,7 +239,7 @@ Footprint make_footprint(const PlaceChart& chart, double scale, int o, int orien
     // A region without overlaps covers the cells its boundary touches and the cells whose
     // centre is inside: a cell it meets without touching the boundary lies wholly inside.
     // Inside is decided on each row's centre line by the even-odd rule.
-    std::vector<std::pair<int, double>> crossings;  // (row, x)
+    std::vector<RowCrossing> crossings;
     for (int e = 0; e < chart.boundary.rows(); ++e) {
       const Eigen::Vector2d& a = pts[chart.boundary(e, 0)];
       const Eigen::Vector2d& b = pts[chart.boundary(e, 1)];
@@ -171,27 +251,20 @@ Footprint make_footprint(const PlaceChart& chart, double scale, int o, int orien
       const int j1 = std::min(fp.h - 1, static_cast<int>(std::ceil(y1 - 0.5)) - 1);
       for (int j = j0; j <= j1; ++j) {
         const double yc = j + 0.5;
-        crossings.emplace_back(j, a.x() + (yc - a.y()) * (b.x() - a.x()) / (b.y() - a.y()));
+        crossings.push_back({j, a.x() + (yc - a.y()) * (b.x() - a.x()) / (b.y() - a.y())});
       }
     }
-    std::sort(crossings.begin(), crossings.end());
+    sort_by_row(crossings, fp.h);
     for (size_t i = 0; i + 1 < crossings.size(); i += 2) {
-      assert(crossings[i].first == crossings[i + 1].first && "a closed boundary crosses each row evenly");
-      const int i0 = std::clamp(static_cast<int>(std::floor(crossings[i].second)), 0, fp.w - 1);
-      const int i1 = std::clamp(static_cast<int>(std::floor(crossings[i + 1].second)), 0, fp.w - 1);
-      items.push_back({crossings[i].first, i0, i1});
+      assert(crossings[i].row == crossings[i + 1].row && "a closed boundary crosses each row evenly");
+      const int i0 = std::clamp(static_cast<int>(std::floor(crossings[i].x)), 0, fp.w - 1);
+      const int i1 = std::clamp(static_cast<int>(std::floor(crossings[i + 1].x)), 0, fp.w - 1);
+      items.push_back({crossings[i].row, i0, i1});
     }
   }
   fp.raw = rows_of(items, fp.h);
-  // Chebyshev dilation by pad: dilated cell (i, j) covers raw cells i-2p..i, j-2p..j.
+  fp.dilated = dilate_rows(fp.raw, fp.h, 2 * pad);
   const int hd = fp.h + 2 * pad;
-  items.clear();
-  for (int src = 0; src < fp.h; ++src) {
-    for (const Span& sp : fp.raw.row(src)) {
-      for (int j = src; j <= src + 2 * pad; ++j) items.push_back({j, sp.a, sp.b + 2 * pad});
-    }
-  }
-  fp.dilated = rows_of(items, hd);
   fp.widest.assign(hd, 0);
   for (int j = 0; j < hd; ++j) {
     for (const Span& sp : fp.dilated.row(j)) fp.widest[j] = std::max(fp.widest[j], sp.b - sp.a + 1);
