@@ -34,6 +34,7 @@ foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
   endif()
 endforeach()
 find_package(PNG REQUIRED)
+find_package(ZLIB REQUIRED)
 find_package(TinyGLTF REQUIRED)
 find_package(tinyobjloader REQUIRED)
 find_package(draco REQUIRED)
@@ -63,7 +64,7 @@ target_include_directories(texflat_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(texflat_oiio PRIVATE OpenImageIO::OpenImageIO)
 include(GNUInstallDirs)
 set(TEXFLAT_OIIO_MODULE_INSTALLED "${CMAKE_INSTALL_FULL_LIBDIR}/texflat/$<TARGET_FILE_NAME:texflat_oiio>")
-texflat_module(texture PUBLIC abf PRIVATE PNG::PNG ${CMAKE_DL_LIBS} TinyGLTF::TinyGLTF
+texflat_module(texture PUBLIC abf PRIVATE PNG::PNG ZLIB::ZLIB ${CMAKE_DL_LIBS} TinyGLTF::TinyGLTF
                tinyobjloader::tinyobjloader draco::draco nlohmann_json::nlohmann_json TBB::tbb)
 target_compile_definitions(texture PRIVATE TEXFLAT_OIIO_MODULE_BUILD="$<TARGET_FILE:texflat_oiio>"
                            TEXFLAT_OIIO_MODULE_INSTALLED="${TEXFLAT_OIIO_MODULE_INSTALLED}")

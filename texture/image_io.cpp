@@ -2,6 +2,7 @@
 
 #include <dlfcn.h>
 #include <png.h>
+#include <zlib.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
@@ -125,14 +126,66 @@ void png_append(png_structp png, png_bytep data, png_size_t length) {
 
 void png_no_flush(png_structp) {}
 
+// The PNG image data (the IDAT chunks' zlib stream) of rows of row_bytes bytes, each row
+// filtered with "up" (as small as libpng's adaptive choice on atlases, and faster). Fixed
+// blocks of rows are deflated in parallel, each ending on a byte boundary (a sync flush), so
+// their raw streams join into one stream; blocks do not depend on the thread count, so
+// equal images give equal bytes on every machine.
+std::vector<std::uint8_t> png_image_data(const std::uint8_t* pixels, size_t row_bytes, int height) {
+  constexpr int kBlockRows = 128;
+  const int blocks = std::max(1, (height + kBlockRows - 1) / kBlockRows);
+  std::vector<std::vector<std::uint8_t>> compressed(blocks);
+  std::vector<uLong> checksum(blocks);
+  std::vector<size_t> length(blocks);
+  bool failed = false;
+  tbb::parallel_for(0, blocks, [&](int b) {
+    const int y0 = b * kBlockRows, y1 = std::min(height, y0 + kBlockRows);
+    std::vector<std::uint8_t> filtered(static_cast<size_t>(y1 - y0) * (row_bytes + 1));
+    for (int y = y0; y < y1; ++y) {
+      std::uint8_t* out = filtered.data() + static_cast<size_t>(y - y0) * (row_bytes + 1);
+      const std::uint8_t* row = pixels + static_cast<size_t>(y) * row_bytes;
+      out[0] = 2;  // "up"
+      if (y == 0) {
+        std::memcpy(out + 1, row, row_bytes);
+      } else {
+        for (size_t i = 0; i < row_bytes; ++i) out[1 + i] = static_cast<std::uint8_t>(row[i] - row[i - row_bytes]);
+      }
+    }
+    checksum[b] = adler32(adler32(0L, Z_NULL, 0), filtered.data(), static_cast<uInt>(filtered.size()));
+    length[b] = filtered.size();
+    z_stream z{};
+    if (deflateInit2(&z, Z_DEFAULT_COMPRESSION, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) {
+      failed = true;
+      return;
+    }
+    compressed[b].resize(deflateBound(&z, filtered.size()) + 16);
+    z.next_in = filtered.data();
+    z.avail_in = static_cast<uInt>(filtered.size());
+    z.next_out = compressed[b].data();
+    z.avail_out = static_cast<uInt>(compressed[b].size());
+    const int status = deflate(&z, b + 1 == blocks ? Z_FINISH : Z_SYNC_FLUSH);
+    if ((b + 1 == blocks ? status != Z_STREAM_END : status != Z_OK) || z.avail_in != 0) failed = true;
+    compressed[b].resize(compressed[b].size() - z.avail_out);
+    deflateEnd(&z);
+  });
+  if (failed) throw seams::IoError("encode_image: zlib could not compress the image");
+  std::vector<std::uint8_t> out = {0x78, 0x9c};  // zlib header: deflate, 32K window, default level
+  uLong adler = checksum[0];
+  for (int b = 0; b < blocks; ++b) {
+    out.insert(out.end(), compressed[b].begin(), compressed[b].end());
+    if (b > 0) adler = adler32_combine(adler, checksum[b], static_cast<z_off_t>(length[b]));
+  }
+  for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<std::uint8_t>(adler >> shift));
+  return out;
+}
+
 // PNG bytes of the image; the colour space is tagged sRGB (sRGB, gAMA and cHRM chunks) or
-// linear (gAMA 1.0). No time or text chunk: equal images give equal bytes.
+// linear (gAMA 1.0). No time or text chunk: equal images give equal bytes. libpng writes
+// the header chunks and the chunk framing; the image data come from png_image_data.
 std::vector<std::uint8_t> encode_png(const Image& image, int bits, bool srgb) {
   const Quantized q = quantize(image, image.channels, bits, /*big_endian=*/true);
   const size_t row_bytes = static_cast<size_t>(image.width) * q.channels * (bits / 8);
-  std::vector<png_bytep> rows(image.height);
-  for (int y = 0; y < image.height; ++y)
-    rows[y] = const_cast<png_bytep>(q.bytes.data() + static_cast<size_t>(y) * row_bytes);
+  const std::vector<std::uint8_t> data = png_image_data(q.bytes.data(), row_bytes, image.height);
   std::vector<std::uint8_t> out;
   PngError error;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &error, png_error_to, png_ignore_warning);
@@ -151,10 +204,12 @@ std::vector<std::uint8_t> encode_png(const Image& image, int bits, bool srgb) {
     png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
   else
     png_set_gAMA_fixed(png, info, PNG_FP_1);
-  // The "up" filter alone: as small as libpng's adaptive choice on atlases, and faster.
-  png_set_filter(png, PNG_FILTER_TYPE_BASE, PNG_FILTER_UP);
-  png_set_rows(png, info, rows.data());
-  png_write_png(png, info, PNG_TRANSFORM_IDENTITY, nullptr);
+  png_write_info(png, info);
+  static const png_byte idat[5] = "IDAT", iend[5] = "IEND";
+  constexpr size_t kChunk = 1 << 20;
+  for (size_t at = 0; at < data.size(); at += kChunk)
+    png_write_chunk(png, idat, data.data() + at, std::min(kChunk, data.size() - at));
+  png_write_chunk(png, iend, nullptr, 0);
   png_destroy_write_struct(&png, &info);
   return out;
 }

@@ -63,6 +63,25 @@ TEST(ImageIo, Png16RoundTripIsExact) {
   EXPECT_LT(worst, 0.5 / 65535.0);
 }
 
+TEST(ImageIo, PngOfManyRowBlocksRoundTripsAndIsDeterministic) {
+  // Taller than several of the encoder's parallel row blocks, with a partial last block.
+  const auto dir = scratch_dir();
+  for (int bits : {8, 16}) {
+    const texture::Image img = random_image(45, 301, 3, bits == 8 ? 255 : 65535, 11);
+    texture::WriteImageOptions opt;
+    opt.bits = bits;
+    const std::vector<std::uint8_t> a = texture::encode_image(img, opt);
+    EXPECT_EQ(a, texture::encode_image(img, opt));
+    const auto path = dir / ("blocks" + std::to_string(bits) + ".png");
+    texture::write_image(path.string(), img, opt);
+    const texture::Image back = texture::read_image(path.string());
+    ASSERT_EQ(back.height, 301);
+    double worst = 0.0;
+    for (size_t i = 0; i < img.pixels.size(); ++i) worst = std::max(worst, double(std::abs(back.pixels[i] - img.pixels[i])));
+    EXPECT_LT(worst, 0.5 / (bits == 8 ? 255.0 : 65535.0));
+  }
+}
+
 TEST(ImageIo, QuantizationRoundsAndClamps) {
   texture::Image img(4, 1, 1);
   img.pixels = {-0.5f, 0.5f / 255.0f + 1e-4f, 2.0f, 100.4f / 255.0f};
