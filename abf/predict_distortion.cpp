@@ -137,7 +137,8 @@ struct DistortionPredictor::Impl {
     }
     if (flops > budget) return factorize(fixed);
     for (int v : now_fixed) {
-      cholesky.set_identity_row(v);
+      std::vector<int> pattern(ring.neighbors.data() + ring.offsets(v), ring.neighbors.data() + ring.offsets(v + 1));
+      cholesky.set_identity_row(v, pattern);
       factored_fixed[v] = true;
     }
     for (int v : now_free) free_vertex(v);

@@ -273,6 +273,9 @@ struct SparseCholesky::Impl {
   cholmod_factor* modified = nullptr;  // simplicial LDL^T copy of factor, once rows changed
   std::vector<int> position;           // A's index -> the factor's (permuted) index
   std::vector<double> path_entries;    // per permuted column: entries of L on its etree path
+  std::vector<int> etree_parent;       // per permuted column: its elimination-tree parent, -1 at roots
+  std::vector<int> row_mark;           // per permuted column: the last row_pattern call that took it
+  int row_calls = 0;
   int n = 0;
   int nnz = 0;
   bool factorized = false;
@@ -410,6 +413,23 @@ struct SparseCholesky::Impl {
     }
     path_entries.assign(n, 0.0);
     for (int j = n - 1; j >= 0; --j) path_entries[j] = count[j] + (parent[j] >= 0 ? path_entries[parent[j]] : 0.0);
+    etree_parent = std::move(parent);
+    row_mark.assign(n, -1);
+  }
+
+  // The columns j < k of row k of L, from the (unpermuted) pattern of A's row: the union of
+  // the etree paths from each such entry up to k (the row subtree).
+  std::vector<int> row_pattern(int k, const std::vector<int>& a_row) {
+    std::vector<int> out;
+    const int call = ++row_calls;
+    for (int w : a_row) {
+      for (int j = position.at(w); j >= 0 && j < k && row_mark[j] != call; j = etree_parent[j]) {
+        row_mark[j] = call;
+        out.push_back(j);
+      }
+    }
+    std::sort(out.begin(), out.end());
+    return out;
   }
 
   // The factor rows are modified on: a simplicial LDL^T copy, made on first use.
@@ -572,12 +592,18 @@ double SparseCholesky::modification_flops(int i) {
 
 bool SparseCholesky::modified() const { return impl_->modified != nullptr; }
 
-void SparseCholesky::set_identity_row(int i) {
+void SparseCholesky::set_identity_row(int i, const std::vector<int>& pattern) {
   Impl& m = *impl_;
   if (i < 0 || i >= m.n) throw std::invalid_argument("abf::SparseCholesky::set_identity_row: row out of range");
   cholmod_factor* L = m.modifiable("set_identity_row");
   if (m.position.empty()) m.compute_path_entries();
-  cholmod_rowdel(static_cast<size_t>(m.position[i]), nullptr, L, &m.common);
+  const int k = m.position[i];
+  // CHOLMOD would otherwise search every column before k for row k's entries.
+  const std::vector<int> rows = m.row_pattern(k, pattern);
+  const std::vector<int> start = {0, static_cast<int>(rows.size())};
+  cholmod_sparse R = csc_view(static_cast<size_t>(m.n), 1, rows.size(), start.data(), rows.data(), nullptr, 0,
+                              CHOLMOD_PATTERN);
+  cholmod_rowdel(static_cast<size_t>(k), &R, L, &m.common);
   m.check("set_identity_row");
 }
 

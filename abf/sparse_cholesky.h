@@ -149,7 +149,8 @@ class SparseCholesky {
   // Whether rows were modified since the last factorize() (solve() uses the modified copy).
   bool modified() const;
   // Row and column i become those of the identity (A(i,i) = 1, the rest of both 0).
-  void set_identity_row(int i);
+  // pattern: the columns of row i in the analyzed pattern of A (a superset will do).
+  void set_identity_row(int i, const std::vector<int>& pattern);
   // Row and column i, now the identity's, take the values of column i of the new A: rows
   // and values list its nonzeros (the diagonal included; rows whose own row is the
   // identity's must not appear).

@@ -134,7 +134,10 @@ TEST(SparseCholesky, RowModificationsSolveLikeTheModifiedMatrix) {
   // Rows 40, 41 and 3 become the identity's; then 41 comes back with its old column.
   Eigen::MatrixXd M = D;
   for (int i : {40, 41, 3}) {
-    cholesky.set_identity_row(i);
+    std::vector<int> pattern;
+    for (int j = 0; j < 81; ++j)
+      if (D(i, j) != 0.0) pattern.push_back(j);
+    cholesky.set_identity_row(i, pattern);
     M.row(i).setZero();
     M.col(i).setZero();
     M(i, i) = 1.0;
@@ -150,6 +153,13 @@ TEST(SparseCholesky, RowModificationsSolveLikeTheModifiedMatrix) {
   cholesky.restore_row(41, rows, values);
   for (int r : rows) M(r, 41) = M(41, r) = D(r, 41);
   expected = M.llt().solve(b);
+  EXPECT_LT((cholesky.solve(b) - expected).norm(), 1e-10 * expected.norm());
+  // Removed again (its row pattern is found a second time), then restored again.
+  std::vector<int> pattern41;
+  for (int j = 0; j < 81; ++j)
+    if (D(41, j) != 0.0) pattern41.push_back(j);
+  cholesky.set_identity_row(41, pattern41);
+  cholesky.restore_row(41, rows, values);
   EXPECT_LT((cholesky.solve(b) - expected).norm(), 1e-10 * expected.norm());
   // A new factorization drops the modifications.
   cholesky.factorize(A);
