@@ -69,7 +69,7 @@ texflat_module(texture PUBLIC abf PRIVATE PNG::PNG ZLIB::ZLIB ${CMAKE_DL_LIBS} T
 target_compile_definitions(texture PRIVATE TEXFLAT_OIIO_MODULE_BUILD="$<TARGET_FILE:texflat_oiio>"
                            TEXFLAT_OIIO_MODULE_INSTALLED="${TEXFLAT_OIIO_MODULE_INSTALLED}")
 add_dependencies(texture texflat_oiio)
-texflat_module(pipeline PUBLIC texture PRIVATE nlohmann_json::nlohmann_json)
+texflat_module(pipeline PUBLIC texture PRIVATE nlohmann_json::nlohmann_json TBB::tbb)
 
 add_executable(texflat pipeline/main.cpp)
 target_link_libraries(texflat PRIVATE pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)

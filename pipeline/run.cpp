@@ -6,6 +6,8 @@
 #include <optional>
 #include <sstream>
 
+#include <tbb/parallel_invoke.h>
+
 #include "pipeline/uv_layout.h"
 #include "seams/geometry.h"
 #include "texture/bake.h"
@@ -226,34 +228,47 @@ void flatten_stages(const texture::Model& model, const RunOptions& options, RunR
   const bool bounded = options.max_distortion > 0;
   std::optional<abf::DistortionPredictor> predictor;
   double excess_scale = options.predictor_scale;
-  auto search_seams = [&](const std::vector<bool>& start, double aim) {
-    if (!predictor) predictor.emplace(r.prepared.surface, r.prepared.topology);
+  auto count_search = [&](const BoundedSeamsResult& search) {
+    r.added_branches += search.added_branches;
+    r.pruned_branches += search.pruned_branches;
+    r.predictions += search.predictions;
+  };
+  auto search_options = [&](double aim) {
     BoundedSeamsOptions search = options.seam_search;
     search.target_energy = predictor_target(aim, excess_scale);
-    r.seam_search = bounded_seams(r.prepared, start, *predictor, search);
-    r.added_branches += r.seam_search.added_branches;
-    r.pruned_branches += r.seam_search.pruned_branches;
-    r.predictions += r.seam_search.predictions;
-    use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);
+    return search;
   };
   // Calibrated rounds aim a little below the bound: the predictor's error is not constant.
   const double aim = 4.0 + 0.92 * (options.max_distortion - 4.0);
   if (bounded) {
     // Two starts, the shorter result kept: the paper's tree pruned (and grown where needed),
-    // and the cut topology alone needs grown branch by branch. Large meshes, where each
+    // and the cut topology alone grown branch by branch. The two searches are independent
+    // (each with its own predictor) and run side by side. Large meshes, where each
     // prediction costs more, take the paper's tree alone.
-    search_seams(r.cut.seams.is_seam_edge, aim);
+    const bool two_starts = r.prepared.surface.num_faces() <= options.two_starts_max_faces;
+    BoundedSeamsResult from_tree, from_topology;
+    tbb::parallel_invoke(
+        [&] {
+          predictor.emplace(r.prepared.surface, r.prepared.topology);
+          from_tree = bounded_seams(r.prepared, r.cut.seams.is_seam_edge, *predictor, search_options(aim));
+        },
+        [&] {
+          if (!two_starts) return;
+          abf::DistortionPredictor second(r.prepared.surface, r.prepared.topology);
+          from_topology = bounded_seams(r.prepared, topology_seams(r.prepared, options.cut.seams), second,
+                                        search_options(aim));
+        });
+    count_search(from_tree);
     r.seam_start = "paper tree";
-    BoundedSeamsResult from_tree = r.seam_search;
-    if (r.prepared.surface.num_faces() <= options.two_starts_max_faces) {
-      search_seams(topology_seams(r.prepared, options.cut.seams), aim);
-      r.seam_start = "topology";
+    r.seam_search = std::move(from_tree);
+    if (two_starts) {
+      count_search(from_topology);
+      if (shorter(r.prepared, from_topology, r.seam_search)) {
+        r.seam_search = std::move(from_topology);
+        r.seam_start = "topology";
+      }
     }
-    if (r.seam_start == "topology" && !shorter(r.prepared, r.seam_search, from_tree)) {
-      r.seam_search = std::move(from_tree);
-      r.seam_start = "paper tree";
-      use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);
-    }
+    use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);
   }
 
   abf::ChartCache charts;  // each round re-solves only the charts its new seams changed
@@ -290,7 +305,9 @@ void flatten_stages(const texture::Model& model, const RunOptions& options, RunR
                             chart_excess_scale(r, uv, *predictor, excess_scale));
     clock.start("seams");
     const std::vector<bool> solved = r.seam_search.is_seam_edge;
-    search_seams(solved, aim);
+    r.seam_search = bounded_seams(r.prepared, solved, *predictor, search_options(aim));
+    count_search(r.seam_search);
+    use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);
     if (r.seam_search.is_seam_edge == solved) break;
   }
   if (best && (!r.bound_met || best->cut.seams.total_length < r.cut.seams.total_length))
