@@ -42,9 +42,11 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 
-# One static library per module; sources are the module folder's .cpp files.
-function(texflat_module name)
-  file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${name}/*.cpp")
+# One static library per module (one job, one folder, one namespace: the folder's name);
+# sources are the folder's own .cpp files, subfolders are modules of their own. Link
+# dependencies are the modules whose headers the folder includes.
+function(texflat_module name dir)
+  file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${dir}/*.cpp")
   list(FILTER sources EXCLUDE REGEX ".*/main\\.cpp$")
   add_library(${name} STATIC ${sources})
   target_include_directories(${name} PUBLIC
@@ -54,35 +56,41 @@ function(texflat_module name)
                         LINKER_LANGUAGE CXX)
 endfunction()
 
-texflat_module(seams PUBLIC Eigen3::Eigen)
-texflat_module(abf PUBLIC seams PRIVATE SuiteSparse::CHOLMOD Ceres::ceres TBB::tbb)
-# Image formats other than PNG go through OpenImageIO in a module that texture loads on first
-# use (texture/oiio_module/oiio_module.h: its ~260 shared libraries cost a process about
+texflat_module(mesh seams/mesh PUBLIC Eigen3::Eigen)
+texflat_module(seams seams PUBLIC mesh)
+texflat_module(abf abf PUBLIC mesh PRIVATE seams SuiteSparse::CHOLMOD Ceres::ceres)
+# Image formats other than PNG go through OpenImageIO in a module that io loads on first
+# use (texture/io/oiio_module/oiio_module.h: its ~260 shared libraries cost a process about
 # half a second to load); PNG, the format of every baked image, goes through libpng.
-add_library(texflat_oiio MODULE texture/oiio_module/oiio_module.cpp)
+add_library(texflat_oiio MODULE texture/io/oiio_module/oiio_module.cpp)
 target_include_directories(texflat_oiio PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(texflat_oiio PRIVATE OpenImageIO::OpenImageIO)
 include(GNUInstallDirs)
 set(TEXFLAT_OIIO_MODULE_INSTALLED "${CMAKE_INSTALL_FULL_LIBDIR}/texflat/$<TARGET_FILE_NAME:texflat_oiio>")
-texflat_module(texture PUBLIC abf PRIVATE PNG::PNG ZLIB::ZLIB ${CMAKE_DL_LIBS} TinyGLTF::TinyGLTF
+texflat_module(io texture/io PUBLIC mesh PRIVATE PNG::PNG ZLIB::ZLIB ${CMAKE_DL_LIBS} TinyGLTF::TinyGLTF
                tinyobjloader::tinyobjloader draco::draco nlohmann_json::nlohmann_json TBB::tbb)
-target_compile_definitions(texture PRIVATE TEXFLAT_OIIO_MODULE_BUILD="$<TARGET_FILE:texflat_oiio>"
+target_compile_definitions(io PRIVATE TEXFLAT_OIIO_MODULE_BUILD="$<TARGET_FILE:texflat_oiio>"
                            TEXFLAT_OIIO_MODULE_INSTALLED="${TEXFLAT_OIIO_MODULE_INSTALLED}")
-add_dependencies(texture texflat_oiio)
-texflat_module(pipeline PUBLIC texture PRIVATE nlohmann_json::nlohmann_json TBB::tbb)
+add_dependencies(io texflat_oiio)
+texflat_module(atlas texture/atlas PUBLIC mesh PRIVATE TBB::tbb)
+texflat_module(bake texture/bake PUBLIC mesh io PRIVATE TBB::tbb)
+texflat_module(pipeline pipeline PUBLIC mesh seams abf io atlas bake PRIVATE nlohmann_json::nlohmann_json TBB::tbb)
+texflat_module(report pipeline/report PUBLIC pipeline mesh io bake PRIVATE nlohmann_json::nlohmann_json)
+texflat_module(cli pipeline/cli PRIVATE pipeline report mesh abf io CLI11::CLI11 nlohmann_json::nlohmann_json)
 
-add_executable(texflat pipeline/main.cpp)
-target_link_libraries(texflat PRIVATE pipeline CLI11::CLI11 nlohmann_json::nlohmann_json)
+add_executable(texflat pipeline/cli/main.cpp)
+target_link_libraries(texflat PRIVATE cli pipeline)
 
-# cmake --install: the four libraries, the command, the headers (seams/ abf/ texture/
-# pipeline/ under include/) and a CMake package with the targets texflat::<module>.
+# cmake --install: the libraries, the command, the headers (seams/ abf/ texture/ pipeline/
+# with their subfolders under include/) and a CMake package with the targets texflat::<module>.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 set(TEXFLAT_PACKAGE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/texflat")
-foreach(module seams abf texture pipeline)
-  install(DIRECTORY ${module}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${module} FILES_MATCHING PATTERN "*.h")
+foreach(folder seams abf texture pipeline)
+  install(DIRECTORY ${folder}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${folder} FILES_MATCHING PATTERN "*.h")
 endforeach()
-install(TARGETS seams abf texture pipeline EXPORT texflatTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+set(TEXFLAT_MODULES mesh seams abf io atlas bake pipeline report cli)
+install(TARGETS ${TEXFLAT_MODULES} EXPORT texflatTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS texflat RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS texflat_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/texflat)
 install(EXPORT texflatTargets NAMESPACE texflat:: DESTINATION ${TEXFLAT_PACKAGE_DIR})

@@ -8,19 +8,19 @@
 #include <string>
 
 #include "abf/sparse_cholesky.h"
-#include "seams/errors.h"
-#include "seams/geometry.h"
+#include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
 
 namespace abf {
 
 namespace {
 
 // Two boundary vertices far apart in 3D (two farthest-point sweeps over the boundary).
-void pick_pins(const seams::TriMesh& chart, const seams::EdgeTopology& topo, int pins[2]) {
+void pick_pins(const mesh::TriMesh& chart, const mesh::EdgeTopology& topo, int pins[2]) {
   std::vector<int> boundary;
   for (int v = 0; v < chart.num_vertices(); ++v)
     if (topo.vertex_corner(v) >= 0 && topo.boundary_vertex[v]) boundary.push_back(v);
-  if (boundary.size() < 2) throw seams::InvalidInput("abf::angles_to_uv: chart has no boundary (not a disk)");
+  if (boundary.size() < 2) throw mesh::InvalidInput("abf::angles_to_uv: chart has no boundary (not a disk)");
   auto farthest = [&](int from) {
     int best = boundary[0];
     double best_d = -1.0;
@@ -36,18 +36,18 @@ void pick_pins(const seams::TriMesh& chart, const seams::EdgeTopology& topo, int
 
 }  // namespace
 
-void finish_layout(const seams::TriMesh& chart, const seams::EdgeTopology& topo, bool isometric_scale,
+void finish_layout(const mesh::TriMesh& chart, const mesh::EdgeTopology& topo, bool isometric_scale,
                    Layout& layout) {
   const Eigen::MatrixXi& F = chart.F;
   const int nf = chart.num_faces(), nv = chart.num_vertices();
   auto signed_area = [&](int f) {
-    return seams::signed_area_2d(layout.UV.row(F(f, 0)).transpose(), layout.UV.row(F(f, 1)).transpose(),
+    return mesh::signed_area_2d(layout.UV.row(F(f, 0)).transpose(), layout.UV.row(F(f, 1)).transpose(),
                                  layout.UV.row(F(f, 2)).transpose());
   };
   double uv_area = 0.0;
   for (int f = 0; f < nf; ++f) uv_area += signed_area(f);
   if (isometric_scale) {
-    const double area3d = seams::face_areas(chart).sum();
+    const double area3d = mesh::face_areas(chart).sum();
     const double scale = (uv_area != 0.0 && area3d > 0.0) ? std::sqrt(area3d / std::abs(uv_area)) : 1.0;
     Eigen::RowVector2d low = Eigen::RowVector2d::Constant(std::numeric_limits<double>::infinity());
     for (int v = 0; v < nv; ++v)
@@ -58,25 +58,25 @@ void finish_layout(const seams::TriMesh& chart, const seams::EdgeTopology& topo,
   }
   layout.signed_area = uv_area;
   for (int f = 0; f < nf; ++f) {
-    const bool degenerate3d = seams::is_degenerate_triangle(
+    const bool degenerate3d = mesh::is_degenerate_triangle(
         chart.V.row(F(f, 0)).transpose(), chart.V.row(F(f, 1)).transpose(), chart.V.row(F(f, 2)).transpose());
     if (!degenerate3d && !(signed_area(f) > 0.0)) ++layout.flipped_triangles;
   }
 }
 
-Layout angles_to_uv(const seams::TriMesh& chart, const seams::EdgeTopology& topo,
+Layout angles_to_uv(const mesh::TriMesh& chart, const mesh::EdgeTopology& topo,
                     const Eigen::VectorXd& corner_angles, const LayoutOptions& options,
                     const std::vector<int>& vertex_rank) {
   const auto start = std::chrono::steady_clock::now();
   const Eigen::MatrixXi& F = chart.F;
   const int nf = chart.num_faces(), nv = chart.num_vertices();
-  if (nf == 0) throw seams::InvalidInput("abf::angles_to_uv: chart has no faces");
+  if (nf == 0) throw mesh::InvalidInput("abf::angles_to_uv: chart has no faces");
   if (corner_angles.size() != 3 * nf)
-    throw seams::InvalidInput("abf::angles_to_uv: " + std::to_string(corner_angles.size()) +
+    throw mesh::InvalidInput("abf::angles_to_uv: " + std::to_string(corner_angles.size()) +
                               " corner angles for " + std::to_string(nf) + " faces, expected 3F");
   for (int c = 0; c < 3 * nf; ++c)
     if (!std::isfinite(corner_angles(c)))
-      throw seams::InvalidInput("abf::angles_to_uv: corner angle " + std::to_string(c) + " is not finite");
+      throw mesh::InvalidInput("abf::angles_to_uv: corner angle " + std::to_string(c) + " is not finite");
 
   Layout layout;
   pick_pins(chart, topo, layout.pinned);
@@ -117,7 +117,7 @@ Layout angles_to_uv(const seams::TriMesh& chart, const seams::EdgeTopology& topo
     rhs(2 * row + 1) += moved.imag();
   };
 
-  const double lo = options.min_angle, hi = seams::kPi - options.min_angle;
+  const double lo = options.min_angle, hi = mesh::kPi - options.min_angle;
   for (int f = 0; f < nf; ++f) {
     for (int k = 0; k < 3; ++k) {
       // Edge opposite corner k: halfedge 3f + k+1 from F(f, k+1) to F(f, k+2).

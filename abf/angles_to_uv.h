@@ -18,8 +18,8 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "seams/mesh.h"
-#include "seams/topology.h"
+#include "seams/mesh/mesh.h"
+#include "seams/mesh/topology.h"
 
 namespace abf {
 
@@ -37,26 +37,26 @@ struct Layout {
   Eigen::MatrixXd UV;            // #V x 2 (rows of vertices no face uses are 0)
   int pinned[2] = {-1, -1};      // the two pinned vertices
   double signed_area = 0.0;      // sum of signed UV triangle areas (after scaling)
-  int flipped_triangles = 0;     // faces not degenerate in 3D (seams::is_degenerate_triangle)
+  int flipped_triangles = 0;     // faces not degenerate in 3D (mesh::is_degenerate_triangle)
                                  // with signed UV area <= 0
   double seconds = 0.0;          // wall time
 };
 
 // chart: one connected disk (V #V x 3, F #F x 3 ccw); topo: its edge topology;
 // corner_angles: 3F radians (clamped, see LayoutOptions::min_angle).
-// Throws seams::InvalidInput when the chart has no faces or no boundary, or corner_angles
-// has the wrong size or non-finite entries; seams::SolverFailure when the system cannot
+// Throws mesh::InvalidInput when the chart has no faces or no boundary, or corner_angles
+// has the wrong size or non-finite entries; mesh::SolverFailure when the system cannot
 // be factorized.
 // vertex_rank: optional fill-reducing order of the chart's vertices (abf::fill_reducing_rank
 // on topo.EV), shared with the chart's other solves; empty: computed here.
-Layout angles_to_uv(const seams::TriMesh& chart, const seams::EdgeTopology& topo,
+Layout angles_to_uv(const mesh::TriMesh& chart, const mesh::EdgeTopology& topo,
                     const Eigen::VectorXd& corner_angles, const LayoutOptions& options = {},
                     const std::vector<int>& vertex_rank = {});
 
 // The common end of every layout method: with isometric_scale, scales layout.UV so its UV
 // area equals the chart's 3D area and moves its bounding box's lower-left corner to (0, 0);
 // sets layout.signed_area and layout.flipped_triangles.
-void finish_layout(const seams::TriMesh& chart, const seams::EdgeTopology& topo, bool isometric_scale,
+void finish_layout(const mesh::TriMesh& chart, const mesh::EdgeTopology& topo, bool isometric_scale,
                    Layout& layout);
 
 }  // namespace abf

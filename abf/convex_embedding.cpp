@@ -8,25 +8,25 @@
 #include <vector>
 
 #include "abf/sparse_cholesky.h"
-#include "seams/errors.h"
-#include "seams/geometry.h"
+#include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
 
 namespace abf {
 
-Layout convex_embedding(const seams::TriMesh& chart, const seams::EdgeTopology& topo,
+Layout convex_embedding(const mesh::TriMesh& chart, const mesh::EdgeTopology& topo,
                         const LayoutOptions& options) {
   const auto start = std::chrono::steady_clock::now();
   const int nv = chart.num_vertices();
-  if (chart.num_faces() == 0) throw seams::InvalidInput("abf::convex_embedding: chart has no faces");
-  const std::vector<std::vector<int>> loops = seams::boundary_loops(topo, chart.F);
+  if (chart.num_faces() == 0) throw mesh::InvalidInput("abf::convex_embedding: chart has no faces");
+  const std::vector<std::vector<int>> loops = mesh::boundary_loops(topo, chart.F);
   if (loops.size() != 1)
-    throw seams::InvalidInput("abf::convex_embedding: chart has " + std::to_string(loops.size()) +
+    throw mesh::InvalidInput("abf::convex_embedding: chart has " + std::to_string(loops.size()) +
                               " boundary loops, expected 1 (a disk)");
   const std::vector<int>& loop = loops[0];
 
   // Edge lengths with a floor relative to the mesh size, so coincident vertices keep the
   // weights finite (and positive, which is all the theorem needs).
-  const double floor = 1e-12 * seams::mean_edge_length(chart);
+  const double floor = 1e-12 * mesh::mean_edge_length(chart);
   auto length = [&](int a, int b) { return std::max((chart.V.row(a) - chart.V.row(b)).norm(), floor); };
 
   // Boundary on the unit circle by arc length.
@@ -35,7 +35,7 @@ Layout convex_embedding(const seams::TriMesh& chart, const seams::EdgeTopology& 
   {
     std::vector<double> arc(loop.size() + 1, 0.0);
     for (size_t i = 0; i < loop.size(); ++i) arc[i + 1] = arc[i] + length(loop[i], loop[(i + 1) % loop.size()]);
-    for (size_t i = 0; i < loop.size(); ++i) z[loop[i]] = std::polar(1.0, 2.0 * seams::kPi * arc[i] / arc.back());
+    for (size_t i = 0; i < loop.size(); ++i) z[loop[i]] = std::polar(1.0, 2.0 * mesh::kPi * arc[i] / arc.back());
   }
   std::vector<bool> on_boundary(nv, false);
   for (int v : loop) on_boundary[v] = true;
@@ -74,7 +74,7 @@ Layout convex_embedding(const seams::TriMesh& chart, const seams::EdgeTopology& 
   // The loop's direction decides the orientation: mirror once if the faces came out cw.
   double area = 0.0;
   for (int f = 0; f < chart.num_faces(); ++f)
-    area += seams::signed_area_2d(layout.UV.row(chart.F(f, 0)).transpose(), layout.UV.row(chart.F(f, 1)).transpose(),
+    area += mesh::signed_area_2d(layout.UV.row(chart.F(f, 0)).transpose(), layout.UV.row(chart.F(f, 1)).transpose(),
                                   layout.UV.row(chart.F(f, 2)).transpose());
   if (area < 0.0) layout.UV.col(1) *= -1.0;
   layout.pinned[0] = loop[0];

@@ -11,16 +11,16 @@
 // it flip-free, can take it from there. Solved with CHOLMOD as one Hermitian (here real)
 // system in u + i v.
 #include "abf/angles_to_uv.h"
-#include "seams/mesh.h"
-#include "seams/topology.h"
+#include "seams/mesh/mesh.h"
+#include "seams/mesh/topology.h"
 
 namespace abf {
 
 // chart: one connected disk; topo: its edge topology. options.isometric_scale as for
 // angles_to_uv (min_angle is not used).
-// Throws seams::InvalidInput when the chart has no faces or not exactly one boundary loop,
-// seams::SolverFailure when the system cannot be factorized.
-Layout convex_embedding(const seams::TriMesh& chart, const seams::EdgeTopology& topo,
+// Throws mesh::InvalidInput when the chart has no faces or not exactly one boundary loop,
+// mesh::SolverFailure when the system cannot be factorized.
+Layout convex_embedding(const mesh::TriMesh& chart, const mesh::EdgeTopology& topo,
                         const LayoutOptions& options = {});
 
 }  // namespace abf

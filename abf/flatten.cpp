@@ -13,34 +13,34 @@
 #include "abf/convex_embedding.h"
 #include "abf/lscm.h"
 #include "abf/sparse_cholesky.h"
-#include "seams/errors.h"
-#include "seams/geometry.h"
-#include "seams/topology.h"
+#include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
+#include "seams/mesh/topology.h"
 
 namespace abf {
 
 namespace {
 
-void validate(const seams::TriMesh& mesh) {
-  if (mesh.num_faces() == 0) throw seams::InvalidInput("abf::flatten: mesh has no faces");
+void validate(const mesh::TriMesh& mesh) {
+  if (mesh.num_faces() == 0) throw mesh::InvalidInput("abf::flatten: mesh has no faces");
   if (mesh.V.cols() != 3 || mesh.F.cols() != 3)
-    throw seams::InvalidInput("abf::flatten: V must be #V x 3 and F #F x 3");
+    throw mesh::InvalidInput("abf::flatten: V must be #V x 3 and F #F x 3");
   for (int f = 0; f < mesh.num_faces(); ++f)
     for (int k = 0; k < 3; ++k)
       if (mesh.F(f, k) < 0 || mesh.F(f, k) >= mesh.num_vertices())
-        throw seams::InvalidInput("abf::flatten: face " + std::to_string(f) + " has vertex index " +
+        throw mesh::InvalidInput("abf::flatten: face " + std::to_string(f) + " has vertex index " +
                                   std::to_string(mesh.F(f, k)) + " out of range");
   for (int v = 0; v < mesh.num_vertices(); ++v)
     if (!mesh.V.row(v).allFinite())
-      throw seams::InvalidInput("abf::flatten: vertex " + std::to_string(v) + " has a non-finite position");
+      throw mesh::InvalidInput("abf::flatten: vertex " + std::to_string(v) + " has a non-finite position");
 }
 
 // UV angles of a laid-out chart, 3F.
-Eigen::VectorXd uv_angles(const seams::TriMesh& chart, const Eigen::MatrixXd& UV) {
+Eigen::VectorXd uv_angles(const mesh::TriMesh& chart, const Eigen::MatrixXd& UV) {
   Eigen::VectorXd angles(3 * chart.num_faces());
   for (int f = 0; f < chart.num_faces(); ++f)
     for (int k = 0; k < 3; ++k)
-      angles(3 * f + k) = seams::angle_at_2d(UV.row(chart.F(f, k)).transpose(),
+      angles(3 * f + k) = mesh::angle_at_2d(UV.row(chart.F(f, k)).transpose(),
                                              UV.row(chart.F(f, (k + 1) % 3)).transpose(),
                                              UV.row(chart.F(f, (k + 2) % 3)).transpose());
   return angles;
@@ -48,7 +48,7 @@ Eigen::VectorXd uv_angles(const seams::TriMesh& chart, const Eigen::MatrixXd& UV
 
 // ABF++ (or LSCM) on one chart with the fallbacks of flatten(): the unconverged angles'
 // layout when it flips no more than LSCM's, Tutte's embedding when both flip.
-ChartFlattening flatten_chart(const seams::TriMesh& chart, const seams::EdgeTopology& topo, const AbfOptions& options,
+ChartFlattening flatten_chart(const mesh::TriMesh& chart, const mesh::EdgeTopology& topo, const AbfOptions& options,
                               double& seconds_solve, double& seconds_layout) {
   ChartFlattening out;
   out.method = options.method;
@@ -75,7 +75,7 @@ ChartFlattening flatten_chart(const seams::TriMesh& chart, const seams::EdgeTopo
         done = true;
         if (angles_result.clamped_angles > 0)
           out.warnings.push_back(std::to_string(angles_result.clamped_angles) + " ABF angles sit on the min_angle clamp");
-      } catch (const seams::SolverFailure& e) {
+      } catch (const mesh::SolverFailure& e) {
         out.warnings.push_back(std::string("ABF layout failed (") + e.what() + "); used LSCM");
       }
       if (done) seconds_layout += layout.seconds;
@@ -87,7 +87,7 @@ ChartFlattening flatten_chart(const seams::TriMesh& chart, const seams::EdgeTopo
           unconverged = angles_to_uv(chart, topo, angles_result.corner_angles, {}, out.rank);
           unconverged_angles = angles_result.corner_angles;
         }
-      } catch (const seams::SolverFailure&) {
+      } catch (const mesh::SolverFailure&) {
         unconverged.reset();
       }
       out.warnings.push_back("ABF++ did not converge after " + std::to_string(angles_result.iterations) +
@@ -140,16 +140,16 @@ size_t chart_hash(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
 
 }  // namespace
 
-Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options, ChartCache* cache) {
+Flattening flatten(const mesh::TriMesh& cut_mesh, const AbfOptions& options, ChartCache* cache) {
   validate(cut_mesh);
   const int nf = cut_mesh.num_faces(), nv = cut_mesh.num_vertices();
-  const seams::EdgeTopology topo = seams::build_edge_topology(cut_mesh.F, nv);
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(cut_mesh.F, nv);
   Flattening out;
-  out.face_component = seams::face_components(topo, &out.components);
-  const std::vector<seams::ComponentStats> stats = seams::component_stats(topo, cut_mesh.F);
+  out.face_component = mesh::face_components(topo, &out.components);
+  const std::vector<mesh::ComponentStats> stats = mesh::component_stats(topo, cut_mesh.F);
   for (int i = 0; i < static_cast<int>(stats.size()); ++i)
     if (stats[i].boundary_loops != 1 || stats[i].euler_characteristic != 1)
-      throw seams::InvalidInput("abf::flatten: component " + std::to_string(i) + " (" +
+      throw mesh::InvalidInput("abf::flatten: component " + std::to_string(i) + " (" +
                                 std::to_string(stats[i].faces) + " faces) is not a disk: " +
                                 std::to_string(stats[i].boundary_loops) + " boundary loops, Euler characteristic " +
                                 std::to_string(stats[i].euler_characteristic) + ", expected 1 and 1");
@@ -182,14 +182,14 @@ Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options, Ch
     Placed& placed = charts[comp];
     // A single component using every vertex (the common case) is solved in place: no copy of
     // the mesh and its topology (a few hundred MB at 1M faces).
-    std::optional<seams::TriMesh> chart_copy;
+    std::optional<mesh::TriMesh> chart_copy;
     if (whole_mesh) {
       placed.to_old.resize(nv);
       std::iota(placed.to_old.begin(), placed.to_old.end(), 0);
     } else {
-      chart_copy = seams::submesh(cut_mesh, faces[comp], &placed.to_old);
+      chart_copy = mesh::submesh(cut_mesh, faces[comp], &placed.to_old);
     }
-    const seams::TriMesh& chart = whole_mesh ? cut_mesh : *chart_copy;
+    const mesh::TriMesh& chart = whole_mesh ? cut_mesh : *chart_copy;
     const std::string name = "component " + std::to_string(comp) + " (" + std::to_string(chart.num_faces()) + " faces)";
 
     ChartFlattening* found = nullptr;
@@ -215,7 +215,7 @@ Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options, Ch
       if (whole_mesh) {
         result = flatten_chart(chart, topo, chart_options, out.seconds_solve, out.seconds_layout);
       } else {
-        const seams::EdgeTopology chart_topo = seams::build_edge_topology(chart.F, chart.num_vertices());
+        const mesh::EdgeTopology chart_topo = mesh::build_edge_topology(chart.F, chart.num_vertices());
         result = flatten_chart(chart, chart_topo, chart_options, out.seconds_solve, out.seconds_layout);
       }
     }

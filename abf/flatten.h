@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "abf/flatten_angles.h"
-#include "seams/mesh.h"
+#include "seams/mesh/mesh.h"
 
 namespace abf {
 
@@ -36,14 +36,14 @@ struct Flattening {
   double seconds_layout = 0.0;                       // wall time of layouts (incl. LSCM)
   int components = 0;
   int reused_charts = 0;                             // taken unchanged from the ChartCache
-  Eigen::VectorXi face_component;                    // #F component id (seams::face_components)
+  Eigen::VectorXi face_component;                    // #F component id (mesh::face_components)
   // #V: a fill-reducing order of the cut mesh's vertices (abf::fill_reducing_rank of each
   // chart, charts one after another, unused vertices last), for later sparse solves on the
   // same mesh: pass it to abf::refine_lengths (ordering a 1M-face mesh costs about 1 s).
   std::vector<int> vertex_rank;
 };
 
-// One component's flattening, in the vertex order of seams::submesh of its faces.
+// One component's flattening, in the vertex order of mesh::submesh of its faces.
 struct ChartFlattening {
   Eigen::MatrixXd V;                  // the chart itself: what a cache entry is matched on
   Eigen::MatrixXi F;
@@ -68,9 +68,9 @@ struct ChartCache {
 
 // cut_mesh: V #V x 3 finite, F #F x 3 ccw; every connected component a topological disk
 // (manifold, consistently oriented, one boundary loop).
-// Throws seams::InvalidInput naming the component/face otherwise (or without faces),
-// seams::SolverFailure when even LSCM cannot be solved or on cancel (options.progress).
+// Throws mesh::InvalidInput naming the component/face otherwise (or without faces),
+// mesh::SolverFailure when even LSCM cannot be solved or on cancel (options.progress).
 // cache: optional, read and then replaced by this call's charts.
-Flattening flatten(const seams::TriMesh& cut_mesh, const AbfOptions& options = {}, ChartCache* cache = nullptr);
+Flattening flatten(const mesh::TriMesh& cut_mesh, const AbfOptions& options = {}, ChartCache* cache = nullptr);
 
 }  // namespace abf

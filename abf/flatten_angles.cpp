@@ -7,9 +7,9 @@
 #include <limits>
 
 #include "abf/sparse_cholesky.h"
-#include "seams/errors.h"
-#include "seams/geometry.h"
-#include "seams/stopwatch.h"
+#include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
+#include "seams/mesh/stopwatch.h"
 
 namespace abf {
 
@@ -24,7 +24,7 @@ std::string to_string(Method method) {
 
 namespace {
 
-using seams::kPi;
+using mesh::kPi;
 
 std::string scientific(double x) {
   char text[32];
@@ -98,12 +98,12 @@ bool preconditioned_cg(const SymmetricSparse& A, const SparseCholesky& precondit
 
 }  // namespace
 
-AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopology& topo,
+AnglesResult flatten_angles(const mesh::TriMesh& chart, const mesh::EdgeTopology& topo,
                             const AbfOptions& options, const std::vector<int>& vertex_rank) {
   const auto start = std::chrono::steady_clock::now();
   const Eigen::MatrixXi& F = chart.F;
   const int nf = chart.num_faces(), nv = chart.num_vertices();
-  if (nf == 0) throw seams::InvalidInput("abf::flatten_angles: chart has no faces");
+  if (nf == 0) throw mesh::InvalidInput("abf::flatten_angles: chart has no faces");
   const double lo = options.min_angle, hi = kPi - options.min_angle;
 
   // Interior vertices (those with a closed fan) carry the planarity and wheel constraints.
@@ -113,7 +113,7 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
     if (topo.vertex_corner(v) >= 0 && !topo.boundary_vertex[v]) id[v] = interior++;
 
   // Targets: 3D angles, scaled to 2 pi around interior vertices, clamped.
-  Eigen::VectorXd beta = seams::corner_angles(chart);
+  Eigen::VectorXd beta = mesh::corner_angles(chart);
   {
     Eigen::VectorXd sum = Eigen::VectorXd::Zero(interior);
     for (int c = 0; c < 3 * nf; ++c)
@@ -337,7 +337,7 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
           lambda2 = previous_lambda2 + cholesky.solve(rhs - multiply(pattern.matrix, previous_lambda2));
         }
         previous_lambda2 = lambda2;
-      } catch (const seams::SolverFailure& e) {
+      } catch (const mesh::SolverFailure& e) {
         result.failure = e.what();
         break;
       }
@@ -373,7 +373,7 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
       if (options.progress &&
           !options.progress(std::min(1.0, progress_share * (iteration + 1.0) / std::max(1, options.max_iterations) +
                                               (1.0 - progress_share))))
-        throw seams::SolverFailure("abf::flatten_angles: cancelled");
+        throw mesh::SolverFailure("abf::flatten_angles: cancelled");
     }
 
     if (!result.converged && best_residual < result.residual) {
@@ -414,7 +414,7 @@ AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopolo
     if (alpha(c) <= lo || alpha(c) >= hi) ++result.clamped_angles;
   result.corner_angles = std::move(alpha);
   result.target_angles = std::move(beta);
-  result.seconds = seams::seconds_since(start);
+  result.seconds = mesh::seconds_since(start);
   return result;
 }
 

@@ -3,7 +3,7 @@
 // Mogilnitsky, Bogomyakov 2005): planar corner angles closest to the 3D angles that are
 // the angles of a flat triangulation.
 //
-// Unknowns: one angle alpha per corner (3F, corner convention of seams/mesh.h).
+// Unknowns: one angle alpha per corner (3F, corner convention of seams/mesh/mesh.h).
 // Targets beta: the 3D angles, scaled at every interior vertex so they sum to 2 pi, then
 // clamped to [min_angle, pi - min_angle]. Energy E = sum (alpha - beta)^2 / beta^2 subject to
 //   triangle:  alpha_0 + alpha_1 + alpha_2 = pi                         (every face)
@@ -29,8 +29,8 @@
 #include <string>
 #include <vector>
 
-#include "seams/mesh.h"
-#include "seams/topology.h"
+#include "seams/mesh/mesh.h"
+#include "seams/mesh/topology.h"
 
 namespace abf {
 
@@ -55,7 +55,7 @@ struct AbfOptions {
   // counts on the tested meshes.
   bool reuse_factorization = true;
   // Called after every Newton step with the fraction of the work done, in [0, 1]; return
-  // false to cancel (the call then throws seams::SolverFailure "cancelled").
+  // false to cancel (the call then throws mesh::SolverFailure "cancelled").
   std::function<bool(double fraction)> progress;
 };
 
@@ -88,11 +88,11 @@ struct AnglesResult {
 
 // chart: V #V x 3, F #F x 3 ccw, manifold, with boundary (a disk for flatten()).
 // topo: build_edge_topology(chart.F, chart.num_vertices()).
-// Throws seams::InvalidInput for a mesh without faces, seams::SolverFailure on cancel.
+// Throws mesh::InvalidInput for a mesh without faces, mesh::SolverFailure on cancel.
 // A Newton failure (non-SPD system, NaN, iteration cap) is reported in the result.
 // vertex_rank: optional fill-reducing order of the chart's vertices (abf::fill_reducing_rank
 // on topo.EV), shared with the chart's other solves; empty: computed here.
-AnglesResult flatten_angles(const seams::TriMesh& chart, const seams::EdgeTopology& topo,
+AnglesResult flatten_angles(const mesh::TriMesh& chart, const mesh::EdgeTopology& topo,
                             const AbfOptions& options = {}, const std::vector<int>& vertex_rank = {});
 
 }  // namespace abf

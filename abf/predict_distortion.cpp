@@ -5,8 +5,8 @@
 #include <cmath>
 
 #include "abf/sparse_cholesky.h"
-#include "seams/disjoint_sets.h"
-#include "seams/geometry.h"
+#include "seams/mesh/disjoint_sets.h"
+#include "seams/mesh/geometry.h"
 #include "seams/shortest_paths.h"
 
 namespace abf {
@@ -25,16 +25,16 @@ constexpr double kConversionCost = 16.0;
 
 // Cotangent weights per edge (half the cotangents of the opposite angles) and angle defects
 // per vertex, skipping degenerate faces (their cotangents are unbounded).
-void cotangent_weights_and_defects(const seams::TriMesh& mesh, const seams::EdgeTopology& topo, Eigen::VectorXd& w,
+void cotangent_weights_and_defects(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo, Eigen::VectorXd& w,
                                    Eigen::VectorXd& defect, Eigen::VectorXd& area) {
   const int nf = mesh.num_faces();
   w = Eigen::VectorXd::Zero(topo.num_edges());
-  defect = seams::angle_defects(mesh);
+  defect = mesh::angle_defects(mesh);
   area = Eigen::VectorXd::Zero(nf);
   for (int f = 0; f < nf; ++f) {
     const Eigen::Vector3d p[3] = {mesh.V.row(mesh.F(f, 0)), mesh.V.row(mesh.F(f, 1)), mesh.V.row(mesh.F(f, 2))};
-    if (seams::is_degenerate_triangle(p[0], p[1], p[2])) continue;
-    area(f) = seams::triangle_area(p[0], p[1], p[2]);
+    if (mesh::is_degenerate_triangle(p[0], p[1], p[2])) continue;
+    area(f) = mesh::triangle_area(p[0], p[1], p[2]);
     for (int k = 0; k < 3; ++k) {
       const Eigen::Vector3d a = p[(k + 1) % 3] - p[k], b = p[(k + 2) % 3] - p[k];
       w(topo.FE(f, (k + 1) % 3)) += 0.5 * a.dot(b) / a.cross(b).norm();
@@ -45,8 +45,8 @@ void cotangent_weights_and_defects(const seams::TriMesh& mesh, const seams::Edge
 }  // namespace
 
 struct DistortionPredictor::Impl {
-  const seams::TriMesh& mesh;
-  const seams::EdgeTopology& topo;
+  const mesh::TriMesh& mesh;
+  const mesh::EdgeTopology& topo;
   Eigen::VectorXd weight, defect, area;
   SymmetricSparse L;              // upper triangle over all vertices, one entry per edge
   std::vector<int> diag_pos, edge_pos;
@@ -56,7 +56,7 @@ struct DistortionPredictor::Impl {
   double shift = 0.0;
   int full_factorizations = 0;
 
-  Impl(const seams::TriMesh& m, const seams::EdgeTopology& t) : mesh(m), topo(t) {
+  Impl(const mesh::TriMesh& m, const mesh::EdgeTopology& t) : mesh(m), topo(t) {
     cotangent_weights_and_defects(mesh, topo, weight, defect, area);
     build_pattern();
     ring = seams::edge_graph(mesh.num_vertices(), topo.EV, Eigen::VectorXd::Zero(topo.num_edges()));
@@ -153,7 +153,7 @@ struct DistortionPredictor::Impl {
   }
 };
 
-DistortionPredictor::DistortionPredictor(const seams::TriMesh& mesh, const seams::EdgeTopology& topo)
+DistortionPredictor::DistortionPredictor(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo)
     : impl_(std::make_unique<Impl>(mesh, topo)) {}
 
 DistortionPredictor::~DistortionPredictor() = default;
@@ -181,7 +181,7 @@ DistortionPrediction DistortionPredictor::predict(const std::vector<bool>& is_se
   }
   for (int v = 0; v < nv; ++v) out.absorbed(v) = fixed[v] ? std::abs(out.absorbed(v) + m.defect(v)) : 0.0;
 
-  seams::DisjointSets sets(nf);
+  mesh::DisjointSets sets(nf);
   for (int e = 0; e < ne; ++e)
     if (!m.topo.is_boundary_edge(e) && !is_seam_edge[e]) sets.unite(m.topo.EF(e, 0), m.topo.EF(e, 1));
   out.face_chart.resize(nf);

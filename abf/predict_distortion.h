@@ -12,8 +12,8 @@
 #include <memory>
 #include <vector>
 
-#include "seams/mesh.h"
-#include "seams/topology.h"
+#include "seams/mesh/mesh.h"
+#include "seams/mesh/topology.h"
 
 namespace abf {
 
@@ -33,12 +33,12 @@ struct DistortionPrediction {
 class DistortionPredictor {
  public:
   // Analyzes the Laplacian's pattern once. mesh manifold and oriented, topo its topology.
-  DistortionPredictor(const seams::TriMesh& mesh, const seams::EdgeTopology& topo);
+  DistortionPredictor(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo);
   ~DistortionPredictor();
   DistortionPredictor(const DistortionPredictor&) = delete;
   DistortionPredictor& operator=(const DistortionPredictor&) = delete;
 
-  // The prediction for cutting along is_seam_edge (#E). Throws seams::SolverFailure when
+  // The prediction for cutting along is_seam_edge (#E). Throws mesh::SolverFailure when
   // the factorization fails.
   DistortionPrediction predict(const std::vector<bool>& is_seam_edge);
 

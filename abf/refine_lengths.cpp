@@ -13,10 +13,10 @@
 #include <unordered_map>
 
 #include "abf/sparse_cholesky.h"
-#include "seams/errors.h"
-#include "seams/geometry.h"
-#include "seams/stopwatch.h"
-#include "seams/topology.h"
+#include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
+#include "seams/mesh/stopwatch.h"
+#include "seams/mesh/topology.h"
 
 namespace abf {
 namespace {
@@ -35,7 +35,7 @@ struct Frame {
 // False for a degenerate 3D triangle (no frame exists).
 bool triangle_frame(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
                     const Eigen::Vector3d& p2, Frame* frame) {
-  if (seams::is_degenerate_triangle(p0, p1, p2)) return false;
+  if (mesh::is_degenerate_triangle(p0, p1, p2)) return false;
   const Eigen::Vector3d e1 = p1 - p0, e2 = p2 - p0;
   const double l = e1.norm();
   const Eigen::Vector3d x = e1 / l;
@@ -284,38 +284,38 @@ bool boundary_overlaps(const std::vector<std::pair<int, int>>& segments, const E
   return false;
 }
 
-void check_input(const seams::TriMesh& mesh, const Eigen::MatrixXd& UV, const RefineOptions& o) {
+void check_input(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV, const RefineOptions& o) {
   const std::string fn = "refine_lengths: ";
   if (!(o.length_weight >= 0.0 && o.length_weight <= 1.0))
-    throw seams::InvalidInput(fn + "length_weight " + std::to_string(o.length_weight) +
+    throw mesh::InvalidInput(fn + "length_weight " + std::to_string(o.length_weight) +
                               " outside [0, 1]");
   if (o.max_iterations < 0)
-    throw seams::InvalidInput(fn + "max_iterations " + std::to_string(o.max_iterations) + " < 0");
+    throw mesh::InvalidInput(fn + "max_iterations " + std::to_string(o.max_iterations) + " < 0");
   if (!(o.max_seconds > 0.0))
-    throw seams::InvalidInput(fn + "max_seconds " + std::to_string(o.max_seconds) + " not > 0");
+    throw mesh::InvalidInput(fn + "max_seconds " + std::to_string(o.max_seconds) + " not > 0");
   if (!(o.relative_tolerance >= 0.0 && o.relative_tolerance < 1.0))
-    throw seams::InvalidInput(fn + "relative_tolerance " + std::to_string(o.relative_tolerance) +
+    throw mesh::InvalidInput(fn + "relative_tolerance " + std::to_string(o.relative_tolerance) +
                               " outside [0, 1)");
-  if (o.threads < 0) throw seams::InvalidInput(fn + "threads " + std::to_string(o.threads) + " < 0");
+  if (o.threads < 0) throw mesh::InvalidInput(fn + "threads " + std::to_string(o.threads) + " < 0");
   if (mesh.V.cols() != 3 || mesh.F.cols() != 3)
-    throw seams::InvalidInput(fn + "mesh V must be #V x 3 and F #F x 3");
+    throw mesh::InvalidInput(fn + "mesh V must be #V x 3 and F #F x 3");
   if (UV.rows() != mesh.V.rows() || UV.cols() != 2)
-    throw seams::InvalidInput(fn + "UV is " + std::to_string(UV.rows()) + " x " +
+    throw mesh::InvalidInput(fn + "UV is " + std::to_string(UV.rows()) + " x " +
                               std::to_string(UV.cols()) + ", expected " +
                               std::to_string(mesh.V.rows()) + " x 2");
   for (int f = 0; f < mesh.num_faces(); ++f)
     for (int k = 0; k < 3; ++k)
       if (mesh.F(f, k) < 0 || mesh.F(f, k) >= mesh.num_vertices())
-        throw seams::InvalidInput(fn + "face " + std::to_string(f) + " has vertex index " +
+        throw mesh::InvalidInput(fn + "face " + std::to_string(f) + " has vertex index " +
                                   std::to_string(mesh.F(f, k)) + " outside [0, " +
                                   std::to_string(mesh.num_vertices()) + ")");
   for (int f = 0; f < mesh.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) {
       const int v = mesh.F(f, k);
       if (!mesh.V.row(v).allFinite())
-        throw seams::InvalidInput(fn + "vertex " + std::to_string(v) + " has a non-finite position");
+        throw mesh::InvalidInput(fn + "vertex " + std::to_string(v) + " has a non-finite position");
       if (!UV.row(v).allFinite())
-        throw seams::InvalidInput(fn + "vertex " + std::to_string(v) + " has a non-finite UV");
+        throw mesh::InvalidInput(fn + "vertex " + std::to_string(v) + " has a non-finite UV");
     }
 }
 
@@ -355,14 +355,14 @@ TriangleResiduals refine_triangle_residuals(const Eigen::Matrix3d& P,
 
 namespace {
 
-RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
+RefineResult refine_in_unit_size(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
                                  const RefineOptions& options, const std::vector<int>& vertex_rank) {
   const auto start = Clock::now();
   check_input(cut_mesh, UV, options);
   if (!vertex_rank.empty() && static_cast<int>(vertex_rank.size()) != cut_mesh.num_vertices())
-    throw seams::InvalidInput("refine_lengths: vertex_rank has " + std::to_string(vertex_rank.size()) +
+    throw mesh::InvalidInput("refine_lengths: vertex_rank has " + std::to_string(vertex_rank.size()) +
                               " entries for " + std::to_string(cut_mesh.num_vertices()) + " vertices");
-  const seams::TriMesh& mesh = cut_mesh;
+  const mesh::TriMesh& mesh = cut_mesh;
   const int nf = mesh.num_faces(), nv = mesh.num_vertices();
   const double w = options.length_weight;
 
@@ -370,13 +370,13 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
   result.UV = UV;
   if (nf == 0) {
     result.termination = "converged";
-    result.seconds = seams::seconds_since(start);
+    result.seconds = mesh::seconds_since(start);
     return result;
   }
 
-  const seams::EdgeTopology topo = seams::build_edge_topology(mesh.F, nv);
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(mesh.F, nv);
   int num_charts = 0;
-  const Eigen::VectorXi chart_of_face = seams::face_components(topo, &num_charts);
+  const Eigen::VectorXi chart_of_face = mesh::face_components(topo, &num_charts);
   result.charts = num_charts;
 
   // Per-face frames and 3D areas; per-chart 3D and UV areas.
@@ -385,7 +385,7 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
   Eigen::VectorXd area3(nf);
   std::vector<double> chart_area3(num_charts, 0.0), chart_area_uv(num_charts, 0.0);
   auto uv_area = [&](const Eigen::MatrixXd& X, int f) {
-    return seams::signed_area_2d(X.row(mesh.F(f, 0)).transpose(), X.row(mesh.F(f, 1)).transpose(),
+    return mesh::signed_area_2d(X.row(mesh.F(f, 0)).transpose(), X.row(mesh.F(f, 1)).transpose(),
                                  X.row(mesh.F(f, 2)).transpose());
   };
   for (int f = 0; f < nf; ++f) {
@@ -393,7 +393,7 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
     const Eigen::Vector3d p1 = mesh.V.row(mesh.F(f, 1)).transpose();
     const Eigen::Vector3d p2 = mesh.V.row(mesh.F(f, 2)).transpose();
     has_frame[f] = triangle_frame(p0, p1, p2, &frames[f]);
-    area3(f) = has_frame[f] ? seams::triangle_area(p0, p1, p2) : 0.0;
+    area3(f) = has_frame[f] ? mesh::triangle_area(p0, p1, p2) : 0.0;
     chart_area3[chart_of_face(f)] += area3(f);
     if (has_frame[f]) chart_area_uv[chart_of_face(f)] += uv_area(UV, f);
   }
@@ -437,7 +437,7 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
     result.termination = "refused_flipped_input";
     result.warnings.push_back("refine_lengths: input has " + std::to_string(result.flipped_before) +
                               " flipped or collapsed UV triangles; refinement skipped, UV unchanged");
-    result.seconds = seams::seconds_since(start);
+    result.seconds = mesh::seconds_since(start);
     return result;
   }
   if (unscaled_charts > 0)
@@ -561,7 +561,7 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
       so.callbacks.push_back(callback.get());
     }
     std::string why;
-    if (!so.IsValid(&why)) throw seams::SolverFailure("refine_lengths: Ceres options: " + why);
+    if (!so.IsValid(&why)) throw mesh::SolverFailure("refine_lengths: Ceres options: " + why);
     ceres::Solver::Summary summary;
     use_huge_pages_in_suitesparse();  // Ceres factorizes with CHOLMOD
     use_single_threaded_factorization();
@@ -615,7 +615,7 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
                                 " charts have a self-overlapping boundary (first: chart " +
                                 std::to_string(result.overlapping_charts.front()) + ")");
   }
-  result.seconds = seams::seconds_since(start);
+  result.seconds = mesh::seconds_since(start);
   return result;
 }
 
@@ -624,15 +624,15 @@ RefineResult refine_in_unit_size(const seams::TriMesh& cut_mesh, const Eigen::Ma
 // Ceres' trust-region radius and parameter tolerance are absolute, so the solve runs in
 // units where the total 3D area is 1 and the UVs are centred: the result is then the same,
 // up to that similarity, at any scale and position (issue 8).
-RefineResult refine_lengths(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const RefineOptions& options,
+RefineResult refine_lengths(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const RefineOptions& options,
                             const std::vector<int>& vertex_rank) {
   const bool indices_valid = cut_mesh.F.size() == 0 || (cut_mesh.F.minCoeff() >= 0 && cut_mesh.F.maxCoeff() < cut_mesh.num_vertices());
   if (cut_mesh.num_faces() == 0 || UV.rows() != cut_mesh.num_vertices() || UV.cols() != 2 || !indices_valid ||
       !cut_mesh.V.allFinite())
     return refine_in_unit_size(cut_mesh, UV, options, vertex_rank);  // its checks name the problem
-  const double area = seams::face_areas(cut_mesh).sum();
+  const double area = mesh::face_areas(cut_mesh).sum();
   const double unit = area > 0 && std::isfinite(area) ? std::sqrt(area) : 1.0;
-  seams::TriMesh scaled;
+  mesh::TriMesh scaled;
   const Eigen::RowVector3d centre = cut_mesh.V.colwise().mean();
   scaled.V = (cut_mesh.V.rowwise() - centre) / unit;
   scaled.F = cut_mesh.F;

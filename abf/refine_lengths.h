@@ -49,7 +49,7 @@
 #include <string>
 #include <vector>
 
-#include "seams/mesh.h"
+#include "seams/mesh/mesh.h"
 
 namespace abf {
 
@@ -88,7 +88,7 @@ struct RefineResult {
   int flipped_before = 0;       // non-degenerate 3D faces with det J <= kMinAreaRatio
   int flipped_after = 0;        // the same on UV (0 unless the input was refused)
   bool boundary_self_overlap = false;  // some chart's boundary crosses itself (if checked)
-  std::vector<int> overlapping_charts; // those charts, ids in seams::face_components order
+  std::vector<int> overlapping_charts; // those charts, ids in mesh::face_components order
   int charts = 0;               // connected components of faces
   std::string termination;      // "converged", "max_iterations", "max_seconds",
                                 // "cancelled", "refused_flipped_input", "failed" (Ceres
@@ -103,13 +103,13 @@ struct RefineResult {
 // If UV has flipped or collapsed triangles (flipped_before > 0) nothing is solved: the
 // input UV is returned unchanged with termination "refused_flipped_input" and a
 // warning. Vertices no face uses keep their UV. Faces degenerate in 3D
-// (seams::is_degenerate_triangle) carry no energy but still must keep their UV
+// (mesh::is_degenerate_triangle) carry no energy but still must keep their UV
 // orientation.
 // vertex_rank: optional fill-reducing order of cut_mesh's vertices for Ceres' sparse
 // Cholesky (Flattening::vertex_rank); empty: computed here (abf::fill_reducing_rank).
-// Throws seams::InvalidInput for UV not #V x 2, non-finite UV or positions, face
+// Throws mesh::InvalidInput for UV not #V x 2, non-finite UV or positions, face
 // indices out of range, options out of range, or vertex_rank not empty and not #V long.
-RefineResult refine_lengths(const seams::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
+RefineResult refine_lengths(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
                             const RefineOptions& options = {}, const std::vector<int>& vertex_rank = {});
 
 // The per-triangle residuals behind E, exposed so tests can check the hand-written

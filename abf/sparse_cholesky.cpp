@@ -14,7 +14,7 @@
 #include <string>
 
 #include "abf/coordinate_dissection.h"
-#include "seams/errors.h"
+#include "seams/mesh/errors.h"
 
 namespace abf {
 
@@ -330,7 +330,7 @@ struct SparseCholesky::Impl {
                                        : cholmod_analyze(&g, &common);
       if (!symbolic) {
         check("analyze");
-        throw seams::SolverFailure("abf::SparseCholesky: CHOLMOD returned no node ordering");
+        throw mesh::SolverFailure("abf::SparseCholesky: CHOLMOD returned no node ordering");
       }
       const int* perm = static_cast<const int*>(symbolic->Perm);
       std::pair<std::vector<int>, double> result(std::vector<int>(perm, perm + nodes), common.lnz);
@@ -456,7 +456,7 @@ struct SparseCholesky::Impl {
       default: reason = "status " + std::to_string(common.status); break;
     }
     if (common.status == CHOLMOD_DSMALL) return;  // a warning only; the solve checks finiteness
-    throw seams::SolverFailure(std::string("abf::SparseCholesky::") + what + ": CHOLMOD " + reason +
+    throw mesh::SolverFailure(std::string("abf::SparseCholesky::") + what + ": CHOLMOD " + reason +
                                " (n = " + std::to_string(n) + ")");
   }
 };
@@ -506,7 +506,7 @@ void SparseCholesky::analyze(const SymmetricSparse& A, const std::vector<int>& n
   m.factor = cholmod_analyze_p(&s, permutation.data(), nullptr, 0, &m.common);
   if (!m.factor) {
     m.check("analyze");
-    throw seams::SolverFailure("abf::SparseCholesky::analyze: CHOLMOD returned no factor");
+    throw mesh::SolverFailure("abf::SparseCholesky::analyze: CHOLMOD returned no factor");
   }
   m.check("analyze");
 }
@@ -548,7 +548,7 @@ void SparseCholesky::factorize(const SymmetricSparse& A) {
   cholmod_sparse s = m.view(A);
   cholmod_factorize(&s, m.factor, &m.common);
   if (m.common.status == CHOLMOD_NOT_POSDEF)
-    throw seams::SolverFailure("abf::SparseCholesky::factorize: matrix not positive definite at column " +
+    throw mesh::SolverFailure("abf::SparseCholesky::factorize: matrix not positive definite at column " +
                                std::to_string(m.factor->minor) + " of " + std::to_string(m.n));
   m.check("factorize");
   m.factorized = true;
@@ -556,7 +556,7 @@ void SparseCholesky::factorize(const SymmetricSparse& A) {
 
 Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) const {
   Impl& m = *impl_;
-  if (!m.factorized) throw seams::SolverFailure("abf::SparseCholesky::solve: no factorization");
+  if (!m.factorized) throw mesh::SolverFailure("abf::SparseCholesky::solve: no factorization");
   const int doubles = m.complex ? 2 * m.n : m.n;
   if (b.size() != doubles) throw std::invalid_argument("abf::SparseCholesky::solve: rhs size differs from n");
   Eigen::VectorXd x(doubles);
@@ -572,13 +572,13 @@ Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) const {
   cholmod_dense* sol = cholmod_solve(CHOLMOD_A, m.modified ? m.modified : m.factor, &rhs, &m.common);
   if (!sol) {
     m.check("solve");
-    throw seams::SolverFailure("abf::SparseCholesky::solve: CHOLMOD returned no solution");
+    throw mesh::SolverFailure("abf::SparseCholesky::solve: CHOLMOD returned no solution");
   }
   const double* xs = static_cast<const double*>(sol->x);
   std::copy(xs, xs + doubles, x.data());
   cholmod_free_dense(&sol, &m.common);
   m.check("solve");
-  if (!x.allFinite()) throw seams::SolverFailure("abf::SparseCholesky::solve: non-finite solution");
+  if (!x.allFinite()) throw mesh::SolverFailure("abf::SparseCholesky::solve: non-finite solution");
   return x;
 }
 

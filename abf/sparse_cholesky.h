@@ -128,12 +128,12 @@ class SparseCholesky {
   // factorization of A's pattern (values ignored). node_rank, when given, is that ordering
   // (distinct values, nodes taken in increasing rank; see unknown_rank); otherwise it is
   // computed as fill_reducing_rank does. Every later factorize() must pass a matrix with
-  // this same pattern. Throws seams::SolverFailure on CHOLMOD errors (out of memory, ...).
+  // this same pattern. Throws mesh::SolverFailure on CHOLMOD errors (out of memory, ...).
   void analyze(const SymmetricSparse& A, const std::vector<int>& node_rank = {});
-  // Numeric factorization of A (same pattern as analyze()). Throws seams::SolverFailure
+  // Numeric factorization of A (same pattern as analyze()). Throws mesh::SolverFailure
   // when A is not positive definite (naming the failing column) or on CHOLMOD errors.
   void factorize(const SymmetricSparse& A);
-  // x = A^{-1} b with the last factorization; b has n entries (2n for a complex A). Throws seams::SolverFailure
+  // x = A^{-1} b with the last factorization; b has n entries (2n for a complex A). Throws mesh::SolverFailure
   // if nothing is factorized or the result is not finite.
   Eigen::VectorXd solve(const Eigen::VectorXd& b) const;
 

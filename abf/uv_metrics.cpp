@@ -4,15 +4,15 @@
 #include <algorithm>
 #include <cmath>
 
-#include "seams/geometry.h"
-#include "seams/topology.h"
+#include "seams/mesh/geometry.h"
+#include "seams/mesh/topology.h"
 
 namespace abf {
 namespace {
 
 constexpr double kZeroAreaRatio = 1e-10;  // uveval: normalized s1*s2 at most this is zero-area
 
-Eigen::Vector3d row3(const seams::TriMesh& m, int v) { return m.V.row(v).transpose(); }
+Eigen::Vector3d row3(const mesh::TriMesh& m, int v) { return m.V.row(v).transpose(); }
 
 }  // namespace
 
@@ -41,7 +41,7 @@ TriangleDistortion triangle_distortion(const Eigen::Vector3d& p0, const Eigen::V
   return d;
 }
 
-UvMetrics uv_metrics(const seams::TriMesh& mesh, const Eigen::MatrixXd& UV, bool v_up) {
+UvMetrics uv_metrics(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV, bool v_up) {
   UvMetrics m;
   const int nf = mesh.num_faces();
   m.triangles = nf;
@@ -49,16 +49,16 @@ UvMetrics uv_metrics(const seams::TriMesh& mesh, const Eigen::MatrixXd& UV, bool
   double area3 = 0, area_uv = 0;
   for (int f = 0; f < nf; ++f) {
     const Eigen::Vector3d p0 = row3(mesh, mesh.F(f, 0)), p1 = row3(mesh, mesh.F(f, 1)), p2 = row3(mesh, mesh.F(f, 2));
-    degenerate[f] = seams::is_degenerate_triangle(p0, p1, p2);
+    degenerate[f] = mesh::is_degenerate_triangle(p0, p1, p2);
     if (degenerate[f]) continue;
-    area3 += seams::triangle_area(p0, p1, p2);
-    area_uv += std::abs(seams::signed_area_2d(UV.row(mesh.F(f, 0)), UV.row(mesh.F(f, 1)), UV.row(mesh.F(f, 2))));
+    area3 += mesh::triangle_area(p0, p1, p2);
+    area_uv += std::abs(mesh::signed_area_2d(UV.row(mesh.F(f, 0)), UV.row(mesh.F(f, 1)), UV.row(mesh.F(f, 2))));
   }
   m.uv_scale = area_uv > 0 ? std::sqrt(area3 / area_uv) : 1.0;
 
   // Charts: faces joined through shared (cut-mesh) vertices.
-  const seams::EdgeTopology topo = seams::build_edge_topology(mesh.F, mesh.num_vertices());
-  const Eigen::VectorXi chart = seams::face_components(topo, &m.charts);
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(mesh.F, mesh.num_vertices());
+  const Eigen::VectorXi chart = mesh::face_components(topo, &m.charts);
   std::vector<TriangleDistortion> d(nf);
   std::vector<bool> evaluated(nf, false);
   std::vector<int> positive(m.charts, 0), negative(m.charts, 0);
@@ -82,7 +82,7 @@ UvMetrics uv_metrics(const seams::TriMesh& mesh, const Eigen::MatrixXd& UV, bool
     if (!evaluated[f]) continue;
     const int majority = positive[chart(f)] >= negative[chart(f)] ? 1 : -1;
     if (d[f].det_sign != majority) ++m.flipped_triangles;
-    const double a = seams::triangle_area(row3(mesh, mesh.F(f, 0)), row3(mesh, mesh.F(f, 1)), row3(mesh, mesh.F(f, 2)));
+    const double a = mesh::triangle_area(row3(mesh, mesh.F(f, 0)), row3(mesh, mesh.F(f, 1)), row3(mesh, mesh.F(f, 2)));
     const double s1 = d[f].s1, s2 = d[f].s2, j = s1 * s2;
     weight += a;
     conformal += a * s1 / s2;
@@ -97,11 +97,11 @@ UvMetrics uv_metrics(const seams::TriMesh& mesh, const Eigen::MatrixXd& UV, bool
     dirichlet += a * sd;
     m.symmetric_dirichlet_max = std::max(m.symmetric_dirichlet_max, sd);
     for (int k = 0; k < 3; ++k) {
-      const double angle3 = seams::angle_at(row3(mesh, mesh.F(f, k)), row3(mesh, mesh.F(f, (k + 1) % 3)),
+      const double angle3 = mesh::angle_at(row3(mesh, mesh.F(f, k)), row3(mesh, mesh.F(f, (k + 1) % 3)),
                                             row3(mesh, mesh.F(f, (k + 2) % 3)));
-      const double angle_uv = seams::angle_at_2d(UV.row(mesh.F(f, k)), UV.row(mesh.F(f, (k + 1) % 3)),
+      const double angle_uv = mesh::angle_at_2d(UV.row(mesh.F(f, k)), UV.row(mesh.F(f, (k + 1) % 3)),
                                                  UV.row(mesh.F(f, (k + 2) % 3)));
-      const double error = std::abs(angle_uv - angle3) * 180.0 / seams::kPi;
+      const double error = std::abs(angle_uv - angle3) * 180.0 / mesh::kPi;
       angle_sum += error;
       m.angle_distortion_max = std::max(m.angle_distortion_max, error);
       ++corners;

@@ -3,7 +3,7 @@
 // README, "Per-triangle Jacobian" and "Metrics"), so texflat's reports agree with it.
 #include <Eigen/Core>
 
-#include "seams/mesh.h"
+#include "seams/mesh/mesh.h"
 
 namespace abf {
 
@@ -37,6 +37,6 @@ struct UvMetrics {
 // UV: #V x 2 per mesh vertex (a cut mesh: seams are split vertices). Sign convention:
 // v_up = true for math-convention layouts (abf), false for glTF-convention UVs (v down),
 // where an unmirrored chart has negative raw signed area.
-UvMetrics uv_metrics(const seams::TriMesh& mesh, const Eigen::MatrixXd& UV, bool v_up = true);
+UvMetrics uv_metrics(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV, bool v_up = true);
 
 }  // namespace abf

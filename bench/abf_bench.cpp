@@ -19,12 +19,12 @@
 #include "abf/lscm.h"
 #include "seams/compute_seams.h"
 #include "seams/cut_mesh.h"
-#include "seams/geometry.h"
-#include "seams/repair.h"
-#include "seams/shapes.h"
-#include "seams/weld.h"
+#include "seams/mesh/geometry.h"
+#include "seams/mesh/repair.h"
+#include "seams/mesh/shapes.h"
+#include "seams/mesh/weld.h"
 #include "pipeline/tune_allocator.h"
-#include "texture/load_model.h"
+#include "texture/io/load_model.h"
 
 namespace {
 
@@ -43,34 +43,34 @@ double process_cpu_seconds() {
   return seconds(usage.ru_utime) + seconds(usage.ru_stime);
 }
 
-double mean_angle_error_degrees(const seams::TriMesh& m, const Eigen::MatrixXd& UV) {
-  const Eigen::VectorXd a3 = seams::corner_angles(m);
+double mean_angle_error_degrees(const mesh::TriMesh& m, const Eigen::MatrixXd& UV) {
+  const Eigen::VectorXd a3 = mesh::corner_angles(m);
   double sum = 0.0;
   for (int f = 0; f < m.num_faces(); ++f)
     for (int k = 0; k < 3; ++k)
-      sum += std::abs(seams::angle_at_2d(UV.row(m.F(f, k)).transpose(), UV.row(m.F(f, (k + 1) % 3)).transpose(),
+      sum += std::abs(mesh::angle_at_2d(UV.row(m.F(f, k)).transpose(), UV.row(m.F(f, (k + 1) % 3)).transpose(),
                                          UV.row(m.F(f, (k + 2) % 3)).transpose()) -
                       a3(3 * f + k));
-  return sum / (3.0 * m.num_faces()) * 180.0 / seams::kPi;
+  return sum / (3.0 * m.num_faces()) * 180.0 / mesh::kPi;
 }
 
 // Generated disks, built once per size. kind 0: bumpy grid, 1: hemisphere.
-const seams::TriMesh& generated(int kind, int faces) {
-  static std::map<std::pair<int, int>, seams::TriMesh> cache;
+const mesh::TriMesh& generated(int kind, int faces) {
+  static std::map<std::pair<int, int>, mesh::TriMesh> cache;
   auto it = cache.find({kind, faces});
   if (it != cache.end()) return it->second;
-  seams::TriMesh m;
+  mesh::TriMesh m;
   if (kind == 0) {
     const int n = static_cast<int>(std::lround(std::sqrt(faces / 2.0)));
-    m = seams::make_grid(n, n, 0.1, 3);
+    m = mesh::make_grid(n, n, 0.1, 3);
   } else {
     const int rings = static_cast<int>(std::lround(std::sqrt(faces / 4.0)));
-    m = seams::make_hemisphere(rings, 2 * rings);
+    m = mesh::make_hemisphere(rings, 2 * rings);
   }
   return cache.emplace(std::make_pair(kind, faces), std::move(m)).first->second;
 }
 
-void report(benchmark::State& state, const seams::TriMesh& m, const abf::Flattening& r, abf::Method method) {
+void report(benchmark::State& state, const mesh::TriMesh& m, const abf::Flattening& r, abf::Method method) {
   state.counters["faces"] = m.num_faces();
   state.counters["charts"] = r.components;
   int steps = 0;
@@ -86,7 +86,7 @@ void report(benchmark::State& state, const seams::TriMesh& m, const abf::Flatten
   state.counters["peak_rss_mb"] = peak_rss_mb();
 }
 
-void run(benchmark::State& state, const seams::TriMesh& m, abf::Method method) {
+void run(benchmark::State& state, const mesh::TriMesh& m, abf::Method method) {
   abf::AbfOptions options;
   options.method = method;
   abf::Flattening r;
@@ -108,8 +108,8 @@ void BM_Hemisphere_Lscm(benchmark::State& s) { run(s, generated(1, static_cast<i
 
 // The angle solve alone, strict ABF++ (one factorization per Newton step) versus reuse.
 void BM_Grid_AnglesStrict(benchmark::State& state) {
-  const seams::TriMesh& m = generated(0, static_cast<int>(state.range(0)));
-  const seams::EdgeTopology topo = seams::build_edge_topology(m.F, m.num_vertices());
+  const mesh::TriMesh& m = generated(0, static_cast<int>(state.range(0)));
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(m.F, m.num_vertices());
   abf::AbfOptions options;
   options.reuse_factorization = state.range(1) != 0;
   abf::AnglesResult r;
@@ -149,12 +149,12 @@ void register_models() {
     for (abf::Method method : {abf::Method::abf, abf::Method::lscm}) {
       const std::string name = "BM_Model_" + abf::to_string(method) + "/" + entry.path().stem().string();
       benchmark::RegisterBenchmark(name.c_str(), [path = entry.path(), method](benchmark::State& state) {
-        static std::map<std::string, seams::TriMesh> cut_cache;
+        static std::map<std::string, mesh::TriMesh> cut_cache;
         auto it = cut_cache.find(path.string());
         if (it == cut_cache.end()) {
-          const seams::TriMesh welded = seams::weld(texture::load_model(path).mesh).mesh;
-          const seams::TriMesh mesh = seams::repair(welded).mesh;
-          const seams::EdgeTopology topo = seams::build_edge_topology(mesh.F, mesh.num_vertices());
+          const mesh::TriMesh welded = mesh::weld(io::load_model(path).mesh).mesh;
+          const mesh::TriMesh mesh = mesh::repair(welded).mesh;
+          const mesh::EdgeTopology topo = mesh::build_edge_topology(mesh.F, mesh.num_vertices());
           const seams::SeamResult seams_result = seams::compute_seams(mesh, topo);
           it = cut_cache.emplace(path.string(), seams::cut_mesh(mesh, topo, seams_result.is_seam_edge).mesh).first;
         }
@@ -166,7 +166,7 @@ void register_models() {
 
 // Wavefront OBJ of a mesh's positions and faces (Blender 3.4's glTF importer fails with
 // Debian 12's numpy; its OBJ importer is C++).
-void write_obj(const seams::TriMesh& m, const std::filesystem::path& path) {
+void write_obj(const mesh::TriMesh& m, const std::filesystem::path& path) {
   std::ofstream out(path);
   out.precision(17);
   for (int v = 0; v < m.num_vertices(); ++v) out << "v " << m.V(v, 0) << ' ' << m.V(v, 1) << ' ' << m.V(v, 2) << '\n';

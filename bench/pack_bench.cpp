@@ -1,18 +1,18 @@
-// The atlas packer (texture::pack_charts) on generated charts: 10, 100 and 1000 random charts
-// (rectangles, L shapes, frames, staircase strips: tests/texture/chart_fixtures.h) and one
+// The atlas packer (atlas::pack_charts) on generated charts: 10, 100 and 1000 random charts
+// (rectangles, L shapes, frames, staircase strips: tests/texture/atlas/chart_fixtures.h) and one
 // tree-shaped chart of about 100K faces, at 2048 texels / padding 4 (the defaults). Counters:
 // charts in and out, utilization, scale iterations.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
 
-#include "seams/mesh.h"
-#include "texture/chart_fixtures.h"
-#include "texture/pack_charts.h"
+#include "seams/mesh/mesh.h"
+#include "tests/texture/atlas/chart_fixtures.h"
+#include "texture/atlas/pack_charts.h"
 
 namespace {
 
-void report(benchmark::State& state, const texture::PackResult& pack, int charts_in) {
+void report(benchmark::State& state, const atlas::PackResult& pack, int charts_in) {
   state.counters["charts_in"] = charts_in;
   state.counters["charts_out"] = pack.charts;
   state.counters["utilization"] = pack.utilization;
@@ -21,13 +21,13 @@ void report(benchmark::State& state, const texture::PackResult& pack, int charts
 
 void BM_RandomCharts(benchmark::State& state) {
   const int count = static_cast<int>(state.range(0));
-  seams::TriMesh mesh;
+  mesh::TriMesh mesh;
   Eigen::MatrixXd UV;
   texture_test::random_charts(count, 7, mesh, UV);
-  texture::PackOptions options;
+  atlas::PackOptions options;
   options.max_splits = static_cast<int>(state.range(1));
-  texture::PackResult pack;
-  for (auto _ : state) benchmark::DoNotOptimize(pack = texture::pack_charts(mesh, UV, options));
+  atlas::PackResult pack;
+  for (auto _ : state) benchmark::DoNotOptimize(pack = atlas::pack_charts(mesh, UV, options));
   report(state, pack, count);
   state.counters["faces"] = mesh.num_faces();
 }
@@ -41,7 +41,7 @@ BENCHMARK(BM_RandomCharts)
 // One chart shaped like a comb (a spine with teeth: a tree of narrow branches, as spanning-tree
 // seams leave), 2 x 224 x 224 cells minus the gaps between teeth: about 100K faces.
 void BM_BigTreeChart(benchmark::State& state) {
-  seams::TriMesh mesh;
+  mesh::TriMesh mesh;
   mesh.V.resize(0, 3);
   mesh.F.resize(0, 3);
   Eigen::MatrixXd UV(0, 2);
@@ -49,10 +49,10 @@ void BM_BigTreeChart(benchmark::State& state) {
   const int n = 224;
   texture_test::append_grid_chart(mesh, UV, n, n, 0.01, 0.3, 1.0, rng,
                                   [&](int i, int j) { return j > n / 6 && (i / 8) % 3 == 2; });
-  texture::PackOptions options;
+  atlas::PackOptions options;
   options.max_splits = static_cast<int>(state.range(0));
-  texture::PackResult pack;
-  for (auto _ : state) benchmark::DoNotOptimize(pack = texture::pack_charts(mesh, UV, options));
+  atlas::PackResult pack;
+  for (auto _ : state) benchmark::DoNotOptimize(pack = atlas::pack_charts(mesh, UV, options));
   report(state, pack, 1);
   state.counters["faces"] = mesh.num_faces();
 }

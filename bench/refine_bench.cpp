@@ -10,7 +10,7 @@
 #include "abf/flatten.h"
 #include "abf/refine_lengths.h"
 #include "pipeline/tune_allocator.h"
-#include "seams/shapes.h"
+#include "seams/mesh/shapes.h"
 
 namespace {
 
@@ -23,7 +23,7 @@ double process_cpu_seconds() {
 
 void BM_FlattenThenRefine(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
-  const seams::TriMesh mesh = seams::make_grid(n, n, 0.1, 3);
+  const mesh::TriMesh mesh = mesh::make_grid(n, n, 0.1, 3);
   abf::RefineOptions options;
   options.max_seconds = 600;
   abf::Flattening flat;

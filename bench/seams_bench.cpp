@@ -10,22 +10,22 @@
 
 #include "seams/compute_seams.h"
 #include "seams/cut_mesh.h"
-#include "seams/shapes.h"
-#include "seams/topology.h"
+#include "seams/mesh/shapes.h"
+#include "seams/mesh/topology.h"
 #include "tests/seams/seams_test_models.h"
 
 namespace {
 
-using seams::TriMesh;
+using mesh::TriMesh;
 
 struct Input {
   TriMesh mesh;
-  seams::EdgeTopology topo;
+  mesh::EdgeTopology topo;
 };
 
 Input prepare(TriMesh m) {
   Input in{std::move(m), {}};
-  in.topo = seams::build_edge_topology(in.mesh.F, in.mesh.num_vertices());
+  in.topo = mesh::build_edge_topology(in.mesh.F, in.mesh.num_vertices());
   return in;
 }
 
@@ -54,7 +54,7 @@ void run_stage(benchmark::State& state, const Input& in, const seams::SeamOption
 void BM_StageBumpyGrid(benchmark::State& state) {
   const int n = static_cast<int>(state.range(0));
   static std::map<int, Input> cache;
-  if (!cache.count(n)) cache.emplace(n, prepare(seams::make_grid(n, n, 0.1, 3)));
+  if (!cache.count(n)) cache.emplace(n, prepare(mesh::make_grid(n, n, 0.1, 3)));
   run_stage(state, cache.at(n), {});
 }
 // 10,082 / 100,352 / 999,698 faces.
@@ -63,7 +63,7 @@ BENCHMARK(BM_StageBumpyGrid)->Arg(71)->Arg(224)->Arg(707)->Unit(benchmark::kMill
 void BM_StageSpikySphere(benchmark::State& state) {
   const int s = static_cast<int>(state.range(0));
   static std::map<int, Input> cache;
-  if (!cache.count(s)) cache.emplace(s, prepare(seams::make_spiky_sphere(s)));
+  if (!cache.count(s)) cache.emplace(s, prepare(mesh::make_spiky_sphere(s)));
   run_stage(state, cache.at(s), {});
 }
 BENCHMARK(BM_StageSpikySphere)->Arg(5)->Arg(6)->Arg(8)->Unit(benchmark::kMillisecond)->Iterations(3);
@@ -71,7 +71,7 @@ BENCHMARK(BM_StageSpikySphere)->Arg(5)->Arg(6)->Arg(8)->Unit(benchmark::kMillise
 void BM_StageIcosphere(benchmark::State& state) {
   const int s = static_cast<int>(state.range(0));
   static std::map<int, Input> cache;
-  if (!cache.count(s)) cache.emplace(s, prepare(seams::make_icosphere(s)));
+  if (!cache.count(s)) cache.emplace(s, prepare(mesh::make_icosphere(s)));
   run_stage(state, cache.at(s), {});
 }
 BENCHMARK(BM_StageIcosphere)->Arg(5)->Arg(6)->Arg(8)->Unit(benchmark::kMillisecond)->Iterations(3);
@@ -79,7 +79,7 @@ BENCHMARK(BM_StageIcosphere)->Arg(5)->Arg(6)->Arg(8)->Unit(benchmark::kMilliseco
 void BM_StageTorus(benchmark::State& state) {  // genus 1: the cut loops' cost
   const int n = static_cast<int>(state.range(0));
   static std::map<int, Input> cache;
-  if (!cache.count(n)) cache.emplace(n, prepare(seams::make_torus(n, 2 * n)));
+  if (!cache.count(n)) cache.emplace(n, prepare(mesh::make_torus(n, 2 * n)));
   run_stage(state, cache.at(n), {});
 }
 BENCHMARK(BM_StageTorus)->Arg(50)->Arg(160)->Arg(500)->Unit(benchmark::kMillisecond)->Iterations(3);
@@ -88,7 +88,7 @@ const Input& cow() {
   static const Input in = [] {
     const std::string path = seams_test::shared_dir() + "/data/models/cow.obj";
     // Fallback of similar size when the shared corpus is absent.
-    return prepare(std::filesystem::exists(path) ? seams_test::load_clean(path) : seams::make_spiky_sphere(3));
+    return prepare(std::filesystem::exists(path) ? seams_test::load_clean(path) : mesh::make_spiky_sphere(3));
   }();
   return in;
 }
@@ -104,9 +104,9 @@ void BM_CowReference(benchmark::State& state) {
 BENCHMARK(BM_CowReference)->Unit(benchmark::kMillisecond);
 
 void BM_Topology(benchmark::State& state) {  // the stage's input, for scale
-  const TriMesh m = seams::make_grid(707, 707, 0.1, 3);
+  const TriMesh m = mesh::make_grid(707, 707, 0.1, 3);
   for (auto _ : state) {
-    seams::EdgeTopology t = seams::build_edge_topology(m.F, m.num_vertices());
+    mesh::EdgeTopology t = mesh::build_edge_topology(m.F, m.num_vertices());
     benchmark::DoNotOptimize(t.EV.data());
   }
   state.counters["faces"] = m.num_faces();

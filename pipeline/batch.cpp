@@ -6,7 +6,7 @@
 #include <set>
 #include <thread>
 
-#include "seams/errors.h"
+#include "seams/mesh/errors.h"
 
 namespace pipeline {
 namespace {
@@ -25,7 +25,7 @@ BatchEntry process(const fs::path& input, const fs::path& output, const BatchOpt
     return entry;
   }
   try {
-    const texture::Model model = texture::load_model(input);
+    const io::Model model = io::load_model(input);
     const RunResult r = run(model, options.run);
     write_result(model, r, output);
     entry.status = BatchStatus::done;
@@ -54,14 +54,14 @@ std::string to_string(BatchStatus status) {
 }
 
 std::vector<BatchEntry> run_batch(const std::vector<fs::path>& inputs, const BatchOptions& options) {
-  if (options.jobs < 1) throw seams::InvalidInput("run_batch: jobs must be at least 1");
+  if (options.jobs < 1) throw mesh::InvalidInput("run_batch: jobs must be at least 1");
   fs::create_directories(options.output_dir);
   // Two inputs with one stem would overwrite each other's output: refuse up front.
   std::set<fs::path> outputs;
   std::vector<fs::path> output_of;
   for (const fs::path& in : inputs) {
     const fs::path out = options.output_dir / (in.stem().string() + ".glb");
-    if (!outputs.insert(out).second) throw seams::InvalidInput("batch: two inputs would both write " + out.string());
+    if (!outputs.insert(out).second) throw mesh::InvalidInput("batch: two inputs would both write " + out.string());
     output_of.push_back(out);
   }
   std::vector<BatchEntry> entries(inputs.size());

@@ -5,7 +5,7 @@
 #include <limits>
 #include <numeric>
 
-#include "seams/geometry.h"
+#include "seams/mesh/geometry.h"
 #include "seams/shortest_paths.h"
 
 namespace pipeline {
@@ -28,7 +28,7 @@ bool within(double energy, double target) { return energy <= target * (1 + kTieT
 seams::EdgeGraph length_graph(const PreparedSurface& prepared) {
   const auto& topo = prepared.topology;
   const auto& mesh = prepared.surface;
-  const double quantum = std::ldexp(seams::mean_edge_length(mesh), -28);
+  const double quantum = std::ldexp(mesh::mean_edge_length(mesh), -28);
   Eigen::VectorXd w(topo.num_edges());
   for (int e = 0; e < topo.num_edges(); ++e) {
     const double length = (mesh.V.row(topo.EV(e, 0)) - mesh.V.row(topo.EV(e, 1))).norm();

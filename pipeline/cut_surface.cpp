@@ -4,8 +4,8 @@
 
 namespace pipeline {
 
-bool all_disks(const seams::EdgeTopology& topo, const Eigen::MatrixXi& F) {
-  for (const auto& c : seams::component_stats(topo, F))
+bool all_disks(const mesh::EdgeTopology& topo, const Eigen::MatrixXi& F) {
+  for (const auto& c : mesh::component_stats(topo, F))
     if (c.euler_characteristic != 1 || c.boundary_loops != 1) return false;
   return true;
 }

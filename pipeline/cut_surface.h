@@ -23,6 +23,6 @@ struct CutSurface {
 CutSurface cut_surface(const PreparedSurface& prepared, const CutOptions& options = {});
 
 // True when every component has Euler characteristic 1 and one boundary loop.
-bool all_disks(const seams::EdgeTopology& topo, const Eigen::MatrixXi& F);
+bool all_disks(const mesh::EdgeTopology& topo, const Eigen::MatrixXi& F);
 
 }  // namespace pipeline

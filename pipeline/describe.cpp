@@ -5,7 +5,7 @@
 
 namespace pipeline {
 
-ModelDescription describe(const texture::Model& model, const PreparedSurface& prepared) {
+ModelDescription describe(const io::Model& model, const PreparedSurface& prepared) {
   ModelDescription d;
   d.file = model.source.string();
   d.input_vertices = model.mesh.num_vertices();
@@ -18,7 +18,7 @@ ModelDescription describe(const texture::Model& model, const PreparedSurface& pr
   d.non_manifold_edges = prepared.defects.non_manifold_edges;
   d.non_manifold_vertices = prepared.defects.non_manifold_vertices;
   d.inconsistent_edges = prepared.defects.inconsistent_edges;
-  d.component_list = seams::component_stats(prepared.topology, prepared.surface.F);
+  d.component_list = mesh::component_stats(prepared.topology, prepared.surface.F);
   d.components = static_cast<int>(d.component_list.size());
   for (const auto& c : d.component_list) {
     d.boundary_loops += c.boundary_loops;

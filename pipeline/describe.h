@@ -22,12 +22,12 @@ struct ModelDescription {
   int components = 0;          // of the repaired surface
   int boundary_loops = 0;
   int genus = 0;               // summed over components
-  std::vector<seams::ComponentStats> component_list;
+  std::vector<mesh::ComponentStats> component_list;
   std::vector<std::string> repairs;   // RepairReport::lines()
   std::vector<std::string> warnings;  // from loading
 };
 
-ModelDescription describe(const texture::Model& model, const PreparedSurface& prepared);
+ModelDescription describe(const io::Model& model, const PreparedSurface& prepared);
 
 // JSON text with the keys of issue 2 (vertices, faces, components, boundary_loops, genus,
 // component_list, non_manifold_edges, degenerate_faces, ...).

@@ -9,10 +9,10 @@
 #include <tbb/parallel_invoke.h>
 
 #include "pipeline/uv_layout.h"
-#include "seams/geometry.h"
-#include "texture/bake.h"
-#include "texture/dilate.h"
-#include "texture/rasterize.h"
+#include "seams/mesh/geometry.h"
+#include "texture/bake/bake.h"
+#include "texture/bake/dilate.h"
+#include "texture/bake/rasterize.h"
 
 namespace pipeline {
 namespace {
@@ -45,8 +45,8 @@ class StageClock {
   std::chrono::steady_clock::time_point begin_;
 };
 
-seams::TriMesh mesh_of_layout(const texture::Model& model, const texture::UvLayout& layout) {
-  seams::TriMesh m;
+mesh::TriMesh mesh_of_layout(const io::Model& model, const io::UvLayout& layout) {
+  mesh::TriMesh m;
   m.V.resize(layout.source_vertex.size(), 3);
   for (int i = 0; i < layout.source_vertex.size(); ++i) m.V.row(i) = model.mesh.V.row(layout.source_vertex(i));
   if (model.mesh.C.rows() == model.mesh.V.rows()) {
@@ -90,9 +90,9 @@ std::vector<bool> topology_seams(const PreparedSurface& prepared, seams::SeamOpt
   options.select.c0_threshold = options.select.c00_threshold = options.select.cr_threshold = 1e-9;
   options.select.select_saddles = false;
   options.extra_terminals.clear();
-  const Eigen::VectorXd defect = seams::angle_defects(prepared.surface);
-  const Eigen::VectorXi comp = seams::face_components(topo);
-  const std::vector<seams::ComponentStats> stats = seams::component_stats(topo, F);
+  const Eigen::VectorXd defect = mesh::angle_defects(prepared.surface);
+  const Eigen::VectorXi comp = mesh::face_components(topo);
+  const std::vector<mesh::ComponentStats> stats = mesh::component_stats(topo, F);
   std::vector<int> peak(stats.size(), -1);
   for (int v = 0; v < prepared.surface.num_vertices(); ++v) {
     if (topo.vertex_corner(v) < 0) continue;
@@ -103,10 +103,10 @@ std::vector<bool> topology_seams(const PreparedSurface& prepared, seams::SeamOpt
   // the vertex two edges away of largest defect.
   for (int v : peak) {
     if (v < 0) continue;
-    const std::vector<int> ring = seams::one_ring_vertices(topo, F, v);
+    const std::vector<int> ring = mesh::one_ring_vertices(topo, F, v);
     int best = -1;
     for (int u : ring)
-      for (int w : seams::one_ring_vertices(topo, F, u))
+      for (int w : mesh::one_ring_vertices(topo, F, u))
         if (w != v && std::find(ring.begin(), ring.end(), w) == ring.end() && (best < 0 || defect(w) > defect(best)))
           best = w;
     if (best < 0) continue;  // every vertex next to v: compute_seams' farthest pair
@@ -126,7 +126,7 @@ bool shorter(const PreparedSurface& prepared, const BoundedSeamsResult& a, const
   return la < lb * (1 - 1e-9);
 }
 
-double layout_energy(const seams::TriMesh& mesh, const Eigen::MatrixXd& UV) {
+double layout_energy(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV) {
   return 4.0 * abf::uv_metrics(mesh, UV).symmetric_dirichlet_mean;
 }
 
@@ -145,7 +145,7 @@ double predictor_target(double aim, double scale) {
 double chart_excess_scale(const RunResult& r, const Eigen::MatrixXd& uv, abf::DistortionPredictor& predictor,
                           double fallback) {
   const abf::DistortionPrediction p = predictor.predict(r.seam_search.is_seam_edge);
-  const seams::TriMesh& mesh = r.cut.cut.mesh;  // faces in the surface's order
+  const mesh::TriMesh& mesh = r.cut.cut.mesh;  // faces in the surface's order
   const double k = abf::uv_metrics(mesh, uv).uv_scale;
   std::vector<double> area(p.charts, 0.0), predicted(p.charts, 0.0), real(p.charts, 0.0);
   for (int f = 0; f < mesh.num_faces(); ++f) {
@@ -213,7 +213,7 @@ std::string to_string(BakeMode mode) {
 namespace {
 
 // Prepare, seams to the bound, ABF++ and refinement: fills r up to r.flat_uv.
-void flatten_stages(const texture::Model& model, const RunOptions& options, RunResult& r, StageClock& clock) {
+void flatten_stages(const io::Model& model, const RunOptions& options, RunResult& r, StageClock& clock) {
   clock.start("prepare");
   r.prepared = prepare_surface(model, options.prepare);
   for (const auto& line : r.prepared.repairs.lines()) r.warnings.push_back("repair: " + line);
@@ -327,7 +327,7 @@ void flatten_stages(const texture::Model& model, const RunOptions& options, RunR
 
 }  // namespace
 
-RunResult flatten_to_bound(const texture::Model& model, const RunOptions& options) {
+RunResult flatten_to_bound(const io::Model& model, const RunOptions& options) {
   RunResult r;
   StageClock clock(r, options);
   flatten_stages(model, options, r, clock);
@@ -335,13 +335,13 @@ RunResult flatten_to_bound(const texture::Model& model, const RunOptions& option
   return r;
 }
 
-RunResult run(const texture::Model& model, const RunOptions& options) {
+RunResult run(const io::Model& model, const RunOptions& options) {
   RunResult r;
   StageClock clock(r, options);
   flatten_stages(model, options, r, clock);
   const Eigen::MatrixXd& uv = r.flat_uv;
   clock.start("pack");
-  r.packing = texture::pack_charts(r.cut.cut.mesh, uv, options.pack);
+  r.packing = atlas::pack_charts(r.cut.cut.mesh, uv, options.pack);
   r.atlas_cut = atlas_cut(r.cut.cut, r.packing);
   r.layout = uv_layout(model, r.prepared, r.atlas_cut, r.packing.UV);
   r.layout_mesh = mesh_of_layout(model, r.layout);
@@ -356,9 +356,9 @@ RunResult run(const texture::Model& model, const RunOptions& options) {
   }
   if (bake != BakeMode::none) {
     clock.start("bake");
-    texture::RasterOptions raster_options;
+    bake::RasterOptions raster_options;
     raster_options.width = raster_options.height = options.pack.resolution;
-    const texture::RasterResult raster = texture::rasterize(r.layout.F, r.layout.uv, raster_options);
+    const bake::RasterResult raster = bake::rasterize(r.layout.F, r.layout.uv, raster_options);
     const int rings = std::max(2 * options.pack.padding, 4);
     if (bake == BakeMode::transfer) {
       TransferTexturesOptions transfer_options;
@@ -367,7 +367,7 @@ RunResult run(const texture::Model& model, const RunOptions& options) {
       for (const auto& w : transfer.warnings) r.warnings.push_back("bake: " + w);
       r.transferred = std::move(transfer.textures);
       for (const TransferredTexture& t : r.transferred)
-        if (t.slot == texture::TextureSlot::kBaseColor) r.base_color = t.image;
+        if (t.slot == io::TextureSlot::kBaseColor) r.base_color = t.image;
       if (r.transferred.empty()) {
         bake = r.layout_mesh.C.rows() > 0 ? BakeMode::vertex_colors : BakeMode::checker;
         r.warnings.push_back("bake: no material of the model has a texture to transfer; baked the " +
@@ -375,45 +375,45 @@ RunResult run(const texture::Model& model, const RunOptions& options) {
       }
     }
     if (bake != BakeMode::transfer) {
-      texture::CheckerOptions checker = options.checker;
+      bake::CheckerOptions checker = options.checker;
       checker.texel_density = r.packing.texel_density;
-      texture::Image image = bake == BakeMode::checker ? texture::bake_checker(r.layout_mesh, raster, checker)
-                                                       : texture::bake_vertex_colors(r.layout_mesh, raster);
-      texture::DilateOptions dilate_options;
+      io::Image image = bake == BakeMode::checker ? bake::bake_checker(r.layout_mesh, raster, checker)
+                                                       : bake::bake_vertex_colors(r.layout_mesh, raster);
+      bake::DilateOptions dilate_options;
       dilate_options.rings = rings;
-      r.base_color = texture::dilate(image, raster.face, dilate_options).image;
+      r.base_color = bake::dilate(image, raster.face, dilate_options).image;
     }
   }
   clock.stop();
   return r;
 }
 
-void write_result(const texture::Model& model, const RunResult& result, const std::filesystem::path& out,
+void write_result(const io::Model& model, const RunResult& result, const std::filesystem::path& out,
                   const WriteResultOptions& options) {
-  texture::WriteOptions write_options;
+  io::WriteOptions write_options;
   write_options.keep_old_uv_as_texcoord1 = options.keep_old_uvs;
-  const bool jpeg = options.image_format == texture::ImageFormat::kJpeg;
-  auto bake = [&](const texture::Image& image, texture::TextureSlot slot, const std::vector<int>& materials,
+  const bool jpeg = options.image_format == io::ImageFormat::kJpeg;
+  auto bake = [&](const io::Image& image, io::TextureSlot slot, const std::vector<int>& materials,
                   const std::string& name) {
-    texture::WriteImageOptions image_options;
+    io::WriteImageOptions image_options;
     image_options.format = options.image_format;
     image_options.bits = jpeg ? 8 : options.image_bits;
-    image_options.srgb = texture::is_color_slot(slot);
-    const auto bytes = texture::encode_image(image, image_options);
+    image_options.srgb = io::is_color_slot(slot);
+    const auto bytes = io::encode_image(image, image_options);
     for (int material : materials)
       write_options.baked.push_back(
           {material, jpeg ? "image/jpeg" : "image/png", {bytes.begin(), bytes.end()}, name, slot});
   };
   if (!result.transferred.empty()) {
     for (const TransferredTexture& t : result.transferred)
-      bake(t.image, t.slot, t.materials, "texflat_" + texture::to_string(t.slot));
+      bake(t.image, t.slot, t.materials, "texflat_" + io::to_string(t.slot));
   } else if (!result.base_color.empty()) {
     std::vector<int> every_material;  // -1: primitives without a material
     for (int material = -1; material < static_cast<int>(model.materials.size()); ++material)
       every_material.push_back(material);
-    bake(result.base_color, texture::TextureSlot::kBaseColor, every_material, "texflat_base_color");
+    bake(result.base_color, io::TextureSlot::kBaseColor, every_material, "texflat_base_color");
   }
-  texture::write_gltf(model, &result.layout, out, write_options);
+  io::write_gltf(model, &result.layout, out, write_options);
 }
 
 }  // namespace pipeline

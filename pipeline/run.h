@@ -1,6 +1,6 @@
 #pragma once
 // The one-shot pipeline: prepare -> seams -> cut -> ABF -> refine -> atlas -> bake.
-// Writing is left to the caller (texture::write_gltf) so a failed stage writes nothing.
+// Writing is left to the caller (io::write_gltf) so a failed stage writes nothing.
 #include <filesystem>
 #include <functional>
 #include <optional>
@@ -14,10 +14,10 @@
 #include "pipeline/cut_surface.h"
 #include "pipeline/prepare.h"
 #include "pipeline/transferred_textures.h"
-#include "texture/bake.h"
-#include "texture/image_io.h"
-#include "texture/pack_charts.h"
-#include "texture/write_gltf.h"
+#include "texture/atlas/pack_charts.h"
+#include "texture/bake/bake.h"
+#include "texture/io/image_io.h"
+#include "texture/io/write_gltf.h"
 
 namespace pipeline {
 
@@ -49,11 +49,11 @@ struct RunOptions {
   int second_round_max_faces = 300000;
   bool refine = true;             // length refinement after ABF
   abf::RefineOptions refine_options;
-  texture::PackOptions pack;
+  atlas::PackOptions pack;
   BakeMode bake = BakeMode::checker;
   // The paper's demonstration texture: a checker in texture space, so that distortion shows
   // on the model as cells that are not squares of equal size.
-  texture::CheckerOptions checker{texture::CheckerSpace::kTexture};
+  bake::CheckerOptions checker{bake::CheckerSpace::kTexture};
   // Called at the start of each stage with its name; the long stages also pass their own
   // fraction done through their options' callbacks.
   std::function<void(const std::string& stage)> on_stage;
@@ -94,11 +94,11 @@ struct RunResult {
   std::optional<abf::RefineResult> refinement;
   Eigen::MatrixXd flat_uv;           // the layout before packing, per vertex of cut.cut.mesh: the
                                      // refined one (ABF++'s without refinement), charts side by side
-  texture::PackResult packing;
+  atlas::PackResult packing;
   seams::CutMesh atlas_cut;          // cut.cut with the packer's splits; packing.UV is per vertex of it
-  texture::UvLayout layout;          // what write_gltf writes: model vertices split along seams
-  seams::TriMesh layout_mesh;        // the layout as a mesh (positions of its source vertices)
-  texture::Image base_color;         // baked baseColor (empty for BakeMode::none; for transfer the
+  io::UvLayout layout;          // what write_gltf writes: model vertices split along seams
+  mesh::TriMesh layout_mesh;        // the layout as a mesh (positions of its source vertices)
+  io::Image base_color;         // baked baseColor (empty for BakeMode::none; for transfer the
                                      // transferred baseColor, empty when no material has one)
   std::vector<TransferredTexture> transferred;  // BakeMode::transfer: every transferred slot
   abf::UvMetrics metrics;            // of the final atlas UVs
@@ -106,26 +106,26 @@ struct RunResult {
   std::vector<std::string> warnings; // repairs, fallbacks, overlaps: every weaker result
 };
 
-// Throws seams::InvalidInput for unusable input (before any output exists).
-RunResult run(const texture::Model& model, const RunOptions& options = {});
+// Throws mesh::InvalidInput for unusable input (before any output exists).
+RunResult run(const io::Model& model, const RunOptions& options = {});
 
 // The stages of run up to the flat layout (prepare, seams to the bound, ABF++, refinement;
 // no atlas, no bake): RunResult::flat_uv and the fields before it. `texflat flatten
 // --max-distortion` is this.
-RunResult flatten_to_bound(const texture::Model& model, const RunOptions& options = {});
+RunResult flatten_to_bound(const io::Model& model, const RunOptions& options = {});
 
 struct WriteResultOptions {
   bool keep_old_uvs = false;  // the input's TEXCOORD_n are kept as TEXCOORD_n+1
   // Baked images: PNG (8 or 16 bits per channel) or JPEG (8 bits, no alpha, quality 95).
-  texture::ImageFormat image_format = texture::ImageFormat::kPng;
+  io::ImageFormat image_format = io::ImageFormat::kPng;
   int image_bits = 8;
 };
 
-// Writes the result as glTF (texture::write_gltf, atomic): the new UVs, and either the
+// Writes the result as glTF (io::write_gltf, atomic): the new UVs, and either the
 // transferred textures (each material's slots point at the atlas images of its slots; factors
 // unchanged; the old images dropped; PNG tagged sRGB for colour slots, linear for data slots)
 // or the baked image as the baseColor texture of every material (and of primitives without one).
-void write_result(const texture::Model& model, const RunResult& result, const std::filesystem::path& out,
+void write_result(const io::Model& model, const RunResult& result, const std::filesystem::path& out,
                   const WriteResultOptions& options = {});
 
 }  // namespace pipeline

@@ -4,16 +4,16 @@
 #include <map>
 #include <set>
 
-#include "seams/errors.h"
-#include "texture/bake.h"
-#include "texture/dilate.h"
+#include "seams/mesh/errors.h"
+#include "texture/bake/bake.h"
+#include "texture/bake/dilate.h"
 
 namespace pipeline {
 namespace {
 
-using texture::Image;
-using texture::TextureReference;
-using texture::TextureSlot;
+using io::Image;
+using io::TextureReference;
+using io::TextureSlot;
 
 // `in` widened to `channels` (>= in.channels): grey fills RGB, a missing alpha is 1.
 Image with_channels(const Image& in, int channels) {
@@ -35,24 +35,24 @@ struct Job {
   TextureReference ref;
 };
 
-std::string material_name(const texture::Model& model, int m) {
+std::string material_name(const io::Model& model, int m) {
   const std::string& name = model.materials[m];
   return "material " + std::to_string(m) + (name.empty() ? "" : " '" + name + "'");
 }
 
 }  // namespace
 
-TransferTexturesResult transferred_textures(const texture::Model& model, const texture::UvLayout& layout,
-                                            const seams::TriMesh& layout_mesh, const texture::RasterResult& raster,
+TransferTexturesResult transferred_textures(const io::Model& model, const io::UvLayout& layout,
+                                            const mesh::TriMesh& layout_mesh, const bake::RasterResult& raster,
                                             const TransferTexturesOptions& options) {
   TransferTexturesResult result;
-  const std::vector<texture::MaterialTextures> refs = texture::material_textures(model);
+  const std::vector<io::MaterialTextures> refs = io::material_textures(model);
   const int nf = static_cast<int>(layout.F.rows());
   const int nm = static_cast<int>(model.materials.size());
   Eigen::VectorXi face_material(nf);
   std::vector<bool> used(nm, false), lacks_texcoord0(nm, false);
   for (int f = 0; f < nf; ++f) {
-    const texture::PrimitiveInfo& p = model.primitives[layout.face_primitive(f)];
+    const io::PrimitiveInfo& p = model.primitives[layout.face_primitive(f)];
     face_material(f) = p.material;
     if (p.material >= 0 && p.material < nm) {
       used[p.material] = true;
@@ -61,7 +61,7 @@ TransferTexturesResult transferred_textures(const texture::Model& model, const t
   }
 
   // Which (material, texture info) to bake per slot; images decoded once.
-  std::vector<Job> jobs[texture::kTextureSlotCount];
+  std::vector<Job> jobs[io::kTextureSlotCount];
   std::map<int, Image> images;
   std::set<int> failed_images;
   const int nv = model.mesh.num_vertices();
@@ -70,7 +70,7 @@ TransferTexturesResult transferred_textures(const texture::Model& model, const t
     for (const std::string& other : refs[m].others)
       result.warnings.push_back(material_name(model, m) + " " + other + ": not transferred (only the core slots are); it keeps the old image, which the new UVs do not fit");
     for (const TextureReference& ref : refs[m].slots) {
-      const std::string where = material_name(model, m) + " " + texture::to_string(ref.slot);
+      const std::string where = material_name(model, m) + " " + io::to_string(ref.slot);
       const int set = ref.texcoord;
       if (ref.image < 0) {
         result.warnings.push_back(where + ": texture " + std::to_string(ref.texture) +
@@ -86,8 +86,8 @@ TransferTexturesResult transferred_textures(const texture::Model& model, const t
         result.warnings.push_back(where + ": some primitives have no TEXCOORD_0; their faces sample the texture at (0, 0)");
       if (!images.count(ref.image) && !failed_images.count(ref.image)) {
         try {
-          images.emplace(ref.image, texture::material_image(model, ref.image));
-        } catch (const seams::IoError& e) {
+          images.emplace(ref.image, io::material_image(model, ref.image));
+        } catch (const mesh::IoError& e) {
           failed_images.insert(ref.image);
           result.warnings.push_back(std::string(e.what()) + "; its slots are not transferred");
         }
@@ -98,7 +98,7 @@ TransferTexturesResult transferred_textures(const texture::Model& model, const t
   }
 
   // Frame normals for normal maps: the model's normals at each layout vertex.
-  seams::TriMesh mesh = layout_mesh;
+  mesh::TriMesh mesh = layout_mesh;
   if (model.mesh.N.rows() == nv && nv > 0) {
     mesh.N.resize(layout.source_vertex.size(), 3);
     for (Eigen::Index v = 0; v < layout.source_vertex.size(); ++v) mesh.N.row(v) = model.mesh.N.row(layout.source_vertex(v));
@@ -114,9 +114,9 @@ TransferTexturesResult transferred_textures(const texture::Model& model, const t
     return it->second;
   };
 
-  texture::RasterResult work = raster;  // face ids masked to one material at a time
+  bake::RasterResult work = raster;  // face ids masked to one material at a time
   const Eigen::Index texels = raster.face.size();
-  for (TextureSlot slot : texture::kTextureSlots) {
+  for (TextureSlot slot : io::kTextureSlots) {
     const std::vector<Job>& list = jobs[static_cast<int>(slot)];
     if (list.empty()) continue;
     int channels = slot == TextureSlot::kNormal ? 3 : 1;
@@ -130,12 +130,12 @@ TransferTexturesResult transferred_textures(const texture::Model& model, const t
         const int f = raster.face(i);
         work.face(i) = f >= 0 && face_material(f) == j.material ? f : -1;
       }
-      texture::TransferOptions transfer;
+      bake::TransferOptions transfer;
       transfer.wrap_u = j.ref.wrap_u;
       transfer.wrap_v = j.ref.wrap_v;
       transfer.transform = j.ref.transform;
       transfer.tangent_space_normals = slot == TextureSlot::kNormal;
-      const Image baked = texture::bake_transfer(mesh, layout.uv, old_uv_of(j.ref.texcoord),
+      const Image baked = bake::bake_transfer(mesh, layout.uv, old_uv_of(j.ref.texcoord),
                                                  with_channels(images.at(j.ref.image), channels), work, transfer);
       for (Eigen::Index i = 0; i < texels; ++i) {
         if (work.face(i) < 0) continue;
@@ -144,9 +144,9 @@ TransferTexturesResult transferred_textures(const texture::Model& model, const t
       }
       t.materials.push_back(j.material);
     }
-    texture::DilateOptions dilate_options;
+    bake::DilateOptions dilate_options;
     dilate_options.rings = options.dilate_rings;
-    t.image = texture::dilate(out, mask, dilate_options).image;
+    t.image = bake::dilate(out, mask, dilate_options).image;
     result.textures.push_back(std::move(t));
   }
   return result;

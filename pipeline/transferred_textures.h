@@ -4,24 +4,24 @@
 #include <string>
 #include <vector>
 
-#include "seams/mesh.h"
-#include "texture/image_io.h"
-#include "texture/load_model.h"
-#include "texture/material_textures.h"
-#include "texture/rasterize.h"
-#include "texture/write_gltf.h"
+#include "seams/mesh/mesh.h"
+#include "texture/bake/rasterize.h"
+#include "texture/io/image_io.h"
+#include "texture/io/load_model.h"
+#include "texture/io/material_textures.h"
+#include "texture/io/write_gltf.h"
 
 namespace pipeline {
 
 struct TransferredTexture {
-  texture::TextureSlot slot = texture::TextureSlot::kBaseColor;
-  texture::Image image;        // the atlas image: values as the old images store them (sRGB colour
+  io::TextureSlot slot = io::TextureSlot::kBaseColor;
+  io::Image image;        // the atlas image: values as the old images store them (sRGB colour
                                // for baseColor/emissive, linear data otherwise), gutter dilated
   std::vector<int> materials;  // materials (Model::materials) whose slot now points at it
 };
 
 struct TransferTexturesOptions {
-  int dilate_rings = 8;  // texels of gutter grown around the charts (texture::dilate)
+  int dilate_rings = 8;  // texels of gutter grown around the charts (bake::dilate)
 };
 
 struct TransferTexturesResult {
@@ -31,14 +31,14 @@ struct TransferTexturesResult {
 
 // One atlas image per slot, shared by all materials that use the slot: the charts of different
 // materials never overlap in the one atlas, so each texel is baked from the old texture of
-// its own face's material (texture::bake_transfer with that texture info's TEXCOORD set, wrap
+// its own face's material (bake::bake_transfer with that texture info's TEXCOORD set, wrap
 // modes and KHR_texture_transform; normal maps re-expressed in the new tangent frames).
 // Images of one slot with different channel counts are widened to the largest (grey -> RGB,
 // alpha 1). layout / layout_mesh / raster: the pipeline's (raster of layout.F, layout.uv);
 // old UVs per corner come from model.mesh.UV through layout.source_vertex, and the frame
 // normals from model.mesh.N. A model without material textures gives an empty result.
-TransferTexturesResult transferred_textures(const texture::Model& model, const texture::UvLayout& layout,
-                                            const seams::TriMesh& layout_mesh, const texture::RasterResult& raster,
+TransferTexturesResult transferred_textures(const io::Model& model, const io::UvLayout& layout,
+                                            const mesh::TriMesh& layout_mesh, const bake::RasterResult& raster,
                                             const TransferTexturesOptions& options = {});
 
 }  // namespace pipeline

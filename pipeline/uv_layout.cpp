@@ -6,10 +6,10 @@
 
 namespace pipeline {
 
-texture::UvLayout uv_layout(const texture::Model& model, const PreparedSurface& prepared,
+io::UvLayout uv_layout(const io::Model& model, const PreparedSurface& prepared,
                             const seams::CutMesh& cut, const Eigen::MatrixXd& UV) {
-  texture::UvLayout layout;
-  const seams::TriMesh& cm = cut.mesh;
+  io::UvLayout layout;
+  const mesh::TriMesh& cm = cut.mesh;
   const int nf = cm.num_faces();
   layout.F.resize(nf, 3);
   layout.face_primitive.resize(nf);
@@ -42,7 +42,7 @@ texture::UvLayout uv_layout(const texture::Model& model, const PreparedSurface& 
   return layout;
 }
 
-seams::CutMesh atlas_cut(const seams::CutMesh& cut, const texture::PackResult& packing) {
+seams::CutMesh atlas_cut(const seams::CutMesh& cut, const atlas::PackResult& packing) {
   const Eigen::VectorXi& from = packing.to_input_vertex;
   if (from.size() == cut.mesh.num_vertices()) return cut;
   auto rows = [&](const Eigen::MatrixXd& M) {

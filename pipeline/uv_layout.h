@@ -6,20 +6,20 @@
 
 #include "pipeline/prepare.h"
 #include "seams/cut_mesh.h"
-#include "texture/pack_charts.h"
-#include "texture/write_gltf.h"
+#include "texture/atlas/pack_charts.h"
+#include "texture/io/write_gltf.h"
 
 namespace pipeline {
 
-// UV: #V cut x 2 in glTF convention (texture/pack_charts.h). Faces of the cut mesh are the
+// UV: #V cut x 2 in glTF convention (texture/atlas/pack_charts.h). Faces of the cut mesh are the
 // surface's faces in order (seams::cut_mesh keeps them).
-texture::UvLayout uv_layout(const texture::Model& model, const PreparedSurface& prepared,
+io::UvLayout uv_layout(const io::Model& model, const PreparedSurface& prepared,
                             const seams::CutMesh& cut, const Eigen::MatrixXd& UV);
 
-// The cut mesh with the atlas packer's splits (texture::PackResult::F / to_input_vertex):
+// The cut mesh with the atlas packer's splits (atlas::PackResult::F / to_input_vertex):
 // vertices copied with their attributes, faces renumbered, to_original_vertex composed, so that
 // packing.UV is per vertex of the result. Returns `cut` unchanged when nothing was split.
-seams::CutMesh atlas_cut(const seams::CutMesh& cut, const texture::PackResult& packing);
+seams::CutMesh atlas_cut(const seams::CutMesh& cut, const atlas::PackResult& packing);
 
 // Charts laid side by side (abf::flatten's math-convention layout) mapped into [0,1]^2 in
 // glTF convention (v down) by one uniform scale, so nothing is mirrored or distorted.

@@ -5,11 +5,11 @@
 #include <string>
 
 #include "seams/cut_graph.h"
-#include "seams/errors.h"
-#include "seams/geometry.h"
+#include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
+#include "seams/mesh/stopwatch.h"
 #include "seams/shortest_paths.h"
 #include "seams/steiner_tree.h"
-#include "seams/stopwatch.h"
 
 namespace seams {
 namespace {
@@ -27,21 +27,21 @@ std::vector<int> farthest_per_component(const ShortestPaths& sp, const std::vect
 
 }  // namespace
 
-SeamResult compute_seams(const TriMesh& mesh, const EdgeTopology& topo, const SeamOptions& options) {
+SeamResult compute_seams(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo, const SeamOptions& options) {
   const auto t_start = std::chrono::steady_clock::now();
   const int nv = mesh.num_vertices(), nf = mesh.num_faces(), ne = topo.num_edges();
   if (topo.num_faces() != nf || topo.num_vertices != nv)
-    throw InvalidInput("compute_seams: topology has " + std::to_string(topo.num_faces()) + " faces and " +
+    throw mesh::InvalidInput("compute_seams: topology has " + std::to_string(topo.num_faces()) + " faces and " +
                        std::to_string(topo.num_vertices) + " vertices, mesh " + std::to_string(nf) + " and " +
                        std::to_string(nv));
   if (!std::isfinite(options.boundary_weight) || options.boundary_weight <= 0.0 || options.boundary_weight > 1e-3)
-    throw InvalidInput("compute_seams: boundary_weight must lie in (0, 1e-3], got " +
+    throw mesh::InvalidInput("compute_seams: boundary_weight must lie in (0, 1e-3], got " +
                        std::to_string(options.boundary_weight));
 
   SeamResult out;
   out.selection = select_nodes(mesh, topo, options.select);
   out.selected_nodes = out.selection.num_selected;
-  out.seconds_select = seconds_since(t_start);
+  out.seconds_select = mesh::seconds_since(t_start);
   const auto t_tree = std::chrono::steady_clock::now();
 
   // Weights are whole multiples of a quantum relative to the mean edge length, so path sums
@@ -49,8 +49,8 @@ SeamResult compute_seams(const TriMesh& mesh, const EdgeTopology& topo, const Se
   // rotation of the model (rounding would otherwise break the ties of symmetric meshes
   // differently). A quantum of 2^-28 mean edge lengths keeps sums of up to 2^25 edges exact.
   Eigen::VectorXd length(ne), weight(ne);
-  const double quantum = std::ldexp(mean_edge_length(mesh), -28);
-  const double epsilon = quantum * std::max(1.0, std::round(options.boundary_weight * mean_edge_length(mesh) / quantum));
+  const double quantum = std::ldexp(mesh::mean_edge_length(mesh), -28);
+  const double epsilon = quantum * std::max(1.0, std::round(options.boundary_weight * mesh::mean_edge_length(mesh) / quantum));
   for (int e = 0; e < ne; ++e) {
     length(e) = (mesh.V.row(topo.EV(e, 0)) - mesh.V.row(topo.EV(e, 1))).norm();
     weight(e) = topo.is_boundary_edge(e) ? epsilon : quantum * std::max(1.0, std::round(length(e) / quantum));
@@ -58,15 +58,15 @@ SeamResult compute_seams(const TriMesh& mesh, const EdgeTopology& topo, const Se
   const EdgeGraph graph = edge_graph(nv, topo.EV, weight);
 
   int nc = 0;
-  const Eigen::VectorXi face_comp = face_components(topo, &nc);
-  const std::vector<ComponentStats> stats = component_stats(topo, mesh.F);
+  const Eigen::VectorXi face_comp = mesh::face_components(topo, &nc);
+  const std::vector<mesh::ComponentStats> stats = mesh::component_stats(topo, mesh.F);
   std::vector<int> vertex_comp(nv, -1);
   for (int v = 0; v < nv; ++v)
     if (topo.vertex_corner(v) >= 0) vertex_comp[v] = face_comp(topo.vertex_corner(v) / 3);
 
   std::vector<bool> is_terminal(nv, false), extra(nv, false);
   for (int v : options.extra_terminals) {
-    if (v < 0 || v >= nv) throw InvalidInput("compute_seams: extra terminal " + std::to_string(v) + " out of range");
+    if (v < 0 || v >= nv) throw mesh::InvalidInput("compute_seams: extra terminal " + std::to_string(v) + " out of range");
     extra[v] = true;
   }
   std::vector<int> terminals, per_comp(nc, 0), first_terminal(nc, -1), first_vertex(nc, -1);
@@ -134,7 +134,7 @@ SeamResult compute_seams(const TriMesh& mesh, const EdgeTopology& topo, const Se
     for (int e : cut.loop_edges) out.genus_loop_length += length(e);
     out.loops = cut.leftover_edges;
   }
-  out.seconds_tree = seconds_since(t_tree);
+  out.seconds_tree = mesh::seconds_since(t_tree);
 
   out.is_seam_edge.assign(ne, false);
   for (int e = 0; e < ne; ++e)
@@ -144,7 +144,7 @@ SeamResult compute_seams(const TriMesh& mesh, const EdgeTopology& topo, const Se
       out.total_length += length(e);
     }
   out.seam_edges = static_cast<int>(out.edges.size());
-  out.seconds_total = seconds_since(t_start);
+  out.seconds_total = mesh::seconds_since(t_start);
   return out;
 }
 

@@ -6,9 +6,9 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "seams/mesh.h"
+#include "seams/mesh/mesh.h"
+#include "seams/mesh/topology.h"
 #include "seams/select_nodes.h"
-#include "seams/topology.h"
 
 namespace seams {
 
@@ -48,9 +48,9 @@ struct SeamResult {
 // merged on components of genus > 0 with the cut loops of cut_graph.h, minus the
 // boundary edges. Components are independent. Several boundary loops of one component
 // are joined by the tree, so one boundary remains after cutting.
-// Preconditions: mesh manifold and consistently oriented (seams::repair),
+// Preconditions: mesh manifold and consistently oriented (mesh::repair),
 // topo = build_edge_topology(mesh.F, mesh.num_vertices()).
 // Throws InvalidInput when topo does not match mesh or an option is out of range.
-SeamResult compute_seams(const TriMesh& mesh, const EdgeTopology& topo, const SeamOptions& options = {});
+SeamResult compute_seams(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo, const SeamOptions& options = {});
 
 }  // namespace seams

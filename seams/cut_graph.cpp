@@ -5,16 +5,16 @@
 #include <string>
 #include <tuple>
 
-#include "seams/disjoint_sets.h"
-#include "seams/errors.h"
+#include "seams/mesh/disjoint_sets.h"
+#include "seams/mesh/errors.h"
 
 namespace seams {
-CutGraphResult cut_graph(const Eigen::MatrixXi& F, const EdgeTopology& topo, const EdgeGraph& graph,
+CutGraphResult cut_graph(const Eigen::MatrixXi& F, const mesh::EdgeTopology& topo, const EdgeGraph& graph,
                          const std::vector<bool>& tree_edge, const std::vector<bool>& keep_vertex) {
   const int ne = topo.num_edges(), nv = topo.num_vertices, nf = topo.num_faces();
   if (graph.EV.rows() != ne || graph.num_vertices != nv || static_cast<int>(tree_edge.size()) != ne ||
       static_cast<int>(keep_vertex.size()) != nv || F.rows() != nf)
-    throw InvalidInput("cut_graph: sizes disagree (topology " + std::to_string(ne) + " edges, " +
+    throw mesh::InvalidInput("cut_graph: sizes disagree (topology " + std::to_string(ne) + " edges, " +
                        std::to_string(nv) + " vertices; graph " + std::to_string(graph.EV.rows()) + " edges; tree " +
                        std::to_string(tree_edge.size()) + "; keep " + std::to_string(keep_vertex.size()) + ")");
   CutGraphResult out;
@@ -22,8 +22,8 @@ CutGraphResult cut_graph(const Eigen::MatrixXi& F, const EdgeTopology& topo, con
   for (int e = 0; e < ne; ++e) out.in_cut[e] = tree_edge[e] || topo.is_boundary_edge(e);
 
   int nc = 0;
-  const Eigen::VectorXi face_comp = face_components(topo, &nc);
-  const std::vector<ComponentStats> stats = component_stats(topo, F);
+  const Eigen::VectorXi face_comp = mesh::face_components(topo, &nc);
+  const std::vector<mesh::ComponentStats> stats = mesh::component_stats(topo, F);
   std::vector<bool> cut_comp(nc, false);
   for (int c = 0; c < nc; ++c) cut_comp[c] = stats[c].genus > 0;
   out.components_cut = static_cast<int>(std::count(cut_comp.begin(), cut_comp.end(), true));
@@ -61,7 +61,7 @@ CutGraphResult cut_graph(const Eigen::MatrixXi& F, const EdgeTopology& topo, con
     if (in_T[e]) ++T_edges[edge_comp(e)];
   for (int c = 0; c < nc; ++c)
     if (cut_comp[c] && T_edges[c] != stats[c].vertices - 1)
-      throw InvalidInput("cut_graph: tree edges of component " + std::to_string(c) +
+      throw mesh::InvalidInput("cut_graph: tree edges of component " + std::to_string(c) +
                          " are not one tree (spanning tree has " + std::to_string(T_edges[c]) + " edges for " +
                          std::to_string(stats[c].vertices) + " vertices)");
 
@@ -77,7 +77,7 @@ CutGraphResult cut_graph(const Eigen::MatrixXi& F, const EdgeTopology& topo, con
   }
   std::sort(dual.begin(), dual.end(),
             [](const Dual& x, const Dual& y) { return std::tie(y.loop, x.edge) < std::tie(x.loop, y.edge); });
-  DisjointSets faces(nf);
+  mesh::DisjointSets faces(nf);
   for (const Dual& d : dual) {
     if (faces.unite(topo.EF(d.edge, 0), topo.EF(d.edge, 1))) continue;
     ++out.leftover_edges;  // 3. closes a loop

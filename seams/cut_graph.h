@@ -13,9 +13,9 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "seams/mesh.h"
+#include "seams/mesh/mesh.h"
+#include "seams/mesh/topology.h"
 #include "seams/shortest_paths.h"
-#include "seams/topology.h"
 
 namespace seams {
 
@@ -34,7 +34,7 @@ struct CutGraphResult {
 // vertex. Components of genus 0 get tree + boundary unchanged.
 // Throws InvalidInput when sizes disagree or tree_edge is not a forest of one tree per
 // component on a component of genus > 0.
-CutGraphResult cut_graph(const Eigen::MatrixXi& F, const EdgeTopology& topo, const EdgeGraph& graph,
+CutGraphResult cut_graph(const Eigen::MatrixXi& F, const mesh::EdgeTopology& topo, const EdgeGraph& graph,
                          const std::vector<bool>& tree_edge, const std::vector<bool>& keep_vertex);
 
 }  // namespace seams

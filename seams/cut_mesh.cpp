@@ -2,30 +2,30 @@
 
 #include <string>
 
-#include "seams/disjoint_sets.h"
-#include "seams/errors.h"
+#include "seams/mesh/disjoint_sets.h"
+#include "seams/mesh/errors.h"
 
 namespace seams {
 
-CutMesh cut_mesh(const TriMesh& mesh, const EdgeTopology& topo, const std::vector<bool>& is_seam_edge) {
+CutMesh cut_mesh(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo, const std::vector<bool>& is_seam_edge) {
   const int nf = mesh.num_faces(), nv = mesh.num_vertices();
   if (topo.num_faces() != nf || topo.num_vertices != nv)
-    throw InvalidInput("cut_mesh: topology has " + std::to_string(topo.num_faces()) + " faces and " +
+    throw mesh::InvalidInput("cut_mesh: topology has " + std::to_string(topo.num_faces()) + " faces and " +
                        std::to_string(topo.num_vertices) + " vertices, mesh " + std::to_string(nf) + " and " +
                        std::to_string(nv));
   if (static_cast<int>(is_seam_edge.size()) != topo.num_edges())
-    throw InvalidInput("cut_mesh: " + std::to_string(is_seam_edge.size()) + " seam flags for " +
+    throw mesh::InvalidInput("cut_mesh: " + std::to_string(is_seam_edge.size()) + " seam flags for " +
                        std::to_string(topo.num_edges()) + " edges");
 
   // Corners at the same vertex across an uncut interior edge belong to one wedge:
   // halfedge c runs a -> b, its twin t runs b -> a, so corner c and next(t) sit at a,
   // next(c) and t at b.
-  DisjointSets wedges(3 * nf);
+  mesh::DisjointSets wedges(3 * nf);
   for (int c = 0; c < 3 * nf; ++c) {
     const int t = topo.twin(c);
     if (t < c || is_seam_edge[topo.FE(c / 3, c % 3)]) continue;
-    wedges.unite(c, next_corner(t));
-    wedges.unite(next_corner(c), t);
+    wedges.unite(c, mesh::next_corner(t));
+    wedges.unite(mesh::next_corner(c), t);
   }
   CutMesh out;
   Eigen::VectorXi wedge_vertex = Eigen::VectorXi::Constant(3 * nf, -1);
@@ -48,7 +48,7 @@ CutMesh cut_mesh(const TriMesh& mesh, const EdgeTopology& topo, const std::vecto
   };
   const auto check_rows = [nv](const Eigen::MatrixXd& A, const std::string& what) {
     if (A.size() > 0 && A.rows() != nv)
-      throw InvalidInput("cut_mesh: " + what + " has " + std::to_string(A.rows()) + " rows for " +
+      throw mesh::InvalidInput("cut_mesh: " + what + " has " + std::to_string(A.rows()) + " rows for " +
                          std::to_string(nv) + " vertices");
   };
   check_rows(mesh.N, "N");

@@ -4,8 +4,8 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "seams/mesh.h"
-#include "seams/topology.h"
+#include "seams/mesh/mesh.h"
+#include "seams/mesh/topology.h"
 
 namespace seams {
 
@@ -14,7 +14,7 @@ struct CutMesh {
   // corner c of the input), vertices are split into one copy per wedge (a maximal fan
   // of corners around a vertex not crossed by a seam edge). Per-vertex attributes
   // (N, UV sets, C) are copied from the original vertex, face_primitive as is.
-  TriMesh mesh;
+  mesh::TriMesh mesh;
   Eigen::VectorXi to_original_vertex;  // #V' -> vertex of the input mesh
   int split_vertices = 0;              // #V' minus the input vertices that faces use
 };
@@ -24,6 +24,6 @@ struct CutMesh {
 // Preconditions: topo = build_edge_topology(mesh.F, mesh.num_vertices()).
 // Throws InvalidInput when the sizes of topo, is_seam_edge or a per-vertex attribute do
 // not match.
-CutMesh cut_mesh(const TriMesh& mesh, const EdgeTopology& topo, const std::vector<bool>& is_seam_edge);
+CutMesh cut_mesh(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo, const std::vector<bool>& is_seam_edge);
 
 }  // namespace seams

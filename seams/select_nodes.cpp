@@ -5,8 +5,8 @@
 #include <limits>
 #include <string>
 
-#include "seams/errors.h"
-#include "seams/geometry.h"
+#include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
 
 namespace seams {
 namespace {
@@ -16,25 +16,25 @@ constexpr double kRadiusSlack = 1e-9;  // relative, on R^2
 void check_options(const SelectOptions& o) {
   const auto in_unit = [](double x) { return std::isfinite(x) && x > 0.0 && x <= 1.0; };
   if (!in_unit(o.c0_threshold) || !in_unit(o.c00_threshold) || !in_unit(o.cr_threshold))
-    throw InvalidInput("select_nodes: thresholds must lie in (0, 1], got C0 " + std::to_string(o.c0_threshold) +
+    throw mesh::InvalidInput("select_nodes: thresholds must lie in (0, 1], got C0 " + std::to_string(o.c0_threshold) +
                        ", C00 " + std::to_string(o.c00_threshold) + ", Cr " + std::to_string(o.cr_threshold));
   if (o.c00_threshold < o.c0_threshold)
-    throw InvalidInput("select_nodes: C00 threshold " + std::to_string(o.c00_threshold) + " below C0 threshold " +
+    throw mesh::InvalidInput("select_nodes: C00 threshold " + std::to_string(o.c00_threshold) + " below C0 threshold " +
                        std::to_string(o.c0_threshold));
-  if (!std::isfinite(o.r) || o.r < 0.0) throw InvalidInput("select_nodes: r must be >= 0, got " + std::to_string(o.r));
+  if (!std::isfinite(o.r) || o.r < 0.0) throw mesh::InvalidInput("select_nodes: r must be >= 0, got " + std::to_string(o.r));
 }
 
 }  // namespace
 
-Selection select_nodes(const TriMesh& mesh, const EdgeTopology& topo, const SelectOptions& options) {
+Selection select_nodes(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo, const SelectOptions& options) {
   check_options(options);
   const int nv = mesh.num_vertices(), nf = mesh.num_faces();
   if (topo.num_faces() != nf || topo.num_vertices != nv)
-    throw InvalidInput("select_nodes: topology has " + std::to_string(topo.num_faces()) + " faces and " +
+    throw mesh::InvalidInput("select_nodes: topology has " + std::to_string(topo.num_faces()) + " faces and " +
                        std::to_string(topo.num_vertices) + " vertices, mesh " + std::to_string(nf) + " and " +
                        std::to_string(nv));
   const double nan = std::numeric_limits<double>::quiet_NaN();
-  const double two_pi = 2.0 * kPi;
+  const double two_pi = 2.0 * mesh::kPi;
   const auto& V = mesh.V;
   const auto& F = mesh.F;
   const auto pos = [&V](int v) { return Eigen::Vector3d(V(v, 0), V(v, 1), V(v, 2)); };
@@ -52,7 +52,7 @@ Selection select_nodes(const TriMesh& mesh, const EdgeTopology& topo, const Sele
     for (int k = 0; k < 3; ++k) {
       const int a = F(f, k), b = F(f, (k + 1) % 3), c = F(f, (k + 2) % 3);
       const Eigen::Vector3d pa = pos(a);
-      angle[3 * f + k] = angle_at(pa, pos(b), pos(c));
+      angle[3 * f + k] = mesh::angle_at(pa, pos(b), pos(c));
       angle_sum(a) += angle[3 * f + k];
       const double len = (pos(b) - pa).norm();
       longest(a) = std::max(longest(a), len);
@@ -103,7 +103,7 @@ Selection select_nodes(const TriMesh& mesh, const EdgeTopology& topo, const Sele
         // The border edge of a face around n is opposite n's corner: tau is that
         // corner's angle (the same expression, so r = 0 gives Cr = C0 exactly).
         const int opposite = 3 * f + (k + 2) % 3;
-        tau += F(f, (k + 2) % 3) == n ? angle[opposite] : angle_at(pn, pos(F(f, k)), pos(F(f, (k + 1) % 3)));
+        tau += F(f, (k + 2) % 3) == n ? angle[opposite] : mesh::angle_at(pn, pos(F(f, k)), pos(F(f, (k + 1) % 3)));
       }
     }
     s.Cr(n) = tau / two_pi;

@@ -4,8 +4,8 @@
 #include <Eigen/Core>
 #include <vector>
 
-#include "seams/mesh.h"
-#include "seams/topology.h"
+#include "seams/mesh/mesh.h"
+#include "seams/mesh/topology.h"
 
 namespace seams {
 
@@ -41,6 +41,6 @@ struct Selection {
 // Preconditions: topo = build_edge_topology(mesh.F, mesh.num_vertices()).
 // Throws InvalidInput when topo does not match mesh or an option is out of range
 // (r < 0 or non-finite, thresholds not in (0, 1] or C~00 < C~0).
-Selection select_nodes(const TriMesh& mesh, const EdgeTopology& topo, const SelectOptions& options = {});
+Selection select_nodes(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo, const SelectOptions& options = {});
 
 }  // namespace seams

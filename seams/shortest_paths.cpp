@@ -5,15 +5,15 @@
 #include <string>
 #include <utility>
 
-#include "seams/errors.h"
+#include "seams/mesh/errors.h"
 
 namespace seams {
 
 EdgeGraph edge_graph(int num_vertices, const Eigen::MatrixXi& EV, const Eigen::VectorXd& weights) {
-  if (num_vertices < 0) throw InvalidInput("edge_graph: negative vertex count");
-  if (EV.rows() > 0 && EV.cols() != 2) throw InvalidInput("edge_graph: EV must be #E x 2");
+  if (num_vertices < 0) throw mesh::InvalidInput("edge_graph: negative vertex count");
+  if (EV.rows() > 0 && EV.cols() != 2) throw mesh::InvalidInput("edge_graph: EV must be #E x 2");
   if (weights.size() != EV.rows())
-    throw InvalidInput("edge_graph: " + std::to_string(weights.size()) + " weights for " +
+    throw mesh::InvalidInput("edge_graph: " + std::to_string(weights.size()) + " weights for " +
                        std::to_string(EV.rows()) + " edges");
   EdgeGraph g;
   g.num_vertices = num_vertices;
@@ -24,10 +24,10 @@ EdgeGraph edge_graph(int num_vertices, const Eigen::MatrixXi& EV, const Eigen::V
   for (int e = 0; e < ne; ++e) {
     for (int k = 0; k < 2; ++k)
       if (EV(e, k) < 0 || EV(e, k) >= num_vertices)
-        throw InvalidInput("edge_graph: edge " + std::to_string(e) + " has endpoint " +
+        throw mesh::InvalidInput("edge_graph: edge " + std::to_string(e) + " has endpoint " +
                            std::to_string(EV(e, k)) + " outside [0, " + std::to_string(num_vertices) + ")");
     if (!std::isfinite(weights(e)) || weights(e) < 0)
-      throw InvalidInput("edge_graph: edge " + std::to_string(e) + " has weight " + std::to_string(weights(e)));
+      throw mesh::InvalidInput("edge_graph: edge " + std::to_string(e) + " has weight " + std::to_string(weights(e)));
     ++g.offsets(EV(e, 0) + 1);
     ++g.offsets(EV(e, 1) + 1);
   }
@@ -50,7 +50,7 @@ ShortestPaths shortest_paths(const EdgeGraph& graph, const std::vector<int>& sou
   const int n = graph.num_vertices;
   const auto check = [n](int v, const char* what) {
     if (v < 0 || v >= n)
-      throw InvalidInput(std::string("shortest_paths: ") + what + " " + std::to_string(v) + " outside [0, " +
+      throw mesh::InvalidInput(std::string("shortest_paths: ") + what + " " + std::to_string(v) + " outside [0, " +
                          std::to_string(n) + ")");
   };
   ShortestPaths sp;

@@ -5,8 +5,8 @@
 #include <string>
 #include <tuple>
 
-#include "seams/disjoint_sets.h"
-#include "seams/errors.h"
+#include "seams/mesh/disjoint_sets.h"
+#include "seams/mesh/errors.h"
 
 namespace seams {
 namespace {
@@ -29,7 +29,7 @@ void tree_from_union(const EdgeGraph& g, const std::vector<bool>& is_terminal, s
   for (int e = 0; e < ne; ++e)
     if (in_tree[e]) order.push_back(e);
   std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return g.weights(a) < g.weights(b); });
-  DisjointSets sets(g.num_vertices);
+  mesh::DisjointSets sets(g.num_vertices);
   std::vector<int> degree(g.num_vertices, 0);
   for (int e : order) {
     if (sets.unite(g.EV(e, 0), g.EV(e, 1))) {
@@ -74,7 +74,7 @@ void fast_tree(const EdgeGraph& g, const std::vector<int>& terms, std::vector<bo
   }
   std::sort(bridges.begin(), bridges.end(),
             [](const Bridge& x, const Bridge& y) { return std::tie(x.weight, x.edge) < std::tie(y.weight, y.edge); });
-  DisjointSets sets(g.num_vertices);
+  mesh::DisjointSets sets(g.num_vertices);
   for (const Bridge& br : bridges) {
     const int a = g.EV(br.edge, 0), b = g.EV(br.edge, 1);
     if (!sets.unite(sp.source(a), sp.source(b))) continue;
@@ -106,7 +106,7 @@ void reference_tree(const EdgeGraph& g, const std::vector<int>& terms, std::vect
   std::sort(paths.begin(), paths.end(), [](const Path& x, const Path& y) {
     return std::tie(x.weight, x.from, x.to) < std::tie(y.weight, y.from, y.to);
   });
-  DisjointSets sets(k);
+  mesh::DisjointSets sets(k);
   std::vector<std::vector<int>> chosen(k);
   for (const Path& p : paths) {
     if (!sets.unite(p.from, p.to)) continue;
@@ -139,7 +139,7 @@ SteinerTreeResult steiner_tree(const EdgeGraph& graph, const std::vector<int>& t
   std::vector<int> terms;
   for (int t : terminals) {
     if (t < 0 || t >= n)
-      throw InvalidInput("steiner_tree: terminal " + std::to_string(t) + " outside [0, " + std::to_string(n) + ")");
+      throw mesh::InvalidInput("steiner_tree: terminal " + std::to_string(t) + " outside [0, " + std::to_string(n) + ")");
     if (!is_terminal[t]) terms.push_back(t);
     is_terminal[t] = true;
   }

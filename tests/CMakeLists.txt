@@ -1,21 +1,34 @@
 find_package(GTest REQUIRED)
 include(GoogleTest)
 
-# One test executable per module: tests/<module>/*_test.cpp.
+# One test executable per module: tests/<folder>/*_test.cpp mirrors the module's folder
+# (tests/seams/mesh/ tests the mesh module, tests/texture/io/ the io module, ...).
 # Tests find the shared corpus through TEXFLAT_SHARED_DIR (skipped when absent).
 set(TEXFLAT_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "shared models and tools")
-foreach(module seams abf texture pipeline)
-  file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${module}/*_test.cpp")
+set(test_modules mesh:seams/mesh seams:seams abf:abf io:texture/io atlas:texture/atlas bake:texture/bake
+                 pipeline:pipeline report:pipeline/report cli:pipeline/cli)
+set(extra_abf seams)
+set(extra_atlas bake)
+set(extra_bake atlas)
+set(extra_report abf seams)
+set(extra_cli mesh)
+foreach(entry ${test_modules})
+  string(REPLACE ":" ";" entry "${entry}")
+  list(GET entry 0 module)
+  list(GET entry 1 folder)
+  file(GLOB sources CONFIGURE_DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/${folder}/*_test.cpp")
   if(sources)
     add_executable(${module}_tests ${sources})
     target_include_directories(${module}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-    target_link_libraries(${module}_tests PRIVATE ${module} GTest::gtest_main nlohmann_json::nlohmann_json)
+    # Besides its module a test links the modules it checks against (e.g. atlas tests rasterize).
+    target_link_libraries(${module}_tests PRIVATE ${module} ${extra_${module}} GTest::gtest_main
+                          nlohmann_json::nlohmann_json)
     target_compile_definitions(${module}_tests PRIVATE
       TEXFLAT_SHARED_DIR="${TEXFLAT_SHARED_DIR}"
       TEXFLAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       TEXFLAT_BINARY="$<TARGET_FILE:texflat>")
-    if(module STREQUAL "pipeline")
-      add_dependencies(${module}_tests texflat)  # its tests run the command line
+    if(module STREQUAL "pipeline" OR module STREQUAL "cli")
+      add_dependencies(${module}_tests texflat)  # their tests run the command line
     endif()
     gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endif()

@@ -19,7 +19,8 @@ endfunction()
 file(REMOVE_RECURSE "${WORK_DIR}")
 set(prefix "${WORK_DIR}/prefix")
 step(install ${CMAKE_COMMAND} --install "${BUILD_DIR}" --prefix "${prefix}")
-foreach(file include/seams/mesh.h include/abf/flatten.h include/texture/pack_charts.h include/pipeline/run.h
+foreach(file include/seams/mesh/mesh.h include/abf/flatten.h include/texture/atlas/pack_charts.h
+             include/texture/bake/bake.h include/pipeline/run.h include/pipeline/cli/cli.h
              bin/texflat)
   if(NOT EXISTS "${prefix}/${file}")
     message(FATAL_ERROR "install_example: ${file} not installed")

@@ -13,27 +13,27 @@
 #include "pipeline/uv_layout.h"
 #include "seams/compute_seams.h"
 #include "seams/cut_mesh.h"
-#include "seams/shapes.h"
-#include "seams/topology.h"
-#include "texture/load_model.h"
-#include "texture/pack_charts.h"
+#include "seams/mesh/shapes.h"
+#include "seams/mesh/topology.h"
+#include "texture/atlas/pack_charts.h"
+#include "texture/io/load_model.h"
 
 int main(int argc, char** argv) {
   try {
-    seams::TriMesh surface;
+    mesh::TriMesh surface;
     if (argc > 1) {
-      const texture::Model model = texture::load_model(argv[1]);
+      const io::Model model = io::load_model(argv[1]);
       surface = pipeline::prepare_surface(model).surface;  // welded, repaired
     } else {
-      surface = seams::make_spiky_sphere(3);
+      surface = mesh::make_spiky_sphere(3);
     }
-    const seams::EdgeTopology topology = seams::build_edge_topology(surface.F, surface.num_vertices());
+    const mesh::EdgeTopology topology = mesh::build_edge_topology(surface.F, surface.num_vertices());
 
     const seams::SeamResult seams = seams::compute_seams(surface, topology);  // Sheffer 2002
     const seams::CutMesh cut = seams::cut_mesh(surface, topology, seams.is_seam_edge);
     const abf::Flattening flat = abf::flatten(cut.mesh);                       // ABF++
     const abf::RefineResult refined = abf::refine_lengths(cut.mesh, flat.UV, {}, flat.vertex_rank);  // Ceres
-    const texture::PackResult atlas = texture::pack_charts(cut.mesh, refined.UV);
+    const atlas::PackResult atlas = atlas::pack_charts(cut.mesh, refined.UV);
     // The packer may split charts (self-overlap, wasteful necks): its UVs are per vertex of
     // the cut mesh with those splits.
     const seams::CutMesh atlas_mesh = pipeline::atlas_cut(cut, atlas);

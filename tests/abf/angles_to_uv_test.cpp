@@ -5,25 +5,25 @@
 #include <Eigen/Geometry>
 #include <cmath>
 
-#include "seams/errors.h"
-#include "seams/geometry.h"
-#include "seams/shapes.h"
-#include "seams/topology.h"
+#include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
+#include "seams/mesh/shapes.h"
+#include "seams/mesh/topology.h"
 
 namespace {
 
 // A planar mesh, moved out of the xy plane by a rotation: its 3D angles are flat.
-seams::TriMesh tilted_disk() {
-  seams::TriMesh m = seams::make_disk(6, 20);
+mesh::TriMesh tilted_disk() {
+  mesh::TriMesh m = mesh::make_disk(6, 20);
   Eigen::Matrix3d R = (Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized())).toRotationMatrix();
   m.V = (m.V * R.transpose()).eval();
   return m;
 }
 
 TEST(AnglesToUv, FlatAnglesReproduceTheMeshIsometrically) {
-  const seams::TriMesh m = tilted_disk();
-  const seams::EdgeTopology topo = seams::build_edge_topology(m.F, m.num_vertices());
-  const abf::Layout l = abf::angles_to_uv(m, topo, seams::corner_angles(m));
+  const mesh::TriMesh m = tilted_disk();
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(m.F, m.num_vertices());
+  const abf::Layout l = abf::angles_to_uv(m, topo, mesh::corner_angles(m));
   // Every edge keeps its 3D length (area-matched scale, rigid otherwise).
   double worst = 0.0;
   for (int e = 0; e < topo.num_edges(); ++e) {
@@ -32,7 +32,7 @@ TEST(AnglesToUv, FlatAnglesReproduceTheMeshIsometrically) {
     worst = std::max(worst, std::abs(d2 - d3) / d3);
   }
   EXPECT_LT(worst, 1e-10);
-  EXPECT_NEAR(l.signed_area, seams::face_areas(m).sum(), 1e-12);
+  EXPECT_NEAR(l.signed_area, mesh::face_areas(m).sum(), 1e-12);
   EXPECT_EQ(l.flipped_triangles, 0);
   EXPECT_NEAR(l.UV.colwise().minCoeff().norm(), 0.0, 1e-12);  // lower-left corner at the origin
   EXPECT_NE(l.pinned[0], l.pinned[1]);
@@ -41,36 +41,36 @@ TEST(AnglesToUv, FlatAnglesReproduceTheMeshIsometrically) {
 
 TEST(AnglesToUv, MirroredInputStillComesOutCounterClockwise) {
   // Mirroring the 3D mesh (and flipping its winding to keep it ccw) must not mirror UVs.
-  seams::TriMesh m = tilted_disk();
+  mesh::TriMesh m = tilted_disk();
   m.V.col(2) *= -1.0;
   m.F.col(1).swap(m.F.col(2));
-  const seams::EdgeTopology topo = seams::build_edge_topology(m.F, m.num_vertices());
-  const abf::Layout l = abf::angles_to_uv(m, topo, seams::corner_angles(m));
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(m.F, m.num_vertices());
+  const abf::Layout l = abf::angles_to_uv(m, topo, mesh::corner_angles(m));
   EXPECT_GT(l.signed_area, 0.0);
   EXPECT_EQ(l.flipped_triangles, 0);
 }
 
 TEST(AnglesToUv, WithoutScalingThePinsStayPut) {
-  const seams::TriMesh m = seams::make_hemisphere(6, 18);
-  const seams::EdgeTopology topo = seams::build_edge_topology(m.F, m.num_vertices());
+  const mesh::TriMesh m = mesh::make_hemisphere(6, 18);
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(m.F, m.num_vertices());
   abf::LayoutOptions options;
   options.isometric_scale = false;
-  const abf::Layout l = abf::angles_to_uv(m, topo, seams::corner_angles(m), options);
+  const abf::Layout l = abf::angles_to_uv(m, topo, mesh::corner_angles(m), options);
   EXPECT_NEAR((l.UV.row(l.pinned[0]) - Eigen::RowVector2d(0, 0)).norm(), 0.0, 1e-15);
   EXPECT_NEAR((l.UV.row(l.pinned[1]) - Eigen::RowVector2d(1, 0)).norm(), 0.0, 1e-15);
   EXPECT_TRUE(l.UV.allFinite());
 }
 
 TEST(AnglesToUv, BadInputThrows) {
-  const seams::TriMesh m = seams::make_disk(3, 8);
-  const seams::EdgeTopology topo = seams::build_edge_topology(m.F, m.num_vertices());
-  EXPECT_THROW(abf::angles_to_uv(m, topo, Eigen::VectorXd::Ones(5)), seams::InvalidInput);
-  Eigen::VectorXd nan = seams::corner_angles(m);
+  const mesh::TriMesh m = mesh::make_disk(3, 8);
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(m.F, m.num_vertices());
+  EXPECT_THROW(abf::angles_to_uv(m, topo, Eigen::VectorXd::Ones(5)), mesh::InvalidInput);
+  Eigen::VectorXd nan = mesh::corner_angles(m);
   nan(4) = std::nan("");
-  EXPECT_THROW(abf::angles_to_uv(m, topo, nan), seams::InvalidInput);
-  const seams::TriMesh closed = seams::make_icosphere(1);
-  const seams::EdgeTopology closed_topo = seams::build_edge_topology(closed.F, closed.num_vertices());
-  EXPECT_THROW(abf::angles_to_uv(closed, closed_topo, seams::corner_angles(closed)), seams::InvalidInput);
+  EXPECT_THROW(abf::angles_to_uv(m, topo, nan), mesh::InvalidInput);
+  const mesh::TriMesh closed = mesh::make_icosphere(1);
+  const mesh::EdgeTopology closed_topo = mesh::build_edge_topology(closed.F, closed.num_vertices());
+  EXPECT_THROW(abf::angles_to_uv(closed, closed_topo, mesh::corner_angles(closed)), mesh::InvalidInput);
 }
 
 }  // namespace

@@ -7,14 +7,14 @@
 #include <string>
 
 #include "abf/lscm.h"
-#include "seams/errors.h"
-#include "seams/geometry.h"
-#include "seams/shapes.h"
-#include "seams/topology.h"
+#include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
+#include "seams/mesh/shapes.h"
+#include "seams/mesh/topology.h"
 
 namespace {
 
-using seams::kPi;
+using mesh::kPi;
 
 struct Residuals {
   double triangle = 0.0, vertex = 0.0, wheel = 0.0;
@@ -22,18 +22,18 @@ struct Residuals {
 
 // Constraint residuals recomputed independently: sums per face and per interior vertex,
 // and the sine-law product around every interior vertex (product form, not logs).
-Residuals residuals(const seams::TriMesh& mesh, const Eigen::VectorXd& alpha) {
-  const seams::EdgeTopology topo = seams::build_edge_topology(mesh.F, mesh.num_vertices());
+Residuals residuals(const mesh::TriMesh& mesh, const Eigen::VectorXd& alpha) {
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(mesh.F, mesh.num_vertices());
   Residuals r;
   for (int f = 0; f < mesh.num_faces(); ++f)
     r.triangle = std::max(r.triangle, std::abs(alpha.segment<3>(3 * f).sum() - kPi));
   for (int v = 0; v < mesh.num_vertices(); ++v) {
     if (topo.boundary_vertex[v] || topo.vertex_corner(v) < 0) continue;
     double sum = 0.0, up = 1.0, down = 1.0;
-    for (int c : seams::one_ring_corners(topo, v)) {
+    for (int c : mesh::one_ring_corners(topo, v)) {
       sum += alpha(c);
-      up *= std::sin(alpha(seams::next_corner(c)));
-      down *= std::sin(alpha(seams::prev_corner(c)));
+      up *= std::sin(alpha(mesh::next_corner(c)));
+      down *= std::sin(alpha(mesh::prev_corner(c)));
     }
     r.vertex = std::max(r.vertex, std::abs(sum - 2 * kPi));
     r.wheel = std::max(r.wheel, std::abs(up / down - 1.0));
@@ -41,22 +41,22 @@ Residuals residuals(const seams::TriMesh& mesh, const Eigen::VectorXd& alpha) {
   return r;
 }
 
-abf::AnglesResult solve(const seams::TriMesh& mesh, const abf::AbfOptions& options = {}) {
-  const seams::EdgeTopology topo = seams::build_edge_topology(mesh.F, mesh.num_vertices());
+abf::AnglesResult solve(const mesh::TriMesh& mesh, const abf::AbfOptions& options = {}) {
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(mesh.F, mesh.num_vertices());
   return abf::flatten_angles(mesh, topo, options);
 }
 
 TEST(FlattenAngles, FlatDiskKeepsItsAngles) {
-  const seams::TriMesh disk = seams::make_disk(8, 24);
+  const mesh::TriMesh disk = mesh::make_disk(8, 24);
   const abf::AnglesResult r = solve(disk);
   ASSERT_TRUE(r.converged) << r.failure;
   EXPECT_EQ(r.iterations, 0);  // feasible at the targets: nothing to do
-  EXPECT_LT((r.corner_angles - seams::corner_angles(disk)).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((r.corner_angles - mesh::corner_angles(disk)).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_LT(r.energy, 1e-20);
 }
 
 TEST(FlattenAngles, HemisphereSatisfiesEveryConstraint) {
-  const seams::TriMesh mesh = seams::make_hemisphere(16, 48);
+  const mesh::TriMesh mesh = mesh::make_hemisphere(16, 48);
   const abf::AnglesResult r = solve(mesh);
   ASSERT_TRUE(r.converged) << r.failure;
   EXPECT_LT(r.residual, 1e-10);
@@ -83,7 +83,7 @@ TEST(FlattenAngles, StronglyCurvedChartsConvergeInFewNewtonSteps) {
     int max_steps;
   };
   for (const Case c : {Case{16, 0.20, 6}, Case{16, 0.25, 7}, Case{30, 0.40, 16}}) {
-    const abf::AnglesResult r = solve(seams::make_grid(c.n, c.n, c.amplitude, 3));
+    const abf::AnglesResult r = solve(mesh::make_grid(c.n, c.n, c.amplitude, 3));
     ASSERT_TRUE(r.converged) << r.failure;
     EXPECT_LE(r.iterations, c.max_steps) << c.n << " " << c.amplitude;
     EXPECT_LT(r.residual, 1e-10);
@@ -94,15 +94,15 @@ TEST(FlattenAngles, StronglyCurvedChartsConvergeInFewNewtonSteps) {
 TEST(FlattenAngles, EnergyBelowThatOfAnotherFlatTriangulation) {
   // The angles of LSCM's layout are feasible too (a planar triangulation), so the ABF
   // minimizer's energy against the same targets cannot be larger.
-  for (const seams::TriMesh& mesh : {seams::make_hemisphere(10, 32), seams::make_grid(20, 20, 0.15, 2)}) {
-    const seams::EdgeTopology topo = seams::build_edge_topology(mesh.F, mesh.num_vertices());
+  for (const mesh::TriMesh& mesh : {mesh::make_hemisphere(10, 32), mesh::make_grid(20, 20, 0.15, 2)}) {
+    const mesh::EdgeTopology topo = mesh::build_edge_topology(mesh.F, mesh.num_vertices());
     const abf::AnglesResult r = abf::flatten_angles(mesh, topo);
     ASSERT_TRUE(r.converged) << r.failure;
     const abf::Layout l = abf::lscm(mesh, topo);
     double lscm_energy = 0.0;
     for (int f = 0; f < mesh.num_faces(); ++f)
       for (int k = 0; k < 3; ++k) {
-        const double a = seams::angle_at_2d(l.UV.row(mesh.F(f, k)).transpose(), l.UV.row(mesh.F(f, (k + 1) % 3)).transpose(),
+        const double a = mesh::angle_at_2d(l.UV.row(mesh.F(f, k)).transpose(), l.UV.row(mesh.F(f, (k + 1) % 3)).transpose(),
                                             l.UV.row(mesh.F(f, (k + 2) % 3)).transpose());
         const double b = r.target_angles(3 * f + k);
         lscm_energy += (a - b) * (a - b) / (b * b);
@@ -115,7 +115,7 @@ TEST(FlattenAngles, EnergyBelowThatOfAnotherFlatTriangulation) {
 TEST(FlattenAngles, IterationCapIsReportedNotThrown) {
   abf::AbfOptions options;
   options.max_iterations = 1;
-  const abf::AnglesResult r = solve(seams::make_hemisphere(10, 32), options);
+  const abf::AnglesResult r = solve(mesh::make_hemisphere(10, 32), options);
   EXPECT_FALSE(r.converged);
   EXPECT_EQ(r.iterations, 1);
   EXPECT_FALSE(r.failure.empty());
@@ -125,7 +125,7 @@ TEST(FlattenAngles, IterationCapIsReportedNotThrown) {
 TEST(FlattenAngles, UnconvergedSolveReturnsItsMostFeasibleIterate) {
   // A steep bumpy grid without seams: full Newton steps wander (residual 0.3 at the targets,
   // then between 2 and 9), so the targets themselves are the most feasible iterate.
-  const abf::AnglesResult r = solve(seams::make_grid(30, 30, 0.5, 3));
+  const abf::AnglesResult r = solve(mesh::make_grid(30, 30, 0.5, 3));
   ASSERT_FALSE(r.converged);
   const double best = *std::min_element(r.residual_history.begin(), r.residual_history.end());
   EXPECT_LT(best, r.residual_history.back());
@@ -143,7 +143,7 @@ TEST(FlattenAngles, ProgressIsReportedAndCanCancel) {
     EXPECT_LE(fraction, 1.0);
     return ++calls < 2;
   };
-  EXPECT_THROW(solve(seams::make_hemisphere(10, 32), options), seams::SolverFailure);
+  EXPECT_THROW(solve(mesh::make_hemisphere(10, 32), options), mesh::SolverFailure);
   EXPECT_EQ(calls, 2);
 }
 

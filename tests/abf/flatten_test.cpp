@@ -14,26 +14,26 @@
 #include "abf/lscm.h"
 #include "seams/compute_seams.h"
 #include "seams/cut_mesh.h"
-#include "seams/errors.h"
-#include "seams/geometry.h"
-#include "seams/repair.h"
-#include "seams/shapes.h"
-#include "seams/topology.h"
+#include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
+#include "seams/mesh/repair.h"
+#include "seams/mesh/shapes.h"
+#include "seams/mesh/topology.h"
 
 namespace {
 
-using seams::kPi;
+using mesh::kPi;
 
 // Mean and max |UV angle - 3D angle| over all corners (radians), as tools/uveval measures.
 struct AngleError {
   double mean = 0.0, max = 0.0;
 };
-AngleError angle_error(const seams::TriMesh& m, const Eigen::MatrixXd& UV) {
-  const Eigen::VectorXd a3 = seams::corner_angles(m);
+AngleError angle_error(const mesh::TriMesh& m, const Eigen::MatrixXd& UV) {
+  const Eigen::VectorXd a3 = mesh::corner_angles(m);
   AngleError e;
   for (int f = 0; f < m.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) {
-      const double a2 = seams::angle_at_2d(UV.row(m.F(f, k)).transpose(), UV.row(m.F(f, (k + 1) % 3)).transpose(),
+      const double a2 = mesh::angle_at_2d(UV.row(m.F(f, k)).transpose(), UV.row(m.F(f, (k + 1) % 3)).transpose(),
                                            UV.row(m.F(f, (k + 2) % 3)).transpose());
       const double d = std::abs(a2 - a3(3 * f + k));
       e.mean += d;
@@ -43,10 +43,10 @@ AngleError angle_error(const seams::TriMesh& m, const Eigen::MatrixXd& UV) {
   return e;
 }
 
-int flipped(const seams::TriMesh& m, const Eigen::MatrixXd& UV) {
+int flipped(const mesh::TriMesh& m, const Eigen::MatrixXd& UV) {
   int n = 0;
   for (int f = 0; f < m.num_faces(); ++f)
-    if (seams::signed_area_2d(UV.row(m.F(f, 0)).transpose(), UV.row(m.F(f, 1)).transpose(),
+    if (mesh::signed_area_2d(UV.row(m.F(f, 0)).transpose(), UV.row(m.F(f, 1)).transpose(),
                               UV.row(m.F(f, 2)).transpose()) <= 0.0)
       ++n;
   return n;
@@ -54,8 +54,8 @@ int flipped(const seams::TriMesh& m, const Eigen::MatrixXd& UV) {
 
 // Cuts along the edges whose endpoints both lie on the half-plane y = 0, x >= 0 (a
 // generator of the cylinder / cone shapes, whose rings start at angle 0).
-seams::TriMesh cut_along_generator(const seams::TriMesh& m) {
-  const seams::EdgeTopology topo = seams::build_edge_topology(m.F, m.num_vertices());
+mesh::TriMesh cut_along_generator(const mesh::TriMesh& m) {
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(m.F, m.num_vertices());
   auto on_line = [&](int v) { return std::abs(m.V(v, 1)) < 1e-12 && m.V(v, 0) > -1e-12; };
   std::vector<bool> seam(topo.num_edges(), false);
   int count = 0;
@@ -66,27 +66,27 @@ seams::TriMesh cut_along_generator(const seams::TriMesh& m) {
 }
 
 TEST(Flatten, FlatDiskIsIsometric) {
-  seams::TriMesh disk = seams::make_disk(10, 30);
+  mesh::TriMesh disk = mesh::make_disk(10, 30);
   disk.V *= 37.0;  // units must not matter
   const abf::Flattening r = abf::flatten(disk);
   EXPECT_EQ(r.method_used, abf::Method::abf);
   EXPECT_TRUE(r.warnings.empty());
   EXPECT_LT(angle_error(disk, r.UV).max, 1e-8);
-  EXPECT_LT((r.corner_angles - seams::corner_angles(disk)).cwiseAbs().maxCoeff(), 1e-8);
+  EXPECT_LT((r.corner_angles - mesh::corner_angles(disk)).cwiseAbs().maxCoeff(), 1e-8);
   EXPECT_EQ(r.flipped_triangles, 0);
   // Isometric scale: UV area equals 3D area.
   double uv_area = 0.0;
   for (int f = 0; f < disk.num_faces(); ++f)
-    uv_area += seams::signed_area_2d(r.UV.row(disk.F(f, 0)).transpose(), r.UV.row(disk.F(f, 1)).transpose(),
+    uv_area += mesh::signed_area_2d(r.UV.row(disk.F(f, 0)).transpose(), r.UV.row(disk.F(f, 1)).transpose(),
                                      r.UV.row(disk.F(f, 2)).transpose());
-  EXPECT_NEAR(uv_area / seams::face_areas(disk).sum(), 1.0, 1e-10);
+  EXPECT_NEAR(uv_area / mesh::face_areas(disk).sum(), 1.0, 1e-10);
 }
 
 TEST(Flatten, CutCylinderAndConeAreDevelopedWithoutDistortion) {
   // Flat-faced approximations of developable surfaces: discrete angle sums are 2 pi at
   // every interior vertex already, so the flattening keeps the angles.
-  for (const seams::TriMesh& shape : {seams::make_open_cylinder(6, 32), seams::make_open_cone(8, 32)}) {
-    const seams::TriMesh cut = cut_along_generator(shape);
+  for (const mesh::TriMesh& shape : {mesh::make_open_cylinder(6, 32), mesh::make_open_cone(8, 32)}) {
+    const mesh::TriMesh cut = cut_along_generator(shape);
     const abf::Flattening r = abf::flatten(cut);
     ASSERT_EQ(r.method_used, abf::Method::abf) << (r.warnings.empty() ? "" : r.warnings[0]);
     EXPECT_EQ(r.components, 1);
@@ -99,7 +99,7 @@ TEST(Flatten, CutCylinderAndConeAreDevelopedWithoutDistortion) {
 }
 
 TEST(Flatten, AbfBeatsLscmOnCurvedDisks) {
-  for (const seams::TriMesh& m : {seams::make_hemisphere(20, 60), seams::make_grid(40, 40, 0.2, 3)}) {
+  for (const mesh::TriMesh& m : {mesh::make_hemisphere(20, 60), mesh::make_grid(40, 40, 0.2, 3)}) {
     const abf::Flattening a = abf::flatten(m);
     const abf::Flattening l = abf::lscm(m);
     ASSERT_EQ(a.method_used, abf::Method::abf);
@@ -109,14 +109,14 @@ TEST(Flatten, AbfBeatsLscmOnCurvedDisks) {
     EXPECT_LT(ea, el);
     EXPECT_GT(ea, 0.0);
     // The layout reproduces the solved angles (they are those of a planar triangulation).
-    EXPECT_LT(std::abs(angle_error(m, a.UV).mean - ((a.corner_angles - seams::corner_angles(m)).cwiseAbs().mean())),
+    EXPECT_LT(std::abs(angle_error(m, a.UV).mean - ((a.corner_angles - mesh::corner_angles(m)).cwiseAbs().mean())),
               1e-8);
   }
 }
 
 TEST(Flatten, ChartCacheReusesOnlyUnchangedCharts) {
-  const seams::TriMesh m = seams::concatenate(seams::concatenate(seams::make_hemisphere(8, 24), seams::make_disk(4, 12)),
-                                              seams::make_grid(6, 6, 0.2));
+  const mesh::TriMesh m = mesh::concatenate(mesh::concatenate(mesh::make_hemisphere(8, 24), mesh::make_disk(4, 12)),
+                                              mesh::make_grid(6, 6, 0.2));
   abf::ChartCache cache;
   const abf::Flattening first = abf::flatten(m, {}, &cache);
   ASSERT_EQ(first.components, 3);
@@ -132,7 +132,7 @@ TEST(Flatten, ChartCacheReusesOnlyUnchangedCharts) {
   EXPECT_EQ(again.seconds_solve, 0.0);
 
   // Moving one vertex of the last component (the grid) changes that chart only.
-  seams::TriMesh moved = m;
+  mesh::TriMesh moved = m;
   moved.V(moved.num_vertices() - 1, 2) += 0.05;
   const abf::Flattening changed = abf::flatten(moved, {}, &cache);
   EXPECT_EQ(changed.reused_charts, 2);
@@ -142,19 +142,19 @@ TEST(Flatten, ChartCacheReusesOnlyUnchangedCharts) {
 }
 
 TEST(Flatten, ComponentsAreScaledSeparatelyAndPlacedApart) {
-  seams::TriMesh big = seams::make_hemisphere(8, 24);
+  mesh::TriMesh big = mesh::make_hemisphere(8, 24);
   big.V *= 3.0;
-  const seams::TriMesh m = seams::concatenate(seams::concatenate(big, seams::make_disk(4, 12)), seams::make_grid(5, 5, 0.2));
+  const mesh::TriMesh m = mesh::concatenate(mesh::concatenate(big, mesh::make_disk(4, 12)), mesh::make_grid(5, 5, 0.2));
   const abf::Flattening r = abf::flatten(m);
   ASSERT_EQ(r.components, 3);
   ASSERT_EQ(r.face_component.size(), m.num_faces());
-  const Eigen::VectorXd areas = seams::face_areas(m);
+  const Eigen::VectorXd areas = mesh::face_areas(m);
   std::vector<Eigen::AlignedBox2d> boxes(3);
   std::vector<double> uv(3, 0.0), a3(3, 0.0);
   for (int f = 0; f < m.num_faces(); ++f) {
     const int c = r.face_component(f);
     for (int k = 0; k < 3; ++k) boxes[c].extend(r.UV.row(m.F(f, k)).transpose());
-    uv[c] += seams::signed_area_2d(r.UV.row(m.F(f, 0)).transpose(), r.UV.row(m.F(f, 1)).transpose(),
+    uv[c] += mesh::signed_area_2d(r.UV.row(m.F(f, 0)).transpose(), r.UV.row(m.F(f, 1)).transpose(),
                                    r.UV.row(m.F(f, 2)).transpose());
     a3[c] += areas(f);
   }
@@ -167,8 +167,8 @@ TEST(Flatten, ComponentsAreScaledSeparatelyAndPlacedApart) {
 }
 
 TEST(Flatten, ScaleInvariant) {
-  const seams::TriMesh m = seams::make_hemisphere(8, 24);
-  seams::TriMesh scaled = m;
+  const mesh::TriMesh m = mesh::make_hemisphere(8, 24);
+  mesh::TriMesh scaled = m;
   scaled.V *= 1e-4;
   const abf::Flattening a = abf::flatten(m), b = abf::flatten(scaled);
   EXPECT_LT((a.UV * 1e-4 - b.UV).cwiseAbs().maxCoeff(), 1e-10 * 1e-4 * a.UV.cwiseAbs().maxCoeff());
@@ -176,7 +176,7 @@ TEST(Flatten, ScaleInvariant) {
 }
 
 TEST(Flatten, NonConvergenceKeepsTheLayoutWithFewerFlipsAndWarns) {
-  const seams::TriMesh m = seams::make_hemisphere(10, 30);
+  const mesh::TriMesh m = mesh::make_hemisphere(10, 30);
   abf::AbfOptions options;
   options.max_iterations = 1;
   const abf::Flattening r = abf::flatten(m, options);
@@ -194,7 +194,7 @@ TEST(Flatten, NonConvergenceKeepsTheLayoutWithFewerFlipsAndWarns) {
 }
 
 TEST(Flatten, ReusedFactorizationGivesTheSameResult) {
-  const seams::TriMesh m = seams::make_grid(30, 30, 0.25, 2);
+  const mesh::TriMesh m = mesh::make_grid(30, 30, 0.25, 2);
   abf::AbfOptions strict;
   strict.reuse_factorization = false;
   const abf::Flattening a = abf::flatten(m), b = abf::flatten(m, strict);
@@ -203,7 +203,7 @@ TEST(Flatten, ReusedFactorizationGivesTheSameResult) {
 }
 
 TEST(Flatten, ChartWithoutInteriorVertices) {
-  seams::TriMesh m;
+  mesh::TriMesh m;
   m.V.resize(5, 3);
   m.V << 0, 0, 0, 2, 0, 0, 2, 1, 0.5, 0, 1, 0, 1, 0, 0;  // vertex 4 splits edge 0-1 (a straight boundary angle)
   m.F.resize(3, 3);
@@ -218,21 +218,21 @@ TEST(Flatten, ChartWithoutInteriorVertices) {
 }
 
 TEST(Flatten, RejectsInputThatIsNotDisks) {
-  EXPECT_THROW(abf::flatten(seams::make_icosphere(2)), seams::InvalidInput);            // closed
-  EXPECT_THROW(abf::flatten(seams::make_open_cylinder(3, 12)), seams::InvalidInput);    // annulus
-  EXPECT_THROW(abf::flatten(seams::make_disk(4, 4, 1)), seams::InvalidInput);           // hole
-  EXPECT_THROW(abf::flatten(seams::TriMesh{}), seams::InvalidInput);                    // empty
-  seams::TriMesh bad = seams::make_disk(3, 8);
+  EXPECT_THROW(abf::flatten(mesh::make_icosphere(2)), mesh::InvalidInput);            // closed
+  EXPECT_THROW(abf::flatten(mesh::make_open_cylinder(3, 12)), mesh::InvalidInput);    // annulus
+  EXPECT_THROW(abf::flatten(mesh::make_disk(4, 4, 1)), mesh::InvalidInput);           // hole
+  EXPECT_THROW(abf::flatten(mesh::TriMesh{}), mesh::InvalidInput);                    // empty
+  mesh::TriMesh bad = mesh::make_disk(3, 8);
   bad.F(2, 1) = 1000;
-  EXPECT_THROW(abf::flatten(bad), seams::InvalidInput);
-  seams::TriMesh nan = seams::make_disk(3, 8);
+  EXPECT_THROW(abf::flatten(bad), mesh::InvalidInput);
+  mesh::TriMesh nan = mesh::make_disk(3, 8);
   nan.V(3, 0) = std::nan("");
-  EXPECT_THROW(abf::flatten(nan), seams::InvalidInput);
+  EXPECT_THROW(abf::flatten(nan), mesh::InvalidInput);
 }
 
 // Minimal OFF reader for the shared models (the abf tests link no I/O module):
 // OFF / NOFF / COFF headers, extra per-vertex values ignored, polygons fan-triangulated.
-bool read_off(const std::filesystem::path& file, seams::TriMesh& mesh) {
+bool read_off(const std::filesystem::path& file, mesh::TriMesh& mesh) {
   std::ifstream in(file);
   std::string line;
   auto next_line = [&](std::istringstream& ls) {
@@ -271,12 +271,12 @@ TEST(Flatten, SharedModelsCutBySeamsHaveNoFlipsAndBeatLscm) {
   for (const auto& entry : std::filesystem::directory_iterator(dir)) {
     if (entry.path().extension() != ".off") continue;
     const std::string name = entry.path().filename().string();
-    seams::TriMesh raw;
+    mesh::TriMesh raw;
     ASSERT_TRUE(read_off(entry.path(), raw)) << entry.path();
-    const seams::TriMesh mesh = seams::repair(raw).mesh;
-    const seams::EdgeTopology topo = seams::build_edge_topology(mesh.F, mesh.num_vertices());
+    const mesh::TriMesh mesh = mesh::repair(raw).mesh;
+    const mesh::EdgeTopology topo = mesh::build_edge_topology(mesh.F, mesh.num_vertices());
     const seams::SeamResult seams_result = seams::compute_seams(mesh, topo);
-    const seams::TriMesh cut = seams::cut_mesh(mesh, topo, seams_result.is_seam_edge).mesh;
+    const mesh::TriMesh cut = seams::cut_mesh(mesh, topo, seams_result.is_seam_edge).mesh;
     const abf::Flattening a = abf::flatten(cut);
     const abf::Flattening l = abf::lscm(cut);
     EXPECT_EQ(a.method_used, abf::Method::abf) << name << ": " << (a.warnings.empty() ? "" : a.warnings[0]);

@@ -5,16 +5,16 @@
 #include <Eigen/Dense>
 #include <complex>
 
-#include "seams/geometry.h"
-#include "seams/shapes.h"
-#include "seams/topology.h"
+#include "seams/mesh/geometry.h"
+#include "seams/mesh/shapes.h"
+#include "seams/mesh/topology.h"
 
 namespace {
 
 // Lévy et al. 2002 written out independently: per triangle, local orthonormal 2D
 // coordinates, complex residual sum_j E_j U_j / sqrt(4 A) with E_j the edge opposite j,
 // two pinned vertices, dense least squares.
-Eigen::MatrixXd dense_lscm(const seams::TriMesh& m, int pin0, int pin1) {
+Eigen::MatrixXd dense_lscm(const mesh::TriMesh& m, int pin0, int pin1) {
   const int nv = m.num_vertices();
   std::vector<int> id(nv, -1);
   int n = 0;
@@ -26,7 +26,7 @@ Eigen::MatrixXd dense_lscm(const seams::TriMesh& m, int pin0, int pin1) {
     const Eigen::Vector3d p0 = m.V.row(m.F(f, 0)), p1 = m.V.row(m.F(f, 1)), p2 = m.V.row(m.F(f, 2));
     const Eigen::Vector3d x = (p1 - p0).normalized(), z = (p1 - p0).cross(p2 - p0).normalized(), y = z.cross(x);
     const std::complex<double> q[3] = {{0, 0}, {(p1 - p0).dot(x), 0}, {(p2 - p0).dot(x), (p2 - p0).dot(y)}};
-    const double scale = 1.0 / std::sqrt(4.0 * seams::triangle_area(p0, p1, p2));
+    const double scale = 1.0 / std::sqrt(4.0 * mesh::triangle_area(p0, p1, p2));
     for (int j = 0; j < 3; ++j) {
       const std::complex<double> E = (q[(j + 2) % 3] - q[(j + 1) % 3]) * scale;
       const int v = m.F(f, j);
@@ -52,8 +52,8 @@ Eigen::MatrixXd dense_lscm(const seams::TriMesh& m, int pin0, int pin1) {
 }
 
 TEST(Lscm, MatchesTheComplexLeastSquaresFormulation) {
-  for (const seams::TriMesh& m : {seams::make_hemisphere(6, 18), seams::make_grid(8, 6, 0.3, 2)}) {
-    const seams::EdgeTopology topo = seams::build_edge_topology(m.F, m.num_vertices());
+  for (const mesh::TriMesh& m : {mesh::make_hemisphere(6, 18), mesh::make_grid(8, 6, 0.3, 2)}) {
+    const mesh::EdgeTopology topo = mesh::build_edge_topology(m.F, m.num_vertices());
     abf::LayoutOptions options;
     options.isometric_scale = false;
     const abf::Layout l = abf::lscm(m, topo, options);
@@ -64,7 +64,7 @@ TEST(Lscm, MatchesTheComplexLeastSquaresFormulation) {
 }
 
 TEST(Lscm, WholeMeshOverloadUsesLscmEverywhere) {
-  const seams::TriMesh m = seams::concatenate(seams::make_hemisphere(6, 18), seams::make_disk(3, 10));
+  const mesh::TriMesh m = mesh::concatenate(mesh::make_hemisphere(6, 18), mesh::make_disk(3, 10));
   const abf::Flattening r = abf::lscm(m);
   EXPECT_EQ(r.components, 2);
   EXPECT_EQ(r.method_used, abf::Method::lscm);

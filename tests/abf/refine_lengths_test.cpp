@@ -10,13 +10,13 @@
 #include <random>
 
 #include "abf/flatten.h"
-#include "seams/errors.h"
-#include "seams/geometry.h"
-#include "seams/shapes.h"
+#include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
+#include "seams/mesh/shapes.h"
 
 namespace {
 
-using seams::kPi;
+using mesh::kPi;
 
 // Distortion metrics as uveval defines them (tools/uveval/README.md, "Per-triangle
 // Jacobian" and "Metrics"): per mesh normalization k = sqrt(sum A3 / sum |A_uv|), 3D
@@ -41,7 +41,7 @@ Sv singular_values(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const E
   const double l = (p1 - p0).norm();
   const Eigen::Vector3d x = (p1 - p0) / l;
   const double b = (p2 - p0).dot(x);
-  const double c = 2 * seams::triangle_area(p0, p1, p2) / l;
+  const double c = 2 * mesh::triangle_area(p0, p1, p2) / l;
   Eigen::Matrix2d M, Dq;
   M << l, b, 0, c;
   Dq.col(0) = q1 - q0;
@@ -56,14 +56,14 @@ Sv singular_values(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1, const E
   return sv;
 }
 
-Metrics metrics(const seams::TriMesh& mesh, const Eigen::MatrixXd& UV) {
+Metrics metrics(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV) {
   double a3 = 0, auv = 0;
   for (int f = 0; f < mesh.num_faces(); ++f) {
     const Eigen::Vector3d p0 = mesh.V.row(mesh.F(f, 0)), p1 = mesh.V.row(mesh.F(f, 1)),
                           p2 = mesh.V.row(mesh.F(f, 2));
-    if (seams::is_degenerate_triangle(p0, p1, p2)) continue;
-    a3 += seams::triangle_area(p0, p1, p2);
-    auv += std::abs(seams::signed_area_2d(UV.row(mesh.F(f, 0)).transpose(),
+    if (mesh::is_degenerate_triangle(p0, p1, p2)) continue;
+    a3 += mesh::triangle_area(p0, p1, p2);
+    auv += std::abs(mesh::signed_area_2d(UV.row(mesh.F(f, 0)).transpose(),
                                           UV.row(mesh.F(f, 1)).transpose(),
                                           UV.row(mesh.F(f, 2)).transpose()));
   }
@@ -74,13 +74,13 @@ Metrics metrics(const seams::TriMesh& mesh, const Eigen::MatrixXd& UV) {
   for (int f = 0; f < mesh.num_faces(); ++f) {
     const Eigen::Vector3d p0 = mesh.V.row(mesh.F(f, 0)), p1 = mesh.V.row(mesh.F(f, 1)),
                           p2 = mesh.V.row(mesh.F(f, 2));
-    if (seams::is_degenerate_triangle(p0, p1, p2)) continue;
+    if (mesh::is_degenerate_triangle(p0, p1, p2)) continue;
     const Eigen::Vector2d q0 = UV.row(mesh.F(f, 0)), q1 = UV.row(mesh.F(f, 1)),
                           q2 = UV.row(mesh.F(f, 2));
     const Sv sv = singular_values(p0, p1, p2, q0, q1, q2, k);
     const double s1 = sv.s1, s2 = sv.s2, det = sv.det;
     if (det <= 0) ++m.flips;
-    const double A = seams::triangle_area(p0, p1, p2);
+    const double A = mesh::triangle_area(p0, p1, p2);
     wsum += A;
     stretch += A * (1 / (s2 * s2) + 1 / (s1 * s1)) / 2;
     area += A * std::max(s1 * s2, 1 / (s1 * s2));
@@ -88,8 +88,8 @@ Metrics metrics(const seams::TriMesh& mesh, const Eigen::MatrixXd& UV) {
     const Eigen::Vector3d P[3] = {p0, p1, p2};
     const Eigen::Vector2d Q[3] = {q0, q1, q2};
     for (int i = 0; i < 3; ++i) {
-      const double a3d = seams::angle_at(P[i], P[(i + 1) % 3], P[(i + 2) % 3]);
-      const double a2d = seams::angle_at_2d(Q[i], Q[(i + 1) % 3], Q[(i + 2) % 3]);
+      const double a3d = mesh::angle_at(P[i], P[(i + 1) % 3], P[(i + 2) % 3]);
+      const double a2d = mesh::angle_at_2d(Q[i], Q[(i + 1) % 3], Q[(i + 2) % 3]);
       angle += std::abs(a2d - a3d) * 180 / kPi;
       ++corners;
     }
@@ -101,25 +101,25 @@ Metrics metrics(const seams::TriMesh& mesh, const Eigen::MatrixXd& UV) {
   return m;
 }
 
-double total_uv_area(const seams::TriMesh& mesh, const Eigen::MatrixXd& UV) {
+double total_uv_area(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV) {
   double a = 0;
   for (int f = 0; f < mesh.num_faces(); ++f)
-    a += seams::signed_area_2d(UV.row(mesh.F(f, 0)).transpose(), UV.row(mesh.F(f, 1)).transpose(),
+    a += mesh::signed_area_2d(UV.row(mesh.F(f, 0)).transpose(), UV.row(mesh.F(f, 1)).transpose(),
                                UV.row(mesh.F(f, 2)).transpose());
   return a;
 }
 
 // Planar projection onto z = 0, mirrored if needed so that faces are ccw.
-Eigen::MatrixXd planar_projection(const seams::TriMesh& mesh) {
+Eigen::MatrixXd planar_projection(const mesh::TriMesh& mesh) {
   Eigen::MatrixXd UV = mesh.V.leftCols(2);
   if (total_uv_area(mesh, UV) < 0) UV.col(0) *= -1;
   return UV;
 }
 
-int negative_faces(const seams::TriMesh& mesh, const Eigen::MatrixXd& UV) {
+int negative_faces(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV) {
   int n = 0;
   for (int f = 0; f < mesh.num_faces(); ++f)
-    if (seams::signed_area_2d(UV.row(mesh.F(f, 0)).transpose(), UV.row(mesh.F(f, 1)).transpose(),
+    if (mesh::signed_area_2d(UV.row(mesh.F(f, 0)).transpose(), UV.row(mesh.F(f, 1)).transpose(),
                               UV.row(mesh.F(f, 2)).transpose()) <= 0)
       ++n;
   return n;
@@ -203,7 +203,7 @@ TEST(RefineTriangleResiduals, IsometryHasZeroResidualAndFlipIsInvalid) {
   EXPECT_FALSE(abf::refine_triangle_residuals(P, collapsed, 1.0, 0.7).valid);
 }
 
-void expect_refinement_helps(const seams::TriMesh& mesh, const Eigen::MatrixXd& UV0,
+void expect_refinement_helps(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV0,
                              double max_angle_increase_deg) {
   ASSERT_EQ(negative_faces(mesh, UV0), 0);
   const Metrics before = metrics(mesh, UV0);
@@ -234,14 +234,14 @@ void expect_refinement_helps(const seams::TriMesh& mesh, const Eigen::MatrixXd& 
   const abf::RefineResult e = abf::refine_lengths(mesh, r.UV, o);
   EXPECT_NEAR(e.energy_before, after.symmetric_dirichlet - 1, 1e-9 * after.symmetric_dirichlet);
   // Scale semantics: UV area = 3D area up to the energy's own optimal scale (a few %).
-  EXPECT_NEAR(total_uv_area(mesh, r.UV) / seams::face_areas(mesh).sum(), 1.0, 0.05);
+  EXPECT_NEAR(total_uv_area(mesh, r.UV) / mesh::face_areas(mesh).sum(), 1.0, 0.05);
 }
 
 // An angle-preserving start with large area drift, like ABF's: the hemisphere's
 // stereographic projection from the opposite pole (conformal up to discretization,
 // areas shrink by up to 4x towards the equator).
 TEST(RefineLengths, HemisphereStereographicConformalStart) {
-  const seams::TriMesh mesh = seams::make_hemisphere(10, 24);
+  const mesh::TriMesh mesh = mesh::make_hemisphere(10, 24);
   Eigen::MatrixXd UV(mesh.num_vertices(), 2);
   for (int v = 0; v < mesh.num_vertices(); ++v)
     UV.row(v) = mesh.V.row(v).head<2>() / (1.0 + std::abs(mesh.V(v, 2)));
@@ -250,14 +250,14 @@ TEST(RefineLengths, HemisphereStereographicConformalStart) {
 }
 
 TEST(RefineLengths, HemispherePlanarProjection) {
-  const seams::TriMesh mesh = seams::make_hemisphere(10, 24);
+  const mesh::TriMesh mesh = mesh::make_hemisphere(10, 24);
   expect_refinement_helps(mesh, planar_projection(mesh), 0.0);
 }
 
 // A bumpy grid, planar projection followed by the conformal map z -> exp(0.8 z) of the
 // plane: near-conformal where the bumps are mild, area drift up to e^1.6 across.
 TEST(RefineLengths, BumpyGridConformalWarp) {
-  const seams::TriMesh mesh = seams::make_grid(30, 30, 0.1, 2);
+  const mesh::TriMesh mesh = mesh::make_grid(30, 30, 0.1, 2);
   Eigen::MatrixXd UV = planar_projection(mesh);
   for (int v = 0; v < mesh.num_vertices(); ++v) {
     const double r = std::exp(0.8 * UV(v, 0)), theta = 0.8 * UV(v, 1);
@@ -267,7 +267,7 @@ TEST(RefineLengths, BumpyGridConformalWarp) {
 }
 
 TEST(RefineLengths, FlatDiskConvergesToIsometry) {
-  const seams::TriMesh mesh = seams::make_disk(8, 32);
+  const mesh::TriMesh mesh = mesh::make_disk(8, 32);
   Eigen::MatrixXd UV(mesh.num_vertices(), 2);
   for (int v = 0; v < mesh.num_vertices(); ++v) {
     const double x = mesh.V(v, 0), y = mesh.V(v, 1);
@@ -300,22 +300,22 @@ TEST(RefineLengths, FlatDiskConvergesToIsometry) {
 TEST(RefineLengths, PureConformalWeightKeepsAnglesOfAConformalStart) {
   // A similarity image of a flat disk is already optimal for w = 0 (MIPS): nothing moves
   // beyond the uniform area normalization.
-  const seams::TriMesh mesh = seams::make_disk(5, 20);
+  const mesh::TriMesh mesh = mesh::make_disk(5, 20);
   Eigen::MatrixXd UV = 0.1 * mesh.V.leftCols(2);
   abf::RefineOptions o;
   o.length_weight = 0.0;
   const abf::RefineResult r = abf::refine_lengths(mesh, UV, o);
   EXPECT_LT(r.energy_before, 1e-20);
   EXPECT_LT(metrics(mesh, r.UV).angle_error, 1e-6);
-  EXPECT_NEAR(total_uv_area(mesh, r.UV), seams::face_areas(mesh).sum(), 1e-9);
+  EXPECT_NEAR(total_uv_area(mesh, r.UV), mesh::face_areas(mesh).sum(), 1e-9);
 }
 
 TEST(RefineLengths, ChartsGetOneTexelDensity) {
   // Two charts given at very different scales both end with UV area = 3D area.
-  seams::TriMesh a = seams::make_grid(12, 12, 0.1, 2);
-  seams::TriMesh b = seams::make_hemisphere(6, 16);
+  mesh::TriMesh a = mesh::make_grid(12, 12, 0.1, 2);
+  mesh::TriMesh b = mesh::make_hemisphere(6, 16);
   b.V.col(0).array() += 5.0;
-  const seams::TriMesh mesh = seams::concatenate(a, b);
+  const mesh::TriMesh mesh = mesh::concatenate(a, b);
   Eigen::MatrixXd UV(mesh.num_vertices(), 2);
   UV.topRows(a.num_vertices()) = 10.0 * planar_projection(a);
   UV.bottomRows(b.num_vertices()) = 0.01 * planar_projection(b);
@@ -324,17 +324,17 @@ TEST(RefineLengths, ChartsGetOneTexelDensity) {
   EXPECT_EQ(r.flipped_after, 0);
   const Eigen::MatrixXd UVa = r.UV.topRows(a.num_vertices());
   const Eigen::MatrixXd UVb = r.UV.bottomRows(b.num_vertices());
-  EXPECT_NEAR(total_uv_area(a, UVa) / seams::face_areas(a).sum(), 1.0, 0.02);
-  EXPECT_NEAR(total_uv_area(b, UVb) / seams::face_areas(b).sum(), 1.0, 0.05);
+  EXPECT_NEAR(total_uv_area(a, UVa) / mesh::face_areas(a).sum(), 1.0, 0.02);
+  EXPECT_NEAR(total_uv_area(b, UVb) / mesh::face_areas(b).sum(), 1.0, 0.05);
 }
 
 // The flattening's vertex order (two charts, one after the other) is a permutation and
 // gives Ceres the same problem: the same refined layout as Ceres' own ordering.
 TEST(RefineLengths, FlatteningVertexRankGivesTheSameResult) {
-  seams::TriMesh a = seams::make_grid(14, 14, 0.1, 2);
-  seams::TriMesh b = seams::make_hemisphere(6, 16);
+  mesh::TriMesh a = mesh::make_grid(14, 14, 0.1, 2);
+  mesh::TriMesh b = mesh::make_hemisphere(6, 16);
   b.V.col(0).array() += 5.0;
-  const seams::TriMesh mesh = seams::concatenate(a, b);
+  const mesh::TriMesh mesh = mesh::concatenate(a, b);
   const abf::Flattening flat = abf::flatten(mesh);
   ASSERT_EQ(static_cast<int>(flat.vertex_rank.size()), mesh.num_vertices());
   std::vector<int> sorted = flat.vertex_rank;
@@ -348,7 +348,7 @@ TEST(RefineLengths, FlatteningVertexRankGivesTheSameResult) {
   EXPECT_EQ(shared.flipped_after, 0);
   EXPECT_NEAR(shared.energy_after, own.energy_after, 1e-9);
   EXPECT_LT((shared.UV - own.UV).cwiseAbs().maxCoeff(), 1e-6);
-  EXPECT_THROW(abf::refine_lengths(mesh, flat.UV, {}, std::vector<int>(3, 0)), seams::InvalidInput);
+  EXPECT_THROW(abf::refine_lengths(mesh, flat.UV, {}, std::vector<int>(3, 0)), mesh::InvalidInput);
 }
 
 // The run stops once the decrease still expected is below relative_tolerance * E, so its
@@ -357,7 +357,7 @@ TEST(RefineLengths, FlatteningVertexRankGivesTheSameResult) {
 // A bumpy grid of 12K vertices after ABF (above 1e4 vertices the trust region starts at
 // the vertex count).
 TEST(RefineLengths, StopsWithinItsToleranceOfTheConvergedEnergy) {
-  const seams::TriMesh mesh = seams::make_grid(109, 109, 0.1, 3);
+  const mesh::TriMesh mesh = mesh::make_grid(109, 109, 0.1, 3);
   ASSERT_GT(mesh.num_vertices(), 10000);
   const abf::Flattening flat = abf::flatten(mesh);
   abf::RefineOptions tight;
@@ -376,7 +376,7 @@ TEST(RefineLengths, StopsWithinItsToleranceOfTheConvergedEnergy) {
 }
 
 TEST(RefineLengths, RefusesFlippedInputAndReturnsItUnchanged) {
-  const seams::TriMesh mesh = seams::make_grid(6, 6);
+  const mesh::TriMesh mesh = mesh::make_grid(6, 6);
   Eigen::MatrixXd UV = planar_projection(mesh);
   // Push an interior vertex across its neighbours: some of its faces flip.
   const int v = 3 * 7 + 3;  // grid vertex (3, 3) of a 7 x 7 vertex grid
@@ -393,7 +393,7 @@ TEST(RefineLengths, RefusesFlippedInputAndReturnsItUnchanged) {
 TEST(RefineLengths, FaceDegenerateIn3DKeepsItsUVOrientation) {
   // Lift a grid vertex in 3D onto the line through two others of one of its faces: that
   // face has no 3D area (no energy), its UV triangle must still stay ccw.
-  seams::TriMesh mesh = seams::make_grid(6, 6);
+  mesh::TriMesh mesh = mesh::make_grid(6, 6);
   const Eigen::MatrixXd UV = planar_projection(mesh);
   int face = -1;
   for (int f = 0; f < mesh.num_faces() && face < 0; ++f)
@@ -401,7 +401,7 @@ TEST(RefineLengths, FaceDegenerateIn3DKeepsItsUVOrientation) {
   ASSERT_GE(face, 0);
   const int a = mesh.F(face, 0), b = mesh.F(face, 1), c = mesh.F(face, 2);
   mesh.V.row(a) = 2 * mesh.V.row(b) - mesh.V.row(c);  // a, b, c collinear in 3D
-  ASSERT_TRUE(seams::is_degenerate_triangle(mesh.V.row(a), mesh.V.row(b), mesh.V.row(c)));
+  ASSERT_TRUE(mesh::is_degenerate_triangle(mesh.V.row(a), mesh.V.row(b), mesh.V.row(c)));
   const abf::RefineResult r = abf::refine_lengths(mesh, UV);
   EXPECT_EQ(r.flipped_after, 0);
   EXPECT_EQ(negative_faces(mesh, r.UV), 0);
@@ -410,34 +410,34 @@ TEST(RefineLengths, FaceDegenerateIn3DKeepsItsUVOrientation) {
 }
 
 TEST(RefineLengths, ThrowsOnBadInput) {
-  const seams::TriMesh mesh = seams::make_grid(3, 3);
+  const mesh::TriMesh mesh = mesh::make_grid(3, 3);
   const Eigen::MatrixXd UV = planar_projection(mesh);
-  EXPECT_THROW(abf::refine_lengths(mesh, UV.topRows(3)), seams::InvalidInput);
+  EXPECT_THROW(abf::refine_lengths(mesh, UV.topRows(3)), mesh::InvalidInput);
   Eigen::MatrixXd bad = UV;
   bad(2, 1) = std::nan("");
-  EXPECT_THROW(abf::refine_lengths(mesh, bad), seams::InvalidInput);
+  EXPECT_THROW(abf::refine_lengths(mesh, bad), mesh::InvalidInput);
   abf::RefineOptions o;
   o.length_weight = 1.5;
-  EXPECT_THROW(abf::refine_lengths(mesh, UV, o), seams::InvalidInput);
+  EXPECT_THROW(abf::refine_lengths(mesh, UV, o), mesh::InvalidInput);
   o = {};
   o.max_seconds = 0;
-  EXPECT_THROW(abf::refine_lengths(mesh, UV, o), seams::InvalidInput);
+  EXPECT_THROW(abf::refine_lengths(mesh, UV, o), mesh::InvalidInput);
   o = {};
   o.relative_tolerance = -1;
-  EXPECT_THROW(abf::refine_lengths(mesh, UV, o), seams::InvalidInput);
+  EXPECT_THROW(abf::refine_lengths(mesh, UV, o), mesh::InvalidInput);
   o = {};
   o.max_iterations = -1;
-  EXPECT_THROW(abf::refine_lengths(mesh, UV, o), seams::InvalidInput);
-  seams::TriMesh broken = mesh;
+  EXPECT_THROW(abf::refine_lengths(mesh, UV, o), mesh::InvalidInput);
+  mesh::TriMesh broken = mesh;
   broken.F(0, 1) = mesh.num_vertices();
-  EXPECT_THROW(abf::refine_lengths(broken, UV), seams::InvalidInput);
+  EXPECT_THROW(abf::refine_lengths(broken, UV), mesh::InvalidInput);
 }
 
 TEST(RefineLengths, ReportsSelfOverlappingBoundary) {
   // A straight strip (3D) laid out as 1.5 turns of an annulus: flip-free, but its
   // boundary crosses itself, and bending a thin strip costs so little energy that the
   // refinement does not unwind it within a few iterations.
-  seams::TriMesh strip = seams::make_grid(150, 2);
+  mesh::TriMesh strip = mesh::make_grid(150, 2);
   const double turns = 1.5, r0 = 1.0, width = 0.1;
   const double length = 2 * kPi * turns * (r0 + width / 2);
   Eigen::MatrixXd UV(strip.num_vertices(), 2);
@@ -470,7 +470,7 @@ TEST(RefineLengths, ReportsSelfOverlappingBoundary) {
 }
 
 TEST(RefineLengths, ProgressCallbackCanCancel) {
-  const seams::TriMesh mesh = seams::make_grid(20, 20, 0.2, 3);
+  const mesh::TriMesh mesh = mesh::make_grid(20, 20, 0.2, 3);
   const Eigen::MatrixXd UV = planar_projection(mesh);
   abf::RefineOptions o;
   int calls = 0;

@@ -11,7 +11,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "seams/errors.h"
+#include "seams/mesh/errors.h"
 
 extern "C" int omp_get_max_active_levels() __attribute__((weak));
 
@@ -174,8 +174,8 @@ TEST(SparseCholesky, IndefiniteMatrixThrowsSolverFailure) {
   for (int i = 0; i < 4; ++i) abf::add_node_block(pattern, i, (i == 2 ? -1.0 : 1.0) * Eigen::Matrix2d::Identity());
   abf::SparseCholesky cholesky;
   cholesky.analyze(pattern.matrix);
-  EXPECT_THROW(cholesky.factorize(pattern.matrix), seams::SolverFailure);
-  EXPECT_THROW(cholesky.solve(Eigen::VectorXd::Ones(8)), seams::SolverFailure);
+  EXPECT_THROW(cholesky.factorize(pattern.matrix), mesh::SolverFailure);
+  EXPECT_THROW(cholesky.solve(Eigen::VectorXd::Ones(8)), mesh::SolverFailure);
 }
 
 TEST(SparseCholesky, EmptySystemAndMismatchedPattern) {

@@ -4,16 +4,16 @@
 
 #include <cmath>
 
-#include "seams/shapes.h"
+#include "seams/mesh/shapes.h"
 
 namespace abf {
 namespace {
 
 // A flat grid's own xy coordinates are an isometric layout.
-Eigen::MatrixXd planar_uv(const seams::TriMesh& m) { return m.V.leftCols(2); }
+Eigen::MatrixXd planar_uv(const mesh::TriMesh& m) { return m.V.leftCols(2); }
 
 TEST(UvMetrics, IsometryIsExactlyOneAtAnyScale) {
-  const seams::TriMesh grid = seams::make_grid(6, 5);
+  const mesh::TriMesh grid = mesh::make_grid(6, 5);
   for (double scale : {1e-4, 1.0, 1e4}) {
     const UvMetrics m = uv_metrics(grid, scale * planar_uv(grid));
     EXPECT_NEAR(m.uv_scale, 1.0 / scale, 1e-9 / scale);
@@ -29,7 +29,7 @@ TEST(UvMetrics, IsometryIsExactlyOneAtAnyScale) {
 }
 
 TEST(UvMetrics, AnisotropicStretchHasKnownSingularValues) {
-  const seams::TriMesh grid = seams::make_grid(4, 4);
+  const mesh::TriMesh grid = mesh::make_grid(4, 4);
   Eigen::MatrixXd uv = planar_uv(grid);
   uv.col(0) *= 4.0;  // s = (4, 1) before normalization; k = 1/2 gives (2, 1/2)
   const UvMetrics m = uv_metrics(grid, uv);
@@ -41,7 +41,7 @@ TEST(UvMetrics, AnisotropicStretchHasKnownSingularValues) {
 }
 
 TEST(UvMetrics, FlipsAndConvention) {
-  const seams::TriMesh grid = seams::make_grid(4, 4);
+  const mesh::TriMesh grid = mesh::make_grid(4, 4);
   Eigen::MatrixXd uv = planar_uv(grid);
   // Fold one interior vertex across its neighbours: some of its triangles flip.
   uv.row(6) << 0.6, 0.6;

@@ -9,16 +9,16 @@
 #include "pipeline/bounded_seams.h"
 #include "pipeline/cut_surface.h"
 #include "pipeline/run.h"
-#include "seams/shapes.h"
-#include "texture/load_model.h"
+#include "seams/mesh/shapes.h"
+#include "texture/io/load_model.h"
 
 namespace pipeline {
 namespace {
 
 const std::filesystem::path kModels = std::filesystem::path(TEXFLAT_SHARED_DIR) / "data" / "models";
 
-texture::Model model_of(const seams::TriMesh& mesh) {
-  texture::Model model;
+io::Model model_of(const mesh::TriMesh& mesh) {
+  io::Model model;
   model.mesh = mesh;
   model.source = "generated";
   return model;
@@ -35,7 +35,7 @@ RunOptions quick_options() {
 int count(const std::vector<bool>& v) { return static_cast<int>(std::count(v.begin(), v.end(), true)); }
 
 TEST(DistortionPredictor, DevelopableSurfacesPredictIsometry) {
-  for (const seams::TriMesh& shape : {seams::make_open_cylinder(8, 24), seams::make_open_cone(8, 24)}) {
+  for (const mesh::TriMesh& shape : {mesh::make_open_cylinder(8, 24), mesh::make_open_cone(8, 24)}) {
     const PreparedSurface prepared = prepare_surface(model_of(shape));
     CutOptions cut;
     const CutSurface seams_cut = cut_surface(prepared, cut);
@@ -48,7 +48,7 @@ TEST(DistortionPredictor, DevelopableSurfacesPredictIsometry) {
 
 TEST(DistortionPredictor, SphereCutShortIsFarFromIsometric) {
   // An icosphere opened by a short path flattens like a stereographic projection.
-  const PreparedSurface prepared = prepare_surface(model_of(seams::make_icosphere(3)));
+  const PreparedSurface prepared = prepare_surface(model_of(mesh::make_icosphere(3)));
   const CutSurface cut = cut_surface(prepared);  // the farthest-apart pair: half a great circle
   abf::DistortionPredictor predictor(prepared.surface, prepared.topology);
   const abf::DistortionPrediction p = predictor.predict(cut.seams.is_seam_edge);
@@ -69,7 +69,7 @@ TEST(DistortionPredictor, SphereCutShortIsFarFromIsometric) {
 TEST(DistortionPredictor, RowUpdatesPredictLikeAFreshFactorization) {
   // One predictor walks through seam sets that differ by a few edges (row modifications)
   // and by many (new factorizations); each prediction must equal a fresh predictor's.
-  const PreparedSurface prepared = prepare_surface(model_of(seams::make_icosphere(3)));
+  const PreparedSurface prepared = prepare_surface(model_of(mesh::make_icosphere(3)));
   const CutSurface cut = cut_surface(prepared);
   abf::DistortionPredictor walker(prepared.surface, prepared.topology);
   std::vector<bool> seam = cut.seams.is_seam_edge;
@@ -113,7 +113,7 @@ TEST(BoundedSeams, DevelopableSurfacesNeedNoSeamBeyondTopology) {
   RunOptions o = quick_options();
   o.pack.max_splits = 0;  // the unrolled tube is long: the atlas would cut it for utilization
   // The cylinder's two boundary loops are joined by one path, and nothing more.
-  const RunResult tube = run(model_of(seams::make_open_cylinder(8, 24)), o);
+  const RunResult tube = run(model_of(mesh::make_open_cylinder(8, 24)), o);
   EXPECT_EQ(tube.added_branches, 0);
   EXPECT_EQ(tube.cut.seams.seam_edges, tube.paper_seam_edges);
   EXPECT_EQ(tube.cut.seams.seam_edges, 8);  // one edge per ring
@@ -121,7 +121,7 @@ TEST(BoundedSeams, DevelopableSurfacesNeedNoSeamBeyondTopology) {
   EXPECT_NEAR(tube.layout_distortion, 4.0, 1e-6);
   EXPECT_EQ(tube.packing.charts, 1);
   // The cone is a disk; flat it needs its apex opened, one path down to the base.
-  const RunResult cone = run(model_of(seams::make_open_cone(8, 24)), o);
+  const RunResult cone = run(model_of(mesh::make_open_cone(8, 24)), o);
   EXPECT_LE(cone.cut.seams.seam_edges, 8);
   EXPECT_TRUE(cone.bound_met);
   EXPECT_LE(cone.layout_distortion, 4.0 + 1e-3);
@@ -132,7 +132,7 @@ TEST(BoundedSeams, UnreachableBoundIsReported) {
   RunOptions o = quick_options();
   o.max_distortion = 4.0 + 1e-9;  // no curved surface reaches it
   o.seam_search.max_added_branches = 4;
-  const RunResult r = run(model_of(seams::make_spiky_sphere(2)), o);
+  const RunResult r = run(model_of(mesh::make_spiky_sphere(2)), o);
   EXPECT_FALSE(r.bound_met);
   EXPECT_GT(r.layout_distortion, o.max_distortion);
   bool warned = false;
@@ -143,7 +143,7 @@ TEST(BoundedSeams, UnreachableBoundIsReported) {
 TEST(BoundedSeams, BoundHoldsAfterPruningAndSolvesStayFew) {
   for (const char* name : {"cat.off", "rabbit.off", "suzanne.obj", "spot/spot.obj", "cow.obj", "Duck/Duck.gltf"}) {
     SCOPED_TRACE(name);
-    const texture::Model model = texture::load_model(kModels / name);
+    const io::Model model = io::load_model(kModels / name);
     const RunResult r = run(model, quick_options());
     EXPECT_TRUE(r.bound_met);
     EXPECT_LE(r.layout_distortion, 4.1);
@@ -160,11 +160,11 @@ TEST(BoundedSeams, BoundHoldsAfterPruningAndSolvesStayFew) {
 }
 
 TEST(BoundedSeams, ScaledCowGivesTheSameSeamsAndCharts) {
-  const texture::Model cow = texture::load_model(kModels / "cow.obj");
+  const io::Model cow = io::load_model(kModels / "cow.obj");
   const RunResult base = run(cow, quick_options());
   for (double scale : {1e-4, 1e4}) {
     SCOPED_TRACE(scale);
-    texture::Model scaled = cow;
+    io::Model scaled = cow;
     scaled.mesh.V *= scale;
     const RunResult r = run(scaled, quick_options());
     EXPECT_EQ(r.cut.seams.is_seam_edge, base.cut.seams.is_seam_edge);

@@ -4,8 +4,8 @@
 
 #include <filesystem>
 
-#include "seams/shapes.h"
-#include "texture/load_model.h"
+#include "seams/mesh/shapes.h"
+#include "texture/io/load_model.h"
 
 namespace pipeline {
 namespace {
@@ -20,23 +20,23 @@ TEST(CutSurface, EverySharedModelBecomesDisks) {
     const std::string ext = entry.path().extension().string();
     if (ext != ".off" && ext != ".obj" && ext != ".ply" && ext != ".glb" && ext != ".gltf") continue;
     SCOPED_TRACE(entry.path().string());
-    const texture::Model model = texture::load_model(entry.path());
+    const io::Model model = io::load_model(entry.path());
     const PreparedSurface prepared = prepare_surface(model);
     const CutSurface cut = cut_surface(prepared);
     const auto& m = cut.cut.mesh;
-    const seams::EdgeTopology topo = seams::build_edge_topology(m.F, m.num_vertices());
+    const mesh::EdgeTopology topo = mesh::build_edge_topology(m.F, m.num_vertices());
     EXPECT_TRUE(all_disks(topo, m.F));
     // Cutting keeps the components: one chart per component of the surface.
-    EXPECT_EQ(seams::component_stats(topo, m.F).size(),
-              seams::component_stats(prepared.topology, prepared.surface.F).size());
+    EXPECT_EQ(mesh::component_stats(topo, m.F).size(),
+              mesh::component_stats(prepared.topology, prepared.surface.F).size());
     ++models;
   }
   EXPECT_GE(models, 17);
 }
 
 TEST(CutSurface, DisksAreLeftWholeOnlyWhenAsked) {
-  texture::Model model;
-  model.mesh = seams::make_hemisphere(8, 24);
+  io::Model model;
+  model.mesh = mesh::make_hemisphere(8, 24);
   model.source = "hemisphere";
   const PreparedSurface prepared = prepare_surface(model);
   CutOptions keep;
@@ -46,7 +46,7 @@ TEST(CutSurface, DisksAreLeftWholeOnlyWhenAsked) {
   EXPECT_EQ(whole.cut.mesh.num_vertices(), prepared.surface.num_vertices());
   const CutSurface cut = cut_surface(prepared);
   EXPECT_FALSE(cut.skipped);
-  EXPECT_TRUE(all_disks(seams::build_edge_topology(cut.cut.mesh.F, cut.cut.mesh.num_vertices()), cut.cut.mesh.F));
+  EXPECT_TRUE(all_disks(mesh::build_edge_topology(cut.cut.mesh.F, cut.cut.mesh.num_vertices()), cut.cut.mesh.F));
 }
 
 }  // namespace

@@ -11,8 +11,8 @@
 #include "abf/uv_metrics.h"
 #include "pipeline/cut_surface.h"
 #include "pipeline/prepare.h"
-#include "seams/shapes.h"
-#include "texture/load_model.h"
+#include "seams/mesh/shapes.h"
+#include "texture/io/load_model.h"
 
 namespace pipeline {
 namespace {
@@ -24,7 +24,7 @@ struct Outcome {
   std::vector<double> refined_s1, refined_s2;
 };
 
-void singular_values(const seams::TriMesh& m, const Eigen::MatrixXd& UV, std::vector<double>& s1,
+void singular_values(const mesh::TriMesh& m, const Eigen::MatrixXd& UV, std::vector<double>& s1,
                      std::vector<double>& s2) {
   const double k = abf::uv_metrics(m, UV).uv_scale;
   for (int f = 0; f < m.num_faces(); ++f) {
@@ -35,8 +35,8 @@ void singular_values(const seams::TriMesh& m, const Eigen::MatrixXd& UV, std::ve
   }
 }
 
-Outcome run_stages(const seams::TriMesh& shape, bool refine) {
-  texture::Model model;
+Outcome run_stages(const mesh::TriMesh& shape, bool refine) {
+  io::Model model;
   model.mesh = shape;
   model.source = "generated";
   const PreparedSurface prepared = prepare_surface(model);
@@ -82,23 +82,23 @@ void expect_same(const Outcome& a, const Outcome& b, double tolerance, const std
   EXPECT_LT(refined_worst, 1e3 * tolerance) << what << ": per-triangle distortion after refinement";
 }
 
-seams::TriMesh transformed(seams::TriMesh m, double scale, const Eigen::Vector3d& shift, const Eigen::Matrix3d& R) {
+mesh::TriMesh transformed(mesh::TriMesh m, double scale, const Eigen::Vector3d& shift, const Eigen::Matrix3d& R) {
   for (int v = 0; v < m.num_vertices(); ++v) m.V.row(v) = (scale * (R * m.V.row(v).transpose()) + shift).transpose();
   return m;
 }
 
 class Invariance : public ::testing::TestWithParam<int> {};
 
-seams::TriMesh shape(int which) {
+mesh::TriMesh shape(int which) {
   switch (which) {
-    case 0: return seams::make_spiky_sphere(3);
-    case 1: return seams::make_torus(24, 12);
-    default: return seams::make_hemisphere(10, 24);
+    case 0: return mesh::make_spiky_sphere(3);
+    case 1: return mesh::make_torus(24, 12);
+    default: return mesh::make_hemisphere(10, 24);
   }
 }
 
 TEST_P(Invariance, ScaleTranslationRotation) {
-  const seams::TriMesh base = shape(GetParam());
+  const mesh::TriMesh base = shape(GetParam());
   const Outcome reference = run_stages(base, true);
   const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
   const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
@@ -116,7 +116,7 @@ TEST(InvarianceModels, SharedModelsScaledAndRotated) {
   if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is absent";
   const Eigen::Matrix3d R = Eigen::AngleAxisd(2.1, Eigen::Vector3d(-3, 1, 2).normalized()).toRotationMatrix();
   for (const char* name : {"cat.off", "rabbit.off", "cow.obj", "kitten.off"}) {
-    const seams::TriMesh base = texture::load_model(dir / name).mesh;
+    const mesh::TriMesh base = io::load_model(dir / name).mesh;
     const Outcome reference = run_stages(base, false);
     expect_same(reference, run_stages(transformed(base, 1e-4, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity()), false),
                 1e-6, std::string(name) + " scaled by 1e-4");

@@ -18,17 +18,17 @@
 
 #include "gltf_validator.h"
 #include "pipeline/run.h"
-#include "seams/geometry.h"
-#include "seams/shapes.h"
-#include "texture/bake.h"
-#include "texture/material_textures.h"
-#include "texture/write_gltf.h"
+#include "seams/mesh/geometry.h"
+#include "seams/mesh/shapes.h"
+#include "texture/bake/bake.h"
+#include "texture/io/material_textures.h"
+#include "texture/io/write_gltf.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-using texture::TextureSlot;
+using io::TextureSlot;
 
 const fs::path kAssimp = "/usr/share/assimp/models/glTF2";
 fs::path shared_model(const std::string& rel) { return fs::path(TEXFLAT_SHARED_DIR) / "data/models" / rel; }
@@ -61,14 +61,14 @@ std::string glb_image_bytes(const fs::path& file, int image) {
 }
 
 struct Transferred {
-  texture::Model in, out;
+  io::Model in, out;
   pipeline::RunResult result;
   fs::path file;
 };
 
 Transferred transfer(const fs::path& input, const std::string& name, int resolution = 1024, bool keep_old_uvs = false) {
   Transferred t;
-  t.in = texture::load_model(input);
+  t.in = io::load_model(input);
   pipeline::RunOptions options;
   options.bake = pipeline::BakeMode::transfer;
   options.pack.resolution = resolution;
@@ -77,22 +77,22 @@ Transferred transfer(const fs::path& input, const std::string& name, int resolut
   pipeline::WriteResultOptions write_options;
   write_options.keep_old_uvs = keep_old_uvs;
   pipeline::write_result(t.in, t.result, t.file, write_options);
-  t.out = texture::load_model(t.file);
+  t.out = io::load_model(t.file);
   return t;
 }
 
 struct SlotImage {
-  texture::TextureReference ref;
-  texture::Image image;
+  io::TextureReference ref;
+  io::Image image;
 };
 
 // Decoded texture of `slot` of every material (nullopt where unset).
-std::vector<std::optional<SlotImage>> slot_images(const texture::Model& model, TextureSlot slot) {
+std::vector<std::optional<SlotImage>> slot_images(const io::Model& model, TextureSlot slot) {
   std::vector<std::optional<SlotImage>> out;
-  for (const texture::MaterialTextures& m : texture::material_textures(model)) {
+  for (const io::MaterialTextures& m : io::material_textures(model)) {
     out.emplace_back();
-    for (const texture::TextureReference& ref : m.slots)
-      if (ref.slot == slot) out.back() = SlotImage{ref, texture::material_image(model, ref.image)};
+    for (const io::TextureReference& ref : m.slots)
+      if (ref.slot == slot) out.back() = SlotImage{ref, io::material_image(model, ref.image)};
   }
   return out;
 }
@@ -116,7 +116,7 @@ struct Fidelity {
 Fidelity fidelity(const Transferred& t, TextureSlot slot, int samples, bool by_area = true) {
   const auto old_images = slot_images(t.in, slot);
   const auto new_images = slot_images(t.out, slot);
-  const texture::UvLayout& L = t.result.layout;
+  const io::UvLayout& L = t.result.layout;
   EXPECT_EQ(t.out.primitives.size(), t.in.primitives.size());
   std::vector<int> out_to_layout(t.out.mesh.num_faces(), -1);
   std::vector<int> seen(t.in.primitives.size(), 0);
@@ -130,7 +130,7 @@ Fidelity fidelity(const Transferred& t, TextureSlot slot, int samples, bool by_a
     const int m = t.out.primitives[t.out.mesh.face_primitive(f)].material;
     if (m < 0 || !old_images[m] || out_to_layout[f] < 0) continue;
     candidates.push_back(f);
-    weights.push_back(by_area ? seams::triangle_area(t.out.mesh.V.row(t.out.mesh.F(f, 0)), t.out.mesh.V.row(t.out.mesh.F(f, 1)),
+    weights.push_back(by_area ? mesh::triangle_area(t.out.mesh.V.row(t.out.mesh.F(f, 0)), t.out.mesh.V.row(t.out.mesh.F(f, 1)),
                                                      t.out.mesh.V.row(t.out.mesh.F(f, 2)))
                               : 1.0);
   }
@@ -149,7 +149,7 @@ Fidelity fidelity(const Transferred& t, TextureSlot slot, int samples, bool by_a
     const Eigen::Vector3d b(1.0 - r1, r1 * (1.0 - r2), r1 * r2);
     const SlotImage& o = *old_images[m];
     if (!new_images[m]) {
-      ADD_FAILURE() << "material " << m << " lost its " << texture::to_string(slot);
+      ADD_FAILURE() << "material " << m << " lost its " << io::to_string(slot);
       return result;
     }
     const SlotImage& n = *new_images[m];
@@ -172,16 +172,16 @@ Fidelity fidelity(const Transferred& t, TextureSlot slot, int samples, bool by_a
     }
     const Eigen::Vector2d old_uv = b[0] * uv_old[0] + b[1] * uv_old[1] + b[2] * uv_old[2];
     const Eigen::Vector2d new_uv = b[0] * uv_new[0] + b[1] * uv_new[1] + b[2] * uv_new[2];
-    const Eigen::VectorXf a = texture::sample_bilinear(o.image, texture::apply_texture_transform(o.ref.transform, old_uv),
+    const Eigen::VectorXf a = bake::sample_bilinear(o.image, bake::apply_texture_transform(o.ref.transform, old_uv),
                                                        o.ref.wrap_u, o.ref.wrap_v);
-    const Eigen::VectorXf z = texture::sample_bilinear(n.image, new_uv, n.ref.wrap_u, n.ref.wrap_v);
+    const Eigen::VectorXf z = bake::sample_bilinear(n.image, new_uv, n.ref.wrap_u, n.ref.wrap_v);
     ++result.samples;
     if (slot == TextureSlot::kNormal) {
-      const Eigen::Matrix3d frame_old = texture::uv_tangent_frame(P[0], P[1], P[2], uv_old[0], uv_old[1], uv_old[2], normal.normalized());
-      const Eigen::Matrix3d frame_new = texture::uv_tangent_frame(P[0], P[1], P[2], uv_new[0], uv_new[1], uv_new[2], normal.normalized());
+      const Eigen::Matrix3d frame_old = bake::uv_tangent_frame(P[0], P[1], P[2], uv_old[0], uv_old[1], uv_old[2], normal.normalized());
+      const Eigen::Matrix3d frame_new = bake::uv_tangent_frame(P[0], P[1], P[2], uv_new[0], uv_new[1], uv_new[2], normal.normalized());
       const Eigen::Vector3d n_old = (frame_old * decode_normal(a)).normalized();
       const Eigen::Vector3d n_new = (frame_new * decode_normal(z)).normalized();
-      result.angles_deg.push_back(std::acos(std::clamp(n_old.dot(n_new), -1.0, 1.0)) * 180.0 / seams::kPi);
+      result.angles_deg.push_back(std::acos(std::clamp(n_old.dot(n_new), -1.0, 1.0)) * 180.0 / mesh::kPi);
       continue;
     }
     for (int c = 0; c < o.image.channels; ++c) {
@@ -234,7 +234,7 @@ void expect_valid(const fs::path& file, const fs::path& input) {
 // through TEXCOORD_1), and a JPEG emissive map.
 fs::path textured_grid(const fs::path& dir) {
   fs::create_directories(dir);
-  seams::TriMesh mesh = seams::make_grid(24, 24, 0.06, 2);
+  mesh::TriMesh mesh = mesh::make_grid(24, 24, 0.06, 2);
   mesh.N = Eigen::MatrixXd::Zero(mesh.num_vertices(), 3);
   for (int f = 0; f < mesh.num_faces(); ++f) {
     const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
@@ -242,10 +242,10 @@ fs::path textured_grid(const fs::path& dir) {
   }
   mesh.N.rowwise().normalize();
   mesh.UV = {mesh.V.leftCols(2), (mesh.V.leftCols(2).array() * 0.5 + 0.25).matrix()};
-  texture::write_gltf(texture::model_from_mesh(mesh, "grid"), nullptr, dir / "grid.gltf");
+  io::write_gltf(io::model_from_mesh(mesh, "grid"), nullptr, dir / "grid.gltf");
 
-  const double two_pi = 2.0 * seams::kPi;
-  texture::Image base(128, 128, 4), normal(128, 128, 3), mr(96, 96, 3), emissive(64, 64, 3);
+  const double two_pi = 2.0 * mesh::kPi;
+  io::Image base(128, 128, 4), normal(128, 128, 3), mr(96, 96, 3), emissive(64, 64, 3);
   for (int y = 0; y < 128; ++y)
     for (int x = 0; x < 128; ++x) {
       const double u = (x + 0.5) / 128, v = (y + 0.5) / 128;
@@ -268,12 +268,12 @@ fs::path textured_grid(const fs::path& dir) {
   for (int y = 0; y < 64; ++y)
     for (int x = 0; x < 64; ++x)
       for (int c = 0; c < 3; ++c) emissive.at(x, y, c) = static_cast<float>(0.5 + 0.3 * std::sin(two_pi * (x + 2 * c * y) / 64.0));
-  texture::write_image((dir / "base.png").string(), base);
-  texture::WriteImageOptions linear;
+  io::write_image((dir / "base.png").string(), base);
+  io::WriteImageOptions linear;
   linear.srgb = false;
-  texture::write_image((dir / "normal.png").string(), normal, linear);
-  texture::write_image((dir / "mr.png").string(), mr, linear);
-  texture::write_image((dir / "emissive.jpg").string(), emissive);
+  io::write_image((dir / "normal.png").string(), normal, linear);
+  io::write_image((dir / "mr.png").string(), mr, linear);
+  io::write_image((dir / "emissive.jpg").string(), emissive);
 
   json doc = json::parse(file_bytes(dir / "grid.gltf"));
   doc["images"] = {{{"uri", "base.png"}}, {{"uri", "normal.png"}}, {{"uri", "mr.png"}}, {{"uri", "emissive.jpg"}}};
@@ -314,8 +314,8 @@ TEST(Transfer, EverySlotOfAGeneratedAsset) {
                            TextureSlot::kEmissive}) {
     const Fidelity f = fidelity(t, slot, 3000);
     EXPECT_EQ(f.samples, 3000);
-    EXPECT_GE(f.psnr_db, 35.0) << texture::to_string(slot);
-    RecordProperty(texture::to_string(slot) + "_psnr_db", std::to_string(f.psnr_db));
+    EXPECT_GE(f.psnr_db, 35.0) << io::to_string(slot);
+    RecordProperty(io::to_string(slot) + "_psnr_db", std::to_string(f.psnr_db));
   }
   const Fidelity n = fidelity(t, TextureSlot::kNormal, 3000);
   ASSERT_EQ(n.angles_deg.size(), 3000u);
@@ -405,9 +405,9 @@ TEST(Transfer, ImageFormatsOnRequest) {
   EXPECT_EQ(static_cast<unsigned char>(glb_image_bytes(png8, 0)[24]), 8);
   EXPECT_EQ(static_cast<unsigned char>(glb_image_bytes(png16, 0)[24]), 16);
   EXPECT_EQ(glb_image_bytes(jpeg, 0).substr(0, 2), std::string("\xFF\xD8"));
-  const texture::Image a = texture::material_image(texture::load_model(png8), 0);
-  const texture::Image b = texture::material_image(texture::load_model(png16), 0);
-  const texture::Image c = texture::material_image(texture::load_model(jpeg), 0);
+  const io::Image a = io::material_image(io::load_model(png8), 0);
+  const io::Image b = io::material_image(io::load_model(png16), 0);
+  const io::Image c = io::material_image(io::load_model(jpeg), 0);
   ASSERT_EQ(a.pixels.size(), b.pixels.size());
   ASSERT_EQ(a.width, c.width);
   double worst16 = 0.0, mean_jpeg = 0.0;
@@ -422,8 +422,8 @@ TEST(Transfer, ImageFormatsOnRequest) {
 }
 
 TEST(Transfer, WithoutTexturesFallsBackWithAWarning) {
-  seams::TriMesh sphere = seams::make_icosphere(2);
-  const texture::Model plain = texture::model_from_mesh(sphere, "sphere");
+  mesh::TriMesh sphere = mesh::make_icosphere(2);
+  const io::Model plain = io::model_from_mesh(sphere, "sphere");
   pipeline::RunOptions options;
   options.bake = pipeline::BakeMode::transfer;
   options.pack.resolution = 256;
@@ -435,7 +435,7 @@ TEST(Transfer, WithoutTexturesFallsBackWithAWarning) {
 
   sphere.C = Eigen::MatrixXd::Ones(sphere.num_vertices(), 4);
   sphere.C.col(0) = (sphere.V.col(0).array() + 1.0) / 2.0;
-  const pipeline::RunResult colors = pipeline::run(texture::model_from_mesh(sphere, "sphere"), options);
+  const pipeline::RunResult colors = pipeline::run(io::model_from_mesh(sphere, "sphere"), options);
   EXPECT_TRUE(std::any_of(colors.warnings.begin(), colors.warnings.end(),
                           [](const std::string& w) { return w.find("baked the vertex colors instead") != std::string::npos; }));
   // Vertex colours, not the checker: the two bakes differ.

@@ -6,9 +6,9 @@
 #include <filesystem>
 
 #include "seams/cut_mesh.h"
-#include "seams/errors.h"
-#include "seams/geometry.h"
-#include "seams/shapes.h"
+#include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
+#include "seams/mesh/shapes.h"
 #include "tests/seams/seams_test_models.h"
 
 namespace seams {
@@ -20,18 +20,18 @@ struct SeamRun {
   int components = 0;
 };
 
-SeamRun run(const TriMesh& m, const SeamOptions& o = {}) {
-  const EdgeTopology topo = build_edge_topology(m.F, m.num_vertices());
+SeamRun run(const mesh::TriMesh& m, const SeamOptions& o = {}) {
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(m.F, m.num_vertices());
   SeamRun r;
   r.seams = compute_seams(m, topo, o);
   r.cut = cut_mesh(m, topo, r.seams.is_seam_edge);
-  face_components(topo, &r.components);
+  mesh::face_components(topo, &r.components);
   return r;
 }
 
 // The invariants every result satisfies.
-void expect_seams_valid(const TriMesh& m, const SeamRun& r) {
-  const EdgeTopology topo = build_edge_topology(m.F, m.num_vertices());
+void expect_seams_valid(const mesh::TriMesh& m, const SeamRun& r) {
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(m.F, m.num_vertices());
   EXPECT_TRUE(seams_test::all_disks(r.cut.mesh, r.components));
   EXPECT_EQ(r.seams.seam_edges, static_cast<int>(r.seams.edges.size()));
   double len = 0;
@@ -45,7 +45,7 @@ void expect_seams_valid(const TriMesh& m, const SeamRun& r) {
   // The Steiner part (seams minus the cut loops) is never above the MST weight.
   EXPECT_LE(r.seams.total_length - r.seams.genus_loop_length, r.seams.steiner_weight * (1 + 1e-8) + 1e-12);
   // Every selected node ends on the boundary of the cut mesh.
-  const EdgeTopology after = build_edge_topology(r.cut.mesh.F, r.cut.mesh.num_vertices());
+  const mesh::EdgeTopology after = mesh::build_edge_topology(r.cut.mesh.F, r.cut.mesh.num_vertices());
   std::vector<bool> on_boundary(m.num_vertices(), false);
   for (int v = 0; v < r.cut.mesh.num_vertices(); ++v)
     if (after.boundary_vertex[v]) on_boundary[r.cut.to_original_vertex(v)] = true;
@@ -55,7 +55,7 @@ void expect_seams_valid(const TriMesh& m, const SeamRun& r) {
     }
 }
 
-void expect_shape(const char* name, const TriMesh& m, int expected_loops) {
+void expect_shape(const char* name, const mesh::TriMesh& m, int expected_loops) {
   SCOPED_TRACE(name);
   const SeamRun fast = run(m);
   expect_seams_valid(m, fast);
@@ -69,23 +69,23 @@ void expect_shape(const char* name, const TriMesh& m, int expected_loops) {
 }
 
 TEST(ComputeSeams, GeneratedShapesBecomeDisks) {
-  expect_shape("icosphere", make_icosphere(3), 0);
-  expect_shape("cube", make_cube(4), 0);
-  expect_shape("tetrahedron", make_tetrahedron(), 0);
-  expect_shape("spiky sphere", make_spiky_sphere(3), 0);
-  expect_shape("torus", make_torus(16, 32), 2);
-  expect_shape("double torus", make_multi_torus(2), 4);
-  expect_shape("disk with holes", make_disk(8, 32, 3), 0);
-  expect_shape("hemisphere", make_hemisphere(8, 24), 0);
-  expect_shape("open cylinder", make_open_cylinder(6, 20), 0);
-  expect_shape("open cone", make_open_cone(6, 20), 0);
-  expect_shape("bumpy grid", make_grid(20, 20, 0.2, 3), 0);
-  expect_shape("two components", concatenate(make_cube(3), make_torus(10, 16)), 2);
-  expect_shape("three components", concatenate(make_icosphere(2), concatenate(make_disk(4, 16, 2), make_multi_torus(2, 16))), 4);
+  expect_shape("icosphere", mesh::make_icosphere(3), 0);
+  expect_shape("cube", mesh::make_cube(4), 0);
+  expect_shape("tetrahedron", mesh::make_tetrahedron(), 0);
+  expect_shape("spiky sphere", mesh::make_spiky_sphere(3), 0);
+  expect_shape("torus", mesh::make_torus(16, 32), 2);
+  expect_shape("double torus", mesh::make_multi_torus(2), 4);
+  expect_shape("disk with holes", mesh::make_disk(8, 32, 3), 0);
+  expect_shape("hemisphere", mesh::make_hemisphere(8, 24), 0);
+  expect_shape("open cylinder", mesh::make_open_cylinder(6, 20), 0);
+  expect_shape("open cone", mesh::make_open_cone(6, 20), 0);
+  expect_shape("bumpy grid", mesh::make_grid(20, 20, 0.2, 3), 0);
+  expect_shape("two components", mesh::concatenate(mesh::make_cube(3), mesh::make_torus(10, 16)), 2);
+  expect_shape("three components", mesh::concatenate(mesh::make_icosphere(2), mesh::concatenate(mesh::make_disk(4, 16, 2), mesh::make_multi_torus(2, 16))), 4);
 }
 
 TEST(ComputeSeams, SmoothSphereGetsTheFarthestPair) {
-  const TriMesh m = make_icosphere(4);
+  const mesh::TriMesh m = mesh::make_icosphere(4);
   const SeamRun r = run(m);
   EXPECT_EQ(r.seams.selected_nodes, 0);
   ASSERT_EQ(r.seams.added_terminals.size(), 2u);
@@ -93,12 +93,12 @@ TEST(ComputeSeams, SmoothSphereGetsTheFarthestPair) {
   // Nearly antipodal: geodesic distance close to pi on the unit sphere.
   EXPECT_GT((m.V.row(a) - m.V.row(b)).norm(), 1.99);
   EXPECT_GT(r.seams.total_length, 3.0);
-  EXPECT_LT(r.seams.total_length, 1.15 * kPi);
+  EXPECT_LT(r.seams.total_length, 1.15 * mesh::kPi);
   EXPECT_TRUE(seams_test::all_disks(r.cut.mesh, 1));
 }
 
 TEST(ComputeSeams, OneSelectedNodeGetsItsFarthestNode) {
-  TriMesh m = make_icosphere(3);
+  mesh::TriMesh m = mesh::make_icosphere(3);
   m.V.row(0) *= 1.6;  // one spike
   const SeamRun r = run(m);
   ASSERT_EQ(r.seams.selected_nodes, 1);
@@ -109,19 +109,19 @@ TEST(ComputeSeams, OneSelectedNodeGetsItsFarthestNode) {
 }
 
 TEST(ComputeSeams, BoundaryLoopsAreJoined) {
-  const TriMesh m = make_disk(10, 40, 4);  // 5 boundary loops, flat: no nodes selected
+  const mesh::TriMesh m = mesh::make_disk(10, 40, 4);  // 5 boundary loops, flat: no nodes selected
   const SeamRun r = run(m);
   EXPECT_EQ(r.seams.selected_nodes, 0);
   EXPECT_GE(r.seams.seam_edges, 4);
   EXPECT_TRUE(seams_test::all_disks(r.cut.mesh, 1));
   // A single-loop flat disk needs no seam at all.
-  const SeamRun plain = run(make_disk(6, 24));
+  const SeamRun plain = run(mesh::make_disk(6, 24));
   EXPECT_EQ(plain.seams.seam_edges, 0);
   EXPECT_EQ(plain.seams.total_length, 0.0);
 }
 
 TEST(ComputeSeams, GenusLoopsOnATorus) {
-  const TriMesh m = make_torus(20, 40);
+  const mesh::TriMesh m = mesh::make_torus(20, 40);
   const SeamRun r = run(m);
   EXPECT_EQ(r.seams.loops, 2);
   EXPECT_GT(r.seams.genus_loop_edges, 0);
@@ -130,7 +130,7 @@ TEST(ComputeSeams, GenusLoopsOnATorus) {
 }
 
 TEST(ComputeSeams, ScaleInvariant) {
-  TriMesh m = make_spiky_sphere(3);
+  mesh::TriMesh m = mesh::make_spiky_sphere(3);
   const SeamRun a = run(m);
   m.V *= 1e3;
   const SeamRun b = run(m);
@@ -139,12 +139,12 @@ TEST(ComputeSeams, ScaleInvariant) {
 }
 
 TEST(ComputeSeams, RejectsMismatchedTopologyAndOptions) {
-  const TriMesh m = make_cube(1);
-  const EdgeTopology topo = build_edge_topology(m.F, m.num_vertices());
-  EXPECT_THROW(compute_seams(make_icosphere(1), topo), InvalidInput);
+  const mesh::TriMesh m = mesh::make_cube(1);
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(m.F, m.num_vertices());
+  EXPECT_THROW(compute_seams(mesh::make_icosphere(1), topo), mesh::InvalidInput);
   SeamOptions o;
   o.boundary_weight = 0;
-  EXPECT_THROW(compute_seams(m, topo, o), InvalidInput);
+  EXPECT_THROW(compute_seams(m, topo, o), mesh::InvalidInput);
 }
 
 TEST(ComputeSeams, SharedModelsBecomeDisks) {
@@ -152,8 +152,8 @@ TEST(ComputeSeams, SharedModelsBecomeDisks) {
   if (models.empty()) GTEST_SKIP() << "no shared models";
   for (const auto& path : models) {
     SCOPED_TRACE(path);
-    const TriMesh m = seams_test::load_clean(path);
-    const ManifoldReport defects = manifold_report(m.F, m.num_vertices());
+    const mesh::TriMesh m = seams_test::load_clean(path);
+    const mesh::ManifoldReport defects = mesh::manifold_report(m.F, m.num_vertices());
     if (defects.non_manifold_edges + defects.inconsistent_edges + defects.non_manifold_vertices > 0) {
       // A repair defect, not a seams one: reported, not hidden.
       std::printf("[ seams ] %-24s SKIPPED: repair left %d non-manifold edges, %d inconsistent, %d vertices\n",
@@ -166,7 +166,7 @@ TEST(ComputeSeams, SharedModelsBecomeDisks) {
     std::printf("[ seams ] %-24s faces %7d selected %5d terminals %5d seam edges %6d loops %2d length/diag %.3f  %.3f s\n",
                 std::filesystem::path(path).filename().c_str(), m.num_faces(), r.seams.selected_nodes,
                 r.seams.terminals, r.seams.seam_edges, r.seams.loops,
-                r.seams.total_length / bounding_box_diagonal(m), r.seams.seconds_total);
+                r.seams.total_length / mesh::bounding_box_diagonal(m), r.seams.seconds_total);
   }
 }
 
@@ -181,7 +181,7 @@ namespace {
 TEST(ComputeSeams, CowFeaturesAreSelected) {
   const std::string path = seams_test::shared_dir() + "/data/models/cow.obj";
   if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
-  const TriMesh m = seams_test::load_clean(path);
+  const mesh::TriMesh m = seams_test::load_clean(path);
   const SeamRun r = run(m);
   std::printf("[ seams ] cow r = 1: %d faces, %d selected nodes (paper 98), %d seam edges (paper 326), "
               "length %.4g, Steiner weight %.4g\n",
@@ -189,7 +189,7 @@ TEST(ComputeSeams, CowFeaturesAreSelected) {
               r.seams.steiner_weight);
   EXPECT_NEAR(r.seams.selected_nodes, 98, 15);
   EXPECT_NEAR(r.seams.seam_edges, 326, 50);
-  const double near = 0.03 * bounding_box_diagonal(m);
+  const double near = 0.03 * mesh::bounding_box_diagonal(m);
   const auto extreme = [&](auto key, auto keep) {
     int best = -1;
     for (int v = 0; v < m.num_vertices(); ++v)
@@ -232,7 +232,7 @@ TEST(ComputeSeams, RabbitAndCatFastEqualsReference) {
     const std::string path = seams_test::shared_dir() + "/data/models/" + name;
     if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
     SCOPED_TRACE(name);
-    const TriMesh m = seams_test::load_clean(path);
+    const mesh::TriMesh m = seams_test::load_clean(path);
     SeamOptions o;
     o.reference_algorithm = true;
     const SeamRun fast = run(m), ref = run(m, o);

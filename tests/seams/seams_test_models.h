@@ -11,11 +11,11 @@
 #include <string>
 #include <vector>
 
-#include "seams/errors.h"
-#include "seams/mesh.h"
-#include "seams/repair.h"
-#include "seams/topology.h"
-#include "seams/weld.h"
+#include "seams/mesh/errors.h"
+#include "seams/mesh/mesh.h"
+#include "seams/mesh/repair.h"
+#include "seams/mesh/topology.h"
+#include "seams/mesh/weld.h"
 
 namespace seams_test {
 
@@ -23,8 +23,8 @@ inline void add_polygon(std::vector<int> poly, std::vector<Eigen::Vector3i>& fac
   for (size_t i = 1; i + 1 < poly.size(); ++i) faces.emplace_back(poly[0], poly[i], poly[i + 1]);
 }
 
-inline seams::TriMesh to_mesh(const std::vector<Eigen::Vector3d>& verts, const std::vector<Eigen::Vector3i>& faces) {
-  seams::TriMesh m;
+inline mesh::TriMesh to_mesh(const std::vector<Eigen::Vector3d>& verts, const std::vector<Eigen::Vector3i>& faces) {
+  mesh::TriMesh m;
   m.V.resize(static_cast<int>(verts.size()), 3);
   for (size_t i = 0; i < verts.size(); ++i) m.V.row(static_cast<int>(i)) = verts[i].transpose();
   m.F.resize(static_cast<int>(faces.size()), 3);
@@ -33,9 +33,9 @@ inline seams::TriMesh to_mesh(const std::vector<Eigen::Vector3d>& verts, const s
 }
 
 // OFF, NOFF, COFF (first three numbers of each vertex line are the position).
-inline seams::TriMesh read_off(const std::string& path) {
+inline mesh::TriMesh read_off(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw seams::IoError("read_off: cannot open " + path);
+  if (!in) throw mesh::IoError("read_off: cannot open " + path);
   std::vector<std::string> lines;
   for (std::string line; std::getline(in, line);) {
     const auto hash = line.find('#');
@@ -68,9 +68,9 @@ inline seams::TriMesh read_off(const std::string& path) {
   return to_mesh(verts, faces);
 }
 
-inline seams::TriMesh read_obj(const std::string& path) {
+inline mesh::TriMesh read_obj(const std::string& path) {
   std::ifstream in(path);
-  if (!in) throw seams::IoError("read_obj: cannot open " + path);
+  if (!in) throw mesh::IoError("read_obj: cannot open " + path);
   std::vector<Eigen::Vector3d> verts;
   std::vector<Eigen::Vector3i> faces;
   for (std::string line; std::getline(in, line);) {
@@ -94,10 +94,10 @@ inline seams::TriMesh read_obj(const std::string& path) {
 }
 
 // Welded and repaired, ready for build_edge_topology.
-inline seams::TriMesh load_clean(const std::string& path) {
+inline mesh::TriMesh load_clean(const std::string& path) {
   const std::string ext = std::filesystem::path(path).extension().string();
-  const seams::TriMesh raw = ext == ".off" ? read_off(path) : read_obj(path);
-  return seams::repair(seams::weld(raw).mesh).mesh;
+  const mesh::TriMesh raw = ext == ".off" ? read_off(path) : read_obj(path);
+  return mesh::repair(mesh::weld(raw).mesh).mesh;
 }
 
 inline std::string shared_dir() {
@@ -123,9 +123,9 @@ inline std::vector<std::string> shared_models() {
 
 // Every component of `cut` is a disk (chi = 1, one boundary loop), and there are
 // `components` of them.
-inline ::testing::AssertionResult all_disks(const seams::TriMesh& cut, int components) {
-  const seams::EdgeTopology topo = seams::build_edge_topology(cut.F, cut.num_vertices());
-  const auto stats = seams::component_stats(topo, cut.F);
+inline ::testing::AssertionResult all_disks(const mesh::TriMesh& cut, int components) {
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(cut.F, cut.num_vertices());
+  const auto stats = mesh::component_stats(topo, cut.F);
   if (static_cast<int>(stats.size()) != components)
     return ::testing::AssertionFailure() << stats.size() << " components after cutting, expected " << components;
   for (size_t c = 0; c < stats.size(); ++c)

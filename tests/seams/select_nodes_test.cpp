@@ -4,20 +4,20 @@
 
 #include <cmath>
 
-#include "seams/errors.h"
-#include "seams/geometry.h"
-#include "seams/shapes.h"
+#include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
+#include "seams/mesh/shapes.h"
 
 namespace seams {
 namespace {
 
-Selection select(const TriMesh& m, const SelectOptions& o = {}) {
-  return select_nodes(m, build_edge_topology(m.F, m.num_vertices()), o);
+Selection select(const mesh::TriMesh& m, const SelectOptions& o = {}) {
+  return select_nodes(m, mesh::build_edge_topology(m.F, m.num_vertices()), o);
 }
 
 TEST(SelectNodes, FlatInteriorNodesHaveC0AndCrOne) {
-  const TriMesh m = make_grid(8, 6);
-  const EdgeTopology topo = build_edge_topology(m.F, m.num_vertices());
+  const mesh::TriMesh m = mesh::make_grid(8, 6);
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(m.F, m.num_vertices());
   for (double r : {0.0, 1.0, 2.5}) {
     SelectOptions o;
     o.r = r;
@@ -39,7 +39,7 @@ TEST(SelectNodes, FlatInteriorNodesHaveC0AndCrOne) {
 }
 
 TEST(SelectNodes, CubeCornersHaveThreeQuarters) {
-  const TriMesh m = make_cube(3);
+  const mesh::TriMesh m = mesh::make_cube(3);
   const Selection s = select(m);
   int corners = 0;
   for (int v = 0; v < m.num_vertices(); ++v) {
@@ -60,7 +60,7 @@ TEST(SelectNodes, CubeCornersHaveThreeQuarters) {
 TEST(SelectNodes, ConeApexMatchesClosedForm) {
   const int rings = 6, segments = 12;
   const double height = 1.0;
-  const TriMesh m = make_open_cone(rings, segments, height);
+  const mesh::TriMesh m = mesh::make_open_cone(rings, segments, height);
   int apex = -1;
   for (int v = 0; v < m.num_vertices(); ++v)
     if (m.V.row(v).isApprox(Eigen::RowVector3d(0, 0, height))) apex = v;
@@ -70,7 +70,7 @@ TEST(SelectNodes, ConeApexMatchesClosedForm) {
   // r = 1: R = L / rings reaches ring 1 only; r = 2.5: rings 1 and 2) sees the same
   // angles, because the cone is developable away from the apex.
   const double L = std::sqrt(1.0 + height * height);
-  const double expected = segments * 2.0 * std::asin(std::sin(kPi / segments) / L) / (2.0 * kPi);
+  const double expected = segments * 2.0 * std::asin(std::sin(mesh::kPi / segments) / L) / (2.0 * mesh::kPi);
   for (double r : {0.0, 1.0, 2.5}) {
     SelectOptions o;
     o.r = r;
@@ -85,9 +85,9 @@ TEST(SelectNodes, RegionCurvatureSeesBeyondTheOneRing) {
   // A cone flat enough that C0 sits in (C~0, C~00): the apex is a candidate, and
   // Cr equals C0 (developable), so it is selected only when C~r is above C0.
   const double height = 0.35;
-  const TriMesh m = make_open_cone(6, 24, height);
+  const mesh::TriMesh m = mesh::make_open_cone(6, 24, height);
   const double L = std::sqrt(1.0 + height * height);
-  const double c0 = 24 * 2.0 * std::asin(std::sin(kPi / 24) / L) / (2.0 * kPi);
+  const double c0 = 24 * 2.0 * std::asin(std::sin(mesh::kPi / 24) / L) / (2.0 * mesh::kPi);
   ASSERT_GT(c0, 0.9);
   ASSERT_LT(c0, 0.95);
   SelectOptions o;
@@ -97,7 +97,7 @@ TEST(SelectNodes, RegionCurvatureSeesBeyondTheOneRing) {
 }
 
 TEST(SelectNodes, RZeroGivesC0) {
-  TriMesh m = make_icosphere(3);
+  mesh::TriMesh m = mesh::make_icosphere(3);
   for (int v = 0; v < m.num_vertices(); ++v) m.V.row(v) *= 1.0 + 0.1 * std::sin(7.0 * v);
   SelectOptions o;
   o.r = 0.0;
@@ -106,7 +106,7 @@ TEST(SelectNodes, RZeroGivesC0) {
 }
 
 TEST(SelectNodes, SpikeTipsSelected) {
-  const TriMesh m = make_spiky_sphere(3);
+  const mesh::TriMesh m = mesh::make_spiky_sphere(3);
   const Selection s = select(m);
   // The six horn tips are the vertices farthest from the center.
   std::vector<int> order(m.num_vertices());
@@ -121,7 +121,7 @@ TEST(SelectNodes, SpikeTipsSelected) {
 TEST(SelectNodes, SaddlesOnlyWithTheOption) {
   // z = a sin(2 pi x) sin(2 pi y) has a saddle at (0.5, 0.5).
   const int n = 16;
-  const TriMesh m = make_grid(n, n, 0.6, 1);
+  const mesh::TriMesh m = mesh::make_grid(n, n, 0.6, 1);
   const int center = (n / 2) * (n + 1) + n / 2;
   ASSERT_TRUE(m.V.row(center).head<2>().isApprox(Eigen::RowVector2d(0.5, 0.5)));
   SelectOptions o;
@@ -137,13 +137,13 @@ TEST(SelectNodes, SaddlesOnlyWithTheOption) {
 }
 
 TEST(SelectNodes, TetrahedronSelectsAllFour) {
-  const Selection s = select(make_tetrahedron());
+  const Selection s = select(mesh::make_tetrahedron());
   EXPECT_EQ(s.num_selected, 4);
   for (int v = 0; v < 4; ++v) EXPECT_NEAR(s.C0(v), 0.5, 1e-12);  // three 60-degree angles
 }
 
 TEST(SelectNodes, ScaleInvariant) {
-  TriMesh m = make_spiky_sphere(3);
+  mesh::TriMesh m = mesh::make_spiky_sphere(3);
   const Selection a = select(m);
   m.V *= 1e-4;
   const Selection b = select(m);
@@ -152,16 +152,16 @@ TEST(SelectNodes, ScaleInvariant) {
 }
 
 TEST(SelectNodes, RejectsBadOptionsAndTopology) {
-  const TriMesh m = make_cube(1);
-  const EdgeTopology topo = build_edge_topology(m.F, m.num_vertices());
+  const mesh::TriMesh m = mesh::make_cube(1);
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(m.F, m.num_vertices());
   SelectOptions o;
   o.r = -1;
-  EXPECT_THROW(select_nodes(m, topo, o), InvalidInput);
+  EXPECT_THROW(select_nodes(m, topo, o), mesh::InvalidInput);
   o = {};
   o.c00_threshold = 0.5;
-  EXPECT_THROW(select_nodes(m, topo, o), InvalidInput);
-  const TriMesh other = make_icosphere(1);
-  EXPECT_THROW(select_nodes(other, topo), InvalidInput);
+  EXPECT_THROW(select_nodes(m, topo, o), mesh::InvalidInput);
+  const mesh::TriMesh other = mesh::make_icosphere(1);
+  EXPECT_THROW(select_nodes(other, topo), mesh::InvalidInput);
 }
 
 }  // namespace

@@ -4,16 +4,16 @@
 
 #include <random>
 
-#include "seams/disjoint_sets.h"
-#include "seams/errors.h"
-#include "seams/shapes.h"
-#include "seams/topology.h"
+#include "seams/mesh/disjoint_sets.h"
+#include "seams/mesh/errors.h"
+#include "seams/mesh/shapes.h"
+#include "seams/mesh/topology.h"
 
 namespace seams {
 namespace {
 
-EdgeGraph mesh_graph(const TriMesh& m) {
-  const EdgeTopology topo = build_edge_topology(m.F, m.num_vertices());
+EdgeGraph mesh_graph(const mesh::TriMesh& m) {
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(m.F, m.num_vertices());
   Eigen::VectorXd w(topo.num_edges());
   for (int e = 0; e < topo.num_edges(); ++e) w(e) = (m.V.row(topo.EV(e, 0)) - m.V.row(topo.EV(e, 1))).norm();
   return edge_graph(m.num_vertices(), topo.EV, w);
@@ -22,7 +22,7 @@ EdgeGraph mesh_graph(const TriMesh& m) {
 // The result is a forest whose leaves are terminals and in which terminals that the
 // graph connects are connected.
 void expect_valid_tree(const EdgeGraph& g, const std::vector<int>& terminals, const SteinerTreeResult& r) {
-  DisjointSets tree(g.num_vertices), graph(g.num_vertices);
+  mesh::DisjointSets tree(g.num_vertices), graph(g.num_vertices);
   std::vector<int> degree(g.num_vertices, 0);
   double w = 0;
   for (int e : r.edges) {
@@ -85,12 +85,12 @@ TEST(SteinerTree, FastEqualsReferenceOnRandomMeshes) {
   std::uniform_real_distribution<double> jitter(-0.35, 0.35);
   int cases = 0;
   for (int trial = 0; trial < 40; ++trial) {
-    TriMesh m;
+    mesh::TriMesh m;
     switch (trial % 4) {
-      case 0: m = make_grid(12 + trial % 5, 9, 0.3, 2); break;
-      case 1: m = make_icosphere(2); break;
-      case 2: m = make_torus(10, 14); break;
-      default: m = concatenate(make_icosphere(1), make_disk(4, 12, 2)); break;
+      case 0: m = mesh::make_grid(12 + trial % 5, 9, 0.3, 2); break;
+      case 1: m = mesh::make_icosphere(2); break;
+      case 2: m = mesh::make_torus(10, 14); break;
+      default: m = mesh::concatenate(mesh::make_icosphere(1), mesh::make_disk(4, 12, 2)); break;
     }
     const double h = 1.0 / std::sqrt(static_cast<double>(m.num_faces()));
     for (int v = 0; v < m.num_vertices(); ++v)
@@ -116,8 +116,8 @@ TEST(SteinerTree, FastEqualsReferenceOnRandomMeshes) {
 
 TEST(SteinerTree, EqualWeightsStillAgree) {
   // Unit weights everywhere: many ties, the weights must still agree exactly.
-  const TriMesh m = make_grid(10, 10);
-  const EdgeTopology topo = build_edge_topology(m.F, m.num_vertices());
+  const mesh::TriMesh m = mesh::make_grid(10, 10);
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(m.F, m.num_vertices());
   const EdgeGraph g = edge_graph(m.num_vertices(), topo.EV, Eigen::VectorXd::Ones(topo.num_edges()));
   std::mt19937 rng(3);
   std::uniform_int_distribution<int> pick(0, m.num_vertices() - 1);
@@ -134,22 +134,22 @@ TEST(SteinerTree, EqualWeightsStillAgree) {
 }
 
 TEST(SteinerTree, FewTerminalsGiveNoTree) {
-  const EdgeGraph g = mesh_graph(make_icosphere(1));
+  const EdgeGraph g = mesh_graph(mesh::make_icosphere(1));
   EXPECT_TRUE(steiner_tree(g, {}).edges.empty());
   const SteinerTreeResult one = steiner_tree(g, {5, 5});
   EXPECT_TRUE(one.edges.empty());
   EXPECT_EQ(one.terminals, 1);
   EXPECT_EQ(one.mst_weight, 0.0);
-  EXPECT_THROW(steiner_tree(g, {g.num_vertices}), InvalidInput);
+  EXPECT_THROW(steiner_tree(g, {g.num_vertices}), mesh::InvalidInput);
 }
 
 TEST(EdgeGraph, RejectsBadInput) {
   Eigen::MatrixXi EV(1, 2);
   EV << 0, 2;
-  EXPECT_THROW(edge_graph(2, EV, Eigen::VectorXd::Ones(1)), InvalidInput);
+  EXPECT_THROW(edge_graph(2, EV, Eigen::VectorXd::Ones(1)), mesh::InvalidInput);
   EV << 0, 1;
-  EXPECT_THROW(edge_graph(2, EV, Eigen::VectorXd::Constant(1, -1.0)), InvalidInput);
-  EXPECT_THROW(edge_graph(2, EV, Eigen::VectorXd::Ones(2)), InvalidInput);
+  EXPECT_THROW(edge_graph(2, EV, Eigen::VectorXd::Constant(1, -1.0)), mesh::InvalidInput);
+  EXPECT_THROW(edge_graph(2, EV, Eigen::VectorXd::Ones(2)), mesh::InvalidInput);
 }
 
 }  // namespace

@@ -1,0 +1,641 @@
+#include "pipeline/cli/cli.h"
+
+#include <CLI/CLI.hpp>
+#include <algorithm>
+#include <cmath>
+#include <exception>
+#include <iomanip>
+#include <memory>
+#include <sstream>
+#include <unistd.h>
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+
+#include <nlohmann/json.hpp>
+
+#include "abf/flatten.h"
+#include "abf/refine_lengths.h"
+#include "pipeline/batch.h"
+#include "pipeline/cut_surface.h"
+#include "pipeline/describe.h"
+#include "pipeline/prepare.h"
+#include "pipeline/cli/progress.h"
+#include "pipeline/report/report.h"
+#include "pipeline/run.h"
+#include "pipeline/uv_layout.h"
+#include "texture/io/image_io.h"
+#include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
+#include "seams/mesh/stopwatch.h"
+#include "seams/mesh/shapes.h"
+#include "texture/io/load_model.h"
+#include "texture/io/write_gltf.h"
+
+namespace cli {
+namespace {
+
+constexpr int kExitBadInput = 2;
+constexpr int kExitInternal = 1;
+
+// Seconds since this process started (Linux: /proc), so that reported totals include what
+// runs before main, loading the shared libraries; -1 where it cannot be read.
+double seconds_since_process_start() {
+  std::ifstream stat("/proc/self/stat"), uptime("/proc/uptime");
+  std::string line;
+  double now = 0.0;
+  if (!std::getline(stat, line) || !(uptime >> now)) return -1.0;
+  std::istringstream fields(line.substr(line.rfind(')') + 2));  // after "pid (name) "
+  std::string field;
+  for (int i = 3; i <= 22 && fields >> field; ++i)
+    if (i == 22) return now - std::stod(field) / static_cast<double>(sysconf(_SC_CLK_TCK));
+  return -1.0;
+}
+
+double startup_seconds = -1.0;  // seconds_since_process_start() when run_cli began
+
+void add_info(CLI::App& app) {
+  auto* cmd = app.add_subcommand("info", "Print vertices, faces, components, boundary loops, genus and defects");
+  static std::string file;
+  static bool json = false;
+  cmd->add_option("FILE", file, "Model: .glb .gltf .obj .ply .off")->required();
+  cmd->add_flag("--json", json, "Print JSON instead of text");
+  cmd->callback([] {
+    const io::Model model = io::load_model(file);
+    const pipeline::PreparedSurface prepared = pipeline::prepare_surface(model);
+    const pipeline::ModelDescription d = pipeline::describe(model, prepared);
+    std::cout << (json ? pipeline::to_json(d) + "\n" : pipeline::to_text(d));
+  });
+}
+
+void add_convert(CLI::App& app) {
+  auto* cmd = app.add_subcommand("convert", "Convert a model to .glb or .gltf, keeping what it has");
+  static std::string in, out;
+  cmd->add_option("IN", in, "Input model")->required();
+  cmd->add_option("OUT", out, "Output .glb or .gltf")->required();
+  cmd->callback([] {
+    const io::Model model = io::load_model(in);
+    io::write_gltf(model, nullptr, out);
+  });
+}
+
+// Some assets of a batch failed: reported already, the exit code says it.
+struct BatchFailed : std::runtime_error {
+  explicit BatchFailed(int n) : std::runtime_error(std::to_string(n) + " inputs failed") {}
+};
+
+// Flags shared by the commands that run the seams stage; range-checked here, once.
+struct SeamFlags {
+  double r = 1.0, c0 = 0.9, c00 = 0.95, cr = 0.9;
+  bool saddles = false, reference = false;
+  void add(CLI::App* cmd) {
+    cmd->add_option("--r", r, "Region radius magnitude r of Cr (paper section 2); 0 gives C0")->check(CLI::NonNegativeNumber);
+    cmd->add_option("--c0", c0, "Threshold C~0: nodes with C0 below it are selected")->check(CLI::Range(0.0, 1.0));
+    cmd->add_option("--c00", c00, "Threshold C~00 > C~0: nodes between the two are tested with Cr")->check(CLI::Range(0.0, 1.0));
+    cmd->add_option("--cr", cr, "Threshold C~r on the region curvature")->check(CLI::Range(0.0, 1.0));
+    cmd->add_flag("--saddles", saddles, "Also select saddle nodes with C0 > 1/C~0 (not in the paper)");
+    cmd->add_flag("--reference", reference, "Use the paper's literal all-pairs Dijkstra + Kruskal (slow)");
+  }
+  seams::SeamOptions options() const {
+    if (c00 <= c0) throw mesh::InvalidInput("--c00 must be greater than --c0");
+    seams::SeamOptions o;
+    o.select.r = r;
+    o.select.c0_threshold = c0;
+    o.select.c00_threshold = c00;
+    o.select.cr_threshold = cr;
+    o.select.select_saddles = saddles;
+    o.reference_algorithm = reference;
+    return o;
+  }
+};
+
+// E_d is at least 4 (isometry): a bound must lie above it, or be 0 (none).
+void check_max_distortion(double bound) {
+  if (bound > 0 && bound <= 4.0)
+    throw mesh::InvalidInput("--max-distortion: " + std::to_string(bound) + " is not above 4 (isometry); 0 turns the bound off");
+}
+
+// --progress auto|always|never and -q/--quiet (= never): the bars on stderr.
+struct ProgressFlags {
+  std::string mode = "auto";
+  bool quiet = false;
+  void add(CLI::App* cmd, const std::string& quiet_help = "No progress on stderr") {
+    cmd->add_option("--progress", mode, "Progress bars on stderr: auto (when it is a terminal), always, never")
+        ->check(CLI::IsMember({"auto", "always", "never"}));
+    cmd->add_flag("-q,--quiet", quiet, quiet_help);
+  }
+  std::unique_ptr<Progress> make() const {
+    ProgressOptions options;
+    options.enabled = progress_enabled(quiet ? ProgressMode::never : parse_progress_mode(mode), isatty(2));
+    return std::make_unique<Progress>(std::cerr, options);
+  }
+};
+
+// Draws the stages of pipeline::run (and of each run of a report) on `progress`.
+void show_progress(Progress& progress, pipeline::RunOptions& options) {
+  if (!progress.enabled()) return;
+  options.on_stage = [&progress](const std::string& stage) { progress.start(stage); };
+  options.flatten.progress = progress.callback();
+  options.refine_options.progress = progress.callback();
+  options.pack.progress = progress.callback();
+}
+
+// The report's runs one after the other ("report run k" before each), then the pictures
+// (their runs and the rendering) as one stage.
+report::Report report_with_progress(Progress& progress, const io::Model& model, report::ReportOptions options,
+                            const std::filesystem::path& dir) {
+  show_progress(progress, options.run);
+  if (progress.enabled()) {
+    auto runs = std::make_shared<int>(0);
+    options.run.on_stage = [&progress, runs](const std::string& stage) {
+      if (stage == "prepare") progress.message("report run " + std::to_string(++*runs));
+      progress.start(stage);
+    };
+  }
+  report::Report report = report::make_report(model, options);
+  options.run.on_stage = {};
+  options.run.flatten.progress = options.run.refine_options.progress = options.run.pack.progress = {};
+  progress.start(options.pictures ? "pictures" : "write");
+  report::write_report(model, options, report, dir);
+  progress.finish();
+  return report;
+}
+
+void add_seams(CLI::App& app) {
+  auto* cmd = app.add_subcommand("seams", "Cut spanning-tree seams (Sheffer 2002) and print the paper's counts");
+  static std::string file, out;
+  static bool json = false, force = false;
+  static SeamFlags flags;
+  cmd->add_option("IN", file, "Model")->required();
+  cmd->add_option("-o,--output", out, "Also write the surface with its seam vertices coloured blue (.glb/.gltf)");
+  cmd->add_flag("--force", force, "Replace an existing output");
+  cmd->add_flag("--json", json, "Print JSON (faces, selected_nodes, seam_edges, seam_length, seconds)");
+  flags.add(cmd);
+  cmd->callback([] {
+    const io::Model model = io::load_model(file);
+    const pipeline::PreparedSurface prepared = pipeline::prepare_surface(model);
+    if (!out.empty() && !force && std::filesystem::exists(out))
+      throw mesh::InvalidInput(out + ": exists (use --force to replace it)");
+    pipeline::CutOptions options;
+    options.seams = flags.options();
+    const pipeline::CutSurface cut = pipeline::cut_surface(prepared, options);
+    const auto& s = cut.seams;
+    if (!out.empty()) {
+      // A coloured edge strip: vertices on seams blue, the rest light grey (COLOR_0).
+      mesh::TriMesh shown;
+      shown.V = prepared.surface.V;
+      shown.F = prepared.surface.F;
+      shown.C = Eigen::MatrixXd::Constant(shown.num_vertices(), 4, 0.8);
+      shown.C.col(3).setOnes();
+      for (int e : s.edges)
+        for (int k = 0; k < 2; ++k) shown.C.row(prepared.topology.EV(e, k)) << 0.02, 0.1, 0.9, 1.0;
+      io::write_gltf(io::model_from_mesh(shown, "seams"), nullptr, out);
+    }
+    nlohmann::json j = {{"file", file},
+                        {"faces", prepared.surface.num_faces()},
+                        {"selected_nodes", s.selected_nodes},
+                        {"terminals", s.terminals},
+                        {"seam_edges", s.seam_edges},
+                        {"seam_length", s.total_length},
+                        {"genus_loop_edges", s.genus_loop_edges},
+                        {"charts", static_cast<int>(mesh::component_stats(
+                                       mesh::build_edge_topology(cut.cut.mesh.F, cut.cut.mesh.num_vertices()),
+                                       cut.cut.mesh.F).size())},
+                        {"seconds", s.seconds_total}};
+    if (json) {
+      std::cout << j.dump(2) << "\n";
+    } else {
+      std::cout << file << ": " << j["faces"] << " faces, " << s.selected_nodes << " selected nodes, " << s.seam_edges
+                << " seam edges, seam length " << s.total_length << ", " << j["charts"] << " charts, "
+                << s.seconds_total << " s\n";
+    }
+  });
+}
+
+// texflat flatten --max-distortion B: run's seams to the bound, ABF++ and refinement, the
+// charts side by side as flatten writes them.
+void flatten_within_bound(const io::Model& model, const std::string& out, const pipeline::CutOptions& cut,
+                          double length_weight, double max_distortion, bool json, Progress& progress) {
+  pipeline::RunOptions options;
+  options.cut = cut;
+  options.max_distortion = max_distortion;
+  options.refine_options.length_weight = length_weight;
+  show_progress(progress, options);
+  const pipeline::RunResult r = pipeline::flatten_to_bound(model, options);
+  progress.start("write");
+  const io::UvLayout layout = pipeline::uv_layout(model, r.prepared, r.cut.cut, pipeline::unit_square_uv(r.flat_uv));
+  io::write_gltf(model, &layout, out);
+  progress.finish();
+  const nlohmann::json j = {{"file", model.source.string()}, {"output", out},
+                            {"faces", r.prepared.surface.num_faces()}, {"seam_edges", r.cut.seams.seam_edges},
+                            {"charts", r.flattening.components}, {"method", abf::to_string(r.flattening.method_used)},
+                            {"max_distortion", max_distortion}, {"E_d", r.layout_distortion},
+                            {"bound_met", r.bound_met}, {"flatten_solves", r.flatten_solves},
+                            {"flatten_rounds", r.flatten_rounds}, {"warnings", r.warnings}};
+  if (json)
+    std::cout << j.dump(2) << "\n";
+  else
+    std::cout << model.source.string() << " -> " << out << ": " << r.flattening.components << " charts, E_d "
+              << r.layout_distortion << (r.bound_met ? "" : " (above the bound)") << "\n";
+}
+
+void add_flatten(CLI::App& app) {
+  auto* cmd = app.add_subcommand("flatten", "Cut seams where needed, flatten by ABF++ (or LSCM), write TEXCOORD_0");
+  static std::string in, out, method = "abf";
+  static bool refine = false, no_refine = false, always_cut = false, json = false, force = false;
+  static double length_weight = 0.7, max_distortion = 0.0;
+  static SeamFlags flags;
+  static ProgressFlags progress_flags;
+  cmd->add_option("IN", in, "Input model")->required();
+  cmd->add_option("-o,--output", out, "Output .glb or .gltf")->required();
+  cmd->add_option("--method", method, "abf (ABF++, LSCM fallback) or lscm")->check(CLI::IsMember({"abf", "lscm"}));
+  cmd->add_flag("--refine", refine, "Refine lengths after flattening (Ceres)");
+  cmd->add_flag("--no-refine", no_refine, "Do not refine (default for flatten)");
+  cmd->add_option("--length-weight", length_weight, "Refinement: 1 = lengths only, 0 = angles only")->check(CLI::Range(0.0, 1.0));
+  cmd->add_flag("--cut", always_cut, "Cut spanning-tree seams even where the input is already a disk");
+  cmd->add_option("--max-distortion", max_distortion,
+                  "Seams to this bound on the refined E_d instead (as texflat run; implies --refine); 0: off")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_flag("--json", json, "Print a JSON summary");
+  cmd->add_flag("--force", force, "Replace an existing output");
+  flags.add(cmd);
+  progress_flags.add(cmd);
+  cmd->callback([] {
+    if (!force && std::filesystem::exists(out)) throw mesh::InvalidInput(out + ": exists (use --force to replace it)");
+    pipeline::CutOptions cut_options;
+    cut_options.seams = flags.options();
+    cut_options.skip_if_disks = !always_cut;
+    const auto progress = progress_flags.make();
+    progress->start("load");
+    const io::Model model = io::load_model(in);
+    progress->start("prepare");
+    const pipeline::PreparedSurface prepared = pipeline::prepare_surface(model);
+    check_max_distortion(max_distortion);
+    if (max_distortion > 0) {
+      flatten_within_bound(model, out, cut_options, length_weight, max_distortion, json, *progress);
+      return;
+    }
+    progress->start("seams");
+    const pipeline::CutSurface cut = pipeline::cut_surface(prepared, cut_options);
+    abf::AbfOptions abf_options;
+    abf_options.method = method == "lscm" ? abf::Method::lscm : abf::Method::abf;
+    if (progress->enabled()) abf_options.progress = progress->callback();
+    progress->start("flatten");
+    const abf::Flattening flat = abf::flatten(cut.cut.mesh, abf_options);
+    Eigen::MatrixXd uv = flat.UV;
+    nlohmann::json j = {{"file", in}, {"output", out}, {"faces", prepared.surface.num_faces()},
+                        {"seam_edges", cut.seams.seam_edges}, {"charts", flat.components},
+                        {"method", abf::to_string(flat.method_used)}, {"flipped_triangles", flat.flipped_triangles},
+                        {"seconds_solve", flat.seconds_solve}, {"seconds_layout", flat.seconds_layout},
+                        {"warnings", flat.warnings}};
+    if (refine && !no_refine) {
+      abf::RefineOptions refine_options;
+      refine_options.length_weight = length_weight;
+      if (progress->enabled()) refine_options.progress = progress->callback();
+      progress->start("refine");
+      const abf::RefineResult refined = abf::refine_lengths(cut.cut.mesh, uv, refine_options, flat.vertex_rank);
+      uv = refined.UV;
+      j["refine"] = {{"energy_before", refined.energy_before}, {"energy_after", refined.energy_after},
+                     {"iterations", refined.iterations}, {"seconds", refined.seconds},
+                     {"flipped_after", refined.flipped_after}, {"termination", refined.termination}};
+    }
+    progress->start("write");
+    const io::UvLayout layout = pipeline::uv_layout(model, prepared, cut.cut, pipeline::unit_square_uv(uv));
+    io::write_gltf(model, &layout, out);
+    progress->finish();
+    if (json) std::cout << j.dump(2) << "\n";
+    else std::cout << in << " -> " << out << ": " << flat.components << " charts, " << j["method"] << ", "
+                   << flat.flipped_triangles << " flipped\n";
+  });
+}
+
+std::vector<double> parse_radii(const std::string& text) {
+  std::vector<double> radii;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    try {
+      size_t used = 0;
+      const double r = std::stod(item, &used);
+      if (used != item.size() || !(r >= 0)) throw std::invalid_argument(item);
+      radii.push_back(r);
+    } catch (const std::exception&) {
+      throw mesh::InvalidInput("--r: '" + item + "' is not a non-negative number");
+    }
+  }
+  if (radii.empty()) throw mesh::InvalidInput("--r: no radius given");
+  return radii;
+}
+
+void add_report(CLI::App& app) {
+  auto* cmd = app.add_subcommand("report", "Distortion before and after cutting: report.json, report.md, report.html");
+  static std::string in, dir, radii = "1";
+  static bool no_pictures = false;
+  static double max_distortion = pipeline::RunOptions{}.max_distortion;
+  static ProgressFlags progress_flags;
+  cmd->add_option("IN", in, "Input model")->required();
+  cmd->add_option("-o,--output", dir, "Output folder")->required();
+  cmd->add_option("--max-distortion", max_distortion,
+                  "The final run's seams: the shortest found with E_d at most this; 0: no such run")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--r", radii, "Comma-separated region radii of the spanning-tree runs, e.g. 1,2");
+  cmd->add_flag("--no-pictures", no_pictures, "Skip the rendered panels");
+  progress_flags.add(cmd);
+  cmd->callback([] {
+    report::ReportOptions options;
+    check_max_distortion(max_distortion);
+    options.run.max_distortion = max_distortion;
+    options.radii = parse_radii(radii);
+    options.pictures = !no_pictures;
+    const auto progress = progress_flags.make();
+    progress->start("load");
+    const io::Model model = io::load_model(in);
+    report_with_progress(*progress, model, options, dir);
+    std::cout << "texflat: report in " << dir << "/report.html\n";
+  });
+}
+
+void add_batch(CLI::App& app) {
+  auto* cmd = app.add_subcommand("batch", "Texture many models; failures are reported and skipped");
+  static std::vector<std::string> inputs;
+  static std::string dir;
+  static int jobs = 1;
+  static bool force = false, no_refine = false;
+  static ProgressFlags progress_flags;
+  cmd->add_option("INPUTS", inputs, "Input models")->required();
+  cmd->add_option("-o,--output", dir, "Output folder (one .glb per input)")->required();
+  cmd->add_option("--jobs", jobs, "Models processed at once")->check(CLI::Range(1, 64));
+  cmd->add_flag("--force", force, "Redo outputs that are up to date");
+  cmd->add_flag("--no-refine", no_refine, "Skip the length refinement");
+  progress_flags.add(cmd, "No progress on stderr (one line per asset otherwise)");
+  cmd->callback([] {
+    const auto progress = progress_flags.make();
+    pipeline::BatchOptions options;
+    if (progress->enabled())
+      options.on_entry = [&progress](const pipeline::BatchEntry& e, int ended, int total) {
+        std::ostringstream line;
+        line << "[" << ended << "/" << total << "] " << e.input.filename().string() << " " << to_string(e.status);
+        if (e.status == pipeline::BatchStatus::done) line << " in " << format_duration(e.seconds);
+        progress->message(line.str());
+      };
+    options.output_dir = dir;
+    options.jobs = jobs;
+    options.force = force;
+    options.run.refine = !no_refine;
+    options.run.refine_options.threads = 1;  // the jobs are the parallelism
+    const std::vector<std::filesystem::path> paths(inputs.begin(), inputs.end());
+    const auto entries = pipeline::run_batch(paths, options);
+    int failed = 0;
+    std::cout << std::left << std::setw(32) << "input" << std::setw(12) << "status" << std::right << std::setw(9)
+              << "faces" << std::setw(8) << "charts" << std::setw(8) << "seams" << std::setw(10) << "angle" << std::setw(9)
+              << "stretch" << std::setw(9) << "s" << "\n";
+    for (const auto& e : entries) {
+      failed += e.status == pipeline::BatchStatus::failed;
+      std::cout << std::left << std::setw(32) << e.input.filename().string() << std::setw(12) << to_string(e.status)
+                << std::right << std::setw(9) << e.faces << std::setw(8) << e.charts << std::setw(8) << e.seam_edges
+                << std::setw(10) << std::setprecision(3) << e.angle_distortion_mean << std::setw(9) << e.stretch_l2
+                << std::setw(9) << e.seconds << "\n";
+      if (!e.error.empty()) std::cout << "  error: " << e.error << "\n";
+    }
+    std::cout << entries.size() - failed << " succeeded, " << failed << " failed\n";
+    if (failed > 0) throw BatchFailed(failed);
+  });
+}
+
+void add_sample(CLI::App& app) {
+  auto* cmd = app.add_subcommand("sample", "Write a built-in model: the default, a closed sphere with six sharp horns, or a bumpy sphere");
+  static std::string out, shape = "spiky";
+  static int subdivisions = 4, faces = 100000;
+  static bool force = false;
+  cmd->add_option("OUT", out, "Output .glb or .gltf")->required();
+  cmd->add_option("--shape", shape, "spiky: a sphere with six horns; bumpy: a sphere with many small bumps")
+      ->check(CLI::IsMember({"spiky", "bumpy"}))
+      ->capture_default_str();
+  cmd->add_option("--subdivisions", subdivisions, "spiky: icosphere subdivisions (20 * 4^n faces)")
+      ->check(CLI::Range(1, 8))
+      ->capture_default_str();
+  cmd->add_option("--faces", faces, "bumpy: about this many faces")->check(CLI::Range(100, 20000000))->capture_default_str();
+  cmd->add_flag("--force", force, "Replace an existing output");
+  cmd->callback([] {
+    if (!force && std::filesystem::exists(out)) throw mesh::InvalidInput(out + ": exists (use --force to replace it)");
+    const bool bumpy = shape == "bumpy";
+    const mesh::TriMesh mesh = bumpy ? mesh::make_bumpy_sphere(faces) : mesh::make_spiky_sphere(subdivisions);
+    io::write_gltf(io::model_from_mesh(mesh, bumpy ? "bumpy_sphere" : "spiky_sphere"), nullptr, out);
+  });
+}
+
+// The run's stages, plus the command's own: startup (before main), load and write.
+nlohmann::json summary_json(const io::Model& model, const pipeline::RunResult& r, double load_seconds = 0.0,
+                            double write_seconds = 0.0) {
+  nlohmann::json times = nlohmann::json::object();
+  double total = 0;
+  if (startup_seconds >= 0) times["startup"] = startup_seconds;
+  times["load"] = load_seconds;
+  for (const auto& t : r.times) {
+    times[t.stage] = t.seconds;
+    total += t.seconds;
+  }
+  times["write"] = write_seconds;
+  const double process = seconds_since_process_start();
+  times["total"] = process >= 0 ? process : total + load_seconds + write_seconds;
+  const auto& m = r.metrics;
+  const double seam_length = r.cut.seams.total_length + r.packing.added_seam_length;
+  const double area = mesh::face_areas(r.prepared.surface).sum();
+  nlohmann::json rounds = nlohmann::json::array();
+  for (const pipeline::SeamRound& round : r.rounds)
+    rounds.push_back({{"predicted_E_d", round.predicted}, {"target_predicted_E_d", round.target},
+                      {"E_d", round.layout}, {"seam_edges", round.seam_edges}, {"solves", round.solves}});
+  return {{"file", model.source.string()},
+          {"faces", r.prepared.surface.num_faces()},
+          {"selected_nodes", r.cut.seams.selected_nodes},
+          {"seam_edges", r.cut.seams.seam_edges + r.packing.added_seam_edges},
+          {"seam_length", seam_length},
+          {"seam_length_normalized", area > 0 ? seam_length / std::sqrt(area) : 0.0},
+          {"neck_cut_length", r.packing.added_seam_length},
+          {"paper_seam_edges", r.paper_seam_edges},
+          {"max_distortion", r.max_distortion},
+          {"E_d", 4.0 * m.symmetric_dirichlet_mean},
+          {"predicted_E_d", r.seam_search.predicted_energy},
+          {"layout_E_d", r.layout_distortion},
+          {"bound_met", r.bound_met},
+          {"charts", r.packing.charts},
+          {"atlas_cut_edges", r.packing.added_seam_edges},
+          {"neck_pieces", r.packing.neck_pieces},
+          {"overlap_pieces", r.packing.overlap_pieces},
+          {"uv_float_repairs", r.packing.float_repairs},
+          {"added_branches", r.added_branches},
+          {"pruned_branches", r.pruned_branches},
+          {"predictions", r.predictions},
+          {"flatten_rounds", r.flatten_rounds},
+          {"flatten_solves", r.flatten_solves},
+          {"seam_start", r.seam_start},
+          {"rounds", rounds},
+          {"reused_charts", r.reused_charts},
+          {"method", abf::to_string(r.flattening.method_used)},
+          {"flipped_triangles", m.flipped_triangles},
+          {"angle_distortion_mean", m.angle_distortion_mean},
+          {"area_distortion_mean", m.area_distortion_mean},
+          {"stretch_l2", m.stretch_l2},
+          {"symmetric_dirichlet_mean", m.symmetric_dirichlet_mean},
+          {"utilization", r.packing.utilization},
+          {"seconds", times},
+          {"seconds_total", times["total"]},
+          {"warnings", r.warnings}};
+}
+
+void add_run(CLI::App& app) {
+  auto* cmd = app.add_subcommand("run", "The whole pipeline (also: texflat IN -o OUT): seams, ABF++, refine, atlas, bake, glTF");
+  static std::string in, out, bake = "checker", report_dir, texture_format = "png";
+  static bool no_refine = false, json = false, force = false, keep_old_uvs = false;
+  static double length_weight = 0.7;
+  static int resolution = 2048, padding = 4, texture_bits = 8, max_splits = 12;
+  static double target_utilization = atlas::PackOptions{}.target_utilization;
+  static double max_distortion = pipeline::RunOptions{}.max_distortion;
+  static SeamFlags flags;
+  static ProgressFlags progress_flags;
+  cmd->add_option("IN", in, "Input model")->required();
+  cmd->add_option("-o,--output", out, "Output .glb (images embedded) or .gltf")->required();
+  cmd->add_option("--resolution", resolution, "Atlas size in texels")->check(CLI::Range(64, 16384));
+  cmd->add_option("--padding", padding, "Texels between charts")->check(CLI::Range(0, 64));
+  cmd->add_option("--max-splits", max_splits, "Atlas: neck cuts tried at most for utilization (0: one chart per component)")
+      ->check(CLI::Range(0, 1000));
+  cmd->add_option("--target-utilization", target_utilization, "Atlas: cut charts at necks while utilization is below this")
+      ->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--max-distortion", max_distortion,
+                  "Seams: the shortest found with the final E_d (4 = isometric) at most this; 0: the paper's tree alone")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--bake", bake, "checker, vertex-colors, transfer (the input's textures onto the new UVs) or none")
+      ->check(CLI::IsMember({"checker", "vertex-colors", "transfer", "none"}));
+  cmd->add_flag("--keep-old-uvs", keep_old_uvs, "Keep the input's TEXCOORD_n as TEXCOORD_n+1");
+  cmd->add_option("--texture-format", texture_format, "Baked images: png or jpeg")->check(CLI::IsMember({"png", "jpeg"}));
+  cmd->add_option("--texture-bits", texture_bits, "PNG bits per channel: 8 or 16")->check(CLI::IsMember({8, 16}));
+  cmd->add_flag("--no-refine", no_refine, "Skip the length refinement after ABF");
+  cmd->add_option("--length-weight", length_weight, "Refinement: 1 = lengths only, 0 = angles only")->check(CLI::Range(0.0, 1.0));
+  cmd->add_flag("--json", json, "Print the summary as JSON on stdout");
+  cmd->add_flag("--force", force, "Replace an existing output");
+  progress_flags.add(cmd, "No progress and no summary on stderr");
+  cmd->add_option("--report", report_dir, "Also write the distortion report into this folder");
+  flags.add(cmd);
+  cmd->callback([] {
+    if (!force && std::filesystem::exists(out)) throw mesh::InvalidInput(out + ": exists (use --force to replace it)");
+    const auto progress = progress_flags.make();
+    progress->start("load");
+    const auto load_start = std::chrono::steady_clock::now();
+    const io::Model model = io::load_model(in);
+    const double load_seconds = mesh::seconds_since(load_start);
+    pipeline::RunOptions options;
+    options.cut.seams = flags.options();
+    check_max_distortion(max_distortion);
+    options.max_distortion = max_distortion;
+    options.refine = !no_refine;
+    options.refine_options.length_weight = length_weight;
+    options.pack.resolution = resolution;
+    options.pack.padding = padding;
+    options.pack.max_splits = max_splits;
+    options.pack.target_utilization = target_utilization;
+    options.bake = bake == "none"            ? pipeline::BakeMode::none
+                   : bake == "vertex-colors" ? pipeline::BakeMode::vertex_colors
+                   : bake == "transfer"      ? pipeline::BakeMode::transfer
+                                             : pipeline::BakeMode::checker;
+    pipeline::RunOptions shown = options;
+    show_progress(*progress, shown);
+    const pipeline::RunResult r = pipeline::run(model, shown);
+    progress->start("write");
+    const auto write_start = std::chrono::steady_clock::now();
+    pipeline::WriteResultOptions write_options;
+    write_options.keep_old_uvs = keep_old_uvs;
+    write_options.image_format = texture_format == "jpeg" ? io::ImageFormat::kJpeg : io::ImageFormat::kPng;
+    write_options.image_bits = texture_bits;
+    pipeline::write_result(model, r, out, write_options);
+    const double write_seconds = mesh::seconds_since(write_start);
+    if (!report_dir.empty()) {
+      report::ReportOptions report_options;
+      report_options.run = options;
+      report_options.radii = {flags.r};
+      report_with_progress(*progress, model, report_options, report_dir);
+    }
+    progress->finish();
+    const nlohmann::json summary = summary_json(model, r, load_seconds, write_seconds);
+    if (json) {
+      std::cout << summary.dump(2) << "\n";
+      return;
+    }
+    if (progress_flags.quiet) return;
+    const auto& m = r.metrics;
+    std::ostringstream text;
+    text << std::fixed << std::setprecision(3) << "texflat: " << in << " -> " << out << "\n"
+         << "  faces " << summary["faces"] << ", selected nodes " << summary["selected_nodes"] << ", seam edges "
+         << summary["seam_edges"] << ", charts " << summary["charts"] << "\n"
+         << "  E_d " << summary["E_d"].get<double>() << (r.bound_met ? "" : " (above the bound)") << ", seam / sqrt(area) "
+         << summary["seam_length_normalized"].get<double>() << ", ABF++ chart solves " << r.flatten_solves << "\n"
+         << "  angle error " << m.angle_distortion_mean << " deg, area distortion " << m.area_distortion_mean
+         << ", L2 stretch " << m.stretch_l2 << ", flips " << m.flipped_triangles << ", utilization "
+         << r.packing.utilization << "\n"
+         << std::setprecision(2) << "  time";
+    const nlohmann::json& seconds = summary["seconds"];
+    auto stage = [&](const std::string& name) {
+      if (seconds.contains(name)) text << " " << name << " " << seconds[name].get<double>() << " s";
+    };
+    stage("startup");
+    stage("load");
+    for (const auto& t : r.times) stage(t.stage);
+    stage("write");
+    text << ", total " << seconds["total"].get<double>() << " s\n";
+    std::cerr << text.str();
+    for (const auto& w : r.warnings) std::cerr << "  warning: " << w << "\n";
+  });
+}
+
+}  // namespace
+
+int run_cli(int argc, char** argv) {
+  if (startup_seconds < 0) startup_seconds = seconds_since_process_start();
+  CLI::App app{"texflat: spanning-tree seams, angle based flattening and texture baking for triangle meshes"};
+  app.require_subcommand(1);
+  add_info(app);
+  add_convert(app);
+  add_seams(app);
+  add_flatten(app);
+  add_run(app);
+  add_sample(app);
+  add_report(app);
+  add_batch(app);
+  // `texflat IN -o OUT` is `texflat run IN -o OUT`.
+  std::vector<std::string> args(argv + 1, argv + argc);
+  const auto is_subcommand = [&](const std::string& name) {
+    for (const CLI::App* sub : app.get_subcommands({}))
+      if (sub->get_name() == name) return true;
+    return false;
+  };
+  if (!args.empty() && !args[0].empty() && args[0][0] != '-' && !is_subcommand(args[0]))
+    args.insert(args.begin(), "run");
+  std::reverse(args.begin(), args.end());
+  try {
+    app.parse(args);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    app.exit(e);
+    return kExitBadInput;
+  } catch (const BatchFailed&) {
+    return kExitBadInput;
+  } catch (const mesh::InvalidInput& e) {
+    std::cerr << "texflat: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const mesh::IoError& e) {
+    std::cerr << "texflat: error: " << e.what() << "\n";
+    return kExitBadInput;
+  } catch (const std::exception& e) {
+    std::cerr << "texflat: internal error: " << e.what() << "\n";
+    return kExitInternal;
+  }
+  return 0;
+}
+
+}  // namespace cli

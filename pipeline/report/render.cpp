@@ -1,0 +1,675 @@
+#include "pipeline/report/render.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <functional>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <thread>
+#include <utility>
+#include <vector>
+
+#include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
+#include "pipeline/report/screen_raster.h"
+#include "texture/bake/bake.h"
+
+namespace report {
+namespace {
+
+using namespace detail;  // the rasterizer core (pipeline/report/screen_raster.h)
+
+constexpr int kMaxSamples = 32768; // image side in samples (size * supersample): keeps the
+                                   // int64 edge functions exact with the guard band below
+constexpr double kGuard = 1.0;     // guard band: geometry is clipped to the image grown by this
+                                   // many image sides on each side (outside it nothing shows)
+constexpr double kNearFraction = 1e-4;  // near plane at this * bounding_box_diagonal
+constexpr double kFrameMargin = 1.05;   // frame_model: room around the bounding sphere
+
+std::string str(double v) { return std::to_string(v); }
+
+// ---- the camera ---------------------------------------------------------------------------
+
+struct View {
+  Eigen::Vector3d eye, right, up, forward;  // orthonormal camera frame (up = image up)
+  double focal = 1;                         // samples per unit of tan(angle)
+  double cx = 0, cy = 0;                    // image centre in samples
+  int W = 0, H = 0;                         // samples
+  double near = 0;
+
+  Eigen::Vector3d to_camera(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d d = p - eye;
+    return {d.dot(right), d.dot(up), d.dot(forward)};
+  }
+  Eigen::Vector2d project(const Eigen::Vector3d& c) const {
+    return {cx + focal * c.x() / c.z(), cy - focal * c.y() / c.z()};
+  }
+  // The near plane and the guard band as planes of camera space (plane . (p,1) >= 0 inside).
+  std::array<Eigen::Vector4d, 5> planes() const {
+    const double gx = cx + kGuard * W, gy = cy + kGuard * H;  // |screen - centre| <= g
+    return {Eigen::Vector4d(0, 0, 1, -near), Eigen::Vector4d(-focal, 0, gx, 0),
+            Eigen::Vector4d(focal, 0, gx, 0), Eigen::Vector4d(0, focal, gy, 0),
+            Eigen::Vector4d(0, -focal, gy, 0)};
+  }
+};
+
+void check_options(const char* fn, const RenderOptions& o) {
+  if (o.width < 1 || o.height < 1 || o.width > 16384 || o.height > 16384) {
+    throw mesh::InvalidInput(std::string(fn) + ": image size " + std::to_string(o.width) + "x" +
+                              std::to_string(o.height) + " outside 1..16384");
+  }
+  if (o.supersample < 1 || o.supersample > 8 ||
+      static_cast<long long>(std::max(o.width, o.height)) * o.supersample > kMaxSamples) {
+    throw mesh::InvalidInput(std::string(fn) + ": supersample " + std::to_string(o.supersample) +
+                              " outside 1..8 or image side * supersample above " +
+                              std::to_string(kMaxSamples));
+  }
+  if (!(o.camera.fov_degrees > 0.0 && o.camera.fov_degrees < 180.0)) {
+    throw mesh::InvalidInput(std::string(fn) + ": camera fov_degrees " +
+                              str(o.camera.fov_degrees) + " outside (0, 180)");
+  }
+  if (!o.camera.eye.allFinite() || !o.camera.target.allFinite() || !o.camera.up.allFinite()) {
+    throw mesh::InvalidInput(std::string(fn) + ": camera eye/target/up not finite");
+  }
+  const Eigen::Vector3d d = o.camera.target - o.camera.eye;
+  if (!(d.norm() > 0.0)) throw mesh::InvalidInput(std::string(fn) + ": camera eye equals target");
+  if (!(d.normalized().cross(o.camera.up).norm() > 1e-9)) {
+    throw mesh::InvalidInput(std::string(fn) + ": camera up is zero or parallel to the view direction");
+  }
+  if (!(o.seam_depth_bias >= 0.0) || !std::isfinite(o.seam_depth_bias)) {
+    throw mesh::InvalidInput(std::string(fn) + ": seam_depth_bias " + str(o.seam_depth_bias) +
+                              " is not a finite value >= 0");
+  }
+  if (o.threads < 0) throw mesh::InvalidInput(std::string(fn) + ": threads < 0");
+}
+
+void check_mesh(const char* fn, const mesh::TriMesh& mesh) {
+  if (mesh.V.cols() != 3 && mesh.V.rows() > 0) {
+    throw mesh::InvalidInput(std::string(fn) + ": V has " + std::to_string(mesh.V.cols()) +
+                              " columns, expected 3");
+  }
+  if (mesh.F.rows() > 0 && mesh.F.cols() != 3) {
+    throw mesh::InvalidInput(std::string(fn) + ": F has " + std::to_string(mesh.F.cols()) +
+                              " columns, expected 3");
+  }
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int v = mesh.F(f, k);
+      if (v < 0 || v >= mesh.num_vertices()) {
+        throw mesh::InvalidInput(std::string(fn) + ": face " + std::to_string(f) + " vertex index " +
+                                  std::to_string(v) + " out of range 0.." +
+                                  std::to_string(mesh.num_vertices() - 1));
+      }
+      if (!mesh.V.row(v).allFinite()) {
+        throw mesh::InvalidInput(std::string(fn) + ": vertex " + std::to_string(v) + " of face " +
+                                  std::to_string(f) + " is not finite");
+      }
+    }
+}
+
+View make_view(const mesh::TriMesh& mesh, const RenderOptions& o) {
+  View v;
+  const Camera& cam = o.camera;
+  v.eye = cam.eye;
+  v.forward = (cam.target - cam.eye).normalized();
+  v.right = v.forward.cross(cam.up).normalized();
+  v.up = v.right.cross(v.forward);
+  v.W = o.width * o.supersample;
+  v.H = o.height * o.supersample;
+  v.cx = 0.5 * v.W;
+  v.cy = 0.5 * v.H;
+  v.focal = 0.5 * std::min(v.W, v.H) / std::tan(0.5 * cam.fov_degrees * mesh::kPi / 180.0);
+  const double diag = mesh::bounding_box_diagonal(mesh);
+  v.near = diag > 0.0 ? kNearFraction * diag : 1e-12;
+  return v;
+}
+
+// ---- the model pass: a visibility buffer (depth, face, barycentrics per sample) ------------
+
+struct Frame {
+  View view;
+  std::vector<float> depth;  // camera depth per sample, +inf where no face
+  std::vector<int> face;     // -1 where no face
+  std::vector<Eigen::Vector2f> bary;  // barycentrics of corners 1 and 2 (corner 0: 1 - sum)
+  Eigen::MatrixXd face_normal;        // #F x 3 unit (0 for degenerate faces)
+  int threads = 1;
+};
+
+// (p1 - p0) x (p2 - p0) of face f.
+Eigen::Vector3d face_cross(const mesh::TriMesh& mesh, int f) {
+  const Eigen::Vector3d p0 = mesh.V.row(mesh.F(f, 0)).transpose();
+  const Eigen::Vector3d p1 = mesh.V.row(mesh.F(f, 1)).transpose();
+  const Eigen::Vector3d p2 = mesh.V.row(mesh.F(f, 2)).transpose();
+  return (p1 - p0).cross(p2 - p0);
+}
+
+Eigen::MatrixXd face_normals(const mesh::TriMesh& mesh) {
+  Eigen::MatrixXd N(mesh.num_faces(), 3);
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    const Eigen::Vector3d n = face_cross(mesh, f);
+    const double len = n.norm();
+    N.row(f) = len > 0.0 ? Eigen::RowVector3d(n.transpose() / len) : Eigen::RowVector3d::Zero();
+  }
+  return N;
+}
+
+Frame rasterize_model(const mesh::TriMesh& mesh, const RenderOptions& o) {
+  Frame fr;
+  fr.view = make_view(mesh, o);
+  fr.threads = thread_count(o.threads);
+  fr.face_normal = face_normals(mesh);
+  const View& view = fr.view;
+  const int W = view.W, H = view.H;
+  const int nv = mesh.num_vertices(), nf = mesh.num_faces();
+
+  std::vector<Eigen::Vector3d> cam(nv);
+  std::vector<uint8_t> outcode(nv, 0);
+  const std::array<Eigen::Vector4d, 5> planes = view.planes();
+  for (int i = 0; i < nv; ++i) {
+    if (!mesh.V.row(i).allFinite()) continue;  // unused (check_mesh checked the used ones)
+    cam[i] = view.to_camera(mesh.V.row(i).transpose());
+    for (int p = 0; p < 5; ++p)
+      if (planes[p].head<3>().dot(cam[i]) + planes[p][3] < 0) outcode[i] |= uint8_t(1u << p);
+  }
+
+  std::vector<ScreenTriangle> tris;
+  tris.reserve(nf);
+  std::vector<ClipVertex> poly, scratch;
+  const std::array<Eigen::Vector3d, 3> unit = {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0),
+                                               Eigen::Vector3d(0, 0, 1)};
+  for (int f = 0; f < nf; ++f) {
+    const int a = mesh.F(f, 0), b = mesh.F(f, 1), c = mesh.F(f, 2);
+    if (outcode[a] & outcode[b] & outcode[c]) continue;  // all outside one plane
+    if (!o.two_sided) {
+      const Eigen::Vector3d n = fr.face_normal.row(f).transpose();
+      if (n.dot(view.eye - mesh.V.row(a).transpose()) < 0.0) continue;  // turned away
+    }
+    ScreenTriangle t;
+    if ((outcode[a] | outcode[b] | outcode[c]) == 0) {
+      std::array<Eigen::Vector2d, 3> s;
+      std::array<float, 3> w;
+      for (int k = 0; k < 3; ++k) {
+        const Eigen::Vector3d& q = cam[mesh.F(f, k)];
+        s[k] = view.project(q);
+        w[k] = static_cast<float>(1.0 / q.z());
+      }
+      if (make_screen_triangle(f, s, w, unit, W, H, t)) tris.push_back(t);
+      continue;
+    }
+    poly = {{cam[a], unit[0]}, {cam[b], unit[1]}, {cam[c], unit[2]}};
+    for (int p = 0; p < 5 && poly.size() >= 3; ++p) clip_polygon(poly, planes[p], scratch);
+    for (size_t k = 1; k + 1 < poly.size(); ++k) {  // fan of the clipped polygon
+      const ClipVertex* fan[3] = {&poly[0], &poly[k], &poly[k + 1]};
+      std::array<Eigen::Vector2d, 3> s;
+      std::array<float, 3> w;
+      std::array<Eigen::Vector3d, 3> bary;
+      for (int j = 0; j < 3; ++j) {
+        s[j] = view.project(fan[j]->p);
+        w[j] = static_cast<float>(1.0 / fan[j]->p.z());
+        bary[j] = fan[j]->bary;
+      }
+      if (make_screen_triangle(f, s, w, bary, W, H, t)) tris.push_back(t);
+    }
+  }
+
+  const size_t samples = static_cast<size_t>(W) * H;
+  fr.depth.assign(samples, std::numeric_limits<float>::infinity());
+  fr.face.assign(samples, -1);
+  fr.bary.assign(samples, Eigen::Vector2f::Zero());
+  const std::vector<std::vector<int>> bins = bin_rows(tris, H);
+  parallel_items(static_cast<int>(bins.size()), fr.threads, [&](int band) {
+    const int row0 = band * kBandRows, row1 = std::min(H, row0 + kBandRows) - 1;
+    for (int i : bins[band]) {
+      const ScreenTriangle& t = tris[i];
+      raster_rows(t, row0, row1, [&](int x, int y, const Eigen::Vector3d& l) {
+        // Perspective-correct: 1/depth and bary/depth are affine in screen space.
+        const double w0 = l[0] * t.inv_depth[0], w1 = l[1] * t.inv_depth[1],
+                     w2 = l[2] * t.inv_depth[2];
+        const double inv_z = w0 + w1 + w2;
+        const float z = static_cast<float>(1.0 / inv_z);
+        const size_t idx = static_cast<size_t>(y) * W + x;
+        if (!(z < fr.depth[idx])) return;  // strict: the earlier face keeps ties
+        fr.depth[idx] = z;
+        fr.face[idx] = t.face;
+        const Eigen::Vector3f b =
+            (t.bary.col(0) * float(w0) + t.bary.col(1) * float(w1) + t.bary.col(2) * float(w2)) /
+            float(inv_z);
+        fr.bary[idx] = Eigen::Vector2f(b[1], b[2]);
+      });
+    }
+  });
+  return fr;
+}
+
+// Per-vertex normals: mesh.N when it is #V x 3; else area-weighted face normals summed over
+// all vertices at the same position, so vertices split at seams (cut meshes, glTF UV seams)
+// share one normal and the cuts do not show in the shading.
+std::vector<Eigen::Vector3d> vertex_normals(const mesh::TriMesh& mesh) {
+  const int nv = mesh.num_vertices();
+  std::vector<Eigen::Vector3d> N(nv, Eigen::Vector3d::Zero());
+  if (mesh.N.rows() == nv && mesh.N.cols() == 3 && mesh.N.allFinite()) {
+    for (int i = 0; i < nv; ++i) N[i] = mesh.N.row(i).transpose().normalized();
+    return N;
+  }
+  std::vector<int> order(nv);
+  std::iota(order.begin(), order.end(), 0);
+  auto key = [&](int i) { return std::array<double, 3>{mesh.V(i, 0), mesh.V(i, 1), mesh.V(i, 2)}; };
+  std::sort(order.begin(), order.end(), [&](int i, int j) { return key(i) < key(j); });
+  std::vector<int> group(nv);
+  for (int k = 0, g = -1; k < nv; ++k) {
+    if (k == 0 || key(order[k]) != key(order[k - 1])) ++g;
+    group[order[k]] = g;
+  }
+  std::vector<Eigen::Vector3d> sum(nv, Eigen::Vector3d::Zero());
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    const Eigen::Vector3d n = face_cross(mesh, f);  // 2 * area * unit normal
+    for (int k = 0; k < 3; ++k) sum[group[mesh.F(f, k)]] += n;
+  }
+  for (int i = 0; i < nv; ++i) {
+    const double len = sum[group[i]].norm();
+    N[i] = len > 0.0 ? Eigen::Vector3d(sum[group[i]] / len) : Eigen::Vector3d::Zero();
+  }
+  return N;
+}
+
+// Colour of one sample: albedo(face, barycentrics) times headlight Lambert + ambient.
+template <class Albedo>
+std::vector<Eigen::Vector3f> shade(const mesh::TriMesh& mesh, const RenderOptions& o,
+                                   const Frame& fr, Albedo&& albedo) {
+  const std::vector<Eigen::Vector3d> vn =
+      o.shading == Shading::kSmooth ? vertex_normals(mesh) : std::vector<Eigen::Vector3d>{};
+  const int W = fr.view.W, H = fr.view.H;
+  std::vector<Eigen::Vector3f> out(static_cast<size_t>(W) * H, o.background);
+  parallel_items(H, fr.threads, [&](int y) {
+    for (int x = 0; x < W; ++x) {
+      const size_t idx = static_cast<size_t>(y) * W + x;
+      const int f = fr.face[idx];
+      if (f < 0) continue;
+      const Eigen::Vector3d b(1.0 - fr.bary[idx].x() - fr.bary[idx].y(), fr.bary[idx].x(),
+                              fr.bary[idx].y());
+      Eigen::Vector3d p = Eigen::Vector3d::Zero();
+      for (int k = 0; k < 3; ++k) p += b[k] * mesh.V.row(mesh.F(f, k)).transpose();
+      const Eigen::Vector3d to_eye = fr.view.eye - p;
+      const double dist = to_eye.norm();
+      const Eigen::Vector3d l = dist > 0.0 ? Eigen::Vector3d(to_eye / dist) : -fr.view.forward;
+      const Eigen::Vector3d nf = fr.face_normal.row(f).transpose();
+      Eigen::Vector3d n = nf;
+      if (!vn.empty()) {
+        n = b[0] * vn[mesh.F(f, 0)] + b[1] * vn[mesh.F(f, 1)] + b[2] * vn[mesh.F(f, 2)];
+        const double len = n.norm();
+        n = len > 0.0 ? Eigen::Vector3d(n / len) : nf;
+      }
+      if (nf.dot(l) < 0.0) n = -n;  // a back face seen: lit as its visible side
+      if (n.isZero()) n = l;        // degenerate face
+      const float lambert = static_cast<float>(std::max(0.0, n.dot(l)));
+      out[idx] = albedo(f, b) * (o.ambient + o.diffuse * lambert);
+    }
+  });
+  return out;
+}
+
+// ---- lines (seams) ------------------------------------------------------------------------
+
+// Draws segment_endpoints (#S x 6 world) into colour with the depth test described in
+// RenderOptions::seam_depth_bias.
+void draw_lines(const Eigen::MatrixXd& seg, const Frame& fr, double bias, float width_px, int ss,
+                const Eigen::Vector3f& color, std::vector<Eigen::Vector3f>& out) {
+  const View& view = fr.view;
+  const int W = view.W, H = view.H;
+  const double hw = 0.5 * width_px * ss;  // half width in samples
+  const std::array<Eigen::Vector4d, 5> planes = view.planes();
+  for (int s = 0; s < seg.rows(); ++s) {
+    Eigen::Vector3d a = view.to_camera(seg.row(s).head<3>().transpose());
+    Eigen::Vector3d b = view.to_camera(seg.row(s).tail<3>().transpose());
+    bool visible = true;
+    for (const Eigen::Vector4d& pl : planes) {  // clip the segment to the near plane and guard band
+      const double da = pl.head<3>().dot(a) + pl[3], db = pl.head<3>().dot(b) + pl[3];
+      if (da < 0 && db < 0) {
+        visible = false;
+        break;
+      }
+      if (da < 0) a = a + da / (da - db) * (b - a);
+      else if (db < 0) b = b + db / (db - da) * (a - b);
+    }
+    if (!visible) continue;
+    const Eigen::Vector2d sa = view.project(a), sb = view.project(b);
+    const double ia = 1.0 / a.z(), ib = 1.0 / b.z();
+    const Eigen::Vector2d d = sb - sa;
+    const double len2 = d.squaredNorm();
+    const int x0 = floor_clamped(std::min(sa.x(), sb.x()) - hw, 0, W - 1);
+    const int x1 = floor_clamped(std::max(sa.x(), sb.x()) + hw, 0, W - 1);
+    const int y0 = floor_clamped(std::min(sa.y(), sb.y()) - hw, 0, H - 1);
+    const int y1 = floor_clamped(std::max(sa.y(), sb.y()) + hw, 0, H - 1);
+    if (std::max(sa.x(), sb.x()) + hw < 0 || std::max(sa.y(), sb.y()) + hw < 0 ||
+        std::min(sa.x(), sb.x()) - hw > W || std::min(sa.y(), sb.y()) - hw > H) {
+      continue;
+    }
+    for (int y = y0; y <= y1; ++y)
+      for (int x = x0; x <= x1; ++x) {
+        const Eigen::Vector2d p(x + 0.5, y + 0.5);
+        const double t = len2 > 0.0 ? std::clamp((p - sa).dot(d) / len2, 0.0, 1.0) : 0.0;
+        const Eigen::Vector2d c = sa + t * d;
+        if ((p - c).squaredNorm() > hw * hw) continue;
+        // Depth of the line at its centre point vs the farthest surface sample around that
+        // point: lines on the surface pass, lines behind another part of the surface fail.
+        const double z_line = 1.0 / ((1.0 - t) * ia + t * ib);
+        const int cx = floor_clamped(c.x(), 0, W - 1);
+        const int cy = floor_clamped(c.y(), 0, H - 1);
+        float z_surface = 0.0f;
+        for (int j = std::max(0, cy - 1); j <= std::min(H - 1, cy + 1); ++j)
+          for (int i = std::max(0, cx - 1); i <= std::min(W - 1, cx + 1); ++i)
+            z_surface = std::max(z_surface, fr.depth[static_cast<size_t>(j) * W + i]);
+        if (z_line <= z_surface + bias) out[static_cast<size_t>(y) * W + x] = color;
+      }
+  }
+}
+
+Eigen::Vector3f base_albedo(const RenderOptions& o, const Eigen::MatrixXf* face_colors, int f) {
+  return face_colors ? Eigen::Vector3f(face_colors->row(f).transpose()) : o.base_color;
+}
+
+void check_face_colors(const char* fn, const mesh::TriMesh& mesh, const Eigen::MatrixXf* fc) {
+  if (fc && (fc->rows() != mesh.num_faces() || fc->cols() != 3)) {
+    throw mesh::InvalidInput(std::string(fn) + ": face_colors is " + std::to_string(fc->rows()) +
+                              "x" + std::to_string(fc->cols()) + ", expected " +
+                              std::to_string(mesh.num_faces()) + "x3");
+  }
+}
+
+io::Image render_lines_impl(const mesh::TriMesh& mesh, const Eigen::MatrixXd& endpoints,
+                                 const RenderOptions& o, float width, const Eigen::Vector3f& color,
+                                 const Eigen::MatrixXf* face_colors, const char* fn) {
+  check_options(fn, o);
+  check_mesh(fn, mesh);
+  check_face_colors(fn, mesh, face_colors);
+  if (!(width >= 0.0f) || !std::isfinite(width)) {
+    throw mesh::InvalidInput(std::string(fn) + ": line_width_px " + str(width) + " is not >= 0");
+  }
+  const Frame fr = rasterize_model(mesh, o);
+  std::vector<Eigen::Vector3f> samples = shade(
+      mesh, o, fr, [&](int f, const Eigen::Vector3d&) { return base_albedo(o, face_colors, f); });
+  const double bias = o.seam_depth_bias * mesh::bounding_box_diagonal(mesh);
+  draw_lines(endpoints, fr, bias, width, o.supersample, color, samples);
+  return downsample(samples, o.width, o.height, o.supersample, fr.threads);
+}
+
+// ---- the UV layout ------------------------------------------------------------------------
+
+void check_uv_options(const UvLayoutOptions& o) {
+  if (o.size < 1 || o.size > 16384 || o.supersample < 1 || o.supersample > 8 ||
+      static_cast<long long>(o.size) * o.supersample > kMaxSamples) {
+    throw mesh::InvalidInput("render_uv_layout: size " + std::to_string(o.size) + " (1..16384) or supersample " +
+                              std::to_string(o.supersample) + " (1..8, size * supersample <= " +
+                              std::to_string(kMaxSamples) + ") out of range");
+  }
+  if (o.checker_cells < 1) throw mesh::InvalidInput("render_uv_layout: checker_cells < 1");
+  if (!(o.edge_width_px >= 0.0f) || !(o.boundary_width_px >= 0.0f) || !(o.edge_opacity >= 0.0f) ||
+      !(o.edge_opacity <= 1.0f)) {
+    throw mesh::InvalidInput("render_uv_layout: edge widths must be >= 0 and edge_opacity in [0,1]");
+  }
+}
+
+// Marks samples within half_width of the 2D segment a-b (sample coordinates) with mark.
+void mark_segment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, double half_width, int S,
+                  uint8_t mark, std::vector<uint8_t>& mask) {
+  const Eigen::Vector2d d = b - a;
+  const double len2 = d.squaredNorm();
+  if (std::max(a.x(), b.x()) + half_width < 0 || std::max(a.y(), b.y()) + half_width < 0 ||
+      std::min(a.x(), b.x()) - half_width > S || std::min(a.y(), b.y()) - half_width > S) {
+    return;
+  }
+  const int x0 = floor_clamped(std::min(a.x(), b.x()) - half_width, 0, S - 1);
+  const int x1 = floor_clamped(std::max(a.x(), b.x()) + half_width, 0, S - 1);
+  const int y0 = floor_clamped(std::min(a.y(), b.y()) - half_width, 0, S - 1);
+  const int y1 = floor_clamped(std::max(a.y(), b.y()) + half_width, 0, S - 1);
+  for (int y = y0; y <= y1; ++y)
+    for (int x = x0; x <= x1; ++x) {
+      const Eigen::Vector2d p(x + 0.5, y + 0.5);
+      const double t = len2 > 0.0 ? std::clamp((p - a).dot(d) / len2, 0.0, 1.0) : 0.0;
+      if ((p - a - t * d).squaredNorm() <= half_width * half_width) {
+        uint8_t& m = mask[static_cast<size_t>(y) * S + x];
+        m = std::max(m, mark);
+      }
+    }
+}
+
+}  // namespace
+
+Camera frame_model(const mesh::TriMesh& mesh, double azimuth_degrees, double elevation_degrees,
+                   double fov_degrees) {
+  check_mesh("frame_model", mesh);
+  if (mesh.num_faces() == 0) throw mesh::InvalidInput("frame_model: mesh has no faces");
+  if (!(fov_degrees > 0.0 && fov_degrees < 180.0)) {
+    throw mesh::InvalidInput("frame_model: fov_degrees " + str(fov_degrees) + " outside (0, 180)");
+  }
+  if (!std::isfinite(azimuth_degrees) || !std::isfinite(elevation_degrees)) {
+    throw mesh::InvalidInput("frame_model: azimuth/elevation not finite");
+  }
+  Eigen::Vector3d lo, hi;
+  mesh::bounding_box(mesh, lo, hi);
+  const Eigen::Vector3d centre = 0.5 * (lo + hi);
+  double radius = 0.0;  // the bounding sphere around the box centre: farthest used vertex
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k)
+      radius = std::max(radius, (mesh.V.row(mesh.F(f, k)).transpose() - centre).norm());
+  if (!(radius > 0.0)) throw mesh::InvalidInput("frame_model: bounding box has zero size");
+  radius *= kFrameMargin;
+  const double az = azimuth_degrees * mesh::kPi / 180.0, el = elevation_degrees * mesh::kPi / 180.0;
+  const Eigen::Vector3d dir(std::cos(el) * std::sin(az), std::sin(el), std::cos(el) * std::cos(az));
+  Camera cam;
+  cam.fov_degrees = fov_degrees;
+  cam.target = centre;
+  cam.eye = cam.target + radius / std::sin(0.5 * fov_degrees * mesh::kPi / 180.0) * dir;
+  // Image up: world +Y, except looking straight down/up, where the azimuth decides.
+  cam.up = std::abs(std::cos(el)) > 1e-6
+               ? Eigen::Vector3d(0, 1, 0)
+               : Eigen::Vector3d(-std::sin(az), 0, -std::cos(az)) * (el > 0 ? 1.0 : -1.0);
+  return cam;
+}
+
+io::Image render_shaded(const mesh::TriMesh& mesh, const RenderOptions& options,
+                             const Eigen::MatrixXf* face_colors) {
+  check_options("render_shaded", options);
+  check_mesh("render_shaded", mesh);
+  check_face_colors("render_shaded", mesh, face_colors);
+  const Frame fr = rasterize_model(mesh, options);
+  const std::vector<Eigen::Vector3f> samples = shade(mesh, options, fr, [&](int f, const Eigen::Vector3d&) {
+    return base_albedo(options, face_colors, f);
+  });
+  return downsample(samples, options.width, options.height, options.supersample, fr.threads);
+}
+
+io::Image render_with_seams(const mesh::TriMesh& mesh, const Eigen::MatrixXi& seam_segments,
+                                 const RenderOptions& options, float line_width_px,
+                                 Eigen::Vector3f color, const Eigen::MatrixXf* face_colors) {
+  if (seam_segments.rows() > 0 && seam_segments.cols() != 2) {
+    throw mesh::InvalidInput("render_with_seams: seam_segments has " +
+                              std::to_string(seam_segments.cols()) + " columns, expected 2");
+  }
+  Eigen::MatrixXd endpoints(seam_segments.rows(), 6);
+  for (int s = 0; s < seam_segments.rows(); ++s)
+    for (int k = 0; k < 2; ++k) {
+      const int v = seam_segments(s, k);
+      if (v < 0 || v >= mesh.num_vertices() || mesh.V.cols() != 3) {
+        throw mesh::InvalidInput("render_with_seams: seam segment " + std::to_string(s) +
+                                  " vertex " + std::to_string(v) + " out of range 0.." +
+                                  std::to_string(mesh.num_vertices() - 1));
+      }
+      endpoints.block<1, 3>(s, 3 * k) = mesh.V.row(v);
+    }
+  if (!endpoints.allFinite()) {
+    throw mesh::InvalidInput("render_with_seams: a seam segment has a non-finite vertex");
+  }
+  return render_lines_impl(mesh, endpoints, options, line_width_px, color, face_colors,
+                           "render_with_seams");
+}
+
+io::Image render_with_segments(const mesh::TriMesh& mesh,
+                                    const Eigen::MatrixXd& segment_endpoints,
+                                    const RenderOptions& options, float line_width_px,
+                                    Eigen::Vector3f color, const Eigen::MatrixXf* face_colors) {
+  if (segment_endpoints.rows() > 0 && segment_endpoints.cols() != 6) {
+    throw mesh::InvalidInput("render_with_segments: segment_endpoints has " +
+                              std::to_string(segment_endpoints.cols()) + " columns, expected 6");
+  }
+  if (!segment_endpoints.allFinite()) {
+    throw mesh::InvalidInput("render_with_segments: segment_endpoints has non-finite values");
+  }
+  return render_lines_impl(mesh, segment_endpoints, options, line_width_px, color, face_colors,
+                           "render_with_segments");
+}
+
+io::Image render_textured(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV,
+                               const io::Image& texture, const RenderOptions& options) {
+  check_options("render_textured", options);
+  check_mesh("render_textured", mesh);
+  if (UV.rows() != mesh.num_vertices() || UV.cols() != 2) {
+    throw mesh::InvalidInput("render_textured: UV is " + std::to_string(UV.rows()) + "x" +
+                              std::to_string(UV.cols()) + ", expected " +
+                              std::to_string(mesh.num_vertices()) + "x2");
+  }
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k)
+      if (!UV.row(mesh.F(f, k)).allFinite()) {
+        throw mesh::InvalidInput("render_textured: UV of vertex " + std::to_string(mesh.F(f, k)) +
+                                  " (face " + std::to_string(f) + ") is not finite");
+      }
+  if (texture.empty() || texture.channels < 1 || texture.channels > 4 ||
+      texture.pixels.size() != static_cast<size_t>(texture.width) * texture.height * texture.channels) {
+    throw mesh::InvalidInput("render_textured: texture is empty or malformed (" +
+                              std::to_string(texture.width) + "x" + std::to_string(texture.height) +
+                              "x" + std::to_string(texture.channels) + ")");
+  }
+  const Frame fr = rasterize_model(mesh, options);
+  const std::vector<Eigen::Vector3f> samples = shade(mesh, options, fr, [&](int f, const Eigen::Vector3d& b) {
+    Eigen::Vector2d uv = Eigen::Vector2d::Zero();
+    for (int k = 0; k < 3; ++k) uv += b[k] * UV.row(mesh.F(f, k)).transpose();
+    const Eigen::VectorXf s = bake::sample_bilinear(texture, uv, io::WrapMode::kRepeat,
+                                                       io::WrapMode::kRepeat);
+    if (texture.channels <= 2) return Eigen::Vector3f::Constant(srgb_decode(s[0])).eval();
+    return Eigen::Vector3f(srgb_decode(s[0]), srgb_decode(s[1]), srgb_decode(s[2]));
+  });
+  return downsample(samples, options.width, options.height, options.supersample, fr.threads);
+}
+
+io::Image render_uv_layout(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
+                                const UvLayoutOptions& options) {
+  check_uv_options(options);
+  if (UV.cols() != 2 || (F.rows() > 0 && F.cols() != 3)) {
+    throw mesh::InvalidInput("render_uv_layout: UV has " + std::to_string(UV.cols()) +
+                              " columns (expected 2), F " + std::to_string(F.cols()) + " (expected 3)");
+  }
+  const int nf = static_cast<int>(F.rows());
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int v = F(f, k);
+      if (v < 0 || v >= UV.rows()) {
+        throw mesh::InvalidInput("render_uv_layout: face " + std::to_string(f) + " vertex index " +
+                                  std::to_string(v) + " out of range 0.." + std::to_string(UV.rows() - 1));
+      }
+      if (!UV.row(v).allFinite()) {
+        throw mesh::InvalidInput("render_uv_layout: UV of vertex " + std::to_string(v) + " (face " +
+                                  std::to_string(f) + ") is not finite");
+      }
+    }
+  const int ss = options.supersample, S = options.size * ss;
+  const int threads = thread_count(0);
+
+  // Triangles in sample coordinates, clipped to the guard band like the 3D path (z = 1).
+  const std::array<Eigen::Vector4d, 4> planes = {
+      Eigen::Vector4d(1, 0, kGuard * S, 0), Eigen::Vector4d(-1, 0, (1 + kGuard) * S, 0),
+      Eigen::Vector4d(0, 1, kGuard * S, 0), Eigen::Vector4d(0, -1, (1 + kGuard) * S, 0)};
+  auto sample_point = [&](int v) { return Eigen::Vector3d(UV(v, 0) * S, UV(v, 1) * S, 1.0); };
+  std::vector<ScreenTriangle> tris;
+  tris.reserve(nf);
+  std::vector<ClipVertex> poly, scratch;
+  const std::array<float, 3> flat = {1.0f, 1.0f, 1.0f};
+  const std::array<Eigen::Vector3d, 3> unit = {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0),
+                                               Eigen::Vector3d(0, 0, 1)};
+  for (int f = 0; f < nf; ++f) {
+    poly = {{sample_point(F(f, 0)), unit[0]}, {sample_point(F(f, 1)), unit[1]},
+            {sample_point(F(f, 2)), unit[2]}};
+    bool inside = true;
+    for (const ClipVertex& cv : poly)
+      for (const Eigen::Vector4d& pl : planes) inside = inside && pl.head<3>().dot(cv.p) + pl[3] >= 0;
+    if (!inside)
+      for (const Eigen::Vector4d& pl : planes)
+        if (poly.size() >= 3) clip_polygon(poly, pl, scratch);
+    for (size_t k = 1; k + 1 < poly.size(); ++k) {
+      ScreenTriangle t;
+      const std::array<Eigen::Vector2d, 3> s = {poly[0].p.head<2>(), poly[k].p.head<2>(),
+                                                poly[k + 1].p.head<2>()};
+      if (make_screen_triangle(f, s, flat, unit, S, S, t)) tris.push_back(t);
+    }
+  }
+
+  // Coverage count per sample (saturating at 2: overlap).
+  std::vector<uint8_t> cover(static_cast<size_t>(S) * S, 0);
+  const std::vector<std::vector<int>> bins = bin_rows(tris, S);
+  parallel_items(static_cast<int>(bins.size()), threads, [&](int band) {
+    const int row0 = band * kBandRows, row1 = std::min(S, row0 + kBandRows) - 1;
+    for (int i : bins[band]) {
+      raster_rows(tris[i], row0, row1, [&](int x, int y, const Eigen::Vector3d&) {
+        uint8_t& c = cover[static_cast<size_t>(y) * S + x];
+        c = static_cast<uint8_t>(std::min(2, c + 1));
+      });
+    }
+  });
+
+  // Edges: interior (used by two or more faces) and chart boundary (one face) edges.
+  std::vector<uint8_t> edge_mask(static_cast<size_t>(S) * S, 0);
+  if (options.edge_width_px > 0.0f || options.boundary_width_px > 0.0f) {
+    std::vector<std::pair<int, int>> edges;
+    edges.reserve(3 * static_cast<size_t>(nf));
+    for (int f = 0; f < nf; ++f)
+      for (int k = 0; k < 3; ++k) {
+        const int a = F(f, k), b = F(f, (k + 1) % 3);
+        edges.emplace_back(std::min(a, b), std::max(a, b));
+      }
+    std::sort(edges.begin(), edges.end());
+    for (size_t i = 0; i < edges.size();) {
+      size_t j = i;
+      while (j < edges.size() && edges[j] == edges[i]) ++j;
+      const bool boundary = j - i == 1;
+      const double width = boundary ? options.boundary_width_px : options.edge_width_px;
+      if (width > 0.0 && edges[i].first != edges[i].second) {
+        const Eigen::Vector2d a = UV.row(edges[i].first).transpose() * S;
+        const Eigen::Vector2d b = UV.row(edges[i].second).transpose() * S;
+        mark_segment(a, b, 0.5 * width * ss, S, boundary ? 2 : 1, edge_mask);
+      }
+      i = j;
+    }
+  }
+
+  std::vector<Eigen::Vector3f> samples(static_cast<size_t>(S) * S, options.background);
+  parallel_items(S, threads, [&](int y) {
+    for (int x = 0; x < S; ++x) {
+      const size_t idx = static_cast<size_t>(y) * S + x;
+      Eigen::Vector3f c = options.background;
+      if (cover[idx] == 1) {
+        const int cu = static_cast<int>(std::floor((x + 0.5) / S * options.checker_cells));
+        const int cv = static_cast<int>(std::floor((y + 0.5) / S * options.checker_cells));
+        c = (cu + cv) % 2 == 0 ? options.checker_even : options.checker_odd;
+      } else if (cover[idx] >= 2) {
+        c = options.overlap_tint;
+      }
+      if (edge_mask[idx] == 1) c = (1.0f - options.edge_opacity) * c + options.edge_opacity * options.edge_color;
+      if (edge_mask[idx] == 2) c = options.edge_color;
+      samples[idx] = c;
+    }
+  });
+  return downsample(samples, options.size, options.size, ss, threads);
+}
+
+io::Image render_uv_layout(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV, int size) {
+  UvLayoutOptions options;
+  options.size = size;
+  return render_uv_layout(F, UV, options);
+}
+
+}  // namespace report

@@ -1,0 +1,102 @@
+#include "seams/mesh/weld.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <numeric>
+#include <tuple>
+
+#include "seams/mesh/disjoint_sets.h"
+#include "seams/mesh/geometry.h"
+
+namespace mesh {
+namespace {
+
+
+using Cell = std::array<long long, 3>;
+
+}  // namespace
+
+WeldResult weld(const TriMesh& mesh, const WeldOptions& options) {
+  const int nv = mesh.num_vertices();
+  std::vector<bool> used(nv, false);
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) used[mesh.F(f, k)] = true;
+  std::vector<int> vertices;
+  for (int v = 0; v < nv; ++v)
+    if (used[v]) vertices.push_back(v);
+
+  // Cells of the tolerance's size, measured from the bounding box corner so that a model
+  // far from the origin welds exactly as one at the origin.
+  Eigen::Vector3d lo = Eigen::Vector3d::Constant(0.0);
+  if (!vertices.empty()) {
+    lo = mesh.V.row(vertices[0]).transpose();
+    for (int v : vertices) lo = lo.cwiseMin(mesh.V.row(v).transpose());
+  }
+  const double tolerance = options.relative_tolerance * bounding_box_diagonal(mesh);
+  const double cell_size = tolerance > 0 ? tolerance : 1.0;
+  std::vector<std::pair<Cell, int>> cells;
+  cells.reserve(vertices.size());
+  for (int v : vertices) {
+    Cell c{};
+    for (int d = 0; d < 3; ++d)
+      c[d] = tolerance > 0 ? static_cast<long long>(std::floor((mesh.V(v, d) - lo(d)) / cell_size)) : 0;
+    cells.push_back({c, v});
+  }
+  if (tolerance <= 0) {  // exact welding: the key is the position itself
+    std::sort(vertices.begin(), vertices.end(), [&](int a, int b) {
+      return std::tie(mesh.V(a, 0), mesh.V(a, 1), mesh.V(a, 2), a) <
+             std::tie(mesh.V(b, 0), mesh.V(b, 1), mesh.V(b, 2), b);
+    });
+  }
+  std::sort(cells.begin(), cells.end());
+
+  DisjointSets sets(nv);
+  if (tolerance > 0) {
+    const double tolerance2 = tolerance * tolerance;
+    for (const auto& [cell, v] : cells) {
+      for (long long dx = -1; dx <= 1; ++dx)
+        for (long long dy = -1; dy <= 1; ++dy)
+          for (long long dz = -1; dz <= 1; ++dz) {
+            const Cell key{cell[0] + dx, cell[1] + dy, cell[2] + dz};
+            auto it = std::lower_bound(cells.begin(), cells.end(), std::make_pair(key, -1));
+            for (; it != cells.end() && it->first == key; ++it)
+              if (it->second < v && (mesh.V.row(it->second) - mesh.V.row(v)).squaredNorm() <= tolerance2)
+                sets.unite(it->second, v);
+          }
+    }
+  } else {
+    for (size_t i = 1; i < vertices.size(); ++i)
+      if (mesh.V.row(vertices[i]) == mesh.V.row(vertices[i - 1])) sets.unite(vertices[i], vertices[i - 1]);
+  }
+
+  WeldResult result;
+  result.to_welded = Eigen::VectorXi::Constant(nv, -1);
+  std::vector<int> representatives;
+  std::vector<int> welded_of_root(nv, -1);
+  for (int v = 0; v < nv; ++v) {  // increasing order: each set is represented by its lowest vertex
+    if (!used[v]) continue;
+    int& w = welded_of_root[sets.find(v)];
+    if (w < 0) {
+      w = static_cast<int>(representatives.size());
+      representatives.push_back(v);
+    }
+    result.to_welded(v) = w;
+  }
+  const int nw = static_cast<int>(representatives.size());
+  result.mesh.V.resize(nw, 3);
+  result.to_original.resize(nw);
+  for (int w = 0; w < nw; ++w) {
+    result.mesh.V.row(w) = mesh.V.row(representatives[w]);
+    result.to_original(w) = representatives[w];
+  }
+  result.mesh.F.resize(mesh.num_faces(), 3);
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) result.mesh.F(f, k) = result.to_welded(mesh.F(f, k));
+  result.mesh.face_primitive = mesh.face_primitive;
+  result.merged_vertices = static_cast<int>(vertices.size()) - nw;
+  result.unreferenced_vertices = nv - static_cast<int>(vertices.size());
+  return result;
+}
+
+}  // namespace mesh

@@ -1,0 +1,378 @@
+#include "texture/bake/bake.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Geometry>
+#include <cmath>
+#include <random>
+#include <vector>
+
+#include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
+#include "seams/mesh/shapes.h"
+#include "texture/atlas/pack_charts.h"
+#include "texture/bake/rasterize.h"
+
+namespace {
+
+// The cube cut into its six sides (a cut mesh) with isometric planar UVs per side.
+void cut_cube(mesh::TriMesh& cut, Eigen::MatrixXd& UV) {
+  const mesh::TriMesh cube = mesh::make_cube(3);
+  cut.V.resize(3 * cube.num_faces(), 3);
+  cut.F.resize(cube.num_faces(), 3);
+  UV.resize(3 * cube.num_faces(), 2);
+  std::vector<int> id(cube.num_vertices() * 6, -1);
+  int nv = 0;
+  for (int f = 0; f < cube.num_faces(); ++f) {
+    const Eigen::Vector3d p0 = cube.V.row(cube.F(f, 0)), p1 = cube.V.row(cube.F(f, 1)),
+                          p2 = cube.V.row(cube.F(f, 2));
+    const Eigen::Vector3d n = (p1 - p0).cross(p2 - p0).normalized();
+    int axis = 0;
+    n.cwiseAbs().maxCoeff(&axis);
+    const int side = 2 * axis + (n[axis] > 0);
+    const int a = (axis + 1) % 3, b = (axis + 2) % 3;
+    for (int k = 0; k < 3; ++k) {
+      const int v = cube.F(f, k);
+      int& slot = id[v * 6 + side];
+      if (slot < 0) {
+        slot = nv++;
+        cut.V.row(slot) = cube.V.row(v);
+        UV.row(slot) << cube.V(v, a), (n[axis] > 0 ? 1.0 : -1.0) * cube.V(v, b);
+      }
+      cut.F(f, k) = slot;
+    }
+  }
+  cut.V.conservativeResize(nv, 3);
+  UV.conservativeResize(nv, 2);
+}
+
+struct Baked {
+  mesh::TriMesh mesh;
+  atlas::PackResult pack;
+  bake::RasterResult raster;
+};
+
+Baked packed_cube(int resolution, bool rotate, int padding) {
+  Baked b;
+  Eigen::MatrixXd UV;
+  cut_cube(b.mesh, UV);
+  atlas::PackOptions po;
+  po.resolution = resolution;
+  po.padding = padding;
+  po.allow_rotation = rotate;
+  b.pack = atlas::pack_charts(b.mesh, UV, po);
+  bake::RasterOptions ro;
+  ro.width = ro.height = resolution;
+  b.raster = bake::rasterize(b.mesh.F, b.pack.UV, ro);
+  return b;
+}
+
+// Independent route to a texel's surface point: locate the texel centre among all UV faces
+// by brute force; returns the face and barycentrics (false if none contains it).
+bool locate(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV, const Eigen::Vector2d& p, int& face,
+            Eigen::Vector3d& bary) {
+  for (int f = 0; f < F.rows(); ++f) {
+    const Eigen::Vector2d a = UV.row(F(f, 0)), b = UV.row(F(f, 1)), c = UV.row(F(f, 2));
+    const double area = mesh::signed_area_2d(a, b, c);
+    if (area == 0.0) continue;
+    const Eigen::Vector3d w(mesh::signed_area_2d(p, b, c) / area, mesh::signed_area_2d(a, p, c) / area,
+                            mesh::signed_area_2d(a, b, p) / area);
+    if (w.minCoeff() >= -1e-9) {
+      face = f;
+      bary = w;
+      return true;
+    }
+  }
+  return false;
+}
+
+Eigen::Vector3d point_at(const mesh::TriMesh& m, int f, const Eigen::Vector3d& w) {
+  return w[0] * m.V.row(m.F(f, 0)).transpose() + w[1] * m.V.row(m.F(f, 1)).transpose() +
+         w[2] * m.V.row(m.F(f, 2)).transpose();
+}
+
+TEST(Bake, CheckerMatchesDirectEvaluation) {
+  const Baked b = packed_cube(128, true, 2);
+  bake::CheckerOptions opt;
+  opt.cell_size = 0.1;
+  const io::Image img = bake::bake_checker(b.mesh, b.raster, opt);
+  ASSERT_EQ(img.channels, 3);
+  const double cell = 0.1 * mesh::bounding_box_diagonal(b.mesh);
+  int compared = 0, even = 0, odd = 0;
+  for (int y = 0; y < 128; y += 1) {
+    for (int x = 0; x < 128; x += 1) {
+      const size_t idx = static_cast<size_t>(y) * 128 + x;
+      if (b.raster.face[idx] < 0) {
+        EXPECT_EQ(img.pixels[idx * 3], 0.0f);
+        continue;
+      }
+      int f;
+      Eigen::Vector3d w;
+      ASSERT_TRUE(locate(b.mesh.F, b.pack.UV, Eigen::Vector2d((x + 0.5) / 128, (y + 0.5) / 128), f, w));
+      const Eigen::Vector3d d = (point_at(b.mesh, f, w) - Eigen::Vector3d(-1, -1, -1)) / cell;
+      const Eigen::Vector3d frac = d - d.array().floor().matrix();
+      if ((frac.array() < 1e-4).any() || (frac.array() > 1 - 1e-4).any()) continue;  // on a cell wall
+      const long long parity = static_cast<long long>(std::floor(d.x()) + std::floor(d.y()) + std::floor(d.z()));
+      const Eigen::Vector3f expected = (parity & 1) ? opt.color_odd : opt.color_even;
+      for (int k = 0; k < 3; ++k) ASSERT_EQ(img.pixels[idx * 3 + k], expected[k]) << x << " " << y;
+      ++compared;
+      (parity & 1) ? ++odd : ++even;
+    }
+  }
+  // The sides at x, y or z = -1 lie on cell walls (d = 0) and are skipped where ambiguous.
+  EXPECT_GT(compared, 0.45 * b.raster.covered_texels);
+  EXPECT_GT(even, compared / 4);
+  EXPECT_GT(odd, compared / 4);
+}
+
+TEST(Bake, TextureSpaceCheckerHasTheCellSizeInTexels) {
+  const Baked b = packed_cube(128, true, 2);
+  bake::CheckerOptions opt;
+  opt.space = bake::CheckerSpace::kTexture;
+  opt.cell_size = 0.05;
+  opt.texel_density = b.pack.texel_density;
+  const io::Image img = bake::bake_checker(b.mesh, b.raster, opt);
+  const double square = 0.05 * mesh::bounding_box_diagonal(b.mesh) * b.pack.texel_density;
+  for (int y = 0; y < 128; ++y) {
+    for (int x = 0; x < 128; ++x) {
+      const size_t idx = static_cast<size_t>(y) * 128 + x;
+      if (b.raster.face[idx] < 0) continue;
+      const long long parity = static_cast<long long>(std::floor((x + 0.5) / square)) +
+                               static_cast<long long>(std::floor((y + 0.5) / square));
+      EXPECT_EQ(img.pixels[idx * 3], ((parity & 1) ? opt.color_odd : opt.color_even)[0]);
+    }
+  }
+  opt.texel_density = 0.0;
+  EXPECT_THROW(bake::bake_checker(b.mesh, b.raster, opt), mesh::InvalidInput);
+}
+
+TEST(Bake, VertexColorsInterpolateAffineColoursExactly) {
+  Baked b = packed_cube(64, true, 2);
+  const int nv = b.mesh.num_vertices();
+  b.mesh.C.resize(nv, 4);
+  auto colour = [](const Eigen::Vector3d& p) {
+    return Eigen::Vector4d(0.5 + 0.3 * p.x(), 0.5 + 0.2 * p.y() - 0.1 * p.z(), 0.4 + 0.25 * p.z(), 0.6 + 0.3 * p.x());
+  };
+  for (int v = 0; v < nv; ++v) b.mesh.C.row(v) = colour(b.mesh.V.row(v).transpose()).transpose();
+  bake::VertexColorOptions opt;
+  opt.srgb = false;
+  const io::Image lin = bake::bake_vertex_colors(b.mesh, b.raster, opt);
+  const io::Image srgb = bake::bake_vertex_colors(b.mesh, b.raster, {});
+  ASSERT_EQ(lin.channels, 4);
+  double worst = 0.0;
+  for (int y = 0; y < 64; ++y) {
+    for (int x = 0; x < 64; ++x) {
+      const size_t idx = static_cast<size_t>(y) * 64 + x;
+      if (b.raster.face[idx] < 0) continue;
+      int f;
+      Eigen::Vector3d w;
+      ASSERT_TRUE(locate(b.mesh.F, b.pack.UV, Eigen::Vector2d((x + 0.5) / 64, (y + 0.5) / 64), f, w));
+      const Eigen::Vector4d c = colour(point_at(b.mesh, f, w));
+      for (int k = 0; k < 4; ++k) worst = std::max(worst, std::abs(lin.pixels[idx * 4 + k] - c[k]));
+      const double enc = c[0] <= 0.0031308 ? 12.92 * c[0] : 1.055 * std::pow(c[0], 1 / 2.4) - 0.055;
+      EXPECT_NEAR(srgb.pixels[idx * 4], enc, 1e-4);
+      EXPECT_NEAR(srgb.pixels[idx * 4 + 3], c[3], 1e-4);  // alpha stays linear
+    }
+  }
+  EXPECT_LT(worst, 1e-4);
+  b.mesh.C.resize(0, 0);
+  EXPECT_THROW(bake::bake_vertex_colors(b.mesh, b.raster, {}), mesh::InvalidInput);
+}
+
+TEST(Bake, StretchHeatmapMatchesClosedForm) {
+  const Baked b = packed_cube(64, true, 2);
+  const bake::HeatmapResult iso = bake::bake_stretch_heatmap(b.mesh, b.pack.UV, b.raster, {});
+  EXPECT_LT((iso.face_stretch.array() - 1.0).abs().maxCoeff(), 1e-6);  // float UVs (glTF)
+  for (int i = 0; i < 64 * 64; ++i) {
+    if (b.raster.face[i] < 0) continue;
+    EXPECT_EQ(iso.image.pixels[3 * i + 2], 1.0f);  // blue
+    EXPECT_EQ(iso.image.pixels[3 * i + 0], 0.0f);
+  }
+  // Stretching u by 2: after area normalization s1 = sqrt 2, s2 = 1/sqrt 2, so the
+  // texture->surface L2 stretch is sqrt((2 + 1/2) / 2).
+  Eigen::MatrixXd UV = b.pack.UV;
+  UV.col(0) *= 2.0;
+  const bake::HeatmapResult st = bake::bake_stretch_heatmap(b.mesh, UV, b.raster, {});
+  EXPECT_LT((st.face_stretch.array() - std::sqrt(1.25)).abs().maxCoeff(), 1e-6);
+  EXPECT_THROW(bake::bake_stretch_heatmap(b.mesh, UV.leftCols(1), b.raster, {}), mesh::InvalidInput);
+}
+
+TEST(Bake, BilinearSamplingAndWrapModes) {
+  io::Image img(4, 2, 1);
+  img.pixels = {0, 1, 2, 3, 4, 5, 6, 7};
+  using io::WrapMode;
+  auto s = [&](double u, double v, WrapMode wu, WrapMode wv) {
+    return bake::sample_bilinear(img, Eigen::Vector2d(u, v), wu, wv)[0];
+  };
+  const WrapMode R = WrapMode::kRepeat, C = WrapMode::kClampToEdge, M = WrapMode::kMirroredRepeat;
+  EXPECT_FLOAT_EQ(s(0.625, 0.25, C, C), 2.0f);          // texel centre (2, 0)
+  EXPECT_FLOAT_EQ(s(0.5, 0.5, C, C), 3.5f);             // between (1..2, 0..1)
+  EXPECT_FLOAT_EQ(s(-0.7, 0.25, C, C), 0.0f);           // clamped to the edge
+  EXPECT_FLOAT_EQ(s(1.7, 0.75, C, C), 7.0f);
+  EXPECT_FLOAT_EQ(s(0.0, 0.25, R, C), 1.5f);            // wraps between texels 3 and 0
+  for (double u : {0.1, 0.37, 0.9}) {
+    for (double v : {0.2, 0.6}) {
+      EXPECT_NEAR(s(u, v, R, R), s(u + 1, v - 3, R, R), 1e-5);
+      EXPECT_NEAR(s(u, v, M, M), s(-u, -v, M, M), 1e-5);
+      EXPECT_NEAR(s(u, v, M, M), s(2 - u, v, M, M), 1e-5);
+    }
+  }
+  EXPECT_FLOAT_EQ(s(1.0, 0.25, M, C), 3.0f);  // mirrored: the edge texel repeats
+}
+
+TEST(Bake, TextureTransformFollowsTheExtension) {
+  io::TextureTransform t;
+  t.offset = Eigen::Vector2d(0.5, 0.0);
+  t.rotation = mesh::kPi / 2;
+  t.scale = Eigen::Vector2d(2.0, 3.0);
+  // translation * rotation * scale: (1, 0) -> (2, 0) -> (0, -2) -> (0.5, -2).
+  const Eigen::Vector2d a = bake::apply_texture_transform(t, Eigen::Vector2d(1.0, 0.0));
+  EXPECT_NEAR(a.x(), 0.5, 1e-12);
+  EXPECT_NEAR(a.y(), -2.0, 1e-12);
+  const Eigen::Vector2d b = bake::apply_texture_transform(t, Eigen::Vector2d(0.0, 1.0));
+  EXPECT_NEAR(b.x(), 3.5, 1e-12);
+  EXPECT_NEAR(b.y(), 0.0, 1e-12);
+}
+
+TEST(Bake, TangentFramesFollowTheGltfConvention) {
+  const Eigen::Vector3d p0(0, 0, 0), p1(1, 0, 0), p2(0, 1, 0), n(0, 0, 1);
+  // Unmirrored: uv = (x, 1 - y): T = +x, B = +y ("up" in the image).
+  const Eigen::Matrix3d f = bake::uv_tangent_frame(p0, p1, p2, {0, 1}, {1, 1}, {0, 0}, n);
+  EXPECT_TRUE(f.isApprox(Eigen::Matrix3d::Identity(), 1e-12));
+  // Mirrored: uv = (1 - x, 1 - y): T = -x, B still points up the image: +y.
+  const Eigen::Matrix3d m = bake::uv_tangent_frame(p0, p1, p2, {1, 1}, {0, 1}, {1, 0}, n);
+  EXPECT_TRUE(m.col(0).isApprox(Eigen::Vector3d(-1, 0, 0), 1e-12));
+  EXPECT_TRUE(m.col(1).isApprox(Eigen::Vector3d(0, 1, 0), 1e-12));
+  // Rotated UVs by 90 degrees: T turns with them.
+  const Eigen::Matrix3d r = bake::uv_tangent_frame(p0, p1, p2, {0, 0}, {0, -1}, {1, 0}, n);
+  EXPECT_TRUE(r.col(0).isApprox(Eigen::Vector3d(0, 1, 0), 1e-12));
+  // Retargeting keeps the object-space normal.
+  std::mt19937 rng(1);
+  std::normal_distribution<double> N(0, 1);
+  for (int i = 0; i < 20; ++i) {
+    const Eigen::Vector3d q0(N(rng), N(rng), N(rng)), q1(N(rng), N(rng), N(rng)), q2(N(rng), N(rng), N(rng));
+    const Eigen::Vector3d nrm = (q1 - q0).cross(q2 - q0).normalized();
+    const Eigen::Matrix3d fo = bake::uv_tangent_frame(q0, q1, q2, {N(rng), N(rng)}, {N(rng), N(rng)}, {N(rng), N(rng)}, nrm);
+    const Eigen::Matrix3d fn = bake::uv_tangent_frame(q0, q1, q2, {N(rng), N(rng)}, {N(rng), N(rng)}, {N(rng), N(rng)}, nrm);
+    const Eigen::Vector3d nt = Eigen::Vector3d(0.3 * N(rng), 0.3 * N(rng), 1.0).normalized();
+    const Eigen::Vector3d out = bake::retarget_tangent_normal(nt, fo, fn);
+    EXPECT_NEAR(out.norm(), 1.0, 1e-12);
+    EXPECT_LT(((fn * out).normalized() - (fo * nt).normalized()).norm(), 1e-9);
+  }
+}
+
+// A smooth old texture g(u, v), periodic with period 1 (so REPEAT is seamless).
+double g(const Eigen::Vector2d& uv, int c) {
+  const double tau = 2 * mesh::kPi;
+  return 0.5 + 0.3 * std::sin(tau * uv.x() + c) * std::cos(tau * uv.y() + 0.5 * c);
+}
+
+TEST(Bake, TransferReproducesTheOldTextureThroughTheNewUvs) {
+  const Baked old_layout = packed_cube(256, false, 4);
+  const Baked b = packed_cube(256, true, 2);
+  // Old UVs per corner, with chart 0 mirrored and everything shifted by 0.25 (wrapping).
+  Eigen::MatrixXd old_uv = bake::corner_values(b.mesh.F, old_layout.pack.UV);
+  for (int f = 0; f < b.mesh.num_faces(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      if (old_layout.pack.face_chart[f] == 0) old_uv(3 * f + k, 0) = 1.0 - old_uv(3 * f + k, 0);
+      old_uv(3 * f + k, 1) += 0.25;
+    }
+  }
+  io::Image old_image(128, 128, 3);
+  for (int y = 0; y < 128; ++y) {
+    for (int x = 0; x < 128; ++x) {
+      for (int c = 0; c < 3; ++c) old_image.at(x, y, c) = static_cast<float>(g({(x + 0.5) / 128, (y + 0.5) / 128}, c));
+    }
+  }
+  const io::Image baked = bake::bake_transfer(b.mesh, b.pack.UV, old_uv, old_image, b.raster, {});
+  double se = 0.0;
+  long long n = 0;
+  for (int y = 0; y < 256; y += 3) {
+    for (int x = 0; x < 256; x += 3) {
+      const size_t idx = static_cast<size_t>(y) * 256 + x;
+      if (b.raster.face[idx] < 0) continue;
+      int f;
+      Eigen::Vector3d w;
+      ASSERT_TRUE(locate(b.mesh.F, b.pack.UV, Eigen::Vector2d((x + 0.5) / 256, (y + 0.5) / 256), f, w));
+      const Eigen::Vector2d uv = w[0] * old_uv.row(3 * f).transpose() + w[1] * old_uv.row(3 * f + 1).transpose() +
+                                 w[2] * old_uv.row(3 * f + 2).transpose();
+      for (int c = 0; c < 3; ++c) se += std::pow(baked.pixels[idx * 3 + c] - g(uv, c), 2);
+      n += 3;
+    }
+  }
+  ASSERT_GT(n, 1000);
+  const double psnr = 10 * std::log10(1.0 / (se / n));
+  std::printf("transfer PSNR %.1f dB\n", psnr);
+  EXPECT_GT(psnr, 40.0);
+  EXPECT_THROW(bake::bake_transfer(b.mesh, b.pack.UV, old_uv.topRows(3), old_image, b.raster, {}),
+               mesh::InvalidInput);
+}
+
+TEST(Bake, NormalMapTransferKeepsObjectSpaceNormals) {
+  const Baked old_layout = packed_cube(128, false, 4);
+  const Baked b = packed_cube(128, true, 2);
+  Eigen::MatrixXd old_uv = bake::corner_values(b.mesh.F, old_layout.pack.UV);
+  for (int f = 0; f < b.mesh.num_faces(); ++f) {  // mirror two charts of the old layout
+    for (int k = 0; k < 3; ++k) {
+      if (old_layout.pack.face_chart[f] < 2) old_uv(3 * f + k, 0) = 1.0 - old_uv(3 * f + k, 0);
+    }
+  }
+  auto nt = [](const Eigen::Vector2d& uv) {
+    const double tau = 2 * mesh::kPi;
+    return Eigen::Vector3d(0.4 * std::sin(tau * uv.x()), 0.4 * std::cos(tau * uv.y()), 1.0).normalized();
+  };
+  io::Image old_image(128, 128, 3);
+  for (int y = 0; y < 128; ++y) {
+    for (int x = 0; x < 128; ++x) {
+      const Eigen::Vector3d n = nt({(x + 0.5) / 128, (y + 0.5) / 128});
+      for (int c = 0; c < 3; ++c) old_image.at(x, y, c) = static_cast<float>(0.5 * (n[c] + 1));
+    }
+  }
+  bake::TransferOptions opt;
+  opt.tangent_space_normals = true;
+  const io::Image baked = bake::bake_transfer(b.mesh, b.pack.UV, old_uv, old_image, b.raster, opt);
+  double worst = 0.0, mean = 0.0;
+  long long n = 0;
+  for (int y = 0; y < 128; ++y) {
+    for (int x = 0; x < 128; ++x) {
+      const size_t idx = static_cast<size_t>(y) * 128 + x;
+      if (b.raster.face[idx] < 0) continue;
+      int f;
+      Eigen::Vector3d w;
+      ASSERT_TRUE(locate(b.mesh.F, b.pack.UV, Eigen::Vector2d((x + 0.5) / 128, (y + 0.5) / 128), f, w));
+      const Eigen::Vector3d p0 = b.mesh.V.row(b.mesh.F(f, 0)), p1 = b.mesh.V.row(b.mesh.F(f, 1)),
+                            p2 = b.mesh.V.row(b.mesh.F(f, 2));
+      const Eigen::Vector3d fn = (p1 - p0).cross(p2 - p0).normalized();
+      const Eigen::Vector2d o0 = old_uv.row(3 * f), o1 = old_uv.row(3 * f + 1), o2 = old_uv.row(3 * f + 2);
+      const Eigen::Matrix3d frame_old = bake::uv_tangent_frame(p0, p1, p2, o0, o1, o2, fn);
+      const Eigen::Matrix3d frame_new = bake::uv_tangent_frame(
+          p0, p1, p2, b.pack.UV.row(b.mesh.F(f, 0)), b.pack.UV.row(b.mesh.F(f, 1)), b.pack.UV.row(b.mesh.F(f, 2)), fn);
+      const Eigen::Vector3d expected = frame_old * nt(w[0] * o0 + w[1] * o1 + w[2] * o2);
+      const Eigen::Vector3d decoded(2 * baked.pixels[idx * 3] - 1, 2 * baked.pixels[idx * 3 + 1] - 1,
+                                    2 * baked.pixels[idx * 3 + 2] - 1);
+      const Eigen::Vector3d got = frame_new * decoded.normalized();
+      const double angle = std::atan2(got.cross(expected).norm(), got.dot(expected)) * 180 / mesh::kPi;
+      worst = std::max(worst, angle);
+      mean += angle;
+      ++n;
+    }
+  }
+  mean /= n;
+  std::printf("normal transfer: mean %.3f, max %.3f degrees\n", mean, worst);
+  EXPECT_LT(mean, 0.5);
+  EXPECT_LT(worst, 3.0);
+  // Copying the normal map instead (no re-expression) would be wrong by far more.
+  const io::Image copied = bake::bake_transfer(b.mesh, b.pack.UV, old_uv, old_image, b.raster, {});
+  double copied_mean = 0.0;
+  long long m = 0;
+  for (int i = 0; i < 128 * 128; ++i) {
+    if (b.raster.face[i] < 0) continue;
+    const Eigen::Vector3d a(copied.pixels[3 * i], copied.pixels[3 * i + 1], copied.pixels[3 * i + 2]);
+    const Eigen::Vector3d c(baked.pixels[3 * i], baked.pixels[3 * i + 1], baked.pixels[3 * i + 2]);
+    copied_mean += (a - c).norm();
+    ++m;
+  }
+  EXPECT_GT(copied_mean / m, 0.05);
+}
+
+}  // namespace

@@ -1,0 +1,158 @@
+#include "texture/io/image_io.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <random>
+
+#include "seams/mesh/errors.h"
+
+namespace {
+
+std::filesystem::path scratch_dir() {
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("texflat_image_io_test_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  return dir;
+}
+
+// Random image whose values are exact multiples of 1/levels (so quantization is lossless).
+io::Image random_image(int w, int h, int c, int levels, unsigned seed) {
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> U(0, levels);
+  io::Image img(w, h, c);
+  for (float& v : img.pixels) v = static_cast<float>(U(rng)) / static_cast<float>(levels);
+  return img;
+}
+
+std::vector<std::uint8_t> file_bytes(const std::filesystem::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), {});
+}
+
+TEST(ImageIo, Png8RoundTripIsExactIncludingStraightAlpha) {
+  const auto dir = scratch_dir();
+  for (int c = 1; c <= 4; ++c) {
+    io::Image img = random_image(37, 23, c, 255, c);
+    if (c == 4) img.at(3, 4, 3) = 0.0f;  // colour under zero alpha must survive (no premultiply)
+    const auto path = dir / ("rt8_" + std::to_string(c) + ".png");
+    io::write_image(path.string(), img);
+    const io::Image back = io::read_image(path.string());
+    ASSERT_EQ(back.width, 37);
+    ASSERT_EQ(back.height, 23);
+    ASSERT_EQ(back.channels, c);
+    for (size_t i = 0; i < img.pixels.size(); ++i) ASSERT_FLOAT_EQ(back.pixels[i], img.pixels[i]) << i;
+  }
+}
+
+TEST(ImageIo, Png16RoundTripIsExact) {
+  const auto dir = scratch_dir();
+  const io::Image img = random_image(19, 31, 3, 65535, 5);
+  io::WriteImageOptions opt;
+  opt.bits = 16;
+  opt.srgb = false;
+  const auto path = dir / "rt16.png";
+  io::write_image(path.string(), img, opt);
+  const io::Image back = io::read_image(path.string());
+  ASSERT_EQ(back.pixels.size(), img.pixels.size());
+  double worst = 0.0;
+  for (size_t i = 0; i < img.pixels.size(); ++i) worst = std::max(worst, double(std::abs(back.pixels[i] - img.pixels[i])));
+  EXPECT_LT(worst, 0.5 / 65535.0);
+}
+
+TEST(ImageIo, PngOfManyRowBlocksRoundTripsAndIsDeterministic) {
+  // Taller than several of the encoder's parallel row blocks, with a partial last block.
+  const auto dir = scratch_dir();
+  for (int bits : {8, 16}) {
+    const io::Image img = random_image(45, 301, 3, bits == 8 ? 255 : 65535, 11);
+    io::WriteImageOptions opt;
+    opt.bits = bits;
+    const std::vector<std::uint8_t> a = io::encode_image(img, opt);
+    EXPECT_EQ(a, io::encode_image(img, opt));
+    const auto path = dir / ("blocks" + std::to_string(bits) + ".png");
+    io::write_image(path.string(), img, opt);
+    const io::Image back = io::read_image(path.string());
+    ASSERT_EQ(back.height, 301);
+    double worst = 0.0;
+    for (size_t i = 0; i < img.pixels.size(); ++i) worst = std::max(worst, double(std::abs(back.pixels[i] - img.pixels[i])));
+    EXPECT_LT(worst, 0.5 / (bits == 8 ? 255.0 : 65535.0));
+  }
+}
+
+TEST(ImageIo, QuantizationRoundsAndClamps) {
+  io::Image img(4, 1, 1);
+  img.pixels = {-0.5f, 0.5f / 255.0f + 1e-4f, 2.0f, 100.4f / 255.0f};
+  const auto path = scratch_dir() / "q.png";
+  io::write_image(path.string(), img);
+  const io::Image back = io::read_image(path.string());
+  EXPECT_FLOAT_EQ(back.pixels[0], 0.0f);
+  EXPECT_FLOAT_EQ(back.pixels[1], 1.0f / 255.0f);
+  EXPECT_FLOAT_EQ(back.pixels[2], 1.0f);
+  EXPECT_FLOAT_EQ(back.pixels[3], 100.0f / 255.0f);
+}
+
+TEST(ImageIo, JpegOfASmoothImageIsClose) {
+  io::Image img(64, 48, 4);
+  for (int y = 0; y < 48; ++y) {
+    for (int x = 0; x < 64; ++x) {
+      img.at(x, y, 0) = 0.5f + 0.4f * std::sin(x * 0.1f);
+      img.at(x, y, 1) = 0.5f + 0.4f * std::cos(y * 0.13f);
+      img.at(x, y, 2) = (x + y) / 112.0f;
+      img.at(x, y, 3) = 1.0f;
+    }
+  }
+  const auto path = scratch_dir() / "smooth.JPG";
+  io::write_image(path.string(), img);
+  const io::Image back = io::read_image(path.string());
+  ASSERT_EQ(back.channels, 3);  // alpha dropped
+  double se = 0.0;
+  for (int y = 0; y < 48; ++y) {
+    for (int x = 0; x < 64; ++x) {
+      for (int c = 0; c < 3; ++c) se += std::pow(back.at(x, y, c) - img.at(x, y, c), 2);
+    }
+  }
+  const double psnr = 10 * std::log10(1.0 / (se / (64 * 48 * 3)));
+  EXPECT_GT(psnr, 35.0);
+}
+
+TEST(ImageIo, EncodeMatchesFileBytesAndDecodes) {
+  const io::Image img = random_image(16, 16, 4, 255, 8);
+  const auto path = scratch_dir() / "enc.png";
+  io::write_image(path.string(), img);
+  const std::vector<std::uint8_t> mem = io::encode_image(img);
+  EXPECT_EQ(mem, file_bytes(path));  // deterministic, no timestamps
+  io::write_image(path.string(), img);
+  EXPECT_EQ(mem, file_bytes(path));
+  const io::Image back = io::decode_image(mem);
+  ASSERT_EQ(back.pixels.size(), img.pixels.size());
+  for (size_t i = 0; i < img.pixels.size(); ++i) ASSERT_FLOAT_EQ(back.pixels[i], img.pixels[i]);
+  io::WriteImageOptions jpg;
+  jpg.format = io::ImageFormat::kJpeg;
+  const io::Image from_jpeg = io::decode_image(io::encode_image(img, jpg));
+  EXPECT_EQ(from_jpeg.channels, 3);
+  EXPECT_EQ(from_jpeg.width, 16);
+}
+
+TEST(ImageIo, ErrorsAreTranslated) {
+  const io::Image img(4, 4, 3, 0.5f);
+  EXPECT_THROW(io::read_image("/nonexistent/texflat/none.png"), mesh::IoError);
+  EXPECT_THROW(io::write_image("/nonexistent/texflat/dir/out.png", img), mesh::IoError);
+  EXPECT_THROW(io::write_image((scratch_dir() / "x.bmpx").string(), img), mesh::InvalidInput);
+  io::WriteImageOptions opt;
+  opt.bits = 12;
+  EXPECT_THROW(io::write_image((scratch_dir() / "x.png").string(), img, opt), mesh::InvalidInput);
+  EXPECT_THROW(io::write_image((scratch_dir() / "x.png").string(), io::Image()), mesh::InvalidInput);
+  EXPECT_THROW(io::decode_image({1, 2, 3, 4}), mesh::IoError);
+#ifndef __SANITIZE_ADDRESS__
+  // libpng's longjmp out of OpenImageIO 2.4's PNG reader leaks an error string (31 bytes,
+  // inside OIIO), which LeakSanitizer reports; the sanitizer build skips this case.
+  std::vector<std::uint8_t> truncated = io::encode_image(img);
+  truncated.resize(truncated.size() / 2);
+  EXPECT_THROW(io::decode_image(truncated), mesh::IoError);
+#endif
+}
+
+}  // namespace

@@ -1,0 +1,491 @@
+#include "texture/atlas/pack_charts.h"
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <numeric>
+#include <string>
+#include <tuple>
+#include <vector>
+
+#include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
+#include "texture/atlas/place_charts.h"
+#include "texture/atlas/snap_to_float.h"
+#include "texture/atlas/split_at_neck.h"
+#include "texture/atlas/split_overlapping.h"
+
+namespace atlas {
+namespace {
+
+double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+}
+
+// Andrew's monotone chain; returns the hull counter-clockwise without repeated points.
+std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> pts) {
+  std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+  if (pts.size() < 3) return pts;
+  std::vector<Eigen::Vector2d> hull(2 * pts.size());
+  size_t k = 0;
+  for (size_t i = 0; i < pts.size(); ++i) {
+    while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
+    hull[k++] = pts[i];
+  }
+  for (size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(hull[k - 2], hull[k - 1], pts[i - 1]) <= 0) --k;
+    hull[k++] = pts[i - 1];
+  }
+  hull.resize(k - 1);
+  return hull;
+}
+
+// Angle whose rotation by -angle puts the hull's minimum-area bounding box axis-aligned
+// (the minimum-area box has a side on a hull edge, Freeman & Shapira 1975).
+double min_area_box_angle(const std::vector<Eigen::Vector2d>& pts) {
+  const std::vector<Eigen::Vector2d> hull = convex_hull(pts);
+  if (hull.size() < 3) return 0.0;
+  double best_area = std::numeric_limits<double>::infinity(), best_angle = 0.0;
+  for (size_t i = 0; i < hull.size(); ++i) {
+    const Eigen::Vector2d e = hull[(i + 1) % hull.size()] - hull[i];
+    const double len = e.norm();
+    if (len == 0.0) continue;
+    const Eigen::Vector2d d = e / len, n(-d.y(), d.x());
+    double lo_d = std::numeric_limits<double>::infinity(), hi_d = -lo_d, lo_n = lo_d, hi_n = -lo_d;
+    for (const Eigen::Vector2d& p : hull) {
+      const double a = p.dot(d), b = p.dot(n);
+      lo_d = std::min(lo_d, a), hi_d = std::max(hi_d, a);
+      lo_n = std::min(lo_n, b), hi_n = std::max(hi_n, b);
+    }
+    const double area = (hi_d - lo_d) * (hi_n - lo_n);
+    if (area < best_area * (1.0 - 1e-12)) {
+      best_area = area;
+      best_angle = std::atan2(d.y(), d.x());
+    }
+  }
+  return best_angle;
+}
+
+struct Chart {
+  std::vector<int> faces;     // ids into cut_mesh.F, sorted
+  std::vector<int> vertices;  // local vertex -> cut_mesh vertex
+  PlaceChart place;           // unit texel density, minimum-area box aligned
+  double area = 0.0;          // of q
+  double square_waste = 0.0;  // (longer box side)^2 - area: what it leaves empty in a square
+  bool splittable = true;     // false once split_at_neck found no cut
+  bool piece = false;         // part of a split component: vertices are copied per fan
+};
+
+// Output vertices of a chart: per corner 3 fi + k of F (local faces), the id of its vertex
+// copy, and per copy its local vertex. Without `fans` one copy per local vertex; with it, one
+// per fan of faces joined through edges around the vertex, so that a piece cut out of a chart
+// never pinches two fans into one vertex.
+std::vector<int> corner_copies(const Eigen::MatrixXi& F, int vertices, bool fans, std::vector<int>& copy_vertex) {
+  const int nc = 3 * static_cast<int>(F.rows());
+  std::vector<int> copy(nc);
+  copy_vertex.clear();
+  if (!fans) {
+    for (int c = 0; c < nc; ++c) copy[c] = F(c / 3, c % 3);
+    copy_vertex.resize(vertices);
+    std::iota(copy_vertex.begin(), copy_vertex.end(), 0);
+    return copy;
+  }
+  std::vector<int> parent(nc);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int x) {
+    while (parent[x] != x) x = parent[x] = parent[parent[x]];
+    return x;
+  };
+  auto unite = [&](int a, int b) {
+    a = find(a), b = find(b);
+    if (a != b) parent[std::max(a, b)] = std::min(a, b);
+  };
+  std::vector<std::tuple<int, int, int>> edges;  // (lower, upper, corner of the edge's start)
+  for (int c = 0; c < nc; ++c) {
+    const int a = F(c / 3, c % 3), b = F(c / 3, (c + 1) % 3);
+    edges.emplace_back(std::min(a, b), std::max(a, b), c);
+  }
+  std::sort(edges.begin(), edges.end());
+  auto next = [](int c) { return 3 * (c / 3) + (c + 1) % 3; };
+  for (size_t e = 0; e + 1 < edges.size(); ++e) {
+    const auto& [a, b, c] = edges[e];
+    const auto& [a2, b2, d] = edges[e + 1];
+    if (a != a2 || b != b2) continue;
+    // Corners at the same vertex across the shared edge.
+    if (F(c / 3, c % 3) == F(d / 3, d % 3)) {
+      unite(c, d), unite(next(c), next(d));
+    } else {
+      unite(c, next(d)), unite(next(c), d);
+    }
+    ++e;
+  }
+  std::vector<int> id_of_root(nc, -1);
+  for (int c = 0; c < nc; ++c) {
+    int& id = id_of_root[find(c)];
+    if (id < 0) {
+      id = static_cast<int>(copy_vertex.size());
+      copy_vertex.push_back(F(c / 3, c % 3));
+    }
+    copy[c] = id;
+  }
+  return copy;
+}
+
+// trace_boundary: the chart's triangles do not overlap (split_overlapping ran), so its
+// footprint may be traced from its boundary.
+Chart make_chart(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, std::vector<int> faces,
+                 bool rotate, bool trace_boundary, std::vector<int>& local) {
+  Chart ch;
+  ch.faces = std::move(faces);
+  ch.place.F.resize(static_cast<Eigen::Index>(ch.faces.size()), 3);
+  double area_uv = 0.0, area3d = 0.0;
+  for (size_t i = 0; i < ch.faces.size(); ++i) {
+    const int f = ch.faces[i];
+    for (int k = 0; k < 3; ++k) {
+      const int v = cut_mesh.F(f, k);
+      if (local[v] < 0) {
+        local[v] = static_cast<int>(ch.vertices.size());
+        ch.vertices.push_back(v);
+      }
+      ch.place.F(static_cast<Eigen::Index>(i), k) = local[v];
+    }
+    area3d += mesh::triangle_area(cut_mesh.V.row(cut_mesh.F(f, 0)).transpose(), cut_mesh.V.row(cut_mesh.F(f, 1)).transpose(),
+                                   cut_mesh.V.row(cut_mesh.F(f, 2)).transpose());
+    area_uv += std::abs(mesh::signed_area_2d(UV.row(cut_mesh.F(f, 0)).transpose(), UV.row(cut_mesh.F(f, 1)).transpose(),
+                                              UV.row(cut_mesh.F(f, 2)).transpose()));
+  }
+  for (int v : ch.vertices) local[v] = -1;
+  if (trace_boundary) {
+    std::vector<std::pair<int, int>> edges;  // (lower, upper) local vertex per face edge
+    for (int f = 0; f < ch.place.F.rows(); ++f) {
+      for (int k = 0; k < 3; ++k) {
+        const int a = ch.place.F(f, k), b = ch.place.F(f, (k + 1) % 3);
+        edges.emplace_back(std::min(a, b), std::max(a, b));
+      }
+    }
+    std::sort(edges.begin(), edges.end());
+    std::vector<std::pair<int, int>> odd;
+    for (size_t e = 0; e < edges.size();) {
+      size_t end = e;
+      while (end < edges.size() && edges[end] == edges[e]) ++end;
+      if ((end - e) % 2 == 1) odd.push_back(edges[e]);
+      e = end;
+    }
+    ch.place.boundary.resize(static_cast<Eigen::Index>(odd.size()), 2);
+    for (size_t e = 0; e < odd.size(); ++e) ch.place.boundary.row(e) << odd[e].first, odd[e].second;
+  }
+  // One texel density for all charts: each chart's UV area becomes its 3D area. A chart
+  // without UV or 3D area keeps its UV scale.
+  const double k = (area_uv > 0.0 && area3d > 0.0) ? std::sqrt(area3d / area_uv) : 1.0;
+  std::vector<Eigen::Vector2d>& q = ch.place.q;
+  q.resize(ch.vertices.size());
+  for (size_t i = 0; i < ch.vertices.size(); ++i) q[i] = k * UV.row(ch.vertices[i]).transpose();
+  if (rotate) {
+    const Eigen::Rotation2Dd rot(-min_area_box_angle(q));
+    for (Eigen::Vector2d& p : q) p = rot * p;
+  }
+  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Eigen::Vector2d& p : q) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+  const double side = (hi - lo).maxCoeff();
+  ch.area = k * k * area_uv;
+  ch.square_waste = side * side - ch.area;
+  return ch;
+}
+
+// The chart that leaves the most of its square box empty, among those that may be split and
+// waste at least min_waste.
+int most_wasteful(const std::vector<Chart>& charts, double min_waste) {
+  int best = -1;
+  for (size_t c = 0; c < charts.size(); ++c) {
+    if (charts[c].splittable && charts[c].faces.size() >= 2 && charts[c].square_waste >= min_waste &&
+        (best < 0 || charts[c].square_waste > charts[best].square_waste))
+      best = static_cast<int>(c);
+  }
+  return best;
+}
+
+double utilization_of(const std::vector<Chart>& charts, double scale, int resolution) {
+  double area = 0.0;
+  for (const Chart& ch : charts) area += ch.area;
+  return area * scale * scale / (static_cast<double>(resolution) * resolution);
+}
+
+}  // namespace
+
+PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
+                       const PackOptions& options) {
+  const int nv = cut_mesh.num_vertices(), nf = cut_mesh.num_faces();
+  if (options.resolution < 8) {
+    throw mesh::InvalidInput("pack_charts: resolution = " + std::to_string(options.resolution) +
+                              ", expected >= 8");
+  }
+  if (options.padding < 0 || options.padding > options.resolution / 4) {
+    throw mesh::InvalidInput("pack_charts: padding = " + std::to_string(options.padding) +
+                              ", expected 0.." + std::to_string(options.resolution / 4));
+  }
+  if (options.orientations < 4 || options.orientations % 4 != 0) {
+    throw mesh::InvalidInput("pack_charts: orientations = " + std::to_string(options.orientations) +
+                              ", expected a positive multiple of 4");
+  }
+  if (!(options.target_utilization >= 0.0 && options.target_utilization <= 1.0) || options.max_splits < 0) {
+    throw mesh::InvalidInput("pack_charts: target_utilization = " + std::to_string(options.target_utilization) +
+                              ", max_splits = " + std::to_string(options.max_splits) +
+                              ", expected in [0, 1] and >= 0");
+  }
+  if (!(options.min_split_waste >= 0.0) || !(options.min_gain_per_seam >= 0.0) || options.split_patience < 1) {
+    throw mesh::InvalidInput("pack_charts: min_split_waste = " + std::to_string(options.min_split_waste) +
+                              ", min_gain_per_seam = " + std::to_string(options.min_gain_per_seam) +
+                              ", split_patience = " + std::to_string(options.split_patience) +
+                              ", expected >= 0, >= 0 and >= 1");
+  }
+  if (!(options.scale_tolerance > 0.0 && options.scale_tolerance < 0.5)) {
+    throw mesh::InvalidInput("pack_charts: scale_tolerance = " +
+                              std::to_string(options.scale_tolerance) + ", expected in (0, 0.5)");
+  }
+  if (UV.rows() != nv || UV.cols() != 2) {
+    throw mesh::InvalidInput("pack_charts: UV is " + std::to_string(UV.rows()) + "x" +
+                              std::to_string(UV.cols()) + ", expected " + std::to_string(nv) +
+                              "x2");
+  }
+  for (int f = 0; f < nf; ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int v = cut_mesh.F(f, k);
+      if (v < 0 || v >= nv) {
+        throw mesh::InvalidInput("pack_charts: face " + std::to_string(f) + " has vertex " +
+                                  std::to_string(v) + " out of range");
+      }
+      if (!UV.row(v).allFinite()) {
+        throw mesh::InvalidInput("pack_charts: vertex " + std::to_string(v) + " of face " +
+                                  std::to_string(f) + " has a non-finite UV");
+      }
+    }
+  }
+
+  PackResult result;
+  result.UV = Eigen::MatrixXd::Zero(nv, 2);
+  result.F = cut_mesh.F;
+  result.to_input_vertex.resize(nv);
+  std::iota(result.to_input_vertex.begin(), result.to_input_vertex.end(), 0);
+  result.face_chart = Eigen::VectorXi::Constant(nf, -1);
+  if (nf == 0) return result;
+
+  // Charts: faces joined through shared vertices (union-find on vertices).
+  std::vector<int> parent(nv);
+  std::iota(parent.begin(), parent.end(), 0);
+  auto find = [&](int v) {
+    while (parent[v] != v) v = parent[v] = parent[parent[v]];
+    return v;
+  };
+  for (int f = 0; f < nf; ++f) {
+    for (int k = 1; k < 3; ++k) {
+      const int a = find(cut_mesh.F(f, 0)), b = find(cut_mesh.F(f, k));
+      if (a != b) parent[std::max(a, b)] = std::min(a, b);
+    }
+  }
+  std::vector<int> root_chart(nv, -1);
+  std::vector<std::vector<int>> components;
+  for (int f = 0; f < nf; ++f) {
+    const int root = find(cut_mesh.F(f, 0));
+    if (root_chart[root] < 0) {
+      root_chart[root] = static_cast<int>(components.size());
+      components.emplace_back();
+    }
+    components[root_chart[root]].push_back(f);
+  }
+
+  std::vector<int> local(nv, -1);
+  std::vector<Chart> charts;
+  for (std::vector<int>& faces : components) {
+    std::vector<std::vector<int>> pieces;
+    if (options.split_overlapping) {
+      pieces = split_overlapping(cut_mesh.F, UV, faces).pieces;
+      result.overlap_pieces += static_cast<int>(pieces.size()) - 1;
+    } else {
+      pieces.push_back(std::move(faces));
+    }
+    const bool split = pieces.size() > 1;
+    for (std::vector<int>& piece : pieces) {
+      charts.push_back(make_chart(cut_mesh, UV, std::move(piece), options.allow_rotation, options.split_overlapping, local));
+      charts.back().piece = split;
+    }
+  }
+
+  PlaceOptions place;
+  place.resolution = options.resolution;
+  place.padding = options.padding;
+  place.orientations = options.allow_rotation ? options.orientations : 1;
+  place.scale_tolerance = options.scale_tolerance;
+  const int rounds = 1 + options.max_splits;
+  int round = 0;
+  place.progress = [&](double f) { return !options.progress || options.progress((round + f) / rounds); };
+  auto pack = [&](const std::vector<Chart>& cs) {
+    std::vector<PlaceChart> pcs;
+    pcs.reserve(cs.size());
+    for (const Chart& ch : cs) pcs.push_back(ch.place);
+    return place_charts(pcs, place);
+  };
+  // The unsplit charts at full resolution; then, when utilization is short of the target,
+  // rounds of one cut each, compared by their coarse scale estimates (cheap); the best round
+  // is packed at full resolution at the end.
+  PlaceResult best = pack(charts);
+  int iterations = best.iterations;
+  const PlaceResult unsplit = best;
+  const std::vector<Chart> unsplit_charts = charts;
+  std::vector<Chart> best_charts = charts;
+  int neck_pieces = 0, best_neck_pieces = 0, since_best = 0;
+  double total_area = 0.0;
+  for (const Chart& ch : charts) total_area += ch.area;
+  if (!best.cancelled && options.max_splits > 0 &&
+      utilization_of(charts, best.scale, options.resolution) < options.target_utilization) {
+    place.estimate_only = true;
+    place.initial_scale = best.scale;
+    PlaceResult estimate = pack(charts);
+    iterations += estimate.iterations;
+    double best_estimate = utilization_of(charts, estimate.scale, options.resolution);
+    // The coarse bitmap packs looser or tighter than the full one: judge the target on the
+    // estimates scaled by their ratio for the unsplit charts.
+    const double fine_over_coarse =
+        best_estimate > 0 ? utilization_of(charts, best.scale, options.resolution) / best_estimate : 1.0;
+    double cut_since_best = 0.0;  // neck-cut length (model units) since the best packing
+    bool cancelled = estimate.cancelled;
+    for (int split = 0; !cancelled && split < options.max_splits && since_best < options.split_patience &&
+                        best_estimate * fine_over_coarse < options.target_utilization;
+         ++split) {
+      const int c = most_wasteful(charts, options.min_split_waste * total_area);
+      if (c < 0) break;
+      NeckSplitResult cut = split_at_neck(cut_mesh, UV, charts[c].faces);
+      if (cut.pieces.size() < 2) {
+        charts[c].splittable = false;
+        continue;
+      }
+      std::vector<Chart> pieces;
+      for (std::vector<int>& piece : cut.pieces) {
+        pieces.push_back(make_chart(cut_mesh, UV, std::move(piece), options.allow_rotation, options.split_overlapping, local));
+        pieces.back().piece = true;
+      }
+      neck_pieces += static_cast<int>(pieces.size()) - 1;
+      cut_since_best += cut.cut_length;
+      charts.erase(charts.begin() + c);
+      charts.insert(charts.begin() + c, pieces.begin(), pieces.end());
+      round = split + 1;
+      const PlaceResult trial = pack(charts);
+      iterations += trial.iterations;
+      cancelled = trial.cancelled;
+      const double u = utilization_of(charts, trial.scale, options.resolution);
+      const double needed = options.min_gain_per_seam * cut_since_best / std::sqrt(total_area);
+      if (!cancelled && u > best_estimate + needed) {
+        best_estimate = u;
+        cut_since_best = 0.0;
+        best_charts = charts;
+        best_neck_pieces = neck_pieces;
+        since_best = 0;
+      } else {
+        ++since_best;
+      }
+    }
+    if (cancelled) {
+      best.cancelled = true;
+    } else if (best_neck_pieces > 0) {
+      place.estimate_only = false;
+      place.initial_scale = 0.0;
+      best = pack(best_charts);
+      iterations += best.iterations;
+      // Refined, the cut packing may still lose to the unsplit one: keep the better.
+      if (!best.cancelled && utilization_of(best_charts, best.scale, options.resolution) <=
+                                 utilization_of(unsplit_charts, unsplit.scale, options.resolution)) {
+        best = unsplit;
+        best_charts = unsplit_charts;
+        best_neck_pieces = 0;
+      }
+    }
+  }
+  result.scale_iterations = iterations;
+  if (best.cancelled) {
+    result.cancelled = true;
+    result.UV.resize(0, 2);
+    return result;
+  }
+  result.texel_density = best.scale;
+  result.neck_pieces = best_neck_pieces;
+  result.charts = static_cast<int>(best_charts.size());
+
+  // Vertices: the first copy of a vertex keeps its id, later ones (other charts, other fans)
+  // are appended.
+  std::vector<bool> claimed(nv, false);
+  std::vector<Eigen::Vector2d> extra_uv;
+  std::vector<int> extra_source, copy_vertex;
+  for (size_t c = 0; c < best_charts.size(); ++c) {
+    const Chart& ch = best_charts[c];
+    const std::vector<int> copy =
+        corner_copies(ch.place.F, static_cast<int>(ch.vertices.size()), ch.piece, copy_vertex);
+    std::vector<int> id(copy_vertex.size());
+    for (size_t i = 0; i < copy_vertex.size(); ++i) {
+      const int local_vertex = copy_vertex[i], v = ch.vertices[local_vertex];
+      const Eigen::Vector2d t = placed_point(ch.place.q[local_vertex], best.placements[c], best.scale,
+                                             place.orientations) / static_cast<double>(options.resolution);
+      if (!claimed[v]) {
+        claimed[v] = true;
+        id[i] = v;
+        result.UV.row(v) = t.transpose();
+      } else {
+        id[i] = nv + static_cast<int>(extra_uv.size());
+        extra_uv.push_back(t);
+        extra_source.push_back(v);
+      }
+    }
+    for (int fi = 0; fi < ch.place.F.rows(); ++fi) {
+      const int f = ch.faces[fi];
+      result.face_chart[f] = static_cast<int>(c);
+      for (int k = 0; k < 3; ++k) result.F(f, k) = id[copy[3 * fi + k]];
+    }
+  }
+  if (!extra_uv.empty()) {
+    const int total = nv + static_cast<int>(extra_uv.size());
+    result.UV.conservativeResize(total, 2);
+    result.to_input_vertex.conservativeResize(total);
+    for (size_t i = 0; i < extra_uv.size(); ++i) {
+      result.UV.row(nv + i) = extra_uv[i].transpose();
+      result.to_input_vertex[nv + i] = extra_source[i];
+    }
+  }
+
+  // Seam length the splits added: interior edges of cut_mesh between two charts.
+  std::vector<std::tuple<int, int, int>> edges;  // (lower vertex, upper vertex, face)
+  for (int f = 0; f < nf; ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = cut_mesh.F(f, k), b = cut_mesh.F(f, (k + 1) % 3);
+      edges.emplace_back(std::min(a, b), std::max(a, b), f);
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  for (size_t e = 0; e + 1 < edges.size(); ++e) {
+    const auto& [a, b, f] = edges[e];
+    const auto& [a2, b2, g] = edges[e + 1];
+    if (a != a2 || b != b2) continue;
+    if (result.face_chart[f] != result.face_chart[g]) {
+      ++result.added_seam_edges;
+      result.added_seam_length += (cut_mesh.V.row(a) - cut_mesh.V.row(b)).norm();
+    }
+    ++e;
+  }
+
+  // The atlas as the file will hold it (float UVs), every face keeping its orientation.
+  result.float_repairs = snap_uv_to_float(result.F, result.UV, -1).repaired;
+
+  double uv_area = 0.0;
+  for (int f = 0; f < nf; ++f) {
+    uv_area += std::abs(mesh::signed_area_2d(result.UV.row(result.F(f, 0)).transpose(),
+                                              result.UV.row(result.F(f, 1)).transpose(),
+                                              result.UV.row(result.F(f, 2)).transpose()));
+  }
+  result.utilization = uv_area;
+  if (options.progress) options.progress(1.0);
+  return result;
+}
+
+}  // namespace atlas

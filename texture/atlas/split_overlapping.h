@@ -1,0 +1,31 @@
+#pragma once
+// Splits a flattened chart whose UV layout overlaps itself (a boundary that crosses itself,
+// folded or flipped triangles) into pieces whose layouts do not overlap.
+#include <Eigen/Core>
+#include <vector>
+
+namespace atlas {
+
+struct OverlapSplitOptions {
+  double tolerance = 1e-9;  // relative to the chart's UV bounding-box diagonal: two triangles
+                            // overlap when their interiors intersect deeper than this, so
+                            // triangles that share an edge or a vertex never count
+};
+
+struct OverlapSplitResult {
+  std::vector<std::vector<int>> pieces;  // face ids of F; together exactly `faces`; each piece
+                                         // connected through shared edges and free of
+                                         // overlaps; one piece (= faces) when nothing overlaps
+};
+
+// Region growing in face order: a piece starts at the first face not yet taken and grows in
+// breadth-first order through faces sharing an edge, taking a face only when its UV
+// triangle overlaps none of the piece's faces (separating-axis test, candidates from a
+// uniform grid over the chart's UV box); faces left over start the next piece. Triangles with
+// zero UV area overlap nothing. Deterministic.
+// F: #F x 3 vertex ids; UV: #V x 2 (any convention); faces: ids into F (one chart).
+// Throws mesh::InvalidInput when a face id or vertex id is out of range.
+OverlapSplitResult split_overlapping(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
+                                     const std::vector<int>& faces, const OverlapSplitOptions& options = {});
+
+}  // namespace atlas

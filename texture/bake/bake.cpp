@@ -1,0 +1,359 @@
+#include "texture/bake/bake.h"
+
+#include <Eigen/Dense>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
+
+namespace bake {
+namespace {
+
+void check_raster(const char* fn, const mesh::TriMesh& mesh, const RasterResult& raster) {
+  const size_t n = static_cast<size_t>(raster.width) * raster.height;
+  if (raster.width <= 0 || raster.height <= 0 || static_cast<size_t>(raster.face.size()) != n ||
+      static_cast<size_t>(raster.bary.rows()) != n || raster.bary.cols() != 3) {
+    throw mesh::InvalidInput(std::string(fn) + ": raster of " + std::to_string(raster.width) +
+                              "x" + std::to_string(raster.height) + " has inconsistent arrays");
+  }
+  const int max_face = raster.face.size() > 0 ? raster.face.maxCoeff() : -1;
+  if (max_face >= mesh.num_faces()) {
+    throw mesh::InvalidInput(std::string(fn) + ": raster refers to face " +
+                              std::to_string(max_face) + " but the mesh has " +
+                              std::to_string(mesh.num_faces()) + " faces");
+  }
+}
+
+// Calls fn(x, y, idx, f, b) for every covered texel, rows in parallel.
+template <class Fn>
+void for_each_texel(const RasterResult& raster, Fn&& fn) {
+  tbb::parallel_for(0, raster.height, [&](int y) {
+    for (int x = 0; x < raster.width; ++x) {
+      const size_t idx = static_cast<size_t>(y) * raster.width + x;
+      const int f = raster.face[idx];
+      if (f < 0) continue;
+      const Eigen::Vector3d b = raster.bary.row(idx).cast<double>().transpose();
+      fn(x, y, idx, f, b);
+    }
+  });
+}
+
+Eigen::Vector3d surface_point(const mesh::TriMesh& mesh, int f, const Eigen::Vector3d& b) {
+  return b[0] * mesh.V.row(mesh.F(f, 0)).transpose() + b[1] * mesh.V.row(mesh.F(f, 1)).transpose() +
+         b[2] * mesh.V.row(mesh.F(f, 2)).transpose();
+}
+
+float srgb_encode(double linear) {
+  const double c = std::clamp(linear, 0.0, 1.0);
+  return static_cast<float>(c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055);
+}
+
+int wrap_index(int i, int n, io::WrapMode mode) {
+  switch (mode) {
+    case io::WrapMode::kRepeat: {
+      const int m = i % n;
+      return m < 0 ? m + n : m;
+    }
+    case io::WrapMode::kClampToEdge:
+      return std::clamp(i, 0, n - 1);
+    case io::WrapMode::kMirroredRepeat: {
+      int m = i % (2 * n);
+      if (m < 0) m += 2 * n;
+      return m < n ? m : 2 * n - 1 - m;
+    }
+  }
+  return 0;
+}
+
+// Blue (1) -> cyan -> green -> yellow -> red (t = 1), piecewise linear.
+Eigen::Vector3f heat_color(double t) {
+  static const float stops[5][3] = {{0, 0, 1}, {0, 1, 1}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}};
+  t = std::clamp(t, 0.0, 1.0) * 4.0;
+  const int i = std::min(3, static_cast<int>(std::floor(t)));
+  const float a = static_cast<float>(t - i);
+  Eigen::Vector3f c;
+  for (int k = 0; k < 3; ++k) c[k] = (1 - a) * stops[i][k] + a * stops[i + 1][k];
+  return c;
+}
+
+Eigen::Vector3d face_normal(const mesh::TriMesh& mesh, int f) {
+  const Eigen::Vector3d p0 = mesh.V.row(mesh.F(f, 0)).transpose();
+  const Eigen::Vector3d e1 = mesh.V.row(mesh.F(f, 1)).transpose() - p0;
+  const Eigen::Vector3d e2 = mesh.V.row(mesh.F(f, 2)).transpose() - p0;
+  const Eigen::Vector3d n = e1.cross(e2);
+  const double len = n.norm();
+  return len > 0.0 ? Eigen::Vector3d(n / len) : Eigen::Vector3d(0, 0, 1);
+}
+
+}  // namespace
+
+io::Image bake_checker(const mesh::TriMesh& mesh, const RasterResult& raster,
+                   const CheckerOptions& options) {
+  check_raster("bake_checker", mesh, raster);
+  const double diag = mesh::bounding_box_diagonal(mesh);
+  if (!(options.cell_size > 0.0) || !(diag > 0.0)) {
+    throw mesh::InvalidInput("bake_checker: cell_size = " + std::to_string(options.cell_size) +
+                              ", bounding box diagonal = " + std::to_string(diag) +
+                              "; both must be > 0");
+  }
+  if (options.space == CheckerSpace::kTexture && !(options.texel_density > 0.0)) {
+    throw mesh::InvalidInput("bake_checker: kTexture needs texel_density > 0, got " +
+                              std::to_string(options.texel_density));
+  }
+  Eigen::Vector3d origin = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    for (int k = 0; k < 3; ++k) origin = origin.cwiseMin(mesh.V.row(mesh.F(f, k)).transpose());
+  }
+  const double cell = options.cell_size * diag;
+  const double square = cell * options.texel_density;  // texels, kTexture
+  io::Image image(raster.width, raster.height, 3);
+  for_each_texel(raster, [&](int x, int y, size_t idx, int f, const Eigen::Vector3d& b) {
+    long long parity = 0;
+    if (options.space == CheckerSpace::kSurface) {
+      const Eigen::Vector3d d = (surface_point(mesh, f, b) - origin) / cell;
+      parity = static_cast<long long>(std::floor(d.x())) + static_cast<long long>(std::floor(d.y())) +
+               static_cast<long long>(std::floor(d.z()));
+    } else {
+      parity = static_cast<long long>(std::floor((x + 0.5) / square)) +
+               static_cast<long long>(std::floor((y + 0.5) / square));
+    }
+    const Eigen::Vector3f& c = (parity & 1) ? options.color_odd : options.color_even;
+    for (int k = 0; k < 3; ++k) image.pixels[idx * 3 + k] = c[k];
+  });
+  return image;
+}
+
+io::Image bake_vertex_colors(const mesh::TriMesh& mesh, const RasterResult& raster,
+                         const VertexColorOptions& options) {
+  check_raster("bake_vertex_colors", mesh, raster);
+  if (mesh.C.rows() != mesh.num_vertices() || (mesh.C.cols() != 4 && mesh.C.cols() != 3)) {
+    throw mesh::InvalidInput("bake_vertex_colors: mesh.C is " + std::to_string(mesh.C.rows()) +
+                              "x" + std::to_string(mesh.C.cols()) + ", expected " +
+                              std::to_string(mesh.num_vertices()) + "x4");
+  }
+  const bool has_alpha = mesh.C.cols() == 4;
+  io::Image image(raster.width, raster.height, 4);
+  for_each_texel(raster, [&](int, int, size_t idx, int f, const Eigen::Vector3d& b) {
+    for (int k = 0; k < 4; ++k) {
+      double v = 1.0;
+      if (k < 3 || has_alpha) {
+        v = b[0] * mesh.C(mesh.F(f, 0), k) + b[1] * mesh.C(mesh.F(f, 1), k) +
+            b[2] * mesh.C(mesh.F(f, 2), k);
+      }
+      image.pixels[idx * 4 + k] = (k < 3 && options.srgb)
+                                      ? srgb_encode(v)
+                                      : static_cast<float>(std::clamp(v, 0.0, 1.0));
+    }
+  });
+  return image;
+}
+
+HeatmapResult bake_stretch_heatmap(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV,
+                                   const RasterResult& raster, const HeatmapOptions& options) {
+  check_raster("bake_stretch_heatmap", mesh, raster);
+  if (UV.rows() != mesh.num_vertices() || UV.cols() != 2) {
+    throw mesh::InvalidInput("bake_stretch_heatmap: UV is " + std::to_string(UV.rows()) + "x" +
+                              std::to_string(UV.cols()) + ", expected " +
+                              std::to_string(mesh.num_vertices()) + "x2");
+  }
+  if (!(options.max_stretch > 1.0)) {
+    throw mesh::InvalidInput("bake_stretch_heatmap: max_stretch = " +
+                              std::to_string(options.max_stretch) + ", expected > 1");
+  }
+  const int nf = mesh.num_faces();
+  // Global normalization as uveval: k^2 = sum A3 / sum |A_uv| over non-degenerate faces.
+  double a3_sum = 0.0, auv_sum = 0.0;
+  std::vector<bool> degenerate(nf);
+  for (int f = 0; f < nf; ++f) {
+    const Eigen::Vector3d p0 = mesh.V.row(mesh.F(f, 0)).transpose();
+    const Eigen::Vector3d p1 = mesh.V.row(mesh.F(f, 1)).transpose();
+    const Eigen::Vector3d p2 = mesh.V.row(mesh.F(f, 2)).transpose();
+    degenerate[f] = mesh::is_degenerate_triangle(p0, p1, p2);
+    if (degenerate[f]) continue;
+    a3_sum += mesh::triangle_area(p0, p1, p2);
+    auv_sum += std::abs(mesh::signed_area_2d(UV.row(mesh.F(f, 0)).transpose(),
+                                              UV.row(mesh.F(f, 1)).transpose(),
+                                              UV.row(mesh.F(f, 2)).transpose()));
+  }
+  const double k = auv_sum > 0.0 ? std::sqrt(a3_sum / auv_sum) : 1.0;
+  HeatmapResult result;
+  result.face_stretch = Eigen::VectorXd::Constant(nf, std::numeric_limits<double>::infinity());
+  for (int f = 0; f < nf; ++f) {
+    if (degenerate[f]) continue;
+    const Eigen::Vector3d p0 = mesh.V.row(mesh.F(f, 0)).transpose();
+    const Eigen::Vector3d p1 = mesh.V.row(mesh.F(f, 1)).transpose();
+    const Eigen::Vector3d p2 = mesh.V.row(mesh.F(f, 2)).transpose();
+    const Eigen::Vector3d ex = (p1 - p0).normalized();
+    const double l = (p1 - p0).norm(), bx = (p2 - p0).dot(ex);
+    const double c = 2.0 * mesh::triangle_area(p0, p1, p2) / l;
+    Eigen::Matrix2d Q, P;
+    Q.col(0) = UV.row(mesh.F(f, 1)).transpose() - UV.row(mesh.F(f, 0)).transpose();
+    Q.col(1) = UV.row(mesh.F(f, 2)).transpose() - UV.row(mesh.F(f, 0)).transpose();
+    P << l, bx, 0.0, c;
+    const Eigen::Matrix2d J = k * Q * P.inverse();
+    const double E = (J(0, 0) + J(1, 1)) / 2, Fv = (J(0, 0) - J(1, 1)) / 2;
+    const double G = (J(1, 0) + J(0, 1)) / 2, Hv = (J(1, 0) - J(0, 1)) / 2;
+    const double s1 = std::hypot(E, Hv) + std::hypot(Fv, G);
+    const double s2 = s1 > 0.0 ? std::abs(J.determinant()) / s1 : 0.0;
+    if (s1 * s2 <= 1e-10 || !std::isfinite(s1 * s2)) continue;  // zero-area UV face: +inf
+    result.face_stretch[f] = std::sqrt((1.0 / (s2 * s2) + 1.0 / (s1 * s1)) / 2.0);
+  }
+  result.image = io::Image(raster.width, raster.height, 3);
+  const double log_max = std::log(options.max_stretch);
+  for_each_texel(raster, [&](int, int, size_t idx, int f, const Eigen::Vector3d&) {
+    const double st = result.face_stretch[f];
+    const Eigen::Vector3f c = heat_color(std::isfinite(st) ? std::log(std::max(st, 1.0)) / log_max : 1.0);
+    for (int j = 0; j < 3; ++j) result.image.pixels[idx * 3 + j] = c[j];
+  });
+  return result;
+}
+
+Eigen::Vector2d apply_texture_transform(const io::TextureTransform& t, const Eigen::Vector2d& uv) {
+  const double cr = std::cos(t.rotation), sr = std::sin(t.rotation);
+  const double su = t.scale.x() * uv.x(), sv = t.scale.y() * uv.y();
+  return Eigen::Vector2d(cr * su + sr * sv + t.offset.x(), -sr * su + cr * sv + t.offset.y());
+}
+
+Eigen::VectorXf sample_bilinear(const io::Image& image, const Eigen::Vector2d& uv, io::WrapMode wrap_u,
+                                io::WrapMode wrap_v) {
+  Eigen::VectorXf out = Eigen::VectorXf::Zero(image.channels);
+  if (image.width <= 0 || image.height <= 0 || !uv.allFinite()) return out;
+  const double x = uv.x() * image.width - 0.5, y = uv.y() * image.height - 0.5;
+  const double fx0 = std::floor(x), fy0 = std::floor(y);
+  const double ax = x - fx0, ay = y - fy0;
+  // Keep the lookups in int range for any finite uv (repeat modes are periodic anyway).
+  const double big = 1e9;
+  const int x0 = static_cast<int>(std::clamp(fx0, -big, big)), y0 = static_cast<int>(std::clamp(fy0, -big, big));
+  const int xs[2] = {wrap_index(x0, image.width, wrap_u), wrap_index(x0 + 1, image.width, wrap_u)};
+  const int ys[2] = {wrap_index(y0, image.height, wrap_v), wrap_index(y0 + 1, image.height, wrap_v)};
+  const double wx[2] = {1.0 - ax, ax}, wy[2] = {1.0 - ay, ay};
+  for (int c = 0; c < image.channels; ++c) {
+    double v = 0.0;
+    for (int j = 0; j < 2; ++j) {
+      for (int i = 0; i < 2; ++i) v += wx[i] * wy[j] * image.at(xs[i], ys[j], c);
+    }
+    out[c] = static_cast<float>(v);
+  }
+  return out;
+}
+
+Eigen::Matrix3d uv_tangent_frame(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                                 const Eigen::Vector3d& p2, const Eigen::Vector2d& uv0,
+                                 const Eigen::Vector2d& uv1, const Eigen::Vector2d& uv2,
+                                 const Eigen::Vector3d& normal) {
+  Eigen::Vector3d N = normal;
+  if (!(N.norm() > 0.0)) N = (p1 - p0).cross(p2 - p0);
+  N = N.norm() > 0.0 ? Eigen::Vector3d(N.normalized()) : Eigen::Vector3d(0, 0, 1);
+  const Eigen::Vector3d e1 = p1 - p0, e2 = p2 - p0;
+  const Eigen::Vector2d d1 = uv1 - uv0, d2 = uv2 - uv0;
+  const double det = d1.x() * d2.y() - d2.x() * d1.y();
+  const double scale = std::max(d1.squaredNorm(), d2.squaredNorm());
+  Eigen::Vector3d T = Eigen::Vector3d::Zero(), Bv = Eigen::Vector3d::Zero();
+  // Relative threshold: the UV triangle's area against its squared size (shape, not scale).
+  if (std::abs(det) > 1e-12 * scale && scale > 0.0) {
+    T = (e1 * d2.y() - e2 * d1.y()) / det;   // dP/du
+    Bv = (e2 * d1.x() - e1 * d2.x()) / det;  // dP/dv
+  }
+  T -= T.dot(N) * N;
+  if (!(T.norm() > 1e-300)) {
+    T = e1 - e1.dot(N) * N;
+    if (!(T.norm() > 0.0)) T = N.unitOrthogonal();
+  }
+  T.normalize();
+  const Eigen::Vector3d NxT = N.cross(T);
+  const double w = NxT.dot(-Bv) < 0.0 ? -1.0 : 1.0;
+  Eigen::Matrix3d frame;
+  frame.col(0) = T;
+  frame.col(1) = w * NxT;
+  frame.col(2) = N;
+  return frame;
+}
+
+Eigen::Vector3d retarget_tangent_normal(const Eigen::Vector3d& n_old,
+                                        const Eigen::Matrix3d& frame_old,
+                                        const Eigen::Matrix3d& frame_new) {
+  const Eigen::Vector3d object = frame_old * n_old;
+  const Eigen::Vector3d n = frame_new.partialPivLu().solve(object);
+  const double len = n.norm();
+  return (len > 0.0 && std::isfinite(len)) ? Eigen::Vector3d(n / len) : Eigen::Vector3d(0, 0, 1);
+}
+
+Eigen::MatrixXd corner_values(const Eigen::MatrixXi& F, const Eigen::MatrixXd& per_vertex) {
+  Eigen::MatrixXd out(3 * F.rows(), per_vertex.cols());
+  for (Eigen::Index f = 0; f < F.rows(); ++f) {
+    for (int k = 0; k < 3; ++k) {
+      if (F(f, k) < 0 || F(f, k) >= per_vertex.rows()) {
+        throw mesh::InvalidInput("corner_values: face " + std::to_string(f) + " vertex " +
+                                  std::to_string(F(f, k)) + " out of range");
+      }
+      out.row(3 * f + k) = per_vertex.row(F(f, k));
+    }
+  }
+  return out;
+}
+
+io::Image bake_transfer(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV,
+                    const Eigen::MatrixXd& old_UV, const io::Image& old_image,
+                    const RasterResult& raster, const TransferOptions& options) {
+  check_raster("bake_transfer", mesh, raster);
+  const int nf = mesh.num_faces();
+  if (old_UV.rows() != 3 * nf || old_UV.cols() != 2) {
+    throw mesh::InvalidInput("bake_transfer: old_UV is " + std::to_string(old_UV.rows()) + "x" +
+                              std::to_string(old_UV.cols()) + ", expected 3F = " +
+                              std::to_string(3 * nf) + " x 2");
+  }
+  if (new_UV.rows() != mesh.num_vertices() || new_UV.cols() != 2) {
+    throw mesh::InvalidInput("bake_transfer: new_UV is " + std::to_string(new_UV.rows()) + "x" +
+                              std::to_string(new_UV.cols()) + ", expected " +
+                              std::to_string(mesh.num_vertices()) + "x2");
+  }
+  if (old_image.width <= 0 || old_image.height <= 0 || old_image.channels <= 0 ||
+      old_image.pixels.size() !=
+          static_cast<size_t>(old_image.width) * old_image.height * old_image.channels) {
+    throw mesh::InvalidInput("bake_transfer: old_image is empty or inconsistent");
+  }
+  if (options.tangent_space_normals && old_image.channels < 3) {
+    throw mesh::InvalidInput("bake_transfer: a tangent-space normal map needs 3 channels, got " +
+                              std::to_string(old_image.channels));
+  }
+  const int C = old_image.channels;
+  const bool has_normals = mesh.N.rows() == mesh.num_vertices() && mesh.N.cols() == 3;
+  io::Image image(raster.width, raster.height, C);
+  for_each_texel(raster, [&](int, int, size_t idx, int f, const Eigen::Vector3d& b) {
+    const Eigen::Vector2d uv0 = old_UV.row(3 * f).transpose(), uv1 = old_UV.row(3 * f + 1).transpose(),
+                          uv2 = old_UV.row(3 * f + 2).transpose();
+    const Eigen::Vector2d uv = b[0] * uv0 + b[1] * uv1 + b[2] * uv2;
+    Eigen::VectorXf value =
+        sample_bilinear(old_image, apply_texture_transform(options.transform, uv), options.wrap_u,
+                        options.wrap_v);
+    if (options.tangent_space_normals) {
+      const Eigen::Vector3d p0 = mesh.V.row(mesh.F(f, 0)).transpose();
+      const Eigen::Vector3d p1 = mesh.V.row(mesh.F(f, 1)).transpose();
+      const Eigen::Vector3d p2 = mesh.V.row(mesh.F(f, 2)).transpose();
+      Eigen::Vector3d N = face_normal(mesh, f);
+      if (has_normals) {
+        const Eigen::Vector3d n = b[0] * mesh.N.row(mesh.F(f, 0)).transpose() +
+                                  b[1] * mesh.N.row(mesh.F(f, 1)).transpose() +
+                                  b[2] * mesh.N.row(mesh.F(f, 2)).transpose();
+        if (n.norm() > 0.0) N = n.normalized();
+      }
+      const Eigen::Matrix3d frame_old = uv_tangent_frame(p0, p1, p2, uv0, uv1, uv2, N);
+      const Eigen::Matrix3d frame_new = uv_tangent_frame(
+          p0, p1, p2, new_UV.row(mesh.F(f, 0)).transpose(), new_UV.row(mesh.F(f, 1)).transpose(),
+          new_UV.row(mesh.F(f, 2)).transpose(), N);
+      Eigen::Vector3d n_old(2.0 * value[0] - 1.0, 2.0 * value[1] - 1.0, 2.0 * value[2] - 1.0);
+      if (n_old.norm() > 0.0) n_old.normalize(); else n_old = Eigen::Vector3d(0, 0, 1);
+      const Eigen::Vector3d n_new = retarget_tangent_normal(n_old, frame_old, frame_new);
+      for (int k = 0; k < 3; ++k) value[k] = static_cast<float>(0.5 * (n_new[k] + 1.0));
+    }
+    for (int k = 0; k < C; ++k) image.pixels[idx * C + k] = value[k];
+  });
+  return image;
+}
+
+}  // namespace bake

@@ -1,0 +1,116 @@
+#pragma once
+// Texture baking into a packed atlas: every texel that RasterResult assigns to a face gets
+// a value computed at its surface point; other texels stay 0 (fill them with dilate.h).
+// All bakes take the cut mesh whose faces the raster's face ids index. Multithreaded over
+// rows (TBB), deterministic.
+#include <Eigen/Core>
+
+#include "seams/mesh/mesh.h"
+#include "texture/bake/rasterize.h"
+#include "texture/io/image_io.h"
+#include "texture/io/sampler.h"
+
+namespace bake {
+
+// ---- (a) the demonstration texture: a checker that shows distortion at a glance ----------
+
+enum class CheckerSpace {
+  kSurface,  // 3D checker of cubes (origin: bounding-box minimum), baked through the surface
+             // point: the atlas image shows the flattening's distortion, the model looks right
+  kTexture,  // square checker in texture space: on the model distortion shows as non-square
+             // cells (undistorted charts give cell_size squares in 3D)
+};
+
+struct CheckerOptions {
+  CheckerSpace space = CheckerSpace::kSurface;
+  double cell_size = 0.05;     // relative to bounding_box_diagonal(mesh): cube edge (kSurface)
+                               // or square edge in 3D units at texel_density (kTexture)
+  double texel_density = 0.0;  // texels per 3D unit (PackResult::texel_density); kTexture only
+  Eigen::Vector3f color_even{0.92f, 0.92f, 0.92f};  // sRGB-encoded RGB, cells of even parity
+  Eigen::Vector3f color_odd{0.15f, 0.25f, 0.55f};   // and of odd parity
+};
+
+// RGB image (3 channels) of raster's size. Cell parity (kSurface) is
+// (floor(dx/c) + floor(dy/c) + floor(dz/c)) mod 2 with d = p - bbox_min, c = cell_size * diag.
+// Throws mesh::InvalidInput for cell_size <= 0, a zero-size mesh, or kTexture with
+// texel_density <= 0.
+io::Image bake_checker(const mesh::TriMesh& mesh, const RasterResult& raster,
+                   const CheckerOptions& options = {});
+
+// ---- (c) vertex colours -----------------------------------------------------------------
+
+struct VertexColorOptions {
+  bool srgb = true;  // encode RGB to sRGB (baseColor textures are sRGB); alpha stays linear
+};
+
+// RGBA image (4 channels): mesh.C (#V x 4 linear RGBA) interpolated at each texel.
+// Throws mesh::InvalidInput when mesh.C is not #V x 4 (#V x 3 is taken with alpha 1).
+io::Image bake_vertex_colors(const mesh::TriMesh& mesh, const RasterResult& raster,
+                         const VertexColorOptions& options = {});
+
+// ---- (d) distortion heat map -----------------------------------------------------------
+
+struct HeatmapOptions {
+  double max_stretch = 2.0;  // stretch shown in full red; 1 (isometric) is blue, log scale between
+};
+
+struct HeatmapResult {
+  io::Image image;                 // RGB, sRGB-encoded
+  Eigen::VectorXd face_stretch;  // #F: Sander L2 stretch of the texture->surface map of each face
+                                 // after global area normalization (uveval's stretchL2 per face;
+                                 // 1 = isometric; +inf for zero-area UV faces)
+};
+
+// UV: #V x 2, the atlas UVs the raster was made from.
+// Throws mesh::InvalidInput for UV not #V x 2 or max_stretch <= 1.
+HeatmapResult bake_stretch_heatmap(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV,
+                                   const RasterResult& raster, const HeatmapOptions& options = {});
+
+// ---- (b) transfer of existing textures --------------------------------------------------
+
+Eigen::Vector2d apply_texture_transform(const io::TextureTransform& transform, const Eigen::Vector2d& uv);
+
+// Bilinear sample of image at uv (glTF convention; texel centres at (x+0.5)/W) with the
+// wrap modes applied to the texel lookups. Returns image.channels values.
+Eigen::VectorXf sample_bilinear(const io::Image& image, const Eigen::Vector2d& uv, io::WrapMode wrap_u,
+                                io::WrapMode wrap_v);
+
+// Tangent frame of a triangle for glTF-convention UVs: columns T, B, N with N = normal
+// (normalized), T = dP/du made orthogonal to N and normalized, B = w * (N x T), w = +1 when
+// the UV triangle is unmirrored (B then points to decreasing v, "up" in the image, as glTF's
+// +Y of normal maps), -1 when mirrored. Falls back to any frame around N for a zero-area UV.
+Eigen::Matrix3d uv_tangent_frame(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                                 const Eigen::Vector3d& p2, const Eigen::Vector2d& uv0,
+                                 const Eigen::Vector2d& uv1, const Eigen::Vector2d& uv2,
+                                 const Eigen::Vector3d& normal);
+
+// Re-expresses tangent-space normal n_old (frame_old columns T, B, N) in frame_new:
+// normalize(frame_new^-1 * frame_old * n_old), the inverse of what a shader does with the new
+// frame, so the object-space normal is unchanged.
+Eigen::Vector3d retarget_tangent_normal(const Eigen::Vector3d& n_old,
+                                        const Eigen::Matrix3d& frame_old,
+                                        const Eigen::Matrix3d& frame_new);
+
+// Per-corner values (3F x k, row 3f+k) from per-vertex values (#V x k).
+Eigen::MatrixXd corner_values(const Eigen::MatrixXi& F, const Eigen::MatrixXd& per_vertex);
+
+struct TransferOptions {
+  io::WrapMode wrap_u = io::WrapMode::kRepeat;
+  io::WrapMode wrap_v = io::WrapMode::kRepeat;
+  io::TextureTransform transform;          // of the old texture reference, applied to old UVs
+  bool tangent_space_normals = false;  // old_image is a tangent-space normal map (RGB = (n+1)/2):
+                                       // re-expressed per texel from the old UVs' tangent frame
+                                       // (raw old UVs, as a viewer's tangents) to the new one
+};
+
+// For each texel: the old UVs of its surface point (barycentric blend of old_UV rows 3f+k,
+// glTF convention) sample old_image bilinearly. new_UV (#V x 2) are the raster's UVs (used for
+// the new tangent frames); mesh.N (#V x 3) is interpolated for the frame normal when present,
+// else the face normal is used. Output has old_image's channel count.
+// Throws mesh::InvalidInput for old_UV not 3F x 2, new_UV not #V x 2, or an empty old_image,
+// or tangent_space_normals with fewer than 3 channels.
+io::Image bake_transfer(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV,
+                    const Eigen::MatrixXd& old_UV, const io::Image& old_image,
+                    const RasterResult& raster, const TransferOptions& options = {});
+
+}  // namespace bake

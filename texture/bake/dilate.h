@@ -1,0 +1,31 @@
+#pragma once
+// Gutter fill: texels outside the charts take the colour of the nearby chart texels, so
+// bilinear filtering and mipmapping do not bleed background into the seams.
+#include <Eigen/Core>
+
+#include "texture/io/image_io.h"
+
+namespace bake {
+
+struct DilateOptions {
+  int rings = 8;                // texels: fill this many rings around the charts (use at least
+                                // the packing padding)
+  bool fill_background = false; // afterwards continue until every texel is filled
+};
+
+struct DilateResult {
+  io::Image image;
+  int rings = 0;                 // rings actually grown (fewer when nothing was left to fill)
+  long long filled_texels = 0;   // texels that received a value
+  long long unfilled_texels = 0; // texels still outside charts and gutter
+};
+
+// Grows the chart texels (texel_face >= 0, e.g. RasterResult::face) outward ring by ring:
+// each ring is the set of empty texels with a filled 8-neighbour, and each takes the mean of
+// its filled 8-neighbours from the previous rings (all channels, alpha included).
+// Deterministic, order independent. Throws mesh::InvalidInput when texel_face does not have
+// width*height entries or rings < 0.
+DilateResult dilate(const io::Image& image, const Eigen::VectorXi& texel_face,
+                    const DilateOptions& options = {});
+
+}  // namespace bake

@@ -1,0 +1,155 @@
+#include "texture/bake/rasterize.h"
+
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "seams/mesh/errors.h"
+
+namespace bake {
+namespace {
+
+constexpr int kSubpixel = 256;      // fixed point: vertices snap to 1/256 texel
+constexpr int kBandRows = 16;       // rows per parallel work item
+constexpr double kMaxUv = 64.0;     // |uv| bound keeping the int64 edge functions exact
+
+struct FixedTriangle {
+  int face = -1;
+  int64_t x[3], y[3];  // fixed-point texel coordinates, reordered so the area is positive
+  int corner[3];       // original corner index k of each reordered vertex
+  int64_t area2 = 0;   // twice the signed area, > 0
+  int x0 = 0, x1 = -1, y0 = 0, y1 = -1;  // candidate texel range (inclusive)
+};
+
+// Floor division for a possibly negative numerator (positive divisor).
+int64_t floor_div(int64_t a, int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
+
+// Texel index range whose centres (i*256 + 128) lie in [lo, hi].
+void centre_range(int64_t lo, int64_t hi, int limit, int& i0, int& i1) {
+  const int64_t a = -floor_div(-(lo - kSubpixel / 2), kSubpixel);  // ceil((lo-128)/256)
+  const int64_t b = floor_div(hi - kSubpixel / 2, kSubpixel);
+  i0 = static_cast<int>(std::max<int64_t>(a, 0));
+  i1 = static_cast<int>(std::min<int64_t>(b, limit - 1));
+}
+
+// Top-left rule: an edge owns the centres exactly on it when it runs "up" in these
+// coordinates or horizontally to the right. Of an edge's two directions exactly one owns,
+// so the two triangles sharing an edge never both (or neither) cover a centre on it.
+bool owns_edge(int64_t dx, int64_t dy) { return dy < 0 || (dy == 0 && dx > 0); }
+
+}  // namespace
+
+RasterResult rasterize(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
+                       const RasterOptions& options) {
+  const int W = options.width, H = options.height;
+  if (W < 1 || H < 1 || W > 32768 || H > 32768) {
+    throw mesh::InvalidInput("rasterize: size " + std::to_string(W) + "x" + std::to_string(H) +
+                              " outside 1..32768");
+  }
+  if (UV.cols() != 2 || (F.rows() > 0 && F.cols() != 3)) {
+    throw mesh::InvalidInput("rasterize: UV has " + std::to_string(UV.cols()) +
+                              " columns (expected 2), F " + std::to_string(F.cols()) +
+                              " (expected 3)");
+  }
+  const int nf = static_cast<int>(F.rows());
+  std::vector<FixedTriangle> tris;
+  tris.reserve(nf);
+  for (int f = 0; f < nf; ++f) {
+    FixedTriangle t;
+    t.face = f;
+    for (int k = 0; k < 3; ++k) {
+      const int v = F(f, k);
+      if (v < 0 || v >= UV.rows()) {
+        throw mesh::InvalidInput("rasterize: face " + std::to_string(f) + " vertex index " +
+                                  std::to_string(v) + " out of range 0.." +
+                                  std::to_string(UV.rows() - 1));
+      }
+      const double u = UV(v, 0), w = UV(v, 1);
+      if (!std::isfinite(u) || !std::isfinite(w) || std::abs(u) > kMaxUv || std::abs(w) > kMaxUv) {
+        throw mesh::InvalidInput("rasterize: face " + std::to_string(f) + " vertex " +
+                                  std::to_string(v) + " has UV (" + std::to_string(u) + ", " +
+                                  std::to_string(w) + "), not finite within [-64, 64]");
+      }
+      t.x[k] = std::llround(u * W * kSubpixel);
+      t.y[k] = std::llround(w * H * kSubpixel);
+      t.corner[k] = k;
+    }
+    t.area2 = (t.x[1] - t.x[0]) * (t.y[2] - t.y[0]) - (t.y[1] - t.y[0]) * (t.x[2] - t.x[0]);
+    if (t.area2 == 0) continue;
+    if (t.area2 < 0) {
+      std::swap(t.x[1], t.x[2]);
+      std::swap(t.y[1], t.y[2]);
+      std::swap(t.corner[1], t.corner[2]);
+      t.area2 = -t.area2;
+    }
+    centre_range(std::min({t.x[0], t.x[1], t.x[2]}), std::max({t.x[0], t.x[1], t.x[2]}), W, t.x0, t.x1);
+    centre_range(std::min({t.y[0], t.y[1], t.y[2]}), std::max({t.y[0], t.y[1], t.y[2]}), H, t.y0, t.y1);
+    if (t.x0 > t.x1 || t.y0 > t.y1) continue;
+    tris.push_back(t);
+  }
+
+  const int bands = (H + kBandRows - 1) / kBandRows;
+  std::vector<std::vector<int>> band_tris(bands);
+  for (int i = 0; i < static_cast<int>(tris.size()); ++i) {
+    for (int b = tris[i].y0 / kBandRows; b <= tris[i].y1 / kBandRows; ++b) band_tris[b].push_back(i);
+  }
+
+  RasterResult result;
+  result.width = W;
+  result.height = H;
+  const size_t texels = static_cast<size_t>(W) * H;
+  result.face = Eigen::VectorXi::Constant(static_cast<Eigen::Index>(texels), -1);
+  result.bary = Eigen::MatrixXf::Zero(static_cast<Eigen::Index>(texels), 3);
+  std::vector<uint8_t> overlapped(texels, 0);
+  std::vector<long long> band_overlaps(bands, 0);
+
+  tbb::parallel_for(0, bands, [&](int b) {
+    const int row0 = b * kBandRows, row1 = std::min(H, row0 + kBandRows) - 1;
+    for (int i : band_tris[b]) {  // increasing face order: the lowest face keeps a texel
+      const FixedTriangle& t = tris[i];
+      int64_t bias[3];
+      for (int e = 0; e < 3; ++e) {  // edge e runs vertex e -> e+1, opposite vertex e+2
+        const int n = (e + 1) % 3;
+        bias[e] = owns_edge(t.x[n] - t.x[e], t.y[n] - t.y[e]) ? 0 : 1;
+      }
+      const double inv_area = 1.0 / static_cast<double>(t.area2);
+      for (int y = std::max(row0, t.y0); y <= std::min(row1, t.y1); ++y) {
+        const int64_t py = static_cast<int64_t>(y) * kSubpixel + kSubpixel / 2;
+        for (int x = t.x0; x <= t.x1; ++x) {
+          const int64_t px = static_cast<int64_t>(x) * kSubpixel + kSubpixel / 2;
+          int64_t E[3];
+          bool inside = true;
+          for (int e = 0; e < 3 && inside; ++e) {
+            const int n = (e + 1) % 3;
+            E[e] = (t.x[n] - t.x[e]) * (py - t.y[e]) - (t.y[n] - t.y[e]) * (px - t.x[e]);
+            inside = E[e] - bias[e] >= 0;
+          }
+          if (!inside) continue;
+          const size_t idx = static_cast<size_t>(y) * W + x;
+          if (result.face[idx] >= 0) {
+            if (!overlapped[idx]) {
+              overlapped[idx] = 1;
+              ++band_overlaps[b];
+            }
+            continue;
+          }
+          result.face[idx] = t.face;
+          // The weight of vertex j is the edge function of the edge opposite it.
+          result.bary(idx, t.corner[0]) = static_cast<float>(E[1] * inv_area);
+          result.bary(idx, t.corner[1]) = static_cast<float>(E[2] * inv_area);
+          result.bary(idx, t.corner[2]) = static_cast<float>(E[0] * inv_area);
+        }
+      }
+    }
+  });
+
+  for (long long n : band_overlaps) result.overlapping_texels += n;
+  for (size_t i = 0; i < texels; ++i) result.covered_texels += result.face[i] >= 0;
+  return result;
+}
+
+}  // namespace bake

@@ -1,0 +1,401 @@
+#include "texture/io/image_io.h"
+
+#include <dlfcn.h>
+#include <png.h>
+#include <zlib.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cerrno>
+#include <cmath>
+#include <csetjmp>
+#include <cstring>
+#include <fstream>
+#include <iterator>
+#include <memory>
+#include <mutex>
+#include <string>
+
+#include "seams/mesh/errors.h"
+#include "texture/io/oiio_module/oiio_module.h"
+
+namespace io {
+namespace {
+
+std::string lower_extension(const std::string& path) {
+  const size_t dot = path.find_last_of('.');
+  const size_t slash = path.find_last_of("/\\");
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash)) return "";
+  std::string ext = path.substr(dot + 1);
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+  return ext;
+}
+
+void check_writable(const char* fn, const Image& image, const WriteImageOptions& options) {
+  if (image.width <= 0 || image.height <= 0 || image.channels < 1 || image.channels > 4 ||
+      image.pixels.size() != static_cast<size_t>(image.width) * image.height * image.channels) {
+    throw mesh::InvalidInput(std::string(fn) + ": image " + std::to_string(image.width) + "x" +
+                              std::to_string(image.height) + "x" +
+                              std::to_string(image.channels) + " with " +
+                              std::to_string(image.pixels.size()) +
+                              " values is empty or inconsistent (1..4 channels)");
+  }
+  if (options.bits != 8 && options.bits != 16) {
+    throw mesh::InvalidInput(std::string(fn) + ": bits = " + std::to_string(options.bits) +
+                              ", expected 8 or 16");
+  }
+  if (options.jpeg_quality < 1 || options.jpeg_quality > 100) {
+    throw mesh::InvalidInput(std::string(fn) + ": jpeg_quality = " +
+                              std::to_string(options.jpeg_quality) + ", expected 1..100");
+  }
+}
+
+// Quantizes ourselves (clamp, round half up) so the bytes never depend on a codec's
+// conversion. JPEG keeps at most 3 channels (alpha dropped) and always 8 bits. 16-bit
+// values are stored big-endian for PNG (its byte order), native for OpenImageIO.
+struct Quantized {
+  int channels = 0, bits = 8;
+  std::vector<unsigned char> bytes;  // rows top first, channels interleaved
+};
+
+Quantized quantize(const Image& image, int channels, int bits, bool big_endian) {
+  Quantized q;
+  q.channels = channels;
+  q.bits = bits;
+  const size_t n = static_cast<size_t>(image.width) * image.height;
+  const float maxv = bits == 16 ? 65535.0f : 255.0f;
+  const int bytes_per_value = bits / 8;
+  q.bytes.resize(n * channels * bytes_per_value);
+  if (bits == 8 && channels == image.channels) {  // the common case, one value after another
+    const float* in = image.pixels.data();
+    unsigned char* out = q.bytes.data();
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n * channels, 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
+      for (size_t k = r.begin(); k < r.end(); ++k) {
+        const float x = std::isfinite(in[k]) ? std::clamp(in[k], 0.0f, 1.0f) : 0.0f;
+        out[k] = static_cast<unsigned char>(x * 255.0f + 0.5f);
+      }
+    });
+    return q;
+  }
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1 << 14), [&](const tbb::blocked_range<size_t>& range) {
+    for (size_t i = range.begin(); i < range.end(); ++i) {
+      for (int c = 0; c < channels; ++c) {
+        float x = image.pixels[i * image.channels + c];
+        x = std::isfinite(x) ? std::clamp(x, 0.0f, 1.0f) : 0.0f;
+        const unsigned value = static_cast<unsigned>(x * maxv + 0.5f);
+        unsigned char* out = &q.bytes[(i * channels + c) * bytes_per_value];
+        if (bits == 8) {
+          out[0] = static_cast<unsigned char>(value);
+        } else {
+          const unsigned short v16 = static_cast<unsigned short>(value);
+          if (big_endian) {
+            out[0] = static_cast<unsigned char>(v16 >> 8);
+            out[1] = static_cast<unsigned char>(v16 & 0xFF);
+          } else {
+            std::memcpy(out, &v16, 2);
+          }
+        }
+      }
+    }
+  });
+  return q;
+}
+
+// ---- PNG, with libpng: the format of every baked image, kept off OpenImageIO's load cost.
+
+struct PngError {
+  std::string message;
+  std::jmp_buf jump;
+};
+
+void png_error_to(png_structp png, png_const_charp message) {
+  auto* e = static_cast<PngError*>(png_get_error_ptr(png));
+  e->message = message ? message : "unknown libpng error";
+  std::longjmp(e->jump, 1);
+}
+
+void png_ignore_warning(png_structp, png_const_charp) {}
+
+void png_append(png_structp png, png_bytep data, png_size_t length) {
+  auto* out = static_cast<std::vector<std::uint8_t>*>(png_get_io_ptr(png));
+  out->insert(out->end(), data, data + length);
+}
+
+void png_no_flush(png_structp) {}
+
+// The PNG image data (the IDAT chunks' zlib stream) of rows of row_bytes bytes, each row
+// filtered with "up" (as small as libpng's adaptive choice on atlases, and faster). Fixed
+// blocks of rows are deflated in parallel, each ending on a byte boundary (a sync flush), so
+// their raw streams join into one stream; blocks do not depend on the thread count, so
+// equal images give equal bytes on every machine.
+std::vector<std::uint8_t> png_image_data(const std::uint8_t* pixels, size_t row_bytes, int height) {
+  constexpr int kBlockRows = 128;
+  const int blocks = std::max(1, (height + kBlockRows - 1) / kBlockRows);
+  std::vector<std::vector<std::uint8_t>> compressed(blocks);
+  std::vector<uLong> checksum(blocks);
+  std::vector<size_t> length(blocks);
+  bool failed = false;
+  tbb::parallel_for(0, blocks, [&](int b) {
+    const int y0 = b * kBlockRows, y1 = std::min(height, y0 + kBlockRows);
+    std::vector<std::uint8_t> filtered(static_cast<size_t>(y1 - y0) * (row_bytes + 1));
+    for (int y = y0; y < y1; ++y) {
+      std::uint8_t* out = filtered.data() + static_cast<size_t>(y - y0) * (row_bytes + 1);
+      const std::uint8_t* row = pixels + static_cast<size_t>(y) * row_bytes;
+      out[0] = 2;  // "up"
+      if (y == 0) {
+        std::memcpy(out + 1, row, row_bytes);
+      } else {
+        for (size_t i = 0; i < row_bytes; ++i) out[1 + i] = static_cast<std::uint8_t>(row[i] - row[i - row_bytes]);
+      }
+    }
+    checksum[b] = adler32(adler32(0L, Z_NULL, 0), filtered.data(), static_cast<uInt>(filtered.size()));
+    length[b] = filtered.size();
+    z_stream z{};
+    if (deflateInit2(&z, Z_DEFAULT_COMPRESSION, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) {
+      failed = true;
+      return;
+    }
+    compressed[b].resize(deflateBound(&z, filtered.size()) + 16);
+    z.next_in = filtered.data();
+    z.avail_in = static_cast<uInt>(filtered.size());
+    z.next_out = compressed[b].data();
+    z.avail_out = static_cast<uInt>(compressed[b].size());
+    const int status = deflate(&z, b + 1 == blocks ? Z_FINISH : Z_SYNC_FLUSH);
+    if ((b + 1 == blocks ? status != Z_STREAM_END : status != Z_OK) || z.avail_in != 0) failed = true;
+    compressed[b].resize(compressed[b].size() - z.avail_out);
+    deflateEnd(&z);
+  });
+  if (failed) throw mesh::IoError("encode_image: zlib could not compress the image");
+  std::vector<std::uint8_t> out = {0x78, 0x9c};  // zlib header: deflate, 32K window, default level
+  uLong adler = checksum[0];
+  for (int b = 0; b < blocks; ++b) {
+    out.insert(out.end(), compressed[b].begin(), compressed[b].end());
+    if (b > 0) adler = adler32_combine(adler, checksum[b], static_cast<z_off_t>(length[b]));
+  }
+  for (int shift = 24; shift >= 0; shift -= 8) out.push_back(static_cast<std::uint8_t>(adler >> shift));
+  return out;
+}
+
+// PNG bytes of the image; the colour space is tagged sRGB (sRGB, gAMA and cHRM chunks) or
+// linear (gAMA 1.0). No time or text chunk: equal images give equal bytes. libpng writes
+// the header chunks and the chunk framing; the image data come from png_image_data.
+std::vector<std::uint8_t> encode_png(const Image& image, int bits, bool srgb) {
+  const Quantized q = quantize(image, image.channels, bits, /*big_endian=*/true);
+  const size_t row_bytes = static_cast<size_t>(image.width) * q.channels * (bits / 8);
+  const std::vector<std::uint8_t> data = png_image_data(q.bytes.data(), row_bytes, image.height);
+  std::vector<std::uint8_t> out;
+  PngError error;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &error, png_error_to, png_ignore_warning);
+  if (!png) throw mesh::IoError("encode_image: libpng could not start");
+  png_infop info = png_create_info_struct(png);
+  if (!info || setjmp(error.jump)) {
+    png_destroy_write_struct(&png, &info);
+    throw mesh::IoError("encode_image: libpng: " + error.message);
+  }
+  static const int color_types[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB,
+                                    PNG_COLOR_TYPE_RGB_ALPHA};
+  png_set_write_fn(png, &out, png_append, png_no_flush);
+  png_set_IHDR(png, info, image.width, image.height, bits, color_types[q.channels - 1], PNG_INTERLACE_NONE,
+               PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
+  if (srgb)
+    png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
+  else
+    png_set_gAMA_fixed(png, info, PNG_FP_1);
+  png_write_info(png, info);
+  static const png_byte idat[5] = "IDAT", iend[5] = "IEND";
+  constexpr size_t kChunk = 1 << 20;
+  for (size_t at = 0; at < data.size(); at += kChunk)
+    png_write_chunk(png, idat, data.data() + at, std::min(kChunk, data.size() - at));
+  png_write_chunk(png, iend, nullptr, 0);
+  png_destroy_write_struct(&png, &info);
+  return out;
+}
+
+struct PngReader {
+  const std::uint8_t* data;
+  size_t size, offset;
+};
+
+void png_take(png_structp png, png_bytep out, png_size_t length) {
+  auto* r = static_cast<PngReader*>(png_get_io_ptr(png));
+  if (r->size - r->offset < length) png_error(png, "the data end inside the image");
+  std::memcpy(out, r->data + r->offset, length);
+  r->offset += length;
+}
+
+bool is_png(const std::vector<std::uint8_t>& bytes) {
+  return bytes.size() >= 8 && png_sig_cmp(bytes.data(), 0, 8) == 0;
+}
+
+// The stored values as floats in [0,1]: palettes and low bit depths expanded, a tRNS chunk
+// made an alpha channel, no gamma or colour conversion.
+Image decode_png(const std::vector<std::uint8_t>& bytes, const std::string& what) {
+  PngReader reader{bytes.data(), bytes.size(), 0};
+  PngError error;
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &error, png_error_to, png_ignore_warning);
+  if (!png) throw mesh::IoError("read_image: libpng could not start for " + what);
+  png_infop info = png_create_info_struct(png);
+  Image image;
+  std::vector<unsigned char> buffer;
+  std::vector<png_bytep> rows;
+  if (!info || setjmp(error.jump)) {
+    png_destroy_read_struct(&png, &info, nullptr);
+    throw mesh::IoError("read_image: reading " + what + " failed: " + error.message);
+  }
+  png_set_read_fn(png, &reader, png_take);
+  // Images larger than this many texels per side are refused before any allocation.
+  png_set_user_limits(png, 1 << 15, 1 << 15);
+  png_read_info(png, info);
+  png_set_expand(png);  // palette -> RGB, gray < 8 bits -> 8, tRNS -> alpha
+  png_set_interlace_handling(png);
+  png_read_update_info(png, info);
+  const int width = static_cast<int>(png_get_image_width(png, info));
+  const int height = static_cast<int>(png_get_image_height(png, info));
+  const int channels = png_get_channels(png, info), bits = png_get_bit_depth(png, info);
+  const size_t row_bytes = png_get_rowbytes(png, info);
+  buffer.resize(row_bytes * height);
+  rows.resize(height);
+  for (int y = 0; y < height; ++y) rows[y] = buffer.data() + static_cast<size_t>(y) * row_bytes;
+  png_read_image(png, rows.data());
+  png_read_end(png, nullptr);
+  png_destroy_read_struct(&png, &info, nullptr);
+  image = Image(width, height, channels);
+  const size_t n = static_cast<size_t>(width) * height * channels;
+  for (size_t i = 0; i < n; ++i)
+    image.pixels[i] = bits == 16 ? static_cast<float>((buffer[2 * i] << 8 | buffer[2 * i + 1]) / 65535.0)
+                                 : static_cast<float>(buffer[i] / 255.0);
+  return image;
+}
+
+// ---- Every other format, with OpenImageIO, loaded on first use.
+
+struct OiioModule {
+  texflat_oiio_read_fn read = nullptr;
+  texflat_oiio_write_fn write = nullptr;
+  texflat_oiio_free_fn free = nullptr;
+  std::string error;
+};
+
+// The module beside the build's libraries, else the installed one (paths fixed at build time).
+const OiioModule& oiio_module() {
+  static OiioModule module;
+  static std::once_flag once;
+  std::call_once(once, [] {
+    void* handle = nullptr;
+    std::string tried;
+    for (const char* path : {TEXFLAT_OIIO_MODULE_BUILD, TEXFLAT_OIIO_MODULE_INSTALLED}) {
+      handle = dlopen(path, RTLD_NOW | RTLD_LOCAL);
+      if (handle) break;
+      const char* why = dlerror();
+      if (!tried.empty()) tried += "; ";
+      tried += why ? why : path;
+    }
+    if (!handle) {
+      module.error = "the OpenImageIO module could not be loaded (" + tried + ")";
+      return;
+    }
+    module.read = reinterpret_cast<texflat_oiio_read_fn>(dlsym(handle, "texflat_oiio_read"));
+    module.write = reinterpret_cast<texflat_oiio_write_fn>(dlsym(handle, "texflat_oiio_write"));
+    module.free = reinterpret_cast<texflat_oiio_free_fn>(dlsym(handle, "texflat_oiio_free"));
+    if (!module.read || !module.write || !module.free) module.error = "the OpenImageIO module lacks its functions";
+  });
+  if (!module.error.empty()) throw mesh::IoError("image I/O: " + module.error);
+  return module;
+}
+
+std::string take_error(const OiioModule& module, char* error) {
+  std::string message = error ? error : "unknown OpenImageIO error";
+  module.free(error);
+  return message;
+}
+
+Image oiio_read(const std::string& path, const std::vector<std::uint8_t>* bytes, const std::string& what) {
+  const OiioModule& module = oiio_module();
+  int width = 0, height = 0, channels = 0;
+  float* pixels = nullptr;
+  char* error = nullptr;
+  if (module.read(path.c_str(), bytes ? bytes->data() : nullptr, bytes ? bytes->size() : 0, &width, &height,
+                  &channels, &pixels, &error) != 0)
+    throw mesh::IoError("read_image: cannot read " + what + ": " + take_error(module, error));
+  Image image(width, height, channels);
+  std::memcpy(image.pixels.data(), pixels, image.pixels.size() * sizeof(float));
+  module.free(pixels);
+  return image;
+}
+
+// JPEG through the module: 8 bits, alpha dropped.
+std::vector<std::uint8_t> oiio_write_jpeg(const std::string& path, bool to_memory, const Image& image,
+                                          const WriteImageOptions& options) {
+  const int channels = std::min(image.channels, image.channels == 2 ? 1 : 3);
+  const Quantized q = quantize(image, channels, 8, /*big_endian=*/false);
+  const OiioModule& module = oiio_module();
+  unsigned char* out = nullptr;
+  size_t size = 0;
+  char* error = nullptr;
+  if (module.write(path.c_str(), image.width, image.height, channels, 8, q.bytes.data(), options.srgb ? 1 : 0,
+                   options.jpeg_quality, to_memory ? &out : nullptr, to_memory ? &size : nullptr, &error) != 0)
+    throw mesh::IoError("write_image: " + (to_memory ? std::string("memory image") : path) + ": " +
+                         take_error(module, error));
+  std::vector<std::uint8_t> bytes;
+  if (out) {
+    bytes.assign(out, out + size);
+    module.free(out);
+  }
+  return bytes;
+}
+
+std::vector<std::uint8_t> read_file(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw mesh::IoError("read_image: cannot open " + path + ": " + std::strerror(errno));
+  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+}
+
+}  // namespace
+
+void write_image(const std::string& path, const Image& image, const WriteImageOptions& options) {
+  check_writable("write_image", image, options);
+  const std::string ext = lower_extension(path);
+  if (ext == "jpg" || ext == "jpeg") {
+    oiio_write_jpeg(path, false, image, options);
+    return;
+  }
+  if (ext != "png")
+    throw mesh::InvalidInput("write_image: " + path + ": unknown extension '" + ext +
+                              "', expected .png, .jpg or .jpeg");
+  const std::vector<std::uint8_t> bytes = encode_png(image, options.bits, options.srgb);
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  if (!out) throw mesh::IoError("write_image: cannot open " + path + ": " + std::strerror(errno));
+  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+  out.close();
+  if (!out) throw mesh::IoError("write_image: writing " + path + " failed: " + std::strerror(errno));
+}
+
+std::vector<std::uint8_t> encode_image(const Image& image, const WriteImageOptions& options) {
+  check_writable("encode_image", image, options);
+  if (options.format == ImageFormat::kJpeg) return oiio_write_jpeg("memory.jpg", true, image, options);
+  return encode_png(image, options.bits, options.srgb);
+}
+
+Image read_image(const std::string& path) {
+  {
+    std::ifstream probe(path, std::ios::binary);
+    if (!probe) throw mesh::IoError("read_image: cannot open " + path + ": " + std::strerror(errno));
+    char signature[8] = {};
+    probe.read(signature, 8);
+    if (probe.gcount() == 8 && png_sig_cmp(reinterpret_cast<png_const_bytep>(signature), 0, 8) == 0)
+      return decode_png(read_file(path), path);
+  }
+  return oiio_read(path, nullptr, path);
+}
+
+Image decode_image(const std::vector<std::uint8_t>& bytes) {
+  if (is_png(bytes)) return decode_png(bytes, "in-memory memory.png");
+  if (bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF)
+    return oiio_read("memory.jpg", &bytes, "in-memory memory.jpg");
+  throw mesh::IoError("decode_image: " + std::to_string(bytes.size()) + " bytes are neither PNG nor JPEG");
+}
+
+}  // namespace io

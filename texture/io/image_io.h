@@ -1,0 +1,60 @@
+#pragma once
+// Images of texflat and their file I/O (OpenImageIO underneath; its headers stay in the .cpp).
+//
+// An Image holds the pixel values as stored in the file, normalized to [0,1] floats
+// (8-bit 255 -> 1, 16-bit 65535 -> 1); no colour-space conversion happens on reading or
+// writing: a baseColor image holds sRGB-encoded values, data maps linear values.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace io {
+
+struct Image {
+  int width = 0;
+  int height = 0;
+  int channels = 0;
+  std::vector<float> pixels;  // width * height * channels, row-major, top row first
+                              // (glTF: v = 0 is the top row), channels interleaved
+
+  Image() = default;
+  Image(int w, int h, int c, float fill = 0.0f)
+      : width(w), height(h), channels(c), pixels(static_cast<size_t>(w) * h * c, fill) {}
+  bool empty() const { return pixels.empty(); }
+  size_t index(int x, int y, int c = 0) const {
+    return (static_cast<size_t>(y) * width + x) * channels + c;
+  }
+  float& at(int x, int y, int c) { return pixels[index(x, y, c)]; }
+  float at(int x, int y, int c) const { return pixels[index(x, y, c)]; }
+};
+
+enum class ImageFormat { kPng, kJpeg };
+
+struct WriteImageOptions {
+  ImageFormat format = ImageFormat::kPng;  // write_image: taken from the file extension
+                                           // (.png, .jpg/.jpeg) instead; encode_image uses this
+  int bits = 8;            // 8 or 16 (PNG only; JPEG is always 8)
+  int jpeg_quality = 95;   // 1..100
+  bool srgb = true;        // tag the file as sRGB (colour) or linear (data maps); values are
+                           // written as they are either way
+};
+
+// Writes image to path (PNG or JPEG by extension, case-insensitive). JPEG drops an alpha
+// channel. Values are clamped to [0,1] and rounded. The output depends only on the pixels
+// and the options (no timestamps), so equal images give byte-identical files.
+// Throws mesh::InvalidInput for an empty image, bad channel count (1..4), bits other than
+// 8/16 or an unknown extension; mesh::IoError (with OpenImageIO's message) when writing fails.
+void write_image(const std::string& path, const Image& image, const WriteImageOptions& options = {});
+
+// The same as write_image, into memory (for GLB-embedded images); options.format selects
+// PNG or JPEG.
+std::vector<std::uint8_t> encode_image(const Image& image, const WriteImageOptions& options = {});
+
+// Reads any format OpenImageIO reads (PNG, JPEG, ...), first subimage, all channels.
+// Throws mesh::IoError naming the path and OpenImageIO's message.
+Image read_image(const std::string& path);
+
+// Decodes an in-memory PNG or JPEG (e.g. a glTF bufferView image). Throws mesh::IoError.
+Image decode_image(const std::vector<std::uint8_t>& bytes);
+
+}  // namespace io

@@ -1,0 +1,426 @@
+#include "texture/io/load_model.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "seams/mesh/errors.h"
+#include "texture/io/readers.h"
+
+namespace io {
+namespace detail {
+
+int component_size(int component_type) {
+  switch (component_type) {
+    case kByte:
+    case kUnsignedByte: return 1;
+    case kShort:
+    case kUnsignedShort: return 2;
+    case kUnsignedInt:
+    case kFloat: return 4;
+    default: return 0;
+  }
+}
+
+int type_components(const std::string& type) {
+  if (type == "SCALAR") return 1;
+  if (type == "VEC2") return 2;
+  if (type == "VEC3") return 3;
+  if (type == "VEC4") return 4;
+  if (type == "MAT2") return 4;
+  if (type == "MAT3") return 9;
+  if (type == "MAT4") return 16;
+  return 0;
+}
+
+std::string type_name(int num_components) {
+  switch (num_components) {
+    case 1: return "SCALAR";
+    case 2: return "VEC2";
+    case 3: return "VEC3";
+    case 4: return "VEC4";
+    default: return "SCALAR";
+  }
+}
+
+double AttributeData::value(int i, int c) const {
+  const unsigned char* p = bytes.data() + static_cast<size_t>(i) * element_size() +
+                           static_cast<size_t>(c) * component_size(component_type);
+  switch (component_type) {
+    case kByte: {
+      int8_t v;
+      std::memcpy(&v, p, 1);
+      return normalized ? std::max(v / 127.0, -1.0) : v;
+    }
+    case kUnsignedByte: {
+      uint8_t v;
+      std::memcpy(&v, p, 1);
+      return normalized ? v / 255.0 : v;
+    }
+    case kShort: {
+      int16_t v;
+      std::memcpy(&v, p, 2);
+      return normalized ? std::max(v / 32767.0, -1.0) : v;
+    }
+    case kUnsignedShort: {
+      uint16_t v;
+      std::memcpy(&v, p, 2);
+      return normalized ? v / 65535.0 : v;
+    }
+    case kUnsignedInt: {
+      uint32_t v;
+      std::memcpy(&v, p, 4);
+      return normalized ? v / 4294967295.0 : v;
+    }
+    case kFloat: {
+      float v;
+      std::memcpy(&v, p, 4);
+      return v;
+    }
+    default: return 0.0;
+  }
+}
+
+std::string message(const std::filesystem::path& file, const std::string& what) {
+  return file.filename().string() + ": " + what;
+}
+
+void invalid(const std::filesystem::path& file, const std::string& what) {
+  throw mesh::InvalidInput(message(file, what));
+}
+
+void io_error(const std::filesystem::path& file, const std::string& what) {
+  throw mesh::IoError(message(file, what));
+}
+
+std::vector<unsigned char> read_file_bytes(const std::filesystem::path& file) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) io_error(file, "file not found or not a regular file: " + file.string());
+  std::ifstream in(file, std::ios::binary);
+  if (!in) io_error(file, "cannot open " + file.string());
+  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (in.bad()) io_error(file, "read error on " + file.string());
+  return bytes;
+}
+
+namespace {
+
+void append_utf8(std::string& out, uint32_t cp) {
+  if (cp < 0x80) {
+    out += static_cast<char>(cp);
+  } else if (cp < 0x800) {
+    out += static_cast<char>(0xC0 | (cp >> 6));
+    out += static_cast<char>(0x80 | (cp & 0x3F));
+  } else if (cp < 0x10000) {
+    out += static_cast<char>(0xE0 | (cp >> 12));
+    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+    out += static_cast<char>(0x80 | (cp & 0x3F));
+  } else {
+    out += static_cast<char>(0xF0 | (cp >> 18));
+    out += static_cast<char>(0x80 | ((cp >> 12) & 0x3F));
+    out += static_cast<char>(0x80 | ((cp >> 6) & 0x3F));
+    out += static_cast<char>(0x80 | (cp & 0x3F));
+  }
+}
+
+}  // namespace
+
+std::string decode_text(const std::vector<unsigned char>& bytes) {
+  const size_t n = bytes.size();
+  if (n >= 3 && bytes[0] == 0xEF && bytes[1] == 0xBB && bytes[2] == 0xBF)
+    return std::string(bytes.begin() + 3, bytes.end());
+  const bool le = n >= 2 && bytes[0] == 0xFF && bytes[1] == 0xFE;
+  const bool be = n >= 2 && bytes[0] == 0xFE && bytes[1] == 0xFF;
+  if (!le && !be) return std::string(bytes.begin(), bytes.end());
+  std::string out;
+  out.reserve(n / 2);
+  auto unit = [&](size_t i) -> uint32_t {
+    return le ? (bytes[i] | (bytes[i + 1] << 8)) : ((bytes[i] << 8) | bytes[i + 1]);
+  };
+  for (size_t i = 2; i + 1 < n; i += 2) {
+    uint32_t cp = unit(i);
+    if (cp >= 0xD800 && cp < 0xDC00 && i + 3 < n) {
+      const uint32_t lo = unit(i + 2);
+      if (lo >= 0xDC00 && lo < 0xE000) {
+        cp = 0x10000 + ((cp - 0xD800) << 10) + (lo - 0xDC00);
+        i += 2;
+      }
+    }
+    append_utf8(out, cp);
+  }
+  return out;
+}
+
+std::vector<std::array<int, 3>> triangulate_polygon(const Eigen::MatrixXd& V, const std::vector<int>& corners) {
+  std::vector<std::array<int, 3>> tris;
+  const int n = static_cast<int>(corners.size());
+  if (n < 3) return tris;
+  if (n == 3) {
+    tris.push_back({corners[0], corners[1], corners[2]});
+    return tris;
+  }
+  // Newell normal, then project onto the plane's two dominant axes.
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector3d a = V.row(corners[i]).transpose();
+    const Eigen::Vector3d b = V.row(corners[(i + 1) % n]).transpose();
+    normal += Eigen::Vector3d((a.y() - b.y()) * (a.z() + b.z()), (a.z() - b.z()) * (a.x() + b.x()),
+                              (a.x() - b.x()) * (a.y() + b.y()));
+  }
+  int drop = 2;
+  normal.cwiseAbs().maxCoeff(&drop);
+  const int ax = (drop + 1) % 3, ay = (drop + 2) % 3;
+  // Projection keeps the winding when the dropped axis component of the normal is positive.
+  const double sign = normal[drop] >= 0 ? 1.0 : -1.0;
+  std::vector<Eigen::Vector2d> P(n);
+  for (int i = 0; i < n; ++i) P[i] = Eigen::Vector2d(V(corners[i], ax), V(corners[i], ay) * sign);
+
+  auto cross = [&](int a, int b, int c) {
+    return (P[b] - P[a]).x() * (P[c] - P[a]).y() - (P[b] - P[a]).y() * (P[c] - P[a]).x();
+  };
+  double extent = 0;
+  for (int i = 0; i < n; ++i) extent = std::max(extent, (P[i] - P[0]).cwiseAbs().maxCoeff());
+  const double eps = 1e-12 * extent * extent;  // relative to the polygon's size
+
+  std::vector<int> ring(n);
+  for (int i = 0; i < n; ++i) ring[i] = i;
+  auto same_point = [&](int a, int b) { return corners[a] == corners[b] || P[a] == P[b]; };
+  auto is_ear = [&](int k) {
+    const int m = static_cast<int>(ring.size());
+    const int a = ring[(k + m - 1) % m], b = ring[k], c = ring[(k + 1) % m];
+    if (cross(a, b, c) <= eps) return false;
+    for (int j = 0; j < m; ++j) {
+      const int q = ring[j];
+      if (q == a || q == b || q == c) continue;
+      if (same_point(q, a) || same_point(q, b) || same_point(q, c)) continue;
+      if (cross(a, b, q) >= -eps && cross(b, c, q) >= -eps && cross(c, a, q) >= -eps) return false;
+    }
+    return true;
+  };
+  while (ring.size() > 3) {
+    const int m = static_cast<int>(ring.size());
+    int ear = -1;
+    for (int k = 0; k < m && ear < 0; ++k)
+      if (is_ear(k)) ear = k;
+    if (ear < 0) {  // no ear: self-intersecting or collinear outline; clip the most convex corner
+      double best = -1e300;
+      for (int k = 0; k < m; ++k) {
+        const double c = cross(ring[(k + m - 1) % m], ring[k], ring[(k + 1) % m]);
+        if (c > best) best = c, ear = k;
+      }
+    }
+    tris.push_back({corners[ring[(ear + m - 1) % m]], corners[ring[ear]], corners[ring[(ear + 1) % m]]});
+    ring.erase(ring.begin() + ear);
+  }
+  tris.push_back({corners[ring[0]], corners[ring[1]], corners[ring[2]]});
+  return tris;
+}
+
+namespace {
+
+std::string lower_extension(const std::filesystem::path& file) {
+  std::string ext = file.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  return ext;
+}
+
+AttributeData float_attribute(const Eigen::MatrixXd& M) {
+  AttributeData a;
+  a.component_type = kFloat;
+  a.num_components = static_cast<int>(M.cols());
+  a.bytes.resize(static_cast<size_t>(M.rows()) * M.cols() * 4);
+  for (Eigen::Index i = 0; i < M.rows(); ++i)
+    for (Eigen::Index c = 0; c < M.cols(); ++c) {
+      const float v = static_cast<float>(M(i, c));
+      std::memcpy(a.bytes.data() + (static_cast<size_t>(i) * M.cols() + c) * 4, &v, 4);
+    }
+  return a;
+}
+
+// OBJ/PLY/OFF: a glTF document with one node and one mesh, one accessor-less primitive per
+// loaded primitive (write_gltf fills them), and materials from the names (and OBJ colours).
+void synthesize_document(const std::filesystem::path& file, ReadResult& read, SourceData& source) {
+  using nlohmann::json;
+  const std::string stem = file.stem().string();
+  json doc = {{"asset", {{"version", "2.0"}, {"generator", "texflat"}}},
+              {"scene", 0},
+              {"scenes", json::array({json{{"nodes", json::array({0})}}})},
+              {"nodes", json::array({json{{"mesh", 0}, {"name", stem}}})}};
+  json prims = json::array();
+  for (const PrimitiveGeometry& p : read.primitives) {
+    json prim = {{"attributes", json::object()}};
+    if (p.info.material >= 0) prim["material"] = p.info.material;
+    if (!p.info.name.empty()) prim["extras"] = {{"name", p.info.name}};
+    prims.push_back(prim);
+  }
+  doc["meshes"] = json::array({json{{"name", stem}, {"primitives", prims}}});
+  if (!read.materials.empty()) {
+    json mats = json::array();
+    for (size_t m = 0; m < read.materials.size(); ++m) {
+      Eigen::Vector4d color(0.8, 0.8, 0.8, 1.0);
+      if (m < read.material_colors.size()) color = read.material_colors[m];
+      json pbr = {{"baseColorFactor", {color[0], color[1], color[2], color[3]}},
+                  {"metallicFactor", 0.0},
+                  {"roughnessFactor", 1.0}};
+      json mat = {{"pbrMetallicRoughness", pbr}};
+      if (!read.materials[m].empty()) mat["name"] = read.materials[m];
+      if (color[3] < 1.0) mat["alphaMode"] = "BLEND";
+      mats.push_back(mat);
+    }
+    doc["materials"] = mats;
+  }
+  source.json = std::move(doc);
+  for (PrimitiveGeometry& p : read.primitives) {
+    PrimitiveData d;
+    d.attributes.emplace_back("POSITION", float_attribute(p.V));
+    if (p.N.rows()) d.attributes.emplace_back("NORMAL", float_attribute(p.N));
+    for (size_t k = 0; k < p.UV.size(); ++k)
+      if (p.UV[k].rows()) d.attributes.emplace_back("TEXCOORD_" + std::to_string(k), float_attribute(p.UV[k]));
+    if (p.C.rows()) d.attributes.emplace_back("COLOR_0", float_attribute(p.C));
+    p.data = std::move(d);
+  }
+}
+
+std::string format_vertex(const Eigen::MatrixXd& V, int v) {
+  std::ostringstream s;
+  s << "(" << V(v, 0) << ", " << V(v, 1) << ", " << V(v, 2) << ")";
+  return s.str();
+}
+
+}  // namespace
+}  // namespace detail
+
+Model load_model(const std::filesystem::path& file, const LoadOptions& options) {
+  using namespace detail;
+  const std::string ext = lower_extension(file);
+  std::error_code ec;
+  if (!std::filesystem::exists(file, ec)) io_error(file, "file not found: " + file.string());
+  if (!std::filesystem::is_regular_file(file, ec)) io_error(file, "not a regular file: " + file.string());
+  if (std::filesystem::file_size(file, ec) == 0) invalid(file, "empty file (0 bytes)");
+
+  ReadResult read;
+  if (ext == ".gltf" || ext == ".glb") {
+    read = read_gltf(file, options);
+  } else if (ext == ".obj") {
+    read = read_obj(file);
+  } else if (ext == ".ply") {
+    read = read_ply(file);
+  } else if (ext == ".off") {
+    read = read_off(file);
+  } else {
+    invalid(file, "unsupported file extension '" + file.extension().string() +
+                      "' (expected .gltf, .glb, .obj, .ply or .off)");
+  }
+
+  return model_from_read(file, read);
+}
+
+namespace detail {
+
+Model model_from_read(const std::filesystem::path& file, ReadResult& read) {
+  // Shared validation: index range, finite positions of used vertices, at least one face.
+  std::vector<PrimitiveGeometry> kept;
+  for (PrimitiveGeometry& p : read.primitives) {
+    const int nv = static_cast<int>(p.V.rows());
+    for (int f = 0; f < p.F.rows(); ++f)
+      for (int k = 0; k < 3; ++k)
+        if (p.F(f, k) < 0 || p.F(f, k) >= nv)
+          invalid(file, p.where + ": triangle " + std::to_string(f) + " uses index " + std::to_string(p.F(f, k)) +
+                            ", out of range (" + std::to_string(nv) + " vertices)");
+    if (p.F.rows() == 0) {
+      read.warnings.push_back(p.where + ": no triangles, skipped");
+      continue;
+    }
+    std::vector<bool> used(nv, false);
+    for (int f = 0; f < p.F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) used[p.F(f, k)] = true;
+    int bad = 0, first_bad = -1;
+    for (int v = 0; v < nv; ++v)
+      if (used[v] && !p.V.row(v).allFinite()) {
+        if (first_bad < 0) first_bad = v;
+        ++bad;
+      }
+    if (bad > 0) {
+      const int shown = p.file_vertex.empty() ? first_bad : p.file_vertex[first_bad];
+      invalid(file, p.where + ": non-finite vertex coordinates: vertex " + std::to_string(shown) + " = " +
+                        format_vertex(p.V, first_bad) + " (" + std::to_string(bad) +
+                        " non-finite vertices used by faces)");
+    }
+    kept.push_back(std::move(p));
+  }
+  read.primitives = std::move(kept);
+  if (read.primitives.empty())
+    invalid(file, "no faces" + (read.no_faces_reason.empty() ? std::string() : " (" + read.no_faces_reason + ")"));
+
+  std::shared_ptr<SourceData> source = read.source ? read.source : std::make_shared<SourceData>();
+  if (!source->is_gltf) synthesize_document(file, read, *source);
+
+  Model model;
+  model.source = file;
+  model.materials = read.materials;
+  model.warnings = read.warnings;
+  model.document = read.document;
+  int nv = 0, nf = 0, uv_sets = 0;
+  bool has_n = false, has_c = false;
+  for (const PrimitiveGeometry& p : read.primitives) {
+    nv += static_cast<int>(p.V.rows());
+    nf += static_cast<int>(p.F.rows());
+    has_n |= p.N.rows() > 0;
+    has_c |= p.C.rows() > 0;
+    for (size_t k = 0; k < p.UV.size(); ++k)
+      if (p.UV[k].rows()) uv_sets = std::max(uv_sets, static_cast<int>(k) + 1);
+  }
+  mesh::TriMesh& mesh = model.mesh;
+  mesh.V.resize(nv, 3);
+  mesh.F.resize(nf, 3);
+  mesh.face_primitive.resize(nf);
+  if (has_n) mesh.N = Eigen::MatrixXd::Zero(nv, 3);
+  if (has_c) mesh.C = Eigen::MatrixXd::Zero(nv, 4);
+  mesh.UV.assign(uv_sets, Eigen::MatrixXd::Zero(nv, 2));
+  int v0 = 0, f0 = 0;
+  for (size_t i = 0; i < read.primitives.size(); ++i) {
+    PrimitiveGeometry& p = read.primitives[i];
+    const int pv = static_cast<int>(p.V.rows()), pf = static_cast<int>(p.F.rows());
+    mesh.V.middleRows(v0, pv) = p.V;
+    mesh.F.middleRows(f0, pf) = p.F.array() + v0;
+    mesh.face_primitive.segment(f0, pf).setConstant(static_cast<int>(i));
+    if (p.N.rows()) mesh.N.middleRows(v0, pv) = p.N;
+    if (p.C.rows()) mesh.C.middleRows(v0, pv) = p.C;
+    for (size_t k = 0; k < p.UV.size(); ++k)
+      if (p.UV[k].rows()) mesh.UV[k].middleRows(v0, pv) = p.UV[k];
+    PrimitiveInfo info = p.info;
+    info.first_vertex = v0;
+    info.num_vertices = pv;
+    info.first_face = f0;
+    info.num_faces = pf;
+    info.has_texcoord0 = !p.UV.empty() && p.UV[0].rows() > 0;
+    model.primitives.push_back(info);
+    source->primitives.push_back(std::move(p.data));
+    v0 += pv;
+    f0 += pf;
+  }
+  model.writer_data = source;
+  return model;
+}
+
+}  // namespace detail
+
+Model model_from_mesh(const mesh::TriMesh& mesh, const std::string& name) {
+  detail::ReadResult read;
+  detail::PrimitiveGeometry p;
+  p.info.mesh = 0;
+  p.info.primitive = 0;
+  p.info.name = name;
+  p.V = mesh.V;
+  p.F = mesh.F;
+  p.N = mesh.N;
+  p.C = mesh.C;
+  p.UV = mesh.UV;
+  p.where = "mesh 0 primitive 0";
+  read.primitives.push_back(std::move(p));
+  return detail::model_from_read(name + ".off", read);
+}
+
+}  // namespace io

@@ -1,0 +1,677 @@
+// glTF writer: edits the input's raw JSON (so unknown extensions and extras survive exactly),
+// rewrites the loaded primitives from Model::mesh (+ layout), embeds images, repacks all data
+// into one buffer, and writes atomically.
+#include "texture/io/write_gltf.h"
+
+#include <tiny_gltf.h>
+
+#include <Eigen/Geometry>
+
+#include <algorithm>
+#include <atomic>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <map>
+#include <set>
+#include <unistd.h>
+#include <unordered_map>
+
+#include "seams/mesh/errors.h"
+#include "texture/io/gltf_texture_refs.h"
+#include "texture/io/readers.h"
+
+namespace io {
+namespace {
+
+using nlohmann::json;
+using detail::AttributeData;
+using detail::AttributeList;
+namespace fs = std::filesystem;
+
+[[noreturn]] void bad_layout(const std::string& what) { throw mesh::InvalidInput("write_gltf: " + what); }
+
+struct View {
+  json meta = json::object();       // bufferView fields except buffer/byteOffset/byteLength
+  std::vector<unsigned char> data;
+  size_t phase = 0;                 // byteOffset % 4 to keep (old views keep accessor alignment)
+};
+
+std::string detect_mime(const std::vector<unsigned char>& b, const std::string& uri) {
+  if (b.size() >= 8 && std::memcmp(b.data(), "\x89PNG", 4) == 0) return "image/png";
+  if (b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8) return "image/jpeg";
+  if (b.size() >= 12 && std::memcmp(b.data(), "RIFF", 4) == 0 && std::memcmp(b.data() + 8, "WEBP", 4) == 0)
+    return "image/webp";
+  if (b.size() >= 12 && std::memcmp(b.data(), "\xABKTX 20", 7) == 0) return "image/ktx2";
+  std::string ext = fs::path(uri).extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext == ".jpg" || ext == ".jpeg") return "image/jpeg";
+  if (ext == ".webp") return "image/webp";
+  if (ext == ".ktx2") return "image/ktx2";
+  return "image/png";
+}
+
+// Extensions whose references to accessors and bufferViews this writer knows (or that make
+// none), so unreferenced accessors and bufferViews can be dropped and the rest renumbered.
+bool compaction_safe(const json& doc) {
+  static const std::set<std::string> known = {
+      "KHR_mesh_quantization", "KHR_draco_mesh_compression", "KHR_texture_transform", "KHR_texture_basisu",
+      "EXT_texture_webp", "KHR_lights_punctual", "KHR_materials_variants", "KHR_xmp_json_ld",
+      "KHR_materials_pbrSpecularGlossiness", "KHR_materials_unlit", "KHR_materials_clearcoat",
+      "KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_ior", "KHR_materials_specular",
+      "KHR_materials_sheen", "KHR_materials_iridescence", "KHR_materials_anisotropy",
+      "KHR_materials_emissive_strength", "EXT_mesh_gpu_instancing"};
+  if (doc.contains("extensionsUsed"))
+    for (const json& e : doc["extensionsUsed"])
+      if (!e.is_string() || !known.count(e.get<std::string>())) return false;
+  return true;
+}
+
+// Visits every accessor reference the writer knows (mutable, to renumber).
+template <class Fn>
+void for_each_accessor_ref(json& doc, Fn fn) {
+  if (doc.contains("meshes"))
+    for (json& m : doc["meshes"])
+      if (m.contains("primitives"))
+        for (json& p : m["primitives"]) {
+          if (p.contains("attributes"))
+            for (auto it = p["attributes"].begin(); it != p["attributes"].end(); ++it) fn(*it);
+          if (p.contains("indices")) fn(p["indices"]);
+          if (p.contains("targets"))
+            for (json& t : p["targets"])
+              for (auto it = t.begin(); it != t.end(); ++it) fn(*it);
+        }
+  if (doc.contains("skins"))
+    for (json& s : doc["skins"])
+      if (s.contains("inverseBindMatrices")) fn(s["inverseBindMatrices"]);
+  if (doc.contains("animations"))
+    for (json& a : doc["animations"])
+      if (a.contains("samplers"))
+        for (json& s : a["samplers"]) {
+          if (s.contains("input")) fn(s["input"]);
+          if (s.contains("output")) fn(s["output"]);
+        }
+  if (doc.contains("nodes"))
+    for (json& n : doc["nodes"])
+      if (n.contains("extensions") && n["extensions"].contains("EXT_mesh_gpu_instancing") &&
+          n["extensions"]["EXT_mesh_gpu_instancing"].contains("attributes"))
+        for (auto it = n["extensions"]["EXT_mesh_gpu_instancing"]["attributes"].begin();
+             it != n["extensions"]["EXT_mesh_gpu_instancing"]["attributes"].end(); ++it)
+          fn(*it);
+}
+
+template <class Fn>
+void for_each_view_ref(json& doc, Fn fn) {
+  if (doc.contains("accessors"))
+    for (json& a : doc["accessors"]) {
+      if (a.contains("bufferView")) fn(a["bufferView"]);
+      if (a.contains("sparse")) {
+        fn(a["sparse"]["indices"]["bufferView"]);
+        fn(a["sparse"]["values"]["bufferView"]);
+      }
+    }
+  if (doc.contains("images"))
+    for (json& im : doc["images"])
+      if (im.contains("bufferView")) fn(im["bufferView"]);
+  if (doc.contains("meshes"))
+    for (json& m : doc["meshes"])
+      for (json& p : m["primitives"])
+        if (p.contains("extensions") && p["extensions"].contains("KHR_draco_mesh_compression"))
+          fn(p["extensions"]["KHR_draco_mesh_compression"]["bufferView"]);
+}
+
+void write_file_atomically(const fs::path& target, const std::string& bytes, std::vector<fs::path>& temps) {
+  static std::atomic<int> counter{0};
+  const fs::path tmp = target.parent_path() / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) +
+                                               "-" + std::to_string(counter++));
+  temps.push_back(tmp);
+  std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+  if (!out) throw mesh::IoError("write_gltf: cannot create " + tmp.string());
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  out.close();
+  if (!out) throw mesh::IoError("write_gltf: write error on " + tmp.string());
+}
+
+// RFC 3986 percent-encoding of a relative file name (glTF URIs).
+std::string uri_encode(const std::string& name) {
+  static const char* hex = "0123456789ABCDEF";
+  std::string out;
+  for (unsigned char c : name) {
+    if (std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~') {
+      out += static_cast<char>(c);
+    } else {
+      out += '%';
+      out += hex[c >> 4];
+      out += hex[c & 15];
+    }
+  }
+  return out;
+}
+
+class Writer {
+ public:
+  Writer(const Model& model, const UvLayout* layout, const WriteOptions& options)
+      : model_(model), layout_(layout), options_(options) {
+    for (const BakedTexture& b : options.baked) drop_tangents_ |= b.slot == TextureSlot::kNormal;
+    src_ = std::static_pointer_cast<const detail::SourceData>(model.writer_data);
+    if (!src_) bad_layout("the model has no writer data (it was not made by load_model)");
+    if (src_->primitives.size() != model.primitives.size())
+      bad_layout("Model::primitives (" + std::to_string(model.primitives.size()) + ") does not match the loaded data (" +
+                 std::to_string(src_->primitives.size()) + ")");
+  }
+
+  // Returns the JSON document and the single binary buffer.
+  std::pair<json, std::vector<unsigned char>> build() {
+    check_layout();
+    doc_ = src_->json;
+    // Existing bufferViews keep their bytes.
+    if (doc_.contains("bufferViews")) {
+      for (const json& bv : doc_["bufferViews"]) {
+        View v;
+        v.meta = bv;
+        const size_t b = bv["buffer"].get<size_t>();
+        const size_t off = bv.value("byteOffset", size_t{0});
+        const size_t len = bv["byteLength"].get<size_t>();
+        const std::vector<unsigned char>& data = src_->gltf->buffers.at(b).data;
+        if (off + len <= data.size()) v.data.assign(data.begin() + off, data.begin() + off + len);
+        else v.data.assign(len, 0);
+        v.phase = off % 4;
+        v.meta.erase("buffer");
+        v.meta.erase("byteOffset");
+        v.meta.erase("byteLength");
+        views_.push_back(std::move(v));
+      }
+    }
+    embed_images();
+    for (size_t p = 0; p < model_.primitives.size(); ++p) rewrite_primitive(static_cast<int>(p));
+    add_baked_textures();
+    if (!options_.baked.empty() && compaction_safe(doc_)) detail::drop_unused_textures(doc_);
+    drop_unused_draco();
+    if (src_->is_gltf && compaction_safe(doc_)) compact();
+    return {doc_, assemble()};
+  }
+
+ private:
+  void check_layout() const {
+    if (!layout_) return;
+    const UvLayout& L = *layout_;
+    const Eigen::Index nv = L.source_vertex.size();
+    if (L.uv.rows() != nv || L.uv.cols() != 2)
+      bad_layout("uv is " + std::to_string(L.uv.rows()) + " x " + std::to_string(L.uv.cols()) + ", expected " +
+                 std::to_string(nv) + " x 2");
+    if (L.F.cols() != 3 && L.F.rows() > 0) bad_layout("F must have 3 columns");
+    if (L.face_primitive.size() != L.F.rows())
+      bad_layout("face_primitive has " + std::to_string(L.face_primitive.size()) + " entries for " +
+                 std::to_string(L.F.rows()) + " faces");
+    if (L.source_face.size() != 0 && L.source_face.size() != L.F.rows())
+      bad_layout("source_face has " + std::to_string(L.source_face.size()) + " entries for " + std::to_string(L.F.rows()) +
+                 " faces");
+    for (Eigen::Index v = 0; v < nv; ++v) {
+      if (L.source_vertex(v) < 0 || L.source_vertex(v) >= model_.mesh.num_vertices())
+        bad_layout("source_vertex(" + std::to_string(v) + ") = " + std::to_string(L.source_vertex(v)) + " is out of range");
+      if (!L.uv.row(v).allFinite()) bad_layout("uv of vertex " + std::to_string(v) + " is not finite");
+    }
+    for (Eigen::Index f = 0; f < L.F.rows(); ++f) {
+      for (int k = 0; k < 3; ++k)
+        if (L.F(f, k) < 0 || L.F(f, k) >= nv)
+          bad_layout("F(" + std::to_string(f) + ", " + std::to_string(k) + ") = " + std::to_string(L.F(f, k)) +
+                     " is out of range (" + std::to_string(nv) + " vertices)");
+      if (L.face_primitive(f) < 0 || L.face_primitive(f) >= static_cast<int>(model_.primitives.size()))
+        bad_layout("face_primitive(" + std::to_string(f) + ") = " + std::to_string(L.face_primitive(f)) + " is out of range");
+      if (L.source_face.size() && (L.source_face(f) < 0 || L.source_face(f) >= model_.mesh.num_faces()))
+        bad_layout("source_face(" + std::to_string(f) + ") is out of range");
+    }
+  }
+
+  int add_view(std::vector<unsigned char> data, int target, int stride = 0) {
+    View v;
+    v.data = std::move(data);
+    if (target) v.meta["target"] = target;
+    if (stride) v.meta["byteStride"] = stride;
+    views_.push_back(std::move(v));
+    return static_cast<int>(views_.size()) - 1;
+  }
+
+  void embed_images() {
+    if (!doc_.contains("images")) return;
+    for (size_t i = 0; i < doc_["images"].size(); ++i) {
+      json& im = doc_["images"][i];
+      if (!im.contains("uri")) continue;
+      const std::vector<unsigned char>& bytes = src_->gltf->images.at(i).image;
+      const std::string mime = im.contains("mimeType") ? im["mimeType"].get<std::string>()
+                                                       : detect_mime(bytes, im["uri"].get<std::string>());
+      if (!im.contains("name") && im["uri"].get<std::string>().rfind("data:", 0) != 0)
+        im["name"] = fs::path(im["uri"].get<std::string>()).stem().string();
+      im.erase("uri");
+      im["bufferView"] = add_view(bytes, 0);
+      im["mimeType"] = mime;
+    }
+  }
+
+  int owner(int v) const {
+    int lo = 0, hi = static_cast<int>(model_.primitives.size()) - 1;
+    while (lo < hi) {
+      const int mid = (lo + hi + 1) / 2;
+      if (model_.primitives[mid].first_vertex <= v) lo = mid;
+      else hi = mid - 1;
+    }
+    return lo;
+  }
+
+  // The Model vertex whose attributes a corner of primitive p copies.
+  int attribute_vertex(int p, int f, int k) {
+    const UvLayout& L = *layout_;
+    const int lv = L.F(f, k);
+    const int s = L.source_vertex(lv);
+    if (L.source_face.size()) {
+      const int sf = L.source_face(f);
+      int best = model_.mesh.F(sf, 0);
+      double best_d = 1e300;
+      for (int c = 0; c < 3; ++c) {
+        const int cand = model_.mesh.F(sf, c);
+        const double d = (model_.mesh.V.row(cand) - model_.mesh.V.row(s)).squaredNorm();
+        if (d < best_d) best_d = d, best = cand;
+      }
+      return best;
+    }
+    if (owner(s) == p) return s;
+    auto& map = position_maps_[p];
+    if (map.empty()) {
+      const PrimitiveInfo& info = model_.primitives[p];
+      for (int v = info.first_vertex; v < info.first_vertex + info.num_vertices; ++v)
+        map.emplace(key(v), v);
+    }
+    auto it = map.find(key(s));
+    return it == map.end() ? s : it->second;
+  }
+  std::string key(int v) const {
+    double x[3] = {model_.mesh.V(v, 0), model_.mesh.V(v, 1), model_.mesh.V(v, 2)};
+    return std::string(reinterpret_cast<const char*>(x), sizeof x);
+  }
+
+  const AttributeData* find(const AttributeList& list, const std::string& name) const {
+    for (const auto& [n, a] : list)
+      if (n == name) return &a;
+    return nullptr;
+  }
+
+  // Gathers attribute `name` (format of `like`) for the output vertices from their Model vertices.
+  AttributeData gather(const std::string& name, const AttributeData& like, const std::vector<int>& verts, int target) const {
+    AttributeData out;
+    out.component_type = like.component_type;
+    out.num_components = like.num_components;
+    out.normalized = like.normalized;
+    const size_t es = like.element_size();
+    out.bytes.assign(verts.size() * es, 0);
+    for (size_t i = 0; i < verts.size(); ++i) {
+      const int v = verts[i];
+      const int q = owner(v);
+      const detail::PrimitiveData& d = src_->primitives[q];
+      const AttributeData* a = nullptr;
+      if (target < 0) a = find(d.attributes, name);
+      else if (target < static_cast<int>(d.targets.size())) a = find(d.targets[target], name);
+      if (!a || a->component_type != like.component_type || a->num_components != like.num_components) continue;
+      const int local = v - model_.primitives[q].first_vertex;
+      if (local < 0 || local >= a->count()) continue;
+      std::memcpy(out.bytes.data() + i * es, a->bytes.data() + static_cast<size_t>(local) * es, es);
+    }
+    return out;
+  }
+
+  int add_accessor(const AttributeData& a, bool vertex_attribute, bool with_bounds) {
+    const int es = a.element_size();
+    const int stride = vertex_attribute ? (es + 3) / 4 * 4 : es;
+    std::vector<unsigned char> data(static_cast<size_t>(a.count()) * stride, 0);
+    for (int i = 0; i < a.count(); ++i)
+      std::memcpy(data.data() + static_cast<size_t>(i) * stride, a.bytes.data() + static_cast<size_t>(i) * es, es);
+    const int view = add_view(std::move(data), vertex_attribute ? 34962 : 34963, stride != es ? stride : 0);
+    json acc = {{"bufferView", view}, {"componentType", a.component_type}, {"count", a.count()},
+                {"type", detail::type_name(a.num_components)}};
+    if (a.normalized) acc["normalized"] = true;
+    if (with_bounds && a.count() > 0) {
+      json mn = json::array(), mx = json::array();
+      for (int c = 0; c < a.num_components; ++c) {
+        double lo = 1e300, hi = -1e300;
+        for (int i = 0; i < a.count(); ++i) {
+          const double v = raw_value(a, i, c);
+          lo = std::min(lo, v), hi = std::max(hi, v);
+        }
+        mn.push_back(lo);
+        mx.push_back(hi);
+      }
+      acc["min"] = mn;
+      acc["max"] = mx;
+    }
+    doc_["accessors"].push_back(acc);
+    return static_cast<int>(doc_["accessors"].size()) - 1;
+  }
+  static double raw_value(const AttributeData& a, int i, int c) {
+    AttributeData tmp;
+    tmp.component_type = a.component_type;
+    tmp.num_components = 1;
+    tmp.normalized = false;
+    const int cs = detail::component_size(a.component_type);
+    tmp.bytes.assign(a.bytes.begin() + static_cast<size_t>(i) * a.element_size() + static_cast<size_t>(c) * cs,
+                     a.bytes.begin() + static_cast<size_t>(i) * a.element_size() + static_cast<size_t>(c + 1) * cs);
+    return tmp.value(0, 0);
+  }
+
+  static AttributeData floats(const Eigen::MatrixXd& M) {
+    AttributeData a;
+    a.component_type = detail::kFloat;
+    a.num_components = static_cast<int>(M.cols());
+    a.bytes.resize(static_cast<size_t>(M.size()) * 4);
+    for (Eigen::Index i = 0; i < M.rows(); ++i)
+      for (Eigen::Index c = 0; c < M.cols(); ++c) {
+        const float v = static_cast<float>(M(i, c));
+        std::memcpy(a.bytes.data() + (static_cast<size_t>(i) * M.cols() + c) * 4, &v, 4);
+      }
+    return a;
+  }
+  static void set_float(AttributeData& a, int i, int c, float v) {
+    std::memcpy(a.bytes.data() + (static_cast<size_t>(i) * a.num_components + c) * 4, &v, 4);
+  }
+  static float get_float(const AttributeData& a, int i, int c) {
+    float v;
+    std::memcpy(&v, a.bytes.data() + (static_cast<size_t>(i) * a.num_components + c) * 4, 4);
+    return v;
+  }
+
+  // glTF requires unit float normals: renormalize, and recompute zero/non-finite ones from the faces.
+  void fix_normals(AttributeData& n, const std::vector<std::array<int, 3>>& tris, const std::vector<int>& verts) const {
+    if (n.component_type != detail::kFloat || n.num_components != 3) return;
+    std::vector<int> bad;
+    for (int i = 0; i < n.count(); ++i) {
+      Eigen::Vector3d v(get_float(n, i, 0), get_float(n, i, 1), get_float(n, i, 2));
+      const double len = v.norm();
+      if (std::isfinite(len) && len > 1e-12) {
+        if (std::abs(len - 1.0) > 1e-6)
+          for (int c = 0; c < 3; ++c) set_float(n, i, c, static_cast<float>(v[c] / len));
+      } else {
+        bad.push_back(i);
+      }
+    }
+    if (bad.empty()) return;
+    std::vector<Eigen::Vector3d> acc(n.count(), Eigen::Vector3d::Zero());
+    for (const auto& t : tris) {
+      const Eigen::Vector3d a = model_.mesh.V.row(verts[t[0]]), b = model_.mesh.V.row(verts[t[1]]),
+                            c = model_.mesh.V.row(verts[t[2]]);
+      const Eigen::Vector3d fn = (b - a).cross(c - a);
+      for (int k = 0; k < 3; ++k) acc[t[k]] += fn;
+    }
+    for (int i : bad) {
+      Eigen::Vector3d v = acc[i];
+      v = v.norm() > 0 && v.allFinite() ? v.normalized() : Eigen::Vector3d(0, 0, 1);
+      for (int c = 0; c < 3; ++c) set_float(n, i, c, static_cast<float>(v[c]));
+    }
+  }
+
+  void rewrite_primitive(int p) {
+    const PrimitiveInfo& info = model_.primitives[p];
+    const detail::PrimitiveData& data = src_->primitives[p];
+    // Output vertices: (layout vertex, Model vertex) pairs in order of first use.
+    std::vector<int> verts;     // Model vertex per output vertex (attributes)
+    std::vector<int> uv_vertex; // layout vertex per output vertex (new TEXCOORD_0), -1 without layout
+    std::vector<std::array<int, 3>> tris;
+    std::unordered_map<long long, int> index;
+    auto out_vertex = [&](int lv, int mv) {
+      const long long k = (static_cast<long long>(lv + 1) << 32) | static_cast<unsigned>(mv);
+      auto [it, inserted] = index.emplace(k, static_cast<int>(verts.size()));
+      if (inserted) verts.push_back(mv), uv_vertex.push_back(lv);
+      return it->second;
+    };
+    if (layout_) {
+      for (Eigen::Index f = 0; f < layout_->F.rows(); ++f) {
+        if (layout_->face_primitive(f) != p) continue;
+        std::array<int, 3> t;
+        for (int k = 0; k < 3; ++k) t[k] = out_vertex(layout_->F(f, k), attribute_vertex(p, static_cast<int>(f), k));
+        tris.push_back(t);
+      }
+    } else {
+      // Unchanged geometry; unused vertices are left out (they may hold non-finite values).
+      std::vector<bool> used(info.num_vertices, false);
+      for (int f = info.first_face; f < info.first_face + info.num_faces; ++f)
+        for (int k = 0; k < 3; ++k) used[model_.mesh.F(f, k) - info.first_vertex] = true;
+      for (int v = 0; v < info.num_vertices; ++v)
+        if (used[v]) out_vertex(-1, info.first_vertex + v);
+      for (int f = info.first_face; f < info.first_face + info.num_faces; ++f) {
+        std::array<int, 3> t;
+        for (int k = 0; k < 3; ++k) t[k] = out_vertex(-1, model_.mesh.F(f, k));
+        tris.push_back(t);
+      }
+    }
+
+    json& prim = doc_["meshes"][info.mesh]["primitives"][info.primitive];
+    if (!doc_.contains("accessors")) doc_["accessors"] = json::array();
+    json attributes = json::object();
+    auto texcoord_set = [](const std::string& name) {
+      return name.rfind("TEXCOORD_", 0) == 0 ? std::atoi(name.c_str() + 9) : -1;
+    };
+    for (const auto& [name, like] : data.attributes) {
+      if (drop_tangents_ && name == "TANGENT") continue;
+      std::string out_name = name;
+      const int set = texcoord_set(name);
+      if (layout_ && set >= 0) {
+        if (options_.keep_old_uv_as_texcoord1) out_name = "TEXCOORD_" + std::to_string(set + 1);
+        else if (set == 0) continue;
+      }
+      AttributeData a = gather(name, like, verts, -1);
+      if (name == "POSITION" && !layout_ && a.component_type == detail::kFloat) {
+        // Positions come from Model::mesh (identical to the input for float data).
+      }
+      if (name == "NORMAL") fix_normals(a, tris, verts);
+      if (a.component_type == detail::kFloat && name != "POSITION")
+        for (int i = 0; i < a.count(); ++i)
+          for (int c = 0; c < a.num_components; ++c)
+            if (!std::isfinite(get_float(a, i, c))) set_float(a, i, c, 0.0f);
+      attributes[out_name] = add_accessor(a, true, name == "POSITION");
+    }
+    if (layout_) {
+      Eigen::MatrixXd uv(verts.size(), 2);
+      for (size_t i = 0; i < verts.size(); ++i) uv.row(i) = layout_->uv.row(uv_vertex[i]);
+      attributes["TEXCOORD_0"] = add_accessor(floats(uv), true, false);
+    }
+    prim["attributes"] = attributes;
+
+    if (!data.targets.empty()) {
+      json targets = json::array();
+      for (size_t t = 0; t < data.targets.size(); ++t) {
+        json target = json::object();
+        for (const auto& [name, like] : data.targets[t]) {
+          if (drop_tangents_ && name == "TANGENT") continue;
+          std::string out_name = name;
+          const int set = texcoord_set(name);
+          if (layout_ && set >= 0) {
+            if (options_.keep_old_uv_as_texcoord1) out_name = "TEXCOORD_" + std::to_string(set + 1);
+            else if (set == 0) continue;
+          }
+          target[out_name] = add_accessor(gather(name, like, verts, static_cast<int>(t)), true, name == "POSITION");
+        }
+        targets.push_back(target);
+      }
+      prim["targets"] = targets;
+    } else {
+      prim.erase("targets");
+    }
+
+    AttributeData idx;
+    const bool wide = verts.size() > 65535;
+    idx.component_type = wide ? detail::kUnsignedInt : detail::kUnsignedShort;
+    idx.num_components = 1;
+    idx.bytes.resize(tris.size() * 3 * (wide ? 4 : 2));
+    for (size_t f = 0; f < tris.size(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        if (wide) {
+          const uint32_t v = static_cast<uint32_t>(tris[f][k]);
+          std::memcpy(idx.bytes.data() + (f * 3 + k) * 4, &v, 4);
+        } else {
+          const uint16_t v = static_cast<uint16_t>(tris[f][k]);
+          std::memcpy(idx.bytes.data() + (f * 3 + k) * 2, &v, 2);
+        }
+      }
+    prim["indices"] = add_accessor(idx, false, false);
+    prim.erase("mode");  // TRIANGLES
+    if (prim.contains("extensions")) {
+      prim["extensions"].erase("KHR_draco_mesh_compression");
+      if (prim["extensions"].empty()) prim.erase("extensions");
+    }
+    rewritten_.insert({info.mesh, info.primitive});
+  }
+
+  void add_baked_textures() {
+    std::map<std::pair<std::string, std::vector<unsigned char>>, int> texture_of;  // equal images embedded once
+    int default_material = -1;
+    for (const BakedTexture& b : options_.baked) {
+      if (b.bytes.empty()) bad_layout("baked texture for material " + std::to_string(b.material) + " has no bytes");
+      auto [it, inserted] = texture_of.try_emplace({b.mime_type, b.bytes}, 0);
+      if (inserted) {
+        json image = {{"bufferView", add_view(b.bytes, 0)}, {"mimeType", b.mime_type}};
+        if (!b.name.empty()) image["name"] = b.name;
+        if (!doc_.contains("images")) doc_["images"] = json::array();
+        doc_["images"].push_back(image);
+        if (!doc_.contains("textures")) doc_["textures"] = json::array();
+        doc_["textures"].push_back({{"source", doc_["images"].size() - 1}});
+        it->second = static_cast<int>(doc_["textures"].size()) - 1;
+      }
+      if (!doc_.contains("materials")) doc_["materials"] = json::array();
+      int material = b.material;
+      if (material < 0 && default_material < 0) {
+        doc_["materials"].push_back({{"name", "texflat_baked"}, {"pbrMetallicRoughness", {{"metallicFactor", 0.0}}}});
+        default_material = static_cast<int>(doc_["materials"].size()) - 1;
+        for (const auto& [m, p] : rewritten_) {
+          json& prim = doc_["meshes"][m]["primitives"][p];
+          if (!prim.contains("material")) prim["material"] = default_material;
+        }
+      }
+      if (material < 0) material = default_material;
+      if (material >= static_cast<int>(doc_["materials"].size()))
+        bad_layout("baked texture names material " + std::to_string(material) + ", but there are only " +
+                   std::to_string(doc_["materials"].size()));
+      detail::set_material_texture(doc_, material, b.slot, it->second);
+    }
+  }
+
+  void drop_unused_draco() {
+    bool used = false;
+    if (doc_.contains("meshes"))
+      for (const json& m : doc_["meshes"])
+        for (const json& p : m["primitives"])
+          used |= p.contains("extensions") && p["extensions"].contains("KHR_draco_mesh_compression");
+    if (!used) detail::undeclare_extension(doc_, "KHR_draco_mesh_compression");
+  }
+
+  // Drops accessors and bufferViews nothing references any more, renumbering the rest.
+  void compact() {
+    if (doc_.contains("accessors")) {
+      const size_t n = doc_["accessors"].size();
+      std::vector<bool> used(n, false);
+      for_each_accessor_ref(doc_, [&](json& r) { used[r.get<size_t>()] = true; });
+      std::vector<int> remap(n, -1);
+      json kept = json::array();
+      for (size_t i = 0; i < n; ++i)
+        if (used[i]) remap[i] = static_cast<int>(kept.size()), kept.push_back(doc_["accessors"][i]);
+      for_each_accessor_ref(doc_, [&](json& r) { r = remap[r.get<size_t>()]; });
+      doc_["accessors"] = kept;
+      if (kept.empty()) doc_.erase("accessors");
+    }
+    std::vector<bool> used(views_.size(), false);
+    for_each_view_ref(doc_, [&](json& r) { used[r.get<size_t>()] = true; });
+    std::vector<int> remap(views_.size(), -1);
+    std::vector<View> kept;
+    for (size_t i = 0; i < views_.size(); ++i)
+      if (used[i]) remap[i] = static_cast<int>(kept.size()), kept.push_back(std::move(views_[i]));
+    for_each_view_ref(doc_, [&](json& r) { r = remap[r.get<size_t>()]; });
+    views_ = std::move(kept);
+  }
+
+  std::vector<unsigned char> assemble() {
+    std::vector<unsigned char> bin;
+    json views = json::array();
+    for (View& v : views_) {
+      size_t off = (bin.size() + 3) / 4 * 4 + v.phase;
+      bin.resize(off, 0);
+      bin.insert(bin.end(), v.data.begin(), v.data.end());
+      json meta = v.meta;
+      meta["buffer"] = 0;
+      if (off) meta["byteOffset"] = off;
+      meta["byteLength"] = v.data.size();
+      views.push_back(meta);
+    }
+    bin.resize((bin.size() + 3) / 4 * 4, 0);
+    if (views.empty()) {
+      doc_.erase("bufferViews");
+      doc_.erase("buffers");
+    } else {
+      doc_["bufferViews"] = views;
+      doc_["buffers"] = json::array({json{{"byteLength", bin.size()}}});
+    }
+    if (!doc_.contains("asset") || !doc_["asset"].is_object()) doc_["asset"] = {{"version", "2.0"}};
+    doc_["asset"]["generator"] = "texflat";
+    return bin;
+  }
+
+  const Model& model_;
+  const UvLayout* layout_;
+  const WriteOptions& options_;
+  std::shared_ptr<const detail::SourceData> src_;
+  json doc_;
+  std::vector<View> views_;
+  std::map<int, std::unordered_map<std::string, int>> position_maps_;
+  std::set<std::pair<int, int>> rewritten_;
+  bool drop_tangents_ = false;
+};
+
+}  // namespace
+
+void write_gltf(const Model& model, const UvLayout* layout, const fs::path& out, const WriteOptions& options) {
+  std::string ext = out.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext != ".glb" && ext != ".gltf")
+    throw mesh::InvalidInput("write_gltf: output " + out.string() + " must end in .glb or .gltf");
+  const fs::path folder = out.parent_path().empty() ? fs::path(".") : out.parent_path();
+  std::error_code ec;
+  if (!fs::is_directory(folder, ec)) throw mesh::IoError("write_gltf: folder " + folder.string() + " does not exist");
+
+  auto [doc, bin] = Writer(model, layout, options).build();
+  std::vector<fs::path> temps;
+  try {
+    if (ext == ".glb") {
+      std::string text = doc.dump(-1, ' ', false, json::error_handler_t::replace);
+      text.resize((text.size() + 3) / 4 * 4, ' ');
+      std::string glb;
+      auto u32 = [&](uint32_t v) { glb.append(reinterpret_cast<const char*>(&v), 4); };
+      const uint32_t total = 12 + 8 + static_cast<uint32_t>(text.size()) + (bin.empty() ? 0 : 8 + static_cast<uint32_t>(bin.size()));
+      glb.append("glTF", 4);
+      u32(2);
+      u32(total);
+      u32(static_cast<uint32_t>(text.size()));
+      u32(0x4E4F534Au);
+      glb += text;
+      if (!bin.empty()) {
+        u32(static_cast<uint32_t>(bin.size()));
+        u32(0x004E4942u);
+        glb.append(reinterpret_cast<const char*>(bin.data()), bin.size());
+      }
+      write_file_atomically(out, glb, temps);
+      fs::rename(temps[0], out);
+    } else {
+      const fs::path bin_path = folder / (out.stem().string() + ".bin");
+      if (!bin.empty()) doc["buffers"][0]["uri"] = uri_encode(bin_path.filename().string());
+      write_file_atomically(out, doc.dump(2, ' ', false, json::error_handler_t::replace), temps);
+      if (!bin.empty()) {
+        write_file_atomically(bin_path, std::string(bin.begin(), bin.end()), temps);
+        fs::rename(temps[1], bin_path);
+      }
+      fs::rename(temps[0], out);
+    }
+  } catch (const fs::filesystem_error& e) {
+    for (const fs::path& t : temps) fs::remove(t, ec);
+    throw mesh::IoError(std::string("write_gltf: ") + e.what());
+  } catch (...) {
+    for (const fs::path& t : temps) fs::remove(t, ec);
+    throw;
+  }
+}
+
+}  // namespace io

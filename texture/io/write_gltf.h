@@ -1,0 +1,65 @@
+#pragma once
+// Writing a loaded model, optionally with a new UV layout, as .glb or .gltf + .bin.
+#include <Eigen/Core>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "texture/io/load_model.h"
+#include "texture/io/material_textures.h"
+
+namespace io {
+
+// The mesh to write, after cutting: vertices split along seams.
+struct UvLayout {
+  Eigen::VectorXi source_vertex;   // #V' -> vertex of Model::mesh whose attributes it copies
+  Eigen::MatrixXd uv;              // #V' x 2 new TEXCOORD_0, glTF convention (origin top-left, v down)
+  Eigen::MatrixXi F;               // #F' x 3 into V'
+  Eigen::VectorXi face_primitive;  // #F' -> primitive of Model (faces dropped by repair are simply absent)
+  // Optional, #F' -> face of Model::mesh the face came from (e.g. mesh::repair's to_input_face
+  // carried through cutting). When given, each corner copies the attributes (normals, colours,
+  // old UVs, skin weights, ...) of the original corner at the same position, so hard edges and
+  // other attribute splits of the input survive welding. When empty, source_vertex is used
+  // (a vertex of another primitive is matched by exact position within the face's primitive).
+  Eigen::VectorXi source_face;
+};
+
+// An encoded image (PNG/JPEG bytes) to embed as a texture of a material.
+struct BakedTexture {
+  int material = -1;              // index into Model::materials; -1: primitives without a material
+                                  // get a new material "texflat_baked" with this texture
+  std::string mime_type = "image/png";
+  std::vector<unsigned char> bytes;
+  std::string name;               // image name in the output (optional)
+  TextureSlot slot = TextureSlot::kBaseColor;  // the material's texture info to point at it
+};
+
+struct WriteOptions {
+  bool keep_old_uv_as_texcoord1 = false;  // layout given: the input TEXCOORD_n become TEXCOORD_n+1
+                                          // (else the old TEXCOORD_0 is dropped, others kept)
+  // Point these materials' slots at the images (texCoord 0; the texture info keeps its other
+  // fields, drops KHR_texture_transform). Equal bytes are embedded once and shared. With any
+  // baked texture, textures, images and samplers no material uses any more are dropped; with a
+  // baked normal map, TANGENT attributes are dropped (they belong to the old UVs; viewers derive
+  // tangents from the new TEXCOORD_0).
+  std::vector<BakedTexture> baked;
+};
+
+// Writes .glb (binary, one embedded buffer) or .gltf (+ "<stem>.bin" beside it) by the
+// extension of `out`, atomically: temporary files in the same folder, then renamed, so a
+// failure leaves no partial output. A glTF input keeps its scenes, nodes, transforms,
+// materials, textures, samplers, cameras, skins, animations, extensions and extras; images are
+// embedded into the buffer (so the output is self-contained); every loaded primitive is
+// rewritten as indexed TRIANGLES from Model::mesh (strips/fans converted, Draco decoded) with
+// all its attributes and morph targets in their stored component types; primitives that were
+// not loaded (points, lines, meshes outside the scene) are kept as they were. OBJ/PLY/OFF build
+// a new document: one node, one mesh, one primitive per group/material, materials from the
+// names (and OBJ Kd colours). Non-unit or zero float normals are renormalized or recomputed
+// from the faces (glTF requires unit normals).
+// layout == nullptr writes the model unchanged (texflat convert).
+// Throws mesh::InvalidInput for an inconsistent layout (sizes, indices, non-finite UVs) and
+// mesh::IoError when the files cannot be written.
+void write_gltf(const Model& model, const UvLayout* layout, const std::filesystem::path& out,
+                const WriteOptions& options = {});
+
+}  // namespace io
