@@ -100,6 +100,9 @@ write_basic_package_version_file("${PROJECT_BINARY_DIR}/texflatConfigVersion.cma
 install(FILES "${PROJECT_BINARY_DIR}/texflatConfig.cmake" "${PROJECT_BINARY_DIR}/texflatConfigVersion.cmake"
               cmake/FindCHOLMOD.cmake DESTINATION ${TEXFLAT_PACKAGE_DIR})
 
+if(TEXFLAT_TESTS OR (TEXFLAT_BENCH AND NOT TEXFLAT_SANITIZE))
+  add_subdirectory(tests/support)
+endif()
 if(TEXFLAT_TESTS)
   enable_testing()
   add_subdirectory(tests)

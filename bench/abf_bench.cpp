@@ -24,6 +24,7 @@
 #include "seams/mesh/shapes.h"
 #include "seams/mesh/weld.h"
 #include "pipeline/tune_allocator.h"
+#include "tests/support/data.h"
 #include "texture/io/load_model.h"
 
 namespace {
@@ -135,20 +136,12 @@ BENCHMARK(BM_Hemisphere_Abf)->SIZES;
 BENCHMARK(BM_Hemisphere_Lscm)->SIZES;
 BENCHMARK(BM_Grid_AnglesStrict)->Args({100000, 0})->Args({100000, 1})->Iterations(1)->Unit(benchmark::kMillisecond)->UseRealTime();
 
-// Shared models, cut by the seams stage (weld, repair, compute_seams, cut_mesh).
+// The models of data/ (and ../shared), cut by the seams stage (weld, repair, compute_seams, cut_mesh).
 void register_models() {
-  // $TEXFLAT_SHARED_DIR, else ../shared beside the source tree.
-  const char* env = std::getenv("TEXFLAT_SHARED_DIR");
-  const std::filesystem::path shared =
-      env ? std::filesystem::path(env) : std::filesystem::path(__FILE__).parent_path() / ".." / ".." / "shared";
-  const std::filesystem::path dir = shared / "data" / "models";
-  if (!std::filesystem::exists(dir)) return;
-  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
-    const std::string ext = entry.path().extension().string();
-    if (ext != ".off" && ext != ".obj" && ext != ".ply") continue;
+  for (const std::filesystem::path& file : test_support::data_files("models", {".off", ".obj", ".ply"}, false)) {
     for (abf::Method method : {abf::Method::abf, abf::Method::lscm}) {
-      const std::string name = "BM_Model_" + abf::to_string(method) + "/" + entry.path().stem().string();
-      benchmark::RegisterBenchmark(name.c_str(), [path = entry.path(), method](benchmark::State& state) {
+      const std::string name = "BM_Model_" + abf::to_string(method) + "/" + file.stem().string();
+      benchmark::RegisterBenchmark(name.c_str(), [path = file, method](benchmark::State& state) {
         static std::map<std::string, mesh::TriMesh> cut_cache;
         auto it = cut_cache.find(path.string());
         if (it == cut_cache.end()) {

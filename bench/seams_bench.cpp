@@ -86,9 +86,7 @@ BENCHMARK(BM_StageTorus)->Arg(50)->Arg(160)->Arg(500)->Unit(benchmark::kMillisec
 
 const Input& cow() {
   static const Input in = [] {
-    const std::string path = seams_test::shared_dir() + "/data/models/cow.obj";
-    // Fallback of similar size when the shared corpus is absent.
-    return prepare(std::filesystem::exists(path) ? seams_test::load_clean(path) : mesh::make_spiky_sphere(3));
+    return prepare(seams_test::load_clean(test_support::model_file("cow.obj").string()));
   }();
   return in;
 }

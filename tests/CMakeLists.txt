@@ -3,8 +3,8 @@ include(GoogleTest)
 
 # One test executable per module: tests/<folder>/*_test.cpp mirrors the module's folder
 # (tests/seams/mesh/ tests the mesh module, tests/texture/io/ the io module, ...).
-# Tests find the shared corpus through TEXFLAT_SHARED_DIR (skipped when absent).
-set(TEXFLAT_SHARED_DIR "${PROJECT_SOURCE_DIR}/../shared" CACHE PATH "shared models and tools")
+# Test files come from data/ (tests/support/data.h); TEXFLAT_SHARED_DIR adds a larger corpus
+# and the shared tools.
 set(test_modules mesh:seams/mesh seams:seams abf:abf io:texture/io atlas:texture/atlas bake:texture/bake
                  pipeline:pipeline report:pipeline/report cli:pipeline/cli)
 set(extra_abf seams)
@@ -21,10 +21,9 @@ foreach(entry ${test_modules})
     add_executable(${module}_tests ${sources})
     target_include_directories(${module}_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     # Besides its module a test links the modules it checks against (e.g. atlas tests rasterize).
-    target_link_libraries(${module}_tests PRIVATE ${module} ${extra_${module}} GTest::gtest_main
+    target_link_libraries(${module}_tests PRIVATE ${module} ${extra_${module}} test_support GTest::gtest_main
                           nlohmann_json::nlohmann_json)
     target_compile_definitions(${module}_tests PRIVATE
-      TEXFLAT_SHARED_DIR="${TEXFLAT_SHARED_DIR}"
       TEXFLAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       TEXFLAT_BINARY="$<TARGET_FILE:texflat>")
     if(module STREQUAL "pipeline" OR module STREQUAL "cli")

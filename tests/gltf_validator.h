@@ -1,5 +1,5 @@
 #pragma once
-// The Khronos glTF-Validator (tools/validator, node) on written files, for tests.
+// The Khronos glTF-Validator (tests/validator, node) on written files, for tests.
 #include <cstdlib>
 #include <cstring>
 #include <filesystem>
@@ -18,11 +18,11 @@ struct ValidatorIssues {
   std::string messages;  // "CODE pointer message" per error or warning, one a line
 };
 
-// The validator's counts for `file`, or nullopt when node or tools/validator/node_modules is
+// The validator's counts for `file`, or nullopt when node or tests/validator/node_modules is
 // absent (the caller then skips the check).
 inline std::optional<ValidatorIssues> validate_gltf(const std::filesystem::path& file) {
   namespace fs = std::filesystem;
-  const fs::path tool = fs::path(TEXFLAT_SOURCE_DIR) / "tools/validator";
+  const fs::path tool = fs::path(TEXFLAT_SOURCE_DIR) / "tests/validator";
   if (!fs::exists(tool / "node_modules/gltf-validator") || std::system("node --version > /dev/null 2>&1") != 0)
     return std::nullopt;
   const fs::path out = file.string() + ".validator.json";

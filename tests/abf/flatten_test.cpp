@@ -19,6 +19,7 @@
 #include "seams/mesh/repair.h"
 #include "seams/mesh/shapes.h"
 #include "seams/mesh/topology.h"
+#include "tests/support/data.h"
 
 namespace {
 
@@ -265,14 +266,11 @@ bool read_off(const std::filesystem::path& file, mesh::TriMesh& mesh) {
 }
 
 TEST(Flatten, SharedModelsCutBySeamsHaveNoFlipsAndBeatLscm) {
-  const std::filesystem::path dir = std::filesystem::path(TEXFLAT_SHARED_DIR) / "data" / "models";
-  if (!std::filesystem::exists(dir)) GTEST_SKIP() << "no shared models at " << dir;
   int models = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
-    if (entry.path().extension() != ".off") continue;
-    const std::string name = entry.path().filename().string();
+  for (const std::filesystem::path& file : test_support::data_files("models", {".off"}, false)) {
+    const std::string name = file.filename().string();
     mesh::TriMesh raw;
-    ASSERT_TRUE(read_off(entry.path(), raw)) << entry.path();
+    ASSERT_TRUE(read_off(file, raw)) << file;
     const mesh::TriMesh mesh = mesh::repair(raw).mesh;
     const mesh::EdgeTopology topo = mesh::build_edge_topology(mesh.F, mesh.num_vertices());
     const seams::SeamResult seams_result = seams::compute_seams(mesh, topo);

@@ -11,11 +11,11 @@
 #include "pipeline/run.h"
 #include "seams/mesh/shapes.h"
 #include "texture/io/load_model.h"
+#include "tests/support/data.h"
 
 namespace pipeline {
 namespace {
 
-const std::filesystem::path kModels = std::filesystem::path(TEXFLAT_SHARED_DIR) / "data" / "models";
 
 io::Model model_of(const mesh::TriMesh& mesh) {
   io::Model model;
@@ -143,7 +143,7 @@ TEST(BoundedSeams, UnreachableBoundIsReported) {
 TEST(BoundedSeams, BoundHoldsAfterPruningAndSolvesStayFew) {
   for (const char* name : {"cat.off", "rabbit.off", "suzanne.obj", "spot/spot.obj", "cow.obj", "Duck/Duck.gltf"}) {
     SCOPED_TRACE(name);
-    const io::Model model = io::load_model(kModels / name);
+    const io::Model model = io::load_model(test_support::model_file(name));
     const RunResult r = run(model, quick_options());
     EXPECT_TRUE(r.bound_met);
     EXPECT_LE(r.layout_distortion, 4.1);
@@ -160,7 +160,7 @@ TEST(BoundedSeams, BoundHoldsAfterPruningAndSolvesStayFew) {
 }
 
 TEST(BoundedSeams, ScaledCowGivesTheSameSeamsAndCharts) {
-  const io::Model cow = io::load_model(kModels / "cow.obj");
+  const io::Model cow = io::load_model(test_support::model_file("cow.obj"));
   const RunResult base = run(cow, quick_options());
   for (double scale : {1e-4, 1e4}) {
     SCOPED_TRACE(scale);

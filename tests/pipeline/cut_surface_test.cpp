@@ -6,21 +6,18 @@
 
 #include "seams/mesh/shapes.h"
 #include "texture/io/load_model.h"
+#include "tests/support/data.h"
 
 namespace pipeline {
 namespace {
 
-// Issue 3: after cutting, every component of every shared model is a disk (Euler
+// Issue 3: after cutting, every component of every model of data/models is a disk (Euler
 // characteristic 1, one boundary loop), whatever its format, genus or boundaries.
 TEST(CutSurface, EverySharedModelBecomesDisks) {
-  const std::filesystem::path dir = std::filesystem::path(TEXFLAT_SHARED_DIR) / "data" / "models";
-  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is absent";
   int models = 0;
-  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
-    const std::string ext = entry.path().extension().string();
-    if (ext != ".off" && ext != ".obj" && ext != ".ply" && ext != ".glb" && ext != ".gltf") continue;
-    SCOPED_TRACE(entry.path().string());
-    const io::Model model = io::load_model(entry.path());
+  for (const std::filesystem::path& file : test_support::data_files("models", {".off", ".obj", ".ply", ".glb", ".gltf"})) {
+    SCOPED_TRACE(file.string());
+    const io::Model model = io::load_model(file);
     const PreparedSurface prepared = prepare_surface(model);
     const CutSurface cut = cut_surface(prepared);
     const auto& m = cut.cut.mesh;

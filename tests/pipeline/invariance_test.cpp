@@ -13,6 +13,7 @@
 #include "pipeline/prepare.h"
 #include "seams/mesh/shapes.h"
 #include "texture/io/load_model.h"
+#include "tests/support/data.h"
 
 namespace pipeline {
 namespace {
@@ -112,11 +113,9 @@ TEST_P(Invariance, ScaleTranslationRotation) {
 INSTANTIATE_TEST_SUITE_P(Shapes, Invariance, ::testing::Values(0, 1, 2));
 
 TEST(InvarianceModels, SharedModelsScaledAndRotated) {
-  const std::filesystem::path dir = std::filesystem::path(TEXFLAT_SHARED_DIR) / "data" / "models";
-  if (!std::filesystem::exists(dir)) GTEST_SKIP() << dir << " is absent";
   const Eigen::Matrix3d R = Eigen::AngleAxisd(2.1, Eigen::Vector3d(-3, 1, 2).normalized()).toRotationMatrix();
   for (const char* name : {"cat.off", "rabbit.off", "cow.obj", "kitten.off"}) {
-    const mesh::TriMesh base = io::load_model(dir / name).mesh;
+    const mesh::TriMesh base = io::load_model(test_support::model_file(name)).mesh;
     const Outcome reference = run_stages(base, false);
     expect_same(reference, run_stages(transformed(base, 1e-4, Eigen::Vector3d::Zero(), Eigen::Matrix3d::Identity()), false),
                 1e-6, std::string(name) + " scaled by 1e-4");

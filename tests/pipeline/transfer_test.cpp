@@ -23,6 +23,7 @@
 #include "texture/bake/bake.h"
 #include "texture/io/material_textures.h"
 #include "texture/io/write_gltf.h"
+#include "tests/support/data.h"
 
 namespace {
 
@@ -31,7 +32,6 @@ using nlohmann::json;
 using io::TextureSlot;
 
 const fs::path kAssimp = "/usr/share/assimp/models/glTF2";
-fs::path shared_model(const std::string& rel) { return fs::path(TEXFLAT_SHARED_DIR) / "data/models" / rel; }
 
 fs::path temp_path(const std::string& name) {
   return fs::temp_directory_path() / ("texflat_transfer_" + std::to_string(::getpid()) + "_" + name);
@@ -442,13 +442,13 @@ TEST(Transfer, WithoutTexturesFallsBackWithAWarning) {
   EXPECT_NE(colors.base_color.pixels, checker.base_color.pixels);
 }
 
-// ---- the shared models (skipped without ../shared) ----------------------------------------
+// ---- the models of data/ ----------------------------------------
 
 class SharedTransfer : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(SharedTransfer, BaseColorPsnr) {
-  const fs::path in = shared_model(GetParam());
-  if (!fs::exists(in)) GTEST_SKIP() << "../shared is absent";
+  const fs::path in = test_support::model_file(GetParam());
+  ASSERT_TRUE(fs::exists(in)) << in;
   const Transferred t = transfer(in, fs::path(GetParam()).stem().string(), 2048);
   const Fidelity f = fidelity(t, TextureSlot::kBaseColor, 3000);
   EXPECT_EQ(f.samples, 3000);

@@ -148,8 +148,8 @@ TEST(ComputeSeams, RejectsMismatchedTopologyAndOptions) {
 }
 
 TEST(ComputeSeams, SharedModelsBecomeDisks) {
-  const auto models = seams_test::shared_models();
-  if (models.empty()) GTEST_SKIP() << "no shared models";
+  const auto models = seams_test::data_models();
+  ASSERT_FALSE(models.empty());
   for (const auto& path : models) {
     SCOPED_TRACE(path);
     const mesh::TriMesh m = seams_test::load_clean(path);
@@ -179,8 +179,7 @@ namespace {
 // The paper's Fig. 6 (cow, 5803 faces, r = 1: 98 nodes, 326 seam edges): horns, ears,
 // hooves and tail are selected. cow.obj has y up, the head towards +x, the tail at -x.
 TEST(ComputeSeams, CowFeaturesAreSelected) {
-  const std::string path = seams_test::shared_dir() + "/data/models/cow.obj";
-  if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
+  const std::string path = test_support::model_file("cow.obj").string();
   const mesh::TriMesh m = seams_test::load_clean(path);
   const SeamRun r = run(m);
   std::printf("[ seams ] cow r = 1: %d faces, %d selected nodes (paper 98), %d seam edges (paper 326), "
@@ -229,8 +228,7 @@ TEST(ComputeSeams, CowFeaturesAreSelected) {
 
 TEST(ComputeSeams, RabbitAndCatFastEqualsReference) {
   for (const char* name : {"rabbit.off", "cat.off", "kitten.off"}) {
-    const std::string path = seams_test::shared_dir() + "/data/models/" + name;
-    if (!std::filesystem::exists(path)) GTEST_SKIP() << "no " << path;
+    const std::string path = test_support::model_file(name).string();
     SCOPED_TRACE(name);
     const mesh::TriMesh m = seams_test::load_clean(path);
     SeamOptions o;

@@ -16,6 +16,7 @@
 #include "seams/mesh/repair.h"
 #include "seams/mesh/topology.h"
 #include "seams/mesh/weld.h"
+#include "tests/support/data.h"
 
 namespace seams_test {
 
@@ -100,24 +101,10 @@ inline mesh::TriMesh load_clean(const std::string& path) {
   return mesh::repair(mesh::weld(raw).mesh).mesh;
 }
 
-inline std::string shared_dir() {
-#ifdef TEXFLAT_SHARED_DIR
-  return TEXFLAT_SHARED_DIR;
-#else
-  return (std::filesystem::path(__FILE__).parent_path() / ".." / ".." / ".." / "shared").string();
-#endif
-}
-
-// Models of shared/data/models readable here (OFF and OBJ, subfolders included).
-inline std::vector<std::string> shared_models() {
+// Models of data/models readable here (OFF and OBJ, subfolders included).
+inline std::vector<std::string> data_models() {
   std::vector<std::string> out;
-  const std::filesystem::path dir = std::filesystem::path(shared_dir()) / "data" / "models";
-  if (!std::filesystem::is_directory(dir)) return out;
-  for (const auto& entry : std::filesystem::recursive_directory_iterator(dir)) {
-    const std::string ext = entry.path().extension().string();
-    if (entry.is_regular_file() && (ext == ".off" || ext == ".obj")) out.push_back(entry.path().string());
-  }
-  std::sort(out.begin(), out.end());
+  for (const std::filesystem::path& file : test_support::data_files("models", {".off", ".obj"})) out.push_back(file.string());
   return out;
 }
 

@@ -9,10 +9,13 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include "tests/support/data.h"
 
 namespace {
 
@@ -108,16 +111,42 @@ TEST_F(Cli, BadInputExitsTwoWithoutOutput) {
   EXPECT_EQ(files, 2);
 }
 
-// uveval, run on texflat's output, must agree with texflat's own numbers.
-TEST_F(Cli, AgreesWithUveval) {
-  const fs::path uveval = fs::path(TEXFLAT_SHARED_DIR) / "tools" / "uveval" / "uveval";
-  const fs::path cow = fs::path(TEXFLAT_SHARED_DIR) / "data" / "models" / "cow.obj";
-  if (!fs::exists(uveval) || !fs::exists(cow)) GTEST_SKIP() << "../shared is absent";
-  if (std::system("command -v node > /dev/null 2>&1") != 0) GTEST_SKIP() << "node is absent";
-  const Output done = run(cow.string() + " -o " + path("cow.glb") + " --resolution 1024 --json -q");
+// texflat's own numbers for the cow with the default distortion bound, as `run` and
+// `flatten --max-distortion` report them.
+TEST_F(Cli, CowMeetsTheDistortionBound) {
+  const std::string cow = test_support::model_file("cow.obj").string();
+  const Output done = run(cow + " -o " + path("cow.glb") + " --resolution 1024 --json -q");
   ASSERT_EQ(done.code, 0);
   const auto ours = nlohmann::json::parse(done.out);
-  const std::string command = uveval.string() + " --json --res 1024 " + path("cow.glb") + " > " + path("uveval.json");
+  EXPECT_EQ(ours["max_distortion"], 4.1);
+  EXPECT_TRUE(ours["bound_met"].get<bool>());
+  EXPECT_LE(ours["E_d"].get<double>(), 4.1);
+  EXPECT_LE(ours["neck_cut_length"].get<double>(), ours["seam_length"].get<double>());
+  EXPECT_LE(ours["flatten_solves"].get<int>(), 2 * ours["charts"].get<int>());
+  for (const char* stage : {"startup", "load", "prepare", "seams", "flatten", "refine", "pack", "bake", "write", "total"})
+    EXPECT_TRUE(ours["seconds"].contains(stage)) << stage;
+
+  const Output flat = run("flatten " + cow + " -o " + path("cow_flat.glb") + " --max-distortion 4.1 --json -q");
+  ASSERT_EQ(flat.code, 0);
+  const auto f = nlohmann::json::parse(flat.out);
+  EXPECT_TRUE(f["bound_met"].get<bool>());
+  EXPECT_LE(f["E_d"].get<double>(), 4.1);
+  // A bound at or below isometry is refused.
+  EXPECT_EQ(run(cow + " -o " + path("bad.glb") + " --max-distortion 3.9 -q").code, 2);
+  EXPECT_FALSE(fs::exists(path("bad.glb")));
+}
+
+// uveval, run on texflat's output, must agree with texflat's own numbers. The one test that
+// needs ../shared: uveval is a shared tool, not part of the repository.
+TEST_F(Cli, AgreesWithUveval) {
+  const std::optional<fs::path> uveval = test_support::shared_tool("uveval/uveval");
+  if (!uveval) GTEST_SKIP() << "no uveval in " << test_support::shared_dir() / "tools";
+  if (std::system("command -v node > /dev/null 2>&1") != 0) GTEST_SKIP() << "node is absent";
+  const std::string cow = test_support::model_file("cow.obj").string();
+  const Output done = run(cow + " -o " + path("cow.glb") + " --resolution 1024 --json -q");
+  ASSERT_EQ(done.code, 0);
+  const auto ours = nlohmann::json::parse(done.out);
+  const std::string command = uveval->string() + " --json --res 1024 " + path("cow.glb") + " > " + path("uveval.json");
   ASSERT_EQ(std::system(command.c_str()), 0);
   std::ifstream in(path("uveval.json"));
   const auto judge = nlohmann::json::parse(in);
@@ -136,31 +165,20 @@ TEST_F(Cli, AgreesWithUveval) {
   EXPECT_PRED2(near, total["stretchL2"].get<double>(), ours["stretch_l2"].get<double>());
   EXPECT_PRED2(near, total["symmetricDirichletMean"].get<double>(), ours["symmetric_dirichlet_mean"].get<double>());
   // The seams to the bound: E_d and the normalized seam length as uveval measures them.
-  EXPECT_EQ(ours["max_distortion"], 4.1);
-  EXPECT_TRUE(ours["bound_met"].get<bool>());
-  EXPECT_LE(ours["E_d"].get<double>(), 4.1);
   EXPECT_PRED2(near, 4.0 * total["symmetricDirichletMean"].get<double>(), ours["E_d"].get<double>());
   EXPECT_PRED2(near, total["seamLengthNormalized"].get<double>(), ours["seam_length_normalized"].get<double>());
-  EXPECT_LE(ours["neck_cut_length"].get<double>(), ours["seam_length"].get<double>());
-  EXPECT_LE(ours["flatten_solves"].get<int>(), 2 * ours["charts"].get<int>());
-  for (const char* stage : {"startup", "load", "prepare", "seams", "flatten", "refine", "pack", "bake", "write", "total"})
-    EXPECT_TRUE(ours["seconds"].contains(stage)) << stage;
 
   // texflat flatten --max-distortion: the same search, the charts side by side.
-  const Output flat = run("flatten " + cow.string() + " -o " + path("cow_flat.glb") + " --max-distortion 4.1 --json -q");
+  const Output flat = run("flatten " + cow + " -o " + path("cow_flat.glb") + " --max-distortion 4.1 --json -q");
   ASSERT_EQ(flat.code, 0);
   const auto f = nlohmann::json::parse(flat.out);
-  EXPECT_TRUE(f["bound_met"].get<bool>());
   const std::string flat_command =
-      uveval.string() + " --json --no-validate " + path("cow_flat.glb") + " > " + path("uveval_flat.json");
+      uveval->string() + " --json --no-validate " + path("cow_flat.glb") + " > " + path("uveval_flat.json");
   ASSERT_EQ(std::system(flat_command.c_str()), 0);
   std::ifstream flat_in(path("uveval_flat.json"));
   const auto flat_judge = nlohmann::json::parse(flat_in)["files"][0]["total"];
   EXPECT_PRED2(near, 4.0 * flat_judge["symmetricDirichletMean"].get<double>(), f["E_d"].get<double>());
   EXPECT_LE(4.0 * flat_judge["symmetricDirichletMean"].get<double>(), 4.1 + 1e-6);
-  // A bound at or below isometry is refused.
-  EXPECT_EQ(run(cow.string() + " -o " + path("bad.glb") + " --max-distortion 3.9 -q").code, 2);
-  EXPECT_FALSE(fs::exists(path("bad.glb")));
 }
 
 }  // namespace

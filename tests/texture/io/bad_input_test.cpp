@@ -1,5 +1,5 @@
-// Bad input: the project's own generated copies of each defect of ../shared/data/bad/README.md,
-// then every file of ../shared/data/bad/ with the outcome its README names (loader's part:
+// Bad input: the project's own generated copies of each defect of data/bad/README.md,
+// then every file of data/bad/ with the outcome its README names (loader's part:
 // an error with a clear message, or loading for the cases that mesh::repair handles).
 #include <gtest/gtest.h>
 
@@ -11,6 +11,7 @@
 
 #include "seams/mesh/errors.h"
 #include "texture/io/load_model.h"
+#include "tests/support/data.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -253,10 +254,10 @@ TEST(BadObjPlyOff, Defects) {
   expect_error(dir.file("x", "").parent_path() / "absent.obj", Kind::Io, {"not found"});
 }
 
-// Every file of ../shared/data/bad/ with the loader's part of the README's outcome.
+// Every file of data/bad/ with the loader's part of the README's outcome.
 TEST(BadCorpus, EveryFileGetsItsDocumentedOutcome) {
-  const fs::path root = fs::path(TEXFLAT_SHARED_DIR) / "data/bad";
-  if (!fs::exists(root)) GTEST_SKIP() << "no ../shared/data/bad";
+  const fs::path root = test_support::data_file("bad");
+  ASSERT_TRUE(fs::is_directory(root)) << root;
   struct Row {
     std::string file;
     Kind kind;                       // when faces < 0

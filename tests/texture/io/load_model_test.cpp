@@ -1,4 +1,4 @@
-// Loaders on files written by the test and on real files (assimp-testmodels, ../shared/data/models).
+// Loaders on files written by the test and on real files (assimp-testmodels, data/models).
 #include "texture/io/load_model.h"
 
 #include <gtest/gtest.h>
@@ -13,6 +13,7 @@
 
 #include "seams/mesh/errors.h"
 #include "seams/mesh/geometry.h"
+#include "tests/support/data.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -350,8 +351,7 @@ TEST(LoadReal, AssimpTestModels) {
 }
 
 TEST(LoadReal, SharedModels) {
-  const fs::path root = fs::path(TEXFLAT_SHARED_DIR) / "data/models";
-  if (!fs::exists(root)) GTEST_SKIP() << "no ../shared/data/models";
+  const fs::path root = test_support::data_file("models");
   check_table(root, {
                         {"BoxTextured/BoxTextured.gltf", 24, 12, 1, 1},
                         {"Duck/Duck.gltf", 2399, 4212, 1, 1},
@@ -366,9 +366,8 @@ TEST(LoadReal, SharedModels) {
 }
 
 TEST(LoadReal, DracoDecodesToTheSameGeometryAsTheGlb) {
-  const fs::path draco = fs::path(TEXFLAT_SHARED_DIR) / "data/bad/assimp/glTF2/draco/2CylinderEngine.gltf";
-  const fs::path glb = fs::path(TEXFLAT_SHARED_DIR) / "data/models/2CylinderEngine.glb";
-  if (!fs::exists(draco) || !fs::exists(glb)) GTEST_SKIP() << "shared data absent";
+  const fs::path draco = test_support::data_file("bad/assimp/glTF2/draco/2CylinderEngine.gltf");
+  const fs::path glb = test_support::model_file("2CylinderEngine.glb");
   const io::Model a = io::load_model(draco);
   const io::Model b = io::load_model(glb);
   ASSERT_EQ(a.primitives.size(), b.primitives.size());

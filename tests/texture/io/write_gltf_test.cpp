@@ -13,6 +13,7 @@
 
 #include "seams/mesh/errors.h"
 #include "seams/mesh/weld.h"
+#include "tests/support/data.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
@@ -53,10 +54,10 @@ json read_json(const fs::path& file) {
   return json::parse(b.begin(), b.end());
 }
 
-// numErrors of the Khronos glTF-Validator (tools/validator) per file, or empty when it is not
+// numErrors of the Khronos glTF-Validator (tests/validator) per file, or empty when it is not
 // installed. One node process for all files (node starts in about a second).
 std::vector<int> validator_errors(const std::vector<fs::path>& files, std::string* report = nullptr) {
-  const fs::path tool = fs::path(TEXFLAT_SOURCE_DIR) / "tools/validator";
+  const fs::path tool = fs::path(TEXFLAT_SOURCE_DIR) / "tests/validator";
   if (files.empty() || !fs::exists(tool / "node_modules/gltf-validator") ||
       std::system("node --version > /dev/null 2>&1") != 0)
     return {};
@@ -93,7 +94,6 @@ int validator_errors(const fs::path& file, std::string* report = nullptr) {
     }                                                                           \
   } while (0)
 
-fs::path shared(const std::string& rel) { return fs::path(TEXFLAT_SHARED_DIR) / "data" / rel; }
 
 // Identity layout of a loaded model with a recognisable UV (x, y of each vertex).
 io::UvLayout planar_layout(const io::Model& m) {
@@ -145,8 +145,7 @@ std::vector<unsigned char> tiny_png(unsigned char r, unsigned char g, unsigned c
 }  // namespace
 
 TEST(WriteGltf, RoundTripKeepsMaterialsNodesTexturesAndExtras) {
-  const fs::path in = shared("models/CesiumMilkTruck/CesiumMilkTruck.gltf");
-  if (!fs::exists(in)) GTEST_SKIP() << "no shared models";
+  const fs::path in = test_support::model_file("CesiumMilkTruck/CesiumMilkTruck.gltf");
   TempDir dir;
   const io::Model m = io::load_model(in);
   const json before = read_json(in);
@@ -271,8 +270,7 @@ TEST(WriteGltf, ObjBecomesOnePrimitivePerGroupWithMaterials) {
 }
 
 TEST(WriteGltf, DracoInputIsWrittenDecoded) {
-  const fs::path in = shared("bad/assimp/glTF2/draco/2CylinderEngine.gltf");
-  if (!fs::exists(in)) GTEST_SKIP() << "no shared data";
+  const fs::path in = test_support::data_file("bad/assimp/glTF2/draco/2CylinderEngine.gltf");
   TempDir dir;
   const io::Model m = io::load_model(in);
   io::write_gltf(m, nullptr, dir / "engine.glb");
@@ -287,8 +285,7 @@ TEST(WriteGltf, DracoInputIsWrittenDecoded) {
 }
 
 TEST(WriteGltf, BadNormalsAreRepairedToUnitLength) {
-  const fs::path in = shared("bad/assimp/glTF2/BoxBadNormals-glTF-Binary/BoxBadNormals.glb");
-  if (!fs::exists(in)) GTEST_SKIP() << "no shared data";
+  const fs::path in = test_support::data_file("bad/assimp/glTF2/BoxBadNormals-glTF-Binary/BoxBadNormals.glb");
   TempDir dir;
   const io::Model m = io::load_model(in);
   int bad = 0;
@@ -321,7 +318,7 @@ TEST(WriteGltf, EveryReadableModelWritesValidGlb) {
   for (const char* rel : {"models/Duck/Duck.gltf", "models/2CylinderEngine.glb", "models/suzanne.obj", "models/cat.off",
                           "bad/assimp/glTF2/issue_3269/texcoord_crash.gltf", "bad/generated/isolated_vertices.gltf",
                           "bad/assimp/OBJ/concave_polygon.obj"})
-    if (fs::exists(shared(rel))) files.push_back(shared(rel));
+    files.push_back(test_support::data_file(rel));
   for (const char* a : {"glTF2/glTF-Sample-Models/AnimatedMorphCube-glTF/AnimatedMorphCube.gltf",
                         "glTF2/simple_skin/simple_skin.gltf", "glTF2/textureTransform/TextureTransformTest.gltf",
                         "glTF2/glTF-Asset-Generator/Mesh_PrimitiveMode/Mesh_PrimitiveMode_06.gltf",

@@ -1,5 +1,5 @@
 // Prints the Khronos glTF-Validator JSON report of .gltf/.glb files.
-// Usage: node tools/validator/validate.mjs FILE...   One file: the report object; several: an
+// Usage: node tests/validator/validate.mjs FILE...   One file: the report object; several: an
 // array of reports in argument order. Exit 0 when every report was produced.
 import fs from 'node:fs';
 import path from 'node:path';
