@@ -74,7 +74,8 @@ target_compile_definitions(io PRIVATE TEXFLAT_OIIO_MODULE_BUILD="$<TARGET_FILE:t
 add_dependencies(io texflat_oiio)
 texflat_module(atlas texture/atlas PUBLIC mesh PRIVATE TBB::tbb)
 texflat_module(bake texture/bake PUBLIC mesh io PRIVATE TBB::tbb)
-texflat_module(pipeline pipeline PUBLIC mesh seams abf io atlas bake PRIVATE nlohmann_json::nlohmann_json TBB::tbb)
+texflat_module(pipeline pipeline PUBLIC mesh seams abf io atlas bake PRIVATE SuiteSparse::CHOLMOD nlohmann_json::nlohmann_json
+               TBB::tbb)
 texflat_module(report pipeline/report PUBLIC pipeline mesh io bake PRIVATE nlohmann_json::nlohmann_json)
 texflat_module(cli pipeline/cli PRIVATE pipeline report mesh abf io CLI11::CLI11 nlohmann_json::nlohmann_json)
 

@@ -563,8 +563,6 @@ RefineResult refine_in_unit_size(const mesh::TriMesh& cut_mesh, const Eigen::Mat
     std::string why;
     if (!so.IsValid(&why)) throw mesh::SolverFailure("refine_lengths: Ceres options: " + why);
     ceres::Solver::Summary summary;
-    use_huge_pages_in_suitesparse();  // Ceres factorizes with CHOLMOD
-    use_single_threaded_factorization();
     ceres::Solve(so, &problem, &summary);
     result.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
     result.termination = termination_text(summary, cancelled, options);

@@ -1,8 +1,6 @@
 #include "abf/sparse_cholesky.h"
 
-#include <SuiteSparse_config.h>
 #include <cholmod.h>
-#include <sys/mman.h>
 
 #include <algorithm>
 #include <cmath>
@@ -190,83 +188,6 @@ Eigen::VectorXd multiply(const SymmetricSparse& A, const Eigen::VectorXd& x) {
   return y;
 }
 
-namespace {
-
-// Huge pages cut the page faults 512-fold (see use_huge_pages_in_suitesparse).
-void advise_huge_pages(void* p, size_t bytes) {
-  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
-  if (p == nullptr || bytes < 4 * kHuge) return;
-  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
-  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHuge - 1);
-  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // a hint only
-}
-void* huge_malloc(size_t bytes) {
-  void* p = std::malloc(bytes);
-  advise_huge_pages(p, bytes);
-  return p;
-}
-void* huge_calloc(size_t count, size_t size) {
-  void* p = std::calloc(count, size);
-  if (size != 0 && count <= SIZE_MAX / size) advise_huge_pages(p, count * size);
-  return p;
-}
-void* huge_realloc(void* old, size_t bytes) {
-  void* p = std::realloc(old, bytes);
-  advise_huge_pages(p, bytes);
-  return p;
-}
-}  // namespace
-
-// OpenBLAS's and OpenMP's own entry points; weak, so the program still links and runs with
-// another BLAS or OpenMP runtime.
-extern "C" void openblas_set_num_threads(int threads) __attribute__((weak));
-extern "C" void omp_set_max_active_levels(int levels) __attribute__((weak));
-
-void use_single_threaded_factorization() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    if (openblas_set_num_threads != nullptr && std::getenv("OPENBLAS_NUM_THREADS") == nullptr)
-      openblas_set_num_threads(1);
-    // No active level: every parallel region, whatever its num_threads clause, runs on the
-    // thread that meets it.
-    const bool omp_configured = std::getenv("OMP_NUM_THREADS") != nullptr ||
-                                std::getenv("OMP_THREAD_LIMIT") != nullptr ||
-                                std::getenv("OMP_MAX_ACTIVE_LEVELS") != nullptr;
-    if (omp_set_max_active_levels != nullptr && !omp_configured) omp_set_max_active_levels(0);
-  });
-}
-
-void use_huge_pages_in_suitesparse() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    SuiteSparse_config.malloc_func = huge_malloc;
-    SuiteSparse_config.calloc_func = huge_calloc;
-    SuiteSparse_config.realloc_func = huge_realloc;
-    SuiteSparse_config.free_func = std::free;
-  });
-}
-
-// A CHOLMOD view of compressed-column int arrays (no copy; CHOLMOD does not write through
-// it): stype 1 for a symmetric matrix's upper triangle, 0 for a general one; no values
-// (x null) for a pattern.
-cholmod_sparse csc_view(size_t nrow, size_t ncol, size_t nonzeros, const int* p, const int* i, const double* x,
-                        int stype, int xtype) {
-  cholmod_sparse s{};
-  s.nrow = nrow;
-  s.ncol = ncol;
-  s.nzmax = nonzeros;
-  s.p = const_cast<int*>(p);
-  s.i = const_cast<int*>(i);
-  s.x = const_cast<double*>(x);
-  s.stype = stype;
-  s.itype = CHOLMOD_INT;
-  s.xtype = x ? xtype : CHOLMOD_PATTERN;
-  s.dtype = CHOLMOD_DOUBLE;
-  s.sorted = 1;
-  s.packed = 1;
-  return s;
-}
-
 struct SparseCholesky::Impl {
   cholmod_common common;
   cholmod_factor* factor = nullptr;
@@ -283,8 +204,6 @@ struct SparseCholesky::Impl {
   bool complex = false;
 
   Impl() {
-    use_huge_pages_in_suitesparse();
-    use_single_threaded_factorization();
     cholmod_start(&common);
     common.print = 0;
     common.error_handler = nullptr;

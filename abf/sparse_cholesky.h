@@ -79,15 +79,6 @@ void add_node_value(HermitianPattern& pattern, int i, double value);
 // y = A x for the real symmetric matrix whose upper triangle A stores (x has A.n entries).
 Eigen::VectorXd multiply(const SymmetricSparse& A, const Eigen::VectorXd& x);
 
-// Makes SuiteSparse (CHOLMOD here and inside Ceres) allocate through malloc wrappers that
-// ask for transparent huge pages on arrays of 8 MB and more: the factor and its workspace are
-// touched page by page on first use, and on virtual machines each 4 KiB page fault is costly
-// (kernel time was a quarter of a 100K-face ABF++ profile here; with the advice, the measured
-// gain was within this loaded machine's noise at 100K and about 15% of wall time on a 1M LSCM).
-// Same memory, same semantics as malloc.
-// Process-wide and idempotent; SparseCholesky calls it itself.
-void use_huge_pages_in_suitesparse();
-
 // A fill-reducing order of a graph's nodes: rank[node] is its position (AMD, and from 200K
 // nodes also a nested dissection, keeping the one with less fill: coordinate_dissection's
 // when positions (#nodes rows) are given and it beats AMD clearly, else METIS's). Computed once per chart on the graph of
@@ -100,19 +91,6 @@ std::vector<int> fill_reducing_rank(int nodes, const Eigen::MatrixXi& edges,
 // vertex_rank restricted to the unknowns (id maps mesh vertices to unknowns, -1 for none):
 // rank[id[v]] = vertex_rank[v]. Empty when vertex_rank is empty.
 std::vector<int> unknown_rank(const std::vector<int>& vertex_rank, const std::vector<int>& id, int unknowns);
-
-// Runs the factorizations' libraries on one thread unless the environment says otherwise:
-// OpenBLAS (unless OPENBLAS_NUM_THREADS is set) and CHOLMOD's OpenMP loops (unless one of
-// OMP_NUM_THREADS, OMP_THREAD_LIMIT, OMP_MAX_ACTIVE_LEVELS is set). A mesh's supernodes are
-// small but for the last few separators: OpenBLAS's idle threads spin on sched_yield between
-// calls, and CHOLMOD opens 4-thread OpenMP regions (a fixed count) for three steps of each
-// supernode and two of each update from a descendant, each a round of futex wake-ups. On this project's 2-core machine the
-// 1M-face ABF++ factorization took 7.1 s on two BLAS threads and 6.0 s on one; the whole 1M
-// ABF++ flattening took 18.5 s with CHOLMOD's OpenMP, 16.5 s with it limited to 2 threads and
-// 13.8 s with it serial (bench/abf_bench, one run, same machine; a fifth of the first run's
-// time was kernel scheduling). Process-wide and idempotent; SparseCholesky and the refine
-// step call it themselves. No effect with another BLAS or OpenMP runtime.
-void use_single_threaded_factorization();
 
 // CHOLMOD Cholesky factorization L L^H = P A P^T of a symmetric or Hermitian positive-definite
 // matrix. Complex systems take and return vectors of 2n doubles, (real, imaginary) interleaved:

@@ -23,7 +23,7 @@
 #include "seams/mesh/repair.h"
 #include "seams/mesh/shapes.h"
 #include "seams/mesh/weld.h"
-#include "pipeline/tune_allocator.h"
+#include "pipeline/tune_process.h"
 #include "tests/support/data.h"
 #include "texture/io/load_model.h"
 
@@ -188,7 +188,7 @@ bool export_generated(int argc, char** argv) {
 }  // namespace
 
 int main(int argc, char** argv) {
-  pipeline::tune_allocator();  // as the texflat program does
+  pipeline::tune_process();  // as the texflat program does
   if (export_generated(argc, argv)) return 0;
   register_models();
   benchmark::Initialize(&argc, argv);

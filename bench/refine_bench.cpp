@@ -9,7 +9,7 @@
 
 #include "abf/flatten.h"
 #include "abf/refine_lengths.h"
-#include "pipeline/tune_allocator.h"
+#include "pipeline/tune_process.h"
 #include "seams/mesh/shapes.h"
 
 namespace {
@@ -59,7 +59,7 @@ void BM_FlattenThenRefine(benchmark::State& state) {
 BENCHMARK(BM_FlattenThenRefine)->Arg(224)->Arg(707)->Unit(benchmark::kSecond)->Iterations(1)->UseRealTime();
 
 int main(int argc, char** argv) {
-  pipeline::tune_allocator();  // as the texflat program does
+  pipeline::tune_process();  // as the texflat program does
   benchmark::Initialize(&argc, argv);
   benchmark::RunSpecifiedBenchmarks();
   benchmark::Shutdown();

@@ -332,14 +332,20 @@ TEST(SparseCholesky, CoordinateDissectionMatchesMetisFillOnAGrid) {
   EXPECT_LT(by_geometry.factor_nonzeros(), 1.05 * by_metis.factor_nonzeros());
 }
 
-// CHOLMOD's OpenMP regions (a fixed 4 threads each, several per supernode) run serially once
-// a SparseCholesky exists, unless the user configured OpenMP.
-TEST(SparseCholesky, RunsCholmodsOpenMpRegionsSerially) {
+// The library leaves the process's OpenMP settings alone: only pipeline::tune_process, which
+// an application calls itself, serializes CHOLMOD's OpenMP regions.
+TEST(SparseCholesky, LeavesTheProcesssOpenMpSettingsAlone) {
   if (omp_get_max_active_levels == nullptr) GTEST_SKIP() << "no OpenMP runtime";
-  if (std::getenv("OMP_NUM_THREADS") || std::getenv("OMP_THREAD_LIMIT") || std::getenv("OMP_MAX_ACTIVE_LEVELS"))
-    GTEST_SKIP() << "OpenMP configured by the environment";
+  const int levels = omp_get_max_active_levels();
+  ASSERT_GT(levels, 0);  // nothing in this test program has tuned the process
+  const Eigen::MatrixXi E = edges();
+  abf::BlockPattern pattern = abf::block_pattern(4, E);
+  for (int i = 0; i < 4; ++i) abf::add_node_block(pattern, i, 5.0 * Eigen::Matrix2d::Identity());
   abf::SparseCholesky cholesky;
-  EXPECT_EQ(omp_get_max_active_levels(), 0);
+  cholesky.analyze(pattern.matrix);
+  cholesky.factorize(pattern.matrix);
+  EXPECT_EQ(cholesky.solve(Eigen::VectorXd::Constant(8, 5.0)), Eigen::VectorXd::Ones(8));
+  EXPECT_EQ(omp_get_max_active_levels(), levels);
 }
 
 }  // namespace
