@@ -271,6 +271,10 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);
   }
 
+  // A single round needs the predictor no more: its factorizations would only add to the
+  // peak memory of the flattening and refinement that follow.
+  if (options.max_rounds <= 1 || r.prepared.surface.num_faces() > options.second_round_max_faces) predictor.reset();
+
   abf::ChartCache charts;  // each round re-solves only the charts its new seams changed
   Eigen::MatrixXd uv;
   std::optional<KeptRound> best;  // the shortest round within the bound so far
