@@ -188,6 +188,27 @@ Eigen::VectorXd multiply(const SymmetricSparse& A, const Eigen::VectorXd& x) {
   return y;
 }
 
+// A CHOLMOD view of compressed-column int arrays (no copy; CHOLMOD does not write through
+// it): stype 1 for a symmetric matrix's upper triangle, 0 for a general one; no values
+// (x null) for a pattern.
+cholmod_sparse csc_view(size_t nrow, size_t ncol, size_t nonzeros, const int* p, const int* i, const double* x,
+                        int stype, int xtype) {
+  cholmod_sparse s{};
+  s.nrow = nrow;
+  s.ncol = ncol;
+  s.nzmax = nonzeros;
+  s.p = const_cast<int*>(p);
+  s.i = const_cast<int*>(i);
+  s.x = const_cast<double*>(x);
+  s.stype = stype;
+  s.itype = CHOLMOD_INT;
+  s.xtype = x ? xtype : CHOLMOD_PATTERN;
+  s.dtype = CHOLMOD_DOUBLE;
+  s.sorted = 1;
+  s.packed = 1;
+  return s;
+}
+
 struct SparseCholesky::Impl {
   cholmod_common common;
   cholmod_factor* factor = nullptr;
