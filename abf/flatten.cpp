@@ -13,6 +13,7 @@
 #include "abf/convex_embedding.h"
 #include "abf/lscm.h"
 #include "abf/sparse_cholesky.h"
+#include "abf/unfold_layout.h"
 #include "seams/mesh/errors.h"
 #include "seams/mesh/geometry.h"
 #include "seams/mesh/topology.h"
@@ -62,9 +63,11 @@ ChartFlattening flatten_chart(const mesh::TriMesh& chart, const mesh::EdgeTopolo
   Layout layout;
   Eigen::VectorXd angles, unconverged_angles;
   std::optional<Layout> unconverged;  // the layout of angles that missed the tolerance
+  Eigen::VectorXd abf_angles;         // ABF++'s angles, converged or not (finite)
   bool done = false;
   if (options.method == Method::abf) {
     const AnglesResult angles_result = flatten_angles(chart, topo, options, out.rank);
+    if (angles_result.corner_angles.allFinite()) abf_angles = angles_result.corner_angles;
     seconds_solve += angles_result.seconds;
     out.iterations = angles_result.iterations;
     out.residual_history = angles_result.residual_history;
@@ -95,7 +98,17 @@ ChartFlattening flatten_chart(const mesh::TriMesh& chart, const mesh::EdgeTopolo
     }
   }
   if (!done) {
-    layout = lscm(chart, topo, {}, out.rank);
+    try {
+      layout = lscm(chart, topo, {}, out.rank);
+    } catch (const mesh::SolverFailure& e) {
+      // Too ill-conditioned to factor (the conformal bending of a very long strip is nearly
+      // free): unfold ABF++'s angles, or the 3D ones, triangle by triangle instead.
+      const bool from_abf = abf_angles.size() == 3 * chart.num_faces();
+      layout = unfold_layout(chart, topo, from_abf ? abf_angles : mesh::corner_angles(chart));
+      out.warnings.push_back(std::string("LSCM failed (") + e.what() + "); laid out by unfolding the " +
+                             (from_abf ? "ABF++" : "3D") + " angles");
+      unconverged.reset();
+    }
     seconds_layout += layout.seconds;
     if (unconverged && unconverged->flipped_triangles <= layout.flipped_triangles) {
       out.warnings.push_back("kept the unconverged ABF++ layout (" + std::to_string(unconverged->flipped_triangles) +

@@ -27,7 +27,9 @@ BatchEntry process(const fs::path& input, const fs::path& output, const BatchOpt
   try {
     const io::Model model = io::load_model(input);
     const RunResult r = run(model, options.run);
-    write_result(model, r, output);
+    WriteResultOptions write;
+    write.replace = true;  // missing, out of date or --force: decided above (inputs stay protected)
+    write_result(model, r, output, write);
     entry.status = BatchStatus::done;
     entry.faces = r.prepared.surface.num_faces();
     entry.charts = r.packing.charts;

@@ -214,6 +214,7 @@ namespace {
 
 // Prepare, seams to the bound, ABF++ and refinement: fills r up to r.flat_uv.
 void flatten_stages(const io::Model& model, const RunOptions& options, RunResult& r, StageClock& clock) {
+  for (const auto& w : model.warnings) r.warnings.push_back("load: " + w);
   clock.start("prepare");
   r.prepared = prepare_surface(model, options.prepare);
   for (const auto& line : r.prepared.repairs.lines()) r.warnings.push_back("repair: " + line);
@@ -396,6 +397,7 @@ void write_result(const io::Model& model, const RunResult& result, const std::fi
                   const WriteResultOptions& options) {
   io::WriteOptions write_options;
   write_options.keep_old_uv_as_texcoord1 = options.keep_old_uvs;
+  write_options.replace = options.replace;
   const bool jpeg = options.image_format == io::ImageFormat::kJpeg;
   auto bake = [&](const io::Image& image, io::TextureSlot slot, const std::vector<int>& materials,
                   const std::string& name) {

@@ -119,6 +119,7 @@ struct WriteResultOptions {
   // Baked images: PNG (8 or 16 bits per channel) or JPEG (8 bits, no alpha, quality 95).
   io::ImageFormat image_format = io::ImageFormat::kPng;
   int image_bits = 8;
+  bool replace = false;       // an existing output may be replaced (--force); never the input
 };
 
 // Writes the result as glTF (io::write_gltf, atomic): the new UVs, and either the

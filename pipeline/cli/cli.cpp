@@ -72,11 +72,15 @@ void add_info(CLI::App& app) {
 void add_convert(CLI::App& app) {
   auto* cmd = app.add_subcommand("convert", "Convert a model to .glb or .gltf, keeping what it has");
   static std::string in, out;
+  static bool force = false;
   cmd->add_option("IN", in, "Input model")->required();
   cmd->add_option("OUT", out, "Output .glb or .gltf")->required();
+  cmd->add_flag("--force", force, "Replace an existing output (never the input)");
   cmd->callback([] {
     const io::Model model = io::load_model(in);
-    io::write_gltf(model, nullptr, out);
+    io::WriteOptions options;
+    options.replace = force;
+    io::write_gltf(model, nullptr, out, options);
   });
 }
 
@@ -174,9 +178,8 @@ void add_seams(CLI::App& app) {
   flags.add(cmd);
   cmd->callback([] {
     const io::Model model = io::load_model(file);
+    if (!out.empty()) io::check_gltf_output(model, out, force);
     const pipeline::PreparedSurface prepared = pipeline::prepare_surface(model);
-    if (!out.empty() && !force && std::filesystem::exists(out))
-      throw mesh::InvalidInput(out + ": exists (use --force to replace it)");
     pipeline::CutOptions options;
     options.seams = flags.options();
     const pipeline::CutSurface cut = pipeline::cut_surface(prepared, options);
@@ -190,7 +193,11 @@ void add_seams(CLI::App& app) {
       shown.C.col(3).setOnes();
       for (int e : s.edges)
         for (int k = 0; k < 2; ++k) shown.C.row(prepared.topology.EV(e, k)) << 0.02, 0.1, 0.9, 1.0;
-      io::write_gltf(io::model_from_mesh(shown, "seams"), nullptr, out);
+      io::WriteOptions write;
+      write.replace = force;
+      io::Model seams_model = io::model_from_mesh(shown, "seams");
+      seams_model.input_files = model.input_files;
+      io::write_gltf(seams_model, nullptr, out, write);
     }
     nlohmann::json j = {{"file", file},
                         {"faces", prepared.surface.num_faces()},
@@ -216,7 +223,7 @@ void add_seams(CLI::App& app) {
 // texflat flatten --max-distortion B: run's seams to the bound, ABF++ and refinement, the
 // charts side by side as flatten writes them.
 void flatten_within_bound(const io::Model& model, const std::string& out, const pipeline::CutOptions& cut,
-                          double length_weight, double max_distortion, bool json, Progress& progress) {
+                          double length_weight, double max_distortion, bool json, bool force, Progress& progress) {
   pipeline::RunOptions options;
   options.cut = cut;
   options.max_distortion = max_distortion;
@@ -225,7 +232,9 @@ void flatten_within_bound(const io::Model& model, const std::string& out, const 
   const pipeline::RunResult r = pipeline::flatten_to_bound(model, options);
   progress.start("write");
   const io::UvLayout layout = pipeline::uv_layout(model, r.prepared, r.cut.cut, pipeline::unit_square_uv(r.flat_uv));
-  io::write_gltf(model, &layout, out);
+  io::WriteOptions write;
+  write.replace = force;
+  io::write_gltf(model, &layout, out, write);
   progress.finish();
   const nlohmann::json j = {{"file", model.source.string()}, {"output", out},
                             {"faces", r.prepared.surface.num_faces()}, {"seam_edges", r.cut.seams.seam_edges},
@@ -270,11 +279,12 @@ void add_flatten(CLI::App& app) {
     const auto progress = progress_flags.make();
     progress->start("load");
     const io::Model model = io::load_model(in);
+    io::check_gltf_output(model, out, force);
     progress->start("prepare");
     const pipeline::PreparedSurface prepared = pipeline::prepare_surface(model);
     check_max_distortion(max_distortion);
     if (max_distortion > 0) {
-      flatten_within_bound(model, out, cut_options, length_weight, max_distortion, json, *progress);
+      flatten_within_bound(model, out, cut_options, length_weight, max_distortion, json, force, *progress);
       return;
     }
     progress->start("seams");
@@ -303,7 +313,9 @@ void add_flatten(CLI::App& app) {
     }
     progress->start("write");
     const io::UvLayout layout = pipeline::uv_layout(model, prepared, cut.cut, pipeline::unit_square_uv(uv));
-    io::write_gltf(model, &layout, out);
+    io::WriteOptions write;
+    write.replace = force;
+    io::write_gltf(model, &layout, out, write);
     progress->finish();
     if (json) std::cout << j.dump(2) << "\n";
     else std::cout << in << " -> " << out << ": " << flat.components << " charts, " << j["method"] << ", "
@@ -332,7 +344,7 @@ std::vector<double> parse_radii(const std::string& text) {
 void add_report(CLI::App& app) {
   auto* cmd = app.add_subcommand("report", "Distortion before and after cutting: report.json, report.md, report.html");
   static std::string in, dir, radii = "1";
-  static bool no_pictures = false;
+  static bool no_pictures = false, force = false;
   static double max_distortion = pipeline::RunOptions{}.max_distortion;
   static ProgressFlags progress_flags;
   cmd->add_option("IN", in, "Input model")->required();
@@ -343,6 +355,7 @@ void add_report(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--r", radii, "Comma-separated region radii of the spanning-tree runs, e.g. 1,2");
   cmd->add_flag("--no-pictures", no_pictures, "Skip the rendered panels");
+  cmd->add_flag("--force", force, "Replace an existing report");
   progress_flags.add(cmd);
   cmd->callback([] {
     report::ReportOptions options;
@@ -350,6 +363,8 @@ void add_report(CLI::App& app) {
     options.run.max_distortion = max_distortion;
     options.radii = parse_radii(radii);
     options.pictures = !no_pictures;
+    options.replace = force;
+    report::check_report_folder(dir, force);
     const auto progress = progress_flags.make();
     progress->start("load");
     const io::Model model = io::load_model(in);
@@ -423,7 +438,9 @@ void add_sample(CLI::App& app) {
     if (!force && std::filesystem::exists(out)) throw mesh::InvalidInput(out + ": exists (use --force to replace it)");
     const bool bumpy = shape == "bumpy";
     const mesh::TriMesh mesh = bumpy ? mesh::make_bumpy_sphere(faces) : mesh::make_spiky_sphere(subdivisions);
-    io::write_gltf(io::model_from_mesh(mesh, bumpy ? "bumpy_sphere" : "spiky_sphere"), nullptr, out);
+    io::WriteOptions write;
+    write.replace = force;
+    io::write_gltf(io::model_from_mesh(mesh, bumpy ? "bumpy_sphere" : "spiky_sphere"), nullptr, out, write);
   });
 }
 
@@ -526,6 +543,8 @@ void add_run(CLI::App& app) {
     progress->start("load");
     const auto load_start = std::chrono::steady_clock::now();
     const io::Model model = io::load_model(in);
+    io::check_gltf_output(model, out, force);
+    if (!report_dir.empty()) report::check_report_folder(report_dir, force);
     const double load_seconds = mesh::seconds_since(load_start);
     pipeline::RunOptions options;
     options.cut.seams = flags.options();
@@ -550,12 +569,14 @@ void add_run(CLI::App& app) {
     write_options.keep_old_uvs = keep_old_uvs;
     write_options.image_format = texture_format == "jpeg" ? io::ImageFormat::kJpeg : io::ImageFormat::kPng;
     write_options.image_bits = texture_bits;
+    write_options.replace = force;
     pipeline::write_result(model, r, out, write_options);
     const double write_seconds = mesh::seconds_since(write_start);
     if (!report_dir.empty()) {
       report::ReportOptions report_options;
       report_options.run = options;
       report_options.radii = {flags.r};
+      report_options.replace = force;
       report_with_progress(*progress, model, report_options, report_dir);
     }
     progress->finish();

@@ -12,6 +12,7 @@
 #include "seams/mesh/errors.h"
 #include "seams/mesh/geometry.h"
 #include "texture/bake/rasterize.h"
+#include "texture/io/safe_output.h"
 
 namespace report {
 namespace {
@@ -62,17 +63,6 @@ std::string base64(const std::vector<std::uint8_t>& bytes) {
     out += i + 2 < bytes.size() ? table[n & 63] : '=';
   }
   return out;
-}
-
-void write_atomically(const fs::path& file, const std::string& bytes) {
-  const fs::path tmp = file.parent_path() / ("." + file.filename().string() + ".tmp");
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    if (!out) throw mesh::IoError(file.string() + ": cannot write");
-    out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-    if (!out) throw mesh::IoError(file.string() + ": write failed");
-  }
-  fs::rename(tmp, file);
 }
 
 // Per-face L2 stretch (Sander) of the normalized map, as blue (1) to red (2 and more).
@@ -162,8 +152,21 @@ Report make_report(const io::Model& model, const ReportOptions& options) {
   return report;
 }
 
+void check_report_folder(const fs::path& dir, bool replace) {
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec))
+    throw mesh::InvalidInput("report: " + dir.string() + ": exists and is not a folder");
+  io::OutputPolicy policy;
+  policy.replace = replace;
+  for (const char* name : {"report.json", "report.md", "report.html"}) io::check_output(dir / name, policy, "report");
+}
+
 void write_report(const io::Model& model, const ReportOptions& options, Report& report, const fs::path& dir) {
+  check_report_folder(dir, options.replace);
   fs::create_directories(dir);
+  io::OutputPolicy policy;
+  policy.replace = options.replace;
+  policy.protected_ = model.input_files;
   std::vector<std::pair<std::string, std::string>> panels;  // (file, caption)
   std::map<std::string, std::vector<std::uint8_t>> png;
   if (options.pictures) {
@@ -200,7 +203,7 @@ void write_report(const io::Model& model, const ReportOptions& options, Report& 
   }
   report.pictures.clear();
   for (const auto& [name, bytes] : png) {
-    write_atomically(dir / name, std::string(bytes.begin(), bytes.end()));
+    io::write_file_safely(dir / name, std::string(bytes.begin(), bytes.end()), policy, "report");
     report.pictures.push_back(name);
   }
 
@@ -233,7 +236,7 @@ void write_report(const io::Model& model, const ReportOptions& options, Report& 
                          {"seconds", times},
                          {"warnings", r.warnings}});
   }
-  write_atomically(dir / "report.json", j.dump(2) + "\n");
+  io::write_file_safely(dir / "report.json", j.dump(2) + "\n", policy, "report");
 
   std::ostringstream md, rows;
   rows << "| run | selected nodes | seam edges | seam / sqrt(area) | charts | flips | overlap | angle error mean / max (deg) | "
@@ -254,7 +257,7 @@ void write_report(const io::Model& model, const ReportOptions& options, Report& 
      << report.genus << ", " << report.boundary_loops << " boundary loops.\n\n"
      << rows.str() << "\n" << kDefinitions << "\n\n";
   for (const auto& [file, caption] : panels) md << "![" << caption << "](" << file << ")\n";
-  write_atomically(dir / "report.md", md.str());
+  io::write_file_safely(dir / "report.md", md.str(), policy, "report");
 
   std::ostringstream html;
   html << "<!doctype html><html><head><meta charset=\"utf-8\"><title>texflat report</title><style>"
@@ -276,7 +279,7 @@ void write_report(const io::Model& model, const ReportOptions& options, Report& 
     html << "<figure><img alt=\"" << caption << "\" src=\"data:image/png;base64," << base64(png[file])
          << "\"><figcaption>" << caption << "</figcaption></figure>";
   html << "</body></html>\n";
-  write_atomically(dir / "report.html", html.str());
+  io::write_file_safely(dir / "report.html", html.str(), policy, "report");
 }
 
 }  // namespace report

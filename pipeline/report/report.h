@@ -16,6 +16,7 @@ struct ReportOptions {
   pipeline::RunOptions run;                  // everything else (thresholds, packing, refinement options)
   bool pictures = true;            // render the panels (PNG) of the refined spanning-tree run
   int picture_size = 800;          // pixels
+  bool replace = false;            // existing report files may be replaced (--force)
 };
 
 struct ReportRun {
@@ -42,6 +43,10 @@ struct Report {
 
 // Runs every configuration. Throws mesh::InvalidInput for unusable input.
 Report make_report(const io::Model& model, const ReportOptions& options = {});
+
+// Throws mesh::InvalidInput when `dir` exists but is not a folder, or (without replace)
+// already holds a report file: called before any work, so nothing is computed in vain.
+void check_report_folder(const std::filesystem::path& dir, bool replace);
 
 // Writes report.json, report.md, report.html (self-contained: pictures embedded) and the
 // PNG panels into dir (created if needed), each file atomically.

@@ -21,8 +21,10 @@ struct OverlapSplitResult {
 // Region growing in face order: a piece starts at the first face not yet taken and grows in
 // breadth-first order through faces sharing an edge, taking a face only when its UV
 // triangle overlaps none of the piece's faces (separating-axis test, candidates from a
-// uniform grid over the chart's UV box); faces left over start the next piece. Triangles with
-// zero UV area overlap nothing. Deterministic.
+// uniform grid over the chart's UV box, and for the faces around a vertex of many faces, such
+// as a fan's centre, from the directions they cover around it, so that a fan of n faces takes
+// n log n, not n^2); faces left over start the next piece. Triangles with zero UV area
+// overlap nothing. Deterministic.
 // F: #F x 3 vertex ids; UV: #V x 2 (any convention); faces: ids into F (one chart).
 // Throws mesh::InvalidInput when a face id or vertex id is out of range.
 OverlapSplitResult split_overlapping(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,

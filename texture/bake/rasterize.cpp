@@ -41,6 +41,26 @@ void centre_range(int64_t lo, int64_t hi, int limit, int& i0, int& i1) {
 // so the two triangles sharing an edge never both (or neither) cover a centre on it.
 bool owns_edge(int64_t dx, int64_t dy) { return dy < 0 || (dy == 0 && dx > 0); }
 
+// The texels of row y (centre py) whose centres the triangle covers: [x0, x1] narrowed edge by
+// edge, exactly (the edge functions are linear in x). Scanning only this span, not the
+// bounding box, keeps long thin triangles (a fan's) from costing their box's area.
+void row_span(const FixedTriangle& t, const int64_t bias[3], int64_t py, int& x0, int& x1) {
+  for (int e = 0; e < 3 && x0 <= x1; ++e) {
+    const int n = (e + 1) % 3;
+    const int64_t dx = t.x[n] - t.x[e], dy = t.y[n] - t.y[e];
+    const int64_t c = dx * (py - t.y[e]) + dy * t.x[e] - bias[e];  // E - bias = c - dy * px
+    if (dy == 0) {
+      if (c < 0) x1 = x0 - 1;
+    } else if (dy < 0) {  // px >= ceil(c / dy)
+      const int64_t px = -floor_div(c, -dy);
+      x0 = static_cast<int>(std::max<int64_t>(x0, -floor_div(-(px - kSubpixel / 2), kSubpixel)));
+    } else {  // px <= floor(c / dy)
+      const int64_t px = floor_div(c, dy);
+      x1 = static_cast<int>(std::min<int64_t>(x1, floor_div(px - kSubpixel / 2, kSubpixel)));
+    }
+  }
+}
+
 }  // namespace
 
 RasterResult rasterize(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
@@ -119,7 +139,9 @@ RasterResult rasterize(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
       const double inv_area = 1.0 / static_cast<double>(t.area2);
       for (int y = std::max(row0, t.y0); y <= std::min(row1, t.y1); ++y) {
         const int64_t py = static_cast<int64_t>(y) * kSubpixel + kSubpixel / 2;
-        for (int x = t.x0; x <= t.x1; ++x) {
+        int x0 = t.x0, x1 = t.x1;
+        row_span(t, bias, py, x0, x1);
+        for (int x = x0; x <= x1; ++x) {
           const int64_t px = static_cast<int64_t>(x) * kSubpixel + kSubpixel / 2;
           int64_t E[3];
           bool inside = true;

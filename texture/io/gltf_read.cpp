@@ -12,6 +12,7 @@
 #include <set>
 #include <tuple>
 
+#include "texture/io/read_regular_file.h"
 #include "texture/io/readers.h"
 
 namespace io::detail {
@@ -92,12 +93,12 @@ bool fs_read(std::vector<unsigned char>* out, std::string* err, const std::strin
     if (err) *err += "refusing to read outside the asset folder: " + path + "\n";
     return false;
   }
-  std::ifstream in(p, std::ios::binary);
-  if (!in) {
-    if (err) *err += "cannot open " + p.string() + "\n";
+  ReadFileResult r = read_regular_file(p);
+  if (r.status != ReadFileStatus::kOk) {
+    if (err) *err += "cannot read " + p.string() + ": " + r.message + "\n";
     return false;
   }
-  out->assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  *out = std::move(r.bytes);
   return true;
 }
 bool fs_write(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
@@ -136,6 +137,10 @@ class AccessorReader {
       invalid(file_, ap + ": count " + std::to_string(count) + " is implausibly large");
     if (acc.bufferView >= 0) {
       const tinygltf::BufferView& bv = model_.bufferViews.at(acc.bufferView);
+      if (bv.byteStride != 0 && bv.byteStride < static_cast<size_t>(elem))
+        invalid(file_, ap + ": bufferViews[" + std::to_string(acc.bufferView) + "].byteStride " +
+                           std::to_string(bv.byteStride) + " is smaller than the element (" + std::to_string(elem) +
+                           " bytes): elements would overlap");
       const size_t stride = bv.byteStride ? bv.byteStride : elem;
       if (count > 0 && (count - 1 > bv.byteLength / stride || acc.byteOffset + stride * (count - 1) + elem > bv.byteLength))
         invalid(file_, ap + ": " + std::to_string(count) + " elements of " + std::to_string(elem) + " bytes (stride " +
@@ -353,6 +358,7 @@ ReadResult read_gltf(const fs::path& file, const LoadOptions& options) {
   } else {
     text = decode_text(bytes);
   }
+  check_json_depth(file, text, options.max_json_depth);
   json doc;
   try {
     doc = json::parse(text);
@@ -364,6 +370,7 @@ ReadResult read_gltf(const fs::path& file, const LoadOptions& options) {
   auto source = std::make_shared<SourceData>();
   source->is_gltf = true;
   ReadResult read;
+  const bool repaired = repair_gltf_json(doc, read.warnings);
 
   // Required extensions.
   std::set<std::string> required;
@@ -376,9 +383,12 @@ ReadResult read_gltf(const fs::path& file, const LoadOptions& options) {
     }
     if (!supported_required_extensions().count(e)) invalid(file, "required extension " + e + " not supported");
   }
+  bool quantization = false;  // KHR_mesh_quantization declared: integer positions are valid
   if (doc.contains("extensionsUsed"))
-    for (const json& e : doc["extensionsUsed"])
+    for (const json& e : doc["extensionsUsed"]) {
       if (e == "EXT_meshopt_compression") invalid(file, "extension EXT_meshopt_compression not supported");
+      quantization |= e == "KHR_mesh_quantization";
+    }
 
   // URIs: check and resolve before tinygltf opens anything, so missing files are named and
   // nothing outside the folder is read.
@@ -402,6 +412,7 @@ ReadResult read_gltf(const fs::path& file, const LoadOptions& options) {
       std::error_code ec;
       if (!fs::is_regular_file(folder / rel, ec))
         io_error(file, where + ": file '" + rel.string() + "' not found in " + folder.string());
+      read.side_files.push_back(folder / rel);
     }
   }
   if (binary && doc.contains("buffers") && !doc["buffers"].empty() && !doc["buffers"][0].contains("uri")) {
@@ -437,7 +448,7 @@ ReadResult read_gltf(const fs::path& file, const LoadOptions& options) {
     bool ok = false;
     if (binary) {
       std::vector<unsigned char> glb = bytes;
-      if (!hidden_indices.empty()) {  // rebuild the GLB with the edited JSON chunk
+      if (!hidden_indices.empty() || repaired) {  // rebuild the GLB with the edited JSON chunk
         std::string t = for_tinygltf.dump();
         t.resize((t.size() + 3) / 4 * 4, ' ');
         const size_t old_json = 20ull + ((text.size() + 3) & ~size_t{3});
@@ -450,7 +461,7 @@ ReadResult read_gltf(const fs::path& file, const LoadOptions& options) {
       }
       ok = loader.LoadBinaryFromMemory(model.get(), &err, &warn, glb.data(), static_cast<unsigned>(glb.size()), box.base);
     } else {
-      const std::string t = hidden_indices.empty() ? text : for_tinygltf.dump();
+      const std::string t = hidden_indices.empty() && !repaired ? text : for_tinygltf.dump();
       ok = loader.LoadASCIIFromString(model.get(), &err, &warn, t.data(), static_cast<unsigned>(t.size()), box.base);
     }
     if (ok)
@@ -547,6 +558,8 @@ ReadResult read_gltf(const fs::path& file, const LoadOptions& options) {
         for (auto& a : g.data.attributes)
           if (a.first == it.key()) ordered.push_back(std::move(a));
       g.data.attributes = std::move(ordered);
+      for (auto& [name, a] : g.data.attributes)
+        repair_attribute_type(name, quantization, jpath + ".attributes." + name, a, read.warnings);
 
       int count = -1;
       for (const auto& [name, a] : g.data.attributes) {
@@ -562,7 +575,9 @@ ReadResult read_gltf(const fs::path& file, const LoadOptions& options) {
       for (size_t t = 0; t < prim.targets.size(); ++t) {
         AttributeList target;
         for (const auto& [name, acc] : prim.targets[t]) {
-          target.emplace_back(name, reader.raw(acc, jpath + ".targets[" + std::to_string(t) + "]." + name));
+          const std::string tpath = jpath + ".targets[" + std::to_string(t) + "]." + name;
+          target.emplace_back(name, reader.raw(acc, tpath));
+          repair_attribute_type(name, quantization, tpath, target.back().second, read.warnings);
           if (target.back().second.count() != count)
             invalid(file, where + ": morph target " + std::to_string(t) + " " + name + " has " +
                               std::to_string(target.back().second.count()) + " elements, expected " + std::to_string(count));

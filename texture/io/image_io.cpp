@@ -20,6 +20,7 @@
 
 #include "seams/mesh/errors.h"
 #include "texture/io/oiio_module/oiio_module.h"
+#include "texture/io/read_regular_file.h"
 
 namespace io {
 namespace {
@@ -230,8 +231,22 @@ bool is_png(const std::vector<std::uint8_t>& bytes) {
   return bytes.size() >= 8 && png_sig_cmp(bytes.data(), 0, 8) == 0;
 }
 
+// Decoded images hold at most this many texels (4096^2, 256 MB as float RGBA): larger ones are
+// box-filtered down by an integer factor while they are read, row by row, so a 16384^2
+// texture costs its rows, not 4 GB. No bake needs more (its atlas is at most 16384^2 texels,
+// and one texture rarely maps onto more than a part of it).
+constexpr long long kMaxDecodedTexels = 1LL << 24;
+
+// The smallest integer factor bringing width x height to at most kMaxDecodedTexels.
+int downsample_factor(long long width, long long height) {
+  int f = 1;
+  while (((width + f - 1) / f) * ((height + f - 1) / f) > kMaxDecodedTexels) ++f;
+  return f;
+}
+
 // The stored values as floats in [0,1]: palettes and low bit depths expanded, a tRNS chunk
-// made an alpha channel, no gamma or colour conversion.
+// made an alpha channel, no gamma or colour conversion; downsampled (box filter) when larger
+// than kMaxDecodedTexels. The header's size is checked before anything is allocated.
 Image decode_png(const std::vector<std::uint8_t>& bytes, const std::string& what) {
   PngReader reader{bytes.data(), bytes.size(), 0};
   PngError error;
@@ -239,34 +254,51 @@ Image decode_png(const std::vector<std::uint8_t>& bytes, const std::string& what
   if (!png) throw mesh::IoError("read_image: libpng could not start for " + what);
   png_infop info = png_create_info_struct(png);
   Image image;
-  std::vector<unsigned char> buffer;
+  std::vector<unsigned char> row;
+  std::vector<float> sum;  // one output row of sums
   std::vector<png_bytep> rows;
   if (!info || setjmp(error.jump)) {
     png_destroy_read_struct(&png, &info, nullptr);
     throw mesh::IoError("read_image: reading " + what + " failed: " + error.message);
   }
   png_set_read_fn(png, &reader, png_take);
-  // Images larger than this many texels per side are refused before any allocation.
-  png_set_user_limits(png, 1 << 15, 1 << 15);
+  png_set_user_limits(png, 1 << 20, 1 << 20);  // texels per side; larger is refused from the header
   png_read_info(png, info);
   png_set_expand(png);  // palette -> RGB, gray < 8 bits -> 8, tRNS -> alpha
-  png_set_interlace_handling(png);
+  const int passes = png_set_interlace_handling(png);
   png_read_update_info(png, info);
   const int width = static_cast<int>(png_get_image_width(png, info));
   const int height = static_cast<int>(png_get_image_height(png, info));
   const int channels = png_get_channels(png, info), bits = png_get_bit_depth(png, info);
-  const size_t row_bytes = png_get_rowbytes(png, info);
-  buffer.resize(row_bytes * height);
-  rows.resize(height);
-  for (int y = 0; y < height; ++y) rows[y] = buffer.data() + static_cast<size_t>(y) * row_bytes;
-  png_read_image(png, rows.data());
+  const int f = downsample_factor(width, height);
+  if (passes > 1 && f > 1) png_error(png, "interlaced and too large to decode row by row");
+  const int ow = (width + f - 1) / f, oh = (height + f - 1) / f;
+  image = Image(ow, oh, channels);
+  row.resize(png_get_rowbytes(png, info) * (passes > 1 ? height : 1));
+  rows.resize(passes > 1 ? height : 0);
+  for (size_t y = 0; y < rows.size(); ++y) rows[y] = row.data() + y * png_get_rowbytes(png, info);
+  if (passes > 1) png_read_image(png, rows.data());  // interlaced: only at full size (f == 1)
+  sum.assign(static_cast<size_t>(ow) * channels, 0.0f);
+  for (int y = 0; y < height; ++y) {
+    const unsigned char* r = passes > 1 ? rows[y] : row.data();
+    if (passes == 1) png_read_row(png, row.data(), nullptr);
+    for (int x = 0; x < width; ++x)
+      for (int c = 0; c < channels; ++c) {
+        const size_t i = static_cast<size_t>(x) * channels + c;
+        sum[static_cast<size_t>(x / f) * channels + c] +=
+            bits == 16 ? static_cast<float>((r[2 * i] << 8 | r[2 * i + 1]) / 65535.0) : static_cast<float>(r[i] / 255.0);
+      }
+    if (y % f != f - 1 && y != height - 1) continue;
+    const int rows_in = y % f + 1;  // a block of f rows (fewer at the bottom edge)
+    for (int ox = 0; ox < ow; ++ox) {
+      const int cols_in = std::min(f, width - ox * f);
+      for (int c = 0; c < channels; ++c)
+        image.at(ox, y / f, c) = sum[static_cast<size_t>(ox) * channels + c] / static_cast<float>(rows_in * cols_in);
+    }
+    std::fill(sum.begin(), sum.end(), 0.0f);
+  }
   png_read_end(png, nullptr);
   png_destroy_read_struct(&png, &info, nullptr);
-  image = Image(width, height, channels);
-  const size_t n = static_cast<size_t>(width) * height * channels;
-  for (size_t i = 0; i < n; ++i)
-    image.pixels[i] = bits == 16 ? static_cast<float>((buffer[2 * i] << 8 | buffer[2 * i + 1]) / 65535.0)
-                                 : static_cast<float>(buffer[i] / 255.0);
   return image;
 }
 
@@ -348,9 +380,9 @@ std::vector<std::uint8_t> oiio_write_jpeg(const std::string& path, bool to_memor
 }
 
 std::vector<std::uint8_t> read_file(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw mesh::IoError("read_image: cannot open " + path + ": " + std::strerror(errno));
-  return std::vector<std::uint8_t>(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  ReadFileResult r = read_regular_file(path);
+  if (r.status != ReadFileStatus::kOk) throw mesh::IoError("read_image: cannot read " + path + ": " + r.message);
+  return std::move(r.bytes);
 }
 
 }  // namespace
@@ -380,14 +412,10 @@ std::vector<std::uint8_t> encode_image(const Image& image, const WriteImageOptio
 }
 
 Image read_image(const std::string& path) {
-  {
-    std::ifstream probe(path, std::ios::binary);
-    if (!probe) throw mesh::IoError("read_image: cannot open " + path + ": " + std::strerror(errno));
-    char signature[8] = {};
-    probe.read(signature, 8);
-    if (probe.gcount() == 8 && png_sig_cmp(reinterpret_cast<png_const_bytep>(signature), 0, 8) == 0)
-      return decode_png(read_file(path), path);
-  }
+  // Read through read_regular_file even when OpenImageIO decodes it: a FIFO or device
+  // must be refused, not opened.
+  const std::vector<std::uint8_t> bytes = read_file(path);
+  if (is_png(bytes)) return decode_png(bytes, path);
   return oiio_read(path, nullptr, path);
 }
 

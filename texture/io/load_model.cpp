@@ -4,9 +4,11 @@
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "seams/mesh/errors.h"
+#include "texture/io/read_regular_file.h"
 #include "texture/io/readers.h"
 
 namespace io {
@@ -96,13 +98,10 @@ void io_error(const std::filesystem::path& file, const std::string& what) {
 }
 
 std::vector<unsigned char> read_file_bytes(const std::filesystem::path& file) {
-  std::error_code ec;
-  if (!std::filesystem::is_regular_file(file, ec)) io_error(file, "file not found or not a regular file: " + file.string());
-  std::ifstream in(file, std::ios::binary);
-  if (!in) io_error(file, "cannot open " + file.string());
-  std::vector<unsigned char> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (in.bad()) io_error(file, "read error on " + file.string());
-  return bytes;
+  ReadFileResult r = read_regular_file(file);
+  if (r.status == ReadFileStatus::kNotFound) io_error(file, "file not found: " + file.string());
+  if (r.status != ReadFileStatus::kOk) io_error(file, "cannot read " + file.string() + ": " + r.message);
+  return std::move(r.bytes);
 }
 
 namespace {
@@ -151,71 +150,6 @@ std::string decode_text(const std::vector<unsigned char>& bytes) {
     append_utf8(out, cp);
   }
   return out;
-}
-
-std::vector<std::array<int, 3>> triangulate_polygon(const Eigen::MatrixXd& V, const std::vector<int>& corners) {
-  std::vector<std::array<int, 3>> tris;
-  const int n = static_cast<int>(corners.size());
-  if (n < 3) return tris;
-  if (n == 3) {
-    tris.push_back({corners[0], corners[1], corners[2]});
-    return tris;
-  }
-  // Newell normal, then project onto the plane's two dominant axes.
-  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
-  for (int i = 0; i < n; ++i) {
-    const Eigen::Vector3d a = V.row(corners[i]).transpose();
-    const Eigen::Vector3d b = V.row(corners[(i + 1) % n]).transpose();
-    normal += Eigen::Vector3d((a.y() - b.y()) * (a.z() + b.z()), (a.z() - b.z()) * (a.x() + b.x()),
-                              (a.x() - b.x()) * (a.y() + b.y()));
-  }
-  int drop = 2;
-  normal.cwiseAbs().maxCoeff(&drop);
-  const int ax = (drop + 1) % 3, ay = (drop + 2) % 3;
-  // Projection keeps the winding when the dropped axis component of the normal is positive.
-  const double sign = normal[drop] >= 0 ? 1.0 : -1.0;
-  std::vector<Eigen::Vector2d> P(n);
-  for (int i = 0; i < n; ++i) P[i] = Eigen::Vector2d(V(corners[i], ax), V(corners[i], ay) * sign);
-
-  auto cross = [&](int a, int b, int c) {
-    return (P[b] - P[a]).x() * (P[c] - P[a]).y() - (P[b] - P[a]).y() * (P[c] - P[a]).x();
-  };
-  double extent = 0;
-  for (int i = 0; i < n; ++i) extent = std::max(extent, (P[i] - P[0]).cwiseAbs().maxCoeff());
-  const double eps = 1e-12 * extent * extent;  // relative to the polygon's size
-
-  std::vector<int> ring(n);
-  for (int i = 0; i < n; ++i) ring[i] = i;
-  auto same_point = [&](int a, int b) { return corners[a] == corners[b] || P[a] == P[b]; };
-  auto is_ear = [&](int k) {
-    const int m = static_cast<int>(ring.size());
-    const int a = ring[(k + m - 1) % m], b = ring[k], c = ring[(k + 1) % m];
-    if (cross(a, b, c) <= eps) return false;
-    for (int j = 0; j < m; ++j) {
-      const int q = ring[j];
-      if (q == a || q == b || q == c) continue;
-      if (same_point(q, a) || same_point(q, b) || same_point(q, c)) continue;
-      if (cross(a, b, q) >= -eps && cross(b, c, q) >= -eps && cross(c, a, q) >= -eps) return false;
-    }
-    return true;
-  };
-  while (ring.size() > 3) {
-    const int m = static_cast<int>(ring.size());
-    int ear = -1;
-    for (int k = 0; k < m && ear < 0; ++k)
-      if (is_ear(k)) ear = k;
-    if (ear < 0) {  // no ear: self-intersecting or collinear outline; clip the most convex corner
-      double best = -1e300;
-      for (int k = 0; k < m; ++k) {
-        const double c = cross(ring[(k + m - 1) % m], ring[k], ring[(k + 1) % m]);
-        if (c > best) best = c, ear = k;
-      }
-    }
-    tris.push_back({corners[ring[(ear + m - 1) % m]], corners[ring[ear]], corners[ring[(ear + 1) % m]]});
-    ring.erase(ring.begin() + ear);
-  }
-  tris.push_back({corners[ring[0]], corners[ring[1]], corners[ring[2]]});
-  return tris;
 }
 
 namespace {
@@ -319,8 +253,34 @@ Model load_model(const std::filesystem::path& file, const LoadOptions& options) 
 
 namespace detail {
 
+namespace {
+
+// Refuses used vertices with non-finite coordinates, then finite ones beyond the float
+// range: glTF stores floats, so 1e39 would become Inf in the output.
+void check_positions(const std::filesystem::path& file, const PrimitiveGeometry& p, const std::vector<bool>& used) {
+  for (const bool finite_check : {true, false}) {
+    int bad = 0, first_bad = -1;
+    for (int v = 0; v < static_cast<int>(p.V.rows()); ++v) {
+      const bool wrong = finite_check ? !p.V.row(v).allFinite()
+                                      : p.V.row(v).cwiseAbs().maxCoeff() > std::numeric_limits<float>::max();
+      if (used[v] && wrong) {
+        if (first_bad < 0) first_bad = v;
+        ++bad;
+      }
+    }
+    if (bad == 0) continue;
+    const int shown = p.file_vertex.empty() ? first_bad : p.file_vertex[first_bad];
+    invalid(file, p.where + (finite_check ? ": non-finite vertex coordinates: vertex "
+                                          : ": vertex coordinates beyond the float range of glTF (3.4e38): vertex ") +
+                      std::to_string(shown) + " = " + format_vertex(p.V, first_bad) + " (" + std::to_string(bad) +
+                      (finite_check ? " non-finite" : " such") + " vertices used by faces)");
+  }
+}
+
+}  // namespace
+
 Model model_from_read(const std::filesystem::path& file, ReadResult& read) {
-  // Shared validation: index range, finite positions of used vertices, at least one face.
+  // Shared validation: index range, finite float-range positions of used vertices, at least one face.
   std::vector<PrimitiveGeometry> kept;
   for (PrimitiveGeometry& p : read.primitives) {
     const int nv = static_cast<int>(p.V.rows());
@@ -336,18 +296,7 @@ Model model_from_read(const std::filesystem::path& file, ReadResult& read) {
     std::vector<bool> used(nv, false);
     for (int f = 0; f < p.F.rows(); ++f)
       for (int k = 0; k < 3; ++k) used[p.F(f, k)] = true;
-    int bad = 0, first_bad = -1;
-    for (int v = 0; v < nv; ++v)
-      if (used[v] && !p.V.row(v).allFinite()) {
-        if (first_bad < 0) first_bad = v;
-        ++bad;
-      }
-    if (bad > 0) {
-      const int shown = p.file_vertex.empty() ? first_bad : p.file_vertex[first_bad];
-      invalid(file, p.where + ": non-finite vertex coordinates: vertex " + std::to_string(shown) + " = " +
-                        format_vertex(p.V, first_bad) + " (" + std::to_string(bad) +
-                        " non-finite vertices used by faces)");
-    }
+    check_positions(file, p, used);
     kept.push_back(std::move(p));
   }
   read.primitives = std::move(kept);
@@ -359,8 +308,10 @@ Model model_from_read(const std::filesystem::path& file, ReadResult& read) {
 
   Model model;
   model.source = file;
+  model.input_files.push_back(file);
+  model.input_files.insert(model.input_files.end(), read.side_files.begin(), read.side_files.end());
   model.materials = read.materials;
-  model.warnings = read.warnings;
+  for (const std::string& w : read.warnings) model.warnings.push_back(message(file, w));
   model.document = read.document;
   int nv = 0, nf = 0, uv_sets = 0;
   bool has_n = false, has_c = false;

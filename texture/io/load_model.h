@@ -13,6 +13,8 @@ namespace io {
 struct LoadOptions {
   bool draco = true;  // decode KHR_draco_mesh_compression primitives with libdraco; when off,
                       // a file that requires the extension is refused
+  int max_json_depth = 128;  // glTF: deeper nesting of arrays/objects is refused (the JSON
+                             // converters recurse, so depth costs stack)
 };
 
 // One loaded triangle primitive: a glTF mesh primitive, or an OBJ group/material, or the
@@ -39,6 +41,9 @@ struct Model {
   std::vector<std::string> materials;  // names (glTF materials[i].name, OBJ usemtl names)
   std::vector<std::string> warnings;   // e.g. "mesh 0 primitive 1: mode LINES skipped"
   std::filesystem::path source;
+  // The input file and every file it named that was read (glTF buffers and images, OBJ .mtl):
+  // outputs never overwrite these (texture/safe_output.h).
+  std::vector<std::filesystem::path> input_files;
   // Opaque parsed glTF (a const tinygltf::Model, images kept encoded with as_is = true);
   // null for OBJ/PLY/OFF.
   std::shared_ptr<const void> document;

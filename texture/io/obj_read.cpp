@@ -10,6 +10,7 @@
 #include <sstream>
 #include <unordered_map>
 
+#include "texture/io/read_regular_file.h"
 #include "texture/io/readers.h"
 
 namespace io::detail {
@@ -110,8 +111,15 @@ ReadResult read_obj(const fs::path& file) {
                               "' is outside the model's folder, not read");
       return true;
     }
-    std::ifstream in(folder / rel);
-    if (!in) return false;
+    const ReadFileResult bytes = read_regular_file(folder / rel);
+    if (bytes.status == ReadFileStatus::kNotFound) return false;
+    if (bytes.status != ReadFileStatus::kOk) {
+      read.warnings.push_back("line " + std::to_string(line_no) + ": mtllib '" + name + "' " +
+                              bytes.message + ": not read");
+      return true;
+    }
+    read.side_files.push_back(folder / rel);
+    std::istringstream in(decode_text(bytes.bytes));
     std::string warn, err;
     tinyobj::LoadMtl(&mtl_index, &mtl, &in, &warn, &err);
     if (!err.empty()) read.warnings.push_back("mtllib '" + name + "': " + err);

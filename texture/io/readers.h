@@ -12,6 +12,7 @@
 
 #include "seams/mesh/errors.h"
 #include "texture/io/load_model.h"
+#include "texture/io/safe_output.h"
 
 namespace tinygltf {
 class Model;
@@ -22,6 +23,24 @@ namespace io::detail {
 // Strict type and reference checks of a parsed glTF document (texture/io/gltf_check.cpp).
 // Throws mesh::InvalidInput naming the file and the JSON path.
 void check_gltf_json(const std::filesystem::path& file, const nlohmann::json& doc);
+
+// Refuses (mesh::InvalidInput naming the file and the JSON pointer) a JSON text whose arrays
+// and objects nest deeper than max_depth; runs on the text, before anything parses it.
+void check_json_depth(const std::filesystem::path& file, const std::string& text, int max_depth);
+
+// Repairs in the raw JSON before tinygltf reads it (texture/gltf_repair.cpp), each with a
+// warning: `normalized` on FLOAT or UNSIGNED_INT accessors dropped; node rotations that are
+// not unit quaternions normalized, zero (or non-finite) ones replaced by the identity.
+// Returns whether anything was repaired.
+bool repair_gltf_json(nlohmann::json& doc, std::vector<std::string>& warnings);
+
+struct AttributeData;
+// An attribute stored in a type core glTF does not allow for its semantic (integer POSITION,
+// NORMAL, TANGENT; TEXCOORD/COLOR/WEIGHTS other than FLOAT or normalized unsigned bytes or
+// shorts) is converted to FLOAT with a warning, unless the
+// file declares KHR_mesh_quantization (`quantization`).
+void repair_attribute_type(const std::string& semantic, bool quantization, const std::string& where,
+                           AttributeData& a, std::vector<std::string>& warnings);
 
 // glTF component types.
 constexpr int kByte = 5120, kUnsignedByte = 5121, kShort = 5122, kUnsignedShort = 5123,
@@ -79,6 +98,7 @@ struct ReadResult {
   std::string no_faces_reason;                   // "point cloud", "lines only", ...
   std::shared_ptr<SourceData> source;            // glTF: filled by read_gltf
   std::shared_ptr<const void> document;          // glTF: the tinygltf::Model
+  std::vector<std::filesystem::path> side_files; // files the input named that were read
 };
 
 ReadResult read_gltf(const std::filesystem::path& file, const LoadOptions& options);
@@ -98,9 +118,21 @@ std::vector<unsigned char> read_file_bytes(const std::filesystem::path& file);
 
 // Polygon triangulation by ear clipping in the polygon's best-fit plane (Newell normal).
 // `corners` index V; returns triangles as corner triples into V, counter-clockwise as the
-// polygon is wound. Handles concave outlines and outlines that revisit a vertex (a hole joined
-// by a bridge edge); falls back to a fan only when no ear exists (self-intersecting input).
+// polygon is wound; n - 2 triangles for n corners. Handles concave outlines and outlines that
+// revisit a vertex (a hole joined by a bridge edge); a self-intersecting outline, which has
+// no ears, is clipped at its most convex corners. Time about linear in n (texture/
+// triangulate_polygon.cpp), so a polygon of a million corners is read like a million triangles.
 std::vector<std::array<int, 3>> triangulate_polygon(const Eigen::MatrixXd& V, const std::vector<int>& corners);
+
+// Writes a built document as `out` (texture/gltf_files.cpp): `binary` one .glb, else the
+// .gltf and its .bin (when `bin` is not empty) as one unit; fills doc's buffer uri. Every file
+// goes through publish_file with `policy`.
+void publish_gltf(const std::filesystem::path& out, nlohmann::json& doc, const std::vector<unsigned char>& bin,
+                  const OutputPolicy& policy, bool binary);
+
+// The .bin publish_gltf would give `out` now (see texture/gltf_files.cpp); throws
+// mesh::InvalidInput when "<stem>.bin" exists and policy.replace is off.
+std::filesystem::path gltf_sidecar(const std::filesystem::path& out, const OutputPolicy& policy);
 
 // Decodes text to UTF-8: UTF-16 LE/BE with a BOM and UTF-8 with a BOM (stripped).
 std::string decode_text(const std::vector<unsigned char>& bytes);

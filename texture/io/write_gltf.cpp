@@ -8,19 +8,17 @@
 #include <Eigen/Geometry>
 
 #include <algorithm>
-#include <atomic>
 #include <cctype>
 #include <cmath>
 #include <cstring>
-#include <fstream>
 #include <map>
 #include <set>
-#include <unistd.h>
 #include <unordered_map>
 
 #include "seams/mesh/errors.h"
 #include "texture/io/gltf_texture_refs.h"
 #include "texture/io/readers.h"
+#include "texture/io/safe_output.h"
 
 namespace io {
 namespace {
@@ -119,34 +117,6 @@ void for_each_view_ref(json& doc, Fn fn) {
       for (json& p : m["primitives"])
         if (p.contains("extensions") && p["extensions"].contains("KHR_draco_mesh_compression"))
           fn(p["extensions"]["KHR_draco_mesh_compression"]["bufferView"]);
-}
-
-void write_file_atomically(const fs::path& target, const std::string& bytes, std::vector<fs::path>& temps) {
-  static std::atomic<int> counter{0};
-  const fs::path tmp = target.parent_path() / ("." + target.filename().string() + ".tmp-" + std::to_string(::getpid()) +
-                                               "-" + std::to_string(counter++));
-  temps.push_back(tmp);
-  std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-  if (!out) throw mesh::IoError("write_gltf: cannot create " + tmp.string());
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  out.close();
-  if (!out) throw mesh::IoError("write_gltf: write error on " + tmp.string());
-}
-
-// RFC 3986 percent-encoding of a relative file name (glTF URIs).
-std::string uri_encode(const std::string& name) {
-  static const char* hex = "0123456789ABCDEF";
-  std::string out;
-  for (unsigned char c : name) {
-    if (std::isalnum(c) || c == '-' || c == '.' || c == '_' || c == '~') {
-      out += static_cast<char>(c);
-    } else {
-      out += '%';
-      out += hex[c >> 4];
-      out += hex[c & 15];
-    }
-  }
-  return out;
 }
 
 class Writer {
@@ -624,6 +594,16 @@ class Writer {
 
 }  // namespace
 
+void check_gltf_output(const Model& model, const fs::path& out, bool replace) {
+  OutputPolicy policy;
+  policy.replace = replace;
+  policy.protected_ = model.input_files;
+  check_output(out, policy, "output");
+  std::string ext = out.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  if (ext == ".gltf") detail::gltf_sidecar(out, policy);
+}
+
 void write_gltf(const Model& model, const UvLayout* layout, const fs::path& out, const WriteOptions& options) {
   std::string ext = out.extension().string();
   std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
@@ -633,45 +613,12 @@ void write_gltf(const Model& model, const UvLayout* layout, const fs::path& out,
   std::error_code ec;
   if (!fs::is_directory(folder, ec)) throw mesh::IoError("write_gltf: folder " + folder.string() + " does not exist");
 
+  OutputPolicy policy;
+  policy.replace = options.replace;
+  policy.protected_ = model.input_files;
+  check_output(out, policy, "write_gltf");
   auto [doc, bin] = Writer(model, layout, options).build();
-  std::vector<fs::path> temps;
-  try {
-    if (ext == ".glb") {
-      std::string text = doc.dump(-1, ' ', false, json::error_handler_t::replace);
-      text.resize((text.size() + 3) / 4 * 4, ' ');
-      std::string glb;
-      auto u32 = [&](uint32_t v) { glb.append(reinterpret_cast<const char*>(&v), 4); };
-      const uint32_t total = 12 + 8 + static_cast<uint32_t>(text.size()) + (bin.empty() ? 0 : 8 + static_cast<uint32_t>(bin.size()));
-      glb.append("glTF", 4);
-      u32(2);
-      u32(total);
-      u32(static_cast<uint32_t>(text.size()));
-      u32(0x4E4F534Au);
-      glb += text;
-      if (!bin.empty()) {
-        u32(static_cast<uint32_t>(bin.size()));
-        u32(0x004E4942u);
-        glb.append(reinterpret_cast<const char*>(bin.data()), bin.size());
-      }
-      write_file_atomically(out, glb, temps);
-      fs::rename(temps[0], out);
-    } else {
-      const fs::path bin_path = folder / (out.stem().string() + ".bin");
-      if (!bin.empty()) doc["buffers"][0]["uri"] = uri_encode(bin_path.filename().string());
-      write_file_atomically(out, doc.dump(2, ' ', false, json::error_handler_t::replace), temps);
-      if (!bin.empty()) {
-        write_file_atomically(bin_path, std::string(bin.begin(), bin.end()), temps);
-        fs::rename(temps[1], bin_path);
-      }
-      fs::rename(temps[0], out);
-    }
-  } catch (const fs::filesystem_error& e) {
-    for (const fs::path& t : temps) fs::remove(t, ec);
-    throw mesh::IoError(std::string("write_gltf: ") + e.what());
-  } catch (...) {
-    for (const fs::path& t : temps) fs::remove(t, ec);
-    throw;
-  }
+  detail::publish_gltf(out, doc, bin, policy, ext == ".glb");
 }
 
 }  // namespace io

@@ -43,11 +43,17 @@ struct WriteOptions {
   // baked normal map, TANGENT attributes are dropped (they belong to the old UVs; viewers derive
   // tangents from the new TEXCOORD_0).
   std::vector<BakedTexture> baked;
+  bool replace = false;  // an existing output (and its .bin) may be replaced (--force); the
+                         // model's input files (Model::input_files) never are
 };
 
 // Writes .glb (binary, one embedded buffer) or .gltf (+ "<stem>.bin" beside it) by the
 // extension of `out`, atomically: temporary files in the same folder, then renamed, so a
-// failure leaves no partial output. A glTF input keeps its scenes, nodes, transforms,
+// failure leaves no partial output. A .gltf and its .bin are replaced as one unit: the new
+// .bin takes a name the old .gltf does not use ("<stem>-1.bin", ...) when needed, and the
+// .gltf is renamed last (texture/gltf_files.cpp). Without options.replace an existing output
+// or .bin is refused, also when it appears while texflat runs; the input's own files are
+// refused always (texture/safe_output.h). A glTF input keeps its scenes, nodes, transforms,
 // materials, textures, samplers, cameras, skins, animations, extensions and extras; images are
 // embedded into the buffer (so the output is self-contained); every loaded primitive is
 // rewritten as indexed TRIANGLES from Model::mesh (strips/fans converted, Draco decoded) with
@@ -61,5 +67,10 @@ struct WriteOptions {
 // mesh::IoError when the files cannot be written.
 void write_gltf(const Model& model, const UvLayout* layout, const std::filesystem::path& out,
                 const WriteOptions& options = {});
+
+// What write_gltf checks before writing, for callers that want to fail before the work:
+// mesh::InvalidInput when `out` is one of the model's input files (any spelling), or when
+// it (or, for .gltf, "<stem>.bin") exists and replace is off.
+void check_gltf_output(const Model& model, const std::filesystem::path& out, bool replace);
 
 }  // namespace io

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <numeric>
 #include <random>
 #include <vector>
@@ -105,3 +106,31 @@ TEST(SplitOverlapping, BadInputThrows) {
 }
 
 }  // namespace
+
+// A fan of n faces around one vertex spanning `turns` of a full turn in UV.
+void fan(int n, double turns, mesh::TriMesh& mesh, Eigen::MatrixXd& UV) {
+  UV.resize(n + 2, 2);
+  UV.row(0) << 0.0, 0.0;
+  for (int i = 0; i <= n; ++i) {
+    const double t = 2 * M_PI * turns * i / n;
+    UV.row(i + 1) << std::cos(t), std::sin(t);
+  }
+  mesh.V = Eigen::MatrixXd::Zero(n + 2, 3);
+  mesh.V.leftCols(2) = UV;
+  mesh.F.resize(n, 3);
+  for (int i = 0; i < n; ++i) mesh.F.row(i) << 0, i + 1, i + 2;
+}
+
+TEST(SplitOverlapping, FanOfManyFacesAroundOneVertex) {
+  // Every face of a fan touches the centre's grid cell: the former grid test was quadratic
+  // (10,000 faces: no answer in 60 s). 300,000 faces, one piece; 1.5 turns, two pieces.
+  mesh::TriMesh mesh;
+  Eigen::MatrixXd UV;
+  fan(300000, 0.999, mesh, UV);
+  EXPECT_EQ(atlas::split_overlapping(mesh.F, UV, all_faces(mesh)).pieces.size(), 1u);
+  fan(300000, 1.5, mesh, UV);
+  const atlas::OverlapSplitResult r = atlas::split_overlapping(mesh.F, UV, all_faces(mesh));
+  ASSERT_EQ(r.pieces.size(), 2u);
+  EXPECT_EQ(r.pieces[0].size(), 200000u);  // the first full turn, grown from face 0
+  EXPECT_EQ(r.pieces[1].size(), 100000u);
+}

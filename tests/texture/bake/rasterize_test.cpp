@@ -204,3 +204,26 @@ TEST(Rasterize, BadInputThrows) {
 }
 
 }  // namespace
+
+TEST(Rasterize, FanOfThinTrianglesCostsItsAreaNotItsBoxes) {
+  // 100,000 wedges around the atlas centre: scanning each bounding box was ~10^10 texel tests.
+  // Every centre inside the polygon is covered once, none outside.
+  const int n = 100000, size = 2048;
+  const double r = 0.45;
+  Eigen::MatrixXd UV(n + 1, 2);
+  UV.row(0) << 0.5, 0.5;
+  for (int i = 0; i < n; ++i) UV.row(i + 1) << 0.5 + r * std::cos(2 * M_PI * i / n), 0.5 + r * std::sin(2 * M_PI * i / n);
+  Eigen::MatrixXi F(n, 3);
+  for (int i = 0; i < n; ++i) F.row(i) << 0, i + 1, (i + 1) % n + 1;
+  bake::RasterOptions options;
+  options.width = options.height = size;
+  const bake::RasterResult result = bake::rasterize(F, UV, options);
+  EXPECT_EQ(result.overlapping_texels, 0);
+  // Centres strictly inside the circle's inscribed polygon, counted directly (the polygon is
+  // within 1e-6 texels of the circle, so only centres that close could differ).
+  long long inside = 0;
+  const double R = r * size * std::cos(M_PI / n);
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) inside += std::hypot(x + 0.5 - size / 2.0, y + 0.5 - size / 2.0) < R;
+  EXPECT_NEAR(static_cast<double>(result.covered_texels), static_cast<double>(inside), 8.0);
+}
