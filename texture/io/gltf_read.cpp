@@ -118,7 +118,9 @@ bool keep_image_bytes(tinygltf::Image* image, const int, std::string*, std::stri
 
 class AccessorReader {
  public:
-  AccessorReader(const fs::path& file, const tinygltf::Model& model) : file_(file), model_(model) {}
+  // budget: bytes all decoded accessors may take together (see kBytesPerInputByte).
+  AccessorReader(const fs::path& file, const tinygltf::Model& model, size_t budget)
+      : file_(file), model_(model), budget_(budget) {}
 
   // Dense bytes of accessor a (count x element), strides resolved, sparse applied.
   AttributeData raw(int a, const std::string& where) const {
@@ -131,10 +133,6 @@ class AccessorReader {
     const int elem = out.element_size();
     if (elem <= 0 || out.num_components > 4) invalid(file_, ap + ": unsupported accessor type for vertex data");
     const size_t count = acc.count;
-    // Checked before allocating: a bogus count must not allocate (1 GiB cap for accessors
-    // without a bufferView, which are zero-filled).
-    if (acc.bufferView < 0 && count > (size_t{1} << 30) / elem)
-      invalid(file_, ap + ": count " + std::to_string(count) + " is implausibly large");
     if (acc.bufferView >= 0) {
       const tinygltf::BufferView& bv = model_.bufferViews.at(acc.bufferView);
       if (bv.byteStride != 0 && bv.byteStride < static_cast<size_t>(elem))
@@ -147,6 +145,13 @@ class AccessorReader {
                            std::to_string(stride) + ", offset " + std::to_string(acc.byteOffset) + ") exceed bufferViews[" +
                            std::to_string(acc.bufferView) + "].byteLength = " + std::to_string(bv.byteLength));
     }
+    // Checked before allocating: a bogus count (accessors without a bufferView are
+    // zero-filled, so a 1 KB file can ask for gigabytes) is refused from the budget.
+    if (count > (budget_ - used_) / elem)
+      invalid(file_, ap + ": count " + std::to_string(count) + " (" + std::to_string(count * elem) +
+                         " bytes) exceeds the memory budget for this input (" + std::to_string(budget_) +
+                         " bytes for all accessors: 20 x the input's size + 200 MB)");
+    used_ += count * elem;
     out.bytes.assign(count * elem, 0);
     if (acc.bufferView >= 0) {
       const tinygltf::BufferView& bv = model_.bufferViews.at(acc.bufferView);
@@ -221,7 +226,16 @@ class AccessorReader {
 
   const fs::path& file_;
   const tinygltf::Model& model_;
+  size_t budget_ = 0;
+  mutable size_t used_ = 0;  // bytes of the accessors decoded so far
 };
+
+// The accessor budget: 20 bytes per byte of input (the file and its buffers) + 200 MB.
+size_t accessor_budget(size_t file_bytes, const tinygltf::Model& model) {
+  size_t input = file_bytes;
+  for (const tinygltf::Buffer& b : model.buffers) input += b.data.size();
+  return 20 * input + (size_t{200} << 20);
+}
 
 std::string mode_name(int mode) {
   switch (mode) {
@@ -512,7 +526,7 @@ ReadResult read_gltf(const fs::path& file, const LoadOptions& options) {
     }
   }
 
-  AccessorReader reader(file, *model);
+  AccessorReader reader(file, *model, accessor_budget(bytes.size(), *model));
   int skipped_non_triangles = 0;
   for (const auto& [m, node] : meshes) {
     const tinygltf::Mesh& mesh = model->meshes[m];

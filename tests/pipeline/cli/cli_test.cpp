@@ -8,6 +8,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <sstream>
@@ -182,3 +183,29 @@ TEST_F(Cli, AgreesWithUveval) {
 }
 
 }  // namespace
+
+TEST_F(Cli, OutputsNeverReplaceTheInputOrExistingFilesWithoutForce) {
+  ASSERT_EQ(run("sample " + path("in.gltf") + " --subdivisions 2").code, 0);
+  std::ifstream in(path("in.gltf"));
+  const std::string before((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  fs::create_symlink(path("in.gltf"), path("link.gltf"));
+  // The input under any spelling, even with --force: exit 2, the input unchanged.
+  for (const std::string& out : {path("in.gltf"), dir_.string() + "/./in.gltf", path("link.gltf")}) {
+    EXPECT_EQ(run(path("in.gltf") + " -o " + out + " --resolution 256 -q --force").code, 2) << out;
+    EXPECT_EQ(run("convert " + path("in.gltf") + " " + out + " --force").code, 2) << out;
+  }
+  std::ifstream again(path("in.gltf"));
+  EXPECT_EQ(std::string((std::istreambuf_iterator<char>(again)), std::istreambuf_iterator<char>()), before);
+  // convert replaces an existing output only with --force.
+  EXPECT_EQ(run("convert " + path("in.gltf") + " " + path("c.glb")).code, 0);
+  EXPECT_EQ(run("convert " + path("in.gltf") + " " + path("c.glb")).code, 2);
+  EXPECT_EQ(run("convert " + path("in.gltf") + " " + path("c.glb") + " --force").code, 0);
+  // --report naming a file: exit 2 before any work (no model written).
+  { std::ofstream(path("report.txt")) << "x"; }
+  EXPECT_EQ(run(path("in.gltf") + " -o " + path("r.glb") + " --resolution 256 -q --report " + path("report.txt")).code, 2);
+  EXPECT_FALSE(fs::exists(path("r.glb")));
+  // report -o DIR does not replace an existing report without --force.
+  EXPECT_EQ(run("report " + path("in.gltf") + " -o " + path("rep") + " --no-pictures -q").code, 0);
+  EXPECT_EQ(run("report " + path("in.gltf") + " -o " + path("rep") + " --no-pictures -q").code, 2);
+  EXPECT_EQ(run("report " + path("in.gltf") + " -o " + path("rep") + " --no-pictures -q --force").code, 0);
+}

@@ -181,7 +181,7 @@ TEST(BadGltf, StructureAndTypes) {
                       d["accessors"][0].erase("bufferView");
                       d["accessors"][0]["count"] = 1ll << 40;
                     }),
-               Kind::Invalid, {"accessors[0]", "implausibly large"});
+               Kind::Invalid, {"accessors[0]", "exceeds the memory budget"});
   expect_error(dir.file("syntax.gltf", "{\"asset\": {\"version\": \"2.0\"},"), Kind::Invalid, {"JSON syntax error"});
   expect_error(dir.file("trunc.glb", std::string("glTF\x02\0\0\0", 8)), Kind::Invalid, {"GLB header truncated"});
 }

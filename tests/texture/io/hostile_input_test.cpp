@@ -233,3 +233,16 @@ TEST(HostileGltf, ByteStrideSmallerThanTheElementIsRefused) {
                         "is smaller than the element (12 bytes)"))
       << what;
 }
+
+TEST(HostileGltf, AccessorsBeyondTheMemoryBudgetAreRefusedBeforeAllocating) {
+  // No bufferView: zero-filled, so a 1 KB file could ask for gigabytes (3.3 GB and 35 s
+  // before). 100M VEC3 floats = 1.2 GB > 20 x ~1 KB + 200 MB.
+  TempDir dir;
+  json doc = triangle({{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}},
+                      packed<float>({0, 0, 0, 1, 0, 0, 0, 1, 0}));
+  doc["accessors"][0] = {{"componentType", 5126}, {"count", 100000000}, {"type", "VEC3"}};
+  const std::string what = load_error(dir.file("huge.gltf", doc.dump()));
+  EXPECT_TRUE(has(what, "huge.gltf: meshes[0].primitives[0].attributes.POSITION (accessors[0]): count 100000000 "
+                        "(1200000000 bytes) exceeds the memory budget"))
+      << what;
+}
