@@ -126,17 +126,24 @@ ReadResult read_obj(const fs::path& file) {
     return true;
   };
 
-  std::istringstream in(text);
-  std::string raw, line;
+  // Lines straight from `text` (an istringstream would hold a second copy of the file).
+  size_t pos = 0;
+  auto next_line = [&](std::string& out) {
+    if (pos >= text.size()) return false;
+    const size_t end = std::min(text.find('\n', pos), text.size());
+    out.assign(text, pos, end - pos);
+    pos = end + 1;
+    return true;
+  };
+  std::string line;
   int line_no = 0;
-  while (std::getline(in, raw)) {
+  while (next_line(line)) {
     ++line_no;
-    line = raw;
     while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
     while (!line.empty() && line.back() == '\\') {  // line continuation
       line.pop_back();
       std::string more;
-      if (!std::getline(in, more)) break;
+      if (!next_line(more)) break;
       ++line_no;
       line += " " + more;
       while (!line.empty() && line.back() == '\r') line.pop_back();
