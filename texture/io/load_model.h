@@ -42,7 +42,7 @@ struct Model {
   std::vector<std::string> warnings;   // e.g. "mesh 0 primitive 1: mode LINES skipped"
   std::filesystem::path source;
   // The input file and every file it named that was read (glTF buffers and images, OBJ .mtl):
-  // outputs never overwrite these (texture/safe_output.h).
+  // outputs never overwrite these (texture/io/safe_output.h).
   std::vector<std::filesystem::path> input_files;
   // Opaque parsed glTF (a const tinygltf::Model, images kept encoded with as_is = true);
   // null for OBJ/PLY/OFF.

@@ -120,17 +120,18 @@ std::vector<unsigned char> read_file_bytes(const std::filesystem::path& file);
 // `corners` index V; returns triangles as corner triples into V, counter-clockwise as the
 // polygon is wound; n - 2 triangles for n corners. Handles concave outlines and outlines that
 // revisit a vertex (a hole joined by a bridge edge); a self-intersecting outline, which has
-// no ears, is clipped at its most convex corners. Time about linear in n (texture/
-// triangulate_polygon.cpp), so a polygon of a million corners is read like a million triangles.
+// no ears, is clipped at its most convex corners. Time about n log n
+// (texture/io/triangulate_polygon.cpp): a polygon of a million corners reads like a million
+// triangles.
 std::vector<std::array<int, 3>> triangulate_polygon(const Eigen::MatrixXd& V, const std::vector<int>& corners);
 
-// Writes a built document as `out` (texture/gltf_files.cpp): `binary` one .glb, else the
+// Writes a built document as `out` (texture/io/gltf_files.cpp): `binary` one .glb, else the
 // .gltf and its .bin (when `bin` is not empty) as one unit; fills doc's buffer uri. Every file
 // goes through publish_file with `policy`.
 void publish_gltf(const std::filesystem::path& out, nlohmann::json& doc, const std::vector<unsigned char>& bin,
                   const OutputPolicy& policy, bool binary);
 
-// The .bin publish_gltf would give `out` now (see texture/gltf_files.cpp); throws
+// The .bin publish_gltf would give `out` now (see texture/io/gltf_files.cpp); throws
 // mesh::InvalidInput when "<stem>.bin" exists and policy.replace is off.
 std::filesystem::path gltf_sidecar(const std::filesystem::path& out, const OutputPolicy& policy);
 

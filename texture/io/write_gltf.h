@@ -51,9 +51,9 @@ struct WriteOptions {
 // extension of `out`, atomically: temporary files in the same folder, then renamed, so a
 // failure leaves no partial output. A .gltf and its .bin are replaced as one unit: the new
 // .bin takes a name the old .gltf does not use ("<stem>-1.bin", ...) when needed, and the
-// .gltf is renamed last (texture/gltf_files.cpp). Without options.replace an existing output
+// .gltf is renamed last (texture/io/gltf_files.cpp). Without options.replace an existing output
 // or .bin is refused, also when it appears while texflat runs; the input's own files are
-// refused always (texture/safe_output.h). A glTF input keeps its scenes, nodes, transforms,
+// refused always (texture/io/safe_output.h). A glTF input keeps its scenes, nodes, transforms,
 // materials, textures, samplers, cameras, skins, animations, extensions and extras; images are
 // embedded into the buffer (so the output is self-contained); every loaded primitive is
 // rewritten as indexed TRIANGLES from Model::mesh (strips/fans converted, Draco decoded) with

@@ -172,10 +172,10 @@ uint32_t crc32(const unsigned char* p, size_t n) {
 
 TEST(ImageIo, LargePngIsBoxFilteredWhileDecoding) {
   // 4200 x 4100 > 4096^2 texels: decoded at half size, each texel the mean of 2 x 2.
-  texture::Image img(4200, 4100, 1);
+  io::Image img(4200, 4100, 1);
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x) img.at(x, y, 0) = static_cast<float>((x + y) % 2);
-  const texture::Image back = texture::decode_image(texture::encode_image(img));
+  const io::Image back = io::decode_image(io::encode_image(img));
   ASSERT_EQ(back.width, 2100);
   ASSERT_EQ(back.height, 2050);
   EXPECT_FLOAT_EQ(back.at(0, 0, 0), 0.5f);
@@ -184,7 +184,7 @@ TEST(ImageIo, LargePngIsBoxFilteredWhileDecoding) {
 
 TEST(ImageIo, HugeHeaderWithTruncatedDataIsAnIoError) {
   // A PNG whose IHDR claims 60000 x 60000 (valid CRC) and whose data end at once.
-  std::vector<std::uint8_t> png = texture::encode_image(texture::Image(8, 8, 4, 0.5f));
+  std::vector<std::uint8_t> png = io::encode_image(io::Image(8, 8, 4, 0.5f));
   const uint32_t side = 60000;
   for (int k = 0; k < 2; ++k)
     for (int b = 0; b < 4; ++b) png[16 + 4 * k + b] = static_cast<std::uint8_t>(side >> (24 - 8 * b));
@@ -192,9 +192,9 @@ TEST(ImageIo, HugeHeaderWithTruncatedDataIsAnIoError) {
   for (int b = 0; b < 4; ++b) png[29 + b] = static_cast<std::uint8_t>(crc >> (24 - 8 * b));
   png.resize(33 + 20);  // a few bytes of the next chunk
   try {
-    texture::decode_image(png);
+    io::decode_image(png);
     ADD_FAILURE() << "decoded";
-  } catch (const seams::IoError& e) {
+  } catch (const mesh::IoError& e) {
     EXPECT_NE(std::string(e.what()).find("the data end inside the image"), std::string::npos) << e.what();
   }
 }
