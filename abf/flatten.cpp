@@ -151,6 +151,56 @@ size_t chart_hash(const Eigen::MatrixXd& V, const Eigen::MatrixXi& F) {
   return std::hash<std::string_view>{}(v) * 31 + std::hash<std::string_view>{}(f);
 }
 
+// Each component must be a disk: one boundary loop, Euler characteristic 1.
+void require_disks(const mesh::EdgeTopology& topo, const Eigen::MatrixXi& F) {
+  const std::vector<mesh::ComponentStats> stats = mesh::component_stats(topo, F);
+  for (int i = 0; i < static_cast<int>(stats.size()); ++i)
+    if (stats[i].boundary_loops != 1 || stats[i].euler_characteristic != 1)
+      throw mesh::InvalidInput("abf::flatten: component " + std::to_string(i) + " (" +
+                                std::to_string(stats[i].faces) + " faces) is not a disk: " +
+                                std::to_string(stats[i].boundary_loops) + " boundary loops, Euler characteristic " +
+                                std::to_string(stats[i].euler_characteristic) + ", expected 1 and 1");
+}
+
+// A cached flattening of exactly this chart (same positions and faces), or null.
+ChartFlattening* find_cached(const std::unordered_multimap<size_t, ChartFlattening*>& cached,
+                             const mesh::TriMesh& chart) {
+  const auto range = cached.equal_range(chart_hash(chart.V, chart.F));
+  for (auto it = range.first; it != range.second; ++it)
+    if (it->second->V.rows() == chart.V.rows() && it->second->F.rows() == chart.F.rows() &&
+        it->second->V == chart.V && it->second->F == chart.F)
+      return it->second;
+  return nullptr;
+}
+
+// A chart's layout with its vertices in the cut mesh and its box (lower-left at 0).
+struct Placed {
+  std::vector<int> to_old;
+  Eigen::MatrixXd UV;
+  Eigen::Vector2d size;
+};
+
+// Shelf placement: rows about as wide as the square root of the summed box areas, with a
+// gap relative to the total size so the result does not depend on units.
+void place_on_shelves(const std::vector<Placed>& charts, Eigen::MatrixXd& UV) {
+  double box_area = 0.0, widest = 0.0;
+  for (const Placed& p : charts) box_area += p.size.x() * p.size.y(), widest = std::max(widest, p.size.x());
+  const double gap = 0.02 * std::sqrt(box_area / std::max(1, static_cast<int>(charts.size())));
+  const double row_width = std::max(widest, 1.2 * std::sqrt(box_area));
+  double x = 0.0, y = 0.0, row_height = 0.0;
+  for (const Placed& p : charts) {
+    if (x > 0.0 && x + p.size.x() > row_width) {
+      x = 0.0;
+      y += row_height + gap;
+      row_height = 0.0;
+    }
+    for (int i = 0; i < static_cast<int>(p.to_old.size()); ++i)
+      UV.row(p.to_old[i]) = p.UV.row(i) + Eigen::RowVector2d(x, y);
+    x += p.size.x() + gap;
+    row_height = std::max(row_height, p.size.y());
+  }
+}
+
 }  // namespace
 
 Flattening flatten(const mesh::TriMesh& cut_mesh, const AbfOptions& options, ChartCache* cache) {
@@ -159,13 +209,7 @@ Flattening flatten(const mesh::TriMesh& cut_mesh, const AbfOptions& options, Cha
   const mesh::EdgeTopology topo = mesh::build_edge_topology(cut_mesh.F, nv);
   Flattening out;
   out.face_component = mesh::face_components(topo, &out.components);
-  const std::vector<mesh::ComponentStats> stats = mesh::component_stats(topo, cut_mesh.F);
-  for (int i = 0; i < static_cast<int>(stats.size()); ++i)
-    if (stats[i].boundary_loops != 1 || stats[i].euler_characteristic != 1)
-      throw mesh::InvalidInput("abf::flatten: component " + std::to_string(i) + " (" +
-                                std::to_string(stats[i].faces) + " faces) is not a disk: " +
-                                std::to_string(stats[i].boundary_loops) + " boundary loops, Euler characteristic " +
-                                std::to_string(stats[i].euler_characteristic) + ", expected 1 and 1");
+  require_disks(topo, cut_mesh.F);
 
   std::vector<std::vector<int>> faces(out.components);
   for (int f = 0; f < nf; ++f) faces[out.face_component(f)].push_back(f);
@@ -178,11 +222,6 @@ Flattening flatten(const mesh::TriMesh& cut_mesh, const AbfOptions& options, Cha
   out.vertex_rank.assign(nv, -1);
   int ranked = 0;  // vertices ranked so far: the next chart's ranks start here
 
-  struct Placed {
-    std::vector<int> to_old;
-    Eigen::MatrixXd UV;
-    Eigen::Vector2d size;
-  };
   std::vector<Placed> charts(out.components);
   bool whole_mesh = out.components == 1;
   for (int v = 0; v < nv && whole_mesh; ++v) whole_mesh = topo.vertex_corner(v) >= 0;
@@ -205,14 +244,7 @@ Flattening flatten(const mesh::TriMesh& cut_mesh, const AbfOptions& options, Cha
     const mesh::TriMesh& chart = whole_mesh ? cut_mesh : *chart_copy;
     const std::string name = "component " + std::to_string(comp) + " (" + std::to_string(chart.num_faces()) + " faces)";
 
-    ChartFlattening* found = nullptr;
-    if (chart_copy) {
-      const auto range = cached.equal_range(chart_hash(chart.V, chart.F));
-      for (auto it = range.first; it != range.second && !found; ++it)
-        if (it->second->V.rows() == chart.V.rows() && it->second->F.rows() == chart.F.rows() &&
-            it->second->V == chart.V && it->second->F == chart.F)
-          found = it->second;
-    }
+    ChartFlattening* found = chart_copy ? find_cached(cached, chart) : nullptr;
     ChartFlattening result;
     if (found) {
       result = std::move(*found);  // the old cache is replaced below; a moved-from entry no longer matches
@@ -256,24 +288,7 @@ Flattening flatten(const mesh::TriMesh& cut_mesh, const AbfOptions& options, Cha
   auto used = [&](Method m) { return std::count(out.component_method.begin(), out.component_method.end(), m) > 0; };
   out.method_used = used(Method::convex) ? Method::convex : used(Method::lscm) ? Method::lscm : Method::abf;
 
-  // Shelf placement: rows about as wide as the square root of the summed box areas, with
-  // a gap relative to the total size so the result does not depend on units.
-  double box_area = 0.0, widest = 0.0;
-  for (const Placed& p : charts) box_area += p.size.x() * p.size.y(), widest = std::max(widest, p.size.x());
-  const double gap = 0.02 * std::sqrt(box_area / std::max(1, out.components));
-  const double row_width = std::max(widest, 1.2 * std::sqrt(box_area));
-  double x = 0.0, y = 0.0, row_height = 0.0;
-  for (const Placed& p : charts) {
-    if (x > 0.0 && x + p.size.x() > row_width) {
-      x = 0.0;
-      y += row_height + gap;
-      row_height = 0.0;
-    }
-    for (int i = 0; i < static_cast<int>(p.to_old.size()); ++i)
-      out.UV.row(p.to_old[i]) = p.UV.row(i) + Eigen::RowVector2d(x, y);
-    x += p.size.x() + gap;
-    row_height = std::max(row_height, p.size.y());
-  }
+  place_on_shelves(charts, out.UV);
   return out;
 }
 
