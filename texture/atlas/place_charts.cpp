@@ -61,13 +61,22 @@ struct Rows {
 
 // Rows of h rows from loose spans: bucketed by row (counting sort), each row sorted, and
 // merged where they overlap or touch.
-Rows rows_of(const std::vector<RowSpan>& items, int h) {
+// Counting sort of items (each with a .row in [0, h)) by row, stable: returns where each
+// row's items start (h + 1 entries) and fills out in row order.
+template <typename Item, typename Out, typename Convert>
+std::vector<int> bucket_by_row(const std::vector<Item>& items, int h, std::vector<Out>& out, Convert convert) {
   std::vector<int> offset(h + 1, 0);
-  for (const RowSpan& it : items) ++offset[it.row + 1];
+  for (const Item& it : items) ++offset[it.row + 1];
   for (int j = 0; j < h; ++j) offset[j + 1] += offset[j];
-  std::vector<Span> bucket(items.size());
+  out.resize(items.size());
   std::vector<int> fill(offset.begin(), offset.end() - 1);
-  for (const RowSpan& it : items) bucket[fill[it.row]++] = {it.a, it.b};
+  for (const Item& it : items) out[fill[it.row]++] = convert(it);
+  return offset;
+}
+
+Rows rows_of(const std::vector<RowSpan>& items, int h) {
+  std::vector<Span> bucket;
+  const std::vector<int> offset = bucket_by_row(items, h, bucket, [](const RowSpan& it) { return Span{it.a, it.b}; });
   Rows rows;
   rows.start.assign(h + 1, 0);
   rows.spans.reserve(items.size());
@@ -201,12 +210,8 @@ struct RowCrossing {
 
 // Sorts by (row, x): a counting sort over the h rows, then each row's few crossings.
 void sort_by_row(std::vector<RowCrossing>& crossings, int h) {
-  std::vector<int> start(h + 1, 0);
-  for (const RowCrossing& c : crossings) ++start[c.row + 1];
-  for (int j = 0; j < h; ++j) start[j + 1] += start[j];
-  std::vector<RowCrossing> sorted(crossings.size());
-  std::vector<int> fill(start.begin(), start.end() - 1);
-  for (const RowCrossing& c : crossings) sorted[fill[c.row]++] = c;
+  std::vector<RowCrossing> sorted;
+  const std::vector<int> start = bucket_by_row(crossings, h, sorted, [](const RowCrossing& c) { return c; });
   for (int j = 0; j < h; ++j)
     std::sort(sorted.begin() + start[j], sorted.begin() + start[j + 1],
               [](const RowCrossing& p, const RowCrossing& q) { return p.x < q.x; });
