@@ -1,0 +1,126 @@
+#include "texture/atlas/chart_sweep.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <tuple>
+
+#include "seams/mesh/disjoint_sets.h"
+#include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
+
+namespace atlas {
+namespace {
+
+void check_face(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV, int f, const std::string& who) {
+  if (f < 0 || f >= mesh.num_faces()) throw mesh::InvalidInput(who + ": face " + std::to_string(f) + " out of range");
+  for (int k = 0; k < 3; ++k) {
+    const int v = mesh.F(f, k);
+    if (v < 0 || v >= UV.rows() || v >= mesh.num_vertices()) {
+      throw mesh::InvalidInput(who + ": face " + std::to_string(f) + " has vertex " + std::to_string(v) +
+                               " out of range");
+    }
+  }
+}
+
+std::vector<SweepChart::Interior> interior_edges(const mesh::TriMesh& mesh, const std::vector<int>& faces) {
+  std::vector<std::tuple<int, int, int>> edges;  // (lower vertex, upper vertex, local face)
+  for (size_t i = 0; i < faces.size(); ++i)
+    for (int k = 0; k < 3; ++k) {
+      const int v = mesh.F(faces[i], k), w = mesh.F(faces[i], (k + 1) % 3);
+      edges.emplace_back(std::min(v, w), std::max(v, w), static_cast<int>(i));
+    }
+  std::sort(edges.begin(), edges.end());
+  std::vector<SweepChart::Interior> out;
+  for (size_t e = 0; e + 1 < edges.size(); ++e) {
+    const auto& [u, v, i] = edges[e];
+    const auto& [u2, v2, j] = edges[e + 1];
+    if (u != u2 || v != v2) continue;
+    out.push_back({i, j, (mesh.V.row(u) - mesh.V.row(v)).norm()});
+    ++e;
+  }
+  return out;
+}
+
+}  // namespace
+
+SweepChart sweep_chart(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV, const std::vector<int>& faces,
+                       const std::string& who) {
+  SweepChart c;
+  c.faces = faces;
+  const size_t n = faces.size();
+  c.centroid.resize(n);
+  c.corner.resize(n);
+  c.area.resize(n);
+  for (size_t i = 0; i < n; ++i) {
+    check_face(mesh, UV, faces[i], who);
+    for (int k = 0; k < 3; ++k) c.corner[i][k] = UV.row(mesh.F(faces[i], k)).transpose();
+    const auto& p = c.corner[i];
+    c.centroid[i] = (p[0] + p[1] + p[2]) / 3.0;
+    c.area[i] = std::abs(mesh::signed_area_2d(p[0], p[1], p[2]));
+    c.total_area += c.area[i];
+  }
+  c.interior = interior_edges(mesh, faces);
+  return c;
+}
+
+Sweep sweep_along(const SweepChart& chart, const Eigen::Vector2d& d) {
+  const int n = static_cast<int>(chart.faces.size());
+  Sweep s;
+  std::vector<double> t(n);
+  for (int i = 0; i < n; ++i) t[i] = chart.centroid[i].dot(d);
+  s.order.resize(n);
+  std::iota(s.order.begin(), s.order.end(), 0);
+  std::stable_sort(s.order.begin(), s.order.end(), [&](int a, int b) { return t[a] < t[b]; });
+  s.rank.resize(n);
+  for (int r = 0; r < n; ++r) s.rank[s.order[r]] = r;
+  // The edge between ranks r1 < r2 is cut by every position p in [r1, r2).
+  std::vector<double> diff(std::max(n, 1), 0.0);
+  for (const SweepChart::Interior& e : chart.interior) {
+    const int r1 = std::min(s.rank[e.a], s.rank[e.b]), r2 = std::max(s.rank[e.a], s.rank[e.b]);
+    diff[r1] += e.length;
+    diff[r2] -= e.length;
+  }
+  s.cut.resize(std::max(n - 1, 0));
+  double cut = 0.0;
+  for (int p = 0; p + 1 < n; ++p) s.cut[p] = cut += diff[p];
+  return s;
+}
+
+double principal_axis(const SweepChart& chart) {
+  const size_t n = chart.faces.size();
+  if (!(chart.total_area > 0)) return 0.0;
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  for (size_t i = 0; i < n; ++i) mean += chart.area[i] * chart.centroid[i];
+  mean /= chart.total_area;
+  double sxx = 0.0, syy = 0.0, sxy = 0.0;
+  for (size_t i = 0; i < n; ++i) {
+    const Eigen::Vector2d d = chart.centroid[i] - mean;
+    const double a = chart.area[i];
+    sxx += a * d.x() * d.x(), syy += a * d.y() * d.y(), sxy += a * d.x() * d.y();
+  }
+  return 0.5 * std::atan2(2.0 * sxy, sxx - syy);
+}
+
+std::vector<std::vector<int>> side_pieces(const SweepChart& chart, const std::vector<int>& side) {
+  const int n = static_cast<int>(chart.faces.size());
+  mesh::DisjointSets sets(n);
+  for (const SweepChart::Interior& e : chart.interior)
+    if (side[e.a] == side[e.b]) sets.unite(e.a, e.b);
+  std::vector<std::pair<int, int>> by_face(n);  // (face id, local): pieces in face order
+  for (int i = 0; i < n; ++i) by_face[i] = {chart.faces[i], i};
+  std::sort(by_face.begin(), by_face.end());
+  std::vector<int> piece_of_root(n, -1);
+  std::vector<std::vector<int>> pieces;
+  for (const auto& [f, i] : by_face) {
+    int& piece = piece_of_root[sets.find(i)];
+    if (piece < 0) {
+      piece = static_cast<int>(pieces.size());
+      pieces.emplace_back();
+    }
+    pieces[piece].push_back(f);
+  }
+  return pieces;
+}
+
+}  // namespace atlas

@@ -1,0 +1,47 @@
+#pragma once
+// One flattened chart as a line sweep across its UV layout sees it: the cuts that split a
+// chart (at a neck, between parts that overlap) are the interior edges between the faces
+// whose UV centroids lie before a line and those after it.
+#include <Eigen/Core>
+#include <array>
+#include <string>
+#include <vector>
+
+#include "seams/mesh/mesh.h"
+
+namespace atlas {
+
+struct SweepChart {
+  struct Interior {
+    int a = 0, b = 0;      // local faces on either side of the edge
+    double length = 0.0;   // 3D length
+  };
+  std::vector<int> faces;                              // local face -> id in mesh.F
+  std::vector<Eigen::Vector2d> centroid;               // UV centroid per local face
+  std::vector<std::array<Eigen::Vector2d, 3>> corner;  // UV corners per local face
+  std::vector<double> area;                            // |UV area| per local face
+  double total_area = 0.0;
+  std::vector<Interior> interior;                      // edges two of the faces share
+};
+
+// Throws mesh::InvalidInput naming `who` for a face or vertex id out of range.
+SweepChart sweep_chart(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV, const std::vector<int>& faces,
+                       const std::string& who);
+
+// The faces in order along direction d (by centroid, stable), and the 3D length of the
+// interior edges cut by each position p in [0, n-2]: the line between ranks p and p + 1.
+struct Sweep {
+  std::vector<int> order;   // rank -> local face
+  std::vector<int> rank;    // local face -> rank
+  std::vector<double> cut;  // n - 1 entries
+};
+Sweep sweep_along(const SweepChart& chart, const Eigen::Vector2d& d);
+
+// Direction of the principal axis of the area-weighted face centroids (radians).
+double principal_axis(const SweepChart& chart);
+
+// Edge-connected components of the faces that share a side label, as ids of mesh.F, sorted,
+// in order of their lowest id: a piece never hangs on a single vertex.
+std::vector<std::vector<int>> side_pieces(const SweepChart& chart, const std::vector<int>& side);
+
+}  // namespace atlas
