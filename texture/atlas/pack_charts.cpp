@@ -215,6 +215,53 @@ double utilization_of(const std::vector<Chart>& charts, double scale, int resolu
   return area * scale * scale / (static_cast<double>(resolution) * resolution);
 }
 
+// One neck cut: the chart it split and each piece's first face and face count (faces are
+// sorted, so the two name a chart: a piece cut again leaves a smaller one with that face).
+struct NeckCut {
+  Chart parent;
+  std::vector<std::pair<int, size_t>> pieces;
+  double length = 0.0;
+};
+
+// The charts with `cut` undone, or empty when a piece was cut again since.
+std::vector<Chart> undo_cut(const std::vector<Chart>& charts, const NeckCut& cut) {
+  std::vector<Chart> out;
+  size_t found = 0, at = charts.size();
+  for (const Chart& ch : charts) {
+    const std::pair<int, size_t> name(ch.faces.front(), ch.faces.size());
+    if (std::find(cut.pieces.begin(), cut.pieces.end(), name) != cut.pieces.end()) {
+      at = std::min(at, out.size());
+      ++found;
+      continue;
+    }
+    out.push_back(ch);
+  }
+  if (found != cut.pieces.size()) return {};
+  out.insert(out.begin() + static_cast<std::ptrdiff_t>(at), cut.parent);
+  return out;
+}
+
+// Neck cuts the kept packing does not need, undone newest first: a cut goes when the
+// packing without it (coarse estimate, `estimate`) still reaches the target, or loses less
+// utilization than its length is worth. Returns the neck pieces removed.
+template <class Estimate>
+int prune_neck_cuts(std::vector<Chart>& charts, const std::vector<NeckCut>& cuts, double utilization, double target,
+                    double worth_per_length, Estimate estimate) {
+  int removed = 0;
+  for (auto it = cuts.rbegin(); it != cuts.rend(); ++it) {
+    std::vector<Chart> trial = undo_cut(charts, *it);
+    if (trial.empty()) continue;
+    const double u = estimate(trial);
+    if (u < 0) return removed;  // cancelled
+    if (u >= target || u >= utilization - worth_per_length * it->length) {
+      charts = std::move(trial);
+      utilization = u;
+      removed += static_cast<int>(it->pieces.size()) - 1;
+    }
+  }
+  return removed;
+}
+
 }  // namespace
 
 PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
@@ -353,6 +400,8 @@ PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
         best_estimate > 0 ? utilization_of(charts, best.scale, options.resolution) / best_estimate : 1.0;
     double cut_since_best = 0.0;  // neck-cut length (model units) since the best packing
     bool cancelled = estimate.cancelled;
+    std::vector<NeckCut> cuts, best_cuts;
+    bool removed_checked = false;  // the pruned packing was packed in full and kept
     for (int split = 0; !cancelled && split < options.max_splits && since_best < options.split_patience &&
                         best_estimate * fine_over_coarse < options.target_utilization;
          ++split) {
@@ -364,7 +413,9 @@ PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
         continue;
       }
       std::vector<Chart> pieces;
+      cuts.push_back({charts[c], {}, cut.cut_length});
       for (std::vector<int>& piece : cut.pieces) {
+        cuts.back().pieces.emplace_back(piece.front(), piece.size());
         pieces.push_back(make_chart(cut_mesh, UV, std::move(piece), options.allow_rotation, options.split_overlapping, local));
         pieces.back().piece = true;
       }
@@ -382,27 +433,51 @@ PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
         best_estimate = u;
         cut_since_best = 0.0;
         best_charts = charts;
+        best_cuts = cuts;
         best_neck_pieces = neck_pieces;
         since_best = 0;
       } else {
         ++since_best;
       }
     }
-    if (cancelled) {
-      best.cancelled = true;
-    } else if (best_neck_pieces > 0) {
+    if (!cancelled && best_neck_pieces > 0) {
+      // Without the cuts it does not need, if the full packing still reaches the target.
+      std::vector<Chart> pruned = best_charts;
+      const int removed = prune_neck_cuts(
+          pruned, best_cuts, best_estimate, options.target_utilization / fine_over_coarse,
+          options.min_gain_per_seam / std::sqrt(total_area), [&](const std::vector<Chart>& cs) {
+            const PlaceResult trial = pack(cs);
+            iterations += trial.iterations;
+            cancelled = cancelled || trial.cancelled;
+            return trial.cancelled ? -1.0 : utilization_of(cs, trial.scale, options.resolution);
+          });
       place.estimate_only = false;
       place.initial_scale = 0.0;
-      best = pack(best_charts);
-      iterations += best.iterations;
+      if (!cancelled && removed > 0) {
+        PlaceResult fine = pack(pruned);
+        iterations += fine.iterations;
+        cancelled = fine.cancelled;
+        if (!cancelled && utilization_of(pruned, fine.scale, options.resolution) >= options.target_utilization) {
+          best = std::move(fine);
+          best_charts = std::move(pruned);
+          best_neck_pieces -= removed;
+          removed_checked = true;
+        }
+      }
+      if (!cancelled && !removed_checked) {
+        best = pack(best_charts);
+        iterations += best.iterations;
+        cancelled = best.cancelled;
+      }
       // Refined, the cut packing may still lose to the unsplit one: keep the better.
-      if (!best.cancelled && utilization_of(best_charts, best.scale, options.resolution) <=
-                                 utilization_of(unsplit_charts, unsplit.scale, options.resolution)) {
+      if (!cancelled && utilization_of(best_charts, best.scale, options.resolution) <=
+                            utilization_of(unsplit_charts, unsplit.scale, options.resolution)) {
         best = unsplit;
         best_charts = unsplit_charts;
         best_neck_pieces = 0;
       }
     }
+    if (cancelled) best.cancelled = true;
   }
   result.scale_iterations = iterations;
   if (best.cancelled) {
