@@ -41,6 +41,7 @@ find_package(draco REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
+find_package(boost_headers 1.74 REQUIRED CONFIG)  # Boost.Graph's max flow (the atlas's overlap cuts)
 
 # One static library per module (one job, one folder, one namespace: the folder's name);
 # sources are the folder's own .cpp files, subfolders are modules of their own. Link
@@ -72,7 +73,7 @@ texflat_module(io texture/io PUBLIC mesh PRIVATE PNG::PNG ZLIB::ZLIB ${CMAKE_DL_
 target_compile_definitions(io PRIVATE TEXFLAT_OIIO_MODULE_BUILD="$<TARGET_FILE:texflat_oiio>"
                            TEXFLAT_OIIO_MODULE_INSTALLED="${TEXFLAT_OIIO_MODULE_INSTALLED}")
 add_dependencies(io texflat_oiio)
-texflat_module(atlas texture/atlas PUBLIC mesh PRIVATE TBB::tbb)
+texflat_module(atlas texture/atlas PUBLIC mesh PRIVATE TBB::tbb Boost::headers)
 texflat_module(bake texture/bake PUBLIC mesh io PRIVATE TBB::tbb)
 texflat_module(pipeline pipeline PUBLIC mesh seams abf io atlas bake PRIVATE SuiteSparse::CHOLMOD nlohmann_json::nlohmann_json
                TBB::tbb)

@@ -13,6 +13,7 @@
 #include "seams/mesh/errors.h"
 #include "seams/mesh/geometry.h"
 #include "texture/atlas/place_charts.h"
+#include "texture/atlas/separate_overlaps.h"
 #include "texture/atlas/snap_to_float.h"
 #include "texture/atlas/split_at_neck.h"
 #include "texture/atlas/split_overlapping.h"
@@ -350,7 +351,7 @@ PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
   for (std::vector<int>& faces : components) {
     std::vector<std::vector<int>> pieces;
     if (options.split_overlapping) {
-      pieces = split_overlapping(cut_mesh.F, UV, faces).pieces;
+      pieces = separate_overlaps(cut_mesh, UV, faces).pieces;
       result.overlap_pieces += static_cast<int>(pieces.size()) - 1;
     } else {
       pieces.push_back(std::move(faces));

@@ -116,6 +116,31 @@ class PlacedFaces {
     return hit;
   }
 
+  // Calls visit(j) once for every placed face j != i whose interior overlaps face i's;
+  // stops when visit returns false.
+  template <class Visit>
+  void for_each_overlap(int i, Visit visit) {
+    const Tri& t = tri_[i];
+    ++query_;
+    if (face_seen_.size() != tri_.size()) face_seen_.assign(tri_.size(), -1);
+    bool go = true;
+    auto offer = [&](int j) {
+      if (go && j != i && face_seen_[j] != query_) {
+        face_seen_[j] = query_;
+        if (interiors_overlap(t, tri_[j], eps_)) go = visit(j);
+      }
+      return go;
+    };
+    for_cells(t, [&](size_t c) {
+      for (int j : grid_[c]) offer(j);
+      for (int h : hub_cells_[c]) {
+        if (!go || hub_seen_[h] == query_ || hubs_[h].empty()) continue;
+        hub_seen_[h] = query_;
+        hub_candidates(h, t, offer);
+      }
+    });
+  }
+
   void insert(int i) {
     const Tri& t = tri_[i];
     if (const int h = hub_of_[i]; h >= 0) {
@@ -170,6 +195,14 @@ class PlacedFaces {
   // hub's faces do not overlap and all have a corner at the hub, so their arcs are disjoint
   // (up to eps): sorted by start, only the few before `from` can reach into the query.
   bool hub_overlaps(int h, const Tri& t) const {
+    bool hit = false;
+    hub_candidates(h, t, [&](int j) { return !(hit = interiors_overlap(t, tri_[j], eps_)); });
+    return hit;
+  }
+
+  // Offers the hub's faces whose arcs meet t's arc until offer returns false.
+  template <class Offer>
+  void hub_candidates(int h, const Tri& t, Offer offer) const {
     constexpr int kBefore = 4;
     const Arc q = arc_from(hub_at_[h], t);
     const auto& arcs = hubs_[h];
@@ -178,9 +211,8 @@ class PlacedFaces {
       auto it = arcs.lower_bound(from);
       for (int k = 0; k < kBefore && it != arcs.begin(); ++k) --it;
       for (; it != arcs.end() && it->first < to; ++it)
-        if (it->first + it->second.first > from && interiors_overlap(t, tri_[it->second.second], eps_)) return true;
+        if (it->first + it->second.first > from && !offer(it->second.second)) return;
     }
-    return false;
   }
 
   const std::vector<Tri>& tri_;
@@ -193,7 +225,7 @@ class PlacedFaces {
   std::vector<std::multimap<double, std::pair<double, int>>> hubs_;  // start -> (length, face)
   std::vector<size_t> touched_cells_;
   std::vector<int> touched_hubs_;
-  std::vector<long long> hub_seen_;
+  std::vector<long long> hub_seen_, face_seen_;
   long long query_ = 0;
 };
 
@@ -214,17 +246,11 @@ void find_hubs(const Eigen::MatrixXi& F, const std::vector<int>& faces, const Ei
       hub_of[i] = it->second;
     }
 }
-}  // namespace
 
-OverlapSplitResult split_overlapping(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
-                                     const std::vector<int>& faces, const OverlapSplitOptions& options) {
-  OverlapSplitResult result;
-  const int n = static_cast<int>(faces.size());
-  if (n == 0) return result;
-  std::vector<Tri> tri(n);
-  std::vector<std::tuple<int, int, int>> edge_face;  // (lower vertex, upper vertex, local face)
-  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-  for (int i = 0; i < n; ++i) {
+// The UV triangles of `faces`, in their order; throws naming the first id out of range.
+std::vector<Tri> chart_triangles(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV, const std::vector<int>& faces) {
+  std::vector<Tri> tri(faces.size());
+  for (size_t i = 0; i < faces.size(); ++i) {
     const int f = faces[i];
     if (f < 0 || f >= F.rows()) {
       throw mesh::InvalidInput("split_overlapping: face " + std::to_string(f) + " out of range 0.." +
@@ -237,12 +263,72 @@ OverlapSplitResult split_overlapping(const Eigen::MatrixXi& F, const Eigen::Matr
                                   std::to_string(v) + " out of range");
       }
       tri[i][k] = UV.row(v).transpose();
-      lo = lo.cwiseMin(tri[i][k]);
-      hi = hi.cwiseMax(tri[i][k]);
-      const int w = F(f, (k + 1) % 3);
-      edge_face.emplace_back(std::min(v, w), std::max(v, w), i);
     }
   }
+  return tri;
+}
+
+void bounds(const std::vector<Tri>& tri, Eigen::Vector2d& lo, Eigen::Vector2d& hi) {
+  lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Tri& t : tri)
+    for (const Eigen::Vector2d& p : t) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+}
+
+// One chart's UV triangles with what the overlap test needs around them.
+struct ChartTriangles {
+  std::vector<Tri> tri;
+  Eigen::Vector2d lo, hi;
+  double diag = 0, eps = 0;
+  std::vector<int> hub_of;
+  std::vector<Eigen::Vector2d> hub_at;
+  bool is_flat(int i) const {
+    return std::abs(mesh::signed_area_2d(tri[i][0], tri[i][1], tri[i][2])) <= eps * diag;
+  }
+};
+
+ChartTriangles index_chart(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV, const std::vector<int>& faces,
+                           double tolerance) {
+  ChartTriangles c;
+  c.tri = chart_triangles(F, UV, faces);
+  bounds(c.tri, c.lo, c.hi);
+  c.diag = (c.hi - c.lo).norm();
+  c.eps = tolerance * c.diag;
+  find_hubs(F, faces, UV, c.hub_of, c.hub_at);
+  return c;
+}
+}  // namespace
+
+OverlapPairs overlapping_pairs(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV, const std::vector<int>& faces,
+                               size_t max_pairs, const OverlapSplitOptions& options) {
+  OverlapPairs result;
+  const int n = static_cast<int>(faces.size());
+  if (n == 0) return result;
+  const ChartTriangles c = index_chart(F, UV, faces, options.tolerance);
+  PlacedFaces placed(c.tri, c.hub_of, c.hub_at, c.lo, c.hi, c.eps);
+  for (int i = 0; i < n && result.complete; ++i) {
+    if (c.is_flat(i)) continue;
+    placed.for_each_overlap(i, [&](int j) {  // the faces placed before i
+      if (result.pairs.size() >= max_pairs) return result.complete = false;
+      result.pairs.emplace_back(j, i);
+      return true;
+    });
+    placed.insert(i);
+  }
+  return result;
+}
+
+OverlapSplitResult split_overlapping(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
+                                     const std::vector<int>& faces, const OverlapSplitOptions& options) {
+  OverlapSplitResult result;
+  const int n = static_cast<int>(faces.size());
+  if (n == 0) return result;
+  const ChartTriangles c = index_chart(F, UV, faces, options.tolerance);
+  std::vector<std::tuple<int, int, int>> edge_face;  // (lower vertex, upper vertex, local face)
+  for (int i = 0; i < n; ++i)
+    for (int k = 0; k < 3; ++k) {
+      const int v = F(faces[i], k), w = F(faces[i], (k + 1) % 3);
+      edge_face.emplace_back(std::min(v, w), std::max(v, w), i);
+    }
   std::sort(edge_face.begin(), edge_face.end());
   // Faces across each shared edge (CSR): the region grows through edges, so a piece never
   // hangs on a single vertex.
@@ -258,12 +344,7 @@ OverlapSplitResult split_overlapping(const Eigen::MatrixXi& F, const Eigen::Matr
     a = b;
   }
   std::sort(adjacent.begin(), adjacent.end());
-  const double diag = (hi - lo).norm();
-  const double eps = options.tolerance * diag;
-  std::vector<int> hub_of;
-  std::vector<Eigen::Vector2d> hub_at;
-  find_hubs(F, faces, UV, hub_of, hub_at);
-  PlacedFaces placed(tri, hub_of, hub_at, lo, hi, eps);
+  PlacedFaces placed(c.tri, c.hub_of, c.hub_at, c.lo, c.hi, c.eps);
   std::vector<int> piece_of(n, -1), seen(n, -1);
   int next_seed = 0;
   for (int piece = 0;; ++piece) {
@@ -276,7 +357,7 @@ OverlapSplitResult split_overlapping(const Eigen::MatrixXi& F, const Eigen::Matr
     while (!queue.empty()) {
       const int i = queue.front();
       queue.pop_front();
-      const bool flat = std::abs(mesh::signed_area_2d(tri[i][0], tri[i][1], tri[i][2])) <= eps * diag;
+      const bool flat = c.is_flat(i);
       if (!flat && placed.overlaps_any(i)) continue;  // placed faces only grow: it stays out of this piece
       piece_of[i] = piece;
       members.push_back(faces[i]);

@@ -2,6 +2,7 @@
 // Splits a flattened chart whose UV layout overlaps itself (a boundary that crosses itself,
 // folded or flipped triangles) into pieces whose layouts do not overlap.
 #include <Eigen/Core>
+#include <utility>
 #include <vector>
 
 namespace atlas {
@@ -29,5 +30,16 @@ struct OverlapSplitResult {
 // Throws mesh::InvalidInput when a face id or vertex id is out of range.
 OverlapSplitResult split_overlapping(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
                                      const std::vector<int>& faces, const OverlapSplitOptions& options = {});
+
+struct OverlapPairs {
+  std::vector<std::pair<int, int>> pairs;  // (i, j), i < j: positions in `faces` of two faces
+                                           // whose UV interiors overlap
+  bool complete = true;                    // false: more than max_pairs, the list is cut short
+};
+
+// Every pair of faces of one chart whose UV interiors overlap (the test and the candidate
+// search of split_overlapping). Throws as split_overlapping.
+OverlapPairs overlapping_pairs(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV, const std::vector<int>& faces,
+                               size_t max_pairs, const OverlapSplitOptions& options = {});
 
 }  // namespace atlas

@@ -5,6 +5,7 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <random>
+#include <numeric>
 #include <vector>
 
 #include "seams/mesh/geometry.h"
@@ -126,6 +127,13 @@ inline void spiral_strip(int segments, double turns, mesh::TriMesh& mesh, Eigen:
       mesh.F.row(f++) << a, d, c;
     }
   }
+}
+
+// Every face of mesh, in order: one chart's `faces` argument.
+inline std::vector<int> all_faces(const mesh::TriMesh& mesh) {
+  std::vector<int> faces(mesh.num_faces());
+  std::iota(faces.begin(), faces.end(), 0);
+  return faces;
 }
 
 }  // namespace texture_test

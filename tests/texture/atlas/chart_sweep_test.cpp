@@ -22,11 +22,7 @@ void u_shape(mesh::TriMesh& mesh, Eigen::MatrixXd& UV) {
                                   [](int i, int j) { return i >= 2 && i < 4 && j >= 2; });
 }
 
-std::vector<int> all_faces(const mesh::TriMesh& mesh) {
-  std::vector<int> faces(mesh.num_faces());
-  std::iota(faces.begin(), faces.end(), 0);
-  return faces;
-}
+using texture_test::all_faces;
 
 TEST(ChartSweep, CutLengthsMatchTheEdgesBetweenTheSides) {
   mesh::TriMesh mesh;

@@ -14,11 +14,7 @@
 
 namespace {
 
-std::vector<int> all_faces(const mesh::TriMesh& mesh) {
-  std::vector<int> faces(mesh.num_faces());
-  std::iota(faces.begin(), faces.end(), 0);
-  return faces;
-}
+using texture_test::all_faces;
 
 double uv_area(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV, const std::vector<int>& faces) {
   double a = 0.0;

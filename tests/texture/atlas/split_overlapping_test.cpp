@@ -15,11 +15,7 @@
 
 namespace {
 
-std::vector<int> all_faces(const mesh::TriMesh& mesh) {
-  std::vector<int> faces(mesh.num_faces());
-  std::iota(faces.begin(), faces.end(), 0);
-  return faces;
-}
+using texture_test::all_faces;
 
 // Texels covered twice when the faces are rasterized alone, UV mapped from box lo..hi.
 long long overlapping_texels(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV, const std::vector<int>& faces) {
