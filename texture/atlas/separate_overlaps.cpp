@@ -95,13 +95,56 @@ std::vector<int> star_layers(const Regions& r) {
   return layer;
 }
 
+// Hop distances from `from` along `next` (-1: not reached).
+std::vector<int> hops(const SweepChart& chart, const std::vector<std::vector<int>>& next, int from) {
+  std::vector<int> d(chart.faces.size(), -1);
+  d[from] = 0;
+  std::deque<int> queue{from};
+  while (!queue.empty()) {
+    const int f = queue.front();
+    queue.pop_front();
+    for (int g : next[f])
+      if (d[g] < 0) d[g] = d[f] + 1, queue.push_back(g);
+  }
+  return d;
+}
+
+int farthest(const std::vector<int>& d) {
+  return static_cast<int>(std::max_element(d.begin(), d.end()) - d.begin());  // first on ties
+}
+
+// For a region that overlaps itself (a band wound over itself): its two ends, the faces
+// nearer to one end than to the other as one layer and the rest as the other, so that a
+// cut across the band's middle separates what lies over what.
+std::vector<int> halved_region(const SweepChart& chart, const Regions& r) {
+  std::vector<int> size(r.count, 0);
+  for (int x : r.of)
+    if (x >= 0) ++size[x];
+  int region = -1;
+  for (int x = 0; x < r.count; ++x)
+    if (r.overlaps_itself[x] && (region < 0 || size[x] > size[region])) region = x;
+  if (region < 0) return {};
+  const int n = static_cast<int>(chart.faces.size());
+  std::vector<std::vector<int>> next(n);
+  for (const SweepChart::Interior& e : chart.interior)
+    if (r.of[e.a] == region && r.of[e.b] == region) next[e.a].push_back(e.b), next[e.b].push_back(e.a);
+  const int start = static_cast<int>(std::find(r.of.begin(), r.of.end(), region) - r.of.begin());
+  const int a = farthest(hops(chart, next, start));
+  const std::vector<int> from_a = hops(chart, next, a);
+  const std::vector<int> from_b = hops(chart, next, farthest(from_a));
+  std::vector<int> layer(n, -1);
+  for (int f = 0; f < n; ++f)
+    if (r.of[f] == region) layer[f] = from_a[f] < from_b[f] ? 0 : 1;
+  return layer;
+}
+
 // Per local face: the layer of its region (-1 outside the regions or for regions left out);
 // empty when the regions have no layers.
 std::vector<int> face_layers(const SweepChart& chart, const LocalPairs& pairs) {
   const Regions regions = overlap_regions(chart, pairs);
   std::vector<int> layer = two_layers(regions);
   if (layer.empty()) layer = star_layers(regions);
-  if (layer.empty()) return {};
+  if (layer.empty()) return halved_region(chart, regions);
   std::vector<int> out(chart.faces.size(), -1);
   for (size_t f = 0; f < out.size(); ++f)
     if (regions.of[f] >= 0) out[f] = layer[regions.of[f]];
@@ -168,13 +211,15 @@ class Separator {
     for (const auto& [a, b] : pairs) local.emplace_back(scratch_[a], scratch_[b]);
     const std::vector<int> layer = face_layers(chart, local);
     if (layer.empty()) return grow_regions(faces);
-    ++out_.cuts;
     const std::vector<std::vector<int>> pieces = side_pieces(chart, minimum_cut(chart, layer));
     for (size_t p = 0; p < pieces.size(); ++p)
       for (int f : pieces[p]) scratch_[f] = static_cast<int>(p);
     std::vector<std::vector<std::pair<int, int>>> inside(pieces.size());
+    size_t kept = 0;
     for (const auto& [a, b] : pairs)
-      if (scratch_[a] == scratch_[b]) inside[scratch_[a]].emplace_back(a, b);
+      if (scratch_[a] == scratch_[b]) inside[scratch_[a]].emplace_back(a, b), ++kept;
+    if (kept == pairs.size()) return grow_regions(faces);  // the cut separated nothing
+    ++out_.cuts;
     for (size_t p = 0; p < pieces.size(); ++p) separate(pieces[p], inside[p]);
   }
 

@@ -51,30 +51,52 @@ double cut_length(const mesh::TriMesh& mesh, const std::vector<std::vector<int>>
 
 using texture_test::all_faces;
 
-TEST(SeparateOverlaps, WoundStripIsCutOnceStraightAcross) {
+// A wound strip, separated, with the checks every separation must pass: overlap-free
+// pieces that together hold every face.
+struct Separated {
   mesh::TriMesh mesh;
   Eigen::MatrixXd UV;
-  wound_strip(40, 1.25, mesh, UV);
-  const atlas::SeparateResult r = atlas::separate_overlaps(mesh, UV, all_faces(mesh));
-  EXPECT_EQ(r.status, atlas::SeparateStatus::cut);
-  EXPECT_EQ(r.cuts, 1);
-  ASSERT_EQ(r.pieces.size(), 2u);
-  EXPECT_EQ(r.pieces[0].size() + r.pieces[1].size(), 160u);
+  atlas::SeparateResult r;
+  Separated(int nx, double turns) {
+    wound_strip(nx, turns, mesh, UV);
+    r = atlas::separate_overlaps(mesh, UV, all_faces(mesh));
+    size_t faces = 0;
+    for (const auto& piece : r.pieces) {
+      faces += piece.size();
+      EXPECT_TRUE(atlas::overlapping_pairs(mesh.F, UV, piece, 100000).pairs.empty());
+    }
+    EXPECT_EQ(faces, static_cast<size_t>(mesh.num_faces()));
+  }
+};
+
+TEST(SeparateOverlaps, WoundStripIsCutOnceStraightAcross) {
+  const Separated s(40, 1.25);
+  EXPECT_EQ(s.r.status, atlas::SeparateStatus::cut);
+  EXPECT_EQ(s.r.cuts, 1);
+  EXPECT_EQ(s.r.pieces.size(), 2u);
   // The shortest cut across the strip: two unit edges.
-  EXPECT_NEAR(cut_length(mesh, r.pieces), 2.0, 1e-12);
-  for (const auto& piece : r.pieces) EXPECT_TRUE(atlas::overlapping_pairs(mesh.F, UV, piece, 1000).pairs.empty());
+  EXPECT_NEAR(cut_length(s.mesh, s.r.pieces), 2.0, 1e-12);
+}
+
+TEST(SeparateOverlaps, StripWoundOverItselfIsCutAcrossItsBand) {
+  // 2.5 turns: every face lies over another, so the overlapping faces are one region that
+  // overlaps itself; it is halved and cut across until no piece overlaps.
+  const Separated s(100, 2.5);
+  EXPECT_EQ(s.r.status, atlas::SeparateStatus::cut);
+  EXPECT_GE(s.r.cuts, 2);
+  EXPECT_LE(s.r.cuts, 4);
+  EXPECT_EQ(s.r.pieces.size(), static_cast<size_t>(s.r.cuts) + 1);
+  // Each cut goes across the band: two unit edges, or a unit edge and a diagonal where the
+  // two halves of a region meet.
+  EXPECT_GE(cut_length(s.mesh, s.r.pieces), 2.0 * s.r.cuts - 1e-12);
+  EXPECT_LE(cut_length(s.mesh, s.r.pieces), (1 + std::sqrt(2.0)) * s.r.cuts + 1e-12);
 }
 
 TEST(SeparateOverlaps, ChartWithoutOverlapStaysWhole) {
-  mesh::TriMesh mesh;
-  Eigen::MatrixXd UV;
-  wound_strip(40, 0.75, mesh, UV);
-  const std::vector<int> faces = all_faces(mesh);
-  EXPECT_TRUE(atlas::overlapping_pairs(mesh.F, UV, faces, 1000).pairs.empty());
-  const atlas::SeparateResult r = atlas::separate_overlaps(mesh, UV, faces);
-  EXPECT_EQ(r.status, atlas::SeparateStatus::no_overlap);
-  ASSERT_EQ(r.pieces.size(), 1u);
-  EXPECT_EQ(r.pieces[0], faces);
+  const Separated s(40, 0.75);
+  EXPECT_EQ(s.r.status, atlas::SeparateStatus::no_overlap);
+  ASSERT_EQ(s.r.pieces.size(), 1u);
+  EXPECT_EQ(s.r.pieces[0], all_faces(s.mesh));
 }
 
 TEST(SeparateOverlaps, PairsListedOnceEach) {
