@@ -44,4 +44,12 @@ double principal_axis(const SweepChart& chart);
 // in order of their lowest id: a piece never hangs on a single vertex.
 std::vector<std::vector<int>> side_pieces(const SweepChart& chart, const std::vector<int>& side);
 
+// Side 0 or 1 per local face: a minimum cut (3D lengths of the interior edges between the
+// sides) with the faces of layer 0 on side 0 and those of layer 1 on side 1; layer -1 is
+// free. Boykov-Kolmogorov max flow (Boost.Graph); the source's tree is side 0.
+std::vector<int> minimum_cut(const SweepChart& chart, const std::vector<int>& layer);
+
+// 3D length of the interior edges whose faces lie on different sides.
+double cut_length(const SweepChart& chart, const std::vector<int>& side);
+
 }  // namespace atlas

@@ -4,9 +4,6 @@
 #include <deque>
 
 
-#include <boost/graph/adjacency_list.hpp>
-#include <boost/graph/boykov_kolmogorov_max_flow.hpp>
-
 #include "texture/atlas/chart_sweep.h"
 #include "seams/mesh/disjoint_sets.h"
 
@@ -149,51 +146,6 @@ std::vector<int> face_layers(const SweepChart& chart, const LocalPairs& pairs) {
   for (size_t f = 0; f < out.size(); ++f)
     if (regions.of[f] >= 0) out[f] = layer[regions.of[f]];
   return out;
-}
-
-// Side 0 or 1 per local face: the minimum cut (3D edge lengths) with layer 0 on side 0 and
-// layer 1 on side 1.
-std::vector<int> minimum_cut(const SweepChart& chart, const std::vector<int>& layer) {
-  using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS, boost::no_property,
-                                      boost::property<boost::edge_index_t, std::size_t>>;
-  using Edge = boost::graph_traits<Graph>::edge_descriptor;
-  const int n = static_cast<int>(chart.faces.size());
-  const int source = n, sink = n + 1;
-  Graph g(n + 2);
-  std::vector<double> capacity, residual;
-  std::vector<Edge> reverse;
-  auto add_pair = [&](int a, int b, double forward, double backward) {
-    const Edge ab = boost::add_edge(a, b, capacity.size(), g).first;
-    const Edge ba = boost::add_edge(b, a, capacity.size() + 1, g).first;
-    capacity.push_back(forward), capacity.push_back(backward);
-    reverse.push_back(ba), reverse.push_back(ab);
-  };
-  double total = 1.0;
-  for (const SweepChart::Interior& e : chart.interior) {
-    add_pair(e.a, e.b, e.length, e.length);
-    total += e.length;
-  }
-  for (int f = 0; f < n; ++f) {
-    if (layer[f] == 0) add_pair(source, f, total, 0.0);
-    if (layer[f] == 1) add_pair(f, sink, total, 0.0);
-  }
-  residual.assign(capacity.size(), 0.0);
-  std::vector<Edge> predecessor(n + 2);
-  std::vector<boost::default_color_type> color(n + 2);
-  std::vector<long> distance(n + 2);
-  const auto edge_id = boost::get(boost::edge_index, g);
-  const auto vertex_id = boost::get(boost::vertex_index, g);
-  boost::boykov_kolmogorov_max_flow(
-      g, boost::make_iterator_property_map(capacity.begin(), edge_id),
-      boost::make_iterator_property_map(residual.begin(), edge_id),
-      boost::make_iterator_property_map(reverse.begin(), edge_id),
-      boost::make_iterator_property_map(predecessor.begin(), vertex_id),
-      boost::make_iterator_property_map(color.begin(), vertex_id),
-      boost::make_iterator_property_map(distance.begin(), vertex_id), vertex_id, source, sink);
-  // The source's search tree (black) is one side of a minimum cut.
-  std::vector<int> side(n);
-  for (int f = 0; f < n; ++f) side[f] = color[f] == boost::black_color ? 0 : 1;
-  return side;
 }
 
 class Separator {

@@ -13,6 +13,31 @@
 #include "texture/atlas/chart_sweep.h"
 
 namespace atlas {
+namespace {
+
+// The sides of a line cut along d, with the faces within `band` (of the chart's extent
+// along d) of the line between them re-sided by a minimum cut.
+std::vector<int> straightened(const SweepChart& chart, const std::vector<int>& side, const Eigen::Vector2d& d,
+                              double band) {
+  const int n = static_cast<int>(chart.faces.size());
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo, last0 = -lo, first1 = lo;
+  for (int i = 0; i < n; ++i) {
+    const double t = chart.centroid[i].dot(d);
+    lo = std::min(lo, t), hi = std::max(hi, t);
+    if (side[i] == 0) last0 = std::max(last0, t);
+    if (side[i] == 1) first1 = std::min(first1, t);
+  }
+  const double line = (last0 + first1) / 2, width = band * (hi - lo);
+  std::vector<int> layer(n, -1);
+  for (int i = 0; i < n; ++i) {
+    const double t = chart.centroid[i].dot(d);
+    if (t < line - width) layer[i] = 0;
+    if (t > line + width) layer[i] = 1;
+  }
+  return minimum_cut(chart, layer);
+}
+
+}  // namespace
 
 NeckSplitResult split_at_neck(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV,
                               const std::vector<int>& faces, const NeckSplitOptions& options) {
@@ -27,6 +52,9 @@ NeckSplitResult split_at_neck(const mesh::TriMesh& mesh, const Eigen::MatrixXd& 
   if (!(options.cut_weight >= 0.0)) {
     throw mesh::InvalidInput("split_at_neck: cut_weight = " + std::to_string(options.cut_weight) + ", expected >= 0");
   }
+  if (!(options.band >= 0.0 && options.band <= 0.5)) {
+    throw mesh::InvalidInput("split_at_neck: band = " + std::to_string(options.band) + ", expected in [0, 0.5]");
+  }
   NeckSplitResult result;
   const SweepChart chart = sweep_chart(mesh, UV, faces, "split_at_neck");
   const int n = static_cast<int>(faces.size());
@@ -38,6 +66,7 @@ NeckSplitResult split_at_neck(const mesh::TriMesh& mesh, const Eigen::MatrixXd& 
   double best_score = std::numeric_limits<double>::infinity(), best_cut = 0.0;
   std::vector<int> best_rank;
   int best_p = -1;
+  double best_theta = 0.0;
   // Extents of the faces before (prefix) and after (suffix) each position, along d and e.
   std::vector<Eigen::Vector4d> prefix(n), suffix(n);  // (min t, max t, min s, max s)
   std::vector<Eigen::Vector4d> extent(n);
@@ -74,13 +103,15 @@ NeckSplitResult split_at_neck(const mesh::TriMesh& mesh, const Eigen::MatrixXd& 
         best_cut = sweep.cut[p];
         best_p = p;
         best_rank = sweep.rank;
+        best_theta = theta;
       }
     }
   }
   if (best_p < 0) return result;
-  result.cut_length = best_cut;
   std::vector<int> side(n);
   for (int i = 0; i < n; ++i) side[i] = best_rank[i] <= best_p ? 0 : 1;
+  if (options.band > 0.0) side = straightened(chart, side, Eigen::Vector2d(std::cos(best_theta), std::sin(best_theta)), options.band);
+  result.cut_length = options.band > 0.0 ? cut_length(chart, side) : best_cut;
   result.pieces = side_pieces(chart, side);
   return result;
 }

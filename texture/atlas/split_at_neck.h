@@ -17,6 +17,10 @@ struct NeckSplitOptions {
                                 // across the chart's principal (longest) axis
   double cut_weight = 1.0;      // price of the cut's length per sqrt(chart area), against the
                                 // pieces' square boxes per chart area
+  // The line's staircase of edges is then replaced by the shortest cut between the faces
+  // farther than this from the line (a fraction of the chart's extent across it); 0 keeps
+  // the staircase.
+  double band = 0.05;
 };
 
 struct NeckSplitResult {
@@ -32,10 +36,12 @@ struct NeckSplitResult {
 // longer side of each side's box along the sweep) per chart area, plus cut_weight x the cut's
 // 3D length (interior edges between the sides) per sqrt(chart area) — short cuts across
 // narrow necks that leave compact pieces. Ties go to the first direction, then the first
-// position. Each side's edge-connected components become pieces. Deterministic.
+// position. Within `band` of the chosen line the cut is then a minimum cut (its 3D length
+// never exceeds the line's). Each side's edge-connected components become pieces.
+// Deterministic.
 // mesh: V #V x 3, F #F x 3; UV: #V x 2 (the chart's flattening, any convention); faces: one
 // chart's face ids. Throws mesh::InvalidInput for a face or vertex id out of range or
-// min_piece_area outside (0, 0.5], directions < 1 or cut_weight < 0.
+// min_piece_area outside (0, 0.5], directions < 1, cut_weight < 0 or band outside [0, 0.5].
 NeckSplitResult split_at_neck(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV,
                               const std::vector<int>& faces, const NeckSplitOptions& options = {});
 

@@ -113,3 +113,41 @@ TEST(SplitAtNeck, BadInputThrows) {
 }
 
 }  // namespace
+
+namespace {
+
+// A 24 x 24 grid chart without the cells off a diagonal band 6 cells wide: a strip at 45
+// degrees, whose cut across runs at 45 degrees to the grid.
+void diagonal_strip(mesh::TriMesh& mesh, Eigen::MatrixXd& UV) {
+  std::mt19937 rng(5);
+  mesh = mesh::TriMesh();
+  mesh.V.resize(0, 3);
+  mesh.F.resize(0, 3);
+  UV.resize(0, 2);
+  texture_test::append_grid_chart(mesh, UV, 24, 24, 1.0, 0.0, 1.0, rng,
+                                  [](int i, int j) { return std::abs(i - j) > 3; });
+}
+
+TEST(SplitAtNeck, BandCutIsNeverLongerThanTheLinesStaircase) {
+  mesh::TriMesh mesh;
+  Eigen::MatrixXd UV;
+  diagonal_strip(mesh, UV);
+  // One direction, the strip's own: the line crosses it at 45 degrees to the grid.
+  atlas::NeckSplitOptions staircase;
+  staircase.directions = 1;
+  staircase.band = 0.0;
+  atlas::NeckSplitOptions banded = staircase;
+  banded.band = 0.1;
+  const atlas::NeckSplitResult line = atlas::split_at_neck(mesh, UV, all_faces(mesh), staircase);
+  const atlas::NeckSplitResult band = atlas::split_at_neck(mesh, UV, all_faces(mesh), banded);
+  ASSERT_EQ(line.pieces.size(), 2u);
+  ASSERT_EQ(band.pieces.size(), 2u);
+  EXPECT_LE(band.cut_length, line.cut_length + 1e-12);
+  // Across the strip at 45 degrees: a staircase of 6 unit edges.
+  EXPECT_NEAR(band.cut_length, 6.0, 1e-9);
+  atlas::NeckSplitOptions wide;
+  wide.band = 0.6;
+  EXPECT_THROW(atlas::split_at_neck(mesh, UV, all_faces(mesh), wide), mesh::InvalidInput);
+}
+
+}  // namespace
