@@ -10,6 +10,7 @@
 #include <tuple>
 #include <vector>
 
+#include "seams/mesh/disjoint_sets.h"
 #include "seams/mesh/errors.h"
 #include "seams/mesh/geometry.h"
 #include "texture/atlas/place_charts.h"
@@ -96,16 +97,9 @@ std::vector<int> corner_copies(const Eigen::MatrixXi& F, int vertices, bool fans
     std::iota(copy_vertex.begin(), copy_vertex.end(), 0);
     return copy;
   }
-  std::vector<int> parent(nc);
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](int x) {
-    while (parent[x] != x) x = parent[x] = parent[parent[x]];
-    return x;
-  };
-  auto unite = [&](int a, int b) {
-    a = find(a), b = find(b);
-    if (a != b) parent[std::max(a, b)] = std::min(a, b);
-  };
+  // Roots only name the groups: ids are handed out in corner order.
+  mesh::DisjointSets groups(nc);
+  auto unite = [&](int a, int b) { groups.unite(a, b); };
   std::vector<std::tuple<int, int, int>> edges;  // (lower, upper, corner of the edge's start)
   for (int c = 0; c < nc; ++c) {
     const int a = F(c / 3, c % 3), b = F(c / 3, (c + 1) % 3);
@@ -127,7 +121,7 @@ std::vector<int> corner_copies(const Eigen::MatrixXi& F, int vertices, bool fans
   }
   std::vector<int> id_of_root(nc, -1);
   for (int c = 0; c < nc; ++c) {
-    int& id = id_of_root[find(c)];
+    int& id = id_of_root[groups.find(c)];
     if (id < 0) {
       id = static_cast<int>(copy_vertex.size());
       copy_vertex.push_back(F(c / 3, c % 3));
@@ -323,22 +317,14 @@ PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
   if (nf == 0) return result;
 
   // Charts: faces joined through shared vertices (union-find on vertices).
-  std::vector<int> parent(nv);
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](int v) {
-    while (parent[v] != v) v = parent[v] = parent[parent[v]];
-    return v;
-  };
-  for (int f = 0; f < nf; ++f) {
-    for (int k = 1; k < 3; ++k) {
-      const int a = find(cut_mesh.F(f, 0)), b = find(cut_mesh.F(f, k));
-      if (a != b) parent[std::max(a, b)] = std::min(a, b);
-    }
-  }
+  // Roots only name the charts: charts are numbered in face order.
+  mesh::DisjointSets sets(nv);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 1; k < 3; ++k) sets.unite(cut_mesh.F(f, 0), cut_mesh.F(f, k));
   std::vector<int> root_chart(nv, -1);
   std::vector<std::vector<int>> components;
   for (int f = 0; f < nf; ++f) {
-    const int root = find(cut_mesh.F(f, 0));
+    const int root = sets.find(cut_mesh.F(f, 0));
     if (root_chart[root] < 0) {
       root_chart[root] = static_cast<int>(components.size());
       components.emplace_back();
