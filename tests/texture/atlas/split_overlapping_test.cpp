@@ -10,6 +10,7 @@
 
 #include "seams/mesh/errors.h"
 #include "seams/mesh/mesh.h"
+#include "seams/mesh/disjoint_sets.h"
 #include "tests/texture/atlas/chart_fixtures.h"
 #include "texture/bake/rasterize.h"
 
@@ -29,18 +30,13 @@ long long overlapping_texels(const mesh::TriMesh& mesh, const Eigen::MatrixXd& U
   return bake::rasterize(F, T, ro).overlapping_texels;
 }
 
-// Faces of one piece are connected through shared vertices (union-find over the piece).
+// Faces of one piece are connected through shared vertices.
 bool vertex_connected(const mesh::TriMesh& mesh, const std::vector<int>& piece) {
-  std::vector<int> parent(mesh.num_vertices());
-  std::iota(parent.begin(), parent.end(), 0);
-  auto find = [&](int v) {
-    while (parent[v] != v) v = parent[v] = parent[parent[v]];
-    return v;
-  };
+  mesh::DisjointSets sets(mesh.num_vertices());
   for (int f : piece)
-    for (int k = 1; k < 3; ++k) parent[find(mesh.F(f, k))] = find(mesh.F(f, 0));
+    for (int k = 1; k < 3; ++k) sets.unite(mesh.F(f, k), mesh.F(f, 0));
   for (int f : piece)
-    if (find(mesh.F(f, 0)) != find(mesh.F(piece[0], 0))) return false;
+    if (sets.find(mesh.F(f, 0)) != sets.find(mesh.F(piece[0], 0))) return false;
   return true;
 }
 
