@@ -27,7 +27,7 @@ BatchEntry process(const fs::path& input, const fs::path& output, const BatchOpt
   try {
     const io::Model model = io::load_model(input);
     const RunResult r = run(model, options.run);
-    WriteResultOptions write;
+    WriteResultOptions write = options.write;
     write.replace = true;  // missing, out of date or --force: decided above (inputs stay protected)
     write_result(model, r, output, write);
     entry.status = BatchStatus::done;
@@ -36,6 +36,7 @@ BatchEntry process(const fs::path& input, const fs::path& output, const BatchOpt
     entry.seam_edges = r.cut.seams.seam_edges;
     entry.angle_distortion_mean = r.metrics.angle_distortion_mean;
     entry.stretch_l2 = r.metrics.stretch_l2;
+    entry.bake = r.bake;
   } catch (const std::exception& e) {
     entry.status = BatchStatus::failed;
     entry.error = e.what();

@@ -16,6 +16,7 @@ struct BatchOptions {
   int jobs = 1;                    // assets processed at once (>= 1)
   bool force = false;              // redo outputs that are up to date
   RunOptions run;
+  WriteResultOptions write;
   // Called as each asset ends (done, skipped or failed) with the number ended so far and
   // the number of inputs; from the asset's worker thread, one call at a time. May be empty.
   std::function<void(const BatchEntry& entry, int ended, int total)> on_entry;
@@ -31,6 +32,7 @@ struct BatchEntry {
   int faces = 0, charts = 0, seam_edges = 0;
   double angle_distortion_mean = 0, stretch_l2 = 0;
   double seconds = 0;
+  BakeMode bake = BakeMode::none;  // done: the bake mode used
 };
 
 // Output of IN is output_dir / (stem of IN + ".glb"); an output newer than its input is up

@@ -8,11 +8,9 @@
 
 #include <tbb/parallel_invoke.h>
 
+#include "pipeline/bake_atlas.h"
 #include "pipeline/uv_layout.h"
 #include "seams/mesh/geometry.h"
-#include "texture/bake/bake.h"
-#include "texture/bake/dilate.h"
-#include "texture/bake/rasterize.h"
 
 namespace pipeline {
 namespace {
@@ -202,6 +200,7 @@ void restore_round(KeptRound kept, RunResult& r, Eigen::MatrixXd& uv) {
 
 std::string to_string(BakeMode mode) {
   switch (mode) {
+    case BakeMode::automatic: return "auto";
     case BakeMode::none: return "none";
     case BakeMode::checker: return "checker";
     case BakeMode::vertex_colors: return "vertex-colors";
@@ -332,6 +331,29 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
 
 }  // namespace
 
+namespace {
+
+// pack_charts at options.pack.resolution, or at the size options.texels_per_unit asks for.
+atlas::PackResult pack_atlas(const mesh::TriMesh& mesh, const Eigen::MatrixXd& uv, const RunOptions& options,
+                               RunResult& r) {
+  atlas::PackOptions pack = options.pack;
+  atlas::PackResult packed = atlas::pack_charts(mesh, uv, pack);
+  r.atlas_resolution = pack.resolution;
+  if (!(options.texels_per_unit > 0.0) || !(packed.texel_density > 0.0)) return packed;
+  const double wanted = pack.resolution * options.texels_per_unit / packed.texel_density;
+  const int size = static_cast<int>(std::clamp(std::ceil(wanted / 4.0) * 4.0, 64.0, 16384.0));
+  if (size != static_cast<int>(std::ceil(wanted / 4.0) * 4.0))
+    r.warnings.push_back("pack: " + std::to_string(options.texels_per_unit) + " texels per unit ask for a " +
+                         std::to_string(static_cast<long long>(std::ceil(wanted))) + "^2 atlas; made " +
+                         std::to_string(size) + "^2 (one page only)");
+  if (size == pack.resolution) return packed;
+  pack.resolution = size;
+  r.atlas_resolution = size;
+  return atlas::pack_charts(mesh, uv, pack);
+}
+
+}  // namespace
+
 RunResult flatten_to_bound(const io::Model& model, const RunOptions& options) {
   RunResult r;
   StageClock clock(r, options);
@@ -341,12 +363,13 @@ RunResult flatten_to_bound(const io::Model& model, const RunOptions& options) {
 }
 
 RunResult run(const io::Model& model, const RunOptions& options) {
+  check_uv_set(model, options);
   RunResult r;
   StageClock clock(r, options);
   flatten_stages(model, options, r, clock);
   const Eigen::MatrixXd& uv = r.flat_uv;
   clock.start("pack");
-  r.packing = atlas::pack_charts(r.cut.cut.mesh, uv, options.pack);
+  r.packing = pack_atlas(r.cut.cut.mesh, uv, options, r);
   r.atlas_cut = atlas_cut(r.cut.cut, r.packing);
   r.layout = uv_layout(model, r.prepared, r.atlas_cut, r.packing.UV);
   r.layout_mesh = mesh_of_layout(model, r.layout);
@@ -354,72 +377,10 @@ RunResult run(const io::Model& model, const RunOptions& options) {
   if (r.metrics.flipped_triangles > 0)
     r.warnings.push_back(std::to_string(r.metrics.flipped_triangles) + " flipped triangles in the atlas");
 
-  BakeMode bake = options.bake;
-  if (bake == BakeMode::vertex_colors && r.layout_mesh.C.rows() == 0) {
-    r.warnings.push_back("bake: the model has no vertex colors; baked the checker instead");
-    bake = BakeMode::checker;
-  }
-  if (bake != BakeMode::none) {
-    clock.start("bake");
-    bake::RasterOptions raster_options;
-    raster_options.width = raster_options.height = options.pack.resolution;
-    const bake::RasterResult raster = bake::rasterize(r.layout.F, r.layout.uv, raster_options);
-    const int rings = std::max(2 * options.pack.padding, 4);
-    if (bake == BakeMode::transfer) {
-      TransferTexturesOptions transfer_options;
-      transfer_options.dilate_rings = rings;
-      TransferTexturesResult transfer = transferred_textures(model, r.layout, r.layout_mesh, raster, transfer_options);
-      for (const auto& w : transfer.warnings) r.warnings.push_back("bake: " + w);
-      r.transferred = std::move(transfer.textures);
-      for (const TransferredTexture& t : r.transferred)
-        if (t.slot == io::TextureSlot::kBaseColor) r.base_color = t.image;
-      if (r.transferred.empty()) {
-        bake = r.layout_mesh.C.rows() > 0 ? BakeMode::vertex_colors : BakeMode::checker;
-        r.warnings.push_back("bake: no material of the model has a texture to transfer; baked the " +
-                             std::string(bake == BakeMode::checker ? "checker" : "vertex colors") + " instead");
-      }
-    }
-    if (bake != BakeMode::transfer) {
-      bake::CheckerOptions checker = options.checker;
-      checker.texel_density = r.packing.texel_density;
-      io::Image image = bake == BakeMode::checker ? bake::bake_checker(r.layout_mesh, raster, checker)
-                                                       : bake::bake_vertex_colors(r.layout_mesh, raster);
-      bake::DilateOptions dilate_options;
-      dilate_options.rings = rings;
-      r.base_color = bake::dilate(image, raster.face, dilate_options).image;
-    }
-  }
+  clock.start("bake");
+  bake_atlas(model, options, r);
   clock.stop();
   return r;
-}
-
-void write_result(const io::Model& model, const RunResult& result, const std::filesystem::path& out,
-                  const WriteResultOptions& options) {
-  io::WriteOptions write_options;
-  write_options.keep_old_uv_as_texcoord1 = options.keep_old_uvs;
-  write_options.replace = options.replace;
-  const bool jpeg = options.image_format == io::ImageFormat::kJpeg;
-  auto bake = [&](const io::Image& image, io::TextureSlot slot, const std::vector<int>& materials,
-                  const std::string& name) {
-    io::WriteImageOptions image_options;
-    image_options.format = options.image_format;
-    image_options.bits = jpeg ? 8 : options.image_bits;
-    image_options.srgb = io::is_color_slot(slot);
-    const auto bytes = io::encode_image(image, image_options);
-    for (int material : materials)
-      write_options.baked.push_back(
-          {material, jpeg ? "image/jpeg" : "image/png", {bytes.begin(), bytes.end()}, name, slot});
-  };
-  if (!result.transferred.empty()) {
-    for (const TransferredTexture& t : result.transferred)
-      bake(t.image, t.slot, t.materials, "texflat_" + io::to_string(t.slot));
-  } else if (!result.base_color.empty()) {
-    std::vector<int> every_material;  // -1: primitives without a material
-    for (int material = -1; material < static_cast<int>(model.materials.size()); ++material)
-      every_material.push_back(material);
-    bake(result.base_color, io::TextureSlot::kBaseColor, every_material, "texflat_base_color");
-  }
-  io::write_gltf(model, &result.layout, out, write_options);
 }
 
 }  // namespace pipeline

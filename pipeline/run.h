@@ -23,7 +23,9 @@ namespace pipeline {
 
 // transfer: the input's material textures re-baked into the atlas (pipeline/transferred_textures.h);
 // without any, vertex colours when present, else the checker (with a warning).
-enum class BakeMode { none, checker, vertex_colors, transfer };
+// automatic: transfer when a material of a primitive with faces has a texture, else vertex
+// colours when the model has them, else the checker; nothing in lightmap mode (uv_set > 0).
+enum class BakeMode { automatic, none, checker, vertex_colors, transfer };
 std::string to_string(BakeMode mode);
 
 struct RunOptions {
@@ -50,7 +52,16 @@ struct RunOptions {
   bool refine = true;             // length refinement after ABF
   abf::RefineOptions refine_options;
   atlas::PackOptions pack;
-  BakeMode bake = BakeMode::checker;
+  // > 0: the atlas's size is chosen for this many texels per unit of 3D length (xatlas's
+  // texelsPerUnit) instead of pack.resolution: packed once at pack.resolution, then again at
+  // the size that density asks for, within 64 .. 16384 texels (a warning says when the
+  // limit binds; one atlas page only).
+  double texels_per_unit = 0.0;
+  BakeMode bake = BakeMode::automatic;
+  // Lightmap mode (> 0): the new charts become TEXCOORD_<uv_set>; TEXCOORD_0 and the others,
+  // the materials and the textures stay as they are (gltf-transform's unwrap --texcoord).
+  // automatic then bakes nothing. 0: the new charts replace TEXCOORD_0.
+  int uv_set = 0;
   // The paper's demonstration texture: a checker in texture space, so that distortion shows
   // on the model as cells that are not squares of equal size.
   bake::CheckerOptions checker{bake::CheckerSpace::kTexture};
@@ -95,12 +106,16 @@ struct RunResult {
   Eigen::MatrixXd flat_uv;           // the layout before packing, per vertex of cut.cut.mesh: the
                                      // refined one (ABF++'s without refinement), charts side by side
   atlas::PackResult packing;
+  int atlas_resolution = 0;          // texels per side of the atlas the packing was made for
   seams::CutMesh atlas_cut;          // cut.cut with the packer's splits; packing.UV is per vertex of it
   io::UvLayout layout;          // what write_gltf writes: model vertices split along seams
   mesh::TriMesh layout_mesh;        // the layout as a mesh (positions of its source vertices)
+  BakeMode bake = BakeMode::none;    // the mode used (never automatic)
+  int uv_set = 0;                    // RunOptions::uv_set: the set write_result writes the layout as
   io::Image base_color;         // baked baseColor (empty for BakeMode::none; for transfer the
                                      // transferred baseColor, empty when no material has one)
   std::vector<TransferredTexture> transferred;  // BakeMode::transfer: every transferred slot
+  std::vector<KeptTexture> kept_textures;       // BakeMode::transfer: texture infos left reading the old UVs
   abf::UvMetrics metrics;            // of the final atlas UVs
   std::vector<StageTime> times;
   std::vector<std::string> warnings; // repairs, fallbacks, overlaps: every weaker result
@@ -119,13 +134,18 @@ struct WriteResultOptions {
   // Baked images: PNG (8 or 16 bits per channel) or JPEG (8 bits, no alpha, quality 95).
   io::ImageFormat image_format = io::ImageFormat::kPng;
   int image_bits = 8;
+  // With kPng: an opaque colour atlas baked from JPEG images only is written as JPEG too
+  // (quality 95), the input's own choice for it (a PNG of a photo is several times larger).
+  bool jpeg_like_input = true;
   bool replace = false;       // an existing output may be replaced (--force); never the input
 };
 
 // Writes the result as glTF (io::write_gltf, atomic): the new UVs, and either the
-// transferred textures (each material's slots point at the atlas images of its slots; factors
-// unchanged; the old images dropped; PNG tagged sRGB for colour slots, linear for data slots)
-// or the baked image as the baseColor texture of every material (and of primitives without one).
+// transferred textures (each material's slots point at the atlas images of its slots, sampled
+// with the input's filters and CLAMP_TO_EDGE; factors unchanged; the old images dropped; PNG
+// tagged sRGB for colour slots, linear for data slots; kept textures read the old UVs, kept as
+// TEXCOORD_n+1) or the baked image as the baseColor texture of every material (and of
+// primitives without one).
 void write_result(const io::Model& model, const RunResult& result, const std::filesystem::path& out,
                   const WriteResultOptions& options = {});
 

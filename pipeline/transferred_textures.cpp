@@ -1,8 +1,11 @@
 #include "pipeline/transferred_textures.h"
 
 #include <algorithm>
+#include <cmath>
+#include <iomanip>
 #include <map>
 #include <set>
+#include <sstream>
 
 #include "seams/mesh/errors.h"
 #include "texture/bake/bake.h"
@@ -12,8 +15,8 @@ namespace pipeline {
 namespace {
 
 using io::Image;
+using io::TextureKind;
 using io::TextureReference;
-using io::TextureSlot;
 
 // `in` widened to `channels` (>= in.channels): grey fills RGB, a missing alpha is 1.
 Image with_channels(const Image& in, int channels) {
@@ -40,115 +43,216 @@ std::string material_name(const io::Model& model, int m) {
   return "material " + std::to_string(m) + (name.empty() ? "" : " '" + name + "'");
 }
 
+// The faces' materials, and which materials the faces use.
+struct FaceMaterials {
+  Eigen::VectorXi of_face;               // #F of the layout
+  std::vector<bool> used, lacks_texcoord0;  // per material
+};
+
+FaceMaterials face_materials(const io::Model& model, const io::UvLayout& layout) {
+  const int nf = static_cast<int>(layout.F.rows()), nm = static_cast<int>(model.materials.size());
+  FaceMaterials r{Eigen::VectorXi(nf), std::vector<bool>(nm, false), std::vector<bool>(nm, false)};
+  for (int f = 0; f < nf; ++f) {
+    const io::PrimitiveInfo& p = model.primitives[layout.face_primitive(f)];
+    r.of_face(f) = p.material;
+    if (p.material < 0 || p.material >= nm) continue;
+    r.used[p.material] = true;
+    if (!p.has_texcoord0) r.lacks_texcoord0[p.material] = true;
+  }
+  return r;
+}
+
+// What to bake per slot (slots in io::slot_less order), the images decoded once, and
+// the texture infos that stay.
+struct Plan {
+  std::vector<std::string> slots;
+  std::map<std::string, std::vector<Job>> jobs;
+  std::map<int, Image> images;
+};
+
+// Decodes ref's image into plan.images once; false (and a kept texture) when it cannot be.
+bool decode(const io::Model& model, const TextureReference& ref, int m, const std::string& where, Plan& plan,
+            TransferTexturesResult& result) {
+  const std::string keep = "; kept, reading the input's TEXCOORD_" + std::to_string(ref.texcoord) +
+                           " (written as TEXCOORD_" + std::to_string(ref.texcoord + 1) + ")";
+  if (ref.image < 0) {
+    result.warnings.push_back(where + ": texture " + std::to_string(ref.texture) + " has no PNG/JPEG source" + keep);
+    result.kept.push_back({m, ref.slot});
+    return false;
+  }
+  if (plan.images.count(ref.image)) return true;
+  try {
+    plan.images.emplace(ref.image, io::material_image(model, ref.image));
+    return true;
+  } catch (const mesh::IoError& e) {
+    result.warnings.push_back(where + ": " + e.what() + keep);
+    result.kept.push_back({m, ref.slot});
+    return false;
+  }
+}
+
+Plan plan_jobs(const io::Model& model, const FaceMaterials& faces, TransferTexturesResult& result) {
+  Plan plan;
+  const std::vector<io::MaterialTextures> refs = io::material_textures(model);
+  const int nv = model.mesh.num_vertices();
+  for (int m = 0; m < static_cast<int>(refs.size()); ++m) {
+    if (!faces.used[m]) continue;
+    for (const TextureReference& ref : refs[m].slots) {
+      const std::string where = material_name(model, m) + " " + io::slot_name(ref.slot);
+      const int set = ref.texcoord;
+      if (set < 0 || set >= static_cast<int>(model.mesh.UV.size()) || model.mesh.UV[set].rows() != nv) {
+        result.warnings.push_back(where + ": reads TEXCOORD_" + std::to_string(set) +
+                                  ", which the model does not have; not transferred");
+        continue;
+      }
+      if (set == 0 && faces.lacks_texcoord0[m])
+        result.warnings.push_back(where + ": some primitives have no TEXCOORD_0; their faces sample the texture at (0, 0)");
+      if (!decode(model, ref, m, where, plan, result)) continue;
+      if (!plan.jobs.count(ref.slot)) plan.slots.push_back(ref.slot);
+      plan.jobs[ref.slot].push_back({m, ref});
+    }
+  }
+  std::sort(plan.slots.begin(), plan.slots.end(), io::slot_less);
+  return plan;
+}
+
+bake::TransferValues transfer_values(TextureKind kind) {
+  switch (kind) {
+    case TextureKind::kNormal: return bake::TransferValues::kTangentNormal;
+    case TextureKind::kDirection: return bake::TransferValues::kTangentDirection;
+    case TextureKind::kColor:
+    case TextureKind::kData: return bake::TransferValues::kPlain;
+  }
+  return bake::TransferValues::kPlain;
+}
+
+// Old texels (transform applied) and atlas texels the faces of one slot's jobs cover, summed.
+struct TexelDensity {
+  double old_texels = 0.0, atlas_texels = 0.0, old_uv_area = 0.0;
+};
+
+void add_density(const Job& job, const Image& old_image, const Eigen::MatrixXd& old_uv, const io::UvLayout& layout,
+                 const Eigen::VectorXi& face_material, const bake::RasterResult& raster, TexelDensity& d) {
+  const auto area = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
+    return 0.5 * std::abs((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x());
+  };
+  for (int f = 0; f < layout.F.rows(); ++f) {
+    if (face_material(f) != job.material) continue;
+    Eigen::Vector2d o[3], n[3];
+    for (int k = 0; k < 3; ++k) {
+      o[k] = bake::apply_texture_transform(job.ref.transform, old_uv.row(3 * f + k).transpose());
+      n[k] = layout.uv.row(layout.F(f, k)).transpose();
+    }
+    const double uv_area = area(o[0], o[1], o[2]);
+    if (!std::isfinite(uv_area)) continue;
+    d.old_uv_area += uv_area;
+    d.old_texels += uv_area * old_image.width * old_image.height;
+    d.atlas_texels += area(n[0], n[1], n[2]) * raster.width * raster.height;
+  }
+}
+
+// "baseColorTexture repeats 30.0x: 8192^2 keeps its texel density (the atlas is 2048^2)", or
+// nothing when the atlas keeps enough of it.
+std::string density_warning(const std::string& slot, const TexelDensity& d, const bake::RasterResult& raster,
+                            double warning_ratio) {
+  if (!(d.atlas_texels > 0.0) || !(d.old_texels > 0.0)) return "";
+  const double ratio = std::sqrt(d.old_texels / d.atlas_texels);
+  if (!(ratio > warning_ratio)) return "";
+  const double needed = ratio * std::max(raster.width, raster.height);
+  long long size = 1;
+  while (size < needed && size < (1LL << 20)) size *= 2;
+  const double repeats = std::sqrt(d.old_uv_area);
+  std::ostringstream text;
+  text << std::fixed << std::setprecision(1) << io::slot_name(slot);
+  if (repeats >= 1.5) text << " repeats " << repeats << "x";
+  else text << " is minified " << ratio << "x into the atlas";
+  text << ": " << size << "^2 keeps its texel density (the atlas is " << raster.width << "^2; the bake is prefiltered)";
+  return text.str();
+}
+
+// What the slots' bakes share: the mesh with frame normals, the old UVs per corner.
+struct BakeInputs {
+  const io::Model& model;
+  const io::UvLayout& layout;
+  const bake::RasterResult& raster;
+  const FaceMaterials& faces;
+  mesh::TriMesh mesh;                    // layout_mesh with the model's normals per layout vertex
+  std::map<int, Eigen::MatrixXd> old_uv;  // per TEXCOORD set, 3F x 2 (row 3f+k: corner k of layout face f)
+
+  const Eigen::MatrixXd& old_uv_of(int set) {
+    auto [it, inserted] = old_uv.try_emplace(set);
+    if (inserted) {
+      const int nf = static_cast<int>(layout.F.rows());
+      it->second.resize(3 * nf, 2);
+      for (int f = 0; f < nf; ++f)
+        for (int k = 0; k < 3; ++k) it->second.row(3 * f + k) = model.mesh.UV[set].row(layout.source_vertex(layout.F(f, k)));
+    }
+    return it->second;
+  }
+};
+
+// One slot's atlas: each job's faces baked from its own old texture, then the gutter and the rest filled.
+TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& list, const Plan& plan, BakeInputs& in,
+                             const TransferTexturesOptions& options, std::vector<std::string>& warnings) {
+  const bake::RasterResult& raster = in.raster;
+  const TextureKind kind = list.front().ref.kind;
+  int channels = kind == TextureKind::kNormal ? 3 : 1;
+  for (const Job& j : list) channels = std::max(channels, plan.images.at(j.ref.image).channels);
+  Image out(raster.width, raster.height, channels, 0.0f);
+  const Eigen::Index texels = raster.face.size();
+  Eigen::VectorXi mask = Eigen::VectorXi::Constant(texels, -1);
+  bake::RasterResult work = raster;  // face ids masked to one material at a time
+  TransferredTexture t{slot, kind, {}, {}, list.front().ref.mag_filter, list.front().ref.min_filter, true};
+  TexelDensity density;
+  for (const Job& j : list) {
+    for (Eigen::Index i = 0; i < texels; ++i) {
+      const int f = raster.face(i);
+      work.face(i) = f >= 0 && in.faces.of_face(f) == j.material ? f : -1;
+    }
+    bake::TransferOptions transfer;
+    transfer.wrap_u = j.ref.wrap_u;
+    transfer.wrap_v = j.ref.wrap_v;
+    transfer.transform = j.ref.transform;
+    transfer.values = transfer_values(kind);
+    transfer.max_samples = options.max_samples;
+    const Image& old_image = plan.images.at(j.ref.image);
+    const Eigen::MatrixXd& old_uv = in.old_uv_of(j.ref.texcoord);
+    const Image baked = bake::bake_transfer(in.mesh, in.layout.uv, old_uv, with_channels(old_image, channels), work, transfer);
+    for (Eigen::Index i = 0; i < texels; ++i) {
+      if (work.face(i) < 0) continue;
+      mask(i) = work.face(i);
+      std::copy_n(baked.pixels.begin() + i * channels, channels, out.pixels.begin() + i * channels);
+    }
+    add_density(j, old_image, old_uv, in.layout, in.faces.of_face, raster, density);
+    t.materials.push_back(j.material);
+    t.from_jpeg = t.from_jpeg && io::is_jpeg_image(in.model, j.ref.image);
+  }
+  const std::string warning = density_warning(slot, density, raster, options.density_warning_ratio);
+  if (!warning.empty()) warnings.push_back(warning);
+  bake::DilateOptions dilate_options;
+  dilate_options.rings = options.dilate_rings;
+  dilate_options.push_pull = true;
+  t.image = bake::dilate(out, mask, dilate_options).image;
+  return t;
+}
+
 }  // namespace
 
 TransferTexturesResult transferred_textures(const io::Model& model, const io::UvLayout& layout,
                                             const mesh::TriMesh& layout_mesh, const bake::RasterResult& raster,
                                             const TransferTexturesOptions& options) {
   TransferTexturesResult result;
-  const std::vector<io::MaterialTextures> refs = io::material_textures(model);
-  const int nf = static_cast<int>(layout.F.rows());
-  const int nm = static_cast<int>(model.materials.size());
-  Eigen::VectorXi face_material(nf);
-  std::vector<bool> used(nm, false), lacks_texcoord0(nm, false);
-  for (int f = 0; f < nf; ++f) {
-    const io::PrimitiveInfo& p = model.primitives[layout.face_primitive(f)];
-    face_material(f) = p.material;
-    if (p.material >= 0 && p.material < nm) {
-      used[p.material] = true;
-      if (!p.has_texcoord0) lacks_texcoord0[p.material] = true;
-    }
-  }
-
-  // Which (material, texture info) to bake per slot; images decoded once.
-  std::vector<Job> jobs[io::kTextureSlotCount];
-  std::map<int, Image> images;
-  std::set<int> failed_images;
-  const int nv = model.mesh.num_vertices();
-  for (int m = 0; m < nm; ++m) {
-    if (!used[m]) continue;
-    for (const std::string& other : refs[m].others)
-      result.warnings.push_back(material_name(model, m) + " " + other + ": not transferred (only the core slots are); it keeps the old image, which the new UVs do not fit");
-    for (const TextureReference& ref : refs[m].slots) {
-      const std::string where = material_name(model, m) + " " + io::to_string(ref.slot);
-      const int set = ref.texcoord;
-      if (ref.image < 0) {
-        result.warnings.push_back(where + ": texture " + std::to_string(ref.texture) +
-                                  " has no PNG/JPEG source; not transferred");
-        continue;
-      }
-      if (set < 0 || set >= static_cast<int>(model.mesh.UV.size()) || model.mesh.UV[set].rows() != nv) {
-        result.warnings.push_back(where + ": reads TEXCOORD_" + std::to_string(set) +
-                                  ", which the model does not have; not transferred");
-        continue;
-      }
-      if (set == 0 && lacks_texcoord0[m])
-        result.warnings.push_back(where + ": some primitives have no TEXCOORD_0; their faces sample the texture at (0, 0)");
-      if (!images.count(ref.image) && !failed_images.count(ref.image)) {
-        try {
-          images.emplace(ref.image, io::material_image(model, ref.image));
-        } catch (const mesh::IoError& e) {
-          failed_images.insert(ref.image);
-          result.warnings.push_back(std::string(e.what()) + "; its slots are not transferred");
-        }
-      }
-      if (failed_images.count(ref.image)) continue;
-      jobs[static_cast<int>(ref.slot)].push_back({m, ref});
-    }
-  }
-
+  const FaceMaterials faces = face_materials(model, layout);
+  const Plan plan = plan_jobs(model, faces, result);
+  BakeInputs in{model, layout, raster, faces, layout_mesh, {}};
   // Frame normals for normal maps: the model's normals at each layout vertex.
-  mesh::TriMesh mesh = layout_mesh;
+  const int nv = model.mesh.num_vertices();
   if (model.mesh.N.rows() == nv && nv > 0) {
-    mesh.N.resize(layout.source_vertex.size(), 3);
-    for (Eigen::Index v = 0; v < layout.source_vertex.size(); ++v) mesh.N.row(v) = model.mesh.N.row(layout.source_vertex(v));
+    in.mesh.N.resize(layout.source_vertex.size(), 3);
+    for (Eigen::Index v = 0; v < layout.source_vertex.size(); ++v) in.mesh.N.row(v) = model.mesh.N.row(layout.source_vertex(v));
   }
-  std::map<int, Eigen::MatrixXd> old_uv;  // per TEXCOORD set, 3F x 2 (row 3f+k: corner k of layout face f)
-  auto old_uv_of = [&](int set) -> const Eigen::MatrixXd& {
-    auto [it, inserted] = old_uv.try_emplace(set);
-    if (inserted) {
-      it->second.resize(3 * nf, 2);
-      for (int f = 0; f < nf; ++f)
-        for (int k = 0; k < 3; ++k) it->second.row(3 * f + k) = model.mesh.UV[set].row(layout.source_vertex(layout.F(f, k)));
-    }
-    return it->second;
-  };
-
-  bake::RasterResult work = raster;  // face ids masked to one material at a time
-  const Eigen::Index texels = raster.face.size();
-  for (TextureSlot slot : io::kTextureSlots) {
-    const std::vector<Job>& list = jobs[static_cast<int>(slot)];
-    if (list.empty()) continue;
-    int channels = slot == TextureSlot::kNormal ? 3 : 1;
-    for (const Job& j : list) channels = std::max(channels, images.at(j.ref.image).channels);
-    Image out(raster.width, raster.height, channels, 0.0f);
-    Eigen::VectorXi mask = Eigen::VectorXi::Constant(texels, -1);
-    TransferredTexture t;
-    t.slot = slot;
-    for (const Job& j : list) {
-      for (Eigen::Index i = 0; i < texels; ++i) {
-        const int f = raster.face(i);
-        work.face(i) = f >= 0 && face_material(f) == j.material ? f : -1;
-      }
-      bake::TransferOptions transfer;
-      transfer.wrap_u = j.ref.wrap_u;
-      transfer.wrap_v = j.ref.wrap_v;
-      transfer.transform = j.ref.transform;
-      transfer.tangent_space_normals = slot == TextureSlot::kNormal;
-      const Image baked = bake::bake_transfer(mesh, layout.uv, old_uv_of(j.ref.texcoord),
-                                                 with_channels(images.at(j.ref.image), channels), work, transfer);
-      for (Eigen::Index i = 0; i < texels; ++i) {
-        if (work.face(i) < 0) continue;
-        mask(i) = work.face(i);
-        std::copy_n(baked.pixels.begin() + i * channels, channels, out.pixels.begin() + i * channels);
-      }
-      t.materials.push_back(j.material);
-    }
-    bake::DilateOptions dilate_options;
-    dilate_options.rings = options.dilate_rings;
-    t.image = bake::dilate(out, mask, dilate_options).image;
-    result.textures.push_back(std::move(t));
-  }
+  for (const std::string& slot : plan.slots)
+    result.textures.push_back(bake_slot(slot, plan.jobs.at(slot), plan, in, options, result.warnings));
   return result;
 }
 

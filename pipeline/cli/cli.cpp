@@ -18,6 +18,7 @@
 #include "abf/flatten.h"
 #include "abf/refine_lengths.h"
 #include "pipeline/batch.h"
+#include "pipeline/cli/cli_flags.h"
 #include "pipeline/cut_surface.h"
 #include "pipeline/describe.h"
 #include "pipeline/prepare.h"
@@ -88,37 +89,6 @@ void add_convert(CLI::App& app) {
 struct BatchFailed : std::runtime_error {
   explicit BatchFailed(int n) : std::runtime_error(std::to_string(n) + " inputs failed") {}
 };
-
-// Flags shared by the commands that run the seams stage; range-checked here, once.
-struct SeamFlags {
-  double r = 1.0, c0 = 0.9, c00 = 0.95, cr = 0.9;
-  bool saddles = false, reference = false;
-  void add(CLI::App* cmd) {
-    cmd->add_option("--r", r, "Region radius magnitude r of Cr (paper section 2); 0 gives C0")->check(CLI::NonNegativeNumber);
-    cmd->add_option("--c0", c0, "Threshold C~0: nodes with C0 below it are selected")->check(CLI::Range(0.0, 1.0));
-    cmd->add_option("--c00", c00, "Threshold C~00 > C~0: nodes between the two are tested with Cr")->check(CLI::Range(0.0, 1.0));
-    cmd->add_option("--cr", cr, "Threshold C~r on the region curvature")->check(CLI::Range(0.0, 1.0));
-    cmd->add_flag("--saddles", saddles, "Also select saddle nodes with C0 > 1/C~0 (not in the paper)");
-    cmd->add_flag("--reference", reference, "Use the paper's literal all-pairs Dijkstra + Kruskal (slow)");
-  }
-  seams::SeamOptions options() const {
-    if (c00 <= c0) throw mesh::InvalidInput("--c00 must be greater than --c0");
-    seams::SeamOptions o;
-    o.select.r = r;
-    o.select.c0_threshold = c0;
-    o.select.c00_threshold = c00;
-    o.select.cr_threshold = cr;
-    o.select.select_saddles = saddles;
-    o.reference_algorithm = reference;
-    return o;
-  }
-};
-
-// E_d is at least 4 (isometry): a bound must lie above it, or be 0 (none).
-void check_max_distortion(double bound) {
-  if (bound > 0 && bound <= 4.0)
-    throw mesh::InvalidInput("--max-distortion: " + std::to_string(bound) + " is not above 4 (isometry); 0 turns the bound off");
-}
 
 // --progress auto|always|never and -q/--quiet (= never): the bars on stderr.
 struct ProgressFlags {
@@ -378,13 +348,14 @@ void add_batch(CLI::App& app) {
   static std::vector<std::string> inputs;
   static std::string dir;
   static int jobs = 1;
-  static bool force = false, no_refine = false;
+  static bool force = false;
+  static RunFlags run_flags;
   static ProgressFlags progress_flags;
   cmd->add_option("INPUTS", inputs, "Input models")->required();
   cmd->add_option("-o,--output", dir, "Output folder (one .glb per input)")->required();
   cmd->add_option("--jobs", jobs, "Models processed at once")->check(CLI::Range(1, 64));
   cmd->add_flag("--force", force, "Redo outputs that are up to date");
-  cmd->add_flag("--no-refine", no_refine, "Skip the length refinement");
+  run_flags.add(cmd);
   progress_flags.add(cmd, "No progress on stderr (one line per asset otherwise)");
   cmd->callback([] {
     const auto progress = progress_flags.make();
@@ -399,20 +370,21 @@ void add_batch(CLI::App& app) {
     options.output_dir = dir;
     options.jobs = jobs;
     options.force = force;
-    options.run.refine = !no_refine;
+    options.run = run_flags.run_options();
+    options.write = run_flags.write_options();
     options.run.refine_options.threads = 1;  // the jobs are the parallelism
     const std::vector<std::filesystem::path> paths(inputs.begin(), inputs.end());
     const auto entries = pipeline::run_batch(paths, options);
     int failed = 0;
     std::cout << std::left << std::setw(32) << "input" << std::setw(12) << "status" << std::right << std::setw(9)
               << "faces" << std::setw(8) << "charts" << std::setw(8) << "seams" << std::setw(10) << "angle" << std::setw(9)
-              << "stretch" << std::setw(9) << "s" << "\n";
+              << "stretch" << std::setw(9) << "s" << "  bake\n";
     for (const auto& e : entries) {
       failed += e.status == pipeline::BatchStatus::failed;
       std::cout << std::left << std::setw(32) << e.input.filename().string() << std::setw(12) << to_string(e.status)
                 << std::right << std::setw(9) << e.faces << std::setw(8) << e.charts << std::setw(8) << e.seam_edges
                 << std::setw(10) << std::setprecision(3) << e.angle_distortion_mean << std::setw(9) << e.stretch_l2
-                << std::setw(9) << e.seconds << "\n";
+                << std::setw(9) << e.seconds << "  " << (e.status == pipeline::BatchStatus::done ? pipeline::to_string(e.bake) : "") << "\n";
       if (!e.error.empty()) std::cout << "  error: " << e.error << "\n";
     }
     std::cout << entries.size() - failed << " succeeded, " << failed << " failed\n";
@@ -492,6 +464,7 @@ nlohmann::json summary_json(const io::Model& model, const pipeline::RunResult& r
           {"rounds", rounds},
           {"reused_charts", r.reused_charts},
           {"method", abf::to_string(r.flattening.method_used)},
+          {"bake", to_string(r.bake)},
           {"flipped_triangles", m.flipped_triangles},
           {"angle_distortion_mean", m.angle_distortion_mean},
           {"area_distortion_mean", m.area_distortion_mean},
@@ -503,40 +476,27 @@ nlohmann::json summary_json(const io::Model& model, const pipeline::RunResult& r
           {"warnings", r.warnings}};
 }
 
+// " (baseColorTexture, normalTexture)": the transferred slots, for the summary.
+std::string bake_detail(const pipeline::RunResult& r) {
+  if (r.transferred.empty()) return "";
+  std::string slots;
+  for (const pipeline::TransferredTexture& t : r.transferred) slots += (slots.empty() ? "" : ", ") + io::slot_name(t.slot);
+  return " (" + slots + ")";
+}
+
 void add_run(CLI::App& app) {
   auto* cmd = app.add_subcommand("run", "The whole pipeline (also: texflat IN -o OUT): seams, ABF++, refine, atlas, bake, glTF");
-  static std::string in, out, bake = "checker", report_dir, texture_format = "png";
-  static bool no_refine = false, json = false, force = false, keep_old_uvs = false;
-  static double length_weight = 0.7;
-  static int resolution = 2048, padding = 4, texture_bits = 8, max_splits = 12;
-  static double target_utilization = atlas::PackOptions{}.target_utilization;
-  static double max_distortion = pipeline::RunOptions{}.max_distortion;
-  static SeamFlags flags;
+  static std::string in, out, report_dir;
+  static bool json = false, force = false;
+  static RunFlags run_flags;
   static ProgressFlags progress_flags;
   cmd->add_option("IN", in, "Input model")->required();
   cmd->add_option("-o,--output", out, "Output .glb (images embedded) or .gltf")->required();
-  cmd->add_option("--resolution", resolution, "Atlas size in texels")->check(CLI::Range(64, 16384));
-  cmd->add_option("--padding", padding, "Texels between charts")->check(CLI::Range(0, 64));
-  cmd->add_option("--max-splits", max_splits, "Atlas: neck cuts tried at most for utilization (0: one chart per component)")
-      ->check(CLI::Range(0, 1000));
-  cmd->add_option("--target-utilization", target_utilization, "Atlas: cut charts at necks while utilization is below this")
-      ->check(CLI::Range(0.0, 1.0));
-  cmd->add_option("--max-distortion", max_distortion,
-                  "Seams: the shortest found with the final E_d (4 = isometric) at most this; 0: the paper's tree alone")
-      ->check(CLI::NonNegativeNumber)
-      ->capture_default_str();
-  cmd->add_option("--bake", bake, "checker, vertex-colors, transfer (the input's textures onto the new UVs) or none")
-      ->check(CLI::IsMember({"checker", "vertex-colors", "transfer", "none"}));
-  cmd->add_flag("--keep-old-uvs", keep_old_uvs, "Keep the input's TEXCOORD_n as TEXCOORD_n+1");
-  cmd->add_option("--texture-format", texture_format, "Baked images: png or jpeg")->check(CLI::IsMember({"png", "jpeg"}));
-  cmd->add_option("--texture-bits", texture_bits, "PNG bits per channel: 8 or 16")->check(CLI::IsMember({8, 16}));
-  cmd->add_flag("--no-refine", no_refine, "Skip the length refinement after ABF");
-  cmd->add_option("--length-weight", length_weight, "Refinement: 1 = lengths only, 0 = angles only")->check(CLI::Range(0.0, 1.0));
+  run_flags.add(cmd);
   cmd->add_flag("--json", json, "Print the summary as JSON on stdout");
   cmd->add_flag("--force", force, "Replace an existing output");
   progress_flags.add(cmd, "No progress and no summary on stderr");
   cmd->add_option("--report", report_dir, "Also write the distortion report into this folder");
-  flags.add(cmd);
   cmd->callback([] {
     if (!force && std::filesystem::exists(out)) throw mesh::InvalidInput(out + ": exists (use --force to replace it)");
     const auto progress = progress_flags.make();
@@ -546,36 +506,20 @@ void add_run(CLI::App& app) {
     io::check_gltf_output(model, out, force);
     if (!report_dir.empty()) report::check_report_folder(report_dir, force);
     const double load_seconds = mesh::seconds_since(load_start);
-    pipeline::RunOptions options;
-    options.cut.seams = flags.options();
-    check_max_distortion(max_distortion);
-    options.max_distortion = max_distortion;
-    options.refine = !no_refine;
-    options.refine_options.length_weight = length_weight;
-    options.pack.resolution = resolution;
-    options.pack.padding = padding;
-    options.pack.max_splits = max_splits;
-    options.pack.target_utilization = target_utilization;
-    options.bake = bake == "none"            ? pipeline::BakeMode::none
-                   : bake == "vertex-colors" ? pipeline::BakeMode::vertex_colors
-                   : bake == "transfer"      ? pipeline::BakeMode::transfer
-                                             : pipeline::BakeMode::checker;
+    const pipeline::RunOptions options = run_flags.run_options();
     pipeline::RunOptions shown = options;
     show_progress(*progress, shown);
     const pipeline::RunResult r = pipeline::run(model, shown);
     progress->start("write");
     const auto write_start = std::chrono::steady_clock::now();
-    pipeline::WriteResultOptions write_options;
-    write_options.keep_old_uvs = keep_old_uvs;
-    write_options.image_format = texture_format == "jpeg" ? io::ImageFormat::kJpeg : io::ImageFormat::kPng;
-    write_options.image_bits = texture_bits;
+    pipeline::WriteResultOptions write_options = run_flags.write_options();
     write_options.replace = force;
     pipeline::write_result(model, r, out, write_options);
     const double write_seconds = mesh::seconds_since(write_start);
     if (!report_dir.empty()) {
       report::ReportOptions report_options;
       report_options.run = options;
-      report_options.radii = {flags.r};
+      report_options.radii = {run_flags.seams.r};
       report_options.replace = force;
       report_with_progress(*progress, model, report_options, report_dir);
     }
@@ -596,6 +540,7 @@ void add_run(CLI::App& app) {
          << "  angle error " << m.angle_distortion_mean << " deg, area distortion " << m.area_distortion_mean
          << ", L2 stretch " << m.stretch_l2 << ", flips " << m.flipped_triangles << ", utilization "
          << r.packing.utilization << "\n"
+         << "  bake " << pipeline::to_string(r.bake) << bake_detail(r) << "\n"
          << std::setprecision(2) << "  time";
     const nlohmann::json& seconds = summary["seconds"];
     auto stage = [&](const std::string& name) {

@@ -10,6 +10,7 @@
 
 #include "seams/mesh/errors.h"
 #include "seams/mesh/geometry.h"
+#include "texture/bake/mip_pyramid.h"
 
 namespace bake {
 namespace {
@@ -53,23 +54,6 @@ float srgb_encode(double linear) {
   return static_cast<float>(c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055);
 }
 
-int wrap_index(int i, int n, io::WrapMode mode) {
-  switch (mode) {
-    case io::WrapMode::kRepeat: {
-      const int m = i % n;
-      return m < 0 ? m + n : m;
-    }
-    case io::WrapMode::kClampToEdge:
-      return std::clamp(i, 0, n - 1);
-    case io::WrapMode::kMirroredRepeat: {
-      int m = i % (2 * n);
-      if (m < 0) m += 2 * n;
-      return m < n ? m : 2 * n - 1 - m;
-    }
-  }
-  return 0;
-}
-
 // Blue (1) -> cyan -> green -> yellow -> red (t = 1), piecewise linear.
 Eigen::Vector3f heat_color(double t) {
   static const float stops[5][3] = {{0, 0, 1}, {0, 1, 1}, {0, 1, 0}, {1, 1, 0}, {1, 0, 0}};
@@ -92,7 +76,24 @@ Eigen::Vector3d face_normal(const mesh::TriMesh& mesh, int f) {
 
 }  // namespace
 
-io::Image bake_checker(const mesh::TriMesh& mesh, const RasterResult& raster,
+int wrap_index(int i, int n, WrapMode mode) {
+  switch (mode) {
+    case WrapMode::kRepeat: {
+      const int m = i % n;
+      return m < 0 ? m + n : m;
+    }
+    case WrapMode::kClampToEdge:
+      return std::clamp(i, 0, n - 1);
+    case WrapMode::kMirroredRepeat: {
+      int m = i % (2 * n);
+      if (m < 0) m += 2 * n;
+      return m < n ? m : 2 * n - 1 - m;
+    }
+  }
+  return 0;
+}
+
+Image bake_checker(const mesh::TriMesh& mesh, const RasterResult& raster,
                    const CheckerOptions& options) {
   check_raster("bake_checker", mesh, raster);
   const double diag = mesh::bounding_box_diagonal(mesh);
@@ -297,9 +298,10 @@ Eigen::MatrixXd corner_values(const Eigen::MatrixXi& F, const Eigen::MatrixXd& p
   return out;
 }
 
-io::Image bake_transfer(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV,
-                    const Eigen::MatrixXd& old_UV, const io::Image& old_image,
-                    const RasterResult& raster, const TransferOptions& options) {
+namespace {
+
+void check_transfer(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV, const Eigen::MatrixXd& old_UV,
+                    const Image& old_image, const RasterResult& raster, const TransferOptions& options) {
   check_raster("bake_transfer", mesh, raster);
   const int nf = mesh.num_faces();
   if (old_UV.rows() != 3 * nf || old_UV.cols() != 2) {
@@ -317,21 +319,95 @@ io::Image bake_transfer(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV
           static_cast<size_t>(old_image.width) * old_image.height * old_image.channels) {
     throw mesh::InvalidInput("bake_transfer: old_image is empty or inconsistent");
   }
-  if (options.tangent_space_normals && old_image.channels < 3) {
-    throw mesh::InvalidInput("bake_transfer: a tangent-space normal map needs 3 channels, got " +
-                              std::to_string(old_image.channels));
+  const int needed = options.values == TransferValues::kTangentNormal      ? 3
+                     : options.values == TransferValues::kTangentDirection ? 2
+                                                                           : 1;
+  if (old_image.channels < needed) {
+    throw mesh::InvalidInput("bake_transfer: tangent-space values need " + std::to_string(needed) +
+                              " channels, got " + std::to_string(old_image.channels));
   }
+  if (options.max_samples < 0)
+    throw mesh::InvalidInput("bake_transfer: max_samples = " + std::to_string(options.max_samples) + " < 0");
+}
+
+// d(old texel) / d(atlas texel) of face f (the transform applied to the old UVs), or zero for
+// a face without UV area in the atlas.
+Eigen::Matrix2d old_texel_jacobian(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV,
+                                   const Eigen::MatrixXd& old_UV, int f, const Eigen::Vector2d& old_size,
+                                   const Eigen::Vector2d& new_size, const TextureTransform& transform) {
+  Eigen::Matrix2d A, B;
+  const Eigen::Vector2d n0 = new_UV.row(mesh.F(f, 0)).transpose().cwiseProduct(new_size);
+  const Eigen::Vector2d o0 = apply_texture_transform(transform, old_UV.row(3 * f).transpose()).cwiseProduct(old_size);
+  for (int k = 1; k < 3; ++k) {
+    A.col(k - 1) = new_UV.row(mesh.F(f, k)).transpose().cwiseProduct(new_size) - n0;
+    B.col(k - 1) = apply_texture_transform(transform, old_UV.row(3 * f + k).transpose()).cwiseProduct(old_size) - o0;
+  }
+  const double det = A.determinant();
+  if (!(std::abs(det) > 1e-12)) return Eigen::Matrix2d::Zero();
+  return B * A.inverse();
+}
+
+// The larger singular value of a 2 x 2 matrix.
+double largest_singular_value(const Eigen::Matrix2d& J) {
+  const double t = J.squaredNorm(), d = J.determinant();
+  return std::sqrt(std::max(0.0, 0.5 * (t + std::sqrt(std::max(0.0, t * t - 4.0 * d * d)))));
+}
+
+// The old texture over an atlas texel whose centre maps to uv (transform applied).
+Eigen::VectorXf footprint_sample(const std::vector<Image>& levels, const Eigen::Vector2d& uv, const Eigen::Matrix2d& J,
+                                 const TransferOptions& options) {
+  const double s = largest_singular_value(J);
+  if (options.max_samples == 0 || !(s > 1.0) || !std::isfinite(s))
+    return sample_bilinear(levels[0], uv, options.wrap_u, options.wrap_v);
+  const int n = std::min(static_cast<int>(std::ceil(s)), options.max_samples);
+  const double lod = std::log2(std::max(s / n, 1.0));
+  const Eigen::Vector2d old_size(levels[0].width, levels[0].height);
+  Eigen::VectorXf sum = Eigen::VectorXf::Zero(levels[0].channels);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      const Eigen::Vector2d offset((i + 0.5) / n - 0.5, (j + 0.5) / n - 0.5);
+      const Eigen::Vector2d at = uv + (J * offset).cwiseQuotient(old_size);
+      sum += sample_trilinear(levels, at, lod, options.wrap_u, options.wrap_v);
+    }
+  return sum / static_cast<float>(n * n);
+}
+
+// A tangent-space normal or direction sampled in the old frame, re-expressed in the new one.
+void retarget_value(Eigen::VectorXf& value, TransferValues values, const Eigen::Matrix3d& frame_old,
+                    const Eigen::Matrix3d& frame_new) {
+  if (values == TransferValues::kTangentNormal) {
+    Eigen::Vector3d n_old(2.0 * value[0] - 1.0, 2.0 * value[1] - 1.0, 2.0 * value[2] - 1.0);
+    if (n_old.norm() > 0.0) n_old.normalize(); else n_old = Eigen::Vector3d(0, 0, 1);
+    const Eigen::Vector3d n_new = retarget_tangent_normal(n_old, frame_old, frame_new);
+    for (int k = 0; k < 3; ++k) value[k] = static_cast<float>(0.5 * (n_new[k] + 1.0));
+  } else if (values == TransferValues::kTangentDirection) {
+    const Eigen::Vector3d d_old(2.0 * value[0] - 1.0, 2.0 * value[1] - 1.0, 0.0);
+    const Eigen::Vector3d d = frame_new.partialPivLu().solve(frame_old * d_old);
+    Eigen::Vector2d d_new(d.x(), d.y());  // the normal component drops out: the frames share N
+    if (d_new.norm() > 0.0 && std::isfinite(d_new.norm())) d_new *= d_old.norm() / d_new.norm();
+    for (int k = 0; k < 2; ++k) value[k] = static_cast<float>(std::clamp(0.5 * (d_new[k] + 1.0), 0.0, 1.0));
+  }
+}
+
+}  // namespace
+
+Image bake_transfer(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV,
+                    const Eigen::MatrixXd& old_UV, const Image& old_image,
+                    const RasterResult& raster, const TransferOptions& options) {
+  check_transfer(mesh, new_UV, old_UV, old_image, raster, options);
   const int C = old_image.channels;
   const bool has_normals = mesh.N.rows() == mesh.num_vertices() && mesh.N.cols() == 3;
-  io::Image image(raster.width, raster.height, C);
+  const std::vector<Image> levels =
+      options.max_samples > 0 ? mip_pyramid(old_image, options.wrap_u, options.wrap_v) : std::vector<Image>{old_image};
+  const Eigen::Vector2d old_size(old_image.width, old_image.height), new_size(raster.width, raster.height);
+  Image image(raster.width, raster.height, C);
   for_each_texel(raster, [&](int, int, size_t idx, int f, const Eigen::Vector3d& b) {
     const Eigen::Vector2d uv0 = old_UV.row(3 * f).transpose(), uv1 = old_UV.row(3 * f + 1).transpose(),
                           uv2 = old_UV.row(3 * f + 2).transpose();
-    const Eigen::Vector2d uv = b[0] * uv0 + b[1] * uv1 + b[2] * uv2;
-    Eigen::VectorXf value =
-        sample_bilinear(old_image, apply_texture_transform(options.transform, uv), options.wrap_u,
-                        options.wrap_v);
-    if (options.tangent_space_normals) {
+    const Eigen::Vector2d uv = apply_texture_transform(options.transform, b[0] * uv0 + b[1] * uv1 + b[2] * uv2);
+    const Eigen::Matrix2d J = old_texel_jacobian(mesh, new_UV, old_UV, f, old_size, new_size, options.transform);
+    Eigen::VectorXf value = footprint_sample(levels, uv, J, options);
+    if (options.values != TransferValues::kPlain) {
       const Eigen::Vector3d p0 = mesh.V.row(mesh.F(f, 0)).transpose();
       const Eigen::Vector3d p1 = mesh.V.row(mesh.F(f, 1)).transpose();
       const Eigen::Vector3d p2 = mesh.V.row(mesh.F(f, 2)).transpose();
@@ -346,10 +422,7 @@ io::Image bake_transfer(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV
       const Eigen::Matrix3d frame_new = uv_tangent_frame(
           p0, p1, p2, new_UV.row(mesh.F(f, 0)).transpose(), new_UV.row(mesh.F(f, 1)).transpose(),
           new_UV.row(mesh.F(f, 2)).transpose(), N);
-      Eigen::Vector3d n_old(2.0 * value[0] - 1.0, 2.0 * value[1] - 1.0, 2.0 * value[2] - 1.0);
-      if (n_old.norm() > 0.0) n_old.normalize(); else n_old = Eigen::Vector3d(0, 0, 1);
-      const Eigen::Vector3d n_new = retarget_tangent_normal(n_old, frame_old, frame_new);
-      for (int k = 0; k < 3; ++k) value[k] = static_cast<float>(0.5 * (n_new[k] + 1.0));
+      retarget_value(value, options.values, frame_old, frame_new);
     }
     for (int k = 0; k < C; ++k) image.pixels[idx * C + k] = value[k];
   });

@@ -12,6 +12,10 @@
 
 namespace bake {
 
+using io::Image;
+using io::TextureTransform;
+using io::WrapMode;
+
 // ---- (a) the demonstration texture: a checker that shows distortion at a glance ----------
 
 enum class CheckerSpace {
@@ -68,6 +72,9 @@ HeatmapResult bake_stretch_heatmap(const mesh::TriMesh& mesh, const Eigen::Matri
 
 // ---- (b) transfer of existing textures --------------------------------------------------
 
+// Texel index i (any int) of a row or column of n > 0 texels under `mode`, in [0, n).
+int wrap_index(int i, int n, io::WrapMode mode);
+
 Eigen::Vector2d apply_texture_transform(const io::TextureTransform& transform, const Eigen::Vector2d& uv);
 
 // Bilinear sample of image at uv (glTF convention; texel centres at (x+0.5)/W) with the
@@ -94,23 +101,38 @@ Eigen::Vector3d retarget_tangent_normal(const Eigen::Vector3d& n_old,
 // Per-corner values (3F x k, row 3f+k) from per-vertex values (#V x k).
 Eigen::MatrixXd corner_values(const Eigen::MatrixXi& F, const Eigen::MatrixXd& per_vertex);
 
+// What the old texture's values are, for carrying them to the new UVs.
+enum class TransferValues {
+  kPlain,             // values as stored, resampled
+  kTangentNormal,     // RGB = (n + 1) / 2, a tangent-space normal: re-expressed per texel from the
+                      // old UVs' tangent frame (raw old UVs, as a viewer's tangents) to the new one
+  kTangentDirection,  // RG = (d + 1) / 2, a direction in the tangent plane (KHR_materials_anisotropy):
+                      // rotated from the old frame to the new one, its length kept; the other
+                      // channels as stored
+};
+
 struct TransferOptions {
-  io::WrapMode wrap_u = io::WrapMode::kRepeat;
-  io::WrapMode wrap_v = io::WrapMode::kRepeat;
-  io::TextureTransform transform;          // of the old texture reference, applied to old UVs
-  bool tangent_space_normals = false;  // old_image is a tangent-space normal map (RGB = (n+1)/2):
-                                       // re-expressed per texel from the old UVs' tangent frame
-                                       // (raw old UVs, as a viewer's tangents) to the new one
+  WrapMode wrap_u = WrapMode::kRepeat;
+  WrapMode wrap_v = WrapMode::kRepeat;
+  TextureTransform transform;          // of the old texture reference, applied to old UVs
+  TransferValues values = TransferValues::kPlain;
+  // Footprint filter: where an atlas texel covers s > 1 old texels (s: the larger singular
+  // value of the face's Jacobian d(old texel) / d(atlas texel), transform included), the texel
+  // averages n x n lookups spread over its square, n = min(ceil(s), max_samples), each
+  // trilinear at mip level log2(s / n) of the old image (texture/mip_pyramid.h). So tiled or
+  // squeezed detail is prefiltered instead of aliased. 0: one bilinear lookup per texel.
+  int max_samples = 6;
 };
 
 // For each texel: the old UVs of its surface point (barycentric blend of old_UV rows 3f+k,
-// glTF convention) sample old_image bilinearly. new_UV (#V x 2) are the raster's UVs (used for
-// the new tangent frames); mesh.N (#V x 3) is interpolated for the frame normal when present,
-// else the face normal is used. Output has old_image's channel count.
-// Throws mesh::InvalidInput for old_UV not 3F x 2, new_UV not #V x 2, or an empty old_image,
-// or tangent_space_normals with fewer than 3 channels.
-io::Image bake_transfer(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV,
-                    const Eigen::MatrixXd& old_UV, const io::Image& old_image,
+// glTF convention) sample old_image (bilinearly, or through the footprint filter where it is
+// minified). new_UV (#V x 2) are the raster's UVs (the Jacobians and the new tangent frames);
+// mesh.N (#V x 3) is interpolated for the frame normal when present, else the face normal is
+// used. Output has old_image's channel count.
+// Throws mesh::InvalidInput for old_UV not 3F x 2, new_UV not #V x 2, an empty old_image,
+// max_samples < 0, or tangent values with fewer than 3 channels (normals) or 2 (directions).
+Image bake_transfer(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV,
+                    const Eigen::MatrixXd& old_UV, const Image& old_image,
                     const RasterResult& raster, const TransferOptions& options = {});
 
 }  // namespace bake

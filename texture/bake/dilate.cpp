@@ -1,5 +1,6 @@
 #include "texture/bake/dilate.h"
 
+#include <algorithm>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -7,6 +8,77 @@
 #include "seams/mesh/errors.h"
 
 namespace bake {
+namespace {
+
+// One push-pull level: values (premultiplied by weight) and weights (0 or 1 after normalizing).
+struct Level {
+  int width = 0, height = 0;
+  std::vector<float> value;  // width * height * C
+  std::vector<uint8_t> known;
+};
+
+// The next coarser level: each texel the mean of the known texels of its 2 x 2 block.
+Level push(const Level& up, int C) {
+  Level down;
+  down.width = (up.width + 1) / 2;
+  down.height = (up.height + 1) / 2;
+  down.value.assign(static_cast<size_t>(down.width) * down.height * C, 0.0f);
+  down.known.assign(static_cast<size_t>(down.width) * down.height, 0);
+  std::vector<float> sum(C);
+  for (int y = 0; y < down.height; ++y)
+    for (int x = 0; x < down.width; ++x) {
+      std::fill(sum.begin(), sum.end(), 0.0f);
+      int count = 0;
+      for (int dy = 0; dy < 2; ++dy)
+        for (int dx = 0; dx < 2; ++dx) {
+          const int ux = 2 * x + dx, uy = 2 * y + dy;
+          if (ux >= up.width || uy >= up.height) continue;
+          const size_t j = static_cast<size_t>(uy) * up.width + ux;
+          if (!up.known[j]) continue;
+          for (int c = 0; c < C; ++c) sum[c] += up.value[j * C + c];
+          ++count;
+        }
+      if (count == 0) continue;
+      const size_t i = static_cast<size_t>(y) * down.width + x;
+      down.known[i] = 1;
+      for (int c = 0; c < C; ++c) down.value[i * C + c] = sum[c] / static_cast<float>(count);
+    }
+  return down;
+}
+
+// The unknown texels of `up` take their parent's value in the (complete) coarser level:
+// piecewise constant, which PNG's row filters compress to almost nothing, and every mip level
+// the viewer builds still averages chart colours only.
+void pull(Level& up, const Level& down, int C) {
+  for (int y = 0; y < up.height; ++y)
+    for (int x = 0; x < up.width; ++x) {
+      const size_t i = static_cast<size_t>(y) * up.width + x;
+      if (up.known[i]) continue;
+      const size_t parent = static_cast<size_t>(y / 2) * down.width + x / 2;
+      std::copy_n(down.value.begin() + parent * C, C, up.value.begin() + i * C);
+      up.known[i] = 1;
+    }
+}
+
+// Fills every texel whose filled flag is 0; returns how many were filled.
+long long push_pull_fill(io::Image& image, const std::vector<uint8_t>& filled) {
+  const int C = image.channels;
+  std::vector<Level> levels(1);
+  levels[0].width = image.width;
+  levels[0].height = image.height;
+  levels[0].value = image.pixels;
+  levels[0].known.resize(filled.size());
+  for (size_t i = 0; i < filled.size(); ++i) levels[0].known[i] = filled[i] != 0;
+  if (std::find(filled.begin(), filled.end(), 1) == filled.end()) return 0;  // nothing to spread
+  while (levels.back().width > 1 || levels.back().height > 1) levels.push_back(push(levels.back(), C));
+  for (size_t l = levels.size() - 1; l > 0; --l) pull(levels[l - 1], levels[l], C);
+  long long count = 0;
+  for (size_t i = 0; i < filled.size(); ++i) count += filled[i] == 0;
+  image.pixels = std::move(levels[0].value);
+  return count;
+}
+
+}  // namespace
 
 DilateResult dilate(const io::Image& image, const Eigen::VectorXi& texel_face,
                     const DilateOptions& options) {
@@ -87,7 +159,10 @@ DilateResult dilate(const io::Image& image, const Eigen::VectorXi& texel_face,
     ++result.rings;
     frontier.swap(ring);
   }
-  for (size_t i = 0; i < n; ++i) result.unfilled_texels += filled[i] == 0;
+  const long long pulled = options.push_pull ? push_pull_fill(result.image, filled) : 0;
+  result.filled_texels += pulled;
+  if (pulled == 0)
+    for (size_t i = 0; i < n; ++i) result.unfilled_texels += filled[i] == 0;
   return result;
 }
 

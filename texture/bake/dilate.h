@@ -11,6 +11,11 @@ struct DilateOptions {
   int rings = 8;                // texels: fill this many rings around the charts (use at least
                                 // the packing padding)
   bool fill_background = false; // afterwards continue until every texel is filled
+  // Afterwards every texel still empty takes the push-pull fill of the filled ones (Gortler et
+  // al. 1996): the mean of the filled texels in the smallest aligned 2^k x 2^k block around it
+  // that has any (piecewise constant, so PNG compresses it well), so that every mip level,
+  // down to 1 x 1, averages chart colours only: no background colour along the seams from far away.
+  bool push_pull = false;
 };
 
 struct DilateResult {
@@ -23,7 +28,7 @@ struct DilateResult {
 // Grows the chart texels (texel_face >= 0, e.g. RasterResult::face) outward ring by ring:
 // each ring is the set of empty texels with a filled 8-neighbour, and each takes the mean of
 // its filled 8-neighbours from the previous rings (all channels, alpha included).
-// Deterministic, order independent. Throws mesh::InvalidInput when texel_face does not have
+// Then (push_pull) the rest as described above. Deterministic, order independent. Throws mesh::InvalidInput when texel_face does not have
 // width*height entries or rings < 0.
 DilateResult dilate(const io::Image& image, const Eigen::VectorXi& texel_face,
                     const DilateOptions& options = {});

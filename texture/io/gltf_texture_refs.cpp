@@ -8,20 +8,6 @@ namespace {
 
 using nlohmann::json;
 
-bool ends_with_texture(const std::string& key) {
-  return key.size() > 7 && key.compare(key.size() - 7, 7, "Texture") == 0;
-}
-
-// Visits every texture info inside a material (core slots and extensions), recursively.
-template <class Fn>
-void for_each_texture_info(json& node, Fn& fn) {
-  if (!node.is_object()) return;
-  for (auto it = node.begin(); it != node.end(); ++it) {
-    if (ends_with_texture(it.key()) && it->is_object() && it->contains("index")) fn(*it);
-    else if (it->is_object()) for_each_texture_info(*it, fn);
-  }
-}
-
 // Visits the image references of a texture: "source" and extensions' "source".
 template <class Fn>
 void for_each_image_ref(json& texture, Fn fn) {
@@ -44,10 +30,18 @@ std::vector<int> keep(json& doc, const char* list, const std::vector<bool>& used
 
 }  // namespace
 
-void set_material_texture(json& doc, int material, TextureSlot slot, int texture) {
-  json& m = doc["materials"][material];
-  const bool pbr = slot == TextureSlot::kBaseColor || slot == TextureSlot::kMetallicRoughness;
-  json& info = pbr ? m["pbrMetallicRoughness"][to_string(slot)] : m[to_string(slot)];
+std::string escape_pointer_token(const std::string& key) {
+  std::string out;
+  for (char c : key) {
+    if (c == '~') out += "~0";
+    else if (c == '/') out += "~1";
+    else out += c;
+  }
+  return out;
+}
+
+void set_material_texture(json& doc, int material, const std::string& slot, int texture) {
+  json& info = doc["materials"][material][json::json_pointer(slot)];
   if (!info.is_object()) info = json::object();
   info["index"] = texture;
   info.erase("texCoord");
@@ -57,17 +51,32 @@ void set_material_texture(json& doc, int material, TextureSlot slot, int texture
   }
 }
 
+void shift_texcoord(json& doc, int material, const std::string& slot, int by) {
+  const json::json_pointer pointer(slot);
+  json& m = doc["materials"][material];
+  if (!m.contains(pointer)) return;
+  json& info = m[pointer];
+  info["texCoord"] = info.value("texCoord", 0) + by;
+  if (info.contains("extensions") && info["extensions"].contains("KHR_texture_transform")) {
+    json& t = info["extensions"]["KHR_texture_transform"];
+    if (t.contains("texCoord")) t["texCoord"] = t["texCoord"].get<int>() + by;
+  }
+}
+
 void drop_unused_textures(json& doc) {
   if (doc.contains("textures")) {
     std::vector<bool> used(doc["textures"].size(), false);
-    auto mark = [&](json& info) {
+    auto mark = [&](const std::string&, json& info) {
       const int t = info["index"].get<int>();
       if (t >= 0 && t < static_cast<int>(used.size())) used[t] = true;
     };
     if (doc.contains("materials"))
       for (json& m : doc["materials"]) for_each_texture_info(m, mark);
     const std::vector<int> remap = keep(doc, "textures", used);
-    auto renumber = [&](json& info) { info["index"] = remap[info["index"].get<int>()]; };
+    auto renumber = [&](const std::string&, json& info) {
+      const int t = info["index"].get<int>();
+      if (t >= 0 && t < static_cast<int>(remap.size())) info["index"] = remap[t];
+    };
     if (doc.contains("materials"))
       for (json& m : doc["materials"]) for_each_texture_info(m, renumber);
   }
@@ -88,7 +97,7 @@ void drop_unused_textures(json& doc) {
       }
   }
   bool transform_used = false;
-  auto find_transform = [&](json& info) {
+  auto find_transform = [&](const std::string&, json& info) {
     transform_used |= info.contains("extensions") && info["extensions"].contains("KHR_texture_transform");
   };
   if (doc.contains("materials"))

@@ -1,5 +1,6 @@
 #pragma once
-// Internal to texture/ (write_gltf): edits of the texture references of a glTF JSON document.
+// Internal to texture/ (material_textures, write_gltf): the texture infos of a glTF JSON
+// document's materials, and edits of them.
 #include <nlohmann/json.hpp>
 #include <string>
 
@@ -7,16 +8,38 @@
 
 namespace io::detail {
 
-// Points slot `slot` of materials[material] at textures[texture] with texCoord 0. The texture
-// info keeps its other fields (normalTexture.scale, occlusionTexture.strength, extras) but
-// loses KHR_texture_transform (the transform is baked into the new image).
-void set_material_texture(nlohmann::json& doc, int material, TextureSlot slot, int texture);
+// "a/b~c" -> "a~1b~0c" (RFC 6901).
+std::string escape_pointer_token(const std::string& key);
 
-// Drops textures no material references (any "...Texture" object with an "index" anywhere
-// inside materials, extensions included), then images and samplers no kept texture references
-// (core "source" and the "source" of texture extensions such as EXT_texture_webp), renumbering
-// what is kept; and removes KHR_texture_transform from extensionsUsed/extensionsRequired when
-// no texture info uses it any more. Only for documents whose extensions the writer knows.
+// Calls fn(slot, info) for every texture info inside `node` (an object with an integer
+// "index"; "extras" skipped, arrays not entered), depth first in key order; slot is the JSON
+// pointer of info relative to `node` (prefixed by `pointer`). Json: json or const json.
+template <class Json, class Fn>
+void for_each_texture_info(Json& node, Fn&& fn, const std::string& pointer = "") {
+  if (!node.is_object()) return;
+  for (auto it = node.begin(); it != node.end(); ++it) {
+    if (it.key() == "extras" || !it->is_object()) continue;
+    const std::string slot = pointer + "/" + escape_pointer_token(it.key());
+    if (it->contains("index") && it->at("index").is_number_integer()) fn(slot, *it);
+    else for_each_texture_info(*it, fn, slot);
+  }
+}
+
+// Points `slot` of materials[material] at textures[texture] with texCoord 0, creating the
+// texture info when absent. The texture info keeps its other fields (normalTexture.scale,
+// occlusionTexture.strength, extras) but loses KHR_texture_transform (the transform is baked
+// into the new image).
+void set_material_texture(nlohmann::json& doc, int material, const std::string& slot, int texture);
+
+// The texture info at `slot` of materials[material] reads TEXCOORD_n+by instead of n (its
+// texCoord and KHR_texture_transform's texCoord override); nothing when there is none.
+void shift_texcoord(nlohmann::json& doc, int material, const std::string& slot, int by);
+
+// Drops textures no material references (any texture info anywhere inside materials,
+// extensions included), then images and samplers no kept texture references (core "source"
+// and the "source" of texture extensions such as EXT_texture_webp), renumbering what is kept;
+// and removes KHR_texture_transform from extensionsUsed/extensionsRequired when no texture
+// info uses it any more. Only for documents whose extensions the writer knows.
 void drop_unused_textures(nlohmann::json& doc);
 
 // Removes `name` from extensionsUsed and extensionsRequired (dropping a list left empty).

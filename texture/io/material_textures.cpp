@@ -4,7 +4,10 @@
 
 #include <tiny_gltf.h>
 
+#include <algorithm>
+
 #include "seams/mesh/errors.h"
+#include "texture/io/gltf_texture_refs.h"
 #include "texture/io/readers.h"
 
 namespace io {
@@ -20,29 +23,37 @@ WrapMode wrap_mode(const json& sampler, const char* key) {
   }
 }
 
-// The texture info object of `slot` in material m, or nullptr.
-const json* slot_info(const json& m, TextureSlot slot) {
-  const bool pbr = slot == TextureSlot::kBaseColor || slot == TextureSlot::kMetallicRoughness;
-  const json* owner = &m;
-  if (pbr) {
-    if (!m.contains("pbrMetallicRoughness")) return nullptr;
-    owner = &m["pbrMetallicRoughness"];
-  }
-  const std::string key = to_string(slot);
-  return owner->contains(key) ? &(*owner)[key] : nullptr;
+// Core slots first, in the order the header lists them; then the others by pointer.
+int slot_rank(const std::string& slot) {
+  const std::string core[] = {kBaseColorSlot, kMetallicRoughnessSlot, kNormalSlot, kOcclusionSlot, kEmissiveSlot};
+  for (int i = 0; i < 5; ++i)
+    if (slot == core[i]) return i;
+  return 5;
 }
 
-TextureReference reference(const json& doc, const json& info, TextureSlot slot) {
+// The texCoord of a texture info (the loader type-checks only the core slots').
+int texcoord_of(const json& info, int fallback, const std::string& where) {
+  if (!info.contains("texCoord")) return fallback;
+  const json& t = info["texCoord"];
+  if (!t.is_number_unsigned() || t.get<long long>() > 255)
+    throw mesh::InvalidInput(where + ".texCoord is " + t.dump() + ", not a TEXCOORD set");
+  return t.get<int>();
+}
+
+TextureReference reference(const json& doc, const json& info, const std::string& slot, const std::string& where) {
   TextureReference r;
   r.slot = slot;
+  r.kind = texture_kind(slot);
   r.texture = info["index"].get<int>();
-  r.texcoord = info.value("texCoord", 0);
+  r.texcoord = texcoord_of(info, 0, where + slot);
   const json& tex = doc["textures"][r.texture];
   r.image = tex.value("source", -1);
   if (tex.contains("sampler")) {
     const json& sampler = doc["samplers"][tex["sampler"].get<int>()];
     r.wrap_u = wrap_mode(sampler, "wrapS");
     r.wrap_v = wrap_mode(sampler, "wrapT");
+    r.mag_filter = sampler.value("magFilter", -1);
+    r.min_filter = sampler.value("minFilter", -1);
   }
   if (info.contains("extensions") && info["extensions"].contains("KHR_texture_transform")) {
     const json& t = info["extensions"]["KHR_texture_transform"];
@@ -50,7 +61,7 @@ TextureReference reference(const json& doc, const json& info, TextureSlot slot) 
     if (t.contains("offset")) r.transform.offset = {t["offset"][0].get<double>(), t["offset"][1].get<double>()};
     if (t.contains("scale")) r.transform.scale = {t["scale"][0].get<double>(), t["scale"][1].get<double>()};
     r.transform.rotation = t.value("rotation", 0.0);
-    r.texcoord = t.value("texCoord", r.texcoord);
+    r.texcoord = texcoord_of(t, r.texcoord, where + slot + "/extensions/KHR_texture_transform");
   }
   return r;
 }
@@ -64,18 +75,31 @@ std::shared_ptr<const detail::SourceData> gltf_source(const Model& model, const 
 
 }  // namespace
 
-std::string to_string(TextureSlot slot) {
-  switch (slot) {
-    case TextureSlot::kBaseColor: return "baseColorTexture";
-    case TextureSlot::kMetallicRoughness: return "metallicRoughnessTexture";
-    case TextureSlot::kNormal: return "normalTexture";
-    case TextureSlot::kOcclusion: return "occlusionTexture";
-    case TextureSlot::kEmissive: return "emissiveTexture";
+bool slot_less(const std::string& a, const std::string& b) {
+  return std::make_pair(slot_rank(a), a) < std::make_pair(slot_rank(b), b);
+}
+
+std::string slot_name(const std::string& slot) { return slot.substr(slot.rfind('/') + 1); }
+
+std::string to_string(TextureKind kind) {
+  switch (kind) {
+    case TextureKind::kColor: return "colour";
+    case TextureKind::kData: return "data";
+    case TextureKind::kNormal: return "normal map";
+    case TextureKind::kDirection: return "direction map";
   }
   return "unknown";
 }
 
-bool is_color_slot(TextureSlot slot) { return slot == TextureSlot::kBaseColor || slot == TextureSlot::kEmissive; }
+TextureKind texture_kind(const std::string& slot) {
+  const std::string name = slot_name(slot);
+  for (const char* color : {"baseColorTexture", "emissiveTexture", "sheenColorTexture", "specularColorTexture",
+                            "diffuseTexture", "specularGlossinessTexture"})
+    if (name == color) return TextureKind::kColor;
+  if (name == "normalTexture" || name == "clearcoatNormalTexture") return TextureKind::kNormal;
+  if (name == "anisotropyTexture") return TextureKind::kDirection;
+  return TextureKind::kData;
+}
 
 std::vector<MaterialTextures> material_textures(const Model& model) {
   std::vector<MaterialTextures> out(model.materials.size());
@@ -83,25 +107,28 @@ std::vector<MaterialTextures> material_textures(const Model& model) {
   if (!src || !src->is_gltf || !src->json.contains("materials")) return out;
   const json& doc = src->json;
   const json& materials = doc["materials"];
+  const size_t textures = doc.contains("textures") ? doc["textures"].size() : 0;
   for (size_t m = 0; m < out.size() && m < materials.size(); ++m) {
-    for (TextureSlot slot : kTextureSlots)
-      if (const json* info = slot_info(materials[m], slot)) out[m].slots.push_back(reference(doc, *info, slot));
-    if (!materials[m].contains("extensions")) continue;
-    const json& ext = materials[m]["extensions"];
-    for (auto it = ext.begin(); it != ext.end(); ++it)
-      if (it->is_object())
-        for (auto jt = it->begin(); jt != it->end(); ++jt)
-          if (jt->is_object() && jt->contains("index"))
-            out[m].others.push_back("extensions." + it.key() + "." + jt.key());
+    std::vector<TextureReference>& slots = out[m].slots;
+    detail::for_each_texture_info(materials[m], [&](const std::string& slot, const json& info) {
+      const long long t = info["index"].get<long long>();
+      const std::string where = model.source.filename().string() + ": materials[" + std::to_string(m) + "]";
+      if (t >= 0 && static_cast<size_t>(t) < textures) slots.push_back(reference(doc, info, slot, where));
+    });
+    std::stable_sort(slots.begin(), slots.end(),
+                     [](const TextureReference& a, const TextureReference& b) { return slot_less(a.slot, b.slot); });
   }
   return out;
 }
 
-Image material_image(const Model& model, int image) {
-  const auto src = gltf_source(model, "material_image");
+namespace {
+
+// The stored bytes of images[image] (empty when it has none) and a name for messages.
+std::pair<std::vector<std::uint8_t>, std::string> image_bytes(const Model& model, int image, const char* function) {
+  const auto src = gltf_source(model, function);
   const tinygltf::Model& g = *src->gltf;
   if (image < 0 || image >= static_cast<int>(g.images.size()))
-    throw mesh::InvalidInput("material_image: " + model.source.filename().string() + ": image " +
+    throw mesh::InvalidInput(std::string(function) + ": " + model.source.filename().string() + ": image " +
                               std::to_string(image) + " is out of range (" + std::to_string(g.images.size()) + " images)");
   const tinygltf::Image& im = g.images[image];
   std::vector<std::uint8_t> bytes = im.image;
@@ -113,6 +140,13 @@ Image material_image(const Model& model, int image) {
   }
   const std::string what = model.source.filename().string() + ": images[" + std::to_string(image) + "]" +
                            (im.uri.empty() || im.uri.rfind("data:", 0) == 0 ? "" : " (" + im.uri + ")");
+  return {std::move(bytes), what};
+}
+
+}  // namespace
+
+Image material_image(const Model& model, int image) {
+  const auto [bytes, what] = image_bytes(model, image, "material_image");
   if (bytes.empty()) throw mesh::IoError("material_image: " + what + " has no data");
   try {
     return decode_image(bytes);
@@ -121,4 +155,9 @@ Image material_image(const Model& model, int image) {
   }
 }
 
-}  // namespace io
+bool is_jpeg_image(const Model& model, int image) {
+  const std::vector<std::uint8_t> bytes = image_bytes(model, image, "is_jpeg_image").first;
+  return bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF;
+}
+
+}  // namespace texture

@@ -1,6 +1,7 @@
 #pragma once
 // The textures a loaded glTF's materials use, as texture transfer (bake_transfer) needs them:
-// which image, which TEXCOORD set, the sampler's wrap modes and KHR_texture_transform.
+// every texture info of a material (core slots and extensions alike), which image, which
+// TEXCOORD set, the sampler's wrap modes and filters, and KHR_texture_transform.
 #include <string>
 #include <vector>
 
@@ -10,22 +11,39 @@
 
 namespace io {
 
-// The core glTF 2.0 material texture slots.
-enum class TextureSlot { kBaseColor, kMetallicRoughness, kNormal, kOcclusion, kEmissive };
-constexpr int kTextureSlotCount = 5;
-constexpr TextureSlot kTextureSlots[kTextureSlotCount] = {TextureSlot::kBaseColor, TextureSlot::kMetallicRoughness,
-                                                          TextureSlot::kNormal, TextureSlot::kOcclusion,
-                                                          TextureSlot::kEmissive};
+// A slot is where a texture info sits inside its material: a JSON pointer (RFC 6901)
+// relative to the material object. The core slots:
+inline const std::string kBaseColorSlot = "/pbrMetallicRoughness/baseColorTexture";
+inline const std::string kMetallicRoughnessSlot = "/pbrMetallicRoughness/metallicRoughnessTexture";
+inline const std::string kNormalSlot = "/normalTexture";
+inline const std::string kOcclusionSlot = "/occlusionTexture";
+inline const std::string kEmissiveSlot = "/emissiveTexture";
+// and e.g. "/extensions/KHR_materials_sheen/sheenColorTexture" for an extension's.
 
-// The glTF property name: "baseColorTexture", "metallicRoughnessTexture", "normalTexture",
-// "occlusionTexture", "emissiveTexture".
-std::string to_string(TextureSlot slot);
-// baseColor and emissive hold sRGB-encoded colour; the others linear data.
-bool is_color_slot(TextureSlot slot);
+// Slot order: the core slots as listed above, then the others by pointer.
+bool slot_less(const std::string& a, const std::string& b);
 
-// One texture info of a material (glTF textureInfo / normalTextureInfo / occlusionTextureInfo).
+// The property name of the slot (its last pointer token): "baseColorTexture", "sheenColorTexture".
+std::string slot_name(const std::string& slot);
+
+// What a texture's values mean, which decides how they are carried to new UVs.
+enum class TextureKind {
+  kColor,      // sRGB-encoded colour: baseColor, emissive, sheenColor, specularColor, and
+               // KHR_materials_pbrSpecularGlossiness' diffuse and specularGlossiness
+  kData,       // linear values (metallicRoughness, occlusion, clearcoat, transmission, thickness,
+               // iridescence, ..., and the textures of extensions texflat does not know)
+  kNormal,     // tangent-space normal map: normalTexture, clearcoatNormalTexture
+  kDirection,  // KHR_materials_anisotropy: RG a tangent-space direction in [-1, 1], B strength
+};
+std::string to_string(TextureKind kind);
+// By the slot's property name (slot_name).
+TextureKind texture_kind(const std::string& slot);
+
+// One texture info of a material: any object with an integer "index" inside the material's
+// JSON (its "extras" aside), e.g. {"index": 2, "texCoord": 1}.
 struct TextureReference {
-  TextureSlot slot = TextureSlot::kBaseColor;
+  std::string slot;        // JSON pointer inside the material (see above)
+  TextureKind kind = TextureKind::kData;
   int texture = -1;        // index into the glTF textures
   int image = -1;          // textures[texture].source; -1 when the texture has no core source
                            // (e.g. only EXT_texture_webp / KHR_texture_basisu)
@@ -33,14 +51,16 @@ struct TextureReference {
                            // override applied)
   WrapMode wrap_u = WrapMode::kRepeat;  // sampler wrapS (repeat without a sampler)
   WrapMode wrap_v = WrapMode::kRepeat;  // sampler wrapT
+  int mag_filter = -1;                  // sampler magFilter / minFilter (glTF enums such as
+  int min_filter = -1;                  // 9729 LINEAR, 9987 LINEAR_MIPMAP_LINEAR); -1: unset
   TextureTransform transform;           // KHR_texture_transform (identity when absent)
   bool has_transform = false;           // the texture info has KHR_texture_transform
 };
 
 struct MaterialTextures {
-  std::vector<TextureReference> slots;  // the core slots that are set, in TextureSlot order
-  std::vector<std::string> others;      // JSON paths of the texture infos in material extensions
-                                        // (e.g. "extensions.KHR_materials_clearcoat.clearcoatTexture")
+  // Every texture info of the material: the core slots in the order above, then the others
+  // by slot (pointer order). Infos whose index is not a texture of the file are left out.
+  std::vector<TextureReference> slots;
 };
 
 // Per material of the model (Model::materials order). OBJ/PLY/OFF models give empty entries
@@ -54,4 +74,8 @@ std::vector<MaterialTextures> material_textures(const Model& model);
 // mesh::IoError when the bytes cannot be decoded (e.g. WebP, KTX2), naming the image.
 Image material_image(const Model& model, int image);
 
-}  // namespace io
+// True when glTF images[image] holds JPEG bytes (by their signature); false for other or
+// missing data. Throws mesh::InvalidInput as material_image does.
+bool is_jpeg_image(const Model& model, int image);
+
+}  // namespace texture

@@ -13,6 +13,7 @@
 #include <cstring>
 #include <map>
 #include <set>
+#include <tuple>
 #include <unordered_map>
 
 #include "seams/mesh/errors.h"
@@ -123,7 +124,10 @@ class Writer {
  public:
   Writer(const Model& model, const UvLayout* layout, const WriteOptions& options)
       : model_(model), layout_(layout), options_(options) {
-    for (const BakedTexture& b : options.baked) drop_tangents_ |= b.slot == TextureSlot::kNormal;
+    for (const BakedTexture& b : options.baked)
+      drop_tangents_ |= b.kind == TextureKind::kNormal || b.kind == TextureKind::kDirection;
+    if (!options.old_uv_textures.empty() && !options.keep_old_uv_as_texcoord1)
+      bad_layout("old_uv_textures need keep_old_uv_as_texcoord1 (the old UVs they read)");
     src_ = std::static_pointer_cast<const detail::SourceData>(model.writer_data);
     if (!src_) bad_layout("the model has no writer data (it was not made by load_model)");
     if (src_->primitives.size() != model.primitives.size())
@@ -163,7 +167,23 @@ class Writer {
   }
 
  private:
+  // TEXCOORD sets must stay contiguous: uv_set N needs TEXCOORD_0 .. N-1 in every primitive.
+  void check_uv_set() const {
+    if (options_.uv_set < 0 || (options_.uv_set > 0 && options_.keep_old_uv_as_texcoord1))
+      bad_layout("uv_set " + std::to_string(options_.uv_set) + " must be >= 0 and cannot be combined with keep_old_uv_as_texcoord1");
+    for (size_t p = 0; p < src_->primitives.size() && options_.uv_set > 0; ++p) {
+      const std::string needed = "TEXCOORD_" + std::to_string(options_.uv_set - 1);
+      bool found = false;
+      for (const auto& attribute : src_->primitives[p].attributes) found |= attribute.first == needed;
+      if (!found)
+        bad_layout("uv_set " + std::to_string(options_.uv_set) + ": mesh " + std::to_string(model_.primitives[p].mesh) +
+                   " primitive " + std::to_string(model_.primitives[p].primitive) + " has no " + needed +
+                   " (the TEXCOORD sets must stay contiguous)");
+    }
+  }
+
   void check_layout() const {
+    check_uv_set();
     if (!layout_) return;
     const UvLayout& L = *layout_;
     const Eigen::Index nv = L.source_vertex.size();
@@ -377,6 +397,17 @@ class Writer {
     }
   }
 
+  // The output name of input attribute `name`, "" to drop it: with a layout, the TEXCOORD sets
+  // make room for the new UVs.
+  std::string output_attribute(const std::string& name) const {
+    if (drop_tangents_ && name == "TANGENT") return "";
+    const int set = name.rfind("TEXCOORD_", 0) == 0 ? std::atoi(name.c_str() + 9) : -1;
+    if (!layout_ || set < 0) return name;
+    if (options_.uv_set > 0) return set == options_.uv_set ? "" : name;
+    if (options_.keep_old_uv_as_texcoord1) return "TEXCOORD_" + std::to_string(set + 1);
+    return set == 0 ? "" : name;
+  }
+
   void rewrite_primitive(int p) {
     const PrimitiveInfo& info = model_.primitives[p];
     const detail::PrimitiveData& data = src_->primitives[p];
@@ -415,17 +446,9 @@ class Writer {
     json& prim = doc_["meshes"][info.mesh]["primitives"][info.primitive];
     if (!doc_.contains("accessors")) doc_["accessors"] = json::array();
     json attributes = json::object();
-    auto texcoord_set = [](const std::string& name) {
-      return name.rfind("TEXCOORD_", 0) == 0 ? std::atoi(name.c_str() + 9) : -1;
-    };
     for (const auto& [name, like] : data.attributes) {
-      if (drop_tangents_ && name == "TANGENT") continue;
-      std::string out_name = name;
-      const int set = texcoord_set(name);
-      if (layout_ && set >= 0) {
-        if (options_.keep_old_uv_as_texcoord1) out_name = "TEXCOORD_" + std::to_string(set + 1);
-        else if (set == 0) continue;
-      }
+      const std::string out_name = output_attribute(name);
+      if (out_name.empty()) continue;
       AttributeData a = gather(name, like, verts, -1);
       if (name == "POSITION" && !layout_ && a.component_type == detail::kFloat) {
         // Positions come from Model::mesh (identical to the input for float data).
@@ -440,7 +463,7 @@ class Writer {
     if (layout_) {
       Eigen::MatrixXd uv(verts.size(), 2);
       for (size_t i = 0; i < verts.size(); ++i) uv.row(i) = layout_->uv.row(uv_vertex[i]);
-      attributes["TEXCOORD_0"] = add_accessor(floats(uv), true, false);
+      attributes["TEXCOORD_" + std::to_string(options_.uv_set)] = add_accessor(floats(uv), true, false);
     }
     prim["attributes"] = attributes;
 
@@ -449,13 +472,8 @@ class Writer {
       for (size_t t = 0; t < data.targets.size(); ++t) {
         json target = json::object();
         for (const auto& [name, like] : data.targets[t]) {
-          if (drop_tangents_ && name == "TANGENT") continue;
-          std::string out_name = name;
-          const int set = texcoord_set(name);
-          if (layout_ && set >= 0) {
-            if (options_.keep_old_uv_as_texcoord1) out_name = "TEXCOORD_" + std::to_string(set + 1);
-            else if (set == 0) continue;
-          }
+          const std::string out_name = output_attribute(name);
+          if (out_name.empty()) continue;
           target[out_name] = add_accessor(gather(name, like, verts, static_cast<int>(t)), true, name == "POSITION");
         }
         targets.push_back(target);
@@ -489,19 +507,33 @@ class Writer {
     rewritten_.insert({info.mesh, info.primitive});
   }
 
+  // A sampler with the baked texture's filters and CLAMP_TO_EDGE, shared by equal ones.
+  int atlas_sampler(const BakedTexture& b) {
+    json sampler = {{"wrapS", 33071}, {"wrapT", 33071}};
+    if (b.mag_filter >= 0) sampler["magFilter"] = b.mag_filter;
+    if (b.min_filter >= 0) sampler["minFilter"] = b.min_filter;
+    if (!doc_.contains("samplers")) doc_["samplers"] = json::array();
+    for (size_t i = 0; i < doc_["samplers"].size(); ++i)
+      if (doc_["samplers"][i] == sampler) return static_cast<int>(i);
+    doc_["samplers"].push_back(sampler);
+    return static_cast<int>(doc_["samplers"].size()) - 1;
+  }
+
   void add_baked_textures() {
-    std::map<std::pair<std::string, std::vector<unsigned char>>, int> texture_of;  // equal images embedded once
+    // Equal images with equal filters are embedded once.
+    std::map<std::tuple<std::string, std::vector<unsigned char>, int, int>, int> texture_of;
     int default_material = -1;
     for (const BakedTexture& b : options_.baked) {
       if (b.bytes.empty()) bad_layout("baked texture for material " + std::to_string(b.material) + " has no bytes");
-      auto [it, inserted] = texture_of.try_emplace({b.mime_type, b.bytes}, 0);
+      auto [it, inserted] = texture_of.try_emplace({b.mime_type, b.bytes, b.mag_filter, b.min_filter}, 0);
       if (inserted) {
         json image = {{"bufferView", add_view(b.bytes, 0)}, {"mimeType", b.mime_type}};
         if (!b.name.empty()) image["name"] = b.name;
         if (!doc_.contains("images")) doc_["images"] = json::array();
         doc_["images"].push_back(image);
+        const int sampler = atlas_sampler(b);
         if (!doc_.contains("textures")) doc_["textures"] = json::array();
-        doc_["textures"].push_back({{"source", doc_["images"].size() - 1}});
+        doc_["textures"].push_back({{"source", doc_["images"].size() - 1}, {"sampler", sampler}});
         it->second = static_cast<int>(doc_["textures"].size()) - 1;
       }
       if (!doc_.contains("materials")) doc_["materials"] = json::array();
@@ -519,6 +551,11 @@ class Writer {
         bad_layout("baked texture names material " + std::to_string(material) + ", but there are only " +
                    std::to_string(doc_["materials"].size()));
       detail::set_material_texture(doc_, material, b.slot, it->second);
+    }
+    for (const OldUvTexture& t : options_.old_uv_textures) {
+      if (t.material < 0 || !doc_.contains("materials") || t.material >= static_cast<int>(doc_["materials"].size()))
+        bad_layout("old_uv_textures names material " + std::to_string(t.material) + ", which does not exist");
+      detail::shift_texcoord(doc_, t.material, t.slot, 1);
     }
   }
 

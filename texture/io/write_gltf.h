@@ -31,18 +31,33 @@ struct BakedTexture {
   std::string mime_type = "image/png";
   std::vector<unsigned char> bytes;
   std::string name;               // image name in the output (optional)
-  TextureSlot slot = TextureSlot::kBaseColor;  // the material's texture info to point at it
+  std::string slot = kBaseColorSlot;  // the material's texture info to point at it (texture/material_textures.h)
+  TextureKind kind = TextureKind::kColor;  // normal and direction maps: the TANGENTs are dropped
+  int mag_filter = -1;            // the texture's sampler: these filters (glTF enums; -1: unset)
+  int min_filter = -1;            // and CLAMP_TO_EDGE (an atlas does not tile)
+};
+
+// A texture info of the input that keeps its texture and reads the input's UVs.
+struct OldUvTexture {
+  int material = -1;
+  std::string slot;
 };
 
 struct WriteOptions {
   bool keep_old_uv_as_texcoord1 = false;  // layout given: the input TEXCOORD_n become TEXCOORD_n+1
                                           // (else the old TEXCOORD_0 is dropped, others kept)
   // Point these materials' slots at the images (texCoord 0; the texture info keeps its other
-  // fields, drops KHR_texture_transform). Equal bytes are embedded once and shared. With any
-  // baked texture, textures, images and samplers no material uses any more are dropped; with a
-  // baked normal map, TANGENT attributes are dropped (they belong to the old UVs; viewers derive
-  // tangents from the new TEXCOORD_0).
+  // fields, drops KHR_texture_transform). Equal images (bytes and filters) are embedded once
+  // and shared. With any baked texture, textures, images and samplers no material uses any
+  // more are dropped; with a baked normal or direction map, TANGENT attributes are dropped
+  // (they belong to the old UVs; viewers derive tangents from the new TEXCOORD_0).
   std::vector<BakedTexture> baked;
+  // Lightmap mode (> 0, layout given): the layout's UVs are written as TEXCOORD_<uv_set>, in
+  // place of the input's set of that number if there is one; every other set, material and
+  // texture stays as it is. Every primitive must have TEXCOORD_0 .. uv_set - 1.
+  int uv_set = 0;
+  // With keep_old_uv_as_texcoord1: these texture infos read TEXCOORD_n+1 where they read n.
+  std::vector<OldUvTexture> old_uv_textures;
   bool replace = false;  // an existing output (and its .bin) may be replaced (--force); the
                          // model's input files (Model::input_files) never are
 };

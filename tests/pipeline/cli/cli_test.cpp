@@ -6,6 +6,8 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <iterator>
 #include <filesystem>
 #include <fstream>
 #include <iterator>
@@ -92,6 +94,52 @@ TEST_F(Cli, SampleInfoAndRun) {
   // An existing output is replaced only with --force.
   EXPECT_EQ(run(path("spiky.glb") + " -o " + path("out.glb") + " -q").code, 2);
   EXPECT_EQ(run(path("spiky.glb") + " -o " + path("out.glb") + " --resolution 512 -q --force").code, 0);
+}
+
+struct Glb {
+  nlohmann::json doc;
+  std::string bin;  // the BIN chunk
+};
+
+Glb read_glb(const std::string& file) {
+  std::ifstream in(file, std::ios::binary);
+  const std::string b((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  uint32_t n = 0;
+  std::memcpy(&n, b.data() + 12, 4);
+  return {nlohmann::json::parse(b.begin() + 20, b.begin() + 20 + n), b.size() > 28 + n ? b.substr(28 + n) : ""};
+}
+
+// PNG IHDR of image 0: width (bytes 16-19, big endian) and bit depth (byte 24).
+std::pair<int, int> png_width_and_depth(const Glb& glb) {
+  const nlohmann::json& view = glb.doc["bufferViews"][glb.doc["images"][0]["bufferView"].get<int>()];
+  const std::string png = glb.bin.substr(view.value("byteOffset", 0), view["byteLength"].get<size_t>());
+  const auto byte = [&](int i) { return static_cast<unsigned char>(png.at(i)); };
+  return {(byte(16) << 24) | (byte(17) << 16) | (byte(18) << 8) | byte(19), byte(24)};
+}
+
+// --bake auto picks by what the model has, says so in --json; batch takes run's options.
+TEST_F(Cli, BakeAutoAndBatchTakesRunOptions) {
+  const fs::path box = test_support::model_file("BoxTextured/BoxTextured.gltf");
+  ASSERT_EQ(run("sample " + path("spiky.glb") + " --subdivisions 2").code, 0);
+  const Output plain = run(path("spiky.glb") + " -o " + path("plain.glb") + " --resolution 256 --json -q");
+  ASSERT_EQ(plain.code, 0);
+  EXPECT_EQ(nlohmann::json::parse(plain.out)["bake"], "checker");
+  const Output textured = run(box.string() + " -o " + path("box_run.glb") + " --resolution 256 --json -q");
+  ASSERT_EQ(textured.code, 0);
+  EXPECT_EQ(nlohmann::json::parse(textured.out)["bake"], "transfer");
+  EXPECT_EQ(read_glb(path("box_run.glb")).doc["images"][0]["name"], "texflat_baseColorTexture");
+
+  const Output batch = run("batch " + box.string() + " " + path("spiky.glb") + " -o " + path("batch") +
+                           " --resolution 256 --texture-bits 16 --keep-old-uvs --max-distortion 0 -q");
+  ASSERT_EQ(batch.code, 0) << batch.out;
+  EXPECT_NE(batch.out.find("transfer"), std::string::npos) << batch.out;
+  EXPECT_NE(batch.out.find("checker"), std::string::npos) << batch.out;
+  const Glb box_out = read_glb(path("batch/BoxTextured.glb")), spiky_out = read_glb(path("batch/spiky.glb"));
+  EXPECT_EQ(box_out.doc["images"][0]["name"], "texflat_baseColorTexture");
+  EXPECT_TRUE(box_out.doc["meshes"][0]["primitives"][0]["attributes"].contains("TEXCOORD_1"));
+  EXPECT_EQ(png_width_and_depth(box_out), std::make_pair(256, 16));
+  EXPECT_EQ(png_width_and_depth(spiky_out), std::make_pair(256, 16));
+  EXPECT_EQ(run("batch " + path("spiky.glb") + " -o " + path("batch2") + " --bake nonsense -q").code, 2);
 }
 
 TEST_F(Cli, BadInputExitsTwoWithoutOutput) {

@@ -329,7 +329,7 @@ TEST(Bake, NormalMapTransferKeepsObjectSpaceNormals) {
     }
   }
   bake::TransferOptions opt;
-  opt.tangent_space_normals = true;
+  opt.values = bake::TransferValues::kTangentNormal;
   const io::Image baked = bake::bake_transfer(b.mesh, b.pack.UV, old_uv, old_image, b.raster, opt);
   double worst = 0.0, mean = 0.0;
   long long n = 0;
@@ -373,6 +373,76 @@ TEST(Bake, NormalMapTransferKeepsObjectSpaceNormals) {
     ++m;
   }
   EXPECT_GT(copied_mean / m, 0.05);
+}
+
+
+// High-frequency energy of the texels whose 4-neighbours are all covered: the mean squared
+// difference between a texel and the mean of its 4-neighbours, over the channels.
+double high_frequency_energy(const io::Image& image, const bake::RasterResult& raster) {
+  double sum = 0.0;
+  long long n = 0;
+  const auto covered = [&](int x, int y) { return raster.face[static_cast<size_t>(y) * raster.width + x] >= 0; };
+  for (int y = 1; y + 1 < image.height; ++y)
+    for (int x = 1; x + 1 < image.width; ++x) {
+      if (!covered(x, y) || !covered(x - 1, y) || !covered(x + 1, y) || !covered(x, y - 1) || !covered(x, y + 1)) continue;
+      for (int c = 0; c < image.channels; ++c) {
+        const double mean =
+            0.25 * (image.at(x - 1, y, c) + image.at(x + 1, y, c) + image.at(x, y - 1, c) + image.at(x, y + 1, c));
+        sum += std::pow(image.at(x, y, c) - mean, 2);
+        ++n;
+      }
+    }
+  return n ? sum / n : 0.0;
+}
+
+// A checker tiled 30 times over a square that gets 51 x 51 atlas texels (each atlas texel
+// covers ~30 x 30 old texels): the footprint filter's bake has no more high-frequency energy
+// than the exact box average over each texel's footprint (32 x 32 lookups); one bilinear
+// lookup per texel aliases.
+TEST(Bake, TiledTextureIsPrefiltered) {
+  mesh::TriMesh square;
+  square.V.resize(4, 3);
+  square.V << 0, 0, 0, 1, 0, 0, 1, 1, 0, 0, 1, 0;
+  square.F.resize(2, 3);
+  square.F << 0, 1, 2, 0, 2, 3;
+  const Eigen::MatrixXd new_uv = (square.V.leftCols(2).array() * 0.8 + 0.1).matrix();
+  const Eigen::MatrixXd old_uv = bake::corner_values(square.F, square.V.leftCols(2) * 30.0);
+  bake::RasterOptions raster_options;
+  raster_options.width = raster_options.height = 64;
+  const bake::RasterResult raster = bake::rasterize(square.F, new_uv, raster_options);
+  io::Image checker(64, 64, 3);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x)
+      for (int c = 0; c < 3; ++c) checker.at(x, y, c) = ((x / 8 + y / 8) % 2) ? 0.9f : 0.1f + 0.1f * c;
+
+  const io::Image filtered = bake::bake_transfer(square, new_uv, old_uv, checker, raster, {});
+  bake::TransferOptions naive_options;
+  naive_options.max_samples = 0;
+  const io::Image naive = bake::bake_transfer(square, new_uv, old_uv, checker, raster, naive_options);
+  io::Image reference(64, 64, 3);
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) {
+      Eigen::VectorXf sum = Eigen::VectorXf::Zero(3);
+      for (int j = 0; j < 32; ++j)
+        for (int i = 0; i < 32; ++i) {
+          // Atlas (x + s, y + t) -> square (X, Y) -> old UV 30 (X, Y).
+          const Eigen::Vector2d atlas((x + (i + 0.5) / 32) / 64, (y + (j + 0.5) / 32) / 64);
+          const Eigen::Vector2d old = (atlas.array() - 0.1) / 0.8 * 30.0;
+          sum += bake::sample_bilinear(checker, old, io::WrapMode::kRepeat, io::WrapMode::kRepeat);
+        }
+      for (int c = 0; c < 3; ++c) reference.at(x, y, c) = sum[c] / 1024.0f;
+    }
+  const double e_filtered = high_frequency_energy(filtered, raster), e_naive = high_frequency_energy(naive, raster),
+               e_reference = high_frequency_energy(reference, raster);
+  std::printf("high-frequency energy: footprint %.3g, reference %.3g, one lookup %.3g\n", e_filtered, e_reference,
+              e_naive);
+  EXPECT_LE(e_filtered, e_reference);
+  EXPECT_GT(e_naive, 20.0 * e_reference);
+  // The same mean colour as the reference.
+  double mean_filtered = 0.0, mean_reference = 0.0;
+  for (size_t i = 0; i < filtered.pixels.size(); ++i)
+    if (raster.face[i / 3] >= 0) mean_filtered += filtered.pixels[i], mean_reference += reference.pixels[i];
+  EXPECT_NEAR(mean_filtered / raster.covered_texels / 3, mean_reference / raster.covered_texels / 3, 0.01);
 }
 
 }  // namespace

@@ -5,6 +5,7 @@
 #include <random>
 
 #include "seams/mesh/errors.h"
+#include "texture/bake/mip_pyramid.h"
 
 namespace {
 
@@ -78,6 +79,41 @@ TEST(Dilate, BadInputThrows) {
   bake::DilateOptions opt;
   opt.rings = -1;
   EXPECT_THROW(bake::dilate(img, Eigen::VectorXi::Constant(16, -1), opt), mesh::InvalidInput);
+}
+
+// Two charts (red, blue squares) on a 64 x 48 image with empty space around: the gutter is the
+// same as without push-pull, every other texel is filled, and every mip level down to 1 x 1
+// holds mixtures of the two chart colours only (no background: r + b = 1, g = 0).
+TEST(Dilate, PushPullFillsEveryMipLevelWithChartColours) {
+  const int W = 64, H = 48;
+  io::Image img(W, H, 3);
+  Eigen::VectorXi face = Eigen::VectorXi::Constant(W * H, -1);
+  for (int y = 10; y < 20; ++y)
+    for (int x = 5; x < 15; ++x) face(y * W + x) = 0, img.at(x, y, 0) = 1.0f;
+  for (int y = 30; y < 41; ++y)
+    for (int x = 40; x < 57; ++x) face(y * W + x) = 1, img.at(x, y, 2) = 1.0f;
+  bake::DilateOptions gutter_only;
+  gutter_only.rings = 3;
+  bake::DilateOptions full = gutter_only;
+  full.push_pull = true;
+  const bake::DilateResult a = bake::dilate(img, face, gutter_only), b = bake::dilate(img, face, full);
+  EXPECT_GT(a.unfilled_texels, 0);
+  EXPECT_EQ(b.unfilled_texels, 0);
+  EXPECT_EQ(b.filled_texels, static_cast<long long>(W) * H - 10 * 10 - 11 * 17);
+  for (int i = 0; i < W * H; ++i) {
+    const bool near_chart = a.image.pixels[3 * i] + a.image.pixels[3 * i + 2] > 0.0f;
+    if (near_chart) {
+      for (int c = 0; c < 3; ++c) EXPECT_EQ(b.image.pixels[3 * i + c], a.image.pixels[3 * i + c]) << i;
+    }
+  }
+  const auto levels = bake::mip_pyramid(b.image, io::WrapMode::kClampToEdge, io::WrapMode::kClampToEdge);
+  EXPECT_EQ(levels.back().width, 1);
+  for (const io::Image& level : levels)
+    for (int y = 0; y < level.height; ++y)
+      for (int x = 0; x < level.width; ++x) {
+        EXPECT_NEAR(level.at(x, y, 0) + level.at(x, y, 2), 1.0f, 1e-5f) << level.width << " " << x << " " << y;
+        EXPECT_EQ(level.at(x, y, 1), 0.0f);
+      }
 }
 
 }  // namespace

@@ -11,7 +11,7 @@
 namespace {
 
 namespace fs = std::filesystem;
-using io::TextureSlot;
+using TextureSlot = std::string;  // a slot: a JSON pointer inside the material
 using io::WrapMode;
 
 const fs::path kAssimp = "/usr/share/assimp/models/glTF2";
@@ -24,9 +24,8 @@ TEST(MaterialTextures, TransformsSamplersAndImages) {
   ASSERT_EQ(materials.size(), 9u);
   for (const auto& m : materials) {
     ASSERT_EQ(m.slots.size(), 1u);
-    EXPECT_EQ(m.slots[0].slot, TextureSlot::kBaseColor);
+    EXPECT_EQ(m.slots[0].slot, io::kBaseColorSlot);
     EXPECT_EQ(m.slots[0].texcoord, 0);
-    EXPECT_TRUE(m.others.empty());
   }
   // "All": offset (-0.2, -0.1), rotation 0.3, scale 1.5; texture 1 (Arrow.png) with sampler 0 (clamp).
   const io::TextureReference& all = materials[5].slots[0];
@@ -60,13 +59,19 @@ TEST(MaterialTextures, SecondTexcoordSetAndSlotNames) {
   const auto materials = io::material_textures(io::load_model(file));
   ASSERT_EQ(materials.size(), 1u);
   ASSERT_EQ(materials[0].slots.size(), 2u);
-  EXPECT_EQ(materials[0].slots[0].slot, TextureSlot::kBaseColor);
+  EXPECT_EQ(materials[0].slots[0].slot, io::kBaseColorSlot);
   EXPECT_EQ(materials[0].slots[0].texcoord, 0);
-  EXPECT_EQ(materials[0].slots[1].slot, TextureSlot::kMetallicRoughness);
+  EXPECT_EQ(materials[0].slots[1].slot, io::kMetallicRoughnessSlot);
   EXPECT_EQ(materials[0].slots[1].texcoord, 1);
-  EXPECT_EQ(io::to_string(TextureSlot::kMetallicRoughness), "metallicRoughnessTexture");
-  EXPECT_TRUE(io::is_color_slot(TextureSlot::kEmissive));
-  EXPECT_FALSE(io::is_color_slot(TextureSlot::kOcclusion));
+  EXPECT_EQ(io::slot_name(io::kMetallicRoughnessSlot), "metallicRoughnessTexture");
+  EXPECT_EQ(materials[0].slots[1].kind, io::TextureKind::kData);
+  EXPECT_EQ(io::texture_kind(io::kEmissiveSlot), io::TextureKind::kColor);
+  EXPECT_EQ(io::texture_kind("/extensions/KHR_materials_sheen/sheenColorTexture"), io::TextureKind::kColor);
+  EXPECT_EQ(io::texture_kind("/extensions/KHR_materials_clearcoat/clearcoatNormalTexture"),
+            io::TextureKind::kNormal);
+  EXPECT_EQ(io::texture_kind("/extensions/KHR_materials_anisotropy/anisotropyTexture"),
+            io::TextureKind::kDirection);
+  EXPECT_EQ(io::texture_kind(io::kOcclusionSlot), io::TextureKind::kData);
 }
 
 TEST(MaterialTextures, ExtensionTexturesAreListedAndJpegsDecoded) {
@@ -74,13 +79,19 @@ TEST(MaterialTextures, ExtensionTexturesAreListedAndJpegsDecoded) {
   if (!fs::exists(file)) GTEST_SKIP() << "assimp-testmodels not installed";
   const io::Model model = io::load_model(file);
   const auto materials = io::material_textures(model);
-  int others = 0, normals = 0;
-  for (const auto& m : materials) {
-    others += static_cast<int>(m.others.size());
-    for (const auto& s : m.slots) normals += s.slot == TextureSlot::kNormal;
-  }
-  EXPECT_EQ(normals, 6);  // BaseNorm_Base/_Coated, CoatNorm_Coating, SharedNorm_Base/_Coated/_Coating
-  EXPECT_GT(others, 0);   // clearcoat*Texture
+  int clearcoat = 0, normals = 0;
+  for (const auto& m : materials)
+    for (const auto& s : m.slots) {
+      normals += s.kind == io::TextureKind::kNormal;
+      clearcoat += s.slot.rfind("/extensions/KHR_materials_clearcoat/", 0) == 0;
+    }
+  // BaseNorm_Base/_Coated, CoatNorm_Coating, SharedNorm_Base/_Coated/_Coating, and the
+  // clearcoatNormalTextures.
+  EXPECT_GT(normals, 6);
+  EXPECT_GT(clearcoat, 0);
+  // Core slots first, then the extensions' by slot.
+  for (const auto& m : materials)
+    for (size_t i = 1; i < m.slots.size(); ++i) EXPECT_TRUE(io::slot_less(m.slots[i - 1].slot, m.slots[i].slot));
   EXPECT_EQ(io::material_image(model, 4).channels, 3);  // the JPEG normal map
 }
 

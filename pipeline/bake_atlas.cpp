@@ -1,0 +1,81 @@
+#include "pipeline/bake_atlas.h"
+
+#include <algorithm>
+
+#include "seams/mesh/errors.h"
+#include "texture/bake/bake.h"
+#include "texture/bake/dilate.h"
+#include "texture/io/material_textures.h"
+#include "texture/bake/rasterize.h"
+
+namespace pipeline {
+
+BakeMode automatic_bake(const io::Model& model, int uv_set) {
+  if (uv_set > 0) return BakeMode::none;
+  const std::vector<io::MaterialTextures> textures = io::material_textures(model);
+  for (const io::PrimitiveInfo& p : model.primitives)
+    if (p.num_faces > 0 && p.material >= 0 && p.material < static_cast<int>(textures.size()) &&
+        !textures[p.material].slots.empty())
+      return BakeMode::transfer;
+  return model.mesh.C.rows() > 0 ? BakeMode::vertex_colors : BakeMode::checker;
+}
+
+void check_uv_set(const io::Model& model, const RunOptions& options) {
+  const int n = options.uv_set;
+  const std::string what = model.source.filename().string() + ": uv_set " + std::to_string(n);
+  if (n < 0) throw mesh::InvalidInput(what + " is negative");
+  if (n == 0) return;
+  if (options.bake != BakeMode::automatic && options.bake != BakeMode::none)
+    throw mesh::InvalidInput(what + ": the lightmap mode keeps every material and texture, so it bakes nothing (bake " +
+                              to_string(options.bake) + " asked)");
+  if (static_cast<int>(model.mesh.UV.size()) < n)
+    throw mesh::InvalidInput(what + ": the model has " + std::to_string(model.mesh.UV.size()) +
+                              " TEXCOORD sets; the new one must follow them (at most TEXCOORD_" +
+                              std::to_string(model.mesh.UV.size()) + ")");
+  for (const io::PrimitiveInfo& p : model.primitives)
+    if (!p.has_texcoord0)
+      throw mesh::InvalidInput(what + ": mesh " + std::to_string(p.mesh) + " primitive " + std::to_string(p.primitive) +
+                                " has no TEXCOORD_0; the new set must follow the existing ones");
+}
+
+void bake_atlas(const io::Model& model, const RunOptions& options, RunResult& r) {
+  BakeMode bake = options.bake == BakeMode::automatic ? automatic_bake(model, options.uv_set) : options.bake;
+  if (bake == BakeMode::vertex_colors && r.layout_mesh.C.rows() == 0) {
+    r.warnings.push_back("bake: the model has no vertex colors; baked the checker instead");
+    bake = BakeMode::checker;
+  }
+  r.bake = bake;
+  r.uv_set = options.uv_set;
+  if (bake == BakeMode::none) return;
+  bake::RasterOptions raster_options;
+  raster_options.width = raster_options.height = r.atlas_resolution;
+  const bake::RasterResult raster = bake::rasterize(r.layout.F, r.layout.uv, raster_options);
+  const int rings = std::max(2 * options.pack.padding, 4);
+  if (bake == BakeMode::transfer) {
+    TransferTexturesOptions transfer_options;
+    transfer_options.dilate_rings = rings;
+    TransferTexturesResult transfer = transferred_textures(model, r.layout, r.layout_mesh, raster, transfer_options);
+    for (const auto& w : transfer.warnings) r.warnings.push_back("bake: " + w);
+    r.transferred = std::move(transfer.textures);
+    r.kept_textures = std::move(transfer.kept);
+    for (const TransferredTexture& t : r.transferred)
+      if (t.slot == io::kBaseColorSlot) r.base_color = t.image;
+    if (r.transferred.empty() && r.kept_textures.empty()) {
+      bake = r.layout_mesh.C.rows() > 0 ? BakeMode::vertex_colors : BakeMode::checker;
+      r.warnings.push_back("bake: no material of the model has a texture to transfer; baked the " +
+                           std::string(bake == BakeMode::checker ? "checker" : "vertex colors") + " instead");
+      r.bake = bake;
+    }
+  }
+  if (bake == BakeMode::transfer) return;
+  bake::CheckerOptions checker = options.checker;
+  checker.texel_density = r.packing.texel_density;
+  const io::Image image = bake == BakeMode::checker ? bake::bake_checker(r.layout_mesh, raster, checker)
+                                                         : bake::bake_vertex_colors(r.layout_mesh, raster);
+  bake::DilateOptions dilate_options;
+  dilate_options.rings = rings;
+  dilate_options.push_pull = true;
+  r.base_color = bake::dilate(image, raster.face, dilate_options).image;
+}
+
+}  // namespace pipeline

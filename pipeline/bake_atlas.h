@@ -1,0 +1,22 @@
+#pragma once
+// The bake stage of pipeline::run: which bake BakeMode::automatic stands for, and the atlas
+// images.
+#include "pipeline/run.h"
+
+namespace pipeline {
+
+// What BakeMode::automatic stands for on this model: transfer when a material of a primitive
+// with faces has a texture, else vertex colours when the model has them, else the checker;
+// none in lightmap mode (uv_set > 0).
+BakeMode automatic_bake(const io::Model& model, int uv_set);
+
+// Lightmap mode (options.uv_set > 0) bakes nothing and needs TEXCOORD_0 .. uv_set - 1 in the
+// model. Throws mesh::InvalidInput, naming the problem, before any work is done.
+void check_uv_set(const io::Model& model, const RunOptions& options);
+
+// Bakes r.layout as options.bake asks (resolved), filling r.bake, r.base_color,
+// r.transferred, r.kept_textures and r.warnings (fallbacks). Every atlas image has its
+// gutter dilated and the rest filled by push-pull (texture/dilate.h).
+void bake_atlas(const io::Model& model, const RunOptions& options, RunResult& r);
+
+}  // namespace pipeline

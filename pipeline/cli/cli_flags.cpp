@@ -1,0 +1,107 @@
+#include "pipeline/cli/cli_flags.h"
+
+#include <CLI/CLI.hpp>
+
+#include "seams/mesh/errors.h"
+
+namespace cli {
+namespace {
+
+constexpr pipeline::BakeMode kBakeModes[] = {pipeline::BakeMode::automatic, pipeline::BakeMode::checker, pipeline::BakeMode::vertex_colors,
+                                   pipeline::BakeMode::transfer, pipeline::BakeMode::none};
+
+pipeline::BakeMode parse_bake_mode(const std::string& text) {
+  for (pipeline::BakeMode mode : kBakeModes)
+    if (pipeline::to_string(mode) == text) return mode;
+  throw mesh::InvalidInput("--bake: '" + text + "' is not a bake mode");
+}
+
+}  // namespace
+
+void SeamFlags::add(CLI::App* cmd) {
+  cmd->add_option("--r", r, "Region radius magnitude r of Cr (paper section 2); 0 gives C0")->check(CLI::NonNegativeNumber);
+  cmd->add_option("--c0", c0, "Threshold C~0: nodes with C0 below it are selected")->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--c00", c00, "Threshold C~00 > C~0: nodes between the two are tested with Cr")->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--cr", cr, "Threshold C~r on the region curvature")->check(CLI::Range(0.0, 1.0));
+  cmd->add_flag("--saddles", saddles, "Also select saddle nodes with C0 > 1/C~0 (not in the paper)");
+  cmd->add_flag("--reference", reference, "Use the paper's literal all-pairs Dijkstra + Kruskal (slow)");
+}
+
+seams::SeamOptions SeamFlags::options() const {
+  if (c00 <= c0) throw mesh::InvalidInput("--c00 must be greater than --c0");
+  seams::SeamOptions o;
+  o.select.r = r;
+  o.select.c0_threshold = c0;
+  o.select.c00_threshold = c00;
+  o.select.cr_threshold = cr;
+  o.select.select_saddles = saddles;
+  o.reference_algorithm = reference;
+  return o;
+}
+
+void check_max_distortion(double bound) {
+  if (bound > 0 && bound <= 4.0)
+    throw mesh::InvalidInput("--max-distortion: " + std::to_string(bound) + " is not above 4 (isometry); 0 turns the bound off");
+}
+
+void RunFlags::add(CLI::App* cmd) {
+  cmd->add_option("--resolution", run.pack.resolution, "Atlas size in texels")->check(CLI::Range(64, 16384))->capture_default_str();
+  cmd->add_option("--texels-per-unit", run.texels_per_unit,
+                  "Atlas size for this many texels per unit of 3D length instead of --resolution (0: off)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--padding", run.pack.padding, "Texels between charts")->check(CLI::Range(0, 64))->capture_default_str();
+  cmd->add_option("--max-splits", run.pack.max_splits, "Atlas: neck cuts tried at most for utilization (0: one chart per component)")
+      ->check(CLI::Range(0, 1000))
+      ->capture_default_str();
+  cmd->add_option("--target-utilization", run.pack.target_utilization, "Atlas: cut charts at necks while utilization is below this")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  cmd->add_option("--max-distortion", run.max_distortion,
+                  "Seams: the shortest found with the final E_d (4 = isometric) at most this; 0: the paper's tree alone")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
+  cmd->add_option("--bake", bake,
+                  "auto (transfer when a material has a texture, else vertex-colors when present, else checker), "
+                  "checker, vertex-colors, transfer (the input's textures onto the new UVs) or none")
+      ->check(CLI::IsMember({"auto", "checker", "vertex-colors", "transfer", "none"}))
+      ->capture_default_str();
+  cmd->add_option("--uv-set", run.uv_set,
+                  "Lightmap mode: write the new charts as TEXCOORD_N, keeping the other sets, materials and "
+                  "textures as they are (bakes nothing unless --bake asks); 0: the new charts replace TEXCOORD_0")
+      ->check(CLI::Range(0, 7))
+      ->capture_default_str();
+  cmd->add_flag("--keep-old-uvs", write.keep_old_uvs, "Keep the input's TEXCOORD_n as TEXCOORD_n+1");
+  cmd->add_option("--texture-format", texture_format,
+                  "Baked images: auto (PNG; JPEG for opaque colour atlases baked from JPEGs), png or jpeg")
+      ->check(CLI::IsMember({"auto", "png", "jpeg"}))
+      ->capture_default_str();
+  cmd->add_option("--texture-bits", write.image_bits, "PNG bits per channel: 8 or 16")
+      ->check(CLI::IsMember({8, 16}))
+      ->capture_default_str();
+  cmd->add_flag("--no-refine", no_refine, "Skip the length refinement after ABF");
+  cmd->add_option("--length-weight", run.refine_options.length_weight, "Refinement: 1 = lengths only, 0 = angles only")
+      ->check(CLI::Range(0.0, 1.0))
+      ->capture_default_str();
+  seams.add(cmd);
+}
+
+pipeline::RunOptions RunFlags::run_options() const {
+  pipeline::RunOptions o = run;
+  o.cut.seams = seams.options();
+  check_max_distortion(o.max_distortion);
+  o.refine = !no_refine;
+  o.bake = parse_bake_mode(bake);
+  if (o.uv_set > 0 && write.keep_old_uvs)
+    throw mesh::InvalidInput("--uv-set keeps every TEXCOORD set in place; --keep-old-uvs cannot be combined with it");
+  return o;
+}
+
+pipeline::WriteResultOptions RunFlags::write_options() const {
+  pipeline::WriteResultOptions o = write;
+  o.image_format = texture_format == "jpeg" ? io::ImageFormat::kJpeg : io::ImageFormat::kPng;
+  o.jpeg_like_input = texture_format == "auto";
+  return o;
+}
+
+}  // namespace cli

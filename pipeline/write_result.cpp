@@ -1,0 +1,50 @@
+// pipeline::write_result (declared in pipeline/run.h).
+#include "pipeline/run.h"
+
+namespace pipeline {
+namespace {
+
+// No alpha channel, or alpha 1 wherever 8 bits can tell.
+bool opaque(const io::Image& image) {
+  if (image.channels != 2 && image.channels != 4) return true;
+  for (size_t i = image.channels - 1; i < image.pixels.size(); i += image.channels)
+    if (image.pixels[i] < 1.0f - 0.5f / 255.0f) return false;
+  return true;
+}
+
+}  // namespace
+
+void write_result(const io::Model& model, const RunResult& result, const std::filesystem::path& out,
+                  const WriteResultOptions& options) {
+  io::WriteOptions write_options;
+  write_options.uv_set = result.uv_set;
+  write_options.replace = options.replace;
+  // Textures that stay read the input's UVs: keep them.
+  write_options.keep_old_uv_as_texcoord1 = options.keep_old_uvs || !result.kept_textures.empty();
+  for (const KeptTexture& k : result.kept_textures) write_options.old_uv_textures.push_back({k.material, k.slot});
+  auto bake = [&](const io::Image& image, const TransferredTexture& like, const std::vector<int>& materials,
+                  const std::string& name) {
+    const bool jpeg = options.image_format == io::ImageFormat::kJpeg ||
+                      (options.jpeg_like_input && like.from_jpeg && like.kind == io::TextureKind::kColor && opaque(image));
+    io::WriteImageOptions image_options;
+    image_options.format = jpeg ? io::ImageFormat::kJpeg : io::ImageFormat::kPng;
+    image_options.bits = jpeg ? 8 : options.image_bits;
+    image_options.srgb = like.kind == io::TextureKind::kColor;
+    const auto bytes = io::encode_image(image, image_options);
+    for (int material : materials)
+      write_options.baked.push_back({material, jpeg ? "image/jpeg" : "image/png", {bytes.begin(), bytes.end()}, name,
+                                     like.slot, like.kind, like.mag_filter, like.min_filter});
+  };
+  if (!result.transferred.empty()) {
+    for (const TransferredTexture& t : result.transferred)
+      bake(t.image, t, t.materials, "texflat_" + io::slot_name(t.slot));
+  } else if (!result.base_color.empty()) {
+    std::vector<int> every_material;  // -1: primitives without a material
+    for (int material = -1; material < static_cast<int>(model.materials.size()); ++material)
+      every_material.push_back(material);
+    bake(result.base_color, TransferredTexture{}, every_material, "texflat_base_color");
+  }
+  io::write_gltf(model, &result.layout, out, write_options);
+}
+
+}  // namespace pipeline
