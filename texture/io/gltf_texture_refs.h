@@ -1,10 +1,19 @@
 #pragma once
 // Internal to texture/ (material_textures, write_gltf): the texture infos of a glTF JSON
 // document's materials, and edits of them.
+#include <functional>
 #include <nlohmann/json.hpp>
+#include <set>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "texture/io/material_textures.h"
+#include "texture/io/write_gltf.h"
+
+namespace tinygltf {
+class Model;
+}
 
 namespace io::detail {
 
@@ -44,5 +53,23 @@ void drop_unused_textures(nlohmann::json& doc);
 
 // Removes `name` from extensionsUsed and extensionsRequired (dropping a list left empty).
 void undeclare_extension(nlohmann::json& doc, const std::string& name);
+
+// ---- write_gltf's image and texture edits (texture/io/gltf_write_textures.cpp) ----------
+
+// Stores bytes as a new bufferView of the document being written; returns its index.
+using AddView = std::function<int(const std::vector<unsigned char>& bytes)>;
+
+// Images given by a uri (files, data: URIs) move into bufferViews (their bytes: gltf.images),
+// with a mimeType (detected from the bytes, else the uri's extension, when absent) and, for
+// files, the file's stem as name when they have none.
+void embed_images(nlohmann::json& doc, const tinygltf::Model& gltf, const AddView& add_view);
+
+// options.baked added as images (equal bytes and filters once) with an atlas sampler (their
+// filters, CLAMP_TO_EDGE) and pointed at by their materials' slots (material -1: a new material
+// "texflat_baked" for the rewritten primitives, pairs (mesh, primitive), that have none); the
+// texture infos of options.old_uv_textures read TEXCOORD_n+1. Throws mesh::InvalidInput for a
+// baked texture without bytes or a material that does not exist.
+void add_baked_textures(nlohmann::json& doc, const WriteOptions& options, const std::set<std::pair<int, int>>& rewritten,
+                        const AddView& add_view);
 
 }  // namespace io::detail

@@ -13,7 +13,6 @@
 #include <cstring>
 #include <map>
 #include <set>
-#include <tuple>
 #include <unordered_map>
 
 #include "seams/mesh/errors.h"
@@ -36,20 +35,6 @@ struct View {
   std::vector<unsigned char> data;
   size_t phase = 0;                 // byteOffset % 4 to keep (old views keep accessor alignment)
 };
-
-std::string detect_mime(const std::vector<unsigned char>& b, const std::string& uri) {
-  if (b.size() >= 8 && std::memcmp(b.data(), "\x89PNG", 4) == 0) return "image/png";
-  if (b.size() >= 3 && b[0] == 0xFF && b[1] == 0xD8) return "image/jpeg";
-  if (b.size() >= 12 && std::memcmp(b.data(), "RIFF", 4) == 0 && std::memcmp(b.data() + 8, "WEBP", 4) == 0)
-    return "image/webp";
-  if (b.size() >= 12 && std::memcmp(b.data(), "\xABKTX 20", 7) == 0) return "image/ktx2";
-  std::string ext = fs::path(uri).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
-  if (ext == ".jpg" || ext == ".jpeg") return "image/jpeg";
-  if (ext == ".webp") return "image/webp";
-  if (ext == ".ktx2") return "image/ktx2";
-  return "image/png";
-}
 
 // Extensions whose references to accessors and bufferViews this writer knows (or that make
 // none), so unreferenced accessors and bufferViews can be dropped and the rest renumbered.
@@ -157,9 +142,10 @@ class Writer {
         views_.push_back(std::move(v));
       }
     }
-    embed_images();
+    const detail::AddView add = [this](const std::vector<unsigned char>& bytes) { return add_view(bytes, 0); };
+    if (src_->gltf) detail::embed_images(doc_, *src_->gltf, add);
     for (size_t p = 0; p < model_.primitives.size(); ++p) rewrite_primitive(static_cast<int>(p));
-    add_baked_textures();
+    detail::add_baked_textures(doc_, options_, rewritten_, add);
     if (!options_.baked.empty() && compaction_safe(doc_)) detail::drop_unused_textures(doc_);
     drop_unused_draco();
     if (src_->is_gltf && compaction_safe(doc_)) compact();
@@ -221,22 +207,6 @@ class Writer {
     if (stride) v.meta["byteStride"] = stride;
     views_.push_back(std::move(v));
     return static_cast<int>(views_.size()) - 1;
-  }
-
-  void embed_images() {
-    if (!doc_.contains("images")) return;
-    for (size_t i = 0; i < doc_["images"].size(); ++i) {
-      json& im = doc_["images"][i];
-      if (!im.contains("uri")) continue;
-      const std::vector<unsigned char>& bytes = src_->gltf->images.at(i).image;
-      const std::string mime = im.contains("mimeType") ? im["mimeType"].get<std::string>()
-                                                       : detect_mime(bytes, im["uri"].get<std::string>());
-      if (!im.contains("name") && im["uri"].get<std::string>().rfind("data:", 0) != 0)
-        im["name"] = fs::path(im["uri"].get<std::string>()).stem().string();
-      im.erase("uri");
-      im["bufferView"] = add_view(bytes, 0);
-      im["mimeType"] = mime;
-    }
   }
 
   int owner(int v) const {
@@ -505,58 +475,6 @@ class Writer {
       if (prim["extensions"].empty()) prim.erase("extensions");
     }
     rewritten_.insert({info.mesh, info.primitive});
-  }
-
-  // A sampler with the baked texture's filters and CLAMP_TO_EDGE, shared by equal ones.
-  int atlas_sampler(const BakedTexture& b) {
-    json sampler = {{"wrapS", 33071}, {"wrapT", 33071}};
-    if (b.mag_filter >= 0) sampler["magFilter"] = b.mag_filter;
-    if (b.min_filter >= 0) sampler["minFilter"] = b.min_filter;
-    if (!doc_.contains("samplers")) doc_["samplers"] = json::array();
-    for (size_t i = 0; i < doc_["samplers"].size(); ++i)
-      if (doc_["samplers"][i] == sampler) return static_cast<int>(i);
-    doc_["samplers"].push_back(sampler);
-    return static_cast<int>(doc_["samplers"].size()) - 1;
-  }
-
-  void add_baked_textures() {
-    // Equal images with equal filters are embedded once.
-    std::map<std::tuple<std::string, std::vector<unsigned char>, int, int>, int> texture_of;
-    int default_material = -1;
-    for (const BakedTexture& b : options_.baked) {
-      if (b.bytes.empty()) bad_layout("baked texture for material " + std::to_string(b.material) + " has no bytes");
-      auto [it, inserted] = texture_of.try_emplace({b.mime_type, b.bytes, b.mag_filter, b.min_filter}, 0);
-      if (inserted) {
-        json image = {{"bufferView", add_view(b.bytes, 0)}, {"mimeType", b.mime_type}};
-        if (!b.name.empty()) image["name"] = b.name;
-        if (!doc_.contains("images")) doc_["images"] = json::array();
-        doc_["images"].push_back(image);
-        const int sampler = atlas_sampler(b);
-        if (!doc_.contains("textures")) doc_["textures"] = json::array();
-        doc_["textures"].push_back({{"source", doc_["images"].size() - 1}, {"sampler", sampler}});
-        it->second = static_cast<int>(doc_["textures"].size()) - 1;
-      }
-      if (!doc_.contains("materials")) doc_["materials"] = json::array();
-      int material = b.material;
-      if (material < 0 && default_material < 0) {
-        doc_["materials"].push_back({{"name", "texflat_baked"}, {"pbrMetallicRoughness", {{"metallicFactor", 0.0}}}});
-        default_material = static_cast<int>(doc_["materials"].size()) - 1;
-        for (const auto& [m, p] : rewritten_) {
-          json& prim = doc_["meshes"][m]["primitives"][p];
-          if (!prim.contains("material")) prim["material"] = default_material;
-        }
-      }
-      if (material < 0) material = default_material;
-      if (material >= static_cast<int>(doc_["materials"].size()))
-        bad_layout("baked texture names material " + std::to_string(material) + ", but there are only " +
-                   std::to_string(doc_["materials"].size()));
-      detail::set_material_texture(doc_, material, b.slot, it->second);
-    }
-    for (const OldUvTexture& t : options_.old_uv_textures) {
-      if (t.material < 0 || !doc_.contains("materials") || t.material >= static_cast<int>(doc_["materials"].size()))
-        bad_layout("old_uv_textures names material " + std::to_string(t.material) + ", which does not exist");
-      detail::shift_texcoord(doc_, t.material, t.slot, 1);
-    }
   }
 
   void drop_unused_draco() {
