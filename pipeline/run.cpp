@@ -329,13 +329,9 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
   r.flat_uv = uv;
 }
 
-}  // namespace
-
-namespace {
-
 // pack_charts at options.pack.resolution, or at the size options.texels_per_unit asks for.
 atlas::PackResult pack_atlas(const mesh::TriMesh& mesh, const Eigen::MatrixXd& uv, const RunOptions& options,
-                               RunResult& r) {
+                             RunResult& r) {
   atlas::PackOptions pack = options.pack;
   atlas::PackResult packed = atlas::pack_charts(mesh, uv, pack);
   r.atlas_resolution = pack.resolution;
