@@ -16,7 +16,7 @@ void check_uv_set(const io::Model& model, const RunOptions& options);
 
 // Bakes r.layout as options.bake asks (resolved), filling r.bake, r.base_color,
 // r.transferred, r.kept_textures and r.warnings (fallbacks). Every atlas image has its
-// gutter dilated and the rest filled by push-pull (texture/dilate.h).
+// gutter dilated and the rest filled by push-pull (texture/bake/dilate.h).
 void bake_atlas(const io::Model& model, const RunOptions& options, RunResult& r);
 
 }  // namespace pipeline

@@ -16,7 +16,7 @@
 namespace pipeline {
 
 struct TransferredTexture {
-  std::string slot = io::kBaseColorSlot;  // texture/material_textures.h
+  std::string slot = io::kBaseColorSlot;  // texture/io/material_textures.h
   io::TextureKind kind = io::TextureKind::kColor;
   io::Image image;        // the atlas image: values as the old images store them (sRGB colour
                                // for colour slots, linear data otherwise), every texel filled

@@ -119,7 +119,7 @@ struct TransferOptions {
   // Footprint filter: where an atlas texel covers s > 1 old texels (s: the larger singular
   // value of the face's Jacobian d(old texel) / d(atlas texel), transform included), the texel
   // averages n x n lookups spread over its square, n = min(ceil(s), max_samples), each
-  // trilinear at mip level log2(s / n) of the old image (texture/mip_pyramid.h). So tiled or
+  // trilinear at mip level log2(s / n) of the old image (texture/bake/mip_pyramid.h). So tiled or
   // squeezed detail is prefiltered instead of aliased. 0: one bilinear lookup per texel.
   int max_samples = 6;
 };

@@ -31,7 +31,7 @@ struct BakedTexture {
   std::string mime_type = "image/png";
   std::vector<unsigned char> bytes;
   std::string name;               // image name in the output (optional)
-  std::string slot = kBaseColorSlot;  // the material's texture info to point at it (texture/material_textures.h)
+  std::string slot = kBaseColorSlot;  // the material's texture info to point at it (texture/io/material_textures.h)
   TextureKind kind = TextureKind::kColor;  // normal and direction maps: the TANGENTs are dropped
   int mag_filter = -1;            // the texture's sampler: these filters (glTF enums; -1: unset)
   int min_filter = -1;            // and CLAMP_TO_EDGE (an atlas does not tile)
