@@ -5,8 +5,13 @@
 #include <numeric>
 #include <tuple>
 
+// GCC 12 reports Boost.Graph's optional edge iterators inside the max flow as possibly
+// uninitialized (-Wmaybe-uninitialized, a false positive of its inliner).
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
 #include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/boykov_kolmogorov_max_flow.hpp>
+#pragma GCC diagnostic pop
 
 #include "seams/mesh/disjoint_sets.h"
 #include "seams/mesh/errors.h"
