@@ -199,32 +199,8 @@ std::vector<int> faces_on_bad_edges(const Eigen::MatrixXi& F) {
   return bad;
 }
 
-}  // namespace
-
-bool RepairReport::any() const {
-  return degenerate_faces || duplicate_faces || non_manifold_edges || non_manifold_vertices || flipped_faces ||
-         non_orientable_cuts || detached_faces;
-}
-
-std::vector<std::string> RepairReport::lines() const {
-  std::vector<std::string> out;
-  const auto add = [&](int n, const char* what) {
-    if (n > 0) out.push_back(std::to_string(n) + " " + what);
-  };
-  add(degenerate_faces, "degenerate (zero-area) faces dropped");
-  add(duplicate_faces, "duplicate faces dropped");
-  add(non_manifold_edges, "non-manifold edges cut into manifold sheets");
-  add(non_manifold_vertices, "non-manifold vertices split, one copy per fan");
-  add(flipped_faces, "faces re-oriented to agree with their component");
-  add(non_orientable_cuts, "edges cut because the surface is non-orientable");
-  add(detached_faces, "faces detached where non-manifold sheets met on both ends of an edge");
-  add(unreferenced_vertices, "unreferenced vertices left out");
-  return out;
-}
-
-RepairResult repair(const TriMesh& welded, const RepairOptions& options) {
+void check_input(const TriMesh& welded) {
   const int nv = welded.num_vertices();
-  RepairReport report;
   for (int f = 0; f < welded.num_faces(); ++f)
     for (int k = 0; k < 3; ++k) {
       const int v = welded.F(f, k);
@@ -234,10 +210,12 @@ RepairResult repair(const TriMesh& welded, const RepairOptions& options) {
       if (!welded.V.row(v).allFinite())
         throw InvalidInput("repair: vertex " + std::to_string(v) + " has non-finite coordinates");
     }
+}
 
-  // Degenerate and duplicate faces.
+// The faces that are neither degenerate nor a repeat of an earlier face (as far as the
+// options drop them), in input order.
+std::vector<int> kept_faces(const TriMesh& welded, const RepairOptions& options, RepairReport& report) {
   std::vector<int> kept;
-  std::vector<std::array<int, 3>> seen;
   for (int f = 0; f < welded.num_faces(); ++f) {
     const Eigen::Vector3i t = welded.F.row(f);
     const bool repeated = t(0) == t(1) || t(1) == t(2) || t(2) == t(0);
@@ -268,17 +246,14 @@ RepairResult repair(const TriMesh& welded, const RepairOptions& options) {
   }
   if (kept.empty())
     throw InvalidInput("repair: no non-degenerate faces (" + std::to_string(welded.num_faces()) + " faces, all of zero area)");
+  return kept;
+}
 
-  const int nf = static_cast<int>(kept.size());
-  Eigen::MatrixXi F(nf, 3);
-  for (int i = 0; i < nf; ++i) F.row(i) = welded.F.row(kept[i]);
-  std::vector<Link> links = glue_faces(F, report, options.split_non_manifold);
-  RepairResult result;
-  result.face_flipped = orient(F, links, report, options.orient_consistently);
-
-  // One output vertex per fan. A fan can pass the same neighbour twice (two sheets that meet
-  // around both ends of an edge); the output then still has an edge with more than two
-  // faces, so the extra faces are detached from their neighbours and the fans recomputed.
+// One output vertex per fan. A fan can pass the same neighbour twice (two sheets that meet
+// around both ends of an edge); the output then still has an edge with more than two
+// faces, so the extra faces are detached from their neighbours and the fans recomputed.
+FanSplit separate_fans(const Eigen::MatrixXi& F, std::vector<Link>& links, int nv, RepairReport& report) {
+  const int nf = static_cast<int>(F.rows());
   FanSplit split = split_fans(F, links, nv);
   for (int pass = 0; pass < 8; ++pass) {
     const std::vector<int> detach = faces_on_bad_edges(split.F);
@@ -293,25 +268,67 @@ RepairResult repair(const TriMesh& welded, const RepairOptions& options) {
     split = split_fans(F, links, nv);
   }
   if (!faces_on_bad_edges(split.F).empty()) throw InvalidInput("repair: could not separate the non-manifold edges");
-  const std::vector<int>& copies = split.copies;
-  const std::vector<int>& to_input = split.to_input;
-  const int used = split.used;
-  for (int v = 0; v < nv; ++v)
-    if (copies[v] > 1) ++report.non_manifold_vertices;
-  if (!options.split_non_manifold && report.non_manifold_vertices > 0)
-    throw InvalidInput("repair: " + std::to_string(report.non_manifold_vertices) + " non-manifold vertices");
-  report.unreferenced_vertices = nv - used;
+  return split;
+}
 
+// The output mesh: the fans' vertices, the kept faces and their maps to the input.
+void assemble(const TriMesh& welded, const std::vector<int>& kept, const FanSplit& split, RepairResult& result) {
+  const int nf = static_cast<int>(kept.size());
+  const std::vector<int>& to_input = split.to_input;
   result.mesh.V.resize(static_cast<Eigen::Index>(to_input.size()), 3);
   for (size_t i = 0; i < to_input.size(); ++i) result.mesh.V.row(i) = welded.V.row(to_input[i]);
   result.mesh.F.resize(nf, 3);
   result.mesh.F = split.F;
-  result.to_input_face = Eigen::Map<Eigen::VectorXi>(kept.data(), nf);
+  result.to_input_face = Eigen::Map<const Eigen::VectorXi>(kept.data(), nf);
   result.to_input_vertex = Eigen::Map<const Eigen::VectorXi>(to_input.data(), static_cast<Eigen::Index>(to_input.size()));
   if (welded.face_primitive.size() == welded.F.rows()) {
     result.mesh.face_primitive.resize(nf);
     for (int i = 0; i < nf; ++i) result.mesh.face_primitive(i) = welded.face_primitive(kept[i]);
   }
+}
+
+}  // namespace
+
+bool RepairReport::any() const {
+  return degenerate_faces || duplicate_faces || non_manifold_edges || non_manifold_vertices || flipped_faces ||
+         non_orientable_cuts || detached_faces;
+}
+
+std::vector<std::string> RepairReport::lines() const {
+  std::vector<std::string> out;
+  const auto add = [&](int n, const char* what) {
+    if (n > 0) out.push_back(std::to_string(n) + " " + what);
+  };
+  add(degenerate_faces, "degenerate (zero-area) faces dropped");
+  add(duplicate_faces, "duplicate faces dropped");
+  add(non_manifold_edges, "non-manifold edges cut into manifold sheets");
+  add(non_manifold_vertices, "non-manifold vertices split, one copy per fan");
+  add(flipped_faces, "faces re-oriented to agree with their component");
+  add(non_orientable_cuts, "edges cut because the surface is non-orientable");
+  add(detached_faces, "faces detached where non-manifold sheets met on both ends of an edge");
+  add(unreferenced_vertices, "unreferenced vertices left out");
+  return out;
+}
+
+RepairResult repair(const TriMesh& welded, const RepairOptions& options) {
+  const int nv = welded.num_vertices();
+  check_input(welded);
+  RepairReport report;
+  const std::vector<int> kept = kept_faces(welded, options, report);
+  const int nf = static_cast<int>(kept.size());
+  Eigen::MatrixXi F(nf, 3);
+  for (int i = 0; i < nf; ++i) F.row(i) = welded.F.row(kept[i]);
+  std::vector<Link> links = glue_faces(F, report, options.split_non_manifold);
+  RepairResult result;
+  result.face_flipped = orient(F, links, report, options.orient_consistently);
+
+  const FanSplit split = separate_fans(F, links, nv, report);
+  for (int v = 0; v < nv; ++v)
+    if (split.copies[v] > 1) ++report.non_manifold_vertices;
+  if (!options.split_non_manifold && report.non_manifold_vertices > 0)
+    throw InvalidInput("repair: " + std::to_string(report.non_manifold_vertices) + " non-manifold vertices");
+  report.unreferenced_vertices = nv - split.used;
+  assemble(welded, kept, split, result);
   result.report = report;
   return result;
 }
