@@ -49,13 +49,12 @@ struct Build {
   std::string first_problem;
 };
 
-Build build(const Eigen::MatrixXi& F, int num_vertices) {
-  Build b;
+// Edges from the halfedges grouped by undirected edge: EV, EF, FE and twin, with the
+// non-manifold and inconsistently oriented edges recorded.
+void build_edges(const Eigen::MatrixXi& F, Build& b) {
   EdgeTopology& t = b.topo;
-  t.num_vertices = num_vertices;
-  const int num_corners = static_cast<int>(3 * F.rows());
   t.FE.resize(F.rows(), 3);
-  t.twin = Eigen::VectorXi::Constant(num_corners, -1);
+  t.twin = Eigen::VectorXi::Constant(3 * F.rows(), -1);
   const auto halfedges = sorted_halfedges(F);
   std::vector<std::array<int, 2>> ev, ef;
   ev.reserve(halfedges.size() / 2 + 1);
@@ -96,8 +95,12 @@ Build build(const Eigen::MatrixXi& F, int num_vertices) {
     t.EF(e, 0) = ef[e][0];
     t.EF(e, 1) = ef[e][1];
   }
+}
 
-  // Fans: each used vertex needs exactly one, which rotation from vertex_corner must cover.
+// Fans: each used vertex needs exactly one, which rotation from vertex_corner must cover.
+void build_fans(const Eigen::MatrixXi& F, int num_vertices, Build& b) {
+  EdgeTopology& t = b.topo;
+  const int num_corners = static_cast<int>(3 * F.rows());
   std::vector<int> incident(num_vertices, 0);
   t.vertex_corner = Eigen::VectorXi::Constant(num_vertices, -1);
   t.boundary_vertex.assign(num_vertices, false);
@@ -113,7 +116,7 @@ Build build(const Eigen::MatrixXi& F, int num_vertices) {
       t.vertex_corner(v) = c;
     }
   }
-  if (b.report.non_manifold_edges > 0 || b.report.inconsistent_edges > 0) return b;  // rotation undefined
+  if (b.report.non_manifold_edges > 0 || b.report.inconsistent_edges > 0) return;  // rotation undefined
   for (int v = 0; v < num_vertices; ++v) {
     if (incident[v] == 0) continue;
     int count = 0;
@@ -129,6 +132,13 @@ Build build(const Eigen::MatrixXi& F, int num_vertices) {
         b.first_problem = "vertex " + std::to_string(v) + " joins several fans of faces (non-manifold vertex)";
     }
   }
+}
+
+Build build(const Eigen::MatrixXi& F, int num_vertices) {
+  Build b;
+  b.topo.num_vertices = num_vertices;
+  build_edges(F, b);
+  build_fans(F, num_vertices, b);
   return b;
 }
 
