@@ -59,6 +59,21 @@ struct AbfOptions {
   std::function<bool(double fraction)> progress;
 };
 
+// How a flatten_angles solve ended. to_string gives each a message; AnglesResult::failure
+// adds the numbers.
+enum class AnglesStatus {
+  converged,            // residual < tolerance and last_step < step_tolerance
+  iteration_cap,        // max_iterations Newton steps taken
+  wandered,             // the exact-Hessian attempt lost feasibility twice in a row near it
+  solver_failure,       // the multiplier system could not be factorized (not SPD, CHOLMOD error)
+  non_finite_residual,  // the constraint residual became NaN or infinite
+  non_finite_step,      // a Newton step was not finite
+  non_finite_angles,    // the angles were not finite at the end (the targets are returned)
+};
+// "converged", "iteration cap", "residual rose twice", "solver failure",
+// "non-finite constraint residual", "non-finite Newton step", "non-finite angles".
+std::string to_string(AnglesStatus status);
+
 struct AnglesResult {
   Eigen::VectorXd corner_angles;      // 3F alpha, radians
   Eigen::VectorXd target_angles;      // 3F beta, radians (rescaled, clamped)
@@ -72,7 +87,8 @@ struct AnglesResult {
   double last_step = 0.0;             // radians, largest |delta alpha| of the last step
   double energy = 0.0;                // sum (alpha - beta)^2 / beta^2
   bool converged = false;             // residual < tolerance and last_step < step_tolerance
-  std::string failure;                // why not converged (empty when converged)
+  AnglesStatus status = AnglesStatus::converged;  // of the returned solve; converged iff converged
+  std::string failure;                // why not converged, with the numbers (empty when converged)
   int interior_vertices = 0;
   int clamped_angles = 0;             // corners whose alpha sits on a clamp bound at the end
   double factor_nonzeros = 0.0;       // nonzeros of the Cholesky factor (memory)

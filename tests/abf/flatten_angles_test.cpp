@@ -147,6 +147,31 @@ TEST(FlattenAngles, ProgressIsReportedAndCanCancel) {
   EXPECT_EQ(calls, 2);
 }
 
+TEST(FlattenAngles, StatusSaysHowTheSolveEnded) {
+  const abf::AnglesResult converged = solve(mesh::make_hemisphere(10, 32));
+  EXPECT_EQ(converged.status, abf::AnglesStatus::converged);
+  EXPECT_TRUE(converged.failure.empty());
+
+  abf::AbfOptions options;
+  options.max_iterations = 1;
+  const abf::AnglesResult capped = solve(mesh::make_hemisphere(10, 32), options);
+  EXPECT_EQ(capped.status, abf::AnglesStatus::iteration_cap);
+  EXPECT_EQ(capped.failure.rfind("iteration cap 1 reached, residual ", 0), 0u) << capped.failure;
+  // Reaching the cap is not redone with the clamped Hessian: no steps are discarded.
+  EXPECT_EQ(capped.discarded_steps, 0);
+  EXPECT_EQ(capped.iterations, 1);
+}
+
+TEST(FlattenAngles, StatusNames) {
+  EXPECT_EQ(abf::to_string(abf::AnglesStatus::converged), "converged");
+  EXPECT_EQ(abf::to_string(abf::AnglesStatus::iteration_cap), "iteration cap");
+  EXPECT_EQ(abf::to_string(abf::AnglesStatus::wandered), "residual rose twice");
+  EXPECT_EQ(abf::to_string(abf::AnglesStatus::solver_failure), "solver failure");
+  EXPECT_EQ(abf::to_string(abf::AnglesStatus::non_finite_residual), "non-finite constraint residual");
+  EXPECT_EQ(abf::to_string(abf::AnglesStatus::non_finite_step), "non-finite Newton step");
+  EXPECT_EQ(abf::to_string(abf::AnglesStatus::non_finite_angles), "non-finite angles");
+}
+
 TEST(FlattenAngles, MethodNames) {
   EXPECT_EQ(abf::to_string(abf::Method::abf), "abf");
   EXPECT_EQ(abf::to_string(abf::Method::lscm), "lscm");
