@@ -47,6 +47,101 @@ Eigen::VectorXd uv_angles(const mesh::TriMesh& chart, const Eigen::MatrixXd& UV)
   return angles;
 }
 
+// A chart's layout so far, the angles behind it, and what the fallbacks need.
+struct ChartLayout {
+  Layout layout;
+  Eigen::VectorXd angles;
+  bool done = false;                  // ABF++ converged and its angles were laid out
+  std::optional<Layout> unconverged;  // the layout of angles that missed the tolerance
+  Eigen::VectorXd unconverged_angles;
+  Eigen::VectorXd abf_angles;         // ABF++'s angles, converged or not (finite)
+};
+
+// ABF++'s angles and their layout; not done when they did not converge or could not be
+// laid out.
+ChartLayout abf_layout(const mesh::TriMesh& chart, const mesh::EdgeTopology& topo, const AbfOptions& options,
+                       ChartFlattening& out, double& seconds_solve, double& seconds_layout) {
+  ChartLayout cl;
+  const AnglesResult angles_result = flatten_angles(chart, topo, options, out.rank);
+  if (angles_result.corner_angles.allFinite()) cl.abf_angles = angles_result.corner_angles;
+  seconds_solve += angles_result.seconds;
+  out.iterations = angles_result.iterations;
+  out.residual_history = angles_result.residual_history;
+  if (angles_result.converged) {
+    try {
+      cl.layout = angles_to_uv(chart, topo, angles_result.corner_angles, {}, out.rank);
+      cl.angles = angles_result.corner_angles;
+      cl.done = true;
+      if (angles_result.clamped_angles > 0)
+        out.warnings.push_back(std::to_string(angles_result.clamped_angles) + " ABF angles sit on the min_angle clamp");
+    } catch (const mesh::SolverFailure& e) {
+      out.warnings.push_back(std::string("ABF layout failed (") + e.what() + "); used LSCM");
+    }
+    if (cl.done) seconds_layout += cl.layout.seconds;
+    return cl;
+  }
+  // Not converged: the angles are still nearly consistent; their layout competes with
+  // LSCM's and is kept when it has no more flipped triangles.
+  try {
+    if (angles_result.corner_angles.allFinite()) {
+      cl.unconverged = angles_to_uv(chart, topo, angles_result.corner_angles, {}, out.rank);
+      cl.unconverged_angles = angles_result.corner_angles;
+    }
+  } catch (const mesh::SolverFailure&) {
+    cl.unconverged.reset();
+  }
+  out.warnings.push_back("ABF++ did not converge after " + std::to_string(angles_result.iterations) +
+                         " Newton steps (" + angles_result.failure + ")");
+  return cl;
+}
+
+// LSCM's layout, unless the unconverged ABF++ layout flips no more triangles.
+void lscm_layout(const mesh::TriMesh& chart, const mesh::EdgeTopology& topo, ChartLayout& cl, ChartFlattening& out,
+                 double& seconds_layout) {
+  try {
+    cl.layout = lscm(chart, topo, {}, out.rank);
+  } catch (const mesh::SolverFailure& e) {
+    // Too ill-conditioned to factor (the conformal bending of a very long strip is nearly
+    // free): unfold ABF++'s angles, or the 3D ones, triangle by triangle instead.
+    const bool from_abf = cl.abf_angles.size() == 3 * chart.num_faces();
+    cl.layout = unfold_layout(chart, topo, from_abf ? cl.abf_angles : mesh::corner_angles(chart));
+    out.warnings.push_back(std::string("LSCM failed (") + e.what() + "); laid out by unfolding the " +
+                           (from_abf ? "ABF++" : "3D") + " angles");
+    cl.unconverged.reset();
+  }
+  seconds_layout += cl.layout.seconds;
+  if (cl.unconverged && cl.unconverged->flipped_triangles <= cl.layout.flipped_triangles) {
+    out.warnings.push_back("kept the unconverged ABF++ layout (" + std::to_string(cl.unconverged->flipped_triangles) +
+                           " flipped triangles, LSCM " + std::to_string(cl.layout.flipped_triangles) + ")");
+    cl.layout = std::move(*cl.unconverged);
+    cl.angles = cl.unconverged_angles;
+  } else {
+    if (cl.unconverged) out.warnings.push_back("used LSCM");
+    cl.angles = uv_angles(chart, cl.layout.UV);
+    out.method = Method::lscm;
+  }
+}
+
+// Both solvers flip (CAD slivers and needles): Tutte's embedding cannot, and the length
+// refinement can start from it.
+void convex_fallback(const mesh::TriMesh& chart, const mesh::EdgeTopology& topo, ChartLayout& cl,
+                     ChartFlattening& out, double& seconds_layout) {
+  if (cl.layout.flipped_triangles > 0) {
+    Layout convex = convex_embedding(chart, topo);
+    out.warnings.push_back(std::to_string(cl.layout.flipped_triangles) + " flipped triangles (" +
+                           to_string(out.method) + "); convex embedding: " + std::to_string(convex.flipped_triangles));
+    if (convex.flipped_triangles < cl.layout.flipped_triangles) {
+      seconds_layout += convex.seconds;
+      cl.layout = std::move(convex);
+      cl.angles = uv_angles(chart, cl.layout.UV);
+      out.method = Method::convex;
+    }
+  }
+  if (cl.layout.flipped_triangles > 0)
+    out.warnings.push_back(std::to_string(cl.layout.flipped_triangles) + " flipped triangles remain (" +
+                           to_string(out.method) + ")");
+}
+
 // ABF++ (or LSCM) on one chart with the fallbacks of flatten(): the unconverged angles'
 // layout when it flips no more than LSCM's, Tutte's embedding when both flip.
 ChartFlattening flatten_chart(const mesh::TriMesh& chart, const mesh::EdgeTopology& topo, const AbfOptions& options,
@@ -60,86 +155,13 @@ ChartFlattening flatten_chart(const mesh::TriMesh& chart, const mesh::EdgeTopolo
   (options.method == Method::abf ? seconds_solve : seconds_layout) +=
       std::chrono::duration<double>(std::chrono::steady_clock::now() - ordering_start).count();
 
-  Layout layout;
-  Eigen::VectorXd angles, unconverged_angles;
-  std::optional<Layout> unconverged;  // the layout of angles that missed the tolerance
-  Eigen::VectorXd abf_angles;         // ABF++'s angles, converged or not (finite)
-  bool done = false;
-  if (options.method == Method::abf) {
-    const AnglesResult angles_result = flatten_angles(chart, topo, options, out.rank);
-    if (angles_result.corner_angles.allFinite()) abf_angles = angles_result.corner_angles;
-    seconds_solve += angles_result.seconds;
-    out.iterations = angles_result.iterations;
-    out.residual_history = angles_result.residual_history;
-    if (angles_result.converged) {
-      try {
-        layout = angles_to_uv(chart, topo, angles_result.corner_angles, {}, out.rank);
-        angles = angles_result.corner_angles;
-        done = true;
-        if (angles_result.clamped_angles > 0)
-          out.warnings.push_back(std::to_string(angles_result.clamped_angles) + " ABF angles sit on the min_angle clamp");
-      } catch (const mesh::SolverFailure& e) {
-        out.warnings.push_back(std::string("ABF layout failed (") + e.what() + "); used LSCM");
-      }
-      if (done) seconds_layout += layout.seconds;
-    } else {
-      // Not converged: the angles are still nearly consistent; their layout competes with
-      // LSCM's below and is kept when it has no more flipped triangles.
-      try {
-        if (angles_result.corner_angles.allFinite()) {
-          unconverged = angles_to_uv(chart, topo, angles_result.corner_angles, {}, out.rank);
-          unconverged_angles = angles_result.corner_angles;
-        }
-      } catch (const mesh::SolverFailure&) {
-        unconverged.reset();
-      }
-      out.warnings.push_back("ABF++ did not converge after " + std::to_string(angles_result.iterations) +
-                             " Newton steps (" + angles_result.failure + ")");
-    }
-  }
-  if (!done) {
-    try {
-      layout = lscm(chart, topo, {}, out.rank);
-    } catch (const mesh::SolverFailure& e) {
-      // Too ill-conditioned to factor (the conformal bending of a very long strip is nearly
-      // free): unfold ABF++'s angles, or the 3D ones, triangle by triangle instead.
-      const bool from_abf = abf_angles.size() == 3 * chart.num_faces();
-      layout = unfold_layout(chart, topo, from_abf ? abf_angles : mesh::corner_angles(chart));
-      out.warnings.push_back(std::string("LSCM failed (") + e.what() + "); laid out by unfolding the " +
-                             (from_abf ? "ABF++" : "3D") + " angles");
-      unconverged.reset();
-    }
-    seconds_layout += layout.seconds;
-    if (unconverged && unconverged->flipped_triangles <= layout.flipped_triangles) {
-      out.warnings.push_back("kept the unconverged ABF++ layout (" + std::to_string(unconverged->flipped_triangles) +
-                             " flipped triangles, LSCM " + std::to_string(layout.flipped_triangles) + ")");
-      layout = std::move(*unconverged);
-      angles = unconverged_angles;
-    } else {
-      if (unconverged) out.warnings.push_back("used LSCM");
-      angles = uv_angles(chart, layout.UV);
-      out.method = Method::lscm;
-    }
-  }
-  if (layout.flipped_triangles > 0) {
-    // Both solvers flip (CAD slivers and needles): Tutte's embedding cannot, and the length
-    // refinement can start from it.
-    Layout convex = convex_embedding(chart, topo);
-    out.warnings.push_back(std::to_string(layout.flipped_triangles) + " flipped triangles (" + to_string(out.method) +
-                           "); convex embedding: " + std::to_string(convex.flipped_triangles));
-    if (convex.flipped_triangles < layout.flipped_triangles) {
-      seconds_layout += convex.seconds;
-      layout = std::move(convex);
-      angles = uv_angles(chart, layout.UV);
-      out.method = Method::convex;
-    }
-  }
-  if (layout.flipped_triangles > 0)
-    out.warnings.push_back(std::to_string(layout.flipped_triangles) + " flipped triangles remain (" +
-                           to_string(out.method) + ")");
-  out.flipped_triangles = layout.flipped_triangles;
-  out.UV = std::move(layout.UV);
-  out.corner_angles = std::move(angles);
+  ChartLayout cl;
+  if (options.method == Method::abf) cl = abf_layout(chart, topo, options, out, seconds_solve, seconds_layout);
+  if (!cl.done) lscm_layout(chart, topo, cl, out, seconds_layout);
+  convex_fallback(chart, topo, cl, out, seconds_layout);
+  out.flipped_triangles = cl.layout.flipped_triangles;
+  out.UV = std::move(cl.layout.UV);
+  out.corner_angles = std::move(cl.angles);
   return out;
 }
 
@@ -201,6 +223,57 @@ void place_on_shelves(const std::vector<Placed>& charts, Eigen::MatrixXd& UV) {
   }
 }
 
+// The per-component outputs, sized, before any chart is solved.
+void start_outputs(Flattening& out, int nf, int nv, Method method) {
+  out.UV = Eigen::MatrixXd::Zero(nv, 2);
+  out.corner_angles = Eigen::VectorXd::Zero(3 * nf);
+  out.iterations.assign(out.components, 0);
+  out.residual_history.assign(out.components, {});
+  out.component_method.assign(out.components, method);
+  out.vertex_rank.assign(nv, -1);
+}
+
+// A fresh flattening of one chart; whole_topo: the topology when the chart is the whole
+// mesh, else null (the chart's own is built). The chart's progress is its share of the
+// faces after the faces_done before it.
+ChartFlattening solve_chart(const mesh::TriMesh& chart, const mesh::EdgeTopology* whole_topo,
+                            const AbfOptions& options, int faces_done, int nf, Flattening& out) {
+  AbfOptions chart_options = options;
+  if (options.progress) {
+    const double before = static_cast<double>(faces_done) / nf, share = static_cast<double>(chart.num_faces()) / nf;
+    chart_options.progress = [&options, before, share](double fraction) {
+      return options.progress(before + share * fraction);
+    };
+  }
+  if (whole_topo) return flatten_chart(chart, *whole_topo, chart_options, out.seconds_solve, out.seconds_layout);
+  const mesh::EdgeTopology chart_topo = mesh::build_edge_topology(chart.F, chart.num_vertices());
+  return flatten_chart(chart, chart_topo, chart_options, out.seconds_solve, out.seconds_layout);
+}
+
+// Copies component comp's flattening into the mesh-wide outputs; ranked: vertices ranked
+// so far (the next chart's ranks start there).
+void record_chart(int comp, const mesh::TriMesh& chart, const std::vector<int>& faces, const ChartFlattening& result,
+                  Placed& placed, int& ranked, Flattening& out) {
+  const std::string name = "component " + std::to_string(comp) + " (" + std::to_string(chart.num_faces()) + " faces)";
+  for (const std::string& w : result.warnings) out.warnings.push_back(name + ": " + w);
+  out.iterations[comp] = result.iterations;
+  out.residual_history[comp] = result.residual_history;
+  out.component_method[comp] = result.method;
+  out.flipped_triangles += result.flipped_triangles;
+  for (int i = 0; i < chart.num_vertices(); ++i) out.vertex_rank[placed.to_old[i]] = ranked + result.rank[i];
+  ranked += chart.num_vertices();
+  for (int i = 0; i < chart.num_faces(); ++i)
+    out.corner_angles.segment<3>(3 * faces[i]) = result.corner_angles.segment<3>(3 * i);
+  placed.UV = result.UV;
+  placed.size = placed.UV.colwise().maxCoeff().transpose();  // lower-left corner is at (0, 0)
+}
+
+// abf iff every component used ABF, else convex if any component needed it, else lscm.
+Method method_used(const std::vector<Method>& component_method) {
+  auto used = [&](Method m) { return std::count(component_method.begin(), component_method.end(), m) > 0; };
+  return used(Method::convex) ? Method::convex : used(Method::lscm) ? Method::lscm : Method::abf;
+}
+
 }  // namespace
 
 Flattening flatten(const mesh::TriMesh& cut_mesh, const AbfOptions& options, ChartCache* cache) {
@@ -210,17 +283,9 @@ Flattening flatten(const mesh::TriMesh& cut_mesh, const AbfOptions& options, Cha
   Flattening out;
   out.face_component = mesh::face_components(topo, &out.components);
   require_disks(topo, cut_mesh.F);
-
   std::vector<std::vector<int>> faces(out.components);
   for (int f = 0; f < nf; ++f) faces[out.face_component(f)].push_back(f);
-
-  out.UV = Eigen::MatrixXd::Zero(nv, 2);
-  out.corner_angles = Eigen::VectorXd::Zero(3 * nf);
-  out.iterations.assign(out.components, 0);
-  out.residual_history.assign(out.components, {});
-  out.component_method.assign(out.components, options.method);
-  out.vertex_rank.assign(nv, -1);
-  int ranked = 0;  // vertices ranked so far: the next chart's ranks start here
+  start_outputs(out, nf, nv, options.method);
 
   std::vector<Placed> charts(out.components);
   bool whole_mesh = out.components == 1;
@@ -229,7 +294,7 @@ Flattening flatten(const mesh::TriMesh& cut_mesh, const AbfOptions& options, Cha
   if (cache)
     for (ChartFlattening& c : cache->charts) cached.emplace(chart_hash(c.V, c.F), &c);
   std::vector<ChartFlattening> next_cache;
-  int faces_done = 0;
+  int faces_done = 0, ranked = 0;
   for (int comp = 0; comp < out.components; ++comp) {
     Placed& placed = charts[comp];
     // A single component using every vertex (the common case) is solved in place: no copy of
@@ -242,39 +307,15 @@ Flattening flatten(const mesh::TriMesh& cut_mesh, const AbfOptions& options, Cha
       chart_copy = mesh::submesh(cut_mesh, faces[comp], &placed.to_old);
     }
     const mesh::TriMesh& chart = whole_mesh ? cut_mesh : *chart_copy;
-    const std::string name = "component " + std::to_string(comp) + " (" + std::to_string(chart.num_faces()) + " faces)";
-
     ChartFlattening* found = chart_copy ? find_cached(cached, chart) : nullptr;
     ChartFlattening result;
     if (found) {
       result = std::move(*found);  // the old cache is replaced below; a moved-from entry no longer matches
       ++out.reused_charts;
     } else {
-      AbfOptions chart_options = options;
-      if (options.progress) {
-        const double before = static_cast<double>(faces_done) / nf, share = static_cast<double>(chart.num_faces()) / nf;
-        chart_options.progress = [&options, before, share](double fraction) {
-          return options.progress(before + share * fraction);
-        };
-      }
-      if (whole_mesh) {
-        result = flatten_chart(chart, topo, chart_options, out.seconds_solve, out.seconds_layout);
-      } else {
-        const mesh::EdgeTopology chart_topo = mesh::build_edge_topology(chart.F, chart.num_vertices());
-        result = flatten_chart(chart, chart_topo, chart_options, out.seconds_solve, out.seconds_layout);
-      }
+      result = solve_chart(chart, whole_mesh ? &topo : nullptr, options, faces_done, nf, out);
     }
-    for (const std::string& w : result.warnings) out.warnings.push_back(name + ": " + w);
-    out.iterations[comp] = result.iterations;
-    out.residual_history[comp] = result.residual_history;
-    out.component_method[comp] = result.method;
-    out.flipped_triangles += result.flipped_triangles;
-    for (int i = 0; i < chart.num_vertices(); ++i) out.vertex_rank[placed.to_old[i]] = ranked + result.rank[i];
-    ranked += chart.num_vertices();
-    for (int i = 0; i < chart.num_faces(); ++i)
-      out.corner_angles.segment<3>(3 * faces[comp][i]) = result.corner_angles.segment<3>(3 * i);
-    placed.UV = result.UV;
-    placed.size = placed.UV.colwise().maxCoeff().transpose();  // lower-left corner is at (0, 0)
+    record_chart(comp, chart, faces[comp], result, placed, ranked, out);
     if (cache && chart_copy) {
       result.V = std::move(chart_copy->V);
       result.F = std::move(chart_copy->F);
@@ -285,9 +326,7 @@ Flattening flatten(const mesh::TriMesh& cut_mesh, const AbfOptions& options, Cha
   if (cache) cache->charts = std::move(next_cache);
   for (int& r : out.vertex_rank)
     if (r < 0) r = ranked++;  // vertices no face uses
-  auto used = [&](Method m) { return std::count(out.component_method.begin(), out.component_method.end(), m) > 0; };
-  out.method_used = used(Method::convex) ? Method::convex : used(Method::lscm) ? Method::lscm : Method::abf;
-
+  out.method_used = method_used(out.component_method);
   place_on_shelves(charts, out.UV);
   return out;
 }
