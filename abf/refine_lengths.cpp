@@ -319,22 +319,19 @@ void check_input(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV, const Ref
     }
 }
 
-std::string termination_text(const ceres::Solver::Summary& summary, bool cancelled,
-                             const RefineOptions& options) {
-  switch (summary.termination_type) {
-    case ceres::CONVERGENCE: return "converged";
-    case ceres::NO_CONVERGENCE:
-      return summary.iterations.size() > static_cast<size_t>(options.max_iterations)
-                 ? "max_iterations"
-                 : "max_seconds";
-    case ceres::USER_SUCCESS: return cancelled ? "cancelled" : "converged";
-    case ceres::USER_FAILURE:
-    case ceres::FAILURE: return "failed";
+}  // namespace
+
+std::string to_string(RefineTermination termination) {
+  switch (termination) {
+    case RefineTermination::converged: return "converged";
+    case RefineTermination::max_iterations: return "max_iterations";
+    case RefineTermination::max_seconds: return "max_seconds";
+    case RefineTermination::cancelled: return "cancelled";
+    case RefineTermination::refused_flipped_input: return "refused_flipped_input";
+    case RefineTermination::failed: return "failed";
   }
   return "failed";
 }
-
-}  // namespace
 
 TriangleResiduals refine_triangle_residuals(const Eigen::Matrix3d& P,
                                             const Eigen::Matrix<double, 3, 2>& Q,
@@ -355,264 +352,346 @@ TriangleResiduals refine_triangle_residuals(const Eigen::Matrix3d& P,
 
 namespace {
 
-RefineResult refine_in_unit_size(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
-                                 const RefineOptions& options, const std::vector<int>& vertex_rank) {
-  const auto start = Clock::now();
-  check_input(cut_mesh, UV, options);
-  if (!vertex_rank.empty() && static_cast<int>(vertex_rank.size()) != cut_mesh.num_vertices())
+void check_vertex_rank(const mesh::TriMesh& mesh, const std::vector<int>& vertex_rank) {
+  if (!vertex_rank.empty() && static_cast<int>(vertex_rank.size()) != mesh.num_vertices())
     throw mesh::InvalidInput("refine_lengths: vertex_rank has " + std::to_string(vertex_rank.size()) +
-                              " entries for " + std::to_string(cut_mesh.num_vertices()) + " vertices");
-  const mesh::TriMesh& mesh = cut_mesh;
-  const int nf = mesh.num_faces(), nv = mesh.num_vertices();
-  const double w = options.length_weight;
+                              " entries for " + std::to_string(mesh.num_vertices()) + " vertices");
+}
 
-  RefineResult result;
-  result.UV = UV;
-  if (nf == 0) {
-    result.termination = "converged";
-    result.seconds = mesh::seconds_since(start);
-    return result;
-  }
+double uv_area(const mesh::TriMesh& mesh, const Eigen::MatrixXd& X, int f) {
+  return mesh::signed_area_2d(X.row(mesh.F(f, 0)).transpose(), X.row(mesh.F(f, 1)).transpose(),
+                               X.row(mesh.F(f, 2)).transpose());
+}
 
-  const mesh::EdgeTopology topo = mesh::build_edge_topology(mesh.F, nv);
-  int num_charts = 0;
-  const Eigen::VectorXi chart_of_face = mesh::face_components(topo, &num_charts);
-  result.charts = num_charts;
+// The charts, each face's frame and area, and the area-normalized start.
+struct Charts {
+  mesh::EdgeTopology topo;
+  int count = 0;
+  Eigen::VectorXi of_face;        // #F
+  std::vector<int> of_vertex;     // #V, -1 for vertices no face uses
+  std::vector<Frame> frames;      // #F, valid where has_frame
+  std::vector<char> has_frame;    // #F, 0 for faces degenerate in 3D
+  Eigen::VectorXd area3;          // #F, 3D areas (0 without a frame)
+  std::vector<double> alpha;      // #F, sqrt(A_t / sum A): the residuals' weights
+  Eigen::MatrixXd X;              // #V x 2, UV scaled per chart to UV area = 3D area
+  int unscaled_charts = 0;        // charts with zero 3D or UV area, left as they were
+};
 
-  // Per-face frames and 3D areas; per-chart 3D and UV areas.
-  std::vector<Frame> frames(nf);
-  std::vector<char> has_frame(nf, 0);
-  Eigen::VectorXd area3(nf);
-  std::vector<double> chart_area3(num_charts, 0.0), chart_area_uv(num_charts, 0.0);
-  auto uv_area = [&](const Eigen::MatrixXd& X, int f) {
-    return mesh::signed_area_2d(X.row(mesh.F(f, 0)).transpose(), X.row(mesh.F(f, 1)).transpose(),
-                                 X.row(mesh.F(f, 2)).transpose());
-  };
+// Per-face frames and 3D areas, the charts (connected components of faces).
+Charts face_frames(const mesh::TriMesh& mesh) {
+  const int nf = mesh.num_faces();
+  Charts charts;
+  charts.topo = mesh::build_edge_topology(mesh.F, mesh.num_vertices());
+  charts.of_face = mesh::face_components(charts.topo, &charts.count);
+  charts.frames.resize(nf);
+  charts.has_frame.assign(nf, 0);
+  charts.area3.resize(nf);
   for (int f = 0; f < nf; ++f) {
     const Eigen::Vector3d p0 = mesh.V.row(mesh.F(f, 0)).transpose();
     const Eigen::Vector3d p1 = mesh.V.row(mesh.F(f, 1)).transpose();
     const Eigen::Vector3d p2 = mesh.V.row(mesh.F(f, 2)).transpose();
-    has_frame[f] = triangle_frame(p0, p1, p2, &frames[f]);
-    area3(f) = has_frame[f] ? mesh::triangle_area(p0, p1, p2) : 0.0;
-    chart_area3[chart_of_face(f)] += area3(f);
-    if (has_frame[f]) chart_area_uv[chart_of_face(f)] += uv_area(UV, f);
+    charts.has_frame[f] = triangle_frame(p0, p1, p2, &charts.frames[f]);
+    charts.area3(f) = charts.has_frame[f] ? mesh::triangle_area(p0, p1, p2) : 0.0;
   }
-
-  // Per-chart uniform scale about the chart's vertex centroid to UV area = 3D area.
-  std::vector<int> chart_of_vertex(nv, -1);
+  const double total_area = charts.area3.sum();
+  charts.alpha.assign(nf, 0.0);
   for (int f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) chart_of_vertex[mesh.F(f, k)] = chart_of_face(f);
+    if (charts.has_frame[f]) charts.alpha[f] = std::sqrt(charts.area3(f) / total_area);
+  charts.of_vertex.assign(mesh.num_vertices(), -1);
+  for (int f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) charts.of_vertex[mesh.F(f, k)] = charts.of_face(f);
+  return charts;
+}
+
+// Per-chart uniform scale about the chart's vertex centroid to UV area = 3D area.
+void normalize_areas(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV, Charts& charts) {
+  const int nv = mesh.num_vertices(), num_charts = charts.count;
+  std::vector<double> chart_area3(num_charts, 0.0), chart_area_uv(num_charts, 0.0);
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    chart_area3[charts.of_face(f)] += charts.area3(f);
+    if (charts.has_frame[f]) chart_area_uv[charts.of_face(f)] += uv_area(mesh, UV, f);
+  }
   std::vector<double> scale(num_charts, 1.0);
   Eigen::MatrixXd centroid = Eigen::MatrixXd::Zero(num_charts, 2);
   std::vector<int> chart_vertices(num_charts, 0);
   for (int v = 0; v < nv; ++v) {
-    if (chart_of_vertex[v] < 0) continue;
-    centroid.row(chart_of_vertex[v]) += UV.row(v);
-    ++chart_vertices[chart_of_vertex[v]];
+    if (charts.of_vertex[v] < 0) continue;
+    centroid.row(charts.of_vertex[v]) += UV.row(v);
+    ++chart_vertices[charts.of_vertex[v]];
   }
-  int unscaled_charts = 0;
   for (int c = 0; c < num_charts; ++c) {
     centroid.row(c) /= std::max(chart_vertices[c], 1);
     if (chart_area3[c] > 0.0 && chart_area_uv[c] > 0.0)
       scale[c] = std::sqrt(chart_area3[c] / chart_area_uv[c]);
     else
-      ++unscaled_charts;
+      ++charts.unscaled_charts;
   }
-  Eigen::MatrixXd X = UV;  // the area-normalized start
+  charts.X = UV;
   for (int v = 0; v < nv; ++v) {
-    const int c = chart_of_vertex[v];
-    if (c >= 0) X.row(v) = centroid.row(c) + scale[c] * (UV.row(v) - centroid.row(c));
+    const int c = charts.of_vertex[v];
+    if (c >= 0) charts.X.row(v) = centroid.row(c) + scale[c] * (UV.row(v) - centroid.row(c));
   }
+}
 
-  auto count_flips = [&](const Eigen::MatrixXd& Y) {
-    int flips = 0;
-    for (int f = 0; f < nf; ++f)
-      if (has_frame[f] && !(uv_area(Y, f) / area3(f) > kMinAreaRatio)) ++flips;
-    return flips;
-  };
-  result.flipped_before = count_flips(X);
-  if (result.flipped_before > 0) {
-    result.flipped_after = result.flipped_before;
-    result.energy_before = result.energy_after = std::numeric_limits<double>::quiet_NaN();
-    result.termination = "refused_flipped_input";
-    result.warnings.push_back("refine_lengths: input has " + std::to_string(result.flipped_before) +
-                              " flipped or collapsed UV triangles; refinement skipped, UV unchanged");
-    result.seconds = mesh::seconds_since(start);
-    return result;
+// Faces with a frame whose normalized det J is at or below kMinAreaRatio.
+int count_flips(const mesh::TriMesh& mesh, const Charts& charts, const Eigen::MatrixXd& Y) {
+  int flips = 0;
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    if (charts.has_frame[f] && !(uv_area(mesh, Y, f) / charts.area3(f) > kMinAreaRatio)) ++flips;
+  return flips;
+}
+
+// E at the interleaved (u, v) parameters; infinite where a triangle is flipped.
+double energy_of(const mesh::TriMesh& mesh, const Charts& charts, double w, const std::vector<double>& p) {
+  double sum = 0.0;
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    if (!charts.has_frame[f]) continue;
+    const int i0 = mesh.F(f, 0), i1 = mesh.F(f, 1), i2 = mesh.F(f, 2);
+    const double q[6] = {p[2 * i0], p[2 * i0 + 1], p[2 * i1], p[2 * i1 + 1], p[2 * i2], p[2 * i2 + 1]};
+    double r[3];
+    if (!evaluate_triangle(charts.frames[f], q, charts.alpha[f], w, r, nullptr))
+      return std::numeric_limits<double>::infinity();
+    sum += 0.5 * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
   }
-  if (unscaled_charts > 0)
-    result.warnings.push_back("refine_lengths: " + std::to_string(unscaled_charts) +
-                              " charts with zero 3D or UV area were not rescaled");
+  return sum;
+}
 
-  const double total_area = area3.sum();
-  std::vector<double> alpha(nf, 0.0);
-  for (int f = 0; f < nf; ++f)
-    if (has_frame[f]) alpha[f] = std::sqrt(area3(f) / total_area);
-
-  // Parameters: interleaved (u, v) per vertex, one 2-vector block per vertex.
-  std::vector<double> params(2 * static_cast<size_t>(nv));
-  for (int v = 0; v < nv; ++v) {
-    params[2 * v] = X(v, 0);
-    params[2 * v + 1] = X(v, 1);
-  }
-  auto energy_of = [&](const std::vector<double>& p) {
-    double sum = 0.0;
-    for (int f = 0; f < nf; ++f) {
-      if (!has_frame[f]) continue;
-      const int i0 = mesh.F(f, 0), i1 = mesh.F(f, 1), i2 = mesh.F(f, 2);
-      const double q[6] = {p[2 * i0], p[2 * i0 + 1], p[2 * i1], p[2 * i1 + 1], p[2 * i2], p[2 * i2 + 1]};
-      double r[3];
-      if (!evaluate_triangle(frames[f], q, alpha[f], w, r, nullptr))
-        return std::numeric_limits<double>::infinity();
-      sum += 0.5 * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]);
+// The least-squares problem over the parameters (interleaved (u, v) per vertex, one
+// 2-vector block per vertex). The cost functions live in a deque (allocated in chunks, not
+// one per face: at 1M faces the Problem's construction and destruction took 1.3 s); the
+// faces were checked before, so Ceres' per-block checks are skipped.
+class RefineProblem {
+ public:
+  RefineProblem(const mesh::TriMesh& mesh, const Charts& charts, double w, std::vector<double>& params)
+      : problem_(problem_options()) {
+    for (int f = 0; f < mesh.num_faces(); ++f) {
+      double* b0 = &params[2 * mesh.F(f, 0)];
+      double* b1 = &params[2 * mesh.F(f, 1)];
+      double* b2 = &params[2 * mesh.F(f, 2)];
+      if (b0 == b1 || b1 == b2 || b2 == b0) {
+        ++unguarded_;  // a face on a repeated vertex has no area to keep (Ceres refuses it)
+      } else if (charts.has_frame[f]) {
+        problem_.AddResidualBlock(&triangle_costs_.emplace_back(charts.frames[f], charts.alpha[f], w), nullptr, b0,
+                                  b1, b2);
+      } else if (signed_area(b0, b1, b2) > 0.0) {
+        problem_.AddResidualBlock(&orientation_guard_, nullptr, b0, b1, b2);
+      } else {
+        ++unguarded_;
+      }
     }
-    return sum;
-  };
-  result.energy_before = energy_of(params);
-
-  // The cost functions live in a deque (allocated in chunks, not one per face: at 1M faces
-  // the Problem's construction and destruction took 1.3 s); the faces were checked above, so
-  // Ceres' per-block checks are skipped.
-  std::deque<TriangleCost> triangle_costs;
-  OrientationGuard orientation_guard;  // stateless, shared
-  ceres::Problem::Options problem_options;
-  problem_options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  problem_options.disable_all_safety_checks = true;
-  ceres::Problem problem(problem_options);
-  int unguarded = 0;
-  for (int f = 0; f < nf; ++f) {
-    double* b0 = &params[2 * mesh.F(f, 0)];
-    double* b1 = &params[2 * mesh.F(f, 1)];
-    double* b2 = &params[2 * mesh.F(f, 2)];
-    if (b0 == b1 || b1 == b2 || b2 == b0) {
-      ++unguarded;  // a face on a repeated vertex has no area to keep (Ceres refuses it)
-    } else if (has_frame[f]) {
-      problem.AddResidualBlock(&triangle_costs.emplace_back(frames[f], alpha[f], w), nullptr, b0, b1, b2);
-    } else if (signed_area(b0, b1, b2) > 0.0) {
-      problem.AddResidualBlock(&orientation_guard, nullptr, b0, b1, b2);
-    } else {
-      ++unguarded;
-    }
-  }
-  if (unguarded > 0)
-    result.warnings.push_back("refine_lengths: " + std::to_string(unguarded) +
-                              " faces degenerate in 3D with zero UV area (or a repeated vertex) are not orientation-guarded");
-  // Gauge: hold one vertex per chart fixed (the first vertex of its first face).
-  std::vector<char> chart_pinned(num_charts, 0);
-  for (int f = 0; f < nf; ++f) {
-    const int c = chart_of_face(f);
-    if (chart_pinned[c]) continue;
-    double* block = &params[2 * mesh.F(f, 0)];
-    if (problem.HasParameterBlock(block)) {
-      problem.SetParameterBlockConstant(block);
-      chart_pinned[c] = 1;
+    // Gauge: hold one vertex per chart fixed (the first vertex of its first face).
+    std::vector<char> chart_pinned(charts.count, 0);
+    for (int f = 0; f < mesh.num_faces(); ++f) {
+      const int c = charts.of_face(f);
+      if (chart_pinned[c]) continue;
+      double* block = &params[2 * mesh.F(f, 0)];
+      if (problem_.HasParameterBlock(block)) {
+        problem_.SetParameterBlockConstant(block);
+        chart_pinned[c] = 1;
+      }
     }
   }
 
-  bool cancelled = false;
-  if (options.max_iterations == 0) {
-    result.termination = "max_iterations";
-  } else if (problem.NumResidualBlocks() > 0) {
-    ceres::Solver::Options so;
-    so.minimizer_type = ceres::TRUST_REGION;
-    so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
-    so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
-    if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
-      so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
-    } else {
-      so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
-      result.warnings.push_back("refine_lengths: Ceres has no SuiteSparse, used Eigen's sparse Cholesky");
-    }
-    // Ceres factorizes J^T J in an order its CAMD computes with the groups as constraints
-    // (groups in order, minimum degree within each): give it the nested-dissection order ABF++
-    // uses, which has less fill on large meshes than the AMD order Ceres computes by default
-    // (about 18% fewer factor nonzeros on the 1M-face grid; refinement 55.5 s -> 48.3 s
-    // there, 5 steps). Runs of kRanksPerGroup consecutive ranks share a group: with one
-    // vertex per group CAMD took 4 of the 5.8 s of Ceres' preprocessing at 1M faces; 256 per
-    // group: 1.7 s, the same energies to 7 digits, factorization times within the noise.
-    constexpr int kRanksPerGroup = 256;
-    const std::vector<int> rank = vertex_rank.empty() ? fill_reducing_rank(nv, topo.EV, mesh.V) : vertex_rank;
-    auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-    for (int v = 0; v < nv; ++v)
-      if (problem.HasParameterBlock(&params[2 * v]))
-        ordering->AddElementToGroup(&params[2 * v], rank[v] / kRanksPerGroup);
-    so.linear_solver_ordering = ordering;
-    so.max_num_iterations = options.max_iterations;
-    // The initial trust-region radius R damps the first step by 1/R of J^T J's Jacobi-scaled
-    // diagonal. A chart's smoothest deformations have a curvature of a few times 1/#vertices
-    // there, so with Ceres' default R = 1e4 a large chart moved only its stiffer modes until R
-    // had grown past #vertices: 1M-face grid 5 steps to E = 0.047690, from R = #vertices 2
-    // (0.047713); 100K: 3 steps (0.047870) -> 2 (0.047881). Meshes under 1e4 vertices keep
-    // 1e4: hard charts that use all 50 steps end lower from it (spot with the paper's seams
-    // only: L2 stretch 8.7 from 1e4, 10.8 from 3e4, 11.2 from 1e8).
-    so.initial_trust_region_radius = std::max(1e4, double(problem.NumParameterBlocks()));
-    so.max_solver_time_in_seconds = options.max_seconds;
-    so.function_tolerance = options.relative_tolerance;
-    so.num_threads = options.threads > 0
-                         ? options.threads
-                         : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-    so.logging_type = ceres::SILENT;
-    so.minimizer_progress_to_stdout = false;
-    ExtrapolatedConvergence convergence(options.relative_tolerance);
-    so.callbacks.push_back(&convergence);
-    std::unique_ptr<ProgressCallback> callback;
-    if (options.progress) {
-      callback = std::make_unique<ProgressCallback>(options, &cancelled);
-      so.callbacks.push_back(callback.get());
-    }
-    std::string why;
-    if (!so.IsValid(&why)) throw mesh::SolverFailure("refine_lengths: Ceres options: " + why);
-    ceres::Solver::Summary summary;
-    ceres::Solve(so, &problem, &summary);
-    result.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
-    result.termination = termination_text(summary, cancelled, options);
-    if (result.termination == "failed")
-      result.warnings.push_back("refine_lengths: Ceres failed: " + summary.message);
-    else if (result.termination == "max_iterations" || result.termination == "max_seconds")
-      result.warnings.push_back("refine_lengths: stopped at " + result.termination + " after " +
-                                std::to_string(result.iterations) + " iterations, not converged");
+  ceres::Problem& problem() { return problem_; }
+  int unguarded() const { return unguarded_; }  // faces without a residual block
+
+ private:
+  static ceres::Problem::Options problem_options() {
+    ceres::Problem::Options options;
+    options.cost_function_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+    options.disable_all_safety_checks = true;
+    return options;
+  }
+
+  std::deque<TriangleCost> triangle_costs_;
+  OrientationGuard orientation_guard_;  // stateless, shared
+  ceres::Problem problem_;
+  int unguarded_ = 0;
+};
+
+// Levenberg-Marquardt with sparse normal Cholesky in the given vertex order.
+ceres::Solver::Options solver_options(const RefineOptions& options, ceres::Problem& problem,
+                                      const std::vector<int>& rank, std::vector<double>& params,
+                                      std::vector<std::string>& warnings) {
+  ceres::Solver::Options so;
+  so.minimizer_type = ceres::TRUST_REGION;
+  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
+  if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
+    so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;
   } else {
-    result.termination = "converged";
+    so.sparse_linear_algebra_library_type = ceres::EIGEN_SPARSE;
+    warnings.push_back("refine_lengths: Ceres has no SuiteSparse, used Eigen's sparse Cholesky");
   }
+  // Ceres factorizes J^T J in an order its CAMD computes with the groups as constraints
+  // (groups in order, minimum degree within each): give it the nested-dissection order ABF++
+  // uses, which has less fill on large meshes than the AMD order Ceres computes by default
+  // (about 18% fewer factor nonzeros on the 1M-face grid; refinement 55.5 s -> 48.3 s
+  // there, 5 steps). Runs of kRanksPerGroup consecutive ranks share a group: with one
+  // vertex per group CAMD took 4 of the 5.8 s of Ceres' preprocessing at 1M faces; 256 per
+  // group: 1.7 s, the same energies to 7 digits, factorization times within the noise.
+  constexpr int kRanksPerGroup = 256;
+  auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
+  for (int v = 0; v < static_cast<int>(rank.size()); ++v)
+    if (problem.HasParameterBlock(&params[2 * v]))
+      ordering->AddElementToGroup(&params[2 * v], rank[v] / kRanksPerGroup);
+  so.linear_solver_ordering = ordering;
+  so.max_num_iterations = options.max_iterations;
+  // The initial trust-region radius R damps the first step by 1/R of J^T J's Jacobi-scaled
+  // diagonal. A chart's smoothest deformations have a curvature of a few times 1/#vertices
+  // there, so with Ceres' default R = 1e4 a large chart moved only its stiffer modes until R
+  // had grown past #vertices: 1M-face grid 5 steps to E = 0.047690, from R = #vertices 2
+  // (0.047713); 100K: 3 steps (0.047870) -> 2 (0.047881). Meshes under 1e4 vertices keep
+  // 1e4: hard charts that use all 50 steps end lower from it (spot with the paper's seams
+  // only: L2 stretch 8.7 from 1e4, 10.8 from 3e4, 11.2 from 1e8).
+  so.initial_trust_region_radius = std::max(1e4, double(problem.NumParameterBlocks()));
+  so.max_solver_time_in_seconds = options.max_seconds;
+  so.function_tolerance = options.relative_tolerance;
+  so.num_threads = options.threads > 0 ? options.threads
+                                       : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  so.logging_type = ceres::SILENT;
+  so.minimizer_progress_to_stdout = false;
+  return so;
+}
 
-  // Final check: flip-free and not worse, else return the normalized start.
-  result.energy_after = energy_of(params);
-  Eigen::MatrixXd Y = X;
-  for (int v = 0; v < nv; ++v) {
-    if (chart_of_vertex[v] < 0) continue;
+RefineTermination termination_of(const ceres::Solver::Summary& summary, bool cancelled,
+                                  const RefineOptions& options) {
+  switch (summary.termination_type) {
+    case ceres::CONVERGENCE: return RefineTermination::converged;
+    case ceres::NO_CONVERGENCE:
+      return summary.iterations.size() > static_cast<size_t>(options.max_iterations)
+                 ? RefineTermination::max_iterations
+                 : RefineTermination::max_seconds;
+    case ceres::USER_SUCCESS: return cancelled ? RefineTermination::cancelled : RefineTermination::converged;
+    case ceres::USER_FAILURE:
+    case ceres::FAILURE: return RefineTermination::failed;
+  }
+  return RefineTermination::failed;
+}
+
+// Runs Ceres on the problem (params are updated in place): iterations, termination, and
+// a warning when it failed or stopped at a limit.
+void solve(const RefineOptions& options, ceres::Problem& problem, const std::vector<int>& rank,
+           std::vector<double>& params, RefineResult& result) {
+  ceres::Solver::Options so = solver_options(options, problem, rank, params, result.warnings);
+  bool cancelled = false;
+  ExtrapolatedConvergence convergence(options.relative_tolerance);
+  so.callbacks.push_back(&convergence);
+  std::unique_ptr<ProgressCallback> callback;
+  if (options.progress) {
+    callback = std::make_unique<ProgressCallback>(options, &cancelled);
+    so.callbacks.push_back(callback.get());
+  }
+  std::string why;
+  if (!so.IsValid(&why)) throw mesh::SolverFailure("refine_lengths: Ceres options: " + why);
+  ceres::Solver::Summary summary;
+  ceres::Solve(so, &problem, &summary);
+  result.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
+  result.termination = termination_of(summary, cancelled, options);
+  if (result.termination == RefineTermination::failed)
+    result.warnings.push_back("refine_lengths: Ceres failed: " + summary.message);
+  else if (result.termination == RefineTermination::max_iterations ||
+           result.termination == RefineTermination::max_seconds)
+    result.warnings.push_back("refine_lengths: stopped at " + to_string(result.termination) + " after " +
+                              std::to_string(result.iterations) + " iterations, not converged");
+}
+
+// Final check: flip-free and not worse, else the normalized start.
+void keep_if_better(const mesh::TriMesh& mesh, const Charts& charts, double w, const std::vector<double>& params,
+                    RefineResult& result) {
+  result.energy_after = energy_of(mesh, charts, w, params);
+  Eigen::MatrixXd Y = charts.X;
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    if (charts.of_vertex[v] < 0) continue;
     Y(v, 0) = params[2 * v];
     Y(v, 1) = params[2 * v + 1];
   }
-  result.flipped_after = count_flips(Y);
+  result.flipped_after = count_flips(mesh, charts, Y);
   if (result.flipped_after > 0 || !(result.energy_after <= result.energy_before)) {
-    result.warnings.push_back("refine_lengths: refined layout had " +
-                              std::to_string(result.flipped_after) + " flips and energy " +
-                              std::to_string(result.energy_after) + " (start " +
-                              std::to_string(result.energy_before) +
-                              "); returned the area-normalized input");
-    result.termination = "failed";
-    Y = X;
+    result.warnings.push_back("refine_lengths: refined layout had " + std::to_string(result.flipped_after) +
+                              " flips and energy " + std::to_string(result.energy_after) + " (start " +
+                              std::to_string(result.energy_before) + "); returned the area-normalized input");
+    result.termination = RefineTermination::failed;
+    Y = charts.X;
     result.energy_after = result.energy_before;
     result.flipped_after = 0;
   }
   result.UV = Y;
+}
 
-  if (options.check_boundary_overlap) {
-    std::vector<std::vector<std::pair<int, int>>> chart_segments(num_charts);
-    for (int e = 0; e < topo.num_edges(); ++e)
-      if (topo.is_boundary_edge(e))
-        chart_segments[chart_of_face(topo.EF(e, 0))].emplace_back(topo.EV(e, 0), topo.EV(e, 1));
-    for (int c = 0; c < num_charts; ++c) {
-      if (boundary_overlaps(chart_segments[c], result.UV)) {
-        result.overlapping_charts.push_back(c);
-      }
-    }
-    result.boundary_self_overlap = !result.overlapping_charts.empty();
-    if (result.boundary_self_overlap)
-      result.warnings.push_back("refine_lengths: " + std::to_string(result.overlapping_charts.size()) +
-                                " charts have a self-overlapping boundary (first: chart " +
-                                std::to_string(result.overlapping_charts.front()) + ")");
+// The charts whose boundary crosses itself in result.UV.
+void check_boundaries(const Charts& charts, RefineResult& result) {
+  const mesh::EdgeTopology& topo = charts.topo;
+  std::vector<std::vector<std::pair<int, int>>> chart_segments(charts.count);
+  for (int e = 0; e < topo.num_edges(); ++e)
+    if (topo.is_boundary_edge(e))
+      chart_segments[charts.of_face(topo.EF(e, 0))].emplace_back(topo.EV(e, 0), topo.EV(e, 1));
+  for (int c = 0; c < charts.count; ++c)
+    if (boundary_overlaps(chart_segments[c], result.UV)) result.overlapping_charts.push_back(c);
+  result.boundary_self_overlap = !result.overlapping_charts.empty();
+  if (result.boundary_self_overlap)
+    result.warnings.push_back("refine_lengths: " + std::to_string(result.overlapping_charts.size()) +
+                              " charts have a self-overlapping boundary (first: chart " +
+                              std::to_string(result.overlapping_charts.front()) + ")");
+}
+
+// Refuses a layout that already has flipped triangles: the UV is returned unchanged.
+void refuse_flipped(int flipped, RefineResult& result) {
+  result.flipped_before = result.flipped_after = flipped;
+  result.energy_before = result.energy_after = std::numeric_limits<double>::quiet_NaN();
+  result.termination = RefineTermination::refused_flipped_input;
+  result.warnings.push_back("refine_lengths: input has " + std::to_string(flipped) +
+                            " flipped or collapsed UV triangles; refinement skipped, UV unchanged");
+}
+
+RefineResult refine_in_unit_size(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV,
+                                 const RefineOptions& options, const std::vector<int>& vertex_rank) {
+  const auto start = Clock::now();
+  check_input(mesh, UV, options);
+  check_vertex_rank(mesh, vertex_rank);
+  const int nv = mesh.num_vertices();
+  const double w = options.length_weight;
+  RefineResult result;
+  result.UV = UV;
+  if (mesh.num_faces() == 0) {
+    result.termination = RefineTermination::converged;
+    result.seconds = mesh::seconds_since(start);
+    return result;
   }
+
+  Charts charts = face_frames(mesh);
+  result.charts = charts.count;
+  normalize_areas(mesh, UV, charts);
+  const int flipped = count_flips(mesh, charts, charts.X);
+  if (flipped > 0) {
+    refuse_flipped(flipped, result);
+    result.seconds = mesh::seconds_since(start);
+    return result;
+  }
+  if (charts.unscaled_charts > 0)
+    result.warnings.push_back("refine_lengths: " + std::to_string(charts.unscaled_charts) +
+                              " charts with zero 3D or UV area were not rescaled");
+
+  std::vector<double> params(2 * static_cast<size_t>(nv));
+  for (int v = 0; v < nv; ++v) {
+    params[2 * v] = charts.X(v, 0);
+    params[2 * v + 1] = charts.X(v, 1);
+  }
+  result.energy_before = energy_of(mesh, charts, w, params);
+  RefineProblem problem(mesh, charts, w, params);
+  if (problem.unguarded() > 0)
+    result.warnings.push_back("refine_lengths: " + std::to_string(problem.unguarded()) +
+                              " faces degenerate in 3D with zero UV area (or a repeated vertex) are not orientation-guarded");
+  if (options.max_iterations == 0) {
+    result.termination = RefineTermination::max_iterations;
+  } else if (problem.problem().NumResidualBlocks() > 0) {
+    const std::vector<int> rank = vertex_rank.empty() ? fill_reducing_rank(nv, charts.topo.EV, mesh.V) : vertex_rank;
+    solve(options, problem.problem(), rank, params, result);
+  } else {
+    result.termination = RefineTermination::converged;
+  }
+  keep_if_better(mesh, charts, w, params, result);
+  if (options.check_boundary_overlap) check_boundaries(charts, result);
   result.seconds = mesh::seconds_since(start);
   return result;
 }

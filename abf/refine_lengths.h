@@ -75,9 +75,22 @@ struct RefineOptions {
   bool check_boundary_overlap = true;  // segment-intersection test of each chart's boundary
   // Called after each iteration with progress in [0, 1] (the larger of iterations and
   // time used, as fractions of the limits); return false to stop early (termination
-  // "cancelled", the last accepted, flip-free iterate is returned). May be empty.
+  // cancelled, the last accepted, flip-free iterate is returned). May be empty.
   std::function<bool(double fraction)> progress;
 };
+
+// How refine_lengths ended.
+enum class RefineTermination {
+  converged,
+  max_iterations,         // RefineOptions::max_iterations reached
+  max_seconds,            // RefineOptions::max_seconds reached
+  cancelled,              // RefineOptions::progress returned false
+  refused_flipped_input,  // the input UV had flipped triangles; returned unchanged
+  failed,                 // Ceres failed, or its result failed the final check and the
+                          // area-normalized input is returned (see warnings)
+};
+// "converged", "max_iterations", "max_seconds", "cancelled", "refused_flipped_input", "failed".
+std::string to_string(RefineTermination termination);
 
 struct RefineResult {
   Eigen::MatrixXd UV;           // #V x 2 refined UVs, 3D units (isometric scale)
@@ -90,10 +103,7 @@ struct RefineResult {
   bool boundary_self_overlap = false;  // some chart's boundary crosses itself (if checked)
   std::vector<int> overlapping_charts; // those charts, ids in mesh::face_components order
   int charts = 0;               // connected components of faces
-  std::string termination;      // "converged", "max_iterations", "max_seconds",
-                                // "cancelled", "refused_flipped_input", "failed" (Ceres
-                                // failed, or its result failed the final check and the
-                                // area-normalized input is returned; see warnings)
+  RefineTermination termination = RefineTermination::converged;
   std::vector<std::string> warnings;  // weaker results, one line each
 };
 
@@ -101,7 +111,7 @@ struct RefineResult {
 // faces is a chart (a disk for ABF output; other topologies work but are not expected).
 // UV: #V x 2, math convention (ccw faces have positive signed UV area), flip-free.
 // If UV has flipped or collapsed triangles (flipped_before > 0) nothing is solved: the
-// input UV is returned unchanged with termination "refused_flipped_input" and a
+// input UV is returned unchanged with termination refused_flipped_input and a
 // warning. Vertices no face uses keep their UV. Faces degenerate in 3D
 // (mesh::is_degenerate_triangle) carry no energy but still must keep their UV
 // orientation.

@@ -50,7 +50,7 @@ void BM_FlattenThenRefine(benchmark::State& state) {
   state.counters["energy_before"] = refined.energy_before;
   state.counters["energy_after"] = refined.energy_after;
   state.counters["flipped_after"] = refined.flipped_after;
-  state.SetLabel(refined.termination);
+  state.SetLabel(abf::to_string(refined.termination));
 }
 
 }  // namespace

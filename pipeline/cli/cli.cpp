@@ -263,7 +263,7 @@ void add_flatten(CLI::App& app) {
       uv = refined.UV;
       j["refine"] = {{"energy_before", refined.energy_before}, {"energy_after", refined.energy_after},
                      {"iterations", refined.iterations}, {"seconds", refined.seconds},
-                     {"flipped_after", refined.flipped_after}, {"termination", refined.termination}};
+                     {"flipped_after", refined.flipped_after}, {"termination", abf::to_string(refined.termination)}};
     }
     progress->start("write");
     const io::UvLayout layout = pipeline::uv_layout(model, prepared, cut.cut, pipeline::unit_square_uv(uv));

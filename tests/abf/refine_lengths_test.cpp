@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <random>
+#include <string>
 
 #include "abf/flatten.h"
 #include "seams/mesh/errors.h"
@@ -214,7 +215,7 @@ void expect_refinement_helps(const mesh::TriMesh& mesh, const Eigen::MatrixXd& U
   EXPECT_EQ(after.flips, 0);
   EXPECT_EQ(negative_faces(mesh, r.UV), 0);
   EXPECT_LT(r.energy_after, r.energy_before);
-  EXPECT_NE(r.termination, "failed");
+  EXPECT_NE(r.termination, abf::RefineTermination::failed);
   EXPECT_GT(r.iterations, 0);
   EXPECT_FALSE(r.boundary_self_overlap);
   // Clearly lower stretch and area distortion (excess over 1 at least halved).
@@ -280,7 +281,7 @@ TEST(RefineLengths, FlatDiskConvergesToIsometry) {
   const abf::RefineResult r = abf::refine_lengths(mesh, UV);
   const Metrics after = metrics(mesh, r.UV);
   EXPECT_EQ(r.flipped_after, 0);
-  EXPECT_EQ(r.termination, "converged");
+  EXPECT_EQ(r.termination, abf::RefineTermination::converged);
   EXPECT_LT(after.stretch_l2, 1 + 1e-5);
   EXPECT_LT(after.area_distortion, 1 + 1e-5);
   EXPECT_LT(after.angle_error, 1e-2);
@@ -364,7 +365,7 @@ TEST(RefineLengths, StopsWithinItsToleranceOfTheConvergedEnergy) {
   tight.relative_tolerance = 1e-7;
   const abf::RefineResult converged = abf::refine_lengths(mesh, flat.UV, tight, flat.vertex_rank);
   const abf::RefineResult r = abf::refine_lengths(mesh, flat.UV, {}, flat.vertex_rank);
-  EXPECT_EQ(r.termination, "converged");
+  EXPECT_EQ(r.termination, abf::RefineTermination::converged);
   EXPECT_EQ(r.flipped_after, 0);
   EXPECT_LT(r.energy_after, 0.5 * r.energy_before);
   EXPECT_LE(r.energy_after, converged.energy_after * (1 + 2 * abf::RefineOptions{}.relative_tolerance));
@@ -384,7 +385,7 @@ TEST(RefineLengths, RefusesFlippedInputAndReturnsItUnchanged) {
   ASSERT_GT(negative_faces(mesh, UV), 0);
   const abf::RefineResult r = abf::refine_lengths(mesh, UV);
   EXPECT_EQ(r.flipped_before, negative_faces(mesh, UV));
-  EXPECT_EQ(r.termination, "refused_flipped_input");
+  EXPECT_EQ(r.termination, abf::RefineTermination::refused_flipped_input);
   EXPECT_FALSE(r.warnings.empty());
   EXPECT_EQ((r.UV - UV).cwiseAbs().maxCoeff(), 0.0);
   EXPECT_EQ(r.iterations, 0);
@@ -482,12 +483,34 @@ TEST(RefineLengths, ProgressCallbackCanCancel) {
     return ++calls < 3;
   };
   const abf::RefineResult r = abf::refine_lengths(mesh, UV, o);
-  EXPECT_EQ(r.termination, "cancelled");
+  EXPECT_EQ(r.termination, abf::RefineTermination::cancelled);
   EXPECT_EQ(calls, 3);
   EXPECT_TRUE(monotone);
   EXPECT_EQ(r.flipped_after, 0);
   EXPECT_LE(r.energy_after, r.energy_before);
   EXPECT_LE(r.iterations, 3);
+}
+
+TEST(RefineLengths, IterationLimitIsReportedWithAWarning) {
+  const mesh::TriMesh mesh = mesh::make_hemisphere(10, 24);
+  abf::RefineOptions o;
+  o.max_iterations = 1;
+  const abf::RefineResult r = abf::refine_lengths(mesh, planar_projection(mesh), o);
+  EXPECT_EQ(r.termination, abf::RefineTermination::max_iterations);
+  EXPECT_EQ(r.iterations, 1);
+  EXPECT_LT(r.energy_after, r.energy_before);
+  const std::string expected = "refine_lengths: stopped at max_iterations after 1 iterations, not converged";
+  EXPECT_NE(std::find(r.warnings.begin(), r.warnings.end(), expected), r.warnings.end());
+}
+
+TEST(RefineLengths, TerminationNames) {
+  // The texts the CLI's JSON and the warnings carry.
+  EXPECT_EQ(abf::to_string(abf::RefineTermination::converged), "converged");
+  EXPECT_EQ(abf::to_string(abf::RefineTermination::max_iterations), "max_iterations");
+  EXPECT_EQ(abf::to_string(abf::RefineTermination::max_seconds), "max_seconds");
+  EXPECT_EQ(abf::to_string(abf::RefineTermination::cancelled), "cancelled");
+  EXPECT_EQ(abf::to_string(abf::RefineTermination::refused_flipped_input), "refused_flipped_input");
+  EXPECT_EQ(abf::to_string(abf::RefineTermination::failed), "failed");
 }
 
 }  // namespace
