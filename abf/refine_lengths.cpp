@@ -12,6 +12,8 @@
 #include <thread>
 #include <unordered_map>
 
+#include "abf/boundary_overlap.h"
+#include "abf/refine_energy.h"
 #include "abf/sparse_cholesky.h"
 #include "seams/mesh/errors.h"
 #include "seams/mesh/geometry.h"
@@ -23,104 +25,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-// The affine map of a 3D triangle to its UV triangle has Jacobian J with rows
-// J(0,:) = (a . u, b . u), J(1,:) = (a . v, b . v), where u, v are the three UV
-// coordinates and a, b the gradients of the hat functions in the triangle's local
-// frame (p0 at the origin, x along p1 - p0): frame coordinates (0,0), (l,0), (bx,c).
-struct Frame {
-  double a[3];
-  double b[3];
-};
-
-// False for a degenerate 3D triangle (no frame exists).
-bool triangle_frame(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
-                    const Eigen::Vector3d& p2, Frame* frame) {
-  if (mesh::is_degenerate_triangle(p0, p1, p2)) return false;
-  const Eigen::Vector3d e1 = p1 - p0, e2 = p2 - p0;
-  const double l = e1.norm();
-  const Eigen::Vector3d x = e1 / l;
-  const double bx = e2.dot(x);
-  const double c = (e2 - bx * x).norm();
-  if (!(l > 0.0) || !(c > 0.0)) return false;
-  frame->a[0] = -1.0 / l;
-  frame->a[1] = 1.0 / l;
-  frame->a[2] = 0.0;
-  frame->b[0] = bx / (l * c) - 1.0 / c;
-  frame->b[1] = -bx / (l * c);
-  frame->b[2] = 1.0 / c;
-  return true;
-}
-
-// Residuals of e_t (see the header) for UV coordinates q = (u0, v0, u1, v1, u2, v2).
-// With J split into a similarity part (E, H) and an anti-similarity part (F, G),
-// s = |(E,H)|, T = F^2 + G^2, det J = D = s^2 - T and s1 = s + t, s2 = s - t:
-//   (SD - 4) / 4 = (s - 1/s)^2 / 2 + T h / 2,   h = 1 + (3 s^2 - T) / (s^2 D^2)
-//   (MIPS - 2) / 2 = 2 T / D
-// so with alpha = sqrt_weight the residuals
-//   r0 = alpha sqrt(w) (s - 1/s),  (r1, r2) = alpha phi (F, G),
-//   phi^2 = w h + 4 (1 - w) / D
-// satisfy |r|^2 / 2 = weight * e_t, are smooth for D > 0 and vanish at an isometry.
-// jacobian: 3 x 6 row-major, or nullptr.
-bool evaluate_triangle(const Frame& fr, const double q[6], double alpha, double w,
-                       double* r, double* jacobian) {
-  const double u0 = q[0], v0 = q[1], u1 = q[2], v1 = q[3], u2 = q[4], v2 = q[5];
-  const double J00 = fr.a[0] * u0 + fr.a[1] * u1 + fr.a[2] * u2;
-  const double J01 = fr.b[0] * u0 + fr.b[1] * u1 + fr.b[2] * u2;
-  const double J10 = fr.a[0] * v0 + fr.a[1] * v1 + fr.a[2] * v2;
-  const double J11 = fr.b[0] * v0 + fr.b[1] * v1 + fr.b[2] * v2;
-  const double E = 0.5 * (J00 + J11), F = 0.5 * (J00 - J11);
-  const double G = 0.5 * (J10 + J01), H = 0.5 * (J10 - J01);
-  const double S2 = E * E + H * H, T = F * F + G * G;
-  const double D = S2 - T;
-  // The flip guard: rejecting the evaluation makes Ceres reject the step.
-  if (!(D > kMinAreaRatio) || !std::isfinite(D) || !std::isfinite(S2)) return false;
-  const double s = std::sqrt(S2);
-  const double sw = std::sqrt(w);
-  const double K = 3.0 * S2 - T;  // > 0 since S2 > T
-  const double A = K / (S2 * D * D);
-  const double Phi = w * (1.0 + A) + 4.0 * (1.0 - w) / D;
-  const double phi = std::sqrt(Phi);
-  r[0] = alpha * sw * (s - 1.0 / s);
-  r[1] = alpha * phi * F;
-  r[2] = alpha * phi * G;
-  if (!std::isfinite(r[0]) || !std::isfinite(r[1]) || !std::isfinite(r[2])) return false;
-  if (jacobian == nullptr) return true;
-
-  // d r / d (E, F, G, H).
-  const double dr0_ds = alpha * sw * (1.0 + 1.0 / S2);
-  const double dA_dS2 = A * (3.0 / K - 1.0 / S2 - 2.0 / D);
-  const double dA_dT = A * (-1.0 / K + 2.0 / D);
-  const double dPhi_dS2 = w * dA_dS2 - 4.0 * (1.0 - w) / (D * D);
-  const double dPhi_dT = w * dA_dT + 4.0 * (1.0 - w) / (D * D);
-  const double dphi_dS2 = dPhi_dS2 / (2.0 * phi), dphi_dT = dPhi_dT / (2.0 * phi);
-  const double dphi[4] = {2.0 * E * dphi_dS2, 2.0 * F * dphi_dT, 2.0 * G * dphi_dT,
-                          2.0 * H * dphi_dS2};
-  double dr[3][4];
-  dr[0][0] = dr0_ds * E / s;
-  dr[0][1] = 0.0;
-  dr[0][2] = 0.0;
-  dr[0][3] = dr0_ds * H / s;
-  for (int k = 0; k < 4; ++k) {
-    dr[1][k] = alpha * F * dphi[k];
-    dr[2][k] = alpha * G * dphi[k];
-  }
-  dr[1][1] += alpha * phi;
-  dr[2][2] += alpha * phi;
-
-  // Chain rule through E = (J00+J11)/2, F = (J00-J11)/2, G = (J10+J01)/2, H = (J10-J01)/2.
-  for (int i = 0; i < 3; ++i) {
-    const double dE = dr[i][0], dF = dr[i][1], dG = dr[i][2], dH = dr[i][3];
-    for (int k = 0; k < 3; ++k) {
-      jacobian[6 * i + 2 * k] = 0.5 * (fr.a[k] * (dE + dF) + fr.b[k] * (dG - dH));
-      jacobian[6 * i + 2 * k + 1] = 0.5 * (fr.b[k] * (dE - dF) + fr.a[k] * (dG + dH));
-    }
-  }
-  return true;
-}
-
 class TriangleCost final : public ceres::SizedCostFunction<3, 2, 2, 2> {
  public:
-  TriangleCost(const Frame& frame, double alpha, double w) : frame_(frame), alpha_(alpha), w_(w) {}
+  TriangleCost(const TriangleFrame& frame, double alpha, double w) : frame_(frame), alpha_(alpha), w_(w) {}
 
   bool Evaluate(double const* const* parameters, double* residuals,
                 double** jacobians) const override {
@@ -140,7 +47,7 @@ class TriangleCost final : public ceres::SizedCostFunction<3, 2, 2, 2> {
   }
 
  private:
-  Frame frame_;
+  TriangleFrame frame_;
   double alpha_, w_;
 };
 
@@ -214,76 +121,6 @@ class ExtrapolatedConvergence final : public ceres::IterationCallback {
   double last_decrease_ = 0.0;
 };
 
-// Do segments p0p1 and q0q1 intersect (touching included)?
-int orientation(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
-  const double d = (b.x() - a.x()) * (c.y() - a.y()) - (c.x() - a.x()) * (b.y() - a.y());
-  return (d > 0.0) - (d < 0.0);
-}
-bool on_segment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& p) {
-  return std::min(a.x(), b.x()) <= p.x() && p.x() <= std::max(a.x(), b.x()) &&
-         std::min(a.y(), b.y()) <= p.y() && p.y() <= std::max(a.y(), b.y());
-}
-bool segments_intersect(const Eigen::Vector2d& p0, const Eigen::Vector2d& p1,
-                        const Eigen::Vector2d& q0, const Eigen::Vector2d& q1) {
-  const int o1 = orientation(p0, p1, q0), o2 = orientation(p0, p1, q1);
-  const int o3 = orientation(q0, q1, p0), o4 = orientation(q0, q1, p1);
-  if (o1 != o2 && o3 != o4) return true;
-  if (o1 == 0 && on_segment(p0, p1, q0)) return true;
-  if (o2 == 0 && on_segment(p0, p1, q1)) return true;
-  if (o3 == 0 && on_segment(q0, q1, p0)) return true;
-  if (o4 == 0 && on_segment(q0, q1, p1)) return true;
-  return false;
-}
-
-// True when two boundary edges of one chart that share no vertex intersect. A uniform
-// grid of about #segments cells (cell at least the mean segment length) bins the
-// segments by bounding box; only segments in a common cell are tested.
-bool boundary_overlaps(const std::vector<std::pair<int, int>>& segments, const Eigen::MatrixXd& UV) {
-  const int n = static_cast<int>(segments.size());
-  if (n < 3) return false;
-  Eigen::Vector2d lo(std::numeric_limits<double>::infinity(), std::numeric_limits<double>::infinity());
-  Eigen::Vector2d hi = -lo;
-  double total_length = 0.0;
-  for (const auto& [i, j] : segments) {
-    const Eigen::Vector2d a = UV.row(i).transpose(), b = UV.row(j).transpose();
-    lo = lo.cwiseMin(a).cwiseMin(b);
-    hi = hi.cwiseMax(a).cwiseMax(b);
-    total_length += (b - a).norm();
-  }
-  const Eigen::Vector2d extent = (hi - lo).cwiseMax(1e-300);
-  const double cell = std::max(total_length / n, std::sqrt(extent.x() * extent.y() / n));
-  const int nx = std::clamp(static_cast<int>(extent.x() / cell) + 1, 1, 4096);
-  const int ny = std::clamp(static_cast<int>(extent.y() / cell) + 1, 1, 4096);
-  const double cx = extent.x() / nx, cy = extent.y() / ny;
-  std::vector<std::vector<int>> grid(static_cast<size_t>(nx) * ny);
-  auto cell_of = [&](double x, double lo_x, double size, int count) {
-    return std::clamp(static_cast<int>((x - lo_x) / size), 0, count - 1);
-  };
-  for (int s = 0; s < n; ++s) {
-    const Eigen::Vector2d a = UV.row(segments[s].first).transpose();
-    const Eigen::Vector2d b = UV.row(segments[s].second).transpose();
-    const int x0 = cell_of(std::min(a.x(), b.x()), lo.x(), cx, nx);
-    const int x1 = cell_of(std::max(a.x(), b.x()), lo.x(), cx, nx);
-    const int y0 = cell_of(std::min(a.y(), b.y()), lo.y(), cy, ny);
-    const int y1 = cell_of(std::max(a.y(), b.y()), lo.y(), cy, ny);
-    for (int y = y0; y <= y1; ++y)
-      for (int x = x0; x <= x1; ++x) grid[static_cast<size_t>(y) * nx + x].push_back(s);
-  }
-  for (const auto& bucket : grid) {
-    for (size_t i = 0; i < bucket.size(); ++i) {
-      const auto [a0, a1] = segments[bucket[i]];
-      for (size_t j = i + 1; j < bucket.size(); ++j) {
-        const auto [b0, b1] = segments[bucket[j]];
-        if (a0 == b0 || a0 == b1 || a1 == b0 || a1 == b1) continue;
-        if (segments_intersect(UV.row(a0).transpose(), UV.row(a1).transpose(),
-                               UV.row(b0).transpose(), UV.row(b1).transpose()))
-          return true;
-      }
-    }
-  }
-  return false;
-}
-
 void check_input(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV, const RefineOptions& o) {
   const std::string fn = "refine_lengths: ";
   if (!(o.length_weight >= 0.0 && o.length_weight <= 1.0))
@@ -337,7 +174,7 @@ TriangleResiduals refine_triangle_residuals(const Eigen::Matrix3d& P,
                                             const Eigen::Matrix<double, 3, 2>& Q,
                                             double sqrt_weight, double w) {
   TriangleResiduals out;
-  Frame frame;
+  TriangleFrame frame;
   if (!triangle_frame(P.row(0).transpose(), P.row(1).transpose(), P.row(2).transpose(), &frame))
     return out;
   const double q[6] = {Q(0, 0), Q(0, 1), Q(1, 0), Q(1, 1), Q(2, 0), Q(2, 1)};
@@ -369,7 +206,7 @@ struct Charts {
   int count = 0;
   Eigen::VectorXi of_face;        // #F
   std::vector<int> of_vertex;     // #V, -1 for vertices no face uses
-  std::vector<Frame> frames;      // #F, valid where has_frame
+  std::vector<TriangleFrame> frames;      // #F, valid where has_frame
   std::vector<char> has_frame;    // #F, 0 for faces degenerate in 3D
   Eigen::VectorXd area3;          // #F, 3D areas (0 without a frame)
   std::vector<double> alpha;      // #F, sqrt(A_t / sum A): the residuals' weights
