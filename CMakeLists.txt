@@ -79,6 +79,7 @@ texflat_module(pipeline pipeline PUBLIC mesh seams abf io atlas bake PRIVATE Sui
                TBB::tbb)
 texflat_module(report pipeline/report PUBLIC pipeline mesh io bake PRIVATE nlohmann_json::nlohmann_json)
 texflat_module(cli pipeline/cli PRIVATE pipeline report mesh abf io CLI11::CLI11 nlohmann_json::nlohmann_json)
+target_compile_definitions(cli PRIVATE TEXFLAT_VERSION="${PROJECT_VERSION}")
 
 add_executable(texflat pipeline/cli/main.cpp)
 target_link_libraries(texflat PRIVATE cli pipeline)

@@ -25,7 +25,8 @@ foreach(entry ${test_modules})
                           nlohmann_json::nlohmann_json)
     target_compile_definitions(${module}_tests PRIVATE
       TEXFLAT_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-      TEXFLAT_BINARY="$<TARGET_FILE:texflat>")
+      TEXFLAT_BINARY="$<TARGET_FILE:texflat>"
+      TEXFLAT_VERSION="${PROJECT_VERSION}")
     if(module STREQUAL "pipeline" OR module STREQUAL "cli")
       add_dependencies(${module}_tests texflat)  # their tests run the command line
     endif()

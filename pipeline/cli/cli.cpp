@@ -450,7 +450,9 @@ void add_run(CLI::App& app) {
 
 int run_cli(int argc, char** argv) {
   if (startup_seconds < 0) startup_seconds = seconds_since_process_start();
-  CLI::App app{"texflat: spanning-tree seams, angle based flattening and texture baking for triangle meshes"};
+  CLI::App app{"texflat: spanning-tree seams, angle based flattening and texture baking for triangle meshes",
+               "texflat"};
+  app.set_version_flag("--version", std::string("texflat ") + TEXFLAT_VERSION);
   app.require_subcommand(1);
   add_info(app);
   add_convert(app);
@@ -475,6 +477,8 @@ int run_cli(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     app.exit(e);

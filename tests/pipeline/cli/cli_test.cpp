@@ -55,6 +55,15 @@ class Cli : public ::testing::Test {
   fs::path dir_;
 };
 
+TEST_F(Cli, VersionAndUsageNameTheProgram) {
+  const Output version = run("--version");
+  EXPECT_EQ(version.code, 0);
+  EXPECT_EQ(version.out, std::string("texflat ") + TEXFLAT_VERSION + "\n");
+  const Output help = run("--help");
+  EXPECT_EQ(help.code, 0);
+  EXPECT_NE(help.out.find("Usage: texflat"), std::string::npos) << help.out;
+}
+
 TEST_F(Cli, SampleInfoAndRun) {
   ASSERT_EQ(run("sample " + path("spiky.glb") + " --subdivisions 3").code, 0);
   const Output info = run("info --json " + path("spiky.glb"));
