@@ -257,10 +257,9 @@ int prune_neck_cuts(std::vector<Chart>& charts, const std::vector<NeckCut>& cuts
   return removed;
 }
 
-}  // namespace
-
-PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
-                       const PackOptions& options) {
+// Throws mesh::InvalidInput for options out of range, UV not #V x 2, vertex ids out of
+// range or non-finite UVs.
+void check_inputs(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const PackOptions& options) {
   const int nv = cut_mesh.num_vertices(), nf = cut_mesh.num_faces();
   if (options.resolution < 8) {
     throw mesh::InvalidInput("pack_charts: resolution = " + std::to_string(options.resolution) +
@@ -307,15 +306,13 @@ PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
       }
     }
   }
+}
 
-  PackResult result;
-  result.UV = Eigen::MatrixXd::Zero(nv, 2);
-  result.F = cut_mesh.F;
-  result.to_input_vertex.resize(nv);
-  std::iota(result.to_input_vertex.begin(), result.to_input_vertex.end(), 0);
-  result.face_chart = Eigen::VectorXi::Constant(nf, -1);
-  if (nf == 0) return result;
-
+// One chart per component of faces joined through shared vertices, a component whose layout
+// overlaps itself separated first (its extra pieces counted in overlap_pieces).
+std::vector<Chart> initial_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const PackOptions& options,
+                                  std::vector<int>& local, int& overlap_pieces) {
+  const int nv = cut_mesh.num_vertices(), nf = cut_mesh.num_faces();
   // Charts: faces joined through shared vertices (union-find on vertices).
   // Roots only name the charts: charts are numbered in face order.
   mesh::DisjointSets sets(nv);
@@ -332,13 +329,12 @@ PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
     components[root_chart[root]].push_back(f);
   }
 
-  std::vector<int> local(nv, -1);
   std::vector<Chart> charts;
   for (std::vector<int>& faces : components) {
     std::vector<std::vector<int>> pieces;
     if (options.split_overlapping) {
       pieces = separate_overlaps(cut_mesh, UV, faces).pieces;
-      result.overlap_pieces += static_cast<int>(pieces.size()) - 1;
+      overlap_pieces += static_cast<int>(pieces.size()) - 1;
     } else {
       pieces.push_back(std::move(faces));
     }
@@ -348,6 +344,108 @@ PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
       charts.back().piece = split;
     }
   }
+  return charts;
+}
+
+// UV, F, face_chart and to_input_vertex of the placed charts.
+void emit_charts(const std::vector<Chart>& best_charts, const PlaceResult& best, int orientations, int resolution,
+                 PackResult& result) {
+  const int nv = static_cast<int>(result.to_input_vertex.size());
+  // Vertices: the first copy of a vertex keeps its id, later ones (other charts, other fans)
+  // are appended.
+  std::vector<bool> claimed(nv, false);
+  std::vector<Eigen::Vector2d> extra_uv;
+  std::vector<int> extra_source, copy_vertex;
+  for (size_t c = 0; c < best_charts.size(); ++c) {
+    const Chart& ch = best_charts[c];
+    const std::vector<int> copy =
+        corner_copies(ch.place.F, static_cast<int>(ch.vertices.size()), ch.piece, copy_vertex);
+    std::vector<int> id(copy_vertex.size());
+    for (size_t i = 0; i < copy_vertex.size(); ++i) {
+      const int local_vertex = copy_vertex[i], v = ch.vertices[local_vertex];
+      const Eigen::Vector2d t = placed_point(ch.place.q[local_vertex], best.placements[c], best.scale,
+                                             orientations) / static_cast<double>(resolution);
+      if (!claimed[v]) {
+        claimed[v] = true;
+        id[i] = v;
+        result.UV.row(v) = t.transpose();
+      } else {
+        id[i] = nv + static_cast<int>(extra_uv.size());
+        extra_uv.push_back(t);
+        extra_source.push_back(v);
+      }
+    }
+    for (int fi = 0; fi < ch.place.F.rows(); ++fi) {
+      const int f = ch.faces[fi];
+      result.face_chart[f] = static_cast<int>(c);
+      for (int k = 0; k < 3; ++k) result.F(f, k) = id[copy[3 * fi + k]];
+    }
+  }
+  if (!extra_uv.empty()) {
+    const int total = nv + static_cast<int>(extra_uv.size());
+    result.UV.conservativeResize(total, 2);
+    result.to_input_vertex.conservativeResize(total);
+    for (size_t i = 0; i < extra_uv.size(); ++i) {
+      result.UV.row(nv + i) = extra_uv[i].transpose();
+      result.to_input_vertex[nv + i] = extra_source[i];
+    }
+  }
+}
+
+void count_added_seams(const mesh::TriMesh& cut_mesh, PackResult& result) {
+  const int nf = cut_mesh.num_faces();
+  // Seam length the splits added: interior edges of cut_mesh between two charts.
+  std::vector<std::tuple<int, int, int>> edges;  // (lower vertex, upper vertex, face)
+  for (int f = 0; f < nf; ++f) {
+    for (int k = 0; k < 3; ++k) {
+      const int a = cut_mesh.F(f, k), b = cut_mesh.F(f, (k + 1) % 3);
+      edges.emplace_back(std::min(a, b), std::max(a, b), f);
+    }
+  }
+  std::sort(edges.begin(), edges.end());
+  for (size_t e = 0; e + 1 < edges.size(); ++e) {
+    const auto& [a, b, f] = edges[e];
+    const auto& [a2, b2, g] = edges[e + 1];
+    if (a != a2 || b != b2) continue;
+    if (result.face_chart[f] != result.face_chart[g]) {
+      ++result.added_seam_edges;
+      result.added_seam_length += (cut_mesh.V.row(a) - cut_mesh.V.row(b)).norm();
+    }
+    ++e;
+  }
+}
+
+void snap_and_measure(PackResult& result) {
+  const int nf = static_cast<int>(result.F.rows());
+  // The atlas as the file will hold it (float UVs), every face keeping its orientation.
+  result.float_repairs = snap_uv_to_float(result.F, result.UV, -1).repaired;
+
+  double uv_area = 0.0;
+  for (int f = 0; f < nf; ++f) {
+    uv_area += std::abs(mesh::signed_area_2d(result.UV.row(result.F(f, 0)).transpose(),
+                                              result.UV.row(result.F(f, 1)).transpose(),
+                                              result.UV.row(result.F(f, 2)).transpose()));
+  }
+  result.utilization = uv_area;
+}
+
+}  // namespace
+
+PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
+                       const PackOptions& options) {
+  const int nv = cut_mesh.num_vertices(), nf = cut_mesh.num_faces();
+  check_inputs(cut_mesh, UV, options);
+
+  PackResult result;
+  result.UV = Eigen::MatrixXd::Zero(nv, 2);
+  result.F = cut_mesh.F;
+  result.to_input_vertex.resize(nv);
+  std::iota(result.to_input_vertex.begin(), result.to_input_vertex.end(), 0);
+  result.face_chart = Eigen::VectorXi::Constant(nf, -1);
+  if (nf == 0) return result;
+
+  std::vector<int> local(nv, -1);
+  std::vector<Chart> charts = initial_charts(cut_mesh, UV, options, local, result.overlap_pieces);
 
   PlaceOptions place;
   place.resolution = options.resolution;
@@ -476,76 +574,9 @@ PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
   result.neck_pieces = best_neck_pieces;
   result.charts = static_cast<int>(best_charts.size());
 
-  // Vertices: the first copy of a vertex keeps its id, later ones (other charts, other fans)
-  // are appended.
-  std::vector<bool> claimed(nv, false);
-  std::vector<Eigen::Vector2d> extra_uv;
-  std::vector<int> extra_source, copy_vertex;
-  for (size_t c = 0; c < best_charts.size(); ++c) {
-    const Chart& ch = best_charts[c];
-    const std::vector<int> copy =
-        corner_copies(ch.place.F, static_cast<int>(ch.vertices.size()), ch.piece, copy_vertex);
-    std::vector<int> id(copy_vertex.size());
-    for (size_t i = 0; i < copy_vertex.size(); ++i) {
-      const int local_vertex = copy_vertex[i], v = ch.vertices[local_vertex];
-      const Eigen::Vector2d t = placed_point(ch.place.q[local_vertex], best.placements[c], best.scale,
-                                             place.orientations) / static_cast<double>(options.resolution);
-      if (!claimed[v]) {
-        claimed[v] = true;
-        id[i] = v;
-        result.UV.row(v) = t.transpose();
-      } else {
-        id[i] = nv + static_cast<int>(extra_uv.size());
-        extra_uv.push_back(t);
-        extra_source.push_back(v);
-      }
-    }
-    for (int fi = 0; fi < ch.place.F.rows(); ++fi) {
-      const int f = ch.faces[fi];
-      result.face_chart[f] = static_cast<int>(c);
-      for (int k = 0; k < 3; ++k) result.F(f, k) = id[copy[3 * fi + k]];
-    }
-  }
-  if (!extra_uv.empty()) {
-    const int total = nv + static_cast<int>(extra_uv.size());
-    result.UV.conservativeResize(total, 2);
-    result.to_input_vertex.conservativeResize(total);
-    for (size_t i = 0; i < extra_uv.size(); ++i) {
-      result.UV.row(nv + i) = extra_uv[i].transpose();
-      result.to_input_vertex[nv + i] = extra_source[i];
-    }
-  }
-
-  // Seam length the splits added: interior edges of cut_mesh between two charts.
-  std::vector<std::tuple<int, int, int>> edges;  // (lower vertex, upper vertex, face)
-  for (int f = 0; f < nf; ++f) {
-    for (int k = 0; k < 3; ++k) {
-      const int a = cut_mesh.F(f, k), b = cut_mesh.F(f, (k + 1) % 3);
-      edges.emplace_back(std::min(a, b), std::max(a, b), f);
-    }
-  }
-  std::sort(edges.begin(), edges.end());
-  for (size_t e = 0; e + 1 < edges.size(); ++e) {
-    const auto& [a, b, f] = edges[e];
-    const auto& [a2, b2, g] = edges[e + 1];
-    if (a != a2 || b != b2) continue;
-    if (result.face_chart[f] != result.face_chart[g]) {
-      ++result.added_seam_edges;
-      result.added_seam_length += (cut_mesh.V.row(a) - cut_mesh.V.row(b)).norm();
-    }
-    ++e;
-  }
-
-  // The atlas as the file will hold it (float UVs), every face keeping its orientation.
-  result.float_repairs = snap_uv_to_float(result.F, result.UV, -1).repaired;
-
-  double uv_area = 0.0;
-  for (int f = 0; f < nf; ++f) {
-    uv_area += std::abs(mesh::signed_area_2d(result.UV.row(result.F(f, 0)).transpose(),
-                                              result.UV.row(result.F(f, 1)).transpose(),
-                                              result.UV.row(result.F(f, 2)).transpose()));
-  }
-  result.utilization = uv_area;
+  emit_charts(best_charts, best, place.orientations, options.resolution, result);
+  count_added_seams(cut_mesh, result);
+  snap_and_measure(result);
   if (options.progress) options.progress(1.0);
   return result;
 }
