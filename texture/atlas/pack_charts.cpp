@@ -257,6 +257,27 @@ int prune_neck_cuts(std::vector<Chart>& charts, const std::vector<NeckCut>& cuts
   return removed;
 }
 
+// Replaces charts[c] by the pieces of its neck cut, recorded in cuts; false (and the chart
+// marked unsplittable) when it has no admissible cut.
+bool cut_chart_at_neck(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const PackOptions& options,
+                       std::vector<int>& local, int c, std::vector<Chart>& charts, std::vector<NeckCut>& cuts) {
+  NeckSplitResult cut = split_at_neck(cut_mesh, UV, charts[c].faces);
+  if (cut.pieces.size() < 2) {
+    charts[c].splittable = false;
+    return false;
+  }
+  std::vector<Chart> pieces;
+  cuts.push_back({charts[c], {}, cut.cut_length});
+  for (std::vector<int>& piece : cut.pieces) {
+    cuts.back().pieces.emplace_back(piece.front(), piece.size());
+    pieces.push_back(make_chart(cut_mesh, UV, std::move(piece), options.allow_rotation, options.split_overlapping, local));
+    pieces.back().piece = true;
+  }
+  charts.erase(charts.begin() + c);
+  charts.insert(charts.begin() + c, pieces.begin(), pieces.end());
+  return true;
+}
+
 // Throws mesh::InvalidInput for options out of range, UV not #V x 2, vertex ids out of
 // range or non-finite UVs.
 void check_inputs(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const PackOptions& options) {
@@ -492,22 +513,9 @@ PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
          ++split) {
       const int c = most_wasteful(charts, options.min_split_waste * total_area);
       if (c < 0) break;
-      NeckSplitResult cut = split_at_neck(cut_mesh, UV, charts[c].faces);
-      if (cut.pieces.size() < 2) {
-        charts[c].splittable = false;
-        continue;
-      }
-      std::vector<Chart> pieces;
-      cuts.push_back({charts[c], {}, cut.cut_length});
-      for (std::vector<int>& piece : cut.pieces) {
-        cuts.back().pieces.emplace_back(piece.front(), piece.size());
-        pieces.push_back(make_chart(cut_mesh, UV, std::move(piece), options.allow_rotation, options.split_overlapping, local));
-        pieces.back().piece = true;
-      }
-      neck_pieces += static_cast<int>(pieces.size()) - 1;
-      cut_since_best += cut.cut_length;
-      charts.erase(charts.begin() + c);
-      charts.insert(charts.begin() + c, pieces.begin(), pieces.end());
+      if (!cut_chart_at_neck(cut_mesh, UV, options, local, c, charts, cuts)) continue;
+      neck_pieces += static_cast<int>(cuts.back().pieces.size()) - 1;
+      cut_since_best += cuts.back().length;
       round = split + 1;
       const PlaceResult trial = pack(charts);
       iterations += trial.iterations;
