@@ -211,6 +211,77 @@ std::string to_string(BakeMode mode) {
 
 namespace {
 
+void count_search(RunResult& r, const BoundedSeamsResult& search) {
+  r.added_branches += search.added_branches;
+  r.pruned_branches += search.pruned_branches;
+  r.predictions += search.predictions;
+}
+
+// The first search: from the paper's tree and (small meshes) from the topology alone.
+void search_from_two_starts(const RunOptions& options, const BoundedSeamsOptions& search, RunResult& r,
+                            std::optional<abf::DistortionPredictor>& predictor) {
+  // Two starts, the shorter result kept: the paper's tree pruned (and grown where needed),
+  // and the cut topology alone grown branch by branch. The two searches are independent
+  // (each with its own predictor) and run side by side. Large meshes, where each
+  // prediction costs more, take the paper's tree alone.
+  const bool two_starts = r.prepared.surface.num_faces() <= options.two_starts_max_faces;
+  BoundedSeamsResult from_tree, from_topology;
+  tbb::parallel_invoke(
+      [&] {
+        predictor.emplace(r.prepared.surface, r.prepared.topology);
+        from_tree = bounded_seams(r.prepared, r.cut.seams.is_seam_edge, *predictor, search);
+      },
+      [&] {
+        if (!two_starts) return;
+        abf::DistortionPredictor second(r.prepared.surface, r.prepared.topology);
+        from_topology = bounded_seams(r.prepared, topology_seams(r.prepared, options.cut.seams), second,
+                                      search);
+      });
+  count_search(r, from_tree);
+  r.seam_start = "paper tree";
+  r.seam_search = std::move(from_tree);
+  if (two_starts) {
+    count_search(r, from_topology);
+    if (shorter(r.prepared, from_topology, r.seam_search)) {
+      r.seam_search = std::move(from_topology);
+      r.seam_start = "topology";
+    }
+  }
+  use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);
+}
+
+// One ABF++ + refinement pass over the current cut; returns its UVs and records the round.
+Eigen::MatrixXd flatten_round(const RunOptions& options, abf::ChartCache& charts, RunResult& r, StageClock& clock) {
+  clock.start("flatten");
+  r.flattening = abf::flatten(r.cut.cut.mesh, options.flatten, &charts);
+  r.reused_charts += r.flattening.reused_charts;
+  r.flatten_solves += r.flattening.components - r.flattening.reused_charts;
+  ++r.flatten_rounds;
+  Eigen::MatrixXd uv = r.flattening.UV;
+  r.refinement.reset();
+  if (options.refine) {
+    clock.start("refine");
+    r.refinement = abf::refine_lengths(r.cut.cut.mesh, uv, options.refine_options, r.flattening.vertex_rank);
+    uv = r.refinement->UV;
+  }
+  r.layout_distortion = layout_energy(r.cut.cut.mesh, uv);
+  r.rounds.push_back({r.seam_search.predicted_energy, r.seam_search.target_energy, r.layout_distortion,
+                      r.cut.seams.seam_edges, r.flattening.components - r.flattening.reused_charts});
+  return uv;
+}
+
+void add_flatten_warnings(const RunOptions& options, bool bounded, RunResult& r) {
+  if (bounded && !r.bound_met) {
+    std::ostringstream w;
+    w << "bound not met: E_d " << r.layout_distortion << " > " << options.max_distortion << " after "
+      << r.flatten_rounds << " rounds (seam search: " << to_string(r.seam_search.status) << ")";
+    r.warnings.push_back(w.str());
+  }
+  for (const auto& w : r.flattening.warnings) r.warnings.push_back("flatten: " + w);
+  if (r.refinement)
+    for (const auto& w : r.refinement->warnings) r.warnings.push_back("refine: " + w);
+}
+
 // Prepare, seams to the bound, ABF++ and refinement: fills r up to r.flat_uv.
 void flatten_stages(const io::Model& model, const RunOptions& options, RunResult& r, StageClock& clock) {
   for (const auto& w : model.warnings) r.warnings.push_back("load: " + w);
@@ -228,11 +299,6 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
   const bool bounded = options.max_distortion > 0;
   std::optional<abf::DistortionPredictor> predictor;
   double excess_scale = options.predictor_scale;
-  auto count_search = [&](const BoundedSeamsResult& search) {
-    r.added_branches += search.added_branches;
-    r.pruned_branches += search.pruned_branches;
-    r.predictions += search.predictions;
-  };
   auto search_options = [&](double aim) {
     BoundedSeamsOptions search = options.seam_search;
     search.target_energy = predictor_target(aim, excess_scale);
@@ -240,36 +306,7 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
   };
   // Calibrated rounds aim a little below the bound: the predictor's error is not constant.
   const double aim = 4.0 + 0.92 * (options.max_distortion - 4.0);
-  if (bounded) {
-    // Two starts, the shorter result kept: the paper's tree pruned (and grown where needed),
-    // and the cut topology alone grown branch by branch. The two searches are independent
-    // (each with its own predictor) and run side by side. Large meshes, where each
-    // prediction costs more, take the paper's tree alone.
-    const bool two_starts = r.prepared.surface.num_faces() <= options.two_starts_max_faces;
-    BoundedSeamsResult from_tree, from_topology;
-    tbb::parallel_invoke(
-        [&] {
-          predictor.emplace(r.prepared.surface, r.prepared.topology);
-          from_tree = bounded_seams(r.prepared, r.cut.seams.is_seam_edge, *predictor, search_options(aim));
-        },
-        [&] {
-          if (!two_starts) return;
-          abf::DistortionPredictor second(r.prepared.surface, r.prepared.topology);
-          from_topology = bounded_seams(r.prepared, topology_seams(r.prepared, options.cut.seams), second,
-                                        search_options(aim));
-        });
-    count_search(from_tree);
-    r.seam_start = "paper tree";
-    r.seam_search = std::move(from_tree);
-    if (two_starts) {
-      count_search(from_topology);
-      if (shorter(r.prepared, from_topology, r.seam_search)) {
-        r.seam_search = std::move(from_topology);
-        r.seam_start = "topology";
-      }
-    }
-    use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);
-  }
+  if (bounded) search_from_two_starts(options, search_options(aim), r, predictor);
 
   // A single round needs the predictor no more: its factorizations would only add to the
   // peak memory of the flattening and refinement that follow.
@@ -279,21 +316,7 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
   Eigen::MatrixXd uv;
   std::optional<KeptRound> best;  // the shortest round within the bound so far
   while (true) {
-    clock.start("flatten");
-    r.flattening = abf::flatten(r.cut.cut.mesh, options.flatten, &charts);
-    r.reused_charts += r.flattening.reused_charts;
-    r.flatten_solves += r.flattening.components - r.flattening.reused_charts;
-    ++r.flatten_rounds;
-    uv = r.flattening.UV;
-    r.refinement.reset();
-    if (options.refine) {
-      clock.start("refine");
-      r.refinement = abf::refine_lengths(r.cut.cut.mesh, uv, options.refine_options, r.flattening.vertex_rank);
-      uv = r.refinement->UV;
-    }
-    r.layout_distortion = layout_energy(r.cut.cut.mesh, uv);
-    r.rounds.push_back({r.seam_search.predicted_energy, r.seam_search.target_energy, r.layout_distortion,
-                        r.cut.seams.seam_edges, r.flattening.components - r.flattening.reused_charts});
+    uv = flatten_round(options, charts, r, clock);
     if (!bounded) break;
     r.bound_met = r.layout_distortion <= options.max_distortion;
     if (r.bound_met && (!best || r.cut.seams.total_length < best->cut.seams.total_length)) best = keep_round(r, uv);
@@ -310,21 +333,13 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     clock.start("seams");
     const std::vector<bool> solved = r.seam_search.is_seam_edge;
     r.seam_search = bounded_seams(r.prepared, solved, *predictor, search_options(aim));
-    count_search(r.seam_search);
+    count_search(r, r.seam_search);
     use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);
     if (r.seam_search.is_seam_edge == solved) break;
   }
   if (best && (!r.bound_met || best->cut.seams.total_length < r.cut.seams.total_length))
     restore_round(std::move(*best), r, uv);
-  if (bounded && !r.bound_met) {
-    std::ostringstream w;
-    w << "bound not met: E_d " << r.layout_distortion << " > " << options.max_distortion << " after "
-      << r.flatten_rounds << " rounds (seam search: " << to_string(r.seam_search.status) << ")";
-    r.warnings.push_back(w.str());
-  }
-  for (const auto& w : r.flattening.warnings) r.warnings.push_back("flatten: " + w);
-  if (r.refinement)
-    for (const auto& w : r.refinement->warnings) r.warnings.push_back("refine: " + w);
+  add_flatten_warnings(options, bounded, r);
 
   r.flat_uv = uv;
 }
