@@ -9,6 +9,66 @@
 #include "seams/mesh/errors.h"
 
 namespace seams {
+namespace {
+
+// Interior edges of cut components outside T, by decreasing loop length through T: those
+// that join two faces' trees form the maximum spanning dual tree; the others are marked in
+// in_cut. Returns their count.
+int close_loops(const mesh::EdgeTopology& topo, const EdgeGraph& graph, const ShortestPaths& sp,
+                const std::vector<bool>& in_T, const std::vector<bool>& cut_comp, const Eigen::VectorXi& face_comp,
+                std::vector<bool>& in_cut) {
+  const int ne = topo.num_edges(), nf = topo.num_faces();
+  int leftover = 0;
+  struct Dual {
+    double loop;
+    int edge;
+  };
+  std::vector<Dual> dual;
+  for (int e = 0; e < ne; ++e) {
+    if (in_T[e] || topo.is_boundary_edge(e) || !cut_comp[face_comp(topo.EF(e, 0))]) continue;
+    dual.push_back({sp.distance(graph.EV(e, 0)) + graph.weights(e) + sp.distance(graph.EV(e, 1)), e});
+  }
+  std::sort(dual.begin(), dual.end(),
+            [](const Dual& x, const Dual& y) { return std::tie(y.loop, x.edge) < std::tie(x.loop, y.edge); });
+  mesh::DisjointSets faces(nf);
+  for (const Dual& d : dual) {
+    if (faces.unite(topo.EF(d.edge, 0), topo.EF(d.edge, 1))) continue;
+    ++leftover;  // closes a loop
+    in_cut[d.edge] = true;
+  }
+  return leftover;
+}
+
+// Removes, repeatedly, cut leaves at vertices not kept (only T's extension edges can be such).
+void prune_free_leaves(const EdgeGraph& graph, const std::vector<bool>& keep_vertex, std::vector<bool>& in_cut) {
+  const int ne = static_cast<int>(in_cut.size()), nv = graph.num_vertices;
+  std::vector<int> degree(nv, 0);
+  for (int e = 0; e < ne; ++e)
+    if (in_cut[e]) {
+      ++degree[graph.EV(e, 0)];
+      ++degree[graph.EV(e, 1)];
+    }
+  std::vector<int> leaves;
+  for (int v = 0; v < nv; ++v)
+    if (degree[v] == 1 && !keep_vertex[v]) leaves.push_back(v);
+  while (!leaves.empty()) {
+    const int v = leaves.back();
+    leaves.pop_back();
+    if (degree[v] != 1) continue;
+    for (int i = graph.offsets(v); i < graph.offsets(v + 1); ++i) {
+      const int e = graph.edges(i);
+      if (!in_cut[e]) continue;
+      in_cut[e] = false;
+      --degree[v];
+      const int u = graph.neighbors(i);
+      if (--degree[u] == 1 && !keep_vertex[u]) leaves.push_back(u);
+      break;
+    }
+  }
+}
+
+}  // namespace
+
 CutGraphResult cut_graph(const Eigen::MatrixXi& F, const mesh::EdgeTopology& topo, const EdgeGraph& graph,
                          const std::vector<bool>& tree_edge, const std::vector<bool>& keep_vertex) {
   const int ne = topo.num_edges(), nv = topo.num_vertices, nf = topo.num_faces();
@@ -65,51 +125,12 @@ CutGraphResult cut_graph(const Eigen::MatrixXi& F, const mesh::EdgeTopology& top
                          " are not one tree (spanning tree has " + std::to_string(T_edges[c]) + " edges for " +
                          std::to_string(stats[c].vertices) + " vertices)");
 
-  // 2. Maximum spanning dual tree over interior edges not in T, by loop length.
-  struct Dual {
-    double loop;
-    int edge;
-  };
-  std::vector<Dual> dual;
-  for (int e = 0; e < ne; ++e) {
-    if (in_T[e] || topo.is_boundary_edge(e) || !cut_comp[edge_comp(e)]) continue;
-    dual.push_back({sp.distance(graph.EV(e, 0)) + graph.weights(e) + sp.distance(graph.EV(e, 1)), e});
-  }
-  std::sort(dual.begin(), dual.end(),
-            [](const Dual& x, const Dual& y) { return std::tie(y.loop, x.edge) < std::tie(x.loop, y.edge); });
-  mesh::DisjointSets faces(nf);
-  for (const Dual& d : dual) {
-    if (faces.unite(topo.EF(d.edge, 0), topo.EF(d.edge, 1))) continue;
-    ++out.leftover_edges;  // 3. closes a loop
-    out.in_cut[d.edge] = true;
-  }
+  // 2. Maximum spanning dual tree over interior edges not in T, by loop length; 3. the
+  // edges left close the loops.
+  out.leftover_edges = close_loops(topo, graph, sp, in_T, cut_comp, face_comp, out.in_cut);
   for (int e = 0; e < ne; ++e)
     if (in_T[e]) out.in_cut[e] = true;
-
-  // Prune leaves that are not kept (only T's extension edges can be such leaves).
-  std::vector<int> degree(nv, 0);
-  for (int e = 0; e < ne; ++e)
-    if (out.in_cut[e]) {
-      ++degree[graph.EV(e, 0)];
-      ++degree[graph.EV(e, 1)];
-    }
-  std::vector<int> leaves;
-  for (int v = 0; v < nv; ++v)
-    if (degree[v] == 1 && !keep_vertex[v]) leaves.push_back(v);
-  while (!leaves.empty()) {
-    const int v = leaves.back();
-    leaves.pop_back();
-    if (degree[v] != 1) continue;
-    for (int i = graph.offsets(v); i < graph.offsets(v + 1); ++i) {
-      const int e = graph.edges(i);
-      if (!out.in_cut[e]) continue;
-      out.in_cut[e] = false;
-      --degree[v];
-      const int u = graph.neighbors(i);
-      if (--degree[u] == 1 && !keep_vertex[u]) leaves.push_back(u);
-      break;
-    }
-  }
+  prune_free_leaves(graph, keep_vertex, out.in_cut);
   for (int e = 0; e < ne; ++e)
     if (out.in_cut[e] && !tree_edge[e] && !topo.is_boundary_edge(e)) {
       out.loop_edges.push_back(e);
