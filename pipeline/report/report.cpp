@@ -161,52 +161,44 @@ void check_report_folder(const fs::path& dir, bool replace) {
   for (const char* name : {"report.json", "report.md", "report.html"}) io::check_output(dir / name, policy, "report");
 }
 
-void write_report(const io::Model& model, const ReportOptions& options, Report& report, const fs::path& dir) {
-  check_report_folder(dir, options.replace);
-  fs::create_directories(dir);
-  io::OutputPolicy policy;
-  policy.replace = options.replace;
-  policy.protected_ = model.input_files;
-  std::vector<std::pair<std::string, std::string>> panels;  // (file, caption)
-  std::map<std::string, std::vector<std::uint8_t>> png;
-  if (options.pictures) {
-    // The panels of Fig. 4: before (topology only) and after (spanning tree, first r), refined.
-    for (bool tree : {false, true}) {
-      pipeline::RunOptions o = tree ? options.run : topology_only(options.run);
-      if (tree && !options.radii.empty()) o.cut.seams.select.r = options.radii.front();
-      o.refine = true;
-      o.bake = pipeline::BakeMode::checker;
-      o.pack.resolution = std::min(o.pack.resolution, 1024);
-      const pipeline::RunResult r = pipeline::run(model, o);
-      const std::string tag = tree ? "tree" : "topology";
-      RenderOptions view;
-      view.width = view.height = options.picture_size;
-      view.camera = frame_model(r.prepared.surface);
-      Eigen::MatrixXi segments(r.cut.seams.seam_edges, 2);
-      for (int i = 0; i < r.cut.seams.seam_edges; ++i) segments.row(i) = r.prepared.topology.EV.row(r.cut.seams.edges[i]);
-      const auto add = [&](const std::string& name, const io::Image& image, const std::string& caption) {
-        png[name] = io::encode_image(image);
-        panels.push_back({name, caption});
-      };
-      add(tag + "_seams.png", render_with_seams(r.prepared.surface, segments, view),
-          (tree ? "Seams (blue), spanning tree: " : "Seams (blue), topology only: ") +
-              std::to_string(r.cut.seams.seam_edges) + " edges");
-      add(tag + "_uv.png", render_uv_layout(r.layout.F, r.layout.uv, options.picture_size), "Flat parameterization");
-      add(tag + "_textured.png", render_textured(r.layout_mesh, r.layout.uv, r.base_color, view),
-          "Checker baked through the surface, seen on the model");
-      const Eigen::MatrixXf colors = stretch_colors(r.atlas_cut.mesh, r.packing.UV, r.metrics.uv_scale);
-      RenderOptions heat = view;
-      heat.camera = frame_model(r.atlas_cut.mesh);
-      heat.shading = Shading::kFlat;
-      add(tag + "_stretch.png", render_shaded(r.atlas_cut.mesh, heat, &colors), "L2 stretch per face: blue 1, red 2 or more");
-    }
-  }
-  report.pictures.clear();
-  for (const auto& [name, bytes] : png) {
-    io::write_file_safely(dir / name, std::string(bytes.begin(), bytes.end()), policy, "report");
-    report.pictures.push_back(name);
-  }
+namespace {
 
+// The panels of Fig. 4, each with its caption, encoded as PNG.
+void render_panels(const io::Model& model, const ReportOptions& options,
+                   std::vector<std::pair<std::string, std::string>>& panels, std::map<std::string, std::vector<std::uint8_t>>& png) {
+  // The panels of Fig. 4: before (topology only) and after (spanning tree, first r), refined.
+  for (bool tree : {false, true}) {
+    pipeline::RunOptions o = tree ? options.run : topology_only(options.run);
+    if (tree && !options.radii.empty()) o.cut.seams.select.r = options.radii.front();
+    o.refine = true;
+    o.bake = pipeline::BakeMode::checker;
+    o.pack.resolution = std::min(o.pack.resolution, 1024);
+    const pipeline::RunResult r = pipeline::run(model, o);
+    const std::string tag = tree ? "tree" : "topology";
+    RenderOptions view;
+    view.width = view.height = options.picture_size;
+    view.camera = frame_model(r.prepared.surface);
+    Eigen::MatrixXi segments(r.cut.seams.seam_edges, 2);
+    for (int i = 0; i < r.cut.seams.seam_edges; ++i) segments.row(i) = r.prepared.topology.EV.row(r.cut.seams.edges[i]);
+    const auto add = [&](const std::string& name, const io::Image& image, const std::string& caption) {
+      png[name] = io::encode_image(image);
+      panels.push_back({name, caption});
+    };
+    add(tag + "_seams.png", render_with_seams(r.prepared.surface, segments, view),
+        (tree ? "Seams (blue), spanning tree: " : "Seams (blue), topology only: ") +
+            std::to_string(r.cut.seams.seam_edges) + " edges");
+    add(tag + "_uv.png", render_uv_layout(r.layout.F, r.layout.uv, options.picture_size), "Flat parameterization");
+    add(tag + "_textured.png", render_textured(r.layout_mesh, r.layout.uv, r.base_color, view),
+        "Checker baked through the surface, seen on the model");
+    const Eigen::MatrixXf colors = stretch_colors(r.atlas_cut.mesh, r.packing.UV, r.metrics.uv_scale);
+    RenderOptions heat = view;
+    heat.camera = frame_model(r.atlas_cut.mesh);
+    heat.shading = Shading::kFlat;
+    add(tag + "_stretch.png", render_shaded(r.atlas_cut.mesh, heat, &colors), "L2 stretch per face: blue 1, red 2 or more");
+  }
+}
+
+std::string report_json(const Report& report) {
   nlohmann::json j;
   j["file"] = report.file;
   j["faces"] = report.faces;
@@ -236,8 +228,10 @@ void write_report(const io::Model& model, const ReportOptions& options, Report& 
                          {"seconds", times},
                          {"warnings", r.warnings}});
   }
-  io::write_file_safely(dir / "report.json", j.dump(2) + "\n", policy, "report");
+  return j.dump(2) + "\n";
+}
 
+std::string report_markdown(const Report& report, const std::vector<std::pair<std::string, std::string>>& panels) {
   std::ostringstream md, rows;
   rows << "| run | selected nodes | seam edges | seam / sqrt(area) | charts | flips | overlap | angle error mean / max (deg) | "
           "conformal | area distortion | L2 / Linf stretch | sym. Dirichlet | seconds |\n"
@@ -257,8 +251,11 @@ void write_report(const io::Model& model, const ReportOptions& options, Report& 
      << report.genus << ", " << report.boundary_loops << " boundary loops.\n\n"
      << rows.str() << "\n" << kDefinitions << "\n\n";
   for (const auto& [file, caption] : panels) md << "![" << caption << "](" << file << ")\n";
-  io::write_file_safely(dir / "report.md", md.str(), policy, "report");
+  return md.str();
+}
 
+std::string report_html(const Report& report, const std::vector<std::pair<std::string, std::string>>& panels,
+                        std::map<std::string, std::vector<std::uint8_t>>& png) {
   std::ostringstream html;
   html << "<!doctype html><html><head><meta charset=\"utf-8\"><title>texflat report</title><style>"
           "body{font-family:sans-serif;max-width:1200px;margin:2em auto}table{border-collapse:collapse}"
@@ -279,7 +276,29 @@ void write_report(const io::Model& model, const ReportOptions& options, Report& 
     html << "<figure><img alt=\"" << caption << "\" src=\"data:image/png;base64," << base64(png[file])
          << "\"><figcaption>" << caption << "</figcaption></figure>";
   html << "</body></html>\n";
-  io::write_file_safely(dir / "report.html", html.str(), policy, "report");
+  return html.str();
+}
+
+}  // namespace
+
+void write_report(const io::Model& model, const ReportOptions& options, Report& report, const fs::path& dir) {
+  check_report_folder(dir, options.replace);
+  fs::create_directories(dir);
+  io::OutputPolicy policy;
+  policy.replace = options.replace;
+  policy.protected_ = model.input_files;
+  std::vector<std::pair<std::string, std::string>> panels;  // (file, caption)
+  std::map<std::string, std::vector<std::uint8_t>> png;
+  if (options.pictures) render_panels(model, options, panels, png);
+  report.pictures.clear();
+  for (const auto& [name, bytes] : png) {
+    io::write_file_safely(dir / name, std::string(bytes.begin(), bytes.end()), policy, "report");
+    report.pictures.push_back(name);
+  }
+
+  io::write_file_safely(dir / "report.json", report_json(report), policy, "report");
+  io::write_file_safely(dir / "report.md", report_markdown(report, panels), policy, "report");
+  io::write_file_safely(dir / "report.html", report_html(report, panels, png), policy, "report");
 }
 
 }  // namespace report
