@@ -557,9 +557,10 @@ io::Image render_textured(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV,
   return downsample(samples, options.width, options.height, options.supersample, fr.threads);
 }
 
-io::Image render_uv_layout(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
-                                const UvLayoutOptions& options) {
-  check_uv_options(options);
+namespace {
+
+// Throws mesh::InvalidInput for UV not #V x 2, F not #F x 3, ids out of range, non-finite UVs.
+void check_uv_layout(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV) {
   if (UV.cols() != 2 || (F.rows() > 0 && F.cols() != 3)) {
     throw mesh::InvalidInput("render_uv_layout: UV has " + std::to_string(UV.cols()) +
                               " columns (expected 2), F " + std::to_string(F.cols()) + " (expected 3)");
@@ -577,10 +578,11 @@ io::Image render_uv_layout(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
                                   std::to_string(f) + ") is not finite");
       }
     }
-  const int ss = options.supersample, S = options.size * ss;
-  const int threads = thread_count(0);
+}
 
-  // Triangles in sample coordinates, clipped to the guard band like the 3D path (z = 1).
+// The faces in sample coordinates (S a side), clipped to the guard band like the 3D path.
+std::vector<ScreenTriangle> uv_triangles(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV, int S) {
+  const int nf = static_cast<int>(F.rows());
   const std::array<Eigen::Vector4d, 4> planes = {
       Eigen::Vector4d(1, 0, kGuard * S, 0), Eigen::Vector4d(-1, 0, (1 + kGuard) * S, 0),
       Eigen::Vector4d(0, 1, kGuard * S, 0), Eigen::Vector4d(0, -1, (1 + kGuard) * S, 0)};
@@ -607,8 +609,11 @@ io::Image render_uv_layout(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
       if (make_screen_triangle(f, s, flat, unit, S, S, t)) tris.push_back(t);
     }
   }
+  return tris;
+}
 
-  // Coverage count per sample (saturating at 2: overlap).
+// Coverage count per sample, saturating at 2 (overlap).
+std::vector<uint8_t> coverage(const std::vector<ScreenTriangle>& tris, int S, int threads) {
   std::vector<uint8_t> cover(static_cast<size_t>(S) * S, 0);
   const std::vector<std::vector<int>> bins = bin_rows(tris, S);
   parallel_items(static_cast<int>(bins.size()), threads, [&](int band) {
@@ -620,8 +625,12 @@ io::Image render_uv_layout(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
       });
     }
   });
+  return cover;
+}
 
-  // Edges: interior (used by two or more faces) and chart boundary (one face) edges.
+// Per sample: 1 on an interior edge (two or more faces), 2 on a chart boundary edge.
+std::vector<uint8_t> edge_mask_of(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV, const UvLayoutOptions& options, int S) {
+  const int nf = static_cast<int>(F.rows()), ss = options.supersample;
   std::vector<uint8_t> edge_mask(static_cast<size_t>(S) * S, 0);
   if (options.edge_width_px > 0.0f || options.boundary_width_px > 0.0f) {
     std::vector<std::pair<int, int>> edges;
@@ -645,7 +654,20 @@ io::Image render_uv_layout(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
       i = j;
     }
   }
+  return edge_mask;
+}
 
+}  // namespace
+
+io::Image render_uv_layout(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
+                                const UvLayoutOptions& options) {
+  check_uv_options(options);
+  check_uv_layout(F, UV);
+  const int ss = options.supersample, S = options.size * ss;
+  const int threads = thread_count(0);
+  const std::vector<ScreenTriangle> tris = uv_triangles(F, UV, S);
+  const std::vector<uint8_t> cover = coverage(tris, S, threads);
+  const std::vector<uint8_t> edge_mask = edge_mask_of(F, UV, options, S);
   std::vector<Eigen::Vector3f> samples(static_cast<size_t>(S) * S, options.background);
   parallel_items(S, threads, [&](int y) {
     for (int x = 0; x < S; ++x) {
