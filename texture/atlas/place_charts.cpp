@@ -24,15 +24,27 @@ namespace {
 // exact quarter turns (math convention), then v -> -v (image rows point down). The flip is the
 // math -> glTF convention change itself (v_gltf = 1 - v_math up to a translation): it is where
 // an unmirrored chart acquires its negative raw signed area.
-Eigen::Vector2d to_image(const Eigen::Vector2d& q, int o, int n) {
-  Eigen::Vector2d p = q;
-  if (n >= 4) {
+// One orientation's map, its rotation computed once for all the points of a chart.
+class ToImage {
+ public:
+  ToImage(int o, int n) {
+    if (n < 4) return;
     const int steps = n / 4, sub = o % steps;
-    if (sub != 0) p = Eigen::Rotation2Dd(sub * (mesh::kPi / 2) / steps) * p;
-    for (int i = 0; i < o / steps; ++i) p = Eigen::Vector2d(-p.y(), p.x());
+    if (sub != 0) rotation_ = Eigen::Rotation2Dd(sub * (mesh::kPi / 2) / steps).toRotationMatrix();
+    rotate_ = sub != 0;
+    quarter_turns_ = o / steps;
   }
-  return Eigen::Vector2d(p.x(), -p.y());
-}
+  Eigen::Vector2d operator()(const Eigen::Vector2d& q) const {
+    Eigen::Vector2d p = rotate_ ? Eigen::Vector2d(rotation_ * q) : q;
+    for (int i = 0; i < quarter_turns_; ++i) p = Eigen::Vector2d(-p.y(), p.x());
+    return Eigen::Vector2d(p.x(), -p.y());
+  }
+
+ private:
+  Eigen::Matrix2d rotation_ = Eigen::Matrix2d::Identity();
+  bool rotate_ = false;
+  int quarter_turns_ = 0;
+};
 
 // Conservative coverage: a cell counts as touched when the triangle comes within this many
 // texels of it, so floating-point rounding never drops a texel whose centre the final UVs
@@ -74,6 +86,16 @@ std::vector<int> bucket_by_row(const std::vector<Item>& items, int h, std::vecto
   return offset;
 }
 
+// Appends s to the row of out that starts at row_start, merged into its last span when they
+// overlap or touch (s.a not below that span's start).
+void append_merged(std::vector<Span>& out, size_t row_start, Span s) {
+  if (out.size() > row_start && s.a <= out.back().b + 1) {
+    out.back().b = std::max(out.back().b, s.b);
+  } else {
+    out.push_back(s);
+  }
+}
+
 Rows rows_of(const std::vector<RowSpan>& items, int h) {
   std::vector<Span> bucket;
   const std::vector<int> offset = bucket_by_row(items, h, bucket, [](const RowSpan& it) { return Span{it.a, it.b}; });
@@ -85,13 +107,7 @@ Rows rows_of(const std::vector<RowSpan>& items, int h) {
     Span* last = bucket.data() + offset[j + 1];
     std::sort(first, last, [](const Span& x, const Span& y) { return x.a < y.a || (x.a == y.a && x.b < y.b); });
     const size_t row_start = rows.spans.size();
-    for (const Span* it = first; it != last; ++it) {
-      if (rows.spans.size() > row_start && it->a <= rows.spans.back().b + 1) {
-        rows.spans.back().b = std::max(rows.spans.back().b, it->b);
-      } else {
-        rows.spans.push_back(*it);
-      }
-    }
+    for (const Span* it = first; it != last; ++it) append_merged(rows.spans, row_start, *it);
     rows.start[j + 1] = static_cast<int>(rows.spans.size());
   }
   return rows;
@@ -101,13 +117,7 @@ Rows rows_of(const std::vector<RowSpan>& items, int h) {
 // spans that overlap or touch: one linear pass.
 void merge_rows(Rows::View x, Rows::View y, std::vector<Span>& out) {
   const size_t row_start = out.size();
-  auto push = [&](Span s) {
-    if (out.size() > row_start && s.a <= out.back().b + 1) {
-      out.back().b = std::max(out.back().b, s.b);
-    } else {
-      out.push_back(s);
-    }
-  };
+  auto push = [&](Span s) { append_merged(out, row_start, s); };
   const Span *i = x.begin(), *j = y.begin();
   while (i != x.end() || j != y.end()) {
     if (j == y.end() || (i != x.end() && i->a <= j->a)) {
@@ -139,9 +149,8 @@ Rows dilate_rows(const Rows& raw, int h, int d) {
   // Window of 1: raw row j (j < h) widened; empty beyond.
   Rows window = build_rows(hd, [&](int j, std::vector<Span>& out) {
     if (j >= h) return;
-    std::vector<Span> widened;
-    for (const Span& sp : raw.row(j)) widened.push_back({sp.a, sp.b + d});
-    merge_rows({widened.data(), widened.data() + widened.size()}, none, out);
+    const size_t row_start = out.size();
+    for (const Span& sp : raw.row(j)) append_merged(out, row_start, {sp.a, sp.b + d});
   });
   int size = 1;
   auto row_or_none = [&](const Rows& r, int j) { return j >= 0 ? r.row(j) : none; };
@@ -223,10 +232,11 @@ void sort_by_row(std::vector<RowCrossing>& crossings, int h) {
 Footprint make_footprint(const PlaceChart& chart, double scale, int o, int orientations, int pad) {
   Footprint fp;
   std::vector<Eigen::Vector2d> pts(chart.q.size());
+  const ToImage to_image(o, orientations);
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector2d hi = -lo;
   for (size_t i = 0; i < pts.size(); ++i) {
-    pts[i] = scale * to_image(chart.q[i], o, orientations);
+    pts[i] = scale * to_image(chart.q[i]);
     lo = lo.cwiseMin(pts[i]);
     hi = hi.cwiseMax(pts[i]);
   }
@@ -431,7 +441,7 @@ bool pack_at_scale(const std::vector<PlaceChart>& charts, const std::vector<int>
 
 Eigen::Vector2d placed_point(const Eigen::Vector2d& q, const Placement& placement, double scale,
                              int orientations) {
-  return scale * to_image(q, placement.orientation, orientations) - placement.min_corner + placement.offset;
+  return scale * ToImage(placement.orientation, orientations)(q) - placement.min_corner + placement.offset;
 }
 
 PlaceResult place_charts(const std::vector<PlaceChart>& charts, const PlaceOptions& options) {
