@@ -210,6 +210,13 @@ double utilization_of(const std::vector<Chart>& charts, double scale, int resolu
   return area * scale * scale / (static_cast<double>(resolution) * resolution);
 }
 
+// The scale at which the charts reach a utilization (its inverse); 0 for utilization <= 0.
+double scale_of(const std::vector<Chart>& charts, double utilization, int resolution) {
+  double area = 0.0;
+  for (const Chart& ch : charts) area += ch.area;
+  return utilization > 0.0 && area > 0.0 ? resolution * std::sqrt(utilization / area) : 0.0;
+}
+
 // One neck cut: the chart it split and each piece's first face and face count (faces are
 // sorted, so the two name a chart: a piece cut again leaves a smaller one with that face).
 struct NeckCut {
@@ -237,8 +244,9 @@ std::vector<Chart> undo_cut(const std::vector<Chart>& charts, const NeckCut& cut
 }
 
 // Neck cuts the kept packing does not need, undone newest first: a cut goes when the
-// packing without it (coarse estimate, `estimate`) still reaches the target, or loses less
-// utilization than its length is worth. Returns the neck pieces removed.
+// packing without it (coarse estimate, `estimate(charts, needed)`, which may answer 0 for
+// anything below needed) still reaches the target, or loses less utilization than its
+// length is worth. Returns the neck pieces removed.
 template <class Estimate>
 int prune_neck_cuts(std::vector<Chart>& charts, const std::vector<NeckCut>& cuts, double utilization, double target,
                     double worth_per_length, Estimate estimate) {
@@ -246,9 +254,10 @@ int prune_neck_cuts(std::vector<Chart>& charts, const std::vector<NeckCut>& cuts
   for (auto it = cuts.rbegin(); it != cuts.rend(); ++it) {
     std::vector<Chart> trial = undo_cut(charts, *it);
     if (trial.empty()) continue;
-    const double u = estimate(trial);
+    const double needed = std::min(target, utilization - worth_per_length * it->length);
+    const double u = estimate(trial, needed);
     if (u < 0) return removed;  // cancelled
-    if (u >= target || u >= utilization - worth_per_length * it->length) {
+    if (u >= needed) {
       charts = std::move(trial);
       utilization = u;
       removed += static_cast<int>(it->pieces.size()) - 1;
@@ -517,11 +526,14 @@ PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
       neck_pieces += static_cast<int>(cuts.back().pieces.size()) - 1;
       cut_since_best += cuts.back().length;
       round = split + 1;
+      const double needed = options.min_gain_per_seam * cut_since_best / std::sqrt(total_area);
+      // Only a packing above best_estimate + needed counts: one packing tells when it is not.
+      place.min_scale = scale_of(charts, best_estimate + needed, options.resolution);
       const PlaceResult trial = pack(charts);
+      place.min_scale = 0.0;
       iterations += trial.iterations;
       cancelled = trial.cancelled;
       const double u = utilization_of(charts, trial.scale, options.resolution);
-      const double needed = options.min_gain_per_seam * cut_since_best / std::sqrt(total_area);
       if (!cancelled && u > best_estimate + needed) {
         best_estimate = u;
         cut_since_best = 0.0;
@@ -538,8 +550,10 @@ PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
       std::vector<Chart> pruned = best_charts;
       const int removed = prune_neck_cuts(
           pruned, best_cuts, best_estimate, options.target_utilization / fine_over_coarse,
-          options.min_gain_per_seam / std::sqrt(total_area), [&](const std::vector<Chart>& cs) {
+          options.min_gain_per_seam / std::sqrt(total_area), [&](const std::vector<Chart>& cs, double needed) {
+            place.min_scale = scale_of(cs, needed, options.resolution);
             const PlaceResult trial = pack(cs);
+            place.min_scale = 0.0;
             iterations += trial.iterations;
             cancelled = cancelled || trial.cancelled;
             return trial.cancelled ? -1.0 : utilization_of(cs, trial.scale, options.resolution);

@@ -476,13 +476,20 @@ PlaceResult place_charts(const std::vector<PlaceChart>& charts, const PlaceOptio
     return mesh::InvalidInput("pack_charts: " + std::to_string(charts.size()) + " charts do not fit into " +
                                std::to_string(R) + "^2 texels with padding " + std::to_string(pad) + " at any scale");
   };
+  auto below_min_scale = [](int tried) {
+    PlaceResult below;
+    below.iterations = tried;
+    below.below_min_scale = true;
+    return below;
+  };
   int iterations = 0;
   // Bracket the largest feasible scale from `start` in steps of `step`, then bisect
-  // geometrically until the bracket is `tolerance` wide. Returns 0 when cancelled.
+  // geometrically until the bracket is `tolerance` wide. Returns 0 when cancelled, -1 when
+  // start does not fit and `floor` (> 0) is set.
   auto search = [&](const PlaceOptions& at, double start, double upper, double step, double tolerance,
-                    std::vector<Placement>& best) {
+                    double floor, std::vector<Placement>& best) {
     std::vector<Placement> placements;
-    double lo = 0.0, hi = upper, s = std::min(start, upper);
+    double lo = 0.0, hi = upper, s = std::min(std::max(start, floor), upper);
     while (true) {
       if (options.progress && !options.progress(std::min(1.0, iterations / 12.0))) return 0.0;
       ++iterations;
@@ -493,6 +500,7 @@ PlaceResult place_charts(const std::vector<PlaceChart>& charts, const PlaceOptio
         hi = s;
       }
       if (lo > 0.0 && hi / lo <= 1.0 + tolerance) return lo;
+      if (lo == 0.0 && floor > 0.0) return -1.0;
       if (lo == 0.0) {
         s /= step;
         if (s < upper * 1e-6) throw fail();
@@ -513,11 +521,12 @@ PlaceResult place_charts(const std::vector<PlaceChart>& charts, const PlaceOptio
     coarse.resolution = R / k;
     coarse.padding = (pad + k - 1) / k;
     std::vector<Placement> unused;
-    const double sc = search(coarse, start / k, s_max / k, step, 0.02, unused);
+    const double sc = search(coarse, start / k, s_max / k, step, 0.02, options.min_scale / k, unused);
     if (sc == 0.0) {
       result.cancelled = true;
       return result;
     }
+    if (sc < 0.0) return below_min_scale(iterations);
     start = sc * k;
     step = 1.03;
     if (options.estimate_only) {
@@ -526,12 +535,13 @@ PlaceResult place_charts(const std::vector<PlaceChart>& charts, const PlaceOptio
       return result;
     }
   }
-  const double lo = search(options, start, s_max, step, options.scale_tolerance, result.placements);
+  const double lo = search(options, start, s_max, step, options.scale_tolerance, options.min_scale, result.placements);
   if (lo == 0.0) {
     result.cancelled = true;
     result.placements.clear();
     return result;
   }
+  if (lo < 0.0) return below_min_scale(iterations);
   result.iterations = iterations;
   result.scale = lo;
   return result;

@@ -29,6 +29,10 @@ struct PlaceOptions {
   double initial_scale = 0.0;       // first scale tried (texels per unit); 0: 0.8 x area bound
   bool estimate_only = false;       // stop after the coarse search (resolution >= 1024): scale is
                                     // an estimate, placements are empty
+  // Scales below this are not searched (0: none): when it does not fit, the result is
+  // below_min_scale after one packing, for a caller that only needs to know whether some
+  // utilization is reached. The search starts at the larger of it and initial_scale.
+  double min_scale = 0.0;
   std::function<bool(double)> progress;  // fraction in [0,1]; false cancels
 };
 
@@ -43,6 +47,7 @@ struct PlaceResult {
   double scale = 0.0;                 // texels per unit of q
   int iterations = 0;                 // packings tried by the scale search
   bool cancelled = false;
+  bool below_min_scale = false;       // PlaceOptions::min_scale does not fit (scale 0, no placements)
 };
 
 // Places charts, largest box first, by first fit over the bitmap of the atlas: for each
