@@ -15,6 +15,7 @@
 #include "abf/boundary_overlap.h"
 #include "abf/refine_energy.h"
 #include "abf/sparse_cholesky.h"
+#include "seams/mesh/disjoint_sets.h"
 #include "seams/mesh/errors.h"
 #include "seams/mesh/geometry.h"
 #include "seams/mesh/stopwatch.h"
@@ -71,16 +72,17 @@ class OrientationGuard final : public ceres::SizedCostFunction<1, 2, 2, 2> {
   }
 };
 
+// Progress of one part's solve, reported as [done, done + share] of the whole call.
 class ProgressCallback final : public ceres::IterationCallback {
  public:
-  ProgressCallback(const RefineOptions& options, bool* cancelled)
-      : options_(options), cancelled_(cancelled) {}
+  ProgressCallback(const RefineOptions& options, double done, double share, bool* cancelled)
+      : options_(options), done_(done), share_(share), cancelled_(cancelled) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
     const double by_iterations =
         options_.max_iterations > 0 ? double(summary.iteration) / options_.max_iterations : 1.0;
     const double by_time = summary.cumulative_time_in_seconds / options_.max_seconds;
     const double fraction = std::clamp(std::max(by_iterations, by_time), 0.0, 1.0);
-    if (!options_.progress(fraction)) {
+    if (!options_.progress(done_ + share_ * fraction)) {
       *cancelled_ = true;
       return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
     }
@@ -89,12 +91,13 @@ class ProgressCallback final : public ceres::IterationCallback {
 
  private:
   const RefineOptions& options_;
+  double done_, share_;
   bool* cancelled_;
 };
 
 // Stops when the energy still to be gained, extrapolated geometrically from the decreases
 // D_{k-1}, D_k of the last two (consecutive, accepted) steps, E_k - E* ~ D_k r / (1 - r)
-// with r = D_k / D_{k-1} < 1, is below tolerance * E_k. Ceres' own test (a step that
+// with r = D_k / D_{k-1} < 1, or D_k itself, is below tolerance * E_k. Ceres' own test (a step that
 // lowers E by less than the tolerance) has to compute one more step, a sparse
 // factorization, to find that out, and then drops it. 100K-face bumpy grid, trust region
 // from 1e8: E 0.1090 -> 0.04898 -> 0.047853 (r = 0.019: 2.2e-5 = 4.7e-4 E to go; the third
@@ -105,12 +108,19 @@ class ExtrapolatedConvergence final : public ceres::IterationCallback {
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
     if (summary.iteration == 0) return ceres::SOLVER_CONTINUE;
     if (!summary.step_is_successful || !(summary.cost_change > 0.0)) {
-      last_decrease_ = 0.0;  // a rejected step says nothing about the rate
+      // A step refused for changing E by less than the tolerance: at the optimum. One
+      // refused for a flip (no finite cost) says nothing, nor about the rate.
+      if (std::isfinite(summary.cost) && std::abs(summary.cost_change) < tolerance_ * summary.cost)
+        return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
+      last_decrease_ = 0.0;
       return ceres::SOLVER_CONTINUE;
     }
     const double decrease = summary.cost_change, previous = last_decrease_;
     last_decrease_ = decrease;
+    // Only shrinking decreases say the optimum is near: after steps refused for flips, the
+    // damped steps that follow gain little, more with each step, while it is still far.
     if (!(previous > 0.0) || !(decrease < previous)) return ceres::SOLVER_CONTINUE;
+    if (decrease < tolerance_ * summary.cost) return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
     const double rate = decrease / previous;
     const double to_go = decrease * rate / (1.0 - rate);
     return to_go < tolerance_ * summary.cost ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
@@ -299,9 +309,10 @@ double energy_of(const mesh::TriMesh& mesh, const Charts& charts, double w, cons
 // faces were checked before, so Ceres' per-block checks are skipped.
 class RefineProblem {
  public:
-  RefineProblem(const mesh::TriMesh& mesh, const Charts& charts, double w, std::vector<double>& params)
+  RefineProblem(const mesh::TriMesh& mesh, const Charts& charts, double w, std::vector<double>& params,
+                const std::vector<int>& faces)
       : problem_(problem_options()) {
-    for (int f = 0; f < mesh.num_faces(); ++f) {
+    for (int f : faces) {
       double* b0 = &params[2 * mesh.F(f, 0)];
       double* b1 = &params[2 * mesh.F(f, 1)];
       double* b2 = &params[2 * mesh.F(f, 2)];
@@ -318,7 +329,7 @@ class RefineProblem {
     }
     // Gauge: hold one vertex per chart fixed (the first vertex of its first face).
     std::vector<char> chart_pinned(charts.count, 0);
-    for (int f = 0; f < mesh.num_faces(); ++f) {
+    for (int f : faces) {
       const int c = charts.of_face(f);
       if (chart_pinned[c]) continue;
       double* block = &params[2 * mesh.F(f, 0)];
@@ -369,9 +380,12 @@ ceres::Solver::Options solver_options(const RefineOptions& options, ceres::Probl
   // group: 1.7 s, the same energies to 7 digits, factorization times within the noise.
   constexpr int kRanksPerGroup = 256;
   auto ordering = std::make_shared<ceres::ParameterBlockOrdering>();
-  for (int v = 0; v < static_cast<int>(rank.size()); ++v)
-    if (problem.HasParameterBlock(&params[2 * v]))
-      ordering->AddElementToGroup(&params[2 * v], rank[v] / kRanksPerGroup);
+  std::vector<double*> blocks;
+  problem.GetParameterBlocks(&blocks);
+  for (double* block : blocks) {
+    const auto v = static_cast<size_t>(block - params.data()) / 2;
+    ordering->AddElementToGroup(block, rank[v] / kRanksPerGroup);
+  }
   so.linear_solver_ordering = ordering;
   so.max_num_iterations = options.max_iterations;
   // The initial trust-region radius R damps the first step by 1/R of J^T J's Jacobi-scaled
@@ -383,7 +397,9 @@ ceres::Solver::Options solver_options(const RefineOptions& options, ceres::Probl
   // only: L2 stretch 8.7 from 1e4, 10.8 from 3e4, 11.2 from 1e8).
   so.initial_trust_region_radius = std::max(1e4, double(problem.NumParameterBlocks()));
   so.max_solver_time_in_seconds = options.max_seconds;
-  so.function_tolerance = options.relative_tolerance;
+  // Ceres' own test (one step's decrease below the tolerance) is ExtrapolatedConvergence's,
+  // which does not stop on the small decreases of the damped steps after refused ones.
+  so.function_tolerance = 1e-6 * options.relative_tolerance;
   so.num_threads = options.threads > 0 ? options.threads
                                        : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
   so.logging_type = ceres::SILENT;
@@ -406,31 +422,142 @@ RefineTermination termination_of(const ceres::Solver::Summary& summary, bool can
   return RefineTermination::failed;
 }
 
-// Runs Ceres on the problem (params are updated in place): iterations, termination, and
-// a warning when it failed or stopped at a limit.
-void solve(const RefineOptions& options, ceres::Problem& problem, const std::vector<int>& rank,
-           std::vector<double>& params, RefineResult& result) {
-  ceres::Solver::Options so = solver_options(options, problem, rank, params, result.warnings);
+// How one part's solve ended.
+struct PartSolve {
+  int iterations = 0;
+  RefineTermination termination = RefineTermination::converged;
+  std::string message;  // Ceres' message when it failed
+};
+
+// Runs Ceres on one part's problem (params are updated in place) within the seconds left
+// of the call; its progress is the share [done, done + share] of the call's.
+PartSolve solve(const RefineOptions& options, ceres::Problem& problem, const std::vector<int>& rank,
+                std::vector<double>& params, double seconds_left, double done, double share,
+                std::vector<std::string>& warnings) {
+  ceres::Solver::Options so = solver_options(options, problem, rank, params, warnings);
+  so.max_solver_time_in_seconds = seconds_left;
   bool cancelled = false;
   ExtrapolatedConvergence convergence(options.relative_tolerance);
   so.callbacks.push_back(&convergence);
   std::unique_ptr<ProgressCallback> callback;
   if (options.progress) {
-    callback = std::make_unique<ProgressCallback>(options, &cancelled);
+    callback = std::make_unique<ProgressCallback>(options, done, share, &cancelled);
     so.callbacks.push_back(callback.get());
   }
   std::string why;
   if (!so.IsValid(&why)) throw mesh::SolverFailure("refine_lengths: Ceres options: " + why);
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
-  result.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
-  result.termination = termination_of(summary, cancelled, options);
-  if (result.termination == RefineTermination::failed)
-    result.warnings.push_back("refine_lengths: Ceres failed: " + summary.message);
-  else if (result.termination == RefineTermination::max_iterations ||
-           result.termination == RefineTermination::max_seconds)
-    result.warnings.push_back("refine_lengths: stopped at " + to_string(result.termination) + " after " +
-                              std::to_string(result.iterations) + " iterations, not converged");
+  PartSolve out;
+  out.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
+  out.termination = termination_of(summary, cancelled, options);
+  if (out.termination == RefineTermination::failed) out.message = summary.message;
+  return out;
+}
+
+// Worse endings rank higher: the call reports its worst part's.
+int severity(RefineTermination t) {
+  switch (t) {
+    case RefineTermination::converged: return 0;
+    case RefineTermination::max_iterations: return 1;
+    case RefineTermination::max_seconds: return 2;
+    case RefineTermination::cancelled: return 3;
+    case RefineTermination::refused_flipped_input:
+    case RefineTermination::failed: return 4;
+  }
+  return 4;
+}
+
+// The parts' solves as one: the longest solve's iterations, the worst ending, and a
+// warning for the parts that failed or stopped at a limit.
+void merge_solves(const std::vector<PartSolve>& solves, RefineResult& result) {
+  int failed = 0, stopped = 0;
+  std::string message;
+  for (const PartSolve& p : solves) {
+    result.iterations = std::max(result.iterations, p.iterations);
+    if (severity(p.termination) > severity(result.termination)) result.termination = p.termination;
+    if (p.termination == RefineTermination::failed && failed++ == 0) message = p.message;
+    if (p.termination == RefineTermination::max_iterations || p.termination == RefineTermination::max_seconds)
+      ++stopped;
+  }
+  if (failed > 0)
+    result.warnings.push_back("refine_lengths: Ceres failed: " + message +
+                              (failed > 1 ? " (" + std::to_string(failed) + " charts)" : ""));
+  if (stopped > 0 && result.termination != RefineTermination::failed)
+    result.warnings.push_back("refine_lengths: " + (stopped > 1 ? std::to_string(stopped) + " charts " : std::string()) +
+                              "stopped at " + to_string(result.termination) + " after " +
+                              (stopped > 1 ? "up to " : "") + std::to_string(result.iterations) +
+                              " iterations, not converged");
+}
+
+// A chart with at least this share of the faces is solved on its own; the smaller ones are
+// solved together, as one problem (one Ceres set-up for many small charts).
+constexpr double kAlonePartShare = 0.1;
+
+// The faces of each part: the charts of at least kAlonePartShare of the faces (charts joined
+// through shared vertices, so that no two parts share a parameter), largest first (ties:
+// lower first face), then the rest as one part.
+std::vector<std::vector<int>> solve_parts(const mesh::TriMesh& mesh) {
+  mesh::DisjointSets sets(mesh.num_vertices());
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 1; k < 3; ++k) sets.unite(mesh.F(f, 0), mesh.F(f, k));
+  std::vector<int> part_of_root(mesh.num_vertices(), -1);
+  std::vector<std::vector<int>> parts;
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    int& id = part_of_root[sets.find(mesh.F(f, 0))];
+    if (id < 0) {
+      id = static_cast<int>(parts.size());
+      parts.emplace_back();
+    }
+    parts[id].push_back(f);
+  }
+  std::stable_sort(parts.begin(), parts.end(),
+                   [](const std::vector<int>& a, const std::vector<int>& b) { return a.size() > b.size(); });
+  const size_t alone = static_cast<size_t>(std::ceil(kAlonePartShare * mesh.num_faces()));
+  auto small = std::find_if(parts.begin(), parts.end(), [&](const std::vector<int>& p) { return p.size() < alone; });
+  if (parts.end() - small > 1) {
+    std::vector<int> rest;
+    for (auto it = small; it != parts.end(); ++it) rest.insert(rest.end(), it->begin(), it->end());
+    std::sort(rest.begin(), rest.end());
+    parts.erase(small, parts.end());
+    parts.push_back(std::move(rest));
+  }
+  return parts;
+}
+
+// Each part solved on its own, largest first: a part converges by its own measure, so easy
+// charts stop after a few steps instead of taking as many as the hardest chart needs, and
+// each step factorizes one part's system, not the whole model's.
+void refine_parts(const mesh::TriMesh& mesh, const Charts& charts, const RefineOptions& options,
+                  const std::vector<int>& vertex_rank, Clock::time_point start, std::vector<double>& params,
+                  RefineResult& result) {
+  const std::vector<std::vector<int>> parts = solve_parts(mesh);
+  std::vector<int> rank;
+  if (options.max_iterations > 0)
+    rank = vertex_rank.empty() ? fill_reducing_rank(mesh.num_vertices(), charts.topo.EV, mesh.V) : vertex_rank;
+  std::vector<PartSolve> solves;
+  int unguarded = 0;
+  double done = 0.0;
+  for (const std::vector<int>& faces : parts) {
+    const double share = static_cast<double>(faces.size()) / mesh.num_faces();
+    RefineProblem problem(mesh, charts, options.length_weight, params, faces);
+    unguarded += problem.unguarded();
+    const double seconds_left = options.max_seconds - mesh::seconds_since(start);
+    if (options.max_iterations == 0 || problem.problem().NumResidualBlocks() == 0) {
+      // nothing to solve (max_iterations 0 is reported below, without a warning)
+    } else if (seconds_left <= 0.0) {
+      solves.push_back({0, RefineTermination::max_seconds, {}});
+    } else {
+      solves.push_back(solve(options, problem.problem(), rank, params, seconds_left, done, share, result.warnings));
+      if (solves.back().termination == RefineTermination::cancelled) break;
+    }
+    done += share;
+  }
+  if (unguarded > 0)
+    result.warnings.push_back("refine_lengths: " + std::to_string(unguarded) +
+                              " faces degenerate in 3D with zero UV area (or a repeated vertex) are not orientation-guarded");
+  if (options.max_iterations == 0) result.termination = RefineTermination::max_iterations;
+  merge_solves(solves, result);
 }
 
 // Final check: flip-free and not worse, else the normalized start.
@@ -515,18 +642,7 @@ RefineResult refine_in_unit_size(const mesh::TriMesh& mesh, const Eigen::MatrixX
     params[2 * v + 1] = charts.X(v, 1);
   }
   result.energy_before = energy_of(mesh, charts, w, params);
-  RefineProblem problem(mesh, charts, w, params);
-  if (problem.unguarded() > 0)
-    result.warnings.push_back("refine_lengths: " + std::to_string(problem.unguarded()) +
-                              " faces degenerate in 3D with zero UV area (or a repeated vertex) are not orientation-guarded");
-  if (options.max_iterations == 0) {
-    result.termination = RefineTermination::max_iterations;
-  } else if (problem.problem().NumResidualBlocks() > 0) {
-    const std::vector<int> rank = vertex_rank.empty() ? fill_reducing_rank(nv, charts.topo.EV, mesh.V) : vertex_rank;
-    solve(options, problem.problem(), rank, params, result);
-  } else {
-    result.termination = RefineTermination::converged;
-  }
+  refine_parts(mesh, charts, options, vertex_rank, start, params, result);
   keep_if_better(mesh, charts, w, params, result);
   if (options.check_boundary_overlap) check_boundaries(charts, result);
   result.seconds = mesh::seconds_since(start);

@@ -63,13 +63,14 @@ struct RefineOptions {
                                 // 0 = pure MIPS (conformal) term
   int max_iterations = 50;      // Levenberg-Marquardt iterations (>= 0)
   double max_seconds = 60;      // wall-clock limit of the Ceres solve (> 0)
-  // Converged when the decrease still to come, extrapolated geometrically from the last two
-  // steps' decreases, or else the decrease of the step just computed (Ceres'
-  // function_tolerance), is below this fraction of E (scale-free). Each iteration costs a
-  // sparse factorization. The extrapolation is an estimate: on a 12K-vertex bumpy grid after
-  // ABF, E 0.10844 -> 0.048453 in 2 iterations at 1e-3, 1.1e-3 above the 0.048400 of a 1e-7
-  // run (7 iterations); 100K- and 1M-face grids: 2 iterations. Powell's dogleg ended higher
-  // on hard charts (ogre: E_d 5.14 against 4.32).
+  // Each solved part (a chart with a tenth of the faces or more, or all the smaller charts
+  // together) is converged when the decrease still to come, extrapolated geometrically from
+  // its last two steps' decreases, or else the decrease of the step just taken (when smaller
+  // than the step's before), is below this fraction of its E (scale-free). Each
+  // iteration costs a sparse factorization of the part. The extrapolation is an estimate: on
+  // a 12K-vertex bumpy grid after ABF, E 0.10844 -> 0.048453 in 2 iterations at 1e-3, 1.1e-3
+  // above the 0.048400 of a 1e-7 run (7 iterations). Powell's dogleg ended higher on hard
+  // charts (ogre: E_d 5.14 against 4.32).
   double relative_tolerance = 1e-3;
   int threads = 0;              // 0 = std::thread::hardware_concurrency()
   bool check_boundary_overlap = true;  // segment-intersection test of each chart's boundary
@@ -96,7 +97,7 @@ struct RefineResult {
   Eigen::MatrixXd UV;           // #V x 2 refined UVs, 3D units (isometric scale)
   double energy_before = 0.0;   // E (above) of the area-normalized input (NaN if refused)
   double energy_after = 0.0;    // E of UV; <= energy_before (NaN if refused)
-  int iterations = 0;           // Ceres iterations run
+  int iterations = 0;           // Ceres iterations run (of the part that ran the most)
   double seconds = 0.0;         // wall time of the whole call
   int flipped_before = 0;       // non-degenerate 3D faces with det J <= kMinAreaRatio
   int flipped_after = 0;        // the same on UV (0 unless the input was refused)

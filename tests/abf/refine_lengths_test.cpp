@@ -329,6 +329,49 @@ TEST(RefineLengths, ChartsGetOneTexelDensity) {
   EXPECT_NEAR(total_uv_area(b, UVb) / mesh::face_areas(b).sum(), 1.0, 0.05);
 }
 
+// Per-face singular values of UV's map (k = 1: refined UVs are in 3D units).
+std::vector<Sv> face_singular_values(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV) {
+  std::vector<Sv> out;
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    out.push_back(singular_values(mesh.V.row(mesh.F(f, 0)).transpose(), mesh.V.row(mesh.F(f, 1)).transpose(),
+                                  mesh.V.row(mesh.F(f, 2)).transpose(), UV.row(mesh.F(f, 0)).transpose(),
+                                  UV.row(mesh.F(f, 1)).transpose(), UV.row(mesh.F(f, 2)).transpose(), 1.0));
+  return out;
+}
+
+// A chart of a tenth of the faces or more is solved on its own: it converges by its own
+// measure and ends as it does alone (up to a rigid motion), however many steps another chart
+// of the model needs.
+TEST(RefineLengths, LargeChartsAreRefinedAsIfAlone) {
+  const mesh::TriMesh a = mesh::make_disk(8, 32);  // a sheared flat disk: one or two steps
+  Eigen::MatrixXd UVa = a.V.leftCols(2);
+  UVa.col(0) = 1.3 * UVa.col(0) + 0.4 * UVa.col(1);
+  mesh::TriMesh b = mesh::make_hemisphere(10, 24);  // projected hemisphere: many steps
+  b.V.col(0).array() += 5.0;
+  const Eigen::MatrixXd UVb = planar_projection(b);
+  const mesh::TriMesh both = mesh::concatenate(a, b);
+  Eigen::MatrixXd UV(both.num_vertices(), 2);
+  UV << UVa, UVb;
+  const abf::RefineResult ra = abf::refine_lengths(a, UVa), rb = abf::refine_lengths(b, UVb);
+  const abf::RefineResult r = abf::refine_lengths(both, UV);
+  ASSERT_GT(a.num_faces(), both.num_faces() / 10);
+  ASSERT_GT(b.num_faces(), both.num_faces() / 10);
+  EXPECT_LT(ra.iterations, rb.iterations);
+  EXPECT_EQ(r.iterations, rb.iterations);
+  const std::vector<Sv> alone_a = face_singular_values(a, ra.UV), alone_b = face_singular_values(b, rb.UV);
+  const std::vector<Sv> together = face_singular_values(both, r.UV);
+  double worst = 0;
+  for (int f = 0; f < a.num_faces(); ++f)
+    worst = std::max({worst, std::abs(together[f].s1 - alone_a[f].s1), std::abs(together[f].s2 - alone_a[f].s2)});
+  for (int f = 0; f < b.num_faces(); ++f) {
+    const Sv& t = together[a.num_faces() + f];
+    worst = std::max({worst, std::abs(t.s1 - alone_b[f].s1), std::abs(t.s2 - alone_b[f].s2)});
+  }
+  EXPECT_LT(worst, 1e-6);
+  std::printf("    alone %d and %d iterations, together %d; largest singular value change %.3g\n", ra.iterations,
+              rb.iterations, r.iterations, worst);
+}
+
 // The flattening's vertex order (two charts, one after the other) is a permutation and
 // gives Ceres the same problem: the same refined layout as Ceres' own ordering.
 TEST(RefineLengths, FlatteningVertexRankGivesTheSameResult) {
