@@ -131,34 +131,36 @@ std::vector<std::vector<int>> side_pieces(const SweepChart& chart, const std::ve
   return pieces;
 }
 
+// Only the free faces (layer -1) are vertices of the flow graph: the faces of layer 0 are
+// the source itself and those of layer 1 the sink (their sides are given), so a narrow band
+// costs its own faces, not the whole chart's.
 std::vector<int> minimum_cut(const SweepChart& chart, const std::vector<int>& layer) {
   using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS, boost::no_property,
                                       boost::property<boost::edge_index_t, std::size_t>>;
   using Edge = boost::graph_traits<Graph>::edge_descriptor;
   const int n = static_cast<int>(chart.faces.size());
-  const int source = n, sink = n + 1;
-  Graph g(n + 2);
+  std::vector<int> node(n, -1);
+  int free_faces = 0;
+  for (int f = 0; f < n; ++f)
+    if (layer[f] != 0 && layer[f] != 1) node[f] = free_faces++;
+  const int source = free_faces, sink = free_faces + 1;
+  for (int f = 0; f < n; ++f)
+    if (node[f] < 0) node[f] = layer[f] == 0 ? source : sink;
+  Graph g(free_faces + 2);
   std::vector<double> capacity, residual;
   std::vector<Edge> reverse;
-  auto add_pair = [&](int a, int b, double forward, double backward) {
+  for (const SweepChart::Interior& e : chart.interior) {
+    const int a = node[e.a], b = node[e.b];
+    if (a == b || (a >= source && b >= source)) continue;  // within one side, or cut whatever the band does
     const Edge ab = boost::add_edge(a, b, capacity.size(), g).first;
     const Edge ba = boost::add_edge(b, a, capacity.size() + 1, g).first;
-    capacity.push_back(forward), capacity.push_back(backward);
+    capacity.push_back(e.length), capacity.push_back(e.length);
     reverse.push_back(ba), reverse.push_back(ab);
-  };
-  double total = 1.0;
-  for (const SweepChart::Interior& e : chart.interior) {
-    add_pair(e.a, e.b, e.length, e.length);
-    total += e.length;
-  }
-  for (int f = 0; f < n; ++f) {
-    if (layer[f] == 0) add_pair(source, f, total, 0.0);
-    if (layer[f] == 1) add_pair(f, sink, total, 0.0);
   }
   residual.assign(capacity.size(), 0.0);
-  std::vector<Edge> predecessor(n + 2);
-  std::vector<boost::default_color_type> color(n + 2);
-  std::vector<long> distance(n + 2);
+  std::vector<Edge> predecessor(free_faces + 2);
+  std::vector<boost::default_color_type> color(free_faces + 2);
+  std::vector<long> distance(free_faces + 2);
   const auto edge_id = boost::get(boost::edge_index, g);
   const auto vertex_id = boost::get(boost::vertex_index, g);
   boost::boykov_kolmogorov_max_flow(
@@ -170,7 +172,8 @@ std::vector<int> minimum_cut(const SweepChart& chart, const std::vector<int>& la
       boost::make_iterator_property_map(distance.begin(), vertex_id), vertex_id, source, sink);
   // The source's search tree (black) is one side of a minimum cut.
   std::vector<int> side(n);
-  for (int f = 0; f < n; ++f) side[f] = color[f] == boost::black_color ? 0 : 1;
+  for (int f = 0; f < n; ++f)
+    side[f] = node[f] == source ? 0 : node[f] == sink ? 1 : color[node[f]] == boost::black_color ? 0 : 1;
   return side;
 }
 
