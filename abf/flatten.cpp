@@ -1,8 +1,13 @@
 #include "abf/flatten.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <functional>
+#include <mutex>
 #include <numeric>
 #include <optional>
 #include <string>
@@ -233,21 +238,93 @@ void start_outputs(Flattening& out, int nf, int nv, Method method) {
   out.vertex_rank.assign(nv, -1);
 }
 
-// A fresh flattening of one chart; whole_topo: the topology when the chart is the whole
-// mesh, else null (the chart's own is built). The chart's progress is its share of the
-// faces after the faces_done before it.
-ChartFlattening solve_chart(const mesh::TriMesh& chart, const mesh::EdgeTopology* whole_topo,
-                            const AbfOptions& options, int faces_done, int nf, Flattening& out) {
-  AbfOptions chart_options = options;
-  if (options.progress) {
-    const double before = static_cast<double>(faces_done) / nf, share = static_cast<double>(chart.num_faces()) / nf;
-    chart_options.progress = [&options, before, share](double fraction) {
-      return options.progress(before + share * fraction);
+// Progress of charts solved side by side: each chart's fraction weighed by its share of the
+// faces, reported one call at a time (a caller's callback need not be thread-safe). Once a
+// call returned false every chart is told to stop.
+class SharedProgress {
+ public:
+  SharedProgress(const AbfOptions& options, int charts) : options_(options), fraction_(charts, 0.0) {}
+  std::function<bool(double)> chart(int comp, double share) {
+    if (!options_.progress) return {};
+    return [this, comp, share](double fraction) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (cancelled_) return false;
+      done_ += share * (fraction - fraction_[comp]);
+      fraction_[comp] = fraction;
+      cancelled_ = !options_.progress(std::clamp(done_, 0.0, 1.0));
+      return !cancelled_;
     };
   }
-  if (whole_topo) return flatten_chart(chart, *whole_topo, chart_options, out.seconds_solve, out.seconds_layout);
-  const mesh::EdgeTopology chart_topo = mesh::build_edge_topology(chart.F, chart.num_vertices());
-  return flatten_chart(chart, chart_topo, chart_options, out.seconds_solve, out.seconds_layout);
+
+ private:
+  const AbfOptions& options_;
+  std::mutex mutex_;
+  std::vector<double> fraction_;
+  double done_ = 0.0;
+  bool cancelled_ = false;
+};
+
+// A fresh flattening of one chart; whole_topo: the topology when the chart is the whole
+// mesh, else null (the chart's own is built). The chart's progress goes to progress.
+struct SolvedChart {
+  ChartFlattening result;
+  double seconds_solve = 0.0, seconds_layout = 0.0;
+  bool reused = false;  // taken from the cache
+};
+SolvedChart solve_chart(const mesh::TriMesh& chart, const mesh::EdgeTopology* whole_topo, const AbfOptions& options,
+                        std::function<bool(double)> progress) {
+  AbfOptions chart_options = options;
+  chart_options.progress = std::move(progress);
+  SolvedChart out;
+  if (whole_topo) {
+    out.result = flatten_chart(chart, *whole_topo, chart_options, out.seconds_solve, out.seconds_layout);
+  } else {
+    const mesh::EdgeTopology chart_topo = mesh::build_edge_topology(chart.F, chart.num_vertices());
+    out.result = flatten_chart(chart, chart_topo, chart_options, out.seconds_solve, out.seconds_layout);
+  }
+  return out;
+}
+
+// Every component's flattening: an identical chart's from the cache, else solved, the
+// charts side by side (TBB; each chart's result does not depend on the others or on the
+// order), largest first so that the last to finish is a small one. A single component
+// using every vertex is solved in place (no copy of the mesh and its topology, a few hundred
+// MB at 1M faces); otherwise copies receives each component's submesh.
+std::vector<SolvedChart> solve_charts(const mesh::TriMesh& cut_mesh, const mesh::EdgeTopology& topo,
+                                      const std::vector<std::vector<int>>& faces, bool whole_mesh,
+                                      const AbfOptions& options, ChartCache* cache, std::vector<Placed>& charts,
+                                      std::vector<std::optional<mesh::TriMesh>>& copies) {
+  const int n = static_cast<int>(faces.size());
+  std::vector<SolvedChart> solved(n);
+  SharedProgress progress(options, n);
+  if (whole_mesh) {
+    charts[0].to_old.resize(cut_mesh.num_vertices());
+    std::iota(charts[0].to_old.begin(), charts[0].to_old.end(), 0);
+    solved[0] = solve_chart(cut_mesh, &topo, options, progress.chart(0, 1.0));
+    return solved;
+  }
+  std::unordered_multimap<size_t, ChartFlattening*> cached;
+  if (cache)
+    for (ChartFlattening& c : cache->charts) cached.emplace(chart_hash(c.V, c.F), &c);
+  std::vector<int> to_solve;
+  for (int comp = 0; comp < n; ++comp) {
+    copies[comp] = mesh::submesh(cut_mesh, faces[comp], &charts[comp].to_old);
+    if (ChartFlattening* found = find_cached(cached, *copies[comp])) {
+      solved[comp].result = std::move(*found);  // the old cache is replaced after; a moved-from entry no longer matches
+      solved[comp].reused = true;
+    } else {
+      to_solve.push_back(comp);
+    }
+  }
+  std::stable_sort(to_solve.begin(), to_solve.end(), [&](int a, int b) { return faces[a].size() > faces[b].size(); });
+  const double nf = cut_mesh.num_faces();
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, to_solve.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      const int comp = to_solve[i];
+      solved[comp] = solve_chart(*copies[comp], nullptr, options, progress.chart(comp, faces[comp].size() / nf));
+    }
+  }, tbb::simple_partitioner());
+  return solved;
 }
 
 // Copies component comp's flattening into the mesh-wide outputs; ranked: vertices ranked
@@ -290,39 +367,23 @@ Flattening flatten(const mesh::TriMesh& cut_mesh, const AbfOptions& options, Cha
   std::vector<Placed> charts(out.components);
   bool whole_mesh = out.components == 1;
   for (int v = 0; v < nv && whole_mesh; ++v) whole_mesh = topo.vertex_corner(v) >= 0;
-  std::unordered_multimap<size_t, ChartFlattening*> cached;
-  if (cache)
-    for (ChartFlattening& c : cache->charts) cached.emplace(chart_hash(c.V, c.F), &c);
+  std::vector<std::optional<mesh::TriMesh>> copies(out.components);
+  std::vector<SolvedChart> solved = solve_charts(cut_mesh, topo, faces, whole_mesh, options, cache, charts, copies);
   std::vector<ChartFlattening> next_cache;
-  int faces_done = 0, ranked = 0;
+  int ranked = 0;
   for (int comp = 0; comp < out.components; ++comp) {
-    Placed& placed = charts[comp];
-    // A single component using every vertex (the common case) is solved in place: no copy of
-    // the mesh and its topology (a few hundred MB at 1M faces).
-    std::optional<mesh::TriMesh> chart_copy;
-    if (whole_mesh) {
-      placed.to_old.resize(nv);
-      std::iota(placed.to_old.begin(), placed.to_old.end(), 0);
-    } else {
-      chart_copy = mesh::submesh(cut_mesh, faces[comp], &placed.to_old);
-    }
-    const mesh::TriMesh& chart = whole_mesh ? cut_mesh : *chart_copy;
-    ChartFlattening* found = chart_copy ? find_cached(cached, chart) : nullptr;
-    ChartFlattening result;
-    if (found) {
-      result = std::move(*found);  // the old cache is replaced below; a moved-from entry no longer matches
-      ++out.reused_charts;
-    } else {
-      result = solve_chart(chart, whole_mesh ? &topo : nullptr, options, faces_done, nf, out);
-    }
-    record_chart(comp, chart, faces[comp], result, placed, ranked, out);
-    if (cache && chart_copy) {
-      result.V = std::move(chart_copy->V);
-      result.F = std::move(chart_copy->F);
+    const mesh::TriMesh& chart = whole_mesh ? cut_mesh : *copies[comp];
+    ChartFlattening& result = solved[comp].result;
+    out.seconds_solve += solved[comp].seconds_solve;
+    out.seconds_layout += solved[comp].seconds_layout;
+    record_chart(comp, chart, faces[comp], result, charts[comp], ranked, out);
+    if (cache && copies[comp]) {
+      result.V = std::move(copies[comp]->V);
+      result.F = std::move(copies[comp]->F);
       next_cache.push_back(std::move(result));
     }
-    faces_done += chart.num_faces();
   }
+  out.reused_charts = static_cast<int>(std::count_if(solved.begin(), solved.end(), [](const SolvedChart& c) { return c.reused; }));
   if (cache) cache->charts = std::move(next_cache);
   for (int& r : out.vertex_rank)
     if (r < 0) r = ranked++;  // vertices no face uses
