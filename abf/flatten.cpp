@@ -7,7 +7,6 @@
 #include <chrono>
 #include <cmath>
 #include <functional>
-#include <mutex>
 #include <numeric>
 #include <optional>
 #include <string>
@@ -17,6 +16,7 @@
 #include "abf/angles_to_uv.h"
 #include "abf/convex_embedding.h"
 #include "abf/lscm.h"
+#include "abf/shared_progress.h"
 #include "abf/sparse_cholesky.h"
 #include "abf/unfold_layout.h"
 #include "seams/mesh/errors.h"
@@ -238,32 +238,6 @@ void start_outputs(Flattening& out, int nf, int nv, Method method) {
   out.vertex_rank.assign(nv, -1);
 }
 
-// Progress of charts solved side by side: each chart's fraction weighed by its share of the
-// faces, reported one call at a time (a caller's callback need not be thread-safe). Once a
-// call returned false every chart is told to stop.
-class SharedProgress {
- public:
-  SharedProgress(const AbfOptions& options, int charts) : options_(options), fraction_(charts, 0.0) {}
-  std::function<bool(double)> chart(int comp, double share) {
-    if (!options_.progress) return {};
-    return [this, comp, share](double fraction) {
-      std::lock_guard<std::mutex> lock(mutex_);
-      if (cancelled_) return false;
-      done_ += share * (fraction - fraction_[comp]);
-      fraction_[comp] = fraction;
-      cancelled_ = !options_.progress(std::clamp(done_, 0.0, 1.0));
-      return !cancelled_;
-    };
-  }
-
- private:
-  const AbfOptions& options_;
-  std::mutex mutex_;
-  std::vector<double> fraction_;
-  double done_ = 0.0;
-  bool cancelled_ = false;
-};
-
 // A fresh flattening of one chart; whole_topo: the topology when the chart is the whole
 // mesh, else null (the chart's own is built). The chart's progress goes to progress.
 struct SolvedChart {
@@ -296,11 +270,11 @@ std::vector<SolvedChart> solve_charts(const mesh::TriMesh& cut_mesh, const mesh:
                                       std::vector<std::optional<mesh::TriMesh>>& copies) {
   const int n = static_cast<int>(faces.size());
   std::vector<SolvedChart> solved(n);
-  SharedProgress progress(options, n);
+  SharedProgress progress(options.progress, n);
   if (whole_mesh) {
     charts[0].to_old.resize(cut_mesh.num_vertices());
     std::iota(charts[0].to_old.begin(), charts[0].to_old.end(), 0);
-    solved[0] = solve_chart(cut_mesh, &topo, options, progress.chart(0, 1.0));
+    solved[0] = solve_chart(cut_mesh, &topo, options, progress.part(0, 1.0));
     return solved;
   }
   std::unordered_multimap<size_t, ChartFlattening*> cached;
@@ -321,7 +295,7 @@ std::vector<SolvedChart> solve_charts(const mesh::TriMesh& cut_mesh, const mesh:
   tbb::parallel_for(tbb::blocked_range<size_t>(0, to_solve.size(), 1), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t i = r.begin(); i != r.end(); ++i) {
       const int comp = to_solve[i];
-      solved[comp] = solve_chart(*copies[comp], nullptr, options, progress.chart(comp, faces[comp].size() / nf));
+      solved[comp] = solve_chart(*copies[comp], nullptr, options, progress.part(comp, faces[comp].size() / nf));
     }
   }, tbb::simple_partitioner());
   return solved;

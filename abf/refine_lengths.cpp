@@ -1,6 +1,8 @@
 #include "abf/refine_lengths.h"
 
 #include <ceres/ceres.h>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <chrono>
@@ -8,12 +10,14 @@
 #include <deque>
 #include <limits>
 #include <memory>
+#include <numeric>
 #include <string>
 #include <thread>
 #include <unordered_map>
 
 #include "abf/boundary_overlap.h"
 #include "abf/refine_energy.h"
+#include "abf/shared_progress.h"
 #include "abf/sparse_cholesky.h"
 #include "seams/mesh/disjoint_sets.h"
 #include "seams/mesh/errors.h"
@@ -72,17 +76,17 @@ class OrientationGuard final : public ceres::SizedCostFunction<1, 2, 2, 2> {
   }
 };
 
-// Progress of one part's solve, reported as [done, done + share] of the whole call.
+// Progress of one part's solve, in [0, 1] of the part, to report (abf::SharedProgress).
 class ProgressCallback final : public ceres::IterationCallback {
  public:
-  ProgressCallback(const RefineOptions& options, double done, double share, bool* cancelled)
-      : options_(options), done_(done), share_(share), cancelled_(cancelled) {}
+  ProgressCallback(const RefineOptions& options, std::function<bool(double)> report, bool* cancelled)
+      : options_(options), report_(std::move(report)), cancelled_(cancelled) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
     const double by_iterations =
         options_.max_iterations > 0 ? double(summary.iteration) / options_.max_iterations : 1.0;
     const double by_time = summary.cumulative_time_in_seconds / options_.max_seconds;
     const double fraction = std::clamp(std::max(by_iterations, by_time), 0.0, 1.0);
-    if (!options_.progress(done_ + share_ * fraction)) {
+    if (!report_(fraction)) {
       *cancelled_ = true;
       return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
     }
@@ -91,7 +95,7 @@ class ProgressCallback final : public ceres::IterationCallback {
 
  private:
   const RefineOptions& options_;
-  double done_, share_;
+  std::function<bool(double)> report_;
   bool* cancelled_;
 };
 
@@ -424,15 +428,16 @@ RefineTermination termination_of(const ceres::Solver::Summary& summary, bool can
 
 // How one part's solve ended.
 struct PartSolve {
+  bool ran = false;  // false: nothing to solve (no residual, or max_iterations 0)
   int iterations = 0;
   RefineTermination termination = RefineTermination::converged;
   std::string message;  // Ceres' message when it failed
 };
 
 // Runs Ceres on one part's problem (params are updated in place) within the seconds left
-// of the call; its progress is the share [done, done + share] of the call's.
+// of the call; its progress goes to report (may be empty).
 PartSolve solve(const RefineOptions& options, ceres::Problem& problem, const std::vector<int>& rank,
-                std::vector<double>& params, double seconds_left, double done, double share,
+                std::vector<double>& params, double seconds_left, std::function<bool(double)> report,
                 std::vector<std::string>& warnings) {
   ceres::Solver::Options so = solver_options(options, problem, rank, params, warnings);
   so.max_solver_time_in_seconds = seconds_left;
@@ -440,8 +445,8 @@ PartSolve solve(const RefineOptions& options, ceres::Problem& problem, const std
   ExtrapolatedConvergence convergence(options.relative_tolerance);
   so.callbacks.push_back(&convergence);
   std::unique_ptr<ProgressCallback> callback;
-  if (options.progress) {
-    callback = std::make_unique<ProgressCallback>(options, done, share, &cancelled);
+  if (report) {
+    callback = std::make_unique<ProgressCallback>(options, std::move(report), &cancelled);
     so.callbacks.push_back(callback.get());
   }
   std::string why;
@@ -449,6 +454,7 @@ PartSolve solve(const RefineOptions& options, ceres::Problem& problem, const std
   ceres::Solver::Summary summary;
   ceres::Solve(so, &problem, &summary);
   PartSolve out;
+  out.ran = true;
   out.iterations = std::max(0, static_cast<int>(summary.iterations.size()) - 1);
   out.termination = termination_of(summary, cancelled, options);
   if (out.termination == RefineTermination::failed) out.message = summary.message;
@@ -474,6 +480,7 @@ void merge_solves(const std::vector<PartSolve>& solves, RefineResult& result) {
   int failed = 0, stopped = 0;
   std::string message;
   for (const PartSolve& p : solves) {
+    if (!p.ran) continue;
     result.iterations = std::max(result.iterations, p.iterations);
     if (severity(p.termination) > severity(result.termination)) result.termination = p.termination;
     if (p.termination == RefineTermination::failed && failed++ == 0) message = p.message;
@@ -525,9 +532,24 @@ std::vector<std::vector<int>> solve_parts(const mesh::TriMesh& mesh) {
   return parts;
 }
 
-// Each part solved on its own, largest first: a part converges by its own measure, so easy
-// charts stop after a few steps instead of taking as many as the hardest chart needs, and
-// each step factorizes one part's system, not the whole model's.
+// One part: its problem (faces without a residual counted in unguarded) solved within the
+// call's time limit.
+PartSolve solve_part(const mesh::TriMesh& mesh, const Charts& charts, const RefineOptions& options,
+                     const std::vector<int>& rank, Clock::time_point start, const std::vector<int>& faces,
+                     std::function<bool(double)> report, std::vector<double>& params, int& unguarded,
+                     std::vector<std::string>& warnings) {
+  RefineProblem problem(mesh, charts, options.length_weight, params, faces);
+  unguarded = problem.unguarded();
+  if (options.max_iterations == 0 || problem.problem().NumResidualBlocks() == 0) return {};
+  const double seconds_left = options.max_seconds - mesh::seconds_since(start);
+  if (seconds_left <= 0.0) return {true, 0, RefineTermination::max_seconds, {}};
+  return solve(options, problem.problem(), rank, params, seconds_left, std::move(report), warnings);
+}
+
+// Each part solved on its own, side by side (TBB; the parts share no parameter), largest
+// first: a part converges by its own measure, so easy charts stop after a few steps instead
+// of taking as many as the hardest chart needs, and each step factorizes one part's system,
+// not the whole model's.
 void refine_parts(const mesh::TriMesh& mesh, const Charts& charts, const RefineOptions& options,
                   const std::vector<int>& vertex_rank, Clock::time_point start, std::vector<double>& params,
                   RefineResult& result) {
@@ -535,26 +557,25 @@ void refine_parts(const mesh::TriMesh& mesh, const Charts& charts, const RefineO
   std::vector<int> rank;
   if (options.max_iterations > 0)
     rank = vertex_rank.empty() ? fill_reducing_rank(mesh.num_vertices(), charts.topo.EV, mesh.V) : vertex_rank;
-  std::vector<PartSolve> solves;
-  int unguarded = 0;
-  double done = 0.0;
-  for (const std::vector<int>& faces : parts) {
-    const double share = static_cast<double>(faces.size()) / mesh.num_faces();
-    RefineProblem problem(mesh, charts, options.length_weight, params, faces);
-    unguarded += problem.unguarded();
-    const double seconds_left = options.max_seconds - mesh::seconds_since(start);
-    if (options.max_iterations == 0 || problem.problem().NumResidualBlocks() == 0) {
-      // nothing to solve (max_iterations 0 is reported below, without a warning)
-    } else if (seconds_left <= 0.0) {
-      solves.push_back({0, RefineTermination::max_seconds, {}});
-    } else {
-      solves.push_back(solve(options, problem.problem(), rank, params, seconds_left, done, share, result.warnings));
-      if (solves.back().termination == RefineTermination::cancelled) break;
+  const size_t n = parts.size();
+  std::vector<PartSolve> solves(n);
+  std::vector<int> unguarded(n, 0);
+  std::vector<std::vector<std::string>> warnings(n);
+  SharedProgress progress(options.progress, static_cast<int>(n));
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i != r.end(); ++i) {
+      const double share = static_cast<double>(parts[i].size()) / mesh.num_faces();
+      solves[i] = solve_part(mesh, charts, options, rank, start, parts[i], progress.part(static_cast<int>(i), share),
+                             params, unguarded[i], warnings[i]);
     }
-    done += share;
-  }
-  if (unguarded > 0)
-    result.warnings.push_back("refine_lengths: " + std::to_string(unguarded) +
+  }, tbb::simple_partitioner());
+  for (const std::vector<std::string>& w : warnings)
+    for (const std::string& line : w)
+      if (std::find(result.warnings.begin(), result.warnings.end(), line) == result.warnings.end())
+        result.warnings.push_back(line);
+  const int faces_unguarded = std::accumulate(unguarded.begin(), unguarded.end(), 0);
+  if (faces_unguarded > 0)
+    result.warnings.push_back("refine_lengths: " + std::to_string(faces_unguarded) +
                               " faces degenerate in 3D with zero UV area (or a repeated vertex) are not orientation-guarded");
   if (options.max_iterations == 0) result.termination = RefineTermination::max_iterations;
   merge_solves(solves, result);
