@@ -70,12 +70,12 @@ void bake_atlas(const io::Model& model, const RunOptions& options, RunResult& r)
   if (bake == BakeMode::transfer) return;
   bake::CheckerOptions checker = options.checker;
   checker.texel_density = r.packing.texel_density;
-  const io::Image image = bake == BakeMode::checker ? bake::bake_checker(r.layout_mesh, raster, checker)
+  io::Image image = bake == BakeMode::checker ? bake::bake_checker(r.layout_mesh, raster, checker)
                                                          : bake::bake_vertex_colors(r.layout_mesh, raster);
   bake::DilateOptions dilate_options;
   dilate_options.rings = rings;
   dilate_options.push_pull = true;
-  r.base_color = bake::dilate(image, raster.face, dilate_options).image;
+  r.base_color = bake::dilate(std::move(image), raster.face, dilate_options).image;
 }
 
 }  // namespace pipeline

@@ -232,7 +232,7 @@ TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& li
   bake::DilateOptions dilate_options;
   dilate_options.rings = options.dilate_rings;
   dilate_options.push_pull = true;
-  t.image = bake::dilate(out, mask, dilate_options).image;
+  t.image = bake::dilate(std::move(out), mask, dilate_options).image;
   return t;
 }
 

@@ -1,5 +1,8 @@
 #include "texture/bake/dilate.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cstdint>
 #include <string>
@@ -10,6 +13,8 @@
 namespace bake {
 namespace {
 
+constexpr int kBandRows = 32;  // rows per parallel work item of the border search
+
 // One push-pull level: values (premultiplied by weight) and weights (0 or 1 after normalizing).
 struct Level {
   int width = 0, height = 0;
@@ -17,15 +22,25 @@ struct Level {
   std::vector<uint8_t> known;
 };
 
+// A level's arrays, owned elsewhere: the finest level is the image and its filled flags
+// themselves, so the fill needs no copy of the atlas.
+struct LevelView {
+  int width = 0, height = 0;
+  float* value = nullptr;
+  uint8_t* known = nullptr;
+};
+
+LevelView view(Level& level) { return {level.width, level.height, level.value.data(), level.known.data()}; }
+
 // The next coarser level: each texel the mean of the known texels of its 2 x 2 block.
-Level push(const Level& up, int C) {
+Level push(const LevelView& up, int C) {
   Level down;
   down.width = (up.width + 1) / 2;
   down.height = (up.height + 1) / 2;
   down.value.assign(static_cast<size_t>(down.width) * down.height * C, 0.0f);
   down.known.assign(static_cast<size_t>(down.width) * down.height, 0);
-  std::vector<float> sum(C);
-  for (int y = 0; y < down.height; ++y)
+  tbb::parallel_for(0, down.height, [&](int y) {
+    std::vector<float> sum(C);
     for (int x = 0; x < down.width; ++x) {
       std::fill(sum.begin(), sum.end(), 0.0f);
       int count = 0;
@@ -43,45 +58,123 @@ Level push(const Level& up, int C) {
       down.known[i] = 1;
       for (int c = 0; c < C; ++c) down.value[i * C + c] = sum[c] / static_cast<float>(count);
     }
+  });
   return down;
 }
 
 // The unknown texels of `up` take their parent's value in the (complete) coarser level:
 // piecewise constant, which PNG's row filters compress to almost nothing, and every mip level
 // the viewer builds still averages chart colours only.
-void pull(Level& up, const Level& down, int C) {
-  for (int y = 0; y < up.height; ++y)
+void pull(const LevelView& up, const Level& down, int C) {
+  tbb::parallel_for(0, up.height, [&](int y) {
     for (int x = 0; x < up.width; ++x) {
       const size_t i = static_cast<size_t>(y) * up.width + x;
       if (up.known[i]) continue;
       const size_t parent = static_cast<size_t>(y / 2) * down.width + x / 2;
-      std::copy_n(down.value.begin() + parent * C, C, up.value.begin() + i * C);
+      std::copy_n(down.value.begin() + parent * C, C, up.value + i * C);
       up.known[i] = 1;
     }
+  });
 }
 
-// Fills every texel whose filled flag is 0; returns how many were filled.
-long long push_pull_fill(io::Image& image, const std::vector<uint8_t>& filled) {
+// Fills every texel whose filled flag is 0, in place (the flags end up all 1); returns how
+// many were filled.
+long long push_pull_fill(io::Image& image, std::vector<uint8_t>& filled) {
   const int C = image.channels;
-  std::vector<Level> levels(1);
-  levels[0].width = image.width;
-  levels[0].height = image.height;
-  levels[0].value = image.pixels;
-  levels[0].known.resize(filled.size());
-  for (size_t i = 0; i < filled.size(); ++i) levels[0].known[i] = filled[i] != 0;
   if (std::find(filled.begin(), filled.end(), 1) == filled.end()) return 0;  // nothing to spread
-  while (levels.back().width > 1 || levels.back().height > 1) levels.push_back(push(levels.back(), C));
-  for (size_t l = levels.size() - 1; l > 0; --l) pull(levels[l - 1], levels[l], C);
-  long long count = 0;
-  for (size_t i = 0; i < filled.size(); ++i) count += filled[i] == 0;
-  image.pixels = std::move(levels[0].value);
+  const long long count = std::count(filled.begin(), filled.end(), 0);
+  if (count == 0) return 0;
+  const LevelView finest{image.width, image.height, image.pixels.data(), filled.data()};
+  std::vector<Level> coarser;  // half the size each, down to 1 x 1
+  for (LevelView up = finest; up.width > 1 || up.height > 1; up = view(coarser.back()))
+    coarser.push_back(push(up, C));
+  for (size_t l = coarser.size(); l-- > 0;) pull(l == 0 ? finest : view(coarser[l - 1]), coarser[l], C);
   return count;
 }
 
-}  // namespace
+// 1 for the chart texels (texel_face >= 0), else 0.
+std::vector<uint8_t> chart_texels(const Eigen::VectorXi& texel_face) {
+  std::vector<uint8_t> filled(texel_face.size());
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, filled.size(), 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i < r.end(); ++i) filled[i] = texel_face[i] >= 0;
+  });
+  return filled;
+}
 
-DilateResult dilate(const io::Image& image, const Eigen::VectorXi& texel_face,
-                    const DilateOptions& options) {
+// The filled texels with an empty 8-neighbour, in index order: the first ring grows from
+// these only, the others have no empty neighbour to fill. Row bands in parallel.
+std::vector<int> chart_border(const std::vector<uint8_t>& filled, int W, int H) {
+  const int bands = (H + kBandRows - 1) / kBandRows;
+  std::vector<std::vector<int>> found(bands);
+  tbb::parallel_for(0, bands, [&](int b) {
+    std::vector<uint8_t> empty_column(W);  // an empty texel in rows y-1..y+1 of column x
+    for (int y = b * kBandRows; y < std::min(H, (b + 1) * kBandRows); ++y) {
+      const uint8_t* row = filled.data() + static_cast<size_t>(y) * W;
+      // Outside the image nothing is empty: a missing row stands in as the row itself.
+      const uint8_t* above = y > 0 ? row - W : row;
+      const uint8_t* below = y + 1 < H ? row + W : row;
+      for (int x = 0; x < W; ++x) empty_column[x] = !above[x] || !row[x] || !below[x];
+      for (int x = 0; x < W; ++x) {
+        if (!row[x]) continue;
+        if (empty_column[x] || (x > 0 && empty_column[x - 1]) || (x + 1 < W && empty_column[x + 1]))
+          found[b].push_back(y * W + x);
+      }
+    }
+  });
+  std::vector<int> border;
+  for (const std::vector<int>& f : found) border.insert(border.end(), f.begin(), f.end());
+  return border;
+}
+
+// The empty 8-neighbours of the frontier, marked 2 (filled by the ring being grown).
+void next_ring(const std::vector<int>& frontier, int W, int H, std::vector<uint8_t>& filled, std::vector<int>& ring) {
+  ring.clear();
+  for (int i : frontier) {
+    const int x = i % W, y = i / W;
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int nx = x + dx, ny = y + dy;
+        if (nx < 0 || ny < 0 || nx >= W || ny >= H) continue;
+        const size_t j = static_cast<size_t>(ny) * W + nx;
+        if (filled[j]) continue;
+        filled[j] = 2;
+        ring.push_back(static_cast<int>(j));
+      }
+    }
+  }
+}
+
+// Each ring texel takes the mean of its 8-neighbours filled by earlier rings (filled == 1);
+// the ring's own texels are marked 2 while it runs, so the values do not depend on the
+// visiting order.
+void fill_ring(const std::vector<int>& ring, std::vector<uint8_t>& filled, io::Image& image) {
+  const int W = image.width, H = image.height, C = image.channels;
+  std::vector<float> values(ring.size() * C, 0.0f);
+  std::vector<float> sum(C);
+  for (size_t r = 0; r < ring.size(); ++r) {
+    const int x = ring[r] % W, y = ring[r] / W;
+    std::fill(sum.begin(), sum.end(), 0.0f);
+    int count = 0;
+    for (int dy = -1; dy <= 1; ++dy) {
+      for (int dx = -1; dx <= 1; ++dx) {
+        const int nx = x + dx, ny = y + dy;
+        if (nx < 0 || ny < 0 || nx >= W || ny >= H) continue;
+        const size_t j = static_cast<size_t>(ny) * W + nx;
+        if (filled[j] != 1) continue;
+        for (int c = 0; c < C; ++c) sum[c] += image.pixels[j * C + c];
+        ++count;
+      }
+    }
+    for (int c = 0; c < C; ++c) values[r * C + c] = sum[c] / static_cast<float>(count);
+  }
+  for (size_t r = 0; r < ring.size(); ++r) {
+    const size_t j = static_cast<size_t>(ring[r]);
+    filled[j] = 1;
+    for (int c = 0; c < C; ++c) image.pixels[j * C + c] = values[r * C + c];
+  }
+}
+
+void check_dilate(const io::Image& image, const Eigen::VectorXi& texel_face, const DilateOptions& options) {
   const int W = image.width, H = image.height, C = image.channels;
   const size_t n = static_cast<size_t>(W) * H;
   if (static_cast<size_t>(texel_face.size()) != n || image.pixels.size() != n * C) {
@@ -94,75 +187,28 @@ DilateResult dilate(const io::Image& image, const Eigen::VectorXi& texel_face,
   if (options.rings < 0) {
     throw mesh::InvalidInput("dilate: rings = " + std::to_string(options.rings) + " < 0");
   }
+}
+
+}  // namespace
+
+DilateResult dilate(io::Image image, const Eigen::VectorXi& texel_face, const DilateOptions& options) {
+  check_dilate(image, texel_face, options);
   DilateResult result;
-  result.image = image;
-  std::vector<uint8_t> filled(n, 0);
-  std::vector<int> frontier;
-  for (size_t i = 0; i < n; ++i) filled[i] = texel_face[i] >= 0;
-  // The first ring grows from the filled texels next to an empty one only: the others have
-  // no empty neighbour to fill.
-  for (size_t i = 0; i < n; ++i) {
-    if (!filled[i]) continue;
-    const int x = static_cast<int>(i % W), y = static_cast<int>(i / W);
-    bool edge = false;
-    for (int dy = -1; dy <= 1 && !edge; ++dy)
-      for (int dx = -1; dx <= 1 && !edge; ++dx) {
-        const int nx = x + dx, ny = y + dy;
-        edge = nx >= 0 && ny >= 0 && nx < W && ny < H && !filled[static_cast<size_t>(ny) * W + nx];
-      }
-    if (edge) frontier.push_back(static_cast<int>(i));
-  }
-  // Each ring only reads texels filled by earlier rings (filled == 1), and marks its own
-  // texels 2 while it runs, so the values do not depend on the visiting order.
+  std::vector<uint8_t> filled = chart_texels(texel_face);
+  std::vector<int> frontier = chart_border(filled, image.width, image.height);
   std::vector<int> ring;
-  std::vector<float> values;
-  std::vector<float> sum(C);
   while (!frontier.empty() && (options.fill_background || result.rings < options.rings)) {
-    ring.clear();
-    for (int i : frontier) {
-      const int x = i % W, y = i / W;
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int nx = x + dx, ny = y + dy;
-          if (nx < 0 || ny < 0 || nx >= W || ny >= H) continue;
-          const size_t j = static_cast<size_t>(ny) * W + nx;
-          if (filled[j]) continue;
-          filled[j] = 2;
-          ring.push_back(static_cast<int>(j));
-        }
-      }
-    }
+    next_ring(frontier, image.width, image.height, filled, ring);
     if (ring.empty()) break;
-    values.assign(ring.size() * C, 0.0f);
-    for (size_t r = 0; r < ring.size(); ++r) {
-      const int x = ring[r] % W, y = ring[r] / W;
-      std::fill(sum.begin(), sum.end(), 0.0f);
-      int count = 0;
-      for (int dy = -1; dy <= 1; ++dy) {
-        for (int dx = -1; dx <= 1; ++dx) {
-          const int nx = x + dx, ny = y + dy;
-          if (nx < 0 || ny < 0 || nx >= W || ny >= H) continue;
-          const size_t j = static_cast<size_t>(ny) * W + nx;
-          if (filled[j] != 1) continue;
-          for (int c = 0; c < C; ++c) sum[c] += result.image.pixels[j * C + c];
-          ++count;
-        }
-      }
-      for (int c = 0; c < C; ++c) values[r * C + c] = sum[c] / static_cast<float>(count);
-    }
-    for (size_t r = 0; r < ring.size(); ++r) {
-      const size_t j = static_cast<size_t>(ring[r]);
-      filled[j] = 1;
-      for (int c = 0; c < C; ++c) result.image.pixels[j * C + c] = values[r * C + c];
-    }
+    fill_ring(ring, filled, image);
     result.filled_texels += static_cast<long long>(ring.size());
     ++result.rings;
     frontier.swap(ring);
   }
-  const long long pulled = options.push_pull ? push_pull_fill(result.image, filled) : 0;
+  const long long pulled = options.push_pull ? push_pull_fill(image, filled) : 0;
   result.filled_texels += pulled;
-  if (pulled == 0)
-    for (size_t i = 0; i < n; ++i) result.unfilled_texels += filled[i] == 0;
+  if (pulled == 0) result.unfilled_texels = std::count(filled.begin(), filled.end(), 0);
+  result.image = std::move(image);
   return result;
 }
 

@@ -28,9 +28,10 @@ struct DilateResult {
 // Grows the chart texels (texel_face >= 0, e.g. RasterResult::face) outward ring by ring:
 // each ring is the set of empty texels with a filled 8-neighbour, and each takes the mean of
 // its filled 8-neighbours from the previous rings (all channels, alpha included).
-// Then (push_pull) the rest as described above. Deterministic, order independent. Throws mesh::InvalidInput when texel_face does not have
-// width*height entries or rings < 0.
-DilateResult dilate(const io::Image& image, const Eigen::VectorXi& texel_face,
+// Then (push_pull) the rest as described above. Deterministic, order independent. The image is
+// filled in place: pass it with std::move to spare a copy of the atlas. Throws
+// mesh::InvalidInput when texel_face does not have width*height entries or rings < 0.
+DilateResult dilate(io::Image image, const Eigen::VectorXi& texel_face,
                     const DilateOptions& options = {});
 
 }  // namespace bake
