@@ -61,20 +61,9 @@ void row_span(const FixedTriangle& t, const int64_t bias[3], int64_t py, int& x0
   }
 }
 
-}  // namespace
-
-RasterResult rasterize(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
-                       const RasterOptions& options) {
-  const int W = options.width, H = options.height;
-  if (W < 1 || H < 1 || W > 32768 || H > 32768) {
-    throw mesh::InvalidInput("rasterize: size " + std::to_string(W) + "x" + std::to_string(H) +
-                              " outside 1..32768");
-  }
-  if (UV.cols() != 2 || (F.rows() > 0 && F.cols() != 3)) {
-    throw mesh::InvalidInput("rasterize: UV has " + std::to_string(UV.cols()) +
-                              " columns (expected 2), F " + std::to_string(F.cols()) +
-                              " (expected 3)");
-  }
+// The triangles of F snapped to fixed point, positively wound, with their candidate texel
+// ranges; zero-area triangles and those outside the image are left out. Throws for bad input.
+std::vector<FixedTriangle> fixed_triangles(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV, int W, int H) {
   const int nf = static_cast<int>(F.rows());
   std::vector<FixedTriangle> tris;
   tris.reserve(nf);
@@ -111,7 +100,74 @@ RasterResult rasterize(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
     if (t.x0 > t.x1 || t.y0 > t.y1) continue;
     tris.push_back(t);
   }
+  return tris;
+}
 
+// What one band of rows draws into: the result's arrays and the band's own overlap flags
+// (kBandRows x width, so no atlas-sized buffer is needed for them).
+struct Band {
+  int row0 = 0, row1 = -1;  // rows, inclusive
+  RasterResult& result;
+  std::vector<uint8_t> overlapped;
+  long long overlaps = 0;
+};
+
+// The centres of rows band.row0..row1 that t covers take its face and barycentrics, unless a
+// lower face has them already (then the texel counts as overlapping, once).
+void draw_triangle(const FixedTriangle& t, Band& band) {
+  RasterResult& result = band.result;
+  const int W = result.width;
+  int64_t bias[3];
+  for (int e = 0; e < 3; ++e) {  // edge e runs vertex e -> e+1, opposite vertex e+2
+    const int n = (e + 1) % 3;
+    bias[e] = owns_edge(t.x[n] - t.x[e], t.y[n] - t.y[e]) ? 0 : 1;
+  }
+  const double inv_area = 1.0 / static_cast<double>(t.area2);
+  for (int y = std::max(band.row0, t.y0); y <= std::min(band.row1, t.y1); ++y) {
+    const int64_t py = static_cast<int64_t>(y) * kSubpixel + kSubpixel / 2;
+    int x0 = t.x0, x1 = t.x1;
+    row_span(t, bias, py, x0, x1);
+    for (int x = x0; x <= x1; ++x) {
+      const int64_t px = static_cast<int64_t>(x) * kSubpixel + kSubpixel / 2;
+      int64_t E[3];
+      bool inside = true;
+      for (int e = 0; e < 3 && inside; ++e) {
+        const int n = (e + 1) % 3;
+        E[e] = (t.x[n] - t.x[e]) * (py - t.y[e]) - (t.y[n] - t.y[e]) * (px - t.x[e]);
+        inside = E[e] - bias[e] >= 0;
+      }
+      if (!inside) continue;
+      const size_t idx = static_cast<size_t>(y) * W + x;
+      if (result.face[idx] >= 0) {
+        uint8_t& flag = band.overlapped[static_cast<size_t>(y - band.row0) * W + x];
+        band.overlaps += !flag;
+        flag = 1;
+        continue;
+      }
+      result.face[idx] = t.face;
+      // The weight of vertex j is the edge function of the edge opposite it.
+      result.bary(idx, t.corner[0]) = static_cast<float>(E[1] * inv_area);
+      result.bary(idx, t.corner[1]) = static_cast<float>(E[2] * inv_area);
+      result.bary(idx, t.corner[2]) = static_cast<float>(E[0] * inv_area);
+    }
+  }
+}
+
+}  // namespace
+
+RasterResult rasterize(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
+                       const RasterOptions& options) {
+  const int W = options.width, H = options.height;
+  if (W < 1 || H < 1 || W > 32768 || H > 32768) {
+    throw mesh::InvalidInput("rasterize: size " + std::to_string(W) + "x" + std::to_string(H) +
+                              " outside 1..32768");
+  }
+  if (UV.cols() != 2 || (F.rows() > 0 && F.cols() != 3)) {
+    throw mesh::InvalidInput("rasterize: UV has " + std::to_string(UV.cols()) +
+                              " columns (expected 2), F " + std::to_string(F.cols()) +
+                              " (expected 3)");
+  }
+  const std::vector<FixedTriangle> tris = fixed_triangles(F, UV, W, H);
   const int bands = (H + kBandRows - 1) / kBandRows;
   std::vector<std::vector<int>> band_tris(bands);
   for (int i = 0; i < static_cast<int>(tris.size()); ++i) {
@@ -121,56 +177,25 @@ RasterResult rasterize(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
   RasterResult result;
   result.width = W;
   result.height = H;
-  const size_t texels = static_cast<size_t>(W) * H;
-  result.face = Eigen::VectorXi::Constant(static_cast<Eigen::Index>(texels), -1);
-  result.bary = Eigen::MatrixXf::Zero(static_cast<Eigen::Index>(texels), 3);
-  std::vector<uint8_t> overlapped(texels, 0);
-  std::vector<long long> band_overlaps(bands, 0);
-
+  const Eigen::Index texels = static_cast<Eigen::Index>(W) * H;
+  result.face.resize(texels);  // uninitialized: each band clears its own rows, in parallel
+  result.bary.resize(texels, 3);
+  std::vector<long long> band_overlaps(bands, 0), band_covered(bands, 0);
   tbb::parallel_for(0, bands, [&](int b) {
-    const int row0 = b * kBandRows, row1 = std::min(H, row0 + kBandRows) - 1;
-    for (int i : band_tris[b]) {  // increasing face order: the lowest face keeps a texel
-      const FixedTriangle& t = tris[i];
-      int64_t bias[3];
-      for (int e = 0; e < 3; ++e) {  // edge e runs vertex e -> e+1, opposite vertex e+2
-        const int n = (e + 1) % 3;
-        bias[e] = owns_edge(t.x[n] - t.x[e], t.y[n] - t.y[e]) ? 0 : 1;
-      }
-      const double inv_area = 1.0 / static_cast<double>(t.area2);
-      for (int y = std::max(row0, t.y0); y <= std::min(row1, t.y1); ++y) {
-        const int64_t py = static_cast<int64_t>(y) * kSubpixel + kSubpixel / 2;
-        int x0 = t.x0, x1 = t.x1;
-        row_span(t, bias, py, x0, x1);
-        for (int x = x0; x <= x1; ++x) {
-          const int64_t px = static_cast<int64_t>(x) * kSubpixel + kSubpixel / 2;
-          int64_t E[3];
-          bool inside = true;
-          for (int e = 0; e < 3 && inside; ++e) {
-            const int n = (e + 1) % 3;
-            E[e] = (t.x[n] - t.x[e]) * (py - t.y[e]) - (t.y[n] - t.y[e]) * (px - t.x[e]);
-            inside = E[e] - bias[e] >= 0;
-          }
-          if (!inside) continue;
-          const size_t idx = static_cast<size_t>(y) * W + x;
-          if (result.face[idx] >= 0) {
-            if (!overlapped[idx]) {
-              overlapped[idx] = 1;
-              ++band_overlaps[b];
-            }
-            continue;
-          }
-          result.face[idx] = t.face;
-          // The weight of vertex j is the edge function of the edge opposite it.
-          result.bary(idx, t.corner[0]) = static_cast<float>(E[1] * inv_area);
-          result.bary(idx, t.corner[1]) = static_cast<float>(E[2] * inv_area);
-          result.bary(idx, t.corner[2]) = static_cast<float>(E[0] * inv_area);
-        }
-      }
-    }
+    Band band{b * kBandRows, std::min(H, (b + 1) * kBandRows) - 1, result, {}, 0};
+    const Eigen::Index first = static_cast<Eigen::Index>(band.row0) * W;
+    const Eigen::Index count = static_cast<Eigen::Index>(band.row1 - band.row0 + 1) * W;
+    result.face.segment(first, count).setConstant(-1);
+    result.bary.middleRows(first, count).setZero();
+    band.overlapped.assign(count, 0);
+    for (int i : band_tris[b]) draw_triangle(tris[i], band);  // increasing face order: the lowest face keeps a texel
+    band_overlaps[b] = band.overlaps;
+    band_covered[b] = (result.face.segment(first, count).array() >= 0).count();
   });
-
-  for (long long n : band_overlaps) result.overlapping_texels += n;
-  for (size_t i = 0; i < texels; ++i) result.covered_texels += result.face[i] >= 0;
+  for (int b = 0; b < bands; ++b) {
+    result.overlapping_texels += band_overlaps[b];
+    result.covered_texels += band_covered[b];
+  }
   return result;
 }
 
