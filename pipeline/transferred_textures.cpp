@@ -201,15 +201,12 @@ TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& li
   Image out(raster.width, raster.height, channels, 0.0f);
   const Eigen::Index texels = raster.face.size();
   Eigen::VectorXi mask = Eigen::VectorXi::Constant(texels, -1);
-  bake::RasterResult work = raster;  // face ids masked to one material at a time
   TransferredTexture t{slot, kind, {}, {}, list.front().ref.mag_filter, list.front().ref.min_filter, true};
   TexelDensity density;
   for (const Job& j : list) {
-    for (Eigen::Index i = 0; i < texels; ++i) {
-      const int f = raster.face(i);
-      work.face(i) = f >= 0 && in.faces.of_face(f) == j.material ? f : -1;
-    }
     bake::TransferOptions transfer;
+    transfer.faces.resize(in.faces.of_face.size());
+    for (size_t f = 0; f < transfer.faces.size(); ++f) transfer.faces[f] = in.faces.of_face(f) == j.material;
     transfer.wrap_u = j.ref.wrap_u;
     transfer.wrap_v = j.ref.wrap_v;
     transfer.transform = j.ref.transform;
@@ -217,10 +214,11 @@ TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& li
     transfer.max_samples = options.max_samples;
     const Image& old_image = plan.images.at(j.ref.image);
     const Eigen::MatrixXd& old_uv = in.old_uv_of(j.ref.texcoord);
-    const Image baked = bake::bake_transfer(in.mesh, in.layout.uv, old_uv, with_channels(old_image, channels), work, transfer);
+    const Image baked = bake::bake_transfer(in.mesh, in.layout.uv, old_uv, with_channels(old_image, channels), raster, transfer);
     for (Eigen::Index i = 0; i < texels; ++i) {
-      if (work.face(i) < 0) continue;
-      mask(i) = work.face(i);
+      const int f = raster.face(i);
+      if (f < 0 || !transfer.faces[f]) continue;
+      mask(i) = f;
       std::copy_n(baked.pixels.begin() + i * channels, channels, out.pixels.begin() + i * channels);
     }
     add_density(j, old_image, old_uv, in.layout, in.faces.of_face, raster, density);

@@ -214,24 +214,46 @@ HeatmapResult bake_stretch_heatmap(const mesh::TriMesh& mesh, const Eigen::Matri
   return result;
 }
 
-Eigen::Vector2d apply_texture_transform(const io::TextureTransform& t, const Eigen::Vector2d& uv) {
-  const double cr = std::cos(t.rotation), sr = std::sin(t.rotation);
-  const double su = t.scale.x() * uv.x(), sv = t.scale.y() * uv.y();
-  return Eigen::Vector2d(cr * su + sr * sv + t.offset.x(), -sr * su + cr * sv + t.offset.y());
+namespace {
+
+// A texture transform with the cosine and sine of its rotation worked out once, for the
+// lookups of every texel.
+struct PreparedTransform {
+  explicit PreparedTransform(const TextureTransform& t) : t(t), cr(std::cos(t.rotation)), sr(std::sin(t.rotation)) {}
+  Eigen::Vector2d operator()(const Eigen::Vector2d& uv) const {
+    const double su = t.scale.x() * uv.x(), sv = t.scale.y() * uv.y();
+    return Eigen::Vector2d(cr * su + sr * sv + t.offset.x(), -sr * su + cr * sv + t.offset.y());
+  }
+  TextureTransform t;
+  double cr, sr;
+};
+
+// Texels i and i + 1 of a row or column of n under `mode`; inside the image every mode leaves
+// them as they are, which spares most lookups wrap_index's divisions.
+void texel_pair(int i, int n, io::WrapMode mode, int out[2]) {
+  if (i >= 0 && i + 1 < n) {
+    out[0] = i;
+    out[1] = i + 1;
+  } else {
+    out[0] = wrap_index(i, n, mode);
+    out[1] = wrap_index(i + 1, n, mode);
+  }
 }
 
-Eigen::VectorXf sample_bilinear(const io::Image& image, const Eigen::Vector2d& uv, io::WrapMode wrap_u,
-                                io::WrapMode wrap_v) {
-  Eigen::VectorXf out = Eigen::VectorXf::Zero(image.channels);
-  if (image.width <= 0 || image.height <= 0 || !uv.allFinite()) return out;
+// sample_bilinear into out[0 .. image.channels): no allocation per lookup.
+void bilinear_into(const io::Image& image, const Eigen::Vector2d& uv, io::WrapMode wrap_u, io::WrapMode wrap_v,
+                   float* out) {
+  std::fill_n(out, image.channels, 0.0f);
+  if (image.width <= 0 || image.height <= 0 || !uv.allFinite()) return;
   const double x = uv.x() * image.width - 0.5, y = uv.y() * image.height - 0.5;
   const double fx0 = std::floor(x), fy0 = std::floor(y);
   const double ax = x - fx0, ay = y - fy0;
   // Keep the lookups in int range for any finite uv (repeat modes are periodic anyway).
   const double big = 1e9;
   const int x0 = static_cast<int>(std::clamp(fx0, -big, big)), y0 = static_cast<int>(std::clamp(fy0, -big, big));
-  const int xs[2] = {wrap_index(x0, image.width, wrap_u), wrap_index(x0 + 1, image.width, wrap_u)};
-  const int ys[2] = {wrap_index(y0, image.height, wrap_v), wrap_index(y0 + 1, image.height, wrap_v)};
+  int xs[2], ys[2];
+  texel_pair(x0, image.width, wrap_u, xs);
+  texel_pair(y0, image.height, wrap_v, ys);
   const double wx[2] = {1.0 - ax, ax}, wy[2] = {1.0 - ay, ay};
   for (int c = 0; c < image.channels; ++c) {
     double v = 0.0;
@@ -240,6 +262,18 @@ Eigen::VectorXf sample_bilinear(const io::Image& image, const Eigen::Vector2d& u
     }
     out[c] = static_cast<float>(v);
   }
+}
+
+}  // namespace
+
+Eigen::Vector2d apply_texture_transform(const io::TextureTransform& t, const Eigen::Vector2d& uv) {
+  return PreparedTransform(t)(uv);
+}
+
+Eigen::VectorXf sample_bilinear(const io::Image& image, const Eigen::Vector2d& uv, io::WrapMode wrap_u,
+                                io::WrapMode wrap_v) {
+  Eigen::VectorXf out(image.channels);
+  bilinear_into(image, uv, wrap_u, wrap_v, out.data());
   return out;
 }
 
@@ -328,19 +362,22 @@ void check_transfer(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV, co
   }
   if (options.max_samples < 0)
     throw mesh::InvalidInput("bake_transfer: max_samples = " + std::to_string(options.max_samples) + " < 0");
+  if (!options.faces.empty() && static_cast<int>(options.faces.size()) != nf)
+    throw mesh::InvalidInput("bake_transfer: faces has " + std::to_string(options.faces.size()) + " flags, expected " +
+                              std::to_string(nf));
 }
 
 // d(old texel) / d(atlas texel) of face f (the transform applied to the old UVs), or zero for
 // a face without UV area in the atlas.
 Eigen::Matrix2d old_texel_jacobian(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV,
                                    const Eigen::MatrixXd& old_UV, int f, const Eigen::Vector2d& old_size,
-                                   const Eigen::Vector2d& new_size, const TextureTransform& transform) {
+                                   const Eigen::Vector2d& new_size, const PreparedTransform& transform) {
   Eigen::Matrix2d A, B;
   const Eigen::Vector2d n0 = new_UV.row(mesh.F(f, 0)).transpose().cwiseProduct(new_size);
-  const Eigen::Vector2d o0 = apply_texture_transform(transform, old_UV.row(3 * f).transpose()).cwiseProduct(old_size);
+  const Eigen::Vector2d o0 = transform(old_UV.row(3 * f).transpose()).cwiseProduct(old_size);
   for (int k = 1; k < 3; ++k) {
     A.col(k - 1) = new_UV.row(mesh.F(f, k)).transpose().cwiseProduct(new_size) - n0;
-    B.col(k - 1) = apply_texture_transform(transform, old_UV.row(3 * f + k).transpose()).cwiseProduct(old_size) - o0;
+    B.col(k - 1) = transform(old_UV.row(3 * f + k).transpose()).cwiseProduct(old_size) - o0;
   }
   const double det = A.determinant();
   if (!(std::abs(det) > 1e-12)) return Eigen::Matrix2d::Zero();
@@ -353,27 +390,47 @@ double largest_singular_value(const Eigen::Matrix2d& J) {
   return std::sqrt(std::max(0.0, 0.5 * (t + std::sqrt(std::max(0.0, t * t - 4.0 * d * d)))));
 }
 
-// The old texture over an atlas texel whose centre maps to uv (transform applied).
-Eigen::VectorXf footprint_sample(const std::vector<Image>& levels, const Eigen::Vector2d& uv, const Eigen::Matrix2d& J,
-                                 const TransferOptions& options) {
-  const double s = largest_singular_value(J);
+// How a face's atlas texels cover the old texture: the same for all texels of the face.
+struct FaceFootprint {
+  Eigen::Matrix2d J;  // d(old texel) / d(atlas texel)
+  double s = 0.0;     // its larger singular value: old texels per atlas texel
+};
+
+std::vector<FaceFootprint> face_footprints(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV,
+                                           const Eigen::MatrixXd& old_UV, const Eigen::Vector2d& old_size,
+                                           const Eigen::Vector2d& new_size, const PreparedTransform& transform) {
+  std::vector<FaceFootprint> footprints(mesh.num_faces());
+  tbb::parallel_for(0, mesh.num_faces(), [&](int f) {
+    footprints[f].J = old_texel_jacobian(mesh, new_UV, old_UV, f, old_size, new_size, transform);
+    footprints[f].s = largest_singular_value(footprints[f].J);
+  });
+  return footprints;
+}
+
+// The old texture over an atlas texel whose centre maps to uv (transform applied), into
+// value[0 .. channels).
+void footprint_sample(const std::vector<Image>& levels, const Eigen::Vector2d& uv, const FaceFootprint& footprint,
+                      const TransferOptions& options, float* value) {
+  const double s = footprint.s;
   if (options.max_samples == 0 || !(s > 1.0) || !std::isfinite(s))
-    return sample_bilinear(levels[0], uv, options.wrap_u, options.wrap_v);
+    return bilinear_into(levels[0], uv, options.wrap_u, options.wrap_v, value);
   const int n = std::min(static_cast<int>(std::ceil(s)), options.max_samples);
   const double lod = std::log2(std::max(s / n, 1.0));
   const Eigen::Vector2d old_size(levels[0].width, levels[0].height);
-  Eigen::VectorXf sum = Eigen::VectorXf::Zero(levels[0].channels);
+  const int C = levels[0].channels;
+  std::fill_n(value, C, 0.0f);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       const Eigen::Vector2d offset((i + 0.5) / n - 0.5, (j + 0.5) / n - 0.5);
-      const Eigen::Vector2d at = uv + (J * offset).cwiseQuotient(old_size);
-      sum += sample_trilinear(levels, at, lod, options.wrap_u, options.wrap_v);
+      const Eigen::Vector2d at = uv + (footprint.J * offset).cwiseQuotient(old_size);
+      const Eigen::VectorXf sample = sample_trilinear(levels, at, lod, options.wrap_u, options.wrap_v);
+      for (int c = 0; c < C; ++c) value[c] += sample[c];
     }
-  return sum / static_cast<float>(n * n);
+  for (int c = 0; c < C; ++c) value[c] /= static_cast<float>(n * n);
 }
 
 // A tangent-space normal or direction sampled in the old frame, re-expressed in the new one.
-void retarget_value(Eigen::VectorXf& value, TransferValues values, const Eigen::Matrix3d& frame_old,
+void retarget_value(float* value, TransferValues values, const Eigen::Matrix3d& frame_old,
                     const Eigen::Matrix3d& frame_new) {
   if (values == TransferValues::kTangentNormal) {
     Eigen::Vector3d n_old(2.0 * value[0] - 1.0, 2.0 * value[1] - 1.0, 2.0 * value[2] - 1.0);
@@ -400,13 +457,16 @@ Image bake_transfer(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV,
   const std::vector<Image> levels =
       options.max_samples > 0 ? mip_pyramid(old_image, options.wrap_u, options.wrap_v) : std::vector<Image>{old_image};
   const Eigen::Vector2d old_size(old_image.width, old_image.height), new_size(raster.width, raster.height);
+  const PreparedTransform transform(options.transform);
+  const std::vector<FaceFootprint> footprints = face_footprints(mesh, new_UV, old_UV, old_size, new_size, transform);
   Image image(raster.width, raster.height, C);
   for_each_texel(raster, [&](int, int, size_t idx, int f, const Eigen::Vector3d& b) {
+    if (!options.faces.empty() && !options.faces[f]) return;
     const Eigen::Vector2d uv0 = old_UV.row(3 * f).transpose(), uv1 = old_UV.row(3 * f + 1).transpose(),
                           uv2 = old_UV.row(3 * f + 2).transpose();
-    const Eigen::Vector2d uv = apply_texture_transform(options.transform, b[0] * uv0 + b[1] * uv1 + b[2] * uv2);
-    const Eigen::Matrix2d J = old_texel_jacobian(mesh, new_UV, old_UV, f, old_size, new_size, options.transform);
-    Eigen::VectorXf value = footprint_sample(levels, uv, J, options);
+    const Eigen::Vector2d uv = transform(b[0] * uv0 + b[1] * uv1 + b[2] * uv2);
+    float* value = image.pixels.data() + idx * C;
+    footprint_sample(levels, uv, footprints[f], options, value);
     if (options.values != TransferValues::kPlain) {
       const Eigen::Vector3d p0 = mesh.V.row(mesh.F(f, 0)).transpose();
       const Eigen::Vector3d p1 = mesh.V.row(mesh.F(f, 1)).transpose();
@@ -424,7 +484,6 @@ Image bake_transfer(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV,
           new_UV.row(mesh.F(f, 2)).transpose(), N);
       retarget_value(value, options.values, frame_old, frame_new);
     }
-    for (int k = 0; k < C; ++k) image.pixels[idx * C + k] = value[k];
   });
   return image;
 }

@@ -4,6 +4,8 @@
 // All bakes take the cut mesh whose faces the raster's face ids index. Multithreaded over
 // rows (TBB), deterministic.
 #include <Eigen/Core>
+#include <cstdint>
+#include <vector>
 
 #include "seams/mesh/mesh.h"
 #include "texture/bake/rasterize.h"
@@ -122,6 +124,9 @@ struct TransferOptions {
   // trilinear at mip level log2(s / n) of the old image (texture/bake/mip_pyramid.h). So tiled or
   // squeezed detail is prefiltered instead of aliased. 0: one bilinear lookup per texel.
   int max_samples = 6;
+  // Faces to bake (#F flags, empty: every face): the texels of the others stay 0, so the charts
+  // of several materials are baked from their own textures without a masked copy of the raster.
+  std::vector<uint8_t> faces;
 };
 
 // For each texel: the old UVs of its surface point (barycentric blend of old_UV rows 3f+k,
@@ -130,7 +135,8 @@ struct TransferOptions {
 // mesh.N (#V x 3) is interpolated for the frame normal when present, else the face normal is
 // used. Output has old_image's channel count.
 // Throws mesh::InvalidInput for old_UV not 3F x 2, new_UV not #V x 2, an empty old_image,
-// max_samples < 0, or tangent values with fewer than 3 channels (normals) or 2 (directions).
+// max_samples < 0, faces neither empty nor #F flags, or tangent values with fewer than 3
+// channels (normals) or 2 (directions).
 Image bake_transfer(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV,
                     const Eigen::MatrixXd& old_UV, const Image& old_image,
                     const RasterResult& raster, const TransferOptions& options = {});
