@@ -198,7 +198,7 @@ TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& li
   const TextureKind kind = list.front().ref.kind;
   int channels = kind == TextureKind::kNormal ? 3 : 1;
   for (const Job& j : list) channels = std::max(channels, plan.images.at(j.ref.image).channels);
-  Image out(raster.width, raster.height, channels, 0.0f);
+  Image out;  // the first job's bake, then every job's texels
   const Eigen::Index texels = raster.face.size();
   Eigen::VectorXi mask = Eigen::VectorXi::Constant(texels, -1);
   TransferredTexture t{slot, kind, {}, {}, list.front().ref.mag_filter, list.front().ref.min_filter, true};
@@ -214,12 +214,15 @@ TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& li
     transfer.max_samples = options.max_samples;
     const Image& old_image = plan.images.at(j.ref.image);
     const Eigen::MatrixXd& old_uv = in.old_uv_of(j.ref.texcoord);
-    const Image baked = bake::bake_transfer(in.mesh, in.layout.uv, old_uv, with_channels(old_image, channels), raster, transfer);
+    Image baked = bake::bake_transfer(in.mesh, in.layout.uv, old_uv, with_channels(old_image, channels), raster, transfer);
+    // The other texels of the first bake are 0, as those of `out`: it is taken whole.
+    const bool first = &j == &list.front();
+    if (first) out = std::move(baked);
     for (Eigen::Index i = 0; i < texels; ++i) {
       const int f = raster.face(i);
       if (f < 0 || !transfer.faces[f]) continue;
       mask(i) = f;
-      std::copy_n(baked.pixels.begin() + i * channels, channels, out.pixels.begin() + i * channels);
+      if (!first) std::copy_n(baked.pixels.begin() + i * channels, channels, out.pixels.begin() + i * channels);
     }
     add_density(j, old_image, old_uv, in.layout, in.faces.of_face, raster, density);
     t.materials.push_back(j.material);
