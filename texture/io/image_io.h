@@ -18,8 +18,7 @@ struct Image {
                               // (glTF: v = 0 is the top row), channels interleaved
 
   Image() = default;
-  Image(int w, int h, int c, float fill = 0.0f)
-      : width(w), height(h), channels(c), pixels(static_cast<size_t>(w) * h * c, fill) {}
+  Image(int w, int h, int c, float fill = 0.0f);  // pixels in transparent huge pages (huge_pages.h)
   bool empty() const { return pixels.empty(); }
   size_t index(int x, int y, int c = 0) const {
     return (static_cast<size_t>(y) * width + x) * channels + c;
