@@ -49,6 +49,13 @@ Eigen::Vector3d surface_point(const mesh::TriMesh& mesh, int f, const Eigen::Vec
          b[2] * mesh.V.row(mesh.F(f, 2)).transpose();
 }
 
+// static_cast<long long>(std::floor(v)) for finite v in range, inline: a call to floor per
+// texel coordinate stalls the bake's loop.
+long long floor_to_int(double v) {
+  const long long i = static_cast<long long>(v);
+  return i - (static_cast<double>(i) > v);
+}
+
 float srgb_encode(double linear) {
   const double c = std::clamp(linear, 0.0, 1.0);
   return static_cast<float>(c <= 0.0031308 ? 12.92 * c : 1.055 * std::pow(c, 1.0 / 2.4) - 0.055);
@@ -113,18 +120,17 @@ Image bake_checker(const mesh::TriMesh& mesh, const RasterResult& raster,
   const double cell = options.cell_size * diag;
   const double square = cell * options.texel_density;  // texels, kTexture
   io::Image image(raster.width, raster.height, 3);
+  float* pixels = image.pixels.data();
   for_each_texel(raster, [&](int x, int y, size_t idx, int f, const Eigen::Vector3d& b) {
     long long parity = 0;
     if (options.space == CheckerSpace::kSurface) {
       const Eigen::Vector3d d = (surface_point(mesh, f, b) - origin) / cell;
-      parity = static_cast<long long>(std::floor(d.x())) + static_cast<long long>(std::floor(d.y())) +
-               static_cast<long long>(std::floor(d.z()));
+      parity = floor_to_int(d.x()) + floor_to_int(d.y()) + floor_to_int(d.z());
     } else {
-      parity = static_cast<long long>(std::floor((x + 0.5) / square)) +
-               static_cast<long long>(std::floor((y + 0.5) / square));
+      parity = floor_to_int((x + 0.5) / square) + floor_to_int((y + 0.5) / square);
     }
     const Eigen::Vector3f& c = (parity & 1) ? options.color_odd : options.color_even;
-    for (int k = 0; k < 3; ++k) image.pixels[idx * 3 + k] = c[k];
+    for (int k = 0; k < 3; ++k) pixels[idx * 3 + k] = c[k];
   });
   return image;
 }
