@@ -49,7 +49,7 @@ void bake_atlas(const io::Model& model, const RunOptions& options, RunResult& r)
   if (bake == BakeMode::none) return;
   bake::RasterOptions raster_options;
   raster_options.width = raster_options.height = r.atlas_resolution;
-  const bake::RasterResult raster = bake::rasterize(r.layout.F, r.layout.uv, raster_options);
+  bake::RasterResult raster = bake::rasterize(r.layout.F, r.layout.uv, raster_options);
   const int rings = std::max(2 * options.pack.padding, 4);
   if (bake == BakeMode::transfer) {
     TransferTexturesOptions transfer_options;
@@ -72,6 +72,9 @@ void bake_atlas(const io::Model& model, const RunOptions& options, RunResult& r)
   checker.texel_density = r.packing.texel_density;
   io::Image image = bake == BakeMode::checker ? bake::bake_checker(r.layout_mesh, raster, checker)
                                                          : bake::bake_vertex_colors(r.layout_mesh, raster);
+  // The gutter fill needs the face ids only: the barycentrics (as large as the image) go
+  // before it allocates its levels, which keeps the bake's peak memory down.
+  raster.bary = {};
   bake::DilateOptions dilate_options;
   dilate_options.rings = rings;
   dilate_options.push_pull = true;
