@@ -41,23 +41,28 @@ Level push(const LevelView& up, int C) {
   io::assign_advised(down.value, static_cast<size_t>(down.width) * down.height * C, 0.0f);
   io::assign_advised(down.known, static_cast<size_t>(down.width) * down.height, uint8_t{0});
   tbb::parallel_for(0, down.height, [&](int y) {
-    std::vector<float> sum(C);
+    // Plain pointers: through the vectors every store would reload them (they may alias).
+    const float* up_value = up.value;
+    const uint8_t* up_known = up.known;
+    float* value = down.value.data() + static_cast<size_t>(y) * down.width * C;
+    uint8_t* known = down.known.data() + static_cast<size_t>(y) * down.width;
     for (int x = 0; x < down.width; ++x) {
-      std::fill(sum.begin(), sum.end(), 0.0f);
+      size_t taps[4];  // the known texels of the block, in row order
       int count = 0;
       for (int dy = 0; dy < 2; ++dy)
         for (int dx = 0; dx < 2; ++dx) {
           const int ux = 2 * x + dx, uy = 2 * y + dy;
           if (ux >= up.width || uy >= up.height) continue;
           const size_t j = static_cast<size_t>(uy) * up.width + ux;
-          if (!up.known[j]) continue;
-          for (int c = 0; c < C; ++c) sum[c] += up.value[j * C + c];
-          ++count;
+          if (up_known[j]) taps[count++] = j;
         }
       if (count == 0) continue;
-      const size_t i = static_cast<size_t>(y) * down.width + x;
-      down.known[i] = 1;
-      for (int c = 0; c < C; ++c) down.value[i * C + c] = sum[c] / static_cast<float>(count);
+      known[x] = 1;
+      for (int c = 0; c < C; ++c) {
+        float sum = 0.0f;
+        for (int k = 0; k < count; ++k) sum += up_value[taps[k] * C + c];
+        value[x * C + c] = sum / static_cast<float>(count);
+      }
     }
   });
   return down;
