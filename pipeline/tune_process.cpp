@@ -2,10 +2,10 @@
 
 #include <SuiteSparse_config.h>
 #include <malloc.h>
-#include <sys/mman.h>
-
 #include <cstdint>
 #include <cstdlib>
+
+#include "seams/mesh/huge_pages.h"
 
 // OpenBLAS's and OpenMP's own entry points; weak, so the program still links and runs with
 // another BLAS or OpenMP runtime.
@@ -15,27 +15,19 @@ extern "C" void omp_set_max_active_levels(int levels) __attribute__((weak));
 namespace pipeline {
 namespace {
 
-// Huge pages cut the page faults 512-fold.
-void advise_huge_pages(void* p, size_t bytes) {
-  constexpr std::uintptr_t kHuge = std::uintptr_t{2} << 20;
-  if (p == nullptr || bytes < 4 * kHuge) return;
-  const std::uintptr_t begin = (reinterpret_cast<std::uintptr_t>(p) + kHuge - 1) & ~(kHuge - 1);
-  const std::uintptr_t end = (reinterpret_cast<std::uintptr_t>(p) + bytes) & ~(kHuge - 1);
-  if (end > begin) madvise(reinterpret_cast<void*>(begin), end - begin, MADV_HUGEPAGE);  // a hint only
-}
 void* huge_malloc(size_t bytes) {
   void* p = std::malloc(bytes);
-  advise_huge_pages(p, bytes);
+  mesh::advise_huge_pages(p, bytes);
   return p;
 }
 void* huge_calloc(size_t count, size_t size) {
   void* p = std::calloc(count, size);
-  if (size != 0 && count <= SIZE_MAX / size) advise_huge_pages(p, count * size);
+  if (size != 0 && count <= SIZE_MAX / size) mesh::advise_huge_pages(p, count * size);
   return p;
 }
 void* huge_realloc(void* old, size_t bytes) {
   void* p = std::realloc(old, bytes);
-  advise_huge_pages(p, bytes);
+  mesh::advise_huge_pages(p, bytes);
   return p;
 }
 

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "seams/mesh/errors.h"
-#include "texture/io/huge_pages.h"
+#include "seams/mesh/huge_pages.h"
 
 namespace bake {
 namespace {
@@ -38,8 +38,8 @@ Level push(const LevelView& up, int C) {
   Level down;
   down.width = (up.width + 1) / 2;
   down.height = (up.height + 1) / 2;
-  io::assign_advised(down.value, static_cast<size_t>(down.width) * down.height * C, 0.0f);
-  io::assign_advised(down.known, static_cast<size_t>(down.width) * down.height, uint8_t{0});
+  mesh::assign_advised(down.value, static_cast<size_t>(down.width) * down.height * C, 0.0f);
+  mesh::assign_advised(down.known, static_cast<size_t>(down.width) * down.height, uint8_t{0});
   tbb::parallel_for(0, down.height, [&](int y) {
     // Plain pointers: through the vectors every store would reload them (they may alias).
     const float* up_value = up.value;
@@ -101,7 +101,7 @@ long long push_pull_fill(io::Image& image, std::vector<uint8_t>& filled) {
 // 1 for the chart texels (texel_face >= 0), else 0.
 std::vector<uint8_t> chart_texels(const Eigen::VectorXi& texel_face) {
   std::vector<uint8_t> filled;
-  io::assign_advised(filled, texel_face.size(), uint8_t{0});
+  mesh::assign_advised(filled, texel_face.size(), uint8_t{0});
   tbb::parallel_for(tbb::blocked_range<size_t>(0, filled.size(), 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t i = r.begin(); i < r.end(); ++i) filled[i] = texel_face[i] >= 0;
   });

@@ -9,7 +9,7 @@
 #include <vector>
 
 #include "seams/mesh/errors.h"
-#include "texture/io/huge_pages.h"
+#include "seams/mesh/huge_pages.h"
 
 namespace bake {
 namespace {
@@ -181,8 +181,8 @@ RasterResult rasterize(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
   const Eigen::Index texels = static_cast<Eigen::Index>(W) * H;
   result.face.resize(texels);  // uninitialized: each band clears its own rows, in parallel
   result.bary.resize(texels, 3);
-  io::advise_huge_pages(result.face.data(), sizeof(int) * texels);
-  io::advise_huge_pages(result.bary.data(), sizeof(float) * 3 * texels);
+  mesh::advise_huge_pages(result.face.data(), sizeof(int) * texels);
+  mesh::advise_huge_pages(result.bary.data(), sizeof(float) * 3 * texels);
   std::vector<long long> band_overlaps(bands, 0), band_covered(bands, 0);
   tbb::parallel_for(0, bands, [&](int b) {
     Band band{b * kBandRows, std::min(H, (b + 1) * kBandRows) - 1, result, {}, 0};

@@ -19,7 +19,7 @@
 #include <string>
 
 #include "seams/mesh/errors.h"
-#include "texture/io/huge_pages.h"
+#include "seams/mesh/huge_pages.h"
 #include "texture/io/oiio_module/oiio_module.h"
 #include "texture/io/read_regular_file.h"
 
@@ -70,7 +70,7 @@ Quantized quantize(const Image& image, int channels, int bits, bool big_endian) 
   const size_t n = static_cast<size_t>(image.width) * image.height;
   const float maxv = bits == 16 ? 65535.0f : 255.0f;
   const int bytes_per_value = bits / 8;
-  assign_advised(q.bytes, n * channels * bytes_per_value, static_cast<unsigned char>(0));
+  mesh::assign_advised(q.bytes, n * channels * bytes_per_value, static_cast<unsigned char>(0));
   if (bits == 8 && channels == image.channels) {  // the common case, one value after another
     const float* in = image.pixels.data();
     unsigned char* out = q.bytes.data();
@@ -407,7 +407,7 @@ void write_image(const std::string& path, const Image& image, const WriteImageOp
 }
 
 Image::Image(int w, int h, int c, float fill) : width(w), height(h), channels(c) {
-  assign_advised(pixels, static_cast<size_t>(w) * h * c, fill);
+  mesh::assign_advised(pixels, static_cast<size_t>(w) * h * c, fill);
 }
 
 std::vector<std::uint8_t> encode_image(const Image& image, const WriteImageOptions& options) {

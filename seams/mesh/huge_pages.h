@@ -1,9 +1,9 @@
 #pragma once
-// Transparent huge pages for atlas-sized buffers.
+// Transparent huge pages for large buffers (atlases, factorizations).
 #include <cstddef>
 #include <vector>
 
-namespace io {
+namespace mesh {
 
 // Asks the kernel to back the whole 2 MB pages inside [data, data + bytes) with transparent
 // huge pages when they are first touched; call it before the first write. Allocations this
@@ -24,4 +24,4 @@ void assign_advised(std::vector<T>& v, size_t n, const T& value) {
   v.assign(n, value);
 }
 
-}  // namespace io
+}  // namespace mesh
