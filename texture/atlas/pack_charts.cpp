@@ -13,6 +13,7 @@
 #include "seams/mesh/disjoint_sets.h"
 #include "seams/mesh/errors.h"
 #include "seams/mesh/geometry.h"
+#include "texture/atlas/min_area_box.h"
 #include "texture/atlas/place_charts.h"
 #include "texture/atlas/separate_overlaps.h"
 #include "texture/atlas/snap_to_float.h"
@@ -21,57 +22,6 @@
 
 namespace atlas {
 namespace {
-
-double cross(const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-  return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-}
-
-// Andrew's monotone chain; returns the hull counter-clockwise without repeated points.
-std::vector<Eigen::Vector2d> convex_hull(std::vector<Eigen::Vector2d> pts) {
-  std::sort(pts.begin(), pts.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
-  if (pts.size() < 3) return pts;
-  std::vector<Eigen::Vector2d> hull(2 * pts.size());
-  size_t k = 0;
-  for (size_t i = 0; i < pts.size(); ++i) {
-    while (k >= 2 && cross(hull[k - 2], hull[k - 1], pts[i]) <= 0) --k;
-    hull[k++] = pts[i];
-  }
-  for (size_t i = pts.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(hull[k - 2], hull[k - 1], pts[i - 1]) <= 0) --k;
-    hull[k++] = pts[i - 1];
-  }
-  hull.resize(k - 1);
-  return hull;
-}
-
-// Angle whose rotation by -angle puts the hull's minimum-area bounding box axis-aligned
-// (the minimum-area box has a side on a hull edge, Freeman & Shapira 1975).
-double min_area_box_angle(const std::vector<Eigen::Vector2d>& pts) {
-  const std::vector<Eigen::Vector2d> hull = convex_hull(pts);
-  if (hull.size() < 3) return 0.0;
-  double best_area = std::numeric_limits<double>::infinity(), best_angle = 0.0;
-  for (size_t i = 0; i < hull.size(); ++i) {
-    const Eigen::Vector2d e = hull[(i + 1) % hull.size()] - hull[i];
-    const double len = e.norm();
-    if (len == 0.0) continue;
-    const Eigen::Vector2d d = e / len, n(-d.y(), d.x());
-    double lo_d = std::numeric_limits<double>::infinity(), hi_d = -lo_d, lo_n = lo_d, hi_n = -lo_d;
-    for (const Eigen::Vector2d& p : hull) {
-      const double a = p.dot(d), b = p.dot(n);
-      lo_d = std::min(lo_d, a), hi_d = std::max(hi_d, a);
-      lo_n = std::min(lo_n, b), hi_n = std::max(hi_n, b);
-    }
-    const double area = (hi_d - lo_d) * (hi_n - lo_n);
-    if (area < best_area * (1.0 - 1e-12)) {
-      best_area = area;
-      best_angle = std::atan2(d.y(), d.x());
-    }
-  }
-  return best_angle;
-}
 
 struct Chart {
   std::vector<int> faces;     // ids into cut_mesh.F, sorted
@@ -204,16 +154,19 @@ int most_wasteful(const std::vector<Chart>& charts, double min_waste) {
   return best;
 }
 
-double utilization_of(const std::vector<Chart>& charts, double scale, int resolution) {
+double chart_area(const std::vector<Chart>& charts) {
   double area = 0.0;
   for (const Chart& ch : charts) area += ch.area;
-  return area * scale * scale / (static_cast<double>(resolution) * resolution);
+  return area;
+}
+
+double utilization_of(const std::vector<Chart>& charts, double scale, int resolution) {
+  return chart_area(charts) * scale * scale / (static_cast<double>(resolution) * resolution);
 }
 
 // The scale at which the charts reach a utilization (its inverse); 0 for utilization <= 0.
 double scale_of(const std::vector<Chart>& charts, double utilization, int resolution) {
-  double area = 0.0;
-  for (const Chart& ch : charts) area += ch.area;
+  const double area = chart_area(charts);
   return utilization > 0.0 && area > 0.0 ? resolution * std::sqrt(utilization / area) : 0.0;
 }
 
@@ -500,8 +453,7 @@ PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
   const std::vector<Chart> unsplit_charts = charts;
   std::vector<Chart> best_charts = charts;
   int neck_pieces = 0, best_neck_pieces = 0, since_best = 0;
-  double total_area = 0.0;
-  for (const Chart& ch : charts) total_area += ch.area;
+  const double total_area = chart_area(charts);
   if (!best.cancelled && options.max_splits > 0 &&
       utilization_of(charts, best.scale, options.resolution) < options.target_utilization) {
     place.estimate_only = true;
