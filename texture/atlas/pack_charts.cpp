@@ -412,143 +412,172 @@ void snap_and_measure(PackResult& result) {
   result.utilization = uv_area;
 }
 
+// Every packing of one pack_charts call: the placement options, the neck-cut round that the
+// progress reports, and the packings' scale iterations and cancellation summed.
+class Packer {
+ public:
+  explicit Packer(const PackOptions& options) : options_(options) {
+    place.resolution = options.resolution;
+    place.padding = options.padding;
+    place.orientations = options.allow_rotation ? options.orientations : 1;
+    place.scale_tolerance = options.scale_tolerance;
+    place.progress = [this](double f) {
+      return !options_.progress || options_.progress((round + f) / (1 + options_.max_splits));
+    };
+  }
+  Packer(const Packer&) = delete;
+  Packer& operator=(const Packer&) = delete;
+
+  PlaceResult pack(const std::vector<Chart>& cs) {
+    std::vector<PlaceChart> pcs;
+    pcs.reserve(cs.size());
+    for (const Chart& ch : cs) pcs.push_back(ch.place);
+    PlaceResult r = place_charts(pcs, place);
+    iterations += r.iterations;
+    cancelled = cancelled || r.cancelled;
+    return r;
+  }
+  // The coarse estimate of the charts' utilization, or 0 when it is below `needed` (told by
+  // one packing: only a packing above it counts).
+  double estimate_above(const std::vector<Chart>& cs, double needed) {
+    place.min_scale = scale_of(cs, needed, options_.resolution);
+    const PlaceResult r = pack(cs);
+    place.min_scale = 0.0;
+    return utilization_of(cs, r.scale, options_.resolution);
+  }
+
+  PlaceOptions place;
+  int round = 0;
+  int iterations = 0;
+  bool cancelled = false;
+
+ private:
+  const PackOptions& options_;
+};
+
+// The best packing of the neck-cut rounds, by coarse estimate.
+struct NeckRounds {
+  std::vector<Chart> charts;
+  std::vector<NeckCut> cuts;
+  double estimate = 0.0;  // coarse utilization
+  int neck_pieces = 0;
+};
+
+// Rounds of one neck cut each on the most wasteful chart, while the estimate is short of the
+// target and cuts keep paying for their length (PackOptions::min_gain_per_seam).
+NeckRounds cut_necks(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const PackOptions& options,
+                     std::vector<int>& local, std::vector<Chart> charts, double estimate, double fine_over_coarse,
+                     Packer& packer) {
+  NeckRounds best{charts, {}, estimate, 0};
+  const double total_area = chart_area(charts);
+  std::vector<NeckCut> cuts;
+  int neck_pieces = 0, since_best = 0;
+  double cut_since_best = 0.0;  // neck-cut length (model units) since the best packing
+  for (int split = 0; !packer.cancelled && split < options.max_splits && since_best < options.split_patience &&
+                      best.estimate * fine_over_coarse < options.target_utilization;
+       ++split) {
+    const int c = most_wasteful(charts, options.min_split_waste * total_area);
+    if (c < 0) break;
+    if (!cut_chart_at_neck(cut_mesh, UV, options, local, c, charts, cuts)) continue;
+    neck_pieces += static_cast<int>(cuts.back().pieces.size()) - 1;
+    cut_since_best += cuts.back().length;
+    packer.round = split + 1;
+    const double needed = options.min_gain_per_seam * cut_since_best / std::sqrt(total_area);
+    const double u = packer.estimate_above(charts, best.estimate + needed);
+    if (!packer.cancelled && u > best.estimate + needed) {
+      best = {charts, cuts, u, neck_pieces};
+      cut_since_best = 0.0;
+      since_best = 0;
+    } else {
+      ++since_best;
+    }
+  }
+  return best;
+}
+
+// The neck-cut rounds' best packed at full resolution, without the cuts it does not need when
+// the full packing still reaches the target; the unsplit packing when that is no worse.
+void pack_cut_charts(const PackOptions& options, NeckRounds& cut, double fine_over_coarse, const PlaceResult& unsplit,
+                     const std::vector<Chart>& unsplit_charts, Packer& packer, PlaceResult& best) {
+  std::vector<Chart> pruned = cut.charts;
+  const int removed = prune_neck_cuts(pruned, cut.cuts, cut.estimate, options.target_utilization / fine_over_coarse,
+                                      options.min_gain_per_seam / std::sqrt(chart_area(unsplit_charts)),
+                                      [&](const std::vector<Chart>& cs, double needed) {
+                                        const double u = packer.estimate_above(cs, needed);
+                                        return packer.cancelled ? -1.0 : u;
+                                      });
+  packer.place.estimate_only = false;
+  packer.place.initial_scale = 0.0;
+  bool removed_kept = false;  // the pruned packing was packed in full and kept
+  if (!packer.cancelled && removed > 0) {
+    PlaceResult fine = packer.pack(pruned);
+    if (!packer.cancelled && utilization_of(pruned, fine.scale, options.resolution) >= options.target_utilization) {
+      best = std::move(fine);
+      cut.charts = std::move(pruned);
+      cut.neck_pieces -= removed;
+      removed_kept = true;
+    }
+  }
+  if (!packer.cancelled && !removed_kept) best = packer.pack(cut.charts);
+  // Refined, the cut packing may still lose to the unsplit one: keep the better.
+  if (!packer.cancelled && utilization_of(cut.charts, best.scale, options.resolution) <=
+                               utilization_of(unsplit_charts, unsplit.scale, options.resolution)) {
+    best = unsplit;
+    cut.charts = unsplit_charts;
+    cut.neck_pieces = 0;
+  }
+}
+
+// The result before any chart is placed: identity vertices, the input faces, no charts.
+PackResult empty_result(const mesh::TriMesh& cut_mesh) {
+  PackResult result;
+  result.UV = Eigen::MatrixXd::Zero(cut_mesh.num_vertices(), 2);
+  result.F = cut_mesh.F;
+  result.to_input_vertex.resize(cut_mesh.num_vertices());
+  std::iota(result.to_input_vertex.begin(), result.to_input_vertex.end(), 0);
+  result.face_chart = Eigen::VectorXi::Constant(cut_mesh.num_faces(), -1);
+  return result;
+}
+
 }  // namespace
 
 PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
                        const PackOptions& options) {
-  const int nv = cut_mesh.num_vertices(), nf = cut_mesh.num_faces();
   check_inputs(cut_mesh, UV, options);
+  PackResult result = empty_result(cut_mesh);
+  if (cut_mesh.num_faces() == 0) return result;
+  std::vector<int> local(cut_mesh.num_vertices(), -1);
+  const std::vector<Chart> charts = initial_charts(cut_mesh, UV, options, local, result.overlap_pieces);
 
-  PackResult result;
-  result.UV = Eigen::MatrixXd::Zero(nv, 2);
-  result.F = cut_mesh.F;
-  result.to_input_vertex.resize(nv);
-  std::iota(result.to_input_vertex.begin(), result.to_input_vertex.end(), 0);
-  result.face_chart = Eigen::VectorXi::Constant(nf, -1);
-  if (nf == 0) return result;
-
-  std::vector<int> local(nv, -1);
-  std::vector<Chart> charts = initial_charts(cut_mesh, UV, options, local, result.overlap_pieces);
-
-  PlaceOptions place;
-  place.resolution = options.resolution;
-  place.padding = options.padding;
-  place.orientations = options.allow_rotation ? options.orientations : 1;
-  place.scale_tolerance = options.scale_tolerance;
-  const int rounds = 1 + options.max_splits;
-  int round = 0;
-  place.progress = [&](double f) { return !options.progress || options.progress((round + f) / rounds); };
-  auto pack = [&](const std::vector<Chart>& cs) {
-    std::vector<PlaceChart> pcs;
-    pcs.reserve(cs.size());
-    for (const Chart& ch : cs) pcs.push_back(ch.place);
-    return place_charts(pcs, place);
-  };
   // The unsplit charts at full resolution; then, when utilization is short of the target,
   // rounds of one cut each, compared by their coarse scale estimates (cheap); the best round
   // is packed at full resolution at the end.
-  PlaceResult best = pack(charts);
-  int iterations = best.iterations;
+  Packer packer(options);
+  PlaceResult best = packer.pack(charts);
   const PlaceResult unsplit = best;
-  const std::vector<Chart> unsplit_charts = charts;
-  std::vector<Chart> best_charts = charts;
-  int neck_pieces = 0, best_neck_pieces = 0, since_best = 0;
-  const double total_area = chart_area(charts);
-  if (!best.cancelled && options.max_splits > 0 &&
+  NeckRounds kept{charts, {}, 0.0, 0};
+  if (!packer.cancelled && options.max_splits > 0 &&
       utilization_of(charts, best.scale, options.resolution) < options.target_utilization) {
-    place.estimate_only = true;
-    place.initial_scale = best.scale;
-    PlaceResult estimate = pack(charts);
-    iterations += estimate.iterations;
-    double best_estimate = utilization_of(charts, estimate.scale, options.resolution);
+    packer.place.estimate_only = true;
+    packer.place.initial_scale = best.scale;
+    const double estimate = utilization_of(charts, packer.pack(charts).scale, options.resolution);
     // The coarse bitmap packs looser or tighter than the full one: judge the target on the
     // estimates scaled by their ratio for the unsplit charts.
-    const double fine_over_coarse =
-        best_estimate > 0 ? utilization_of(charts, best.scale, options.resolution) / best_estimate : 1.0;
-    double cut_since_best = 0.0;  // neck-cut length (model units) since the best packing
-    bool cancelled = estimate.cancelled;
-    std::vector<NeckCut> cuts, best_cuts;
-    bool removed_checked = false;  // the pruned packing was packed in full and kept
-    for (int split = 0; !cancelled && split < options.max_splits && since_best < options.split_patience &&
-                        best_estimate * fine_over_coarse < options.target_utilization;
-         ++split) {
-      const int c = most_wasteful(charts, options.min_split_waste * total_area);
-      if (c < 0) break;
-      if (!cut_chart_at_neck(cut_mesh, UV, options, local, c, charts, cuts)) continue;
-      neck_pieces += static_cast<int>(cuts.back().pieces.size()) - 1;
-      cut_since_best += cuts.back().length;
-      round = split + 1;
-      const double needed = options.min_gain_per_seam * cut_since_best / std::sqrt(total_area);
-      // Only a packing above best_estimate + needed counts: one packing tells when it is not.
-      place.min_scale = scale_of(charts, best_estimate + needed, options.resolution);
-      const PlaceResult trial = pack(charts);
-      place.min_scale = 0.0;
-      iterations += trial.iterations;
-      cancelled = trial.cancelled;
-      const double u = utilization_of(charts, trial.scale, options.resolution);
-      if (!cancelled && u > best_estimate + needed) {
-        best_estimate = u;
-        cut_since_best = 0.0;
-        best_charts = charts;
-        best_cuts = cuts;
-        best_neck_pieces = neck_pieces;
-        since_best = 0;
-      } else {
-        ++since_best;
-      }
-    }
-    if (!cancelled && best_neck_pieces > 0) {
-      // Without the cuts it does not need, if the full packing still reaches the target.
-      std::vector<Chart> pruned = best_charts;
-      const int removed = prune_neck_cuts(
-          pruned, best_cuts, best_estimate, options.target_utilization / fine_over_coarse,
-          options.min_gain_per_seam / std::sqrt(total_area), [&](const std::vector<Chart>& cs, double needed) {
-            place.min_scale = scale_of(cs, needed, options.resolution);
-            const PlaceResult trial = pack(cs);
-            place.min_scale = 0.0;
-            iterations += trial.iterations;
-            cancelled = cancelled || trial.cancelled;
-            return trial.cancelled ? -1.0 : utilization_of(cs, trial.scale, options.resolution);
-          });
-      place.estimate_only = false;
-      place.initial_scale = 0.0;
-      if (!cancelled && removed > 0) {
-        PlaceResult fine = pack(pruned);
-        iterations += fine.iterations;
-        cancelled = fine.cancelled;
-        if (!cancelled && utilization_of(pruned, fine.scale, options.resolution) >= options.target_utilization) {
-          best = std::move(fine);
-          best_charts = std::move(pruned);
-          best_neck_pieces -= removed;
-          removed_checked = true;
-        }
-      }
-      if (!cancelled && !removed_checked) {
-        best = pack(best_charts);
-        iterations += best.iterations;
-        cancelled = best.cancelled;
-      }
-      // Refined, the cut packing may still lose to the unsplit one: keep the better.
-      if (!cancelled && utilization_of(best_charts, best.scale, options.resolution) <=
-                            utilization_of(unsplit_charts, unsplit.scale, options.resolution)) {
-        best = unsplit;
-        best_charts = unsplit_charts;
-        best_neck_pieces = 0;
-      }
-    }
-    if (cancelled) best.cancelled = true;
+    const double fine_over_coarse = estimate > 0 ? utilization_of(charts, best.scale, options.resolution) / estimate : 1.0;
+    kept = cut_necks(cut_mesh, UV, options, local, charts, estimate, fine_over_coarse, packer);
+    if (!packer.cancelled && kept.neck_pieces > 0)
+      pack_cut_charts(options, kept, fine_over_coarse, unsplit, charts, packer, best);
   }
-  result.scale_iterations = iterations;
-  if (best.cancelled) {
+  result.scale_iterations = packer.iterations;
+  if (packer.cancelled) {
     result.cancelled = true;
     result.UV.resize(0, 2);
     return result;
   }
   result.texel_density = best.scale;
-  result.neck_pieces = best_neck_pieces;
-  result.charts = static_cast<int>(best_charts.size());
-
-  emit_charts(best_charts, best, place.orientations, options.resolution, result);
+  result.neck_pieces = kept.neck_pieces;
+  result.charts = static_cast<int>(kept.charts.size());
+  emit_charts(kept.charts, best, packer.place.orientations, options.resolution, result);
   count_added_seams(cut_mesh, result);
   snap_and_measure(result);
   if (options.progress) options.progress(1.0);
