@@ -437,22 +437,19 @@ bool pack_at_scale(const std::vector<PlaceChart>& charts, const std::vector<int>
   return true;
 }
 
-}  // namespace
-
-Eigen::Vector2d placed_point(const Eigen::Vector2d& q, const Placement& placement, double scale,
-                             int orientations) {
-  return scale * ToImage(placement.orientation, orientations)(q) - placement.min_corner + placement.offset;
-}
-
-PlaceResult place_charts(const std::vector<PlaceChart>& charts, const PlaceOptions& options) {
-  PlaceResult result;
-  if (charts.empty()) return result;
-  const int R = options.resolution, pad = options.padding;
-  std::vector<int> order(charts.size());
-  std::iota(order.begin(), order.end(), 0);
-  // Largest box first (ties by chart id); the area bound of the scale search.
-  std::vector<double> key(charts.size()), area(charts.size(), 0.0);
+// The order charts are placed in, largest box first (ties by chart id), which of them try
+// every orientation, and their total area (the scale search's bound).
+struct PackingOrder {
+  std::vector<int> order;
+  std::vector<bool> fine;
   double total_area = 0.0;
+};
+
+PackingOrder packing_order(const std::vector<PlaceChart>& charts, const PlaceOptions& options) {
+  PackingOrder out;
+  out.order.resize(charts.size());
+  std::iota(out.order.begin(), out.order.end(), 0);
+  std::vector<double> key(charts.size()), area(charts.size(), 0.0);
   for (size_t c = 0; c < charts.size(); ++c) {
     Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
     Eigen::Vector2d hi = -lo;
@@ -464,36 +461,31 @@ PlaceResult place_charts(const std::vector<PlaceChart>& charts, const PlaceOptio
     for (int f = 0; f < charts[c].F.rows(); ++f)
       area[c] += std::abs(mesh::signed_area_2d(charts[c].q[charts[c].F(f, 0)], charts[c].q[charts[c].F(f, 1)],
                                                 charts[c].q[charts[c].F(f, 2)]));
-    total_area += area[c];
+    out.total_area += area[c];
   }
-  std::vector<bool> fine(charts.size());
-  for (size_t c = 0; c < charts.size(); ++c) fine[c] = area[c] >= options.fine_rotation_area * total_area;
-  std::stable_sort(order.begin(), order.end(), [&](int a, int b) { return key[a] > key[b]; });
+  out.fine.resize(charts.size());
+  for (size_t c = 0; c < charts.size(); ++c) out.fine[c] = area[c] >= options.fine_rotation_area * out.total_area;
+  std::stable_sort(out.order.begin(), out.order.end(), [&](int a, int b) { return key[a] > key[b]; });
+  return out;
+}
 
-  // Area bound: at s_max the charts alone would fill the atlas.
-  const double s_max = total_area > 0.0 ? R / std::sqrt(total_area) : 1.0;
-  auto fail = [&]() {
-    return mesh::InvalidInput("pack_charts: " + std::to_string(charts.size()) + " charts do not fit into " +
-                               std::to_string(R) + "^2 texels with padding " + std::to_string(pad) + " at any scale");
-  };
-  auto below_min_scale = [](int tried) {
-    PlaceResult below;
-    below.iterations = tried;
-    below.below_min_scale = true;
-    return below;
-  };
-  int iterations = 0;
-  // Bracket the largest feasible scale from `start` in steps of `step`, then bisect
+// The scale searches of one place_charts call, counting the packings they try.
+class ScaleSearch {
+ public:
+  ScaleSearch(const std::vector<PlaceChart>& charts, const PackingOrder& order, const PlaceOptions& options)
+      : charts_(charts), order_(order), options_(options) {}
+
+  // Brackets the largest feasible scale from `start` in steps of `step`, then bisects
   // geometrically until the bracket is `tolerance` wide. Returns 0 when cancelled, -1 when
   // start does not fit and `floor` (> 0) is set.
-  auto search = [&](const PlaceOptions& at, double start, double upper, double step, double tolerance,
-                    double floor, std::vector<Placement>& best) {
+  double run(const PlaceOptions& at, double start, double upper, double step, double tolerance, double floor,
+             std::vector<Placement>& best) {
     std::vector<Placement> placements;
     double lo = 0.0, hi = upper, s = std::min(std::max(start, floor), upper);
     while (true) {
-      if (options.progress && !options.progress(std::min(1.0, iterations / 12.0))) return 0.0;
+      if (options_.progress && !options_.progress(std::min(1.0, iterations / 12.0))) return 0.0;
       ++iterations;
-      if (pack_at_scale(charts, order, fine, s, at, placements)) {
+      if (pack_at_scale(charts_, order_.order, order_.fine, s, at, placements)) {
         lo = s;
         best = placements;
       } else {
@@ -503,14 +495,51 @@ PlaceResult place_charts(const std::vector<PlaceChart>& charts, const PlaceOptio
       if (lo == 0.0 && floor > 0.0) return -1.0;
       if (lo == 0.0) {
         s /= step;
-        if (s < upper * 1e-6) throw fail();
+        if (s < upper * 1e-6) throw no_fit();
       } else if (hi == upper && lo * step < upper) {
         s = lo * step;
       } else {
         s = std::sqrt(lo * hi);
       }
     }
-  };
+  }
+
+  int iterations = 0;
+
+ private:
+  mesh::InvalidInput no_fit() const {
+    return mesh::InvalidInput("pack_charts: " + std::to_string(charts_.size()) + " charts do not fit into " +
+                               std::to_string(options_.resolution) + "^2 texels with padding " +
+                               std::to_string(options_.padding) + " at any scale");
+  }
+
+  const std::vector<PlaceChart>& charts_;
+  const PackingOrder& order_;
+  const PlaceOptions& options_;
+};
+
+PlaceResult below_min_scale(int tried) {
+  PlaceResult below;
+  below.iterations = tried;
+  below.below_min_scale = true;
+  return below;
+}
+
+}  // namespace
+
+Eigen::Vector2d placed_point(const Eigen::Vector2d& q, const Placement& placement, double scale,
+                             int orientations) {
+  return scale * ToImage(placement.orientation, orientations)(q) - placement.min_corner + placement.offset;
+}
+
+PlaceResult place_charts(const std::vector<PlaceChart>& charts, const PlaceOptions& options) {
+  PlaceResult result;
+  if (charts.empty()) return result;
+  const int R = options.resolution, pad = options.padding;
+  const PackingOrder order = packing_order(charts, options);
+  ScaleSearch search(charts, order, options);
+  // Area bound: at s_max the charts alone would fill the atlas.
+  const double s_max = order.total_area > 0.0 ? R / std::sqrt(order.total_area) : 1.0;
   double start = options.initial_scale > 0.0 ? std::min(options.initial_scale, s_max) : 0.8 * s_max;
   double step = 1.25;
   // A coarse bitmap (at most 512 texels a side) finds the scale roughly and cheaply; the full
@@ -521,28 +550,28 @@ PlaceResult place_charts(const std::vector<PlaceChart>& charts, const PlaceOptio
     coarse.resolution = R / k;
     coarse.padding = (pad + k - 1) / k;
     std::vector<Placement> unused;
-    const double sc = search(coarse, start / k, s_max / k, step, 0.02, options.min_scale / k, unused);
+    const double sc = search.run(coarse, start / k, s_max / k, step, 0.02, options.min_scale / k, unused);
     if (sc == 0.0) {
       result.cancelled = true;
       return result;
     }
-    if (sc < 0.0) return below_min_scale(iterations);
+    if (sc < 0.0) return below_min_scale(search.iterations);
     start = sc * k;
     step = 1.03;
     if (options.estimate_only) {
-      result.iterations = iterations;
+      result.iterations = search.iterations;
       result.scale = start;
       return result;
     }
   }
-  const double lo = search(options, start, s_max, step, options.scale_tolerance, options.min_scale, result.placements);
+  const double lo = search.run(options, start, s_max, step, options.scale_tolerance, options.min_scale, result.placements);
   if (lo == 0.0) {
     result.cancelled = true;
     result.placements.clear();
     return result;
   }
-  if (lo < 0.0) return below_min_scale(iterations);
-  result.iterations = iterations;
+  if (lo < 0.0) return below_min_scale(search.iterations);
+  result.iterations = search.iterations;
   result.scale = lo;
   return result;
 }
