@@ -29,6 +29,20 @@ class Checker {
   Checker(const fs::path& file, const json& doc) : file_(file), doc_(doc) {}
 
   void run() {
+    document_and_asset();
+    counts();
+    index(doc_, "scene", "", "scenes");
+    scenes_and_nodes();
+    node_graph();
+    meshes();
+    accessors();
+    buffers_and_views();
+    materials();
+    textures_images_samplers_skins();
+  }
+
+ private:
+  void document_and_asset() {
     if (!doc_.is_object()) fail("", "the document is a " + json_type(doc_) + ", not an object");
     check_extensions_everywhere(doc_, "");
     const json* asset = member(doc_, "asset", "");
@@ -41,8 +55,9 @@ class Checker {
     string_array(doc_, "extensionsUsed", "");
     string_array(doc_, "extensionsRequired", "");
 
-    counts();
-    index(doc_, "scene", "", "scenes");
+  }
+
+  void scenes_and_nodes() {
     each("scenes", [&](const json& s, const std::string& p) {
       name(s, p);
       index_array(s, "nodes", p, "nodes");
@@ -59,7 +74,9 @@ class Checker {
       numbers(n, "scale", p, 3);
       numbers(n, "weights", p, -1);
     });
-    node_graph();
+  }
+
+  void meshes() {
     each("meshes", [&](const json& m, const std::string& p) {
       name(m, p);
       numbers(m, "weights", p, -1);
@@ -92,6 +109,9 @@ class Checker {
         }
       }
     });
+  }
+
+  void accessors() {
     each("accessors", [&](const json& a, const std::string& p) {
       name(a, p);
       index(a, "bufferView", p, "bufferViews");
@@ -133,6 +153,9 @@ class Checker {
         integer(*ict, sp_path + ".indices.componentType");
       }
     });
+  }
+
+  void buffers_and_views() {
     std::vector<long long> buffer_length;
     each("buffers", [&](const json& b, const std::string& p) {
       name(b, p);
@@ -157,6 +180,9 @@ class Checker {
         fail(p, "byteOffset + byteLength = " + std::to_string(offset + length) + " exceeds buffers[" +
                     std::to_string(buffer) + "].byteLength = " + std::to_string(buffer_length[buffer]));
     });
+  }
+
+  void materials() {
     each("materials", [&](const json& m, const std::string& p) {
       name(m, p);
       if (const json* pbr = member(m, "pbrMetallicRoughness", p)) {
@@ -184,6 +210,9 @@ class Checker {
             if (jt.key().size() > 7 && jt.key().compare(jt.key().size() - 7, 7, "Texture") == 0)
               texture_info(*it, jt.key(), p + ".extensions." + it.key());
     });
+  }
+
+  void textures_images_samplers_skins() {
     each("textures", [&](const json& t, const std::string& p) {
       name(t, p);
       index(t, "sampler", p, "samplers");
@@ -208,7 +237,6 @@ class Checker {
     });
   }
 
- private:
   [[noreturn]] void fail(const std::string& path, const std::string& what) const {
     invalid(file_, (path.empty() ? std::string() : path + ": ") + what);
   }
