@@ -5,13 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
-#include <draco/compression/decode.h>
-#include <draco/core/decoder_buffer.h>
 #include <fstream>
 #include <map>
 #include <set>
 #include <tuple>
 
+#include "texture/io/gltf_primitives.h"
 #include "texture/io/read_regular_file.h"
 #include "texture/io/readers.h"
 
@@ -114,225 +113,6 @@ bool keep_image_bytes(tinygltf::Image* image, const int, std::string*, std::stri
   return true;
 }
 
-// ---- Accessors -------------------------------------------------------------------------
-
-class AccessorReader {
- public:
-  // budget: bytes all decoded accessors may take together (see kBytesPerInputByte).
-  AccessorReader(const fs::path& file, const tinygltf::Model& model, size_t budget)
-      : file_(file), model_(model), budget_(budget) {}
-
-  // Dense bytes of accessor a (count x element), strides resolved, sparse applied.
-  AttributeData raw(int a, const std::string& where) const {
-    const tinygltf::Accessor& acc = model_.accessors.at(a);
-    const std::string ap = where + " (accessors[" + std::to_string(a) + "])";
-    AttributeData out;
-    out.component_type = acc.componentType;
-    out.num_components = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(acc.type));
-    out.normalized = acc.normalized;
-    const int elem = out.element_size();
-    if (elem <= 0 || out.num_components > 4) invalid(file_, ap + ": unsupported accessor type for vertex data");
-    const size_t count = acc.count;
-    if (acc.bufferView >= 0) {
-      const tinygltf::BufferView& bv = model_.bufferViews.at(acc.bufferView);
-      if (bv.byteStride != 0 && bv.byteStride < static_cast<size_t>(elem))
-        invalid(file_, ap + ": bufferViews[" + std::to_string(acc.bufferView) + "].byteStride " +
-                           std::to_string(bv.byteStride) + " is smaller than the element (" + std::to_string(elem) +
-                           " bytes): elements would overlap");
-      const size_t stride = bv.byteStride ? bv.byteStride : elem;
-      if (count > 0 && (count - 1 > bv.byteLength / stride || acc.byteOffset + stride * (count - 1) + elem > bv.byteLength))
-        invalid(file_, ap + ": " + std::to_string(count) + " elements of " + std::to_string(elem) + " bytes (stride " +
-                           std::to_string(stride) + ", offset " + std::to_string(acc.byteOffset) + ") exceed bufferViews[" +
-                           std::to_string(acc.bufferView) + "].byteLength = " + std::to_string(bv.byteLength));
-    }
-    // Checked before allocating: a bogus count (accessors without a bufferView are
-    // zero-filled, so a 1 KB file can ask for gigabytes) is refused from the budget.
-    if (count > (budget_ - used_) / elem)
-      invalid(file_, ap + ": count " + std::to_string(count) + " (" + std::to_string(count * elem) +
-                         " bytes) exceeds the memory budget for this input (" + std::to_string(budget_) +
-                         " bytes for all accessors: 20 x the input's size + 200 MB)");
-    used_ += count * elem;
-    out.bytes.assign(count * elem, 0);
-    if (acc.bufferView >= 0) {
-      const tinygltf::BufferView& bv = model_.bufferViews.at(acc.bufferView);
-      const std::vector<unsigned char>& buf = model_.buffers.at(bv.buffer).data;
-      const size_t stride = bv.byteStride ? bv.byteStride : elem;
-      if (bv.byteOffset + bv.byteLength > buf.size())
-        invalid(file_, ap + ": bufferViews[" + std::to_string(acc.bufferView) + "] ends at byte " +
-                           std::to_string(bv.byteOffset + bv.byteLength) + ", past the end of its buffer (" +
-                           std::to_string(buf.size()) + " bytes)");
-      if (count > 0 && acc.byteOffset + stride * (count - 1) + elem > bv.byteLength)
-        invalid(file_, ap + ": " + std::to_string(count) + " elements of " + std::to_string(elem) + " bytes (stride " +
-                           std::to_string(stride) + ", offset " + std::to_string(acc.byteOffset) + ") exceed bufferViews[" +
-                           std::to_string(acc.bufferView) + "].byteLength = " + std::to_string(bv.byteLength));
-      const unsigned char* base = buf.data() + bv.byteOffset + acc.byteOffset;
-      for (size_t i = 0; i < count; ++i) std::memcpy(out.bytes.data() + i * elem, base + i * stride, elem);
-    }
-    if (acc.sparse.isSparse) {
-      const int n = acc.sparse.count;
-      if (n < 0 || static_cast<size_t>(n) > count) invalid(file_, ap + ": sparse.count " + std::to_string(n) + " exceeds count");
-      const int ict = acc.sparse.indices.componentType;
-      const int isz = component_size(ict);
-      if (ict != kUnsignedByte && ict != kUnsignedShort && ict != kUnsignedInt)
-        invalid(file_, ap + ": sparse.indices.componentType " + std::to_string(ict) + " is not an unsigned integer type");
-      const unsigned char* ind = view(acc.sparse.indices.bufferView, acc.sparse.indices.byteOffset,
-                                      static_cast<size_t>(n) * isz, ap + ".sparse.indices");
-      const unsigned char* val = view(acc.sparse.values.bufferView, acc.sparse.values.byteOffset,
-                                      static_cast<size_t>(n) * elem, ap + ".sparse.values");
-      for (int s = 0; s < n; ++s) {
-        uint32_t k = 0;
-        if (isz == 1) k = ind[s];
-        if (isz == 2) { uint16_t v; std::memcpy(&v, ind + 2 * s, 2); k = v; }
-        if (isz == 4) std::memcpy(&k, ind + 4 * s, 4);
-        if (k >= count) invalid(file_, ap + ": sparse index " + std::to_string(k) + " out of range (count " + std::to_string(count) + ")");
-        std::memcpy(out.bytes.data() + static_cast<size_t>(k) * elem, val + static_cast<size_t>(s) * elem, elem);
-      }
-    }
-    return out;
-  }
-
-  Eigen::MatrixXd doubles(int a, const std::string& where, int expect_components = 0) const {
-    const AttributeData d = raw(a, where);
-    if (expect_components && d.num_components != expect_components)
-      invalid(file_, where + " (accessors[" + std::to_string(a) + "]): type " + type_name(d.num_components) + ", expected " +
-                         type_name(expect_components));
-    Eigen::MatrixXd M(d.count(), d.num_components);
-    for (int i = 0; i < d.count(); ++i)
-      for (int c = 0; c < d.num_components; ++c) M(i, c) = d.value(i, c);
-    return M;
-  }
-
-  std::vector<uint32_t> indices(int a, const std::string& where) const {
-    const AttributeData d = raw(a, where);
-    const std::string ap = where + " (accessors[" + std::to_string(a) + "])";
-    if (d.num_components != 1) invalid(file_, ap + ": indices must be SCALAR");
-    if (d.component_type != kUnsignedByte && d.component_type != kUnsignedShort && d.component_type != kUnsignedInt)
-      invalid(file_, ap + ": index componentType " + std::to_string(d.component_type) + " is not an unsigned integer type");
-    std::vector<uint32_t> out(d.count());
-    for (int i = 0; i < d.count(); ++i) out[i] = static_cast<uint32_t>(d.value(i, 0));
-    return out;
-  }
-
- private:
-  const unsigned char* view(int bv_index, size_t offset, size_t bytes, const std::string& where) const {
-    if (bv_index < 0 || bv_index >= static_cast<int>(model_.bufferViews.size()))
-      invalid(file_, where + ": invalid bufferView " + std::to_string(bv_index));
-    const tinygltf::BufferView& bv = model_.bufferViews[bv_index];
-    const std::vector<unsigned char>& buf = model_.buffers.at(bv.buffer).data;
-    if (bv.byteOffset + bv.byteLength > buf.size() || offset + bytes > bv.byteLength)
-      invalid(file_, where + ": data exceeds bufferViews[" + std::to_string(bv_index) + "]");
-    return buf.data() + bv.byteOffset + offset;
-  }
-
-  const fs::path& file_;
-  const tinygltf::Model& model_;
-  size_t budget_ = 0;
-  mutable size_t used_ = 0;  // bytes of the accessors decoded so far
-};
-
-// The accessor budget: 20 bytes per byte of input (the file and its buffers) + 200 MB.
-size_t accessor_budget(size_t file_bytes, const tinygltf::Model& model) {
-  size_t input = file_bytes;
-  for (const tinygltf::Buffer& b : model.buffers) input += b.data.size();
-  return 20 * input + (size_t{200} << 20);
-}
-
-std::string mode_name(int mode) {
-  switch (mode) {
-    case TINYGLTF_MODE_POINTS: return "POINTS";
-    case TINYGLTF_MODE_LINE: return "LINES";
-    case TINYGLTF_MODE_LINE_LOOP: return "LINE_LOOP";
-    case 3: return "LINE_STRIP";
-    case TINYGLTF_MODE_TRIANGLES: return "TRIANGLES";
-    case TINYGLTF_MODE_TRIANGLE_STRIP: return "TRIANGLE_STRIP";
-    case TINYGLTF_MODE_TRIANGLE_FAN: return "TRIANGLE_FAN";
-    default: return "mode " + std::to_string(mode);
-  }
-}
-
-// Triangles of a TRIANGLES / TRIANGLE_STRIP / TRIANGLE_FAN index list.
-std::vector<std::array<uint32_t, 3>> triangles(const fs::path& file, const std::vector<uint32_t>& idx, int mode,
-                                               const std::string& where) {
-  std::vector<std::array<uint32_t, 3>> out;
-  const size_t n = idx.size();
-  if (mode == TINYGLTF_MODE_TRIANGLES) {
-    if (n % 3 != 0)
-      invalid(file, where + ": invalid vertex count for mode TRIANGLES: " + std::to_string(n) + " is not a multiple of 3");
-    for (size_t i = 0; i + 2 < n; i += 3) out.push_back({idx[i], idx[i + 1], idx[i + 2]});
-  } else if (mode == TINYGLTF_MODE_TRIANGLE_STRIP) {
-    for (size_t i = 0; i + 2 < n; ++i) {
-      if (i % 2 == 0) out.push_back({idx[i], idx[i + 1], idx[i + 2]});
-      else out.push_back({idx[i + 1], idx[i], idx[i + 2]});
-    }
-  } else {
-    for (size_t i = 1; i + 1 < n; ++i) out.push_back({idx[0], idx[i], idx[i + 1]});
-  }
-  return out;
-}
-
-// Decodes a KHR_draco_mesh_compression primitive into indices and attributes stored in the
-// component types its accessors declare.
-void decode_draco(const fs::path& file, const tinygltf::Model& model, const tinygltf::Primitive& prim,
-                  const tinygltf::Value& ext, const std::string& where, std::vector<uint32_t>& indices,
-                  AttributeList& attributes) {
-  const std::string ep = where + ".extensions.KHR_draco_mesh_compression";
-  if (!ext.IsObject() || !ext.Has("bufferView") || !ext.Get("bufferView").IsInt() || !ext.Has("attributes") ||
-      !ext.Get("attributes").IsObject())
-    invalid(file, ep + ": needs an integer bufferView and an attributes object");
-  const int bv_index = ext.Get("bufferView").GetNumberAsInt();
-  if (bv_index < 0 || bv_index >= static_cast<int>(model.bufferViews.size()))
-    invalid(file, ep + ".bufferView: " + std::to_string(bv_index) + " is not a valid index");
-  const tinygltf::BufferView& bv = model.bufferViews[bv_index];
-  const std::vector<unsigned char>& buf = model.buffers.at(bv.buffer).data;
-  if (bv.byteOffset + bv.byteLength > buf.size()) invalid(file, ep + ": bufferView exceeds its buffer");
-  draco::DecoderBuffer db;
-  db.Init(reinterpret_cast<const char*>(buf.data() + bv.byteOffset), bv.byteLength);
-  draco::Decoder decoder;
-  auto decoded = decoder.DecodeMeshFromBuffer(&db);
-  if (!decoded.ok()) invalid(file, ep + ": Draco decoding failed: " + decoded.status().error_msg_string());
-  const std::unique_ptr<draco::Mesh> mesh = std::move(decoded).value();
-  const uint32_t points = mesh->num_points();
-  indices.clear();
-  indices.reserve(static_cast<size_t>(mesh->num_faces()) * 3);
-  for (draco::FaceIndex f(0); f < mesh->num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) indices.push_back(mesh->face(f)[k].value());
-  const tinygltf::Value& ids = ext.Get("attributes");
-  for (const auto& [name, accessor] : prim.attributes) {
-    if (!ids.Has(name)) continue;  // not compressed: read from its accessor by the caller
-    const tinygltf::Accessor& acc = model.accessors.at(accessor);
-    const tinygltf::Value& id = ids.Get(name);
-    if (!id.IsInt()) invalid(file, ep + ".attributes." + name + ": not an integer");
-    const draco::PointAttribute* att = mesh->GetAttributeByUniqueId(static_cast<uint32_t>(id.GetNumberAsInt()));
-    if (!att) invalid(file, ep + ".attributes." + name + ": Draco attribute id " + std::to_string(id.GetNumberAsInt()) + " not found");
-    AttributeData d;
-    d.component_type = acc.componentType;
-    d.num_components = tinygltf::GetNumComponentsInType(static_cast<uint32_t>(acc.type));
-    d.normalized = acc.normalized;
-    if (d.element_size() <= 0 || d.num_components > 4) invalid(file, ep + ": unsupported accessor type for " + name);
-    if (acc.count != points)
-      invalid(file, where + ": accessor of " + name + " has count " + std::to_string(acc.count) + " but the Draco mesh has " +
-                        std::to_string(points) + " points");
-    d.bytes.resize(static_cast<size_t>(points) * d.element_size());
-    const int8_t nc = static_cast<int8_t>(d.num_components);
-    bool ok = true;
-    for (uint32_t p = 0; p < points && ok; ++p) {
-      unsigned char* dst = d.bytes.data() + static_cast<size_t>(p) * d.element_size();
-      const draco::AttributeValueIndex vi = att->mapped_index(draco::PointIndex(p));
-      switch (d.component_type) {
-        case kFloat: ok = att->ConvertValue<float>(vi, nc, reinterpret_cast<float*>(dst)); break;
-        case kByte: ok = att->ConvertValue<int8_t>(vi, nc, reinterpret_cast<int8_t*>(dst)); break;
-        case kUnsignedByte: ok = att->ConvertValue<uint8_t>(vi, nc, dst); break;
-        case kShort: ok = att->ConvertValue<int16_t>(vi, nc, reinterpret_cast<int16_t*>(dst)); break;
-        case kUnsignedShort: ok = att->ConvertValue<uint16_t>(vi, nc, reinterpret_cast<uint16_t*>(dst)); break;
-        case kUnsignedInt: ok = att->ConvertValue<uint32_t>(vi, nc, reinterpret_cast<uint32_t*>(dst)); break;
-        default: ok = false;
-      }
-    }
-    if (!ok) invalid(file, ep + ": cannot convert Draco attribute " + name);
-    attributes.emplace_back(name, std::move(d));
-  }
-}
-
 const std::set<std::string>& supported_required_extensions() {
   static const std::set<std::string> s = {"KHR_mesh_quantization", "KHR_texture_transform", "KHR_materials_unlit",
                                           "KHR_materials_pbrSpecularGlossiness", "KHR_texture_basisu",
@@ -344,16 +124,18 @@ const std::set<std::string>& supported_required_extensions() {
   return s;
 }
 
-}  // namespace
-
-ReadResult read_gltf(const fs::path& file, const LoadOptions& options) {
-  const std::vector<unsigned char> bytes = read_file_bytes(file);
-  const bool binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
-
-  // The JSON text: the whole file, or the GLB's first chunk.
+// The JSON text of a .gltf or .glb file, and for a GLB the size its BIN chunk declares.
+struct GltfText {
+  bool binary = false;
   std::string text;
   size_t bin_chunk = 0;
-  if (binary) {
+};
+GltfText gltf_text(const fs::path& file, const std::vector<unsigned char>& bytes) {
+  GltfText out;
+  out.binary = bytes.size() >= 4 && std::memcmp(bytes.data(), "glTF", 4) == 0;
+  std::string& text = out.text;
+  size_t& bin_chunk = out.bin_chunk;
+  if (out.binary) {
     auto u32 = [&](size_t at) {
       uint32_t v;
       std::memcpy(&v, bytes.data() + at, 4);
@@ -372,6 +154,11 @@ ReadResult read_gltf(const fs::path& file, const LoadOptions& options) {
   } else {
     text = decode_text(bytes);
   }
+  return out;
+}
+
+// The document, its depth checked before any parser recurses, then its types and references.
+json parse_document(const fs::path& file, const std::string& text, const LoadOptions& options) {
   check_json_depth(file, text, options.max_json_depth);
   json doc;
   try {
@@ -380,13 +167,13 @@ ReadResult read_gltf(const fs::path& file, const LoadOptions& options) {
     invalid(file, std::string("JSON syntax error: ") + e.what());
   }
   check_gltf_json(file, doc);
+  return doc;
+}
 
-  auto source = std::make_shared<SourceData>();
-  source->is_gltf = true;
-  ReadResult read;
-  const bool repaired = repair_gltf_json(doc, read.warnings);
-
-  // Required extensions.
+// The required extensions, each one supported (Draco only when decoding is on); true in
+// quantization when KHR_mesh_quantization is declared (integer positions are then valid).
+std::set<std::string> required_extensions(const fs::path& file, const json& doc, const LoadOptions& options,
+                                          bool& quantization) {
   std::set<std::string> required;
   if (doc.contains("extensionsRequired"))
     for (const json& e : doc["extensionsRequired"]) required.insert(e.get<std::string>());
@@ -397,15 +184,20 @@ ReadResult read_gltf(const fs::path& file, const LoadOptions& options) {
     }
     if (!supported_required_extensions().count(e)) invalid(file, "required extension " + e + " not supported");
   }
-  bool quantization = false;  // KHR_mesh_quantization declared: integer positions are valid
+  quantization = false;
   if (doc.contains("extensionsUsed"))
     for (const json& e : doc["extensionsUsed"]) {
       if (e == "EXT_meshopt_compression") invalid(file, "extension EXT_meshopt_compression not supported");
       quantization |= e == "KHR_mesh_quantization";
     }
+  return required;
+}
 
-  // URIs: check and resolve before tinygltf opens anything, so missing files are named and
-  // nothing outside the folder is read.
+// URIs: checked and resolved before tinygltf opens anything, so missing files are named and
+// nothing outside the folder is read. Returns the model's folder.
+fs::path resolve_uris(const fs::path& file, const json& doc, const GltfText& in, ReadResult& read) {
+  const bool binary = in.binary;
+  const size_t bin_chunk = in.bin_chunk;
   const fs::path folder = fs::weakly_canonical(fs::absolute(file).parent_path());
   for (const char* top : {"buffers", "images"}) {
     if (!doc.contains(top)) continue;
@@ -436,67 +228,78 @@ ReadResult read_gltf(const fs::path& file, const LoadOptions& options) {
                         std::to_string(bin_chunk) + " bytes");
   }
 
+  return folder;
+}
+
+// tinygltf's model of the document, its files read only inside folder. tinygltf 2.7 refuses
+// index accessors without a bufferView (Draco, zero-filled): it gets a copy without those
+// "indices", restored afterwards.
+std::shared_ptr<tinygltf::Model> load_model(const fs::path& file, const std::vector<unsigned char>& bytes,
+                                            const GltfText& in, const json& doc, bool repaired, const fs::path& folder) {
+  const bool binary = in.binary;
+  const std::string& text = in.text;
   auto model = std::make_shared<tinygltf::Model>();
-  {
-    tinygltf::TinyGLTF loader;
-    Sandbox box{folder, folder.string()};
-    loader.SetFsCallbacks(tinygltf::FsCallbacks{&fs_exists, &fs_expand, &fs_read, &fs_write, &box});
-    loader.SetImageLoader(&keep_image_bytes, nullptr);
-    // tinygltf 2.7 refuses index accessors without a bufferView (Draco, zero-filled): give it
-    // a copy without those "indices" and restore them afterwards.
-    json for_tinygltf = doc;
-    std::vector<std::tuple<size_t, size_t, int>> hidden_indices;
-    if (for_tinygltf.contains("meshes"))
-      for (size_t m = 0; m < for_tinygltf["meshes"].size(); ++m) {
-        json& prims = for_tinygltf["meshes"][m]["primitives"];
-        for (size_t p = 0; p < prims.size(); ++p)
-          if (prims[p].contains("indices")) {
-            const int a = prims[p]["indices"].get<int>();
-            if (!doc["accessors"][a].contains("bufferView")) {
-              hidden_indices.emplace_back(m, p, a);
-              prims[p].erase("indices");
-            }
+  tinygltf::TinyGLTF loader;
+  Sandbox box{folder, folder.string()};
+  loader.SetFsCallbacks(tinygltf::FsCallbacks{&fs_exists, &fs_expand, &fs_read, &fs_write, &box});
+  loader.SetImageLoader(&keep_image_bytes, nullptr);
+  json for_tinygltf = doc;
+  std::vector<std::tuple<size_t, size_t, int>> hidden_indices;
+  if (for_tinygltf.contains("meshes"))
+    for (size_t m = 0; m < for_tinygltf["meshes"].size(); ++m) {
+      json& prims = for_tinygltf["meshes"][m]["primitives"];
+      for (size_t p = 0; p < prims.size(); ++p)
+        if (prims[p].contains("indices")) {
+          const int a = prims[p]["indices"].get<int>();
+          if (!doc.at("accessors")[a].contains("bufferView")) {
+            hidden_indices.emplace_back(m, p, a);
+            prims[p].erase("indices");
           }
-      }
-    std::string err, warn;
-    bool ok = false;
-    if (binary) {
-      std::vector<unsigned char> glb = bytes;
-      if (!hidden_indices.empty() || repaired) {  // rebuild the GLB with the edited JSON chunk
-        std::string t = for_tinygltf.dump();
-        t.resize((t.size() + 3) / 4 * 4, ' ');
-        const size_t old_json = 20ull + ((text.size() + 3) & ~size_t{3});
-        glb.assign(bytes.begin(), bytes.begin() + 20);
-        glb.insert(glb.end(), t.begin(), t.end());
-        glb.insert(glb.end(), bytes.begin() + std::min(old_json, bytes.size()), bytes.end());
-        const uint32_t total = static_cast<uint32_t>(glb.size()), json_len = static_cast<uint32_t>(t.size());
-        std::memcpy(glb.data() + 8, &total, 4);
-        std::memcpy(glb.data() + 12, &json_len, 4);
-      }
-      ok = loader.LoadBinaryFromMemory(model.get(), &err, &warn, glb.data(), static_cast<unsigned>(glb.size()), box.base);
-    } else {
-      const std::string t = hidden_indices.empty() && !repaired ? text : for_tinygltf.dump();
-      ok = loader.LoadASCIIFromString(model.get(), &err, &warn, t.data(), static_cast<unsigned>(t.size()), box.base);
+        }
     }
-    if (ok)
-      for (const auto& [m, p, a] : hidden_indices) model->meshes[m].primitives[p].indices = a;
-    if (!ok) {
-      while (!err.empty() && err.back() == '\n') err.pop_back();
-      invalid(file, "tinygltf: " + (err.empty() ? std::string("load failed") : err));
+  std::string err, warn;
+  bool ok = false;
+  if (binary) {
+    std::vector<unsigned char> glb = bytes;
+    if (!hidden_indices.empty() || repaired) {  // rebuild the GLB with the edited JSON chunk
+      std::string t = for_tinygltf.dump();
+      t.resize((t.size() + 3) / 4 * 4, ' ');
+      const size_t old_json = 20ull + ((text.size() + 3) & ~size_t{3});
+      glb.assign(bytes.begin(), bytes.begin() + 20);
+      glb.insert(glb.end(), t.begin(), t.end());
+      glb.insert(glb.end(), bytes.begin() + std::min(old_json, bytes.size()), bytes.end());
+      const uint32_t total = static_cast<uint32_t>(glb.size()), json_len = static_cast<uint32_t>(t.size());
+      std::memcpy(glb.data() + 8, &total, 4);
+      std::memcpy(glb.data() + 12, &json_len, 4);
     }
+    ok = loader.LoadBinaryFromMemory(model.get(), &err, &warn, glb.data(), static_cast<unsigned>(glb.size()), box.base);
+  } else {
+    const std::string t = hidden_indices.empty() && !repaired ? text : for_tinygltf.dump();
+    ok = loader.LoadASCIIFromString(model.get(), &err, &warn, t.data(), static_cast<unsigned>(t.size()), box.base);
   }
-  source->json = std::move(doc);
-  const json& j = source->json;
-  for (size_t i = 0; i < model->buffers.size(); ++i)
-    if (model->buffers[i].data.size() < j["buffers"][i]["byteLength"].get<size_t>())
-      invalid(file, "buffers[" + std::to_string(i) + "]: " + std::to_string(model->buffers[i].data.size()) +
+  if (ok)
+    for (const auto& [m, p, a] : hidden_indices) model->meshes[m].primitives[p].indices = a;
+  if (!ok) {
+    while (!err.empty() && err.back() == '\n') err.pop_back();
+    invalid(file, "tinygltf: " + (err.empty() ? std::string("load failed") : err));
+  }
+  return model;
+}
+
+// Buffers as long as declared and every referenced image read.
+void check_loaded_data(const fs::path& file, const tinygltf::Model& m, const json& j) {
+  for (size_t i = 0; i < m.buffers.size(); ++i)
+    if (m.buffers[i].data.size() < j["buffers"][i]["byteLength"].get<size_t>())
+      invalid(file, "buffers[" + std::to_string(i) + "]: " + std::to_string(m.buffers[i].data.size()) +
                         " bytes, but byteLength is " + j["buffers"][i]["byteLength"].dump());
-  for (size_t i = 0; i < model->images.size(); ++i)
-    if (j["images"][i].contains("uri") && model->images[i].image.empty()) io_error(file, "images[" + std::to_string(i) + "]: image data could not be read");
+  for (size_t i = 0; i < m.images.size(); ++i)
+    if (j["images"][i].contains("uri") && m.images[i].image.empty()) io_error(file, "images[" + std::to_string(i) + "]: image data could not be read");
+}
 
-  for (const tinygltf::Material& m : model->materials) read.materials.push_back(m.name);
-
-  // Meshes of the default scene, in node order (each mesh once), iteratively.
+// Meshes of the default scene, in node order (each mesh once), iteratively: (mesh, first node).
+std::vector<std::pair<int, int>> scene_meshes(const fs::path& file, const tinygltf::Model& gltf, const json& j,
+                                              ReadResult& read) {
+  const tinygltf::Model* model = &gltf;
   std::vector<std::pair<int, int>> meshes;  // (mesh, first node)
   std::vector<bool> mesh_seen(model->meshes.size(), false);
   if (model->scenes.empty()) {
@@ -526,130 +329,30 @@ ReadResult read_gltf(const fs::path& file, const LoadOptions& options) {
     }
   }
 
-  AccessorReader reader(file, *model, accessor_budget(bytes.size(), *model));
-  int skipped_non_triangles = 0;
-  for (const auto& [m, node] : meshes) {
-    const tinygltf::Mesh& mesh = model->meshes[m];
-    for (size_t pi = 0; pi < mesh.primitives.size(); ++pi) {
-      const tinygltf::Primitive& prim = mesh.primitives[pi];
-      const std::string where = "mesh " + std::to_string(m) + " primitive " + std::to_string(pi);
-      const std::string jpath = "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(pi) + "]";
-      if (prim.mode != TINYGLTF_MODE_TRIANGLES && prim.mode != TINYGLTF_MODE_TRIANGLE_STRIP &&
-          prim.mode != TINYGLTF_MODE_TRIANGLE_FAN) {
-        read.warnings.push_back(where + ": mode " + mode_name(prim.mode) + " skipped");
-        ++skipped_non_triangles;
-        continue;
-      }
-      auto pos = prim.attributes.find("POSITION");
-      if (pos == prim.attributes.end()) {
-        read.warnings.push_back(where + ": no POSITION attribute, skipped");
-        continue;
-      }
-      PrimitiveGeometry g;
-      g.info.mesh = m;
-      g.info.primitive = static_cast<int>(pi);
-      g.info.node = node;
-      g.info.name = mesh.name;
-      g.info.material = prim.material;
-      g.where = where;
+  return meshes;
+}
 
-      std::vector<uint32_t> idx;
-      auto draco_ext = prim.extensions.find("KHR_draco_mesh_compression");
-      const bool draco = draco_ext != prim.extensions.end() && options.draco;
-      if (draco_ext != prim.extensions.end() && !options.draco && required.count("KHR_draco_mesh_compression"))
-        invalid(file, where + ": KHR_draco_mesh_compression not supported");
-      if (draco) decode_draco(file, *model, prim, draco_ext->second, jpath, idx, g.data.attributes);
-      std::set<std::string> decoded;
-      for (const auto& a : g.data.attributes) decoded.insert(a.first);
-      // Remaining attributes in their accessors, in JSON order.
-      const json& jattrs = j["meshes"][m]["primitives"][pi]["attributes"];
-      for (auto it = jattrs.begin(); it != jattrs.end(); ++it)
-        if (!decoded.count(it.key()))
-          g.data.attributes.emplace_back(it.key(), reader.raw(it.value().get<int>(), jpath + ".attributes." + it.key()));
-      // Keep the JSON order for Draco-decoded attributes too.
-      AttributeList ordered;
-      for (auto it = jattrs.begin(); it != jattrs.end(); ++it)
-        for (auto& a : g.data.attributes)
-          if (a.first == it.key()) ordered.push_back(std::move(a));
-      g.data.attributes = std::move(ordered);
-      for (auto& [name, a] : g.data.attributes)
-        repair_attribute_type(name, quantization, jpath + ".attributes." + name, a, read.warnings);
+}  // namespace
 
-      int count = -1;
-      for (const auto& [name, a] : g.data.attributes) {
-        if (count >= 0 && a.count() != count)
-          invalid(file, where + ": attribute " + name + " has " + std::to_string(a.count()) + " elements, POSITION " +
-                            std::to_string(count));
-        if (name == "POSITION") count = a.count();
-      }
-      for (const auto& [name, a] : g.data.attributes)
-        if (a.count() != count)
-          invalid(file, where + ": attribute " + name + " has " + std::to_string(a.count()) + " elements, POSITION " +
-                            std::to_string(count));
-      for (size_t t = 0; t < prim.targets.size(); ++t) {
-        AttributeList target;
-        for (const auto& [name, acc] : prim.targets[t]) {
-          const std::string tpath = jpath + ".targets[" + std::to_string(t) + "]." + name;
-          target.emplace_back(name, reader.raw(acc, tpath));
-          repair_attribute_type(name, quantization, tpath, target.back().second, read.warnings);
-          if (target.back().second.count() != count)
-            invalid(file, where + ": morph target " + std::to_string(t) + " " + name + " has " +
-                              std::to_string(target.back().second.count()) + " elements, expected " + std::to_string(count));
-        }
-        g.data.targets.push_back(std::move(target));
-      }
+ReadResult read_gltf(const fs::path& file, const LoadOptions& options) {
+  const std::vector<unsigned char> bytes = read_file_bytes(file);
+  const GltfText in = gltf_text(file, bytes);
+  json doc = parse_document(file, in.text, options);
+  auto source = std::make_shared<SourceData>();
+  source->is_gltf = true;
+  ReadResult read;
+  const bool repaired = repair_gltf_json(doc, read.warnings);
+  bool quantization = false;
+  const std::set<std::string> required = required_extensions(file, doc, options, quantization);
+  const fs::path folder = resolve_uris(file, doc, in, read);
+  std::shared_ptr<tinygltf::Model> model = load_model(file, bytes, in, doc, repaired, folder);
+  source->json = std::move(doc);
+  const json& j = source->json;
+  check_loaded_data(file, *model, j);
+  for (const tinygltf::Material& m : model->materials) read.materials.push_back(m.name);
 
-      if (!draco) {
-        if (prim.indices >= 0) {
-          idx = reader.indices(prim.indices, jpath + ".indices");
-        } else {
-          idx.resize(count);
-          for (int i = 0; i < count; ++i) idx[i] = static_cast<uint32_t>(i);
-        }
-      }
-      size_t out_of_range = 0, first_bad = 0;
-      for (size_t i = 0; i < idx.size(); ++i)
-        if (idx[i] >= static_cast<uint32_t>(count)) {
-          if (out_of_range == 0) first_bad = i;
-          ++out_of_range;
-        }
-      if (out_of_range > 0)
-        invalid(file, where + ": index " + std::to_string(idx[first_bad]) + " out of range (" + std::to_string(count) +
-                          " vertices) at position " + std::to_string(first_bad) + " of the index list; " +
-                          std::to_string(out_of_range) + " of " + std::to_string(idx.size()) + " indices out of range");
-      const auto tris = triangles(file, idx, prim.mode, where);
-      g.F.resize(static_cast<Eigen::Index>(tris.size()), 3);
-      for (size_t f = 0; f < tris.size(); ++f)
-        for (int k = 0; k < 3; ++k) g.F(static_cast<Eigen::Index>(f), k) = static_cast<int>(tris[f][k]);
-
-      auto to_matrix = [&](const AttributeData& a, int cols) {
-        Eigen::MatrixXd M = Eigen::MatrixXd::Zero(a.count(), cols);
-        for (int i = 0; i < a.count(); ++i)
-          for (int c = 0; c < std::min(cols, a.num_components); ++c) M(i, c) = a.value(i, c);
-        return M;
-      };
-      for (const auto& [name, a] : g.data.attributes) {
-        if (name == "POSITION") {
-          if (a.num_components != 3) invalid(file, where + ": POSITION is " + type_name(a.num_components) + ", expected VEC3");
-          g.V = to_matrix(a, 3);
-        } else if (name == "NORMAL" && a.num_components == 3) {
-          g.N = to_matrix(a, 3);
-        } else if (name == "COLOR_0" && (a.num_components == 3 || a.num_components == 4)) {
-          g.C = to_matrix(a, 4);
-          if (a.num_components == 3) g.C.col(3).setOnes();
-        } else if (name.rfind("TEXCOORD_", 0) == 0 && a.num_components == 2) {
-          const int k = std::atoi(name.c_str() + 9);
-          if (k >= 0 && k < 16) {
-            if (static_cast<int>(g.UV.size()) <= k) g.UV.resize(k + 1);
-            g.UV[k] = to_matrix(a, 2);
-          }
-        }
-      }
-      read.primitives.push_back(std::move(g));
-    }
-  }
-  if (read.primitives.empty() && skipped_non_triangles > 0)
-    read.no_faces_reason = "no triangles: " + std::to_string(skipped_non_triangles) + " point/line primitives skipped";
+  const std::vector<std::pair<int, int>> meshes = scene_meshes(file, *model, j, read);
+  read_primitives({file, options, *model, j, required, quantization, bytes.size()}, meshes, read);
   read.source = source;
   source->gltf = model;
   read.document = std::shared_ptr<const void>(model, model.get());
