@@ -13,6 +13,11 @@
 
 namespace report::detail {
 
+constexpr int kMaxSamples = 32768; // image side in samples (size * supersample): keeps the
+                                   // int64 edge functions exact with the guard band below
+constexpr double kGuard = 1.0;     // guard band: geometry is clipped to the image grown by this
+                                   // many image sides on each side (outside it nothing shows)
+
 constexpr int kSubpixel = 256;  // fixed point: screen vertices snap to 1/256 sample
 constexpr int kBandRows = 16;   // sample rows per parallel work item
 
