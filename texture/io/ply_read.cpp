@@ -117,27 +117,70 @@ double color_scale(Scalar t) {
   }
 }
 
-}  // namespace
+// The text of the header line at `pos`, trailing whitespace removed; `pos` moves past it.
+std::string next_line(const std::vector<unsigned char>& bytes, size_t& pos) {
+  const size_t start = pos;
+  while (pos < bytes.size() && bytes[pos] != '\n') ++pos;
+  std::string line(bytes.begin() + start, bytes.begin() + pos);
+  if (pos < bytes.size()) ++pos;
+  while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.pop_back();
+  return line;
+}
 
-ReadResult read_ply(const fs::path& file) {
-  const std::vector<unsigned char> bytes = read_file_bytes(file);
-  ReadResult read;
-  // Header: lines up to "end_header".
-  size_t pos = 0;
-  auto next_line = [&]() {
-    const size_t start = pos;
-    while (pos < bytes.size() && bytes[pos] != '\n') ++pos;
-    std::string line(bytes.begin() + start, bytes.begin() + pos);
-    if (pos < bytes.size()) ++pos;
-    while (!line.empty() && (line.back() == '\r' || line.back() == ' ' || line.back() == '\t')) line.pop_back();
-    return line;
-  };
-  if (next_line() != "ply") invalid(file, "line 1: not a PLY file (expected 'ply')");
+struct Header {
   Format format = Format::Ascii;
-  bool have_format = false, ended = false;
   std::vector<Element> elements;
+  size_t body = 0;  // where the elements' data begin
+};
+
+Format format_of(const fs::path& file, std::istringstream& ls, const std::string& at) {
+  std::string f;
+  ls >> f;
+  if (f == "ascii") return Format::Ascii;
+  if (f == "binary_little_endian") return Format::BinaryLittle;
+  if (f == "binary_big_endian") return Format::BinaryBig;
+  invalid(file, at + ": unknown format '" + f + "'");
+}
+
+Element element_of(const fs::path& file, std::istringstream& ls, const std::string& at) {
+  Element e;
+  std::string count;
+  ls >> e.name >> count;
+  const auto [ptr, ec] = std::from_chars(count.data(), count.data() + count.size(), e.count);
+  if (ec != std::errc() || ptr != count.data() + count.size() || e.count < 0)
+    invalid(file, at + ": invalid element count '" + count + "'");
+  return e;
+}
+
+Property property_of(const fs::path& file, std::istringstream& ls, const std::string& at) {
+  Property p;
+  std::string t;
+  ls >> t;
+  if (t == "list") {
+    std::string ct, it;
+    ls >> ct >> it >> p.name;
+    p.list = true;
+    p.count_type = scalar_of(ct);
+    p.type = scalar_of(it);
+    if (p.count_type == Scalar::Invalid || p.type == Scalar::Invalid || p.count_type == Scalar::Float32 ||
+        p.count_type == Scalar::Float64)
+      invalid(file, at + ": invalid list types '" + ct + " " + it + "'");
+  } else {
+    ls >> p.name;
+    p.type = scalar_of(t);
+    if (p.type == Scalar::Invalid) invalid(file, at + ": unknown property type '" + t + "'");
+  }
+  return p;
+}
+
+// Header: lines up to "end_header".
+Header read_header(const fs::path& file, const std::vector<unsigned char>& bytes, std::vector<std::string>& warnings) {
+  Header h;
+  size_t& pos = h.body;
+  if (next_line(bytes, pos) != "ply") invalid(file, "line 1: not a PLY file (expected 'ply')");
+  bool have_format = false, ended = false;
   for (int line_no = 2; pos < bytes.size(); ++line_no) {
-    const std::string line = next_line();
+    const std::string line = next_line(bytes, pos);
     std::istringstream ls(line);
     std::string key;
     ls >> key;
@@ -148,143 +191,150 @@ ReadResult read_ply(const fs::path& file) {
       break;
     }
     if (key == "format") {
-      std::string f;
-      ls >> f;
-      if (f == "ascii") format = Format::Ascii;
-      else if (f == "binary_little_endian") format = Format::BinaryLittle;
-      else if (f == "binary_big_endian") format = Format::BinaryBig;
-      else invalid(file, at + ": unknown format '" + f + "'");
+      h.format = format_of(file, ls, at);
       have_format = true;
     } else if (key == "element") {
-      Element e;
-      std::string count;
-      ls >> e.name >> count;
-      const auto [ptr, ec] = std::from_chars(count.data(), count.data() + count.size(), e.count);
-      if (ec != std::errc() || ptr != count.data() + count.size() || e.count < 0)
-        invalid(file, at + ": invalid element count '" + count + "'");
-      elements.push_back(e);
+      h.elements.push_back(element_of(file, ls, at));
     } else if (key == "property") {
-      if (elements.empty()) invalid(file, at + ": property before any element");
-      Property p;
-      std::string t;
-      ls >> t;
-      if (t == "list") {
-        std::string ct, it;
-        ls >> ct >> it >> p.name;
-        p.list = true;
-        p.count_type = scalar_of(ct);
-        p.type = scalar_of(it);
-        if (p.count_type == Scalar::Invalid || p.type == Scalar::Invalid || p.count_type == Scalar::Float32 ||
-            p.count_type == Scalar::Float64)
-          invalid(file, at + ": invalid list types '" + ct + " " + it + "'");
-      } else {
-        ls >> p.name;
-        p.type = scalar_of(t);
-        if (p.type == Scalar::Invalid) invalid(file, at + ": unknown property type '" + t + "'");
-      }
-      elements.back().properties.push_back(p);
+      if (h.elements.empty()) invalid(file, at + ": property before any element");
+      h.elements.back().properties.push_back(property_of(file, ls, at));
     } else {
-      read.warnings.push_back(at + ": unknown header line '" + line + "' ignored");
+      warnings.push_back(at + ": unknown header line '" + line + "' ignored");
     }
   }
   if (!ended) invalid(file, "header has no end_header line");
   if (!have_format) invalid(file, "header has no format line");
+  return h;
+}
 
-  Cursor cur(file, bytes, pos, format);
+// What the elements hold: the vertices' attributes and the faces' and strips' index lists.
+struct Body {
   std::vector<Eigen::Vector3d> V, N;
   std::vector<Eigen::Vector4d> C;
   std::vector<Eigen::Vector2d> UV;
   std::vector<std::vector<long long>> polygons, strips;  // strips: -1 restarts a strip
   bool has_n = false, has_c = false, has_uv = false;
   long long num_vertices = -1;
-  for (const Element& e : elements) {
-    // Refuse counts the rest of the file cannot hold, before allocating anything.
-    size_t min_bytes = 0;
-    for (const Property& p : e.properties)
-      min_bytes += format == Format::Ascii ? 2 : static_cast<size_t>(scalar_size(p.list ? p.count_type : p.type));
-    if (min_bytes > 0 && static_cast<unsigned long long>(e.count) > cur.remaining() / min_bytes)
-      invalid(file, "element '" + e.name + "' claims " + std::to_string(e.count) + " entries, but only " +
-                        std::to_string(cur.remaining()) + " bytes follow the header");
-    const bool is_vertex = e.name == "vertex";
-    const bool is_face = e.name == "face";
-    if (is_vertex) {
-      if (num_vertices >= 0) invalid(file, "more than one vertex element");
-      num_vertices = e.count;
-      for (const Property& p : e.properties) {
-        has_n |= p.name == "nx";
-        has_c |= p.name == "red" || p.name == "diffuse_red" || p.name == "r";
-        has_uv |= p.name == "s" || p.name == "u" || p.name == "texture_u" || p.name == "texture_s";
-      }
-      V.reserve(e.count);
-    }
-    for (long long i = 0; i < e.count; ++i) {
-      const std::string where = "element '" + e.name + "' " + std::to_string(i);
-      Eigen::Vector3d x(0, 0, 0), n(0, 0, 0);
-      Eigen::Vector4d c(1, 1, 1, 1);
-      Eigen::Vector2d uv(0, 0);
-      for (const Property& p : e.properties) {
-        if (p.list) {
-          const double count = cur.read(p.count_type, where);
-          if (count < 0 || count != std::floor(count) ||
-              count * (format == Format::Ascii ? 1 : scalar_size(p.type)) > cur.remaining())
-            invalid(file, where + ": invalid list length " + std::to_string(count) + " of '" + p.name + "'");
-          std::vector<long long> list(static_cast<size_t>(count));
-          for (auto& v : list) {
-            const double d = cur.read(p.type, where);
-            v = std::isfinite(d) && std::abs(d) < 9e18 ? static_cast<long long>(d) : -1;
-            if (d != std::floor(d)) v = -1;
-          }
-          if (is_face && (p.name == "vertex_indices" || p.name == "vertex_index")) polygons.push_back(std::move(list));
-          if (e.name == "tristrips" && p.name == "vertex_indices") strips.push_back(std::move(list));
-          continue;
-        }
-        const double v = cur.read(p.type, where);
-        if (!is_vertex) continue;
-        const std::string& k = p.name;
-        if (k == "x") x[0] = v;
-        else if (k == "y") x[1] = v;
-        else if (k == "z") x[2] = v;
-        else if (k == "nx") n[0] = v;
-        else if (k == "ny") n[1] = v;
-        else if (k == "nz") n[2] = v;
-        else if (k == "red" || k == "diffuse_red" || k == "r") c[0] = v * color_scale(p.type);
-        else if (k == "green" || k == "diffuse_green" || k == "g") c[1] = v * color_scale(p.type);
-        else if (k == "blue" || k == "diffuse_blue" || k == "b") c[2] = v * color_scale(p.type);
-        else if (k == "alpha" || k == "a") c[3] = v * color_scale(p.type);
-        else if (k == "s" || k == "u" || k == "texture_u" || k == "texture_s") uv[0] = v;
-        else if (k == "t" || k == "v" || k == "texture_v" || k == "texture_t") uv[1] = 1.0 - v;  // PLY v up
-      }
-      if (is_vertex) {
-        V.push_back(x);
-        if (has_n) N.push_back(n);
-        if (has_c) C.push_back(c);
-        if (has_uv) UV.push_back(uv);
-      }
-    }
-  }
-  if (num_vertices < 0) invalid(file, "no vertex element");
+};
 
-  PrimitiveGeometry g;
-  g.info.mesh = 0;
-  g.info.primitive = 0;
-  g.where = "vertex/face elements";
-  const int nv = static_cast<int>(V.size());
+// Refuse counts the rest of the file cannot hold, before allocating anything.
+void check_element_fits(const fs::path& file, const Element& e, const Cursor& cur, Format format) {
+  size_t min_bytes = 0;
+  for (const Property& p : e.properties)
+    min_bytes += format == Format::Ascii ? 2 : static_cast<size_t>(scalar_size(p.list ? p.count_type : p.type));
+  if (min_bytes > 0 && static_cast<unsigned long long>(e.count) > cur.remaining() / min_bytes)
+    invalid(file, "element '" + e.name + "' claims " + std::to_string(e.count) + " entries, but only " +
+                      std::to_string(cur.remaining()) + " bytes follow the header");
+}
+
+void begin_vertices(const fs::path& file, const Element& e, Body& b) {
+  if (b.num_vertices >= 0) invalid(file, "more than one vertex element");
+  b.num_vertices = e.count;
+  for (const Property& p : e.properties) {
+    b.has_n |= p.name == "nx";
+    b.has_c |= p.name == "red" || p.name == "diffuse_red" || p.name == "r";
+    b.has_uv |= p.name == "s" || p.name == "u" || p.name == "texture_u" || p.name == "texture_s";
+  }
+  b.V.reserve(e.count);
+}
+
+std::vector<long long> read_list(const fs::path& file, Cursor& cur, Format format, const Property& p,
+                                 const std::string& where) {
+  const double count = cur.read(p.count_type, where);
+  if (count < 0 || count != std::floor(count) ||
+      count * (format == Format::Ascii ? 1 : scalar_size(p.type)) > cur.remaining())
+    invalid(file, where + ": invalid list length " + std::to_string(count) + " of '" + p.name + "'");
+  std::vector<long long> list(static_cast<size_t>(count));
+  for (auto& v : list) {
+    const double d = cur.read(p.type, where);
+    v = std::isfinite(d) && std::abs(d) < 9e18 ? static_cast<long long>(d) : -1;
+    if (d != std::floor(d)) v = -1;
+  }
+  return list;
+}
+
+struct VertexValues {
+  Eigen::Vector3d x{0, 0, 0}, n{0, 0, 0};
+  Eigen::Vector4d c{1, 1, 1, 1};
+  Eigen::Vector2d uv{0, 0};
+};
+
+void set_vertex_property(const Property& p, double v, VertexValues& w) {
+  const std::string& k = p.name;
+  if (k == "x") w.x[0] = v;
+  else if (k == "y") w.x[1] = v;
+  else if (k == "z") w.x[2] = v;
+  else if (k == "nx") w.n[0] = v;
+  else if (k == "ny") w.n[1] = v;
+  else if (k == "nz") w.n[2] = v;
+  else if (k == "red" || k == "diffuse_red" || k == "r") w.c[0] = v * color_scale(p.type);
+  else if (k == "green" || k == "diffuse_green" || k == "g") w.c[1] = v * color_scale(p.type);
+  else if (k == "blue" || k == "diffuse_blue" || k == "b") w.c[2] = v * color_scale(p.type);
+  else if (k == "alpha" || k == "a") w.c[3] = v * color_scale(p.type);
+  else if (k == "s" || k == "u" || k == "texture_u" || k == "texture_s") w.uv[0] = v;
+  else if (k == "t" || k == "v" || k == "texture_v" || k == "texture_t") w.uv[1] = 1.0 - v;  // PLY v up
+}
+
+void push_vertex(const VertexValues& w, Body& b) {
+  b.V.push_back(w.x);
+  if (b.has_n) b.N.push_back(w.n);
+  if (b.has_c) b.C.push_back(w.c);
+  if (b.has_uv) b.UV.push_back(w.uv);
+}
+
+// One entry of element `e`: its properties in order, kept where they belong.
+void read_entry(const fs::path& file, Cursor& cur, Format format, const Element& e, long long i, Body& b) {
+  const bool is_vertex = e.name == "vertex";
+  const bool is_face = e.name == "face";
+  const std::string where = "element '" + e.name + "' " + std::to_string(i);
+  VertexValues w;
+  for (const Property& p : e.properties) {
+    if (p.list) {
+      std::vector<long long> list = read_list(file, cur, format, p, where);
+      if (is_face && (p.name == "vertex_indices" || p.name == "vertex_index")) b.polygons.push_back(std::move(list));
+      if (e.name == "tristrips" && p.name == "vertex_indices") b.strips.push_back(std::move(list));
+      continue;
+    }
+    const double v = cur.read(p.type, where);
+    if (!is_vertex) continue;
+    set_vertex_property(p, v, w);
+  }
+  if (is_vertex) push_vertex(w, b);
+}
+
+Body read_body(const fs::path& file, const std::vector<unsigned char>& bytes, const Header& h) {
+  Cursor cur(file, bytes, h.body, h.format);
+  Body b;
+  for (const Element& e : h.elements) {
+    check_element_fits(file, e, cur, h.format);
+    if (e.name == "vertex") begin_vertices(file, e, b);
+    for (long long i = 0; i < e.count; ++i) read_entry(file, cur, h.format, e, i, b);
+  }
+  if (b.num_vertices < 0) invalid(file, "no vertex element");
+  return b;
+}
+
+void set_vertices(const Body& b, PrimitiveGeometry& g) {
+  const int nv = static_cast<int>(b.V.size());
   g.V.resize(nv, 3);
-  for (int i = 0; i < nv; ++i) g.V.row(i) = V[i].transpose();
-  if (has_n) {
+  for (int i = 0; i < nv; ++i) g.V.row(i) = b.V[i].transpose();
+  if (b.has_n) {
     g.N.resize(nv, 3);
-    for (int i = 0; i < nv; ++i) g.N.row(i) = N[i].transpose();
+    for (int i = 0; i < nv; ++i) g.N.row(i) = b.N[i].transpose();
   }
-  if (has_c) {
+  if (b.has_c) {
     g.C.resize(nv, 4);
-    for (int i = 0; i < nv; ++i) g.C.row(i) = C[i].transpose();
+    for (int i = 0; i < nv; ++i) g.C.row(i) = b.C[i].transpose();
   }
-  if (has_uv) {
+  if (b.has_uv) {
     g.UV.assign(1, Eigen::MatrixXd(nv, 2));
-    for (int i = 0; i < nv; ++i) g.UV[0].row(i) = UV[i].transpose();
+    for (int i = 0; i < nv; ++i) g.UV[0].row(i) = b.UV[i].transpose();
   }
-  std::vector<std::array<int, 3>> tris;
-  int skipped = 0;
+}
+
+void triangulate_faces(const fs::path& file, const Body& b, const Eigen::MatrixXd& V, int nv,
+                       std::vector<std::array<int, 3>>& tris, int& skipped) {
+  const auto& polygons = b.polygons;
   for (size_t f = 0; f < polygons.size(); ++f) {
     for (long long v : polygons[f])
       if (v < 0 || v >= nv)
@@ -295,8 +345,12 @@ ReadResult read_ply(const fs::path& file) {
       continue;
     }
     std::vector<int> corners(polygons[f].begin(), polygons[f].end());
-    for (const auto& t : triangulate_polygon(g.V, corners)) tris.push_back(t);
+    for (const auto& t : triangulate_polygon(V, corners)) tris.push_back(t);
   }
+}
+
+void triangulate_strips(const fs::path& file, const Body& b, int nv, std::vector<std::array<int, 3>>& tris) {
+  const auto& strips = b.strips;
   for (size_t s = 0; s < strips.size(); ++s) {
     size_t start = 0;
     for (size_t i = 0; i <= strips[s].size(); ++i) {
@@ -313,12 +367,36 @@ ReadResult read_ply(const fs::path& file) {
       start = i + 1;
     }
   }
-  if (skipped) read.warnings.push_back(std::to_string(skipped) + " faces with fewer than 3 corners skipped");
+}
+
+void set_faces(const std::vector<std::array<int, 3>>& tris, PrimitiveGeometry& g) {
   g.F.resize(static_cast<Eigen::Index>(tris.size()), 3);
   for (size_t f = 0; f < tris.size(); ++f)
     for (int k = 0; k < 3; ++k) g.F(static_cast<Eigen::Index>(f), k) = tris[f][k];
+}
+
+}  // namespace
+
+ReadResult read_ply(const fs::path& file) {
+  const std::vector<unsigned char> bytes = read_file_bytes(file);
+  ReadResult read;
+  const Header header = read_header(file, bytes, read.warnings);
+  const Body body = read_body(file, bytes, header);
+
+  PrimitiveGeometry g;
+  g.info.mesh = 0;
+  g.info.primitive = 0;
+  g.where = "vertex/face elements";
+  const int nv = static_cast<int>(body.V.size());
+  set_vertices(body, g);
+  std::vector<std::array<int, 3>> tris;
+  int skipped = 0;
+  triangulate_faces(file, body, g.V, nv, tris, skipped);
+  triangulate_strips(file, body, nv, tris);
+  if (skipped) read.warnings.push_back(std::to_string(skipped) + " faces with fewer than 3 corners skipped");
+  set_faces(tris, g);
   if (tris.empty()) read.no_faces_reason = "point cloud: " + std::to_string(nv) + " vertices";
-  else g.info.has_texcoord0 = has_uv;
+  else g.info.has_texcoord0 = body.has_uv;
   read.primitives.push_back(std::move(g));
   return read;
 }
