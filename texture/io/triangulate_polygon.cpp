@@ -111,6 +111,117 @@ class BlockerTree {
   std::vector<Node> nodes_;
 };
 
+// Tolerances relative to the corner's own edges (a sine of 1e-12), not to the polygon's
+// size: the corners of a fine outline of 10^5 points are far flatter than the polygon is wide.
+constexpr double kSine = 1e-12;
+
+// Ear clipping on the linked ring of the projected corners P (at least 4), appending the
+// triangles to `tris`.
+class EarClipper {
+ public:
+  EarClipper(const std::vector<int>& corners, std::vector<Eigen::Vector2d> P, std::vector<std::array<int, 3>>& tris)
+      : corners_(corners), P_(std::move(P)), n_(static_cast<int>(corners.size())), prev_(n_), next_(ring(n_, prev_)),
+        tree_(P_, blockers()), clipped_(n_, 0), budget_(32LL * n_ + 4096), remaining_(n_), tris_(tris) {}
+
+  void run() {
+    while (remaining_ > 3) {
+      ++work_;
+      if (is_ear(cur_)) {
+        clip(cur_);
+        continue;
+      }
+      cur_ = next_[cur_];
+      const bool over_budget = mode_ == Mode::kEars && work_ >= budget_;
+      if (++stall_ < remaining_ && !over_budget) continue;
+      // A whole turn without an ear, or the budget spent.
+      stall_ = 0;
+      if (mode_ == Mode::kEars && !over_budget) clip_most_convex();
+      else mode_ = mode_ == Mode::kEars ? Mode::kRelaxed : Mode::kForced;
+    }
+    tris_.push_back({corners_[prev_[cur_]], corners_[cur_], corners_[next_[cur_]]});
+  }
+
+ private:
+  // Work budget: past it, corners are clipped when convex (relaxed) and then in ring order
+  // (forced), which only self-intersecting outlines ever reach.
+  enum class Mode { kEars, kRelaxed, kForced };
+
+  // The ring's links: prev into `prev`, next returned.
+  static std::vector<int> ring(int n, std::vector<int>& prev) {
+    std::vector<int> next(n);
+    for (int i = 0; i < n; ++i) prev[i] = (i + n - 1) % n, next[i] = (i + 1) % n;
+    return next;
+  }
+  // The corners not strictly convex at the start.
+  std::vector<int> blockers() const {
+    std::vector<int> b;
+    for (int i = 0; i < n_; ++i)
+      if (!convex(prev_[i], i, next_[i])) b.push_back(i);
+    return b;
+  }
+
+  double cross(int a, int b, int c) const {
+    return (P_[b] - P_[a]).x() * (P_[c] - P_[a]).y() - (P_[b] - P_[a]).y() * (P_[c] - P_[a]).x();
+  }
+  bool convex(int a, int b, int c) const {
+    return cross(a, b, c) > kSine * (P_[b] - P_[a]).norm() * (P_[c] - P_[b]).norm();
+  }
+  bool same_point(int a, int b) const { return corners_[a] == corners_[b] || P_[a] == P_[b]; }
+  // A clipped corner, or one that has become strictly convex (clipping only shrinks the
+  // angles of a simple polygon, so it stays convex), never blocks again.
+  bool dead(int q) const { return clipped_[q] || convex(prev_[q], q, next_[q]); }
+  bool blocks(int a, int b, int c, int q, double tol) const {  // q in the closed triangle abc
+    if (q == a || q == b || q == c) return false;
+    if (same_point(q, a) || same_point(q, b) || same_point(q, c)) return false;
+    return cross(a, b, q) >= -tol && cross(b, c, q) >= -tol && cross(c, a, q) >= -tol;
+  }
+
+  bool is_ear(int b) {
+    const int a = prev_[b], c = next_[b];
+    if (mode_ == Mode::kForced) return true;
+    if (!convex(a, b, c)) return false;
+    if (mode_ == Mode::kRelaxed) return true;
+    const Eigen::Vector2d lo = P_[a].cwiseMin(P_[b]).cwiseMin(P_[c]), hi = P_[a].cwiseMax(P_[b]).cwiseMax(P_[c]);
+    const double tol = kSine * (hi - lo).squaredNorm();
+    return !tree_.any_in_box(lo, hi, [this](int q) { return dead(q); },
+                             [&](int q) { return ++work_, blocks(a, b, c, q, tol); });
+  }
+
+  void clip(int b) {
+    tris_.push_back({corners_[prev_[b]], corners_[b], corners_[next_[b]]});
+    clipped_[b] = 1;
+    next_[prev_[b]] = next_[b];
+    prev_[next_[b]] = prev_[b];
+    // Step past the next corner (as mapbox's earcut does): a convex polygon is then clipped
+    // every other corner per turn, which keeps triangles fat and vertex degrees about
+    // 2 log n, where clipping at one place would make a fan around one corner.
+    cur_ = next_[next_[b]];
+    --remaining_;
+    stall_ = 0;
+  }
+
+  // The most convex corner: the outline is self-intersecting.
+  void clip_most_convex() {
+    int best = cur_;
+    for (int k = next_[cur_]; k != cur_; k = next_[k])
+      if (cross(prev_[k], k, next_[k]) > cross(prev_[best], best, next_[best])) best = k;
+    work_ += remaining_;
+    clip(best);
+  }
+
+  const std::vector<int>& corners_;
+  const std::vector<Eigen::Vector2d> P_;
+  const int n_;
+  std::vector<int> prev_, next_;
+  BlockerTree tree_;
+  std::vector<char> clipped_;
+  long long work_ = 0;
+  const long long budget_;
+  Mode mode_ = Mode::kEars;
+  int cur_ = 0, remaining_, stall_ = 0;
+  std::vector<std::array<int, 3>>& tris_;
+};
+
 }  // namespace
 
 std::vector<std::array<int, 3>> triangulate_polygon(const Eigen::MatrixXd& V, const std::vector<int>& corners) {
@@ -122,81 +233,7 @@ std::vector<std::array<int, 3>> triangulate_polygon(const Eigen::MatrixXd& V, co
     tris.push_back({corners[0], corners[1], corners[2]});
     return tris;
   }
-  const std::vector<Eigen::Vector2d> P = project_to_plane(V, corners);
-  auto cross = [&](int a, int b, int c) {
-    return (P[b] - P[a]).x() * (P[c] - P[a]).y() - (P[b] - P[a]).y() * (P[c] - P[a]).x();
-  };
-  // Tolerances relative to the corner's own edges (a sine of 1e-12), not to the polygon's
-  // size: the corners of a fine outline of 10^5 points are far flatter than the polygon is wide.
-  constexpr double kSine = 1e-12;
-  auto convex = [&](int a, int b, int c) { return cross(a, b, c) > kSine * (P[b] - P[a]).norm() * (P[c] - P[b]).norm(); };
-
-  std::vector<int> prev(n), next(n);
-  for (int i = 0; i < n; ++i) prev[i] = (i + n - 1) % n, next[i] = (i + 1) % n;
-  std::vector<int> blockers;
-  for (int i = 0; i < n; ++i)
-    if (!convex(prev[i], i, next[i])) blockers.push_back(i);
-  BlockerTree tree(P, std::move(blockers));
-  std::vector<char> clipped(n, 0);
-  auto same_point = [&](int a, int b) { return corners[a] == corners[b] || P[a] == P[b]; };
-  // A clipped corner, or one that has become strictly convex (clipping only shrinks the
-  // angles of a simple polygon, so it stays convex), never blocks again.
-  auto dead = [&](int q) { return clipped[q] || convex(prev[q], q, next[q]); };
-  auto blocks = [&](int a, int b, int c, int q, double tol) {  // q in the closed triangle abc
-    if (q == a || q == b || q == c) return false;
-    if (same_point(q, a) || same_point(q, b) || same_point(q, c)) return false;
-    return cross(a, b, q) >= -tol && cross(b, c, q) >= -tol && cross(c, a, q) >= -tol;
-  };
-  // Work budget: past it, corners are clipped when convex (relaxed) and then in ring order
-  // (forced), which only self-intersecting outlines ever reach.
-  long long work = 0;
-  const long long budget = 32LL * n + 4096;
-  enum class Mode { kEars, kRelaxed, kForced } mode = Mode::kEars;
-  auto is_ear = [&](int b) {
-    const int a = prev[b], c = next[b];
-    if (mode == Mode::kForced) return true;
-    if (!convex(a, b, c)) return false;
-    if (mode == Mode::kRelaxed) return true;
-    const Eigen::Vector2d lo = P[a].cwiseMin(P[b]).cwiseMin(P[c]), hi = P[a].cwiseMax(P[b]).cwiseMax(P[c]);
-    const double tol = kSine * (hi - lo).squaredNorm();
-    return !tree.any_in_box(lo, hi, dead, [&](int q) { return ++work, blocks(a, b, c, q, tol); });
-  };
-
-  int cur = 0, remaining = n, stall = 0;
-  auto clip = [&](int b) {
-    tris.push_back({corners[prev[b]], corners[b], corners[next[b]]});
-    clipped[b] = 1;
-    next[prev[b]] = next[b];
-    prev[next[b]] = prev[b];
-    // Step past the next corner (as mapbox's earcut does): a convex polygon is then clipped
-    // every other corner per turn, which keeps triangles fat and vertex degrees about
-    // 2 log n, where clipping at one place would make a fan around one corner.
-    cur = next[next[b]];
-    --remaining;
-    stall = 0;
-  };
-  while (remaining > 3) {
-    ++work;
-    if (is_ear(cur)) {
-      clip(cur);
-      continue;
-    }
-    cur = next[cur];
-    const bool over_budget = mode == Mode::kEars && work >= budget;
-    if (++stall < remaining && !over_budget) continue;
-    // A whole turn without an ear, or the budget spent.
-    stall = 0;
-    if (mode == Mode::kEars && !over_budget) {
-      int best = cur;  // the most convex corner: the outline is self-intersecting
-      for (int k = next[cur]; k != cur; k = next[k])
-        if (cross(prev[k], k, next[k]) > cross(prev[best], best, next[best])) best = k;
-      work += remaining;
-      clip(best);
-    } else {
-      mode = mode == Mode::kEars ? Mode::kRelaxed : Mode::kForced;
-    }
-  }
-  tris.push_back({corners[prev[cur]], corners[cur], corners[next[cur]]});
+  EarClipper(corners, project_to_plane(V, corners), tris).run();
   return tris;
 }
 
