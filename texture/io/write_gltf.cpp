@@ -378,83 +378,94 @@ class Writer {
     return set == 0 ? "" : name;
   }
 
-  void rewrite_primitive(int p) {
-    const PrimitiveInfo& info = model_.primitives[p];
-    const detail::PrimitiveData& data = src_->primitives[p];
-    // Output vertices: (layout vertex, Model vertex) pairs in order of first use.
+  // Output vertices: (layout vertex, Model vertex) pairs in order of first use.
+  struct OutputMesh {
     std::vector<int> verts;     // Model vertex per output vertex (attributes)
     std::vector<int> uv_vertex; // layout vertex per output vertex (new TEXCOORD_0), -1 without layout
     std::vector<std::array<int, 3>> tris;
     std::unordered_map<long long, int> index;
-    auto out_vertex = [&](int lv, int mv) {
+
+    int vertex(int lv, int mv) {
       const long long k = (static_cast<long long>(lv + 1) << 32) | static_cast<unsigned>(mv);
       auto [it, inserted] = index.emplace(k, static_cast<int>(verts.size()));
       if (inserted) verts.push_back(mv), uv_vertex.push_back(lv);
       return it->second;
-    };
-    if (layout_) {
-      for (Eigen::Index f = 0; f < layout_->F.rows(); ++f) {
-        if (layout_->face_primitive(f) != p) continue;
-        std::array<int, 3> t;
-        for (int k = 0; k < 3; ++k) t[k] = out_vertex(layout_->F(f, k), attribute_vertex(p, static_cast<int>(f), k));
-        tris.push_back(t);
-      }
-    } else {
-      // Unchanged geometry; unused vertices are left out (they may hold non-finite values).
-      std::vector<bool> used(info.num_vertices, false);
-      for (int f = info.first_face; f < info.first_face + info.num_faces; ++f)
-        for (int k = 0; k < 3; ++k) used[model_.mesh.F(f, k) - info.first_vertex] = true;
-      for (int v = 0; v < info.num_vertices; ++v)
-        if (used[v]) out_vertex(-1, info.first_vertex + v);
-      for (int f = info.first_face; f < info.first_face + info.num_faces; ++f) {
-        std::array<int, 3> t;
-        for (int k = 0; k < 3; ++k) t[k] = out_vertex(-1, model_.mesh.F(f, k));
-        tris.push_back(t);
-      }
     }
+  };
 
-    json& prim = doc_["meshes"][info.mesh]["primitives"][info.primitive];
-    if (!doc_.contains("accessors")) doc_["accessors"] = json::array();
+  // The layout's faces of primitive p, with their layout and Model vertices.
+  void layout_triangles(int p, OutputMesh& out) {
+    for (Eigen::Index f = 0; f < layout_->F.rows(); ++f) {
+      if (layout_->face_primitive(f) != p) continue;
+      std::array<int, 3> t;
+      for (int k = 0; k < 3; ++k) t[k] = out.vertex(layout_->F(f, k), attribute_vertex(p, static_cast<int>(f), k));
+      out.tris.push_back(t);
+    }
+  }
+
+  // Unchanged geometry; unused vertices are left out (they may hold non-finite values).
+  void unchanged_triangles(const PrimitiveInfo& info, OutputMesh& out) const {
+    std::vector<bool> used(info.num_vertices, false);
+    for (int f = info.first_face; f < info.first_face + info.num_faces; ++f)
+      for (int k = 0; k < 3; ++k) used[model_.mesh.F(f, k) - info.first_vertex] = true;
+    for (int v = 0; v < info.num_vertices; ++v)
+      if (used[v]) out.vertex(-1, info.first_vertex + v);
+    for (int f = info.first_face; f < info.first_face + info.num_faces; ++f) {
+      std::array<int, 3> t;
+      for (int k = 0; k < 3; ++k) t[k] = out.vertex(-1, model_.mesh.F(f, k));
+      out.tris.push_back(t);
+    }
+  }
+
+  static void zero_non_finite(AttributeData& a) {
+    for (int i = 0; i < a.count(); ++i)
+      for (int c = 0; c < a.num_components; ++c)
+        if (!std::isfinite(get_float(a, i, c))) set_float(a, i, c, 0.0f);
+  }
+
+  // The primitive's attributes as new accessors, and the layout's UVs.
+  json rewrite_attributes(const detail::PrimitiveData& data, const OutputMesh& out) {
     json attributes = json::object();
     for (const auto& [name, like] : data.attributes) {
       const std::string out_name = output_attribute(name);
       if (out_name.empty()) continue;
-      AttributeData a = gather(name, like, verts, -1);
-      if (name == "POSITION" && !layout_ && a.component_type == detail::kFloat) {
-        // Positions come from Model::mesh (identical to the input for float data).
-      }
-      if (name == "NORMAL") fix_normals(a, tris, verts);
-      if (a.component_type == detail::kFloat && name != "POSITION")
-        for (int i = 0; i < a.count(); ++i)
-          for (int c = 0; c < a.num_components; ++c)
-            if (!std::isfinite(get_float(a, i, c))) set_float(a, i, c, 0.0f);
+      AttributeData a = gather(name, like, out.verts, -1);
+      // POSITION comes from Model::mesh (identical to the input for float data).
+      if (name == "NORMAL") fix_normals(a, out.tris, out.verts);
+      if (a.component_type == detail::kFloat && name != "POSITION") zero_non_finite(a);
       attributes[out_name] = add_accessor(a, true, name == "POSITION");
     }
     if (layout_) {
-      Eigen::MatrixXd uv(verts.size(), 2);
-      for (size_t i = 0; i < verts.size(); ++i) uv.row(i) = layout_->uv.row(uv_vertex[i]);
+      Eigen::MatrixXd uv(out.verts.size(), 2);
+      for (size_t i = 0; i < out.verts.size(); ++i) uv.row(i) = layout_->uv.row(out.uv_vertex[i]);
       attributes["TEXCOORD_" + std::to_string(options_.uv_set)] = add_accessor(floats(uv), true, false);
     }
-    prim["attributes"] = attributes;
+    return attributes;
+  }
 
-    if (!data.targets.empty()) {
-      json targets = json::array();
-      for (size_t t = 0; t < data.targets.size(); ++t) {
-        json target = json::object();
-        for (const auto& [name, like] : data.targets[t]) {
-          const std::string out_name = output_attribute(name);
-          if (out_name.empty()) continue;
-          target[out_name] = add_accessor(gather(name, like, verts, static_cast<int>(t)), true, name == "POSITION");
-        }
-        targets.push_back(target);
-      }
-      prim["targets"] = targets;
-    } else {
+  // The morph targets as new accessors, or none.
+  void rewrite_targets(json& prim, const detail::PrimitiveData& data, const std::vector<int>& verts) {
+    if (data.targets.empty()) {
       prim.erase("targets");
+      return;
     }
+    json targets = json::array();
+    for (size_t t = 0; t < data.targets.size(); ++t) {
+      json target = json::object();
+      for (const auto& [name, like] : data.targets[t]) {
+        const std::string out_name = output_attribute(name);
+        if (out_name.empty()) continue;
+        target[out_name] = add_accessor(gather(name, like, verts, static_cast<int>(t)), true, name == "POSITION");
+      }
+      targets.push_back(target);
+    }
+    prim["targets"] = targets;
+  }
 
+  // The triangles' indices, 16-bit where the vertices allow it.
+  static AttributeData index_data(const std::vector<std::array<int, 3>>& tris, size_t num_vertices) {
     AttributeData idx;
-    const bool wide = verts.size() > 65535;
+    const bool wide = num_vertices > 65535;
     idx.component_type = wide ? detail::kUnsignedInt : detail::kUnsignedShort;
     idx.num_components = 1;
     idx.bytes.resize(tris.size() * 3 * (wide ? 4 : 2));
@@ -468,7 +479,21 @@ class Writer {
           std::memcpy(idx.bytes.data() + (f * 3 + k) * 2, &v, 2);
         }
       }
-    prim["indices"] = add_accessor(idx, false, false);
+    return idx;
+  }
+
+  void rewrite_primitive(int p) {
+    const PrimitiveInfo& info = model_.primitives[p];
+    const detail::PrimitiveData& data = src_->primitives[p];
+    OutputMesh out;
+    if (layout_) layout_triangles(p, out);
+    else unchanged_triangles(info, out);
+
+    json& prim = doc_["meshes"][info.mesh]["primitives"][info.primitive];
+    if (!doc_.contains("accessors")) doc_["accessors"] = json::array();
+    prim["attributes"] = rewrite_attributes(data, out);
+    rewrite_targets(prim, data, out.verts);
+    prim["indices"] = add_accessor(index_data(out.tris, out.verts.size()), false, false);
     prim.erase("mode");  // TRIANGLES
     if (prim.contains("extensions")) {
       prim["extensions"].erase("KHR_draco_mesh_compression");
