@@ -45,102 +45,141 @@ EdgeGraph edge_graph(int num_vertices, const Eigen::MatrixXi& EV, const Eigen::V
   return g;
 }
 
-ShortestPaths shortest_paths(const EdgeGraph& graph, const std::vector<int>& sources,
-                             const ShortestPathOptions& options) {
-  const int n = graph.num_vertices;
-  const auto check = [n](int v, const char* what) {
-    if (v < 0 || v >= n)
-      throw mesh::InvalidInput(std::string("shortest_paths: ") + what + " " + std::to_string(v) + " outside [0, " +
-                         std::to_string(n) + ")");
-  };
-  ShortestPaths sp;
-  sp.distance = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
-  sp.source = Eigen::VectorXi::Constant(n, -1);
-  sp.pred_edge = Eigen::VectorXi::Constant(n, -1);
-  double* dist = sp.distance.data();
+namespace {
 
-  // Targets still to settle; a vertex listed twice counts once.
-  std::vector<char> is_target;
+void check_vertex(int n, int v, const char* what) {
+  if (v < 0 || v >= n)
+    throw mesh::InvalidInput(std::string("shortest_paths: ") + what + " " + std::to_string(v) + " outside [0, " +
+                       std::to_string(n) + ")");
+}
+
+// Targets still to settle; a vertex listed twice counts once.
+int mark_targets(const std::vector<int>& targets, int n, std::vector<char>& is_target) {
   int targets_left = 0;
-  if (!options.targets.empty()) {
+  if (!targets.empty()) {
     is_target.assign(n, 0);
-    for (int t : options.targets) {
-      check(t, "target");
+    for (int t : targets) {
+      check_vertex(n, t, "target");
       if (!is_target[t]) ++targets_left;
       is_target[t] = 1;
     }
   }
+  return targets_left;
+}
 
-  // Indexed binary heap with decrease-key: at most one entry per vertex (a lazy heap
-  // holds one per relaxation, about 3x more memory traffic on meshes). slot[v] is v's
-  // heap position, -1 before it is reached, -2 once settled. Ties on distance go to
-  // the smaller vertex id, so the order does not depend on the heap's history.
-  std::vector<int> heap, slot(n, -1);
-  const auto less = [dist](int a, int b) { return dist[a] < dist[b] || (dist[a] == dist[b] && a < b); };
-  const auto sift_up = [&](int i) {
-    const int v = heap[i];
+// Indexed binary heap with decrease-key: at most one entry per vertex (a lazy heap
+// holds one per relaxation, about 3x more memory traffic on meshes). slot[v] is v's
+// heap position, -1 before it is reached, -2 once settled. Ties on distance go to
+// the smaller vertex id, so the order does not depend on the heap's history.
+class VertexHeap {
+ public:
+  VertexHeap(int n, const double* dist) : slot_(n, -1), dist_(dist) {}
+
+  bool empty() const { return heap_.empty(); }
+  bool settled(int v) const { return slot_[v] == -2; }
+  void push(int v) {
+    heap_.push_back(v);
+    sift_up(static_cast<int>(heap_.size()) - 1);
+  }
+  // v's distance went down: v enters the heap or moves up in it.
+  void decreased(int v) {
+    if (slot_[v] < 0) push(v);
+    else sift_up(slot_[v]);
+  }
+  // Removes the closest vertex and marks it settled.
+  int pop() {
+    const int v = heap_.front();
+    slot_[v] = -2;
+    heap_.front() = heap_.back();
+    heap_.pop_back();
+    if (!heap_.empty()) sift_down(0);
+    return v;
+  }
+
+ private:
+  bool less(int a, int b) const { return dist_[a] < dist_[b] || (dist_[a] == dist_[b] && a < b); }
+  void sift_up(int i) {
+    const int v = heap_[i];
     while (i > 0) {
       const int parent = (i - 1) / 2;
-      if (!less(v, heap[parent])) break;
-      heap[i] = heap[parent];
-      slot[heap[i]] = i;
+      if (!less(v, heap_[parent])) break;
+      heap_[i] = heap_[parent];
+      slot_[heap_[i]] = i;
       i = parent;
     }
-    heap[i] = v;
-    slot[v] = i;
-  };
-  const auto sift_down = [&](int i) {
-    const int v = heap[i], size = static_cast<int>(heap.size());
+    heap_[i] = v;
+    slot_[v] = i;
+  }
+  void sift_down(int i) {
+    const int v = heap_[i], size = static_cast<int>(heap_.size());
     while (true) {
       int child = 2 * i + 1;
       if (child >= size) break;
-      if (child + 1 < size && less(heap[child + 1], heap[child])) ++child;
-      if (!less(heap[child], v)) break;
-      heap[i] = heap[child];
-      slot[heap[i]] = i;
+      if (child + 1 < size && less(heap_[child + 1], heap_[child])) ++child;
+      if (!less(heap_[child], v)) break;
+      heap_[i] = heap_[child];
+      slot_[heap_[i]] = i;
       i = child;
     }
-    heap[i] = v;
-    slot[v] = i;
-  };
-  for (int s : sources) {
-    check(s, "source");
-    if (sp.source(s) >= 0) continue;
-    dist[s] = 0.0;
-    sp.source(s) = s;
-    heap.push_back(s);
-    sift_up(static_cast<int>(heap.size()) - 1);
+    heap_[i] = v;
+    slot_[v] = i;
   }
-  sp.settled.reserve(options.targets.empty() ? n : 64);
+
+  std::vector<int> heap_, slot_;
+  const double* dist_;
+};
+
+void seed_sources(const std::vector<int>& sources, int n, ShortestPaths& sp, VertexHeap& heap) {
+  for (int s : sources) {
+    check_vertex(n, s, "source");
+    if (sp.source(s) >= 0) continue;
+    sp.distance(s) = 0.0;
+    sp.source(s) = s;
+    heap.push(s);
+  }
+}
+
+// Relaxes the edges of the settled vertex v.
+void relax_edges(const EdgeGraph& graph, int v, ShortestPaths& sp, VertexHeap& heap) {
+  double* dist = sp.distance.data();
   const int* offsets = graph.offsets.data();
   const int* neighbors = graph.neighbors.data();
   const int* edges = graph.edges.data();
   const double* weights = graph.weights.data();
+  const double d = dist[v];
+  for (int i = offsets[v]; i < offsets[v + 1]; ++i) {
+    const int u = neighbors[i];
+    if (heap.settled(u)) continue;
+    const double du = d + weights[edges[i]];
+    if (du < dist[u]) {
+      dist[u] = du;
+      sp.source(u) = sp.source(v);
+      sp.pred_edge(u) = edges[i];
+      heap.decreased(u);
+    }
+  }
+}
+
+}  // namespace
+
+ShortestPaths shortest_paths(const EdgeGraph& graph, const std::vector<int>& sources,
+                             const ShortestPathOptions& options) {
+  const int n = graph.num_vertices;
+  ShortestPaths sp;
+  sp.distance = Eigen::VectorXd::Constant(n, std::numeric_limits<double>::infinity());
+  sp.source = Eigen::VectorXi::Constant(n, -1);
+  sp.pred_edge = Eigen::VectorXi::Constant(n, -1);
+
+  std::vector<char> is_target;
+  int targets_left = mark_targets(options.targets, n, is_target);
+  VertexHeap heap(n, sp.distance.data());
+  seed_sources(sources, n, sp, heap);
+  sp.settled.reserve(options.targets.empty() ? n : 64);
   while (!heap.empty()) {
-    const int v = heap.front();
-    slot[v] = -2;
-    heap.front() = heap.back();
-    heap.pop_back();
-    if (!heap.empty()) sift_down(0);
+    const int v = heap.pop();
     sp.settled.push_back(v);
     if (targets_left > 0 && is_target[v] && --targets_left == 0) break;
-    const double d = dist[v];
-    for (int i = offsets[v]; i < offsets[v + 1]; ++i) {
-      const int u = neighbors[i];
-      if (slot[u] == -2) continue;
-      const double du = d + weights[edges[i]];
-      if (du < dist[u]) {
-        dist[u] = du;
-        sp.source(u) = sp.source(v);
-        sp.pred_edge(u) = edges[i];
-        if (slot[u] < 0) {
-          heap.push_back(u);
-          sift_up(static_cast<int>(heap.size()) - 1);
-        } else {
-          sift_up(slot[u]);
-        }
-      }
-    }
+    relax_edges(graph, v, sp, heap);
   }
   return sp;
 }
