@@ -154,65 +154,90 @@ Eigen::MatrixXd face_normals(const mesh::TriMesh& mesh) {
   return N;
 }
 
-Frame rasterize_model(const mesh::TriMesh& mesh, const RenderOptions& o) {
-  Frame fr;
-  fr.view = make_view(mesh, o);
-  fr.threads = thread_count(o.threads);
-  fr.face_normal = face_normals(mesh);
-  const View& view = fr.view;
-  const int W = view.W, H = view.H;
-  const int nv = mesh.num_vertices(), nf = mesh.num_faces();
+// The vertices in camera space, with their outcodes against the view's clip planes.
+struct CameraVertices {
+  std::vector<Eigen::Vector3d> cam;
+  std::vector<uint8_t> outcode;
+  std::array<Eigen::Vector4d, 5> planes;
+};
 
-  std::vector<Eigen::Vector3d> cam(nv);
-  std::vector<uint8_t> outcode(nv, 0);
-  const std::array<Eigen::Vector4d, 5> planes = view.planes();
+CameraVertices camera_vertices(const mesh::TriMesh& mesh, const View& view) {
+  const int nv = mesh.num_vertices();
+  CameraVertices cv;
+  cv.cam.resize(nv);
+  cv.outcode.assign(nv, 0);
+  cv.planes = view.planes();
   for (int i = 0; i < nv; ++i) {
     if (!mesh.V.row(i).allFinite()) continue;  // unused (check_mesh checked the used ones)
-    cam[i] = view.to_camera(mesh.V.row(i).transpose());
+    cv.cam[i] = view.to_camera(mesh.V.row(i).transpose());
     for (int p = 0; p < 5; ++p)
-      if (planes[p].head<3>().dot(cam[i]) + planes[p][3] < 0) outcode[i] |= uint8_t(1u << p);
+      if (cv.planes[p].head<3>().dot(cv.cam[i]) + cv.planes[p][3] < 0) cv.outcode[i] |= uint8_t(1u << p);
   }
+  return cv;
+}
 
+const std::array<Eigen::Vector3d, 3> kUnitBary = {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0),
+                                                  Eigen::Vector3d(0, 0, 1)};
+
+// Face f, inside every clip plane, projected as it is.
+void add_unclipped_face(const mesh::TriMesh& mesh, const View& view, const CameraVertices& cv, int f,
+                        std::vector<ScreenTriangle>& tris) {
+  ScreenTriangle t;
+  std::array<Eigen::Vector2d, 3> s;
+  std::array<float, 3> w;
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector3d& q = cv.cam[mesh.F(f, k)];
+    s[k] = view.project(q);
+    w[k] = static_cast<float>(1.0 / q.z());
+  }
+  if (make_screen_triangle(f, s, w, kUnitBary, view.W, view.H, t)) tris.push_back(t);
+}
+
+// Face f clipped against the planes, then projected as a fan of the clipped polygon.
+void add_clipped_face(const mesh::TriMesh& mesh, const View& view, const CameraVertices& cv, int f,
+                      std::vector<ClipVertex>& poly, std::vector<ClipVertex>& scratch,
+                      std::vector<ScreenTriangle>& tris) {
+  const int a = mesh.F(f, 0), b = mesh.F(f, 1), c = mesh.F(f, 2);
+  ScreenTriangle t;
+  poly = {{cv.cam[a], kUnitBary[0]}, {cv.cam[b], kUnitBary[1]}, {cv.cam[c], kUnitBary[2]}};
+  for (int p = 0; p < 5 && poly.size() >= 3; ++p) clip_polygon(poly, cv.planes[p], scratch);
+  for (size_t k = 1; k + 1 < poly.size(); ++k) {  // fan of the clipped polygon
+    const ClipVertex* fan[3] = {&poly[0], &poly[k], &poly[k + 1]};
+    std::array<Eigen::Vector2d, 3> s;
+    std::array<float, 3> w;
+    std::array<Eigen::Vector3d, 3> bary;
+    for (int j = 0; j < 3; ++j) {
+      s[j] = view.project(fan[j]->p);
+      w[j] = static_cast<float>(1.0 / fan[j]->p.z());
+      bary[j] = fan[j]->bary;
+    }
+    if (make_screen_triangle(f, s, w, bary, view.W, view.H, t)) tris.push_back(t);
+  }
+}
+
+// The faces on screen: culled, clipped and projected.
+std::vector<ScreenTriangle> screen_triangles(const mesh::TriMesh& mesh, const Frame& fr, bool two_sided) {
+  const View& view = fr.view;
+  const CameraVertices cv = camera_vertices(mesh, view);
   std::vector<ScreenTriangle> tris;
-  tris.reserve(nf);
+  tris.reserve(mesh.num_faces());
   std::vector<ClipVertex> poly, scratch;
-  const std::array<Eigen::Vector3d, 3> unit = {Eigen::Vector3d(1, 0, 0), Eigen::Vector3d(0, 1, 0),
-                                               Eigen::Vector3d(0, 0, 1)};
-  for (int f = 0; f < nf; ++f) {
+  for (int f = 0; f < mesh.num_faces(); ++f) {
     const int a = mesh.F(f, 0), b = mesh.F(f, 1), c = mesh.F(f, 2);
-    if (outcode[a] & outcode[b] & outcode[c]) continue;  // all outside one plane
-    if (!o.two_sided) {
+    if (cv.outcode[a] & cv.outcode[b] & cv.outcode[c]) continue;  // all outside one plane
+    if (!two_sided) {
       const Eigen::Vector3d n = fr.face_normal.row(f).transpose();
       if (n.dot(view.eye - mesh.V.row(a).transpose()) < 0.0) continue;  // turned away
     }
-    ScreenTriangle t;
-    if ((outcode[a] | outcode[b] | outcode[c]) == 0) {
-      std::array<Eigen::Vector2d, 3> s;
-      std::array<float, 3> w;
-      for (int k = 0; k < 3; ++k) {
-        const Eigen::Vector3d& q = cam[mesh.F(f, k)];
-        s[k] = view.project(q);
-        w[k] = static_cast<float>(1.0 / q.z());
-      }
-      if (make_screen_triangle(f, s, w, unit, W, H, t)) tris.push_back(t);
-      continue;
-    }
-    poly = {{cam[a], unit[0]}, {cam[b], unit[1]}, {cam[c], unit[2]}};
-    for (int p = 0; p < 5 && poly.size() >= 3; ++p) clip_polygon(poly, planes[p], scratch);
-    for (size_t k = 1; k + 1 < poly.size(); ++k) {  // fan of the clipped polygon
-      const ClipVertex* fan[3] = {&poly[0], &poly[k], &poly[k + 1]};
-      std::array<Eigen::Vector2d, 3> s;
-      std::array<float, 3> w;
-      std::array<Eigen::Vector3d, 3> bary;
-      for (int j = 0; j < 3; ++j) {
-        s[j] = view.project(fan[j]->p);
-        w[j] = static_cast<float>(1.0 / fan[j]->p.z());
-        bary[j] = fan[j]->bary;
-      }
-      if (make_screen_triangle(f, s, w, bary, W, H, t)) tris.push_back(t);
-    }
+    if ((cv.outcode[a] | cv.outcode[b] | cv.outcode[c]) == 0) add_unclipped_face(mesh, view, cv, f, tris);
+    else add_clipped_face(mesh, view, cv, f, poly, scratch, tris);
   }
+  return tris;
+}
 
+// Depth-tests the triangles into the frame's depth, face and barycentric buffers, in bands of rows.
+void rasterize_triangles(const std::vector<ScreenTriangle>& tris, Frame& fr) {
+  const int W = fr.view.W, H = fr.view.H;
   const size_t samples = static_cast<size_t>(W) * H;
   fr.depth.assign(samples, std::numeric_limits<float>::infinity());
   fr.face.assign(samples, -1);
@@ -239,6 +264,14 @@ Frame rasterize_model(const mesh::TriMesh& mesh, const RenderOptions& o) {
       });
     }
   });
+}
+
+Frame rasterize_model(const mesh::TriMesh& mesh, const RenderOptions& o) {
+  Frame fr;
+  fr.view = make_view(mesh, o);
+  fr.threads = thread_count(o.threads);
+  fr.face_normal = face_normals(mesh);
+  rasterize_triangles(screen_triangles(mesh, fr, o.two_sided), fr);
   return fr;
 }
 
