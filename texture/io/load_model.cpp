@@ -6,6 +6,7 @@
 #include <fstream>
 #include <limits>
 #include <sstream>
+#include <type_traits>
 
 #include "seams/mesh/errors.h"
 #include "texture/io/read_regular_file.h"
@@ -47,35 +48,31 @@ std::string type_name(int num_components) {
   }
 }
 
+namespace {
+
+// A stored integer component as glTF defines it: normalized ones mapped to [-1,1] (signed)
+// or [0,1] (unsigned).
+template <class T>
+double integer_value(const unsigned char* p, bool normalized) {
+  T v;
+  std::memcpy(&v, p, sizeof(T));
+  constexpr double max = std::numeric_limits<T>::max();
+  if (!normalized) return v;
+  if constexpr (std::is_signed_v<T>) return std::max(v / max, -1.0);
+  else return v / max;
+}
+
+}  // namespace
+
 double AttributeData::value(int i, int c) const {
   const unsigned char* p = bytes.data() + static_cast<size_t>(i) * element_size() +
                            static_cast<size_t>(c) * component_size(component_type);
   switch (component_type) {
-    case kByte: {
-      int8_t v;
-      std::memcpy(&v, p, 1);
-      return normalized ? std::max(v / 127.0, -1.0) : v;
-    }
-    case kUnsignedByte: {
-      uint8_t v;
-      std::memcpy(&v, p, 1);
-      return normalized ? v / 255.0 : v;
-    }
-    case kShort: {
-      int16_t v;
-      std::memcpy(&v, p, 2);
-      return normalized ? std::max(v / 32767.0, -1.0) : v;
-    }
-    case kUnsignedShort: {
-      uint16_t v;
-      std::memcpy(&v, p, 2);
-      return normalized ? v / 65535.0 : v;
-    }
-    case kUnsignedInt: {
-      uint32_t v;
-      std::memcpy(&v, p, 4);
-      return normalized ? v / 4294967295.0 : v;
-    }
+    case kByte: return integer_value<int8_t>(p, normalized);
+    case kUnsignedByte: return integer_value<uint8_t>(p, normalized);
+    case kShort: return integer_value<int16_t>(p, normalized);
+    case kUnsignedShort: return integer_value<uint16_t>(p, normalized);
+    case kUnsignedInt: return integer_value<uint32_t>(p, normalized);
     case kFloat: {
       float v;
       std::memcpy(&v, p, 4);
