@@ -3,6 +3,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "pipeline/surface_counts_json.h"
+
 namespace pipeline {
 
 ModelDescription describe(const io::Model& model, const PreparedSurface& prepared) {
@@ -29,18 +31,19 @@ ModelDescription describe(const io::Model& model, const PreparedSurface& prepare
   return d;
 }
 
+nlohmann::json surface_counts_json(const SurfaceCounts& c) {
+  return {{"file", c.file}, {"vertices", c.vertices}, {"faces", c.faces},
+          {"components", c.components}, {"boundary_loops", c.boundary_loops}, {"genus", c.genus}};
+}
+
 std::string to_json(const ModelDescription& d) {
-  nlohmann::json j;
-  j["file"] = d.file;
+  nlohmann::json j = surface_counts_json({.file = d.file, .vertices = d.vertices, .faces = d.faces,
+                                          .components = d.components, .boundary_loops = d.boundary_loops,
+                                          .genus = d.genus});
   j["input_vertices"] = d.input_vertices;
-  j["vertices"] = d.vertices;
-  j["faces"] = d.faces;
   j["primitives"] = d.primitives;
   j["uv_sets"] = d.uv_sets;
   j["materials"] = d.materials;
-  j["components"] = d.components;
-  j["boundary_loops"] = d.boundary_loops;
-  j["genus"] = d.genus;
   j["non_manifold_edges"] = d.non_manifold_edges;
   j["non_manifold_vertices"] = d.non_manifold_vertices;
   j["inconsistent_edges"] = d.inconsistent_edges;

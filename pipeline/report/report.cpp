@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "pipeline/report/render.h"
+#include "pipeline/surface_counts_json.h"
 #include "seams/mesh/errors.h"
 #include "seams/mesh/geometry.h"
 #include "texture/bake/rasterize.h"
@@ -199,13 +200,9 @@ void render_panels(const io::Model& model, const ReportOptions& options,
 }
 
 std::string report_json(const Report& report) {
-  nlohmann::json j;
-  j["file"] = report.file;
-  j["faces"] = report.faces;
-  j["vertices"] = report.vertices;
-  j["components"] = report.components;
-  j["genus"] = report.genus;
-  j["boundary_loops"] = report.boundary_loops;
+  nlohmann::json j = pipeline::surface_counts_json({.file = report.file, .vertices = report.vertices,
+                                                    .faces = report.faces, .components = report.components,
+                                                    .boundary_loops = report.boundary_loops, .genus = report.genus});
   j["area"] = report.area;
   j["definitions"] = kDefinitions;
   j["pictures"] = report.pictures;
