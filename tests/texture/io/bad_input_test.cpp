@@ -11,36 +11,24 @@
 
 #include "seams/mesh/errors.h"
 #include "texture/io/load_model.h"
+#include "tests/support/base64.h"
 #include "tests/support/data.h"
+#include "tests/support/temp_dir.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
 
-class TempDir {
+// Files go into <tmp>/asset/; <tmp>/ itself is "outside the asset folder".
+class AssetDir {
  public:
-  TempDir() {
-    std::random_device rd;
-    path_ = fs::temp_directory_path() / ("texflat_bad_" + std::to_string(rd()));
-    fs::create_directories(path_ / "asset");
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  // Files go into <tmp>/asset/; <tmp>/ itself is "outside the asset folder".
-  fs::path file(const std::string& name, const std::string& content) const {
-    std::ofstream(path_ / "asset" / name, std::ios::binary) << content;
-    return path_ / "asset" / name;
-  }
-  fs::path outside(const std::string& name, const std::string& content) const {
-    std::ofstream(path_ / name, std::ios::binary) << content;
-    return path_ / name;
-  }
+  AssetDir() { fs::create_directories(dir_ / "asset"); }
+  fs::path file(const std::string& name, const std::string& content) const { return dir_.file("asset/" + name, content); }
+  fs::path outside(const std::string& name, const std::string& content) const { return dir_.file(name, content); }
 
  private:
-  fs::path path_;
+  test_support::TempDir dir_{"texflat_bad_"};
 };
 
 enum class Kind { Invalid, Io };
@@ -64,19 +52,6 @@ void expect_error(const fs::path& file, Kind kind, const std::vector<std::string
   for (const std::string& f : fragments) EXPECT_NE(what.find(f), std::string::npos) << "'" << f << "' not in: " << what;
 }
 
-std::string b64(const std::vector<unsigned char>& b) {
-  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (size_t i = 0; i < b.size(); i += 3) {
-    const uint32_t n = (b[i] << 16) | ((i + 1 < b.size() ? b[i + 1] : 0) << 8) | (i + 2 < b.size() ? b[i + 2] : 0);
-    out += t[(n >> 18) & 63];
-    out += t[(n >> 12) & 63];
-    out += i + 1 < b.size() ? t[(n >> 6) & 63] : '=';
-    out += i + 2 < b.size() ? t[n & 63] : '=';
-  }
-  return out;
-}
-
 // A valid one-triangle glTF (float positions, ushort indices) as JSON, data-URI buffer.
 json triangle_gltf(std::vector<float> positions = {0, 0, 0, 1, 0, 0, 0, 1, 0}, std::vector<uint16_t> indices = {0, 1, 2}) {
   std::vector<unsigned char> buf(positions.size() * 4 + indices.size() * 2);
@@ -94,13 +69,13 @@ json triangle_gltf(std::vector<float> positions = {0, 0, 0, 1, 0, 0, 0, 1, 0}, s
           {"bufferViews",
            {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", pos_len}},
             {{"buffer", 0}, {"byteOffset", pos_len}, {"byteLength", indices.size() * 2}}}},
-          {"buffers", {{{"byteLength", buf.size()}, {"uri", "data:application/octet-stream;base64," + b64(buf)}}}}};
+          {"buffers", {{{"byteLength", buf.size()}, {"uri", "data:application/octet-stream;base64," + test_support::base64(buf)}}}}};
 }
 
 }  // namespace
 
 TEST(BadGltf, UrisMayNotLeaveTheAssetFolder) {
-  TempDir dir;
+  AssetDir dir;
   json base = triangle_gltf();
   const std::string data = base["buffers"][0]["uri"];
   // A real file outside the folder: refusing it must not depend on it being missing.
@@ -140,7 +115,7 @@ TEST(BadGltf, UrisMayNotLeaveTheAssetFolder) {
 }
 
 TEST(BadGltf, StructureAndTypes) {
-  TempDir dir;
+  AssetDir dir;
   const json base = triangle_gltf();
   auto with = [&](const std::string& name, auto edit) {
     json doc = base;
@@ -187,7 +162,7 @@ TEST(BadGltf, StructureAndTypes) {
 }
 
 TEST(BadGltf, GeometryDefects) {
-  TempDir dir;
+  AssetDir dir;
   const float nan = std::nanf(""), inf = std::numeric_limits<float>::infinity();
   expect_error(dir.file("oob.gltf", triangle_gltf({0, 0, 0, 1, 0, 0, 0, 1, 0}, {0, 1, 255}).dump()), Kind::Invalid,
                {"mesh 0 primitive 0", "index 255 out of range (3 vertices)"});
@@ -214,7 +189,7 @@ TEST(BadGltf, GeometryDefects) {
 }
 
 TEST(BadObjPlyOff, Defects) {
-  TempDir dir;
+  AssetDir dir;
   const std::string tri = "v 0 0 0\nv 1 0 0\nv 0 1 0\n";
   expect_error(dir.file("empty.obj", ""), Kind::Invalid, {"empty file"});
   expect_error(dir.file("empty.ply", ""), Kind::Invalid, {"empty file"});

@@ -15,6 +15,7 @@
 #include "seams/mesh/errors.h"
 #include "seams/mesh/geometry.h"
 #include "gltf_validator.h"
+#include "tests/support/base64.h"
 #include "tests/support/temp_dir.h"
 #include "texture/io/load_model.h"
 #include "texture/io/write_gltf.h"
@@ -25,6 +26,7 @@ using nlohmann::json;
 namespace {
 
 using test_support::TempDir;
+using test_support::base64;
 
 // The message of the InvalidInput that loading `file` throws ("" when it loads).
 std::string load_error(const fs::path& file) {
@@ -145,21 +147,6 @@ TEST(HostileCoordinates, BeyondFloatRangeIsRefused) {
 }
 
 namespace {
-
-std::string base64(const std::string& b) {
-  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  for (size_t i = 0; i < b.size(); i += 3) {
-    const uint32_t n = (static_cast<unsigned char>(b[i]) << 16) |
-                       ((i + 1 < b.size() ? static_cast<unsigned char>(b[i + 1]) : 0) << 8) |
-                       (i + 2 < b.size() ? static_cast<unsigned char>(b[i + 2]) : 0);
-    out += t[(n >> 18) & 63];
-    out += t[(n >> 12) & 63];
-    out += i + 1 < b.size() ? t[(n >> 6) & 63] : '=';
-    out += i + 2 < b.size() ? t[n & 63] : '=';
-  }
-  return out;
-}
 
 // A one-triangle glTF whose POSITION accessor is `position` (bufferView 0 holds `data`).
 json triangle(const json& position, const std::string& data, const json& view = json::object()) {

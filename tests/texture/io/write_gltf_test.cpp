@@ -14,34 +14,21 @@
 #include "seams/mesh/errors.h"
 #include "seams/mesh/weld.h"
 #include "tests/support/data.h"
+#include "tests/support/temp_dir.h"
 
 namespace fs = std::filesystem;
 using nlohmann::json;
 
 namespace {
 
-class TempDir {
- public:
-  TempDir() {
-    std::random_device rd;
-    path_ = fs::temp_directory_path() / ("texflat_write_" + std::to_string(rd()));
-    fs::create_directories(path_);
-  }
-  ~TempDir() {
-    std::error_code ec;
-    fs::remove_all(path_, ec);
-  }
-  fs::path operator/(const std::string& name) const { return path_ / name; }
-  const fs::path& path() const { return path_; }
-  int count_files() const {
-    int n = 0;
-    for (const auto& e : fs::directory_iterator(path_)) n += e.is_regular_file();
-    return n;
-  }
+using test_support::TempDir;
 
- private:
-  fs::path path_;
-};
+// The regular files directly in `dir`.
+int count_files(const fs::path& dir) {
+  int n = 0;
+  for (const auto& e : fs::directory_iterator(dir)) n += e.is_regular_file();
+  return n;
+}
 
 json read_json(const fs::path& file) {
   std::ifstream in(file, std::ios::binary);
@@ -173,7 +160,7 @@ TEST(WriteGltf, RoundTripKeepsMaterialsNodesTexturesAndExtras) {
     EXPECT_VALID(out);
   }
   EXPECT_TRUE(fs::exists(dir / "truck.bin"));
-  EXPECT_EQ(dir.count_files(), 3);  // truck.glb, truck.gltf, truck.bin: no temporaries left
+  EXPECT_EQ(count_files(dir.path()), 3);  // truck.glb, truck.gltf, truck.bin: no temporaries left
   // A name that needs percent-encoding in the buffer URI.
   io::write_gltf(m, nullptr, dir / "my truck.gltf");
   EXPECT_EQ(read_json(dir / "my truck.gltf")["buffers"][0]["uri"], "my%20truck.bin");
@@ -310,7 +297,7 @@ TEST(WriteGltf, FailuresLeaveNoOutput) {
   EXPECT_THROW(io::write_gltf(m, &L, dir / "range.gltf"), mesh::InvalidInput);
   EXPECT_THROW(io::write_gltf(m, nullptr, dir / "missing_dir" / "x.glb"), mesh::IoError);
   EXPECT_THROW(io::write_gltf(m, nullptr, dir / "x.fbx"), mesh::InvalidInput);
-  EXPECT_EQ(dir.count_files(), 1);  // only t.obj
+  EXPECT_EQ(count_files(dir.path()), 1);  // only t.obj
 }
 
 TEST(WriteGltf, EveryReadableModelWritesValidGlb) {
