@@ -229,16 +229,18 @@ TEST(BadObjPlyOff, Defects) {
   expect_error(dir.file("x", "").parent_path() / "absent.obj", Kind::Io, {"not found"});
 }
 
-// Every file of data/bad/ with the loader's part of the README's outcome.
-TEST(BadCorpus, EveryFileGetsItsDocumentedOutcome) {
-  const fs::path root = test_support::data_file("bad");
-  ASSERT_TRUE(fs::is_directory(root)) << root;
-  struct Row {
-    std::string file;
-    Kind kind;                       // when faces < 0
-    std::vector<std::string> error;  // fragments of the message (ERROR rows)
-    int faces = -1;                  // REPAIR rows (and errors left to mesh::repair): faces loaded
-  };
+namespace {
+
+// One file of data/bad/ and the loader's part of its outcome.
+struct Row {
+  std::string file;
+  Kind kind;                       // when faces < 0
+  std::vector<std::string> error;  // fragments of the message (ERROR rows)
+  int faces = -1;                  // REPAIR rows (and errors left to mesh::repair): faces loaded
+};
+
+// The files of data/bad/ named one by one, with their outcome.
+std::vector<Row> documented_rows() {
   const Kind I = Kind::Invalid;
   const std::vector<Row> table = {
       {"assimp/glTF2/IndexOutOfRange/IndexOutOfRange.gltf", I, {"index 255 out of range (24 vertices)", "mesh 0 primitive 0"}},
@@ -281,6 +283,11 @@ TEST(BadCorpus, EveryFileGetsItsDocumentedOutcome) {
       {"realworld/bunny-1000_pointcloud.off", I, {"no faces (point cloud"}},
       {"generated/no_meshes.gltf", I, {"no faces", "no meshes"}},
   };
+  return table;
+}
+
+std::vector<Row> generated_rows() {
+  const Kind I = Kind::Invalid;
   // Generated pairs (.obj and .gltf have the same geometry).
   struct Pair {
     const char* name;
@@ -295,9 +302,44 @@ TEST(BadCorpus, EveryFileGetsItsDocumentedOutcome) {
       {"mobius_nonorientable", {}, 48},     {"out_of_range_indices", {}, -1},   {"lines_points_only", {"no faces"}, -1},
       {"triangle_soup", {}, 320},           {"slivers", {}, 2001},              {"huge_valence", {}, 2000},
   };
-  std::vector<Row> rows = table;
+  std::vector<Row> rows;
   for (const Pair& p : pairs)
     for (const char* ext : {".obj", ".gltf"}) rows.push_back({std::string("generated/") + p.name + ext, I, p.error, p.faces});
+  return rows;
+}
+
+// Loads the row's file and checks its outcome.
+void expect_outcome(const fs::path& file, const Row& row) {
+  if (row.faces >= 0) {
+    SCOPED_TRACE(file.string());
+    const io::Model m = io::load_model(file);
+    EXPECT_EQ(m.mesh.num_faces(), row.faces);
+  } else {
+    std::vector<std::string> fragments = row.error;
+    if (row.file.find("out_of_range_indices") != std::string::npos) fragments = {"index", row.file.ends_with(".obj") ? "line" : "out of range"};
+    if (row.file.find("empty_mesh") != std::string::npos) fragments = {};
+    expect_error(file, row.kind, fragments);
+  }
+}
+
+// No corpus file without an expectation.
+void expect_all_covered(const fs::path& root, const std::set<std::string>& covered) {
+  for (const auto& e : fs::recursive_directory_iterator(root)) {
+    const std::string ext = e.path().extension().string();
+    if (ext == ".gltf" || ext == ".glb" || ext == ".obj" || ext == ".ply" || ext == ".off") {
+      EXPECT_TRUE(covered.count(fs::relative(e.path(), root).string())) << "no expectation for " << e.path();
+    }
+  }
+}
+
+}  // namespace
+
+// Every file of data/bad/ with the loader's part of the README's outcome.
+TEST(BadCorpus, EveryFileGetsItsDocumentedOutcome) {
+  const fs::path root = test_support::data_file("bad");
+  ASSERT_TRUE(fs::is_directory(root)) << root;
+  std::vector<Row> rows = documented_rows();
+  for (const Row& r : generated_rows()) rows.push_back(r);
 
   std::set<std::string> covered;
   for (size_t i = 0; i < rows.size(); ++i) {
@@ -307,22 +349,7 @@ TEST(BadCorpus, EveryFileGetsItsDocumentedOutcome) {
       ADD_FAILURE() << "missing corpus file " << file;
       continue;
     }
-    if (rows[i].faces >= 0) {
-      SCOPED_TRACE(file.string());
-      const io::Model m = io::load_model(file);
-      EXPECT_EQ(m.mesh.num_faces(), rows[i].faces);
-    } else {
-      std::vector<std::string> fragments = rows[i].error;
-      if (rows[i].file.find("out_of_range_indices") != std::string::npos) fragments = {"index", rows[i].file.ends_with(".obj") ? "line" : "out of range"};
-      if (rows[i].file.find("empty_mesh") != std::string::npos) fragments = {};
-      expect_error(file, rows[i].kind, fragments);
-    }
+    expect_outcome(file, rows[i]);
   }
-  // No corpus file without an expectation.
-  for (const auto& e : fs::recursive_directory_iterator(root)) {
-    const std::string ext = e.path().extension().string();
-    if (ext == ".gltf" || ext == ".glb" || ext == ".obj" || ext == ".ply" || ext == ".off") {
-      EXPECT_TRUE(covered.count(fs::relative(e.path(), root).string())) << "no expectation for " << e.path();
-    }
-  }
+  expect_all_covered(root, covered);
 }
