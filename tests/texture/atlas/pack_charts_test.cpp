@@ -11,7 +11,7 @@
 #include "seams/mesh/errors.h"
 #include "seams/mesh/geometry.h"
 #include "seams/mesh/mesh.h"
-#include "seams/mesh/shapes.h"
+#include "tests/support/cut_cube.h"
 #include "tests/texture/atlas/chart_fixtures.h"
 #include "texture/bake/rasterize.h"
 
@@ -293,38 +293,9 @@ TEST(PackCharts, RotationAlignsADiagonalSquare) {
 
 TEST(PackCharts, CubeFacesAsSixCharts) {
   // The six sides of the cube as charts (a cut mesh), UV = isometric planar projections.
-  const mesh::TriMesh cube = mesh::make_cube(4);
   mesh::TriMesh cut;
-  cut.V.resize(3 * cube.num_faces(), 3);
-  cut.F.resize(cube.num_faces(), 3);
-  Eigen::MatrixXd UV(3 * cube.num_faces(), 2);
-  // Split by face normal direction; per side duplicate the vertices (indices 3f+k, welded per
-  // side below by sharing the same vertex id for the same position).
-  std::vector<int> id(cube.num_vertices() * 6, -1);
-  int nv = 0;
-  for (int f = 0; f < cube.num_faces(); ++f) {
-    const Eigen::Vector3d p0 = cube.V.row(cube.F(f, 0)), p1 = cube.V.row(cube.F(f, 1)),
-                          p2 = cube.V.row(cube.F(f, 2));
-    const Eigen::Vector3d n = (p1 - p0).cross(p2 - p0).normalized();
-    int axis = 0;
-    n.cwiseAbs().maxCoeff(&axis);
-    const int side = 2 * axis + (n[axis] > 0);
-    const int a = (axis + 1) % 3, b = (axis + 2) % 3;
-    for (int k = 0; k < 3; ++k) {
-      const int v = cube.F(f, k);
-      int& slot = id[v * 6 + side];
-      if (slot < 0) {
-        slot = nv++;
-        cut.V.row(slot) = cube.V.row(v);
-        // Orientation-preserving projection: (a, b, axis) is right-handed.
-        const double sgn = n[axis] > 0 ? 1.0 : -1.0;
-        UV.row(slot) << cube.V(v, a), sgn * cube.V(v, b);
-      }
-      cut.F(f, k) = slot;
-    }
-  }
-  cut.V.conservativeResize(nv, 3);
-  UV.conservativeResize(nv, 2);
+  Eigen::MatrixXd UV;
+  test_support::cut_cube(4, cut, UV);
   atlas::PackOptions opt;
   opt.resolution = 256;
   opt.padding = 2;

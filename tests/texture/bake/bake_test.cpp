@@ -9,42 +9,11 @@
 
 #include "seams/mesh/errors.h"
 #include "seams/mesh/geometry.h"
-#include "seams/mesh/shapes.h"
+#include "tests/support/cut_cube.h"
 #include "texture/atlas/pack_charts.h"
 #include "texture/bake/rasterize.h"
 
 namespace {
-
-// The cube cut into its six sides (a cut mesh) with isometric planar UVs per side.
-void cut_cube(mesh::TriMesh& cut, Eigen::MatrixXd& UV) {
-  const mesh::TriMesh cube = mesh::make_cube(3);
-  cut.V.resize(3 * cube.num_faces(), 3);
-  cut.F.resize(cube.num_faces(), 3);
-  UV.resize(3 * cube.num_faces(), 2);
-  std::vector<int> id(cube.num_vertices() * 6, -1);
-  int nv = 0;
-  for (int f = 0; f < cube.num_faces(); ++f) {
-    const Eigen::Vector3d p0 = cube.V.row(cube.F(f, 0)), p1 = cube.V.row(cube.F(f, 1)),
-                          p2 = cube.V.row(cube.F(f, 2));
-    const Eigen::Vector3d n = (p1 - p0).cross(p2 - p0).normalized();
-    int axis = 0;
-    n.cwiseAbs().maxCoeff(&axis);
-    const int side = 2 * axis + (n[axis] > 0);
-    const int a = (axis + 1) % 3, b = (axis + 2) % 3;
-    for (int k = 0; k < 3; ++k) {
-      const int v = cube.F(f, k);
-      int& slot = id[v * 6 + side];
-      if (slot < 0) {
-        slot = nv++;
-        cut.V.row(slot) = cube.V.row(v);
-        UV.row(slot) << cube.V(v, a), (n[axis] > 0 ? 1.0 : -1.0) * cube.V(v, b);
-      }
-      cut.F(f, k) = slot;
-    }
-  }
-  cut.V.conservativeResize(nv, 3);
-  UV.conservativeResize(nv, 2);
-}
 
 struct Baked {
   mesh::TriMesh mesh;
@@ -55,7 +24,7 @@ struct Baked {
 Baked packed_cube(int resolution, bool rotate, int padding) {
   Baked b;
   Eigen::MatrixXd UV;
-  cut_cube(b.mesh, UV);
+  test_support::cut_cube(3, b.mesh, UV);
   atlas::PackOptions po;
   po.resolution = resolution;
   po.padding = padding;
