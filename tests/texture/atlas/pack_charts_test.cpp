@@ -20,6 +20,18 @@ namespace {
 using texture_test::append_grid_chart;
 using texture_test::random_charts;
 
+// Generated charts: a mesh and its input UVs.
+struct Charts {
+  mesh::TriMesh mesh;
+  Eigen::MatrixXd UV;
+};
+
+Charts make_random_charts(int count, unsigned seed) {
+  Charts c;
+  random_charts(count, seed, c.mesh, c.UV);
+  return c;
+}
+
 // The charts of a cut grid: a 40 x 40 grid split into Voronoi pieces around random seeds,
 // every piece with its own copy of its vertices (a cut mesh); UV = planar (x, y).
 void voronoi_pieces(int pieces, unsigned seed, mesh::TriMesh& cut, Eigen::MatrixXd& UV) {
@@ -179,58 +191,49 @@ void expect_valid_pack(const mesh::TriMesh& input, const Eigen::MatrixXd& input_
   EXPECT_NEAR(covered, pack.utilization, 0.03);
 }
 
+namespace {
+
+// Packs `charts` generated charts at `resolution` with `padding`, checks the packing
+// (expect_valid_pack; every input chart packed, with its neck and overlap pieces) and its
+// utilization (at least `min_utilization`), and prints the utilization.
+void expect_good_pack(const char* what, const Charts& c, int charts, int resolution, int padding,
+                      double min_utilization) {
+  const mesh::TriMesh& mesh = c.mesh;
+  const Eigen::MatrixXd& UV = c.UV;
+  atlas::PackOptions opt;
+  opt.resolution = resolution;
+  opt.padding = padding;
+  const atlas::PackResult pack = atlas::pack_charts(mesh, UV, opt);
+  EXPECT_EQ(pack.charts, charts + pack.neck_pieces + pack.overlap_pieces);
+  expect_valid_pack(mesh, UV, pack, opt);
+  EXPECT_GE(pack.utilization, min_utilization);
+  std::printf("%s, %d, padding %d: utilization %.3f, %d packings\n", what, resolution, padding, pack.utilization,
+              pack.scale_iterations);
+}
+
+}  // namespace
+
 // Utilization measured when written (Release): 40 charts at 1024 / padding 4: 0.711;
 // 120 charts at 512 / padding 3: 0.649 (many small charts: the padding ring costs ~25% of
 // their area); 30 Voronoi pieces with jagged boundaries at 1024 / padding 4: 0.663. With 16
 // orientations, the lowest-top placement score and the coarse-to-fine scale search (which
 // find other local optima: feasibility is not monotone in the scale): 0.688, 0.636, 0.669.
 TEST(PackCharts, RandomChartsFitWithoutOverlapAndWithPadding) {
-  mesh::TriMesh mesh;
-  Eigen::MatrixXd UV;
-  random_charts(40, 7, mesh, UV);
-  atlas::PackOptions opt;
-  opt.resolution = 1024;
-  opt.padding = 4;
-  const atlas::PackResult pack = atlas::pack_charts(mesh, UV, opt);
-  EXPECT_EQ(pack.charts, 40 + pack.neck_pieces + pack.overlap_pieces);
-  expect_valid_pack(mesh, UV, pack, opt);
-  EXPECT_GE(pack.utilization, 0.68);
-  std::printf("40 random charts, 1024, padding 4: utilization %.3f, %d packings\n",
-              pack.utilization, pack.scale_iterations);
+  expect_good_pack("40 random charts", make_random_charts(40, 7), 40, 1024, 4, 0.68);
 }
 
 TEST(PackCharts, ManySmallChartsFitWithoutOverlapAndWithPadding) {
-  mesh::TriMesh mesh;
-  Eigen::MatrixXd UV;
-  random_charts(120, 7, mesh, UV);
-  atlas::PackOptions opt;
-  opt.resolution = 512;
-  opt.padding = 3;
-  const atlas::PackResult pack = atlas::pack_charts(mesh, UV, opt);
-  EXPECT_EQ(pack.charts, 120 + pack.neck_pieces + pack.overlap_pieces);
-  expect_valid_pack(mesh, UV, pack, opt);
-  EXPECT_GE(pack.utilization, 0.62);
-  std::printf("120 random charts, 512, padding 3: utilization %.3f\n", pack.utilization);
+  expect_good_pack("120 random charts", make_random_charts(120, 7), 120, 512, 3, 0.62);
 }
 
 TEST(PackCharts, VoronoiPiecesOfACutGrid) {
-  mesh::TriMesh mesh;
-  Eigen::MatrixXd UV;
-  voronoi_pieces(30, 3, mesh, UV);
-  atlas::PackOptions opt;
-  opt.resolution = 1024;
-  opt.padding = 4;
-  const atlas::PackResult pack = atlas::pack_charts(mesh, UV, opt);
-  EXPECT_EQ(pack.charts, 30 + pack.neck_pieces + pack.overlap_pieces);
-  expect_valid_pack(mesh, UV, pack, opt);
-  EXPECT_GE(pack.utilization, 0.63);
-  std::printf("30 Voronoi pieces, 1024, padding 4: utilization %.3f\n", pack.utilization);
+  Charts pieces;
+  voronoi_pieces(30, 3, pieces.mesh, pieces.UV);
+  expect_good_pack("30 Voronoi pieces", pieces, 30, 1024, 4, 0.63);
 }
 
 TEST(PackCharts, DeterministicByteForByte) {
-  mesh::TriMesh mesh;
-  Eigen::MatrixXd UV;
-  random_charts(60, 11, mesh, UV);
+  auto [mesh, UV] = make_random_charts(60, 11);
   atlas::PackOptions opt;
   opt.resolution = 256;
   const atlas::PackResult a = atlas::pack_charts(mesh, UV, opt);
@@ -306,9 +309,7 @@ TEST(PackCharts, CubeFacesAsSixCharts) {
 }
 
 TEST(PackCharts, BadInputThrows) {
-  mesh::TriMesh mesh;
-  Eigen::MatrixXd UV;
-  random_charts(2, 1, mesh, UV);
+  auto [mesh, UV] = make_random_charts(2, 1);
   atlas::PackOptions opt;
   opt.resolution = 4;
   EXPECT_THROW(atlas::pack_charts(mesh, UV, opt), mesh::InvalidInput);
@@ -322,9 +323,7 @@ TEST(PackCharts, BadInputThrows) {
 }
 
 TEST(PackCharts, ProgressCanCancel) {
-  mesh::TriMesh mesh;
-  Eigen::MatrixXd UV;
-  random_charts(5, 2, mesh, UV);
+  auto [mesh, UV] = make_random_charts(5, 2);
   atlas::PackOptions opt;
   opt.resolution = 128;
   int calls = 0;
