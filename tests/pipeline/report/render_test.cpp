@@ -60,6 +60,14 @@ Camera axis_camera(const Eigen::Vector3d& dir, double d, double fov = 35.0) {
   return cam;
 }
 
+// A size x size view from axis_camera(+z, 4): the unit sphere seen head-on.
+RenderOptions front_view(int size) {
+  RenderOptions o;
+  o.width = o.height = size;
+  o.camera = axis_camera(Eigen::Vector3d(0, 0, 1), 4.0);
+  return o;
+}
+
 double projected_unit_sphere_radius(double d, double fov, int side) {
   const double focal = 0.5 * side / std::tan(0.5 * fov * kPi / 180.0);
   return focal * std::tan(std::asin(1.0 / d));
@@ -219,9 +227,7 @@ TEST(RenderShaded, BadInputThrows) {
 
 TEST(RenderWithSeams, FrontSeamsShowBackSeamsHide) {
   const mesh::TriMesh sphere = mesh::make_icosphere(4);
-  RenderOptions o;
-  o.width = o.height = 200;
-  o.camera = axis_camera(Eigen::Vector3d(0, 0, 1), 4.0);
+  RenderOptions o = front_view(200);
   const io::Image plain = report::render_shaded(sphere, o);
 
   // Edges of the cap z > 0.9 (facing the camera) and of the cap z < -0.9 (behind the sphere).
@@ -283,9 +289,7 @@ TEST(RenderWithSeams, FrontSeamsShowBackSeamsHide) {
 
 TEST(RenderWithSegments, EndpointsUseTheDepthTest) {
   const mesh::TriMesh sphere = mesh::make_icosphere(3);
-  RenderOptions o;
-  o.width = o.height = 120;
-  o.camera = axis_camera(Eigen::Vector3d(0, 0, 1), 4.0);
+  RenderOptions o = front_view(120);
   const io::Image plain = report::render_shaded(sphere, o);
   Eigen::MatrixXd in_front(1, 6), behind(1, 6), beside(1, 6);
   in_front << -0.5, 0, 1.5, 0.5, 0, 1.5;     // between the eye and the sphere
