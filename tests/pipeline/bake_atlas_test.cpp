@@ -49,10 +49,8 @@ TEST(BakeAtlas, LightmapKeepsTheLook) {
   pipeline::RunOptions options;
   options.uv_set = 1;
   options.pack.resolution = 1024;
-  const pipeline::RunResult r = pipeline::run(model, options);
+  const auto [r, out] = run_and_write(model, options, "duck_lightmap.glb");
   EXPECT_EQ(r.bake, pipeline::BakeMode::none);
-  const fs::path out = temp_path("duck_lightmap.glb");
-  pipeline::write_result(model, r, out);
   const json input = json::parse(file_bytes(in)), doc = glb_json(out);
   for (const char* list : {"materials", "textures", "samplers"}) EXPECT_EQ(doc[list], input[list]) << list;
   ASSERT_EQ(doc["images"].size(), input["images"].size());
@@ -68,11 +66,7 @@ TEST(BakeAtlas, LightmapKeepsTheLook) {
     const int source = r.layout.source_face(f);
     for (int k = 0; k < 3; ++k) {
       const int v = written.mesh.F(f, k);
-      int best = model.mesh.F(source, 0);
-      for (int c = 0; c < 3; ++c)
-        if ((model.mesh.V.row(model.mesh.F(source, c)) - written.mesh.V.row(v)).squaredNorm() <
-            (model.mesh.V.row(best) - written.mesh.V.row(v)).squaredNorm())
-          best = model.mesh.F(source, c);
+      const int best = nearest_corner(model.mesh, source, written.mesh.V.row(v));
       differing += written.mesh.UV[0].row(v) != model.mesh.UV[0].row(best);
     }
   }
@@ -100,10 +94,8 @@ TEST(BakeAtlas, SkinnedAnimatedModelKeepsSkinAndAnimation) {
   const io::Model model = io::load_model(in);
   pipeline::RunOptions options;
   options.pack.resolution = 256;
-  const pipeline::RunResult r = pipeline::run(model, options);
+  const auto [r, out] = run_and_write(model, options, "skin.glb");
   EXPECT_EQ(r.bake, pipeline::BakeMode::checker);
-  const fs::path out = temp_path("skin.glb");
-  pipeline::write_result(model, r, out);
   const json input = json::parse(file_bytes(in)), doc = glb_json(out);
   EXPECT_EQ(doc["skins"].size(), input["skins"].size());
   ASSERT_EQ(doc["animations"].size(), input["animations"].size());

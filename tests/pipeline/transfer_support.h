@@ -62,6 +62,28 @@ inline std::string glb_image_bytes(const fs::path& file, int image) {
   return b.substr(bin + view.value("byteOffset", 0), view["byteLength"].get<size_t>());
 }
 
+// The vertex of face f of `mesh` nearest to p (the first of equally near ones).
+inline int nearest_corner(const mesh::TriMesh& mesh, int f, const Eigen::RowVector3d& p) {
+  int best = mesh.F(f, 0);
+  for (int c = 0; c < 3; ++c)
+    if ((mesh.V.row(mesh.F(f, c)) - p).squaredNorm() < (mesh.V.row(best) - p).squaredNorm()) best = mesh.F(f, c);
+  return best;
+}
+
+// pipeline::run of `options` on the model, written to temp_path(name).
+struct Written {
+  pipeline::RunResult result;
+  fs::path file;
+};
+
+inline Written run_and_write(const io::Model& model, const pipeline::RunOptions& options, const std::string& name) {
+  Written w;
+  w.result = pipeline::run(model, options);
+  w.file = temp_path(name);
+  pipeline::write_result(model, w.result, w.file);
+  return w;
+}
+
 struct Transferred {
   io::Model in, out;
   pipeline::RunResult result;
@@ -111,6 +133,85 @@ struct Fidelity {
   double angle_quantile(double q) const { return angles_deg[static_cast<size_t>(q * (angles_deg.size() - 1))]; }
 };
 
+namespace detail {
+
+// Output face -> its layout face (-1 where none): output face i of primitive p is the i-th
+// layout face of p.
+inline std::vector<int> output_to_layout(const Transferred& t) {
+  const io::UvLayout& L = t.result.layout;
+  std::vector<int> out_to_layout(t.out.mesh.num_faces(), -1);
+  std::vector<int> seen(t.in.primitives.size(), 0);
+  for (int f = 0; f < L.F.rows(); ++f) {
+    const int p = L.face_primitive(f);
+    out_to_layout[t.out.primitives[p].first_face + seen[p]++] = f;
+  }
+  return out_to_layout;
+}
+
+// The output faces whose material has the slot, with their weights for sampling.
+struct Candidates {
+  std::vector<int> faces;
+  std::vector<double> weights;
+};
+
+inline Candidates sample_candidates(const Transferred& t, const std::vector<std::optional<SlotImage>>& old_images,
+                                    const std::vector<int>& out_to_layout, bool by_area) {
+  Candidates c;
+  for (int f = 0; f < t.out.mesh.num_faces(); ++f) {
+    const int m = t.out.primitives[t.out.mesh.face_primitive(f)].material;
+    if (m < 0 || !old_images[m] || out_to_layout[f] < 0) continue;
+    c.faces.push_back(f);
+    c.weights.push_back(by_area ? mesh::triangle_area(t.out.mesh.V.row(t.out.mesh.F(f, 0)), t.out.mesh.V.row(t.out.mesh.F(f, 1)),
+                                                       t.out.mesh.V.row(t.out.mesh.F(f, 2)))
+                                : 1.0);
+  }
+  return c;
+}
+
+// The corners of output face f: positions, new UVs, the old UVs of the input face sf's corners
+// nearest to them, and the normal interpolated at barycentrics b.
+struct Corners {
+  Eigen::Vector3d P[3];
+  Eigen::Vector2d uv_old[3], uv_new[3];
+  Eigen::Vector3d normal = Eigen::Vector3d::Zero();
+};
+
+inline Corners corners_of(const Transferred& t, int f, int sf, const Eigen::Vector3d& b, int old_texcoord) {
+  Corners c;
+  for (int k = 0; k < 3; ++k) {
+    const int ov = t.out.mesh.F(f, k);
+    c.P[k] = t.out.mesh.V.row(ov).transpose();
+    c.uv_new[k] = t.out.mesh.UV[0].row(ov).transpose();
+    if (t.out.mesh.N.rows() == t.out.mesh.num_vertices()) c.normal += b[k] * t.out.mesh.N.row(ov).transpose();
+    const int best = nearest_corner(t.in.mesh, sf, t.out.mesh.V.row(ov));
+    c.uv_old[k] = t.in.mesh.UV[old_texcoord].row(best).transpose();
+  }
+  return c;
+}
+
+inline Eigen::Vector2d interpolate(const Eigen::Vector2d (&uv)[3], const Eigen::Vector3d& b) {
+  return b[0] * uv[0] + b[1] * uv[1] + b[2] * uv[2];
+}
+
+// Object-space normals, or object-space directions of the tangent plane (RG): the angle in
+// degrees between the old texel a and the new texel z.
+inline double object_space_angle_deg(io::TextureKind kind, const Corners& c, const Eigen::VectorXf& a,
+                                     const Eigen::VectorXf& z) {
+  const Eigen::Matrix3d frame_old =
+      bake::uv_tangent_frame(c.P[0], c.P[1], c.P[2], c.uv_old[0], c.uv_old[1], c.uv_old[2], c.normal.normalized());
+  const Eigen::Matrix3d frame_new =
+      bake::uv_tangent_frame(c.P[0], c.P[1], c.P[2], c.uv_new[0], c.uv_new[1], c.uv_new[2], c.normal.normalized());
+  const auto decode = [&](const Eigen::VectorXf& v) {
+    return kind == io::TextureKind::kNormal ? decode_normal(v)
+                                                 : Eigen::Vector3d(2.0 * v[0] - 1.0, 2.0 * v[1] - 1.0, 0.0).normalized();
+  };
+  const Eigen::Vector3d n_old = (frame_old * decode(a)).normalized();
+  const Eigen::Vector3d n_new = (frame_new * decode(z)).normalized();
+  return std::acos(std::clamp(n_old.dot(n_new), -1.0, 1.0)) * 180.0 / mesh::kPi;
+}
+
+}  // namespace detail
+
 // `samples` random points of the output: a random face among those whose material has the
 // slot (by_area: with probability proportional to its area, so points are uniform on the
 // surface; else every face alike), then uniform barycentrics. Output face i of primitive p is the i-th layout face of p
@@ -120,31 +221,17 @@ inline Fidelity fidelity(const Transferred& t, TextureSlot slot, int samples, bo
   const auto new_images = slot_images(t.out, slot);
   const io::UvLayout& L = t.result.layout;
   EXPECT_EQ(t.out.primitives.size(), t.in.primitives.size());
-  std::vector<int> out_to_layout(t.out.mesh.num_faces(), -1);
-  std::vector<int> seen(t.in.primitives.size(), 0);
-  for (int f = 0; f < L.F.rows(); ++f) {
-    const int p = L.face_primitive(f);
-    out_to_layout[t.out.primitives[p].first_face + seen[p]++] = f;
-  }
-  std::vector<int> candidates;
-  std::vector<double> weights;
-  for (int f = 0; f < t.out.mesh.num_faces(); ++f) {
-    const int m = t.out.primitives[t.out.mesh.face_primitive(f)].material;
-    if (m < 0 || !old_images[m] || out_to_layout[f] < 0) continue;
-    candidates.push_back(f);
-    weights.push_back(by_area ? mesh::triangle_area(t.out.mesh.V.row(t.out.mesh.F(f, 0)), t.out.mesh.V.row(t.out.mesh.F(f, 1)),
-                                                     t.out.mesh.V.row(t.out.mesh.F(f, 2)))
-                              : 1.0);
-  }
+  const std::vector<int> out_to_layout = detail::output_to_layout(t);
+  const detail::Candidates candidates = detail::sample_candidates(t, old_images, out_to_layout, by_area);
   Fidelity result;
-  if (candidates.empty()) return result;
+  if (candidates.faces.empty()) return result;
   std::mt19937 rng(12345);
   std::uniform_real_distribution<double> uniform(0.0, 1.0);
-  std::discrete_distribution<size_t> pick(weights.begin(), weights.end());
+  std::discrete_distribution<size_t> pick(candidates.weights.begin(), candidates.weights.end());
   double squared_error = 0.0;
   long long values = 0;
   for (int s = 0; s < samples; ++s) {
-    const int f = candidates[pick(rng)];
+    const int f = candidates.faces[pick(rng)];
     const int m = t.out.primitives[t.out.mesh.face_primitive(f)].material;
     const int sf = L.source_face(out_to_layout[f]);
     const double r1 = std::sqrt(uniform(rng)), r2 = uniform(rng);
@@ -157,44 +244,21 @@ inline Fidelity fidelity(const Transferred& t, TextureSlot slot, int samples, bo
     const SlotImage& n = *new_images[m];
     EXPECT_EQ(n.ref.texcoord, 0);
     EXPECT_FALSE(n.ref.has_transform);
-    Eigen::Vector3d P[3];
-    Eigen::Vector2d uv_old[3], uv_new[3];
-    Eigen::Vector3d normal = Eigen::Vector3d::Zero();
-    for (int k = 0; k < 3; ++k) {
-      const int ov = t.out.mesh.F(f, k);
-      P[k] = t.out.mesh.V.row(ov).transpose();
-      uv_new[k] = t.out.mesh.UV[0].row(ov).transpose();
-      if (t.out.mesh.N.rows() == t.out.mesh.num_vertices()) normal += b[k] * t.out.mesh.N.row(ov).transpose();
-      int best = t.in.mesh.F(sf, 0);
-      for (int c = 0; c < 3; ++c)
-        if ((t.in.mesh.V.row(t.in.mesh.F(sf, c)) - t.out.mesh.V.row(ov)).squaredNorm() <
-            (t.in.mesh.V.row(best) - t.out.mesh.V.row(ov)).squaredNorm())
-          best = t.in.mesh.F(sf, c);
-      uv_old[k] = t.in.mesh.UV[o.ref.texcoord].row(best).transpose();
-    }
-    const Eigen::Vector2d old_uv = b[0] * uv_old[0] + b[1] * uv_old[1] + b[2] * uv_old[2];
-    const Eigen::Vector2d new_uv = b[0] * uv_new[0] + b[1] * uv_new[1] + b[2] * uv_new[2];
+    const detail::Corners c = detail::corners_of(t, f, sf, b, o.ref.texcoord);
+    const Eigen::Vector2d old_uv = detail::interpolate(c.uv_old, b);
+    const Eigen::Vector2d new_uv = detail::interpolate(c.uv_new, b);
     const Eigen::VectorXf a = bake::sample_bilinear(o.image, bake::apply_texture_transform(o.ref.transform, old_uv),
                                                        o.ref.wrap_u, o.ref.wrap_v);
     const Eigen::VectorXf z = bake::sample_bilinear(n.image, new_uv, n.ref.wrap_u, n.ref.wrap_v);
     ++result.samples;
     const io::TextureKind kind = io::texture_kind(slot);
     if (kind == io::TextureKind::kNormal || kind == io::TextureKind::kDirection) {
-      // Object-space normals, or object-space directions of the tangent plane (RG).
-      const Eigen::Matrix3d frame_old = bake::uv_tangent_frame(P[0], P[1], P[2], uv_old[0], uv_old[1], uv_old[2], normal.normalized());
-      const Eigen::Matrix3d frame_new = bake::uv_tangent_frame(P[0], P[1], P[2], uv_new[0], uv_new[1], uv_new[2], normal.normalized());
-      const auto decode = [&](const Eigen::VectorXf& v) {
-        return kind == io::TextureKind::kNormal ? decode_normal(v)
-                                                     : Eigen::Vector3d(2.0 * v[0] - 1.0, 2.0 * v[1] - 1.0, 0.0).normalized();
-      };
-      const Eigen::Vector3d n_old = (frame_old * decode(a)).normalized();
-      const Eigen::Vector3d n_new = (frame_new * decode(z)).normalized();
-      result.angles_deg.push_back(std::acos(std::clamp(n_old.dot(n_new), -1.0, 1.0)) * 180.0 / mesh::kPi);
+      result.angles_deg.push_back(detail::object_space_angle_deg(kind, c, a, z));
       continue;
     }
-    for (int c = 0; c < o.image.channels; ++c) {
+    for (int ch = 0; ch < o.image.channels; ++ch) {
       // A grey old image is widened to RGB: its value is the new red channel.
-      const double e = a[c] - z[std::min(c, n.image.channels - 1)];
+      const double e = a[ch] - z[std::min(ch, n.image.channels - 1)];
       squared_error += e * e;
       ++values;
     }
