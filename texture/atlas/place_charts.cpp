@@ -2,11 +2,9 @@
 
 #include <tbb/parallel_for.h>
 
-#include <Eigen/Geometry>
-
 #include <algorithm>
+#include <atomic>
 #include <bit>
-#include <cassert>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -16,276 +14,10 @@
 
 #include "seams/mesh/errors.h"
 #include "seams/mesh/geometry.h"
+#include "texture/atlas/footprint.h"
 
 namespace atlas {
 namespace {
-
-// Orientation o of n: a rotation by (o mod n/4) * 90/(n/4) degrees, then by floor(o / (n/4))
-// exact quarter turns (math convention), then v -> -v (image rows point down). The flip is the
-// math -> glTF convention change itself (v_gltf = 1 - v_math up to a translation): it is where
-// an unmirrored chart acquires its negative raw signed area.
-// One orientation's map, its rotation computed once for all the points of a chart.
-class ToImage {
- public:
-  ToImage(int o, int n) {
-    if (n < 4) return;
-    const int steps = n / 4, sub = o % steps;
-    if (sub != 0) rotation_ = Eigen::Rotation2Dd(sub * (mesh::kPi / 2) / steps).toRotationMatrix();
-    rotate_ = sub != 0;
-    quarter_turns_ = o / steps;
-  }
-  Eigen::Vector2d operator()(const Eigen::Vector2d& q) const {
-    Eigen::Vector2d p = rotate_ ? Eigen::Vector2d(rotation_ * q) : q;
-    for (int i = 0; i < quarter_turns_; ++i) p = Eigen::Vector2d(-p.y(), p.x());
-    return Eigen::Vector2d(p.x(), -p.y());
-  }
-
- private:
-  Eigen::Matrix2d rotation_ = Eigen::Matrix2d::Identity();
-  bool rotate_ = false;
-  int quarter_turns_ = 0;
-};
-
-// Conservative coverage: a cell counts as touched when the triangle comes within this many
-// texels of it, so floating-point rounding never drops a texel whose centre the final UVs
-// cover.
-constexpr double kCoverEps = 1e-6;
-
-struct Span {
-  int a, b;  // inclusive column range
-};
-struct RowSpan {
-  int row, a, b;
-};
-
-// Spans per bitmap row, stored flat (a few allocations per footprint, not one per row): row j
-// holds spans[start[j] .. start[j + 1]), sorted, disjoint and not touching.
-struct Rows {
-  std::vector<int> start;
-  std::vector<Span> spans;
-  struct View {
-    const Span *first, *last;
-    const Span* begin() const { return first; }
-    const Span* end() const { return last; }
-  };
-  View row(int j) const { return {spans.data() + start[j], spans.data() + start[j + 1]}; }
-};
-
-// Rows of h rows from loose spans: bucketed by row (counting sort), each row sorted, and
-// merged where they overlap or touch.
-// Counting sort of items (each with a .row in [0, h)) by row, stable: returns where each
-// row's items start (h + 1 entries) and fills out in row order.
-template <typename Item, typename Out, typename Convert>
-std::vector<int> bucket_by_row(const std::vector<Item>& items, int h, std::vector<Out>& out, Convert convert) {
-  std::vector<int> offset(h + 1, 0);
-  for (const Item& it : items) ++offset[it.row + 1];
-  for (int j = 0; j < h; ++j) offset[j + 1] += offset[j];
-  out.resize(items.size());
-  std::vector<int> fill(offset.begin(), offset.end() - 1);
-  for (const Item& it : items) out[fill[it.row]++] = convert(it);
-  return offset;
-}
-
-// Appends s to the row of out that starts at row_start, merged into its last span when they
-// overlap or touch (s.a not below that span's start).
-void append_merged(std::vector<Span>& out, size_t row_start, Span s) {
-  if (out.size() > row_start && s.a <= out.back().b + 1) {
-    out.back().b = std::max(out.back().b, s.b);
-  } else {
-    out.push_back(s);
-  }
-}
-
-Rows rows_of(const std::vector<RowSpan>& items, int h) {
-  std::vector<Span> bucket;
-  const std::vector<int> offset = bucket_by_row(items, h, bucket, [](const RowSpan& it) { return Span{it.a, it.b}; });
-  Rows rows;
-  rows.start.assign(h + 1, 0);
-  rows.spans.reserve(items.size());
-  for (int j = 0; j < h; ++j) {
-    Span* first = bucket.data() + offset[j];
-    Span* last = bucket.data() + offset[j + 1];
-    std::sort(first, last, [](const Span& x, const Span& y) { return x.a < y.a || (x.a == y.a && x.b < y.b); });
-    const size_t row_start = rows.spans.size();
-    for (const Span* it = first; it != last; ++it) append_merged(rows.spans, row_start, *it);
-    rows.start[j + 1] = static_cast<int>(rows.spans.size());
-  }
-  return rows;
-}
-
-// Appends to out the union of two rows (each sorted, disjoint, not touching), merging
-// spans that overlap or touch: one linear pass.
-void merge_rows(Rows::View x, Rows::View y, std::vector<Span>& out) {
-  const size_t row_start = out.size();
-  auto push = [&](Span s) { append_merged(out, row_start, s); };
-  const Span *i = x.begin(), *j = y.begin();
-  while (i != x.end() || j != y.end()) {
-    if (j == y.end() || (i != x.end() && i->a <= j->a)) {
-      push(*i++);
-    } else {
-      push(*j++);
-    }
-  }
-}
-
-// Rows out of rows row(0..h), each built by merge(j, spans).
-template <typename Merge>
-Rows build_rows(int h, Merge merge) {
-  Rows rows;
-  rows.start.assign(h + 1, 0);
-  for (int j = 0; j < h; ++j) {
-    merge(j, rows.spans);
-    rows.start[j + 1] = static_cast<int>(rows.spans.size());
-  }
-  return rows;
-}
-
-// Chebyshev dilation by d = 2 pad of raw rows (h rows): dilated cell (i, j) covers raw cells
-// i-d..i, j-d..j (h + d rows). Rows widen by d, then unions over windows of d + 1 rows are
-// built by doubling (windows of 1, 2, 4, ... rows), so each row costs a few linear merges.
-Rows dilate_rows(const Rows& raw, int h, int d) {
-  const Rows::View none{nullptr, nullptr};
-  const int hd = h + d;
-  // Window of 1: raw row j (j < h) widened; empty beyond.
-  Rows window = build_rows(hd, [&](int j, std::vector<Span>& out) {
-    if (j >= h) return;
-    const size_t row_start = out.size();
-    for (const Span& sp : raw.row(j)) append_merged(out, row_start, {sp.a, sp.b + d});
-  });
-  int size = 1;
-  auto row_or_none = [&](const Rows& r, int j) { return j >= 0 ? r.row(j) : none; };
-  while (2 * size <= d + 1) {
-    window = build_rows(hd, [&](int j, std::vector<Span>& out) {
-      merge_rows(window.row(j), row_or_none(window, j - size), out);
-    });
-    size *= 2;
-  }
-  if (size == d + 1) return window;
-  // Two overlapping windows of `size` rows cover the d + 1 rows ending at j.
-  return build_rows(hd, [&](int j, std::vector<Span>& out) {
-    merge_rows(window.row(j), row_or_none(window, j - (d + 1 - size)), out);
-  });
-}
-
-// A chart at one scale and one orientation.
-struct Footprint {
-  int w = 0, h = 0;         // raw footprint size (cells)
-  Rows raw;                 // h rows
-  Rows dilated;             // h + 2p rows, columns shifted by p
-  std::vector<int> widest;  // per dilated row: its widest span
-  Eigen::Vector2d min_corner{0.0, 0.0};  // subtracted from scale * rotate(q)
-};
-
-// Adds to rows the cells of [0,w) x [0,h) that triangle abc touches, one span per row (row
-// slabs clipped exactly, widened by kCoverEps).
-void cover_triangle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
-                    int w, int h, std::vector<RowSpan>& rows) {
-  const Eigen::Vector2d p[3] = {a, b, c};
-  const double ymin = std::min({a.y(), b.y(), c.y()}), ymax = std::max({a.y(), b.y(), c.y()});
-  const int j0 = std::max(0, static_cast<int>(std::floor(ymin - kCoverEps)));
-  const int j1 = std::min(h - 1, static_cast<int>(std::floor(ymax + kCoverEps)));
-  for (int j = j0; j <= j1; ++j) {
-    const double lo = std::max(ymin, j - kCoverEps), hi = std::min(ymax, j + 1 + kCoverEps);
-    double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin;
-    for (int e = 0; e < 3; ++e) {
-      const Eigen::Vector2d& s = p[e];
-      const Eigen::Vector2d& t = p[(e + 1) % 3];
-      // Part of segment s-t inside the slab lo <= y <= hi.
-      double t0 = 0.0, t1 = 1.0;
-      const double dy = t.y() - s.y();
-      if (dy == 0.0) {
-        if (s.y() < lo || s.y() > hi) continue;
-      } else {
-        double ta = (lo - s.y()) / dy, tb = (hi - s.y()) / dy;
-        if (ta > tb) std::swap(ta, tb);
-        t0 = std::max(t0, ta), t1 = std::min(t1, tb);
-        if (t0 > t1) continue;
-      }
-      const double xa = s.x() + t0 * (t.x() - s.x()), xb = s.x() + t1 * (t.x() - s.x());
-      xmin = std::min({xmin, xa, xb});
-      xmax = std::max({xmax, xa, xb});
-    }
-    if (xmin > xmax) continue;
-    const int i0 = std::max(0, static_cast<int>(std::floor(xmin - kCoverEps)));
-    const int i1 = std::min(w - 1, static_cast<int>(std::floor(xmax + kCoverEps)));
-    rows.push_back({j, i0, i1});
-  }
-}
-
-struct RowCrossing {
-  int row;
-  double x;
-};
-
-// Sorts by (row, x): a counting sort over the h rows, then each row's few crossings.
-void sort_by_row(std::vector<RowCrossing>& crossings, int h) {
-  std::vector<RowCrossing> sorted;
-  const std::vector<int> start = bucket_by_row(crossings, h, sorted, [](const RowCrossing& c) { return c; });
-  for (int j = 0; j < h; ++j)
-    std::sort(sorted.begin() + start[j], sorted.begin() + start[j + 1],
-              [](const RowCrossing& p, const RowCrossing& q) { return p.x < q.x; });
-  crossings = std::move(sorted);
-}
-
-// Footprints are kept as spans, never as dense cell arrays: a large chart at a large scale
-// costs its triangle-row crossings, not its box area.
-Footprint make_footprint(const PlaceChart& chart, double scale, int o, int orientations, int pad) {
-  Footprint fp;
-  std::vector<Eigen::Vector2d> pts(chart.q.size());
-  const ToImage to_image(o, orientations);
-  Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
-  Eigen::Vector2d hi = -lo;
-  for (size_t i = 0; i < pts.size(); ++i) {
-    pts[i] = scale * to_image(chart.q[i]);
-    lo = lo.cwiseMin(pts[i]);
-    hi = hi.cwiseMax(pts[i]);
-  }
-  fp.min_corner = lo;
-  for (Eigen::Vector2d& p : pts) p -= lo;
-  const Eigen::Vector2d ext = hi - lo;
-  fp.w = static_cast<int>(std::floor(ext.x() + kCoverEps)) + 1;
-  fp.h = static_cast<int>(std::floor(ext.y() + kCoverEps)) + 1;
-  std::vector<RowSpan> items;
-  if (chart.boundary.rows() == 0) {
-    for (int f = 0; f < chart.F.rows(); ++f) {
-      cover_triangle(pts[chart.F(f, 0)], pts[chart.F(f, 1)], pts[chart.F(f, 2)], fp.w, fp.h, items);
-    }
-  } else {
-    // A region without overlaps covers the cells its boundary touches and the cells whose
-    // centre is inside: a cell it meets without touching the boundary lies wholly inside.
-    // Inside is decided on each row's centre line by the even-odd rule.
-    std::vector<RowCrossing> crossings;
-    for (int e = 0; e < chart.boundary.rows(); ++e) {
-      const Eigen::Vector2d& a = pts[chart.boundary(e, 0)];
-      const Eigen::Vector2d& b = pts[chart.boundary(e, 1)];
-      cover_triangle(a, b, b, fp.w, fp.h, items);
-      if (a.y() == b.y()) continue;
-      const double y0 = std::min(a.y(), b.y()), y1 = std::max(a.y(), b.y());
-      // Rows whose centre j + 1/2 lies in [y0, y1).
-      const int j0 = std::max(0, static_cast<int>(std::ceil(y0 - 0.5)));
-      const int j1 = std::min(fp.h - 1, static_cast<int>(std::ceil(y1 - 0.5)) - 1);
-      for (int j = j0; j <= j1; ++j) {
-        const double yc = j + 0.5;
-        crossings.push_back({j, a.x() + (yc - a.y()) * (b.x() - a.x()) / (b.y() - a.y())});
-      }
-    }
-    sort_by_row(crossings, fp.h);
-    for (size_t i = 0; i + 1 < crossings.size(); i += 2) {
-      assert(crossings[i].row == crossings[i + 1].row && "a closed boundary crosses each row evenly");
-      const int i0 = std::clamp(static_cast<int>(std::floor(crossings[i].x)), 0, fp.w - 1);
-      const int i1 = std::clamp(static_cast<int>(std::floor(crossings[i + 1].x)), 0, fp.w - 1);
-      items.push_back({crossings[i].row, i0, i1});
-    }
-  }
-  fp.raw = rows_of(items, fp.h);
-  fp.dilated = dilate_rows(fp.raw, fp.h, 2 * pad);
-  const int hd = fp.h + 2 * pad;
-  fp.widest.assign(hd, 0);
-  for (int j = 0; j < hd; ++j) {
-    for (const Span& sp : fp.dilated.row(j)) fp.widest[j] = std::max(fp.widest[j], sp.b - sp.a + 1);
-  }
-  return fp;
-}
 
 // The bits of word wi that lie in columns [lo, hi].
 uint64_t word_mask(int wi, int lo, int hi) {
@@ -328,22 +60,50 @@ class Bitmap {
   }
   // Longest run of clear bits in row y (kept up to date by update_longest_run).
   int longest_run(int y) const { return longest_[y]; }
-  void update_longest_run(int y) {
-    int best = 0;
-    for (int x = find_clear(y, 0); x < size_;) {
-      const int end = find_set(y, x, size_ - 1);
-      const int stop = end < 0 ? size_ : end;
-      best = std::max(best, stop - x);
-      if (end < 0) break;
-      x = find_clear(y, end);
+  void update_longest_run(int y) { longest_[y] = longest_clear_run(bits_.data() + static_cast<size_t>(y) * words_); }
+  // Longest run of columns clear in all of rows y .. y + kBand - 1 (y <= size - kBand; kept
+  // up to date by update_bands for the bands that meet rows lo..hi).
+  int band_longest_run(int y) const { return band_longest_[y]; }
+  void update_bands(int lo, int hi) {
+    std::vector<uint64_t> any(words_);
+    for (int y = std::max(0, lo - kBand + 1); y <= std::min(hi, size_ - kBand); ++y) {
+      std::fill(any.begin(), any.end(), 0);
+      for (int r = y; r < y + kBand; ++r) {
+        const uint64_t* row = bits_.data() + static_cast<size_t>(r) * words_;
+        for (int wi = 0; wi < words_; ++wi) any[wi] |= row[wi];
+      }
+      band_longest_[y] = longest_clear_run(any.data());
     }
-    longest_[y] = best;
   }
 
  private:
   int size_, words_;
   std::vector<uint64_t> bits_;
   std::vector<int> longest_ = std::vector<int>(size_, size_);
+  std::vector<int> band_longest_ = std::vector<int>(size_, size_);
+
+  // Longest run of clear bits in one row's words.
+  int longest_clear_run(const uint64_t* words) const {
+    int best = 0, run = 0;
+    for (int wi = 0; wi < words_; ++wi) {
+      const uint64_t word = words[wi];  // bits past size_ are never set
+      const int bits = std::min(64, size_ - wi * 64);
+      int pos = 0;
+      while (pos < bits) {
+        const uint64_t rest = word >> pos;
+        if (rest == 0) {
+          run += bits - pos;
+          break;
+        }
+        const int clear = std::countr_zero(rest);
+        best = std::max(best, run + clear);
+        run = 0;
+        pos += clear;
+        pos += std::countr_one(word >> pos);
+      }
+    }
+    return std::max(best, run);
+  }
 };
 
 // First fit of the dilated footprint in scanline order (lowest row, then lowest column) with
@@ -353,7 +113,7 @@ bool first_fit(const Bitmap& atlas, const Footprint& fp, int pad, int y_limit, i
   const int wd = fp.w + 2 * pad, hd = fp.h + 2 * pad;
   if (wd > G || hd > G) return false;
   y_limit = std::min(y_limit, G - hd);
-  int hint = 0;  // the row that failed last is tried first
+  int hint = 0, band_hint = 0;  // the row and band that failed last are tried first
   for (int y = 0; y <= y_limit; ++y) {
     // Quick reject: some footprint row needs a longer free run than its atlas row has.
     bool possible = true;
@@ -362,6 +122,16 @@ bool first_fit(const Bitmap& atlas, const Footprint& fp, int pad, int y_limit, i
       if (atlas.longest_run(y + r) < fp.widest[r]) {
         possible = false;
         hint = r;
+      }
+    }
+    // Then bands of rows: the footprint's rows r .. r + kBand - 1 share a span that must fit
+    // in the columns clear in all their atlas rows.
+    const int bands = static_cast<int>(fp.band_widest.size());
+    for (int kk = 0; kk < bands && possible; ++kk) {
+      const int k = band_hint + kk < bands ? band_hint + kk : band_hint + kk - bands;
+      if (atlas.band_longest_run(y + k) < fp.band_widest[k]) {
+        possible = false;
+        band_hint = k;
       }
     }
     if (!possible) continue;
@@ -391,6 +161,13 @@ bool first_fit(const Bitmap& atlas, const Footprint& fp, int pad, int y_limit, i
   return false;
 }
 
+// A chart's first fit in one orientation.
+struct Fit {
+  bool found = false;
+  int x = 0, y = 0;
+  long long score = 0;  // (bottom row + 1) * G + x: lower is better
+};
+
 // Packs all charts at one scale; false when one does not fit.
 bool pack_at_scale(const std::vector<PlaceChart>& charts, const std::vector<int>& order,
                    const std::vector<bool>& fine, double scale, const PlaceOptions& options,
@@ -402,36 +179,41 @@ bool pack_at_scale(const std::vector<PlaceChart>& charts, const std::vector<int>
   const int G = atlas.size();
   placements.assign(charts.size(), Placement{});
   for (int c : order) {
-    int best_o = -1, best_x = 0, best_y = 0;
-    long long best_score = std::numeric_limits<long long>::max();
-    Footprint best_fp;
     const int step = fine[c] ? 1 : std::max(1, n / 4);
-    // The footprints do not depend on the atlas: traced in parallel, tried in order.
-    std::vector<Footprint> footprints((n + step - 1) / step);
-    tbb::parallel_for(0, static_cast<int>(footprints.size()),
-                      [&](int i) { footprints[i] = make_footprint(charts[c], scale, i * step, n, pad); });
-    for (int o = 0; o < n; o += step) {
-      Footprint& fp = footprints[o / step];
-      const int hd = fp.h + 2 * pad;
-      // Only a footprint whose top ends lower than the best so far can win.
-      const int limit = best_o < 0 ? G : static_cast<int>(best_score / G) - hd;
-      int x, y;
-      if (limit < 0 || !first_fit(atlas, fp, pad, limit, x, y)) continue;
-      const long long score = static_cast<long long>(y + hd) * G + x;
-      if (score < best_score) {
-        best_score = score;
-        best_o = o, best_x = x, best_y = y;
-        best_fp = std::move(fp);
+    // Each orientation's footprint and first fit are found side by side. An orientation
+    // whose footprint would end lower than the best one found so far cannot win, so its
+    // search stops there; the winner is the lowest score, then the lowest orientation, as
+    // trying them in order would find.
+    const int count = (n + step - 1) / step;
+    std::vector<Footprint> footprints(count);
+    std::vector<Fit> fits(count);
+    std::atomic<int> best_end{G};  // lowest bottom row + 1 of a fit so far
+    tbb::parallel_for(0, count, [&](int i) {
+      footprints[i] = make_footprint(charts[c], scale, i * step, n, pad);
+      const int hd = footprints[i].h + 2 * pad;
+      const int limit = best_end.load() - hd;
+      Fit& fit = fits[i];
+      if (limit < 0 || !first_fit(atlas, footprints[i], pad, limit, fit.x, fit.y)) return;
+      fit.found = true;
+      fit.score = static_cast<long long>(fit.y + hd) * G + fit.x;
+      int end = best_end.load();
+      while (fit.y + hd < end && !best_end.compare_exchange_weak(end, fit.y + hd)) {
       }
-    }
-    if (best_o < 0) return false;
-    for (int j = 0; j < best_fp.h; ++j) {
-      for (const Span& s : best_fp.raw.row(j)) atlas.set(best_y + pad + j, best_x + pad + s.a, best_x + pad + s.b);
+    });
+    int best = -1;
+    for (int i = 0; i < count; ++i)
+      if (fits[i].found && (best < 0 || fits[i].score < fits[best].score)) best = i;
+    if (best < 0) return false;
+    const Footprint& fp = footprints[best];
+    const int best_x = fits[best].x, best_y = fits[best].y;
+    for (int j = 0; j < fp.h; ++j) {
+      for (const Span& s : fp.raw.row(j)) atlas.set(best_y + pad + j, best_x + pad + s.a, best_x + pad + s.b);
       atlas.update_longest_run(best_y + pad + j);
     }
+    atlas.update_bands(best_y + pad, best_y + pad + fp.h - 1);
     Placement& pl = placements[c];
-    pl.orientation = best_o;
-    pl.min_corner = best_fp.min_corner;
+    pl.orientation = best * step;
+    pl.min_corner = fp.min_corner;
     pl.offset = Eigen::Vector2d(best_x + pad - e, best_y + pad - e);
   }
   return true;

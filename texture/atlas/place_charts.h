@@ -55,7 +55,8 @@ struct PlaceResult {
 // position in scanline order (lowest row, then lowest column) where the chart's conservative texel footprint dilated by the padding is free; the orientation whose
 // footprint top ends lowest wins (ties: lower column, then lower orientation). A geometric
 // bisection over the scale finds the largest scale at which all fit. Deterministic: integer
-// placement, in order (only the footprints of a chart's orientations are traced in parallel). Throws mesh::InvalidInput when no scale fits.
+// placement, in order (a chart's orientations are traced and fitted side by side, and the winner
+// is the one trying them in turn finds). Throws mesh::InvalidInput when no scale fits.
 PlaceResult place_charts(const std::vector<PlaceChart>& charts, const PlaceOptions& options);
 
 // Atlas texel coordinates (x right, y down) of q placed by `placement` at `scale`.
