@@ -133,6 +133,123 @@ std::vector<Candidate> ranked_candidates(const PreparedSurface& prepared, const 
   return out;
 }
 
+// The predictor solves of one search: at most options.max_predictions, and at most
+// prediction_budget / faces (at least min_predictions).
+int prediction_cap(const PreparedSurface& prepared, const BoundedSeamsOptions& options) {
+  return std::max(1, std::min(options.max_predictions,
+                              std::max(options.min_predictions,
+                                       static_cast<int>(options.prediction_budget /
+                                                        std::max(1, prepared.surface.num_faces())))));
+}
+
+// One search's state: the seams so far, their prediction and the solves spent.
+struct Search {
+  const PreparedSurface& prepared;
+  const seams::EdgeGraph graph;
+  abf::DistortionPredictor& predictor;
+  const BoundedSeamsOptions& options;
+  const int max_predictions;
+  BoundedSeamsResult out;
+  abf::DistortionPrediction current;
+
+  abf::DistortionPrediction predict(const std::vector<bool>& seam) {
+    ++out.predictions;
+    return predictor.predict(seam);
+  }
+  bool reached() const { return within(current.energy, options.target_energy); }
+
+  // Boundary and unused vertices and the vertices on seam.
+  std::vector<bool> fixed_vertices(const std::vector<bool>& seam) const {
+    const auto& topo = prepared.topology;
+    std::vector<bool> fixed(prepared.surface.num_vertices(), false);
+    for (int v = 0; v < prepared.surface.num_vertices(); ++v)
+      fixed[v] = topo.boundary_vertex[v] || topo.vertex_corner(v) < 0;
+    for (int e = 0; e < topo.num_edges(); ++e)
+      if (seam[e]) fixed[topo.EV(e, 0)] = fixed[topo.EV(e, 1)] = true;
+    return fixed;
+  }
+};
+
+// Adds the paths of the best candidates (at most batch, none scoring below half the best's).
+// Paths follow one shortest-path forest: one that meets another runs on along it, so the
+// added edges stay a forest hanging off the cut.
+void add_branches(Search& s, const std::vector<Candidate>& candidates, const seams::ShortestPaths& paths, int batch) {
+  for (int i = 0; i < batch && candidates[i].score >= 0.5 * candidates[0].score; ++i) {
+    for (int v = candidates[i].peak; paths.pred_edge(v) >= 0; v = seams::other_endpoint(s.graph, paths.pred_edge(v), v))
+      s.out.is_seam_edge[paths.pred_edge(v)] = true;
+    ++s.out.added_branches;
+  }
+}
+
+// Grow: the branches removing most excess per unit length, a few per prediction (one,
+// then half as many as are in already), so that a model needing many takes few solves.
+void grow(Search& s) {
+  while (!s.reached()) {
+    if (s.out.added_branches >= s.options.max_added_branches) {
+      s.out.status = BoundedSeamsStatus::branch_cap;
+      break;
+    }
+    if (s.out.predictions >= s.max_predictions) {
+      s.out.status = BoundedSeamsStatus::prediction_cap;
+      break;
+    }
+    seams::ShortestPaths paths;
+    const std::vector<Candidate> candidates =
+        ranked_candidates(s.prepared, s.graph, s.fixed_vertices(s.out.is_seam_edge), s.current, paths);
+    if (candidates.empty()) {
+      s.out.status = BoundedSeamsStatus::no_candidate;
+      break;
+    }
+    const int batch = std::min({1 + s.out.added_branches / 2, s.options.max_added_branches - s.out.added_branches,
+                                static_cast<int>(candidates.size())});  // one, then half as many as are in
+    add_branches(s, candidates, paths, batch);
+    s.current = s.predict(s.out.is_seam_edge);
+  }
+}
+
+// The leaf branches not refused alone, in order of length saved per curvature absorbed.
+std::vector<Branch> prunable_branches(const Search& s, const std::vector<bool>& refused) {
+  std::vector<Branch> branches = leaf_branches(s.prepared, s.graph, s.out.is_seam_edge, s.current);
+  branches.erase(std::remove_if(branches.begin(), branches.end(),
+                                [&](const Branch& b) { return refused[b.edges.front()]; }),
+                 branches.end());
+  auto worth = [](const Branch& b) { return b.length / (b.absorbed + 1e-12); };
+  std::sort(branches.begin(), branches.end(), [&](const Branch& a, const Branch& b) {
+    return better(worth(a), a.edges.front(), worth(b), b.edges.front());
+  });
+  return branches;
+}
+
+// Prune: leaf branches in order of length saved per curvature absorbed, tried in groups
+// (half of those left, halved on refusal down to one), each group kept out when the
+// prediction stays within the target; a branch refused alone is not tried again.
+void prune(Search& s) {
+  std::vector<bool> refused(s.prepared.topology.num_edges(), false);  // leaf edges of branches refused alone
+  int refused_in_row = 0;
+  int group = std::numeric_limits<int>::max();
+  while (s.out.predictions < s.max_predictions) {
+    const std::vector<Branch> branches = prunable_branches(s, refused);
+    if (branches.empty()) break;
+    group = std::min(group, std::max(1, static_cast<int>(branches.size()) / 2));
+    std::vector<bool> trial = s.out.is_seam_edge;
+    for (int i = 0; i < group; ++i)
+      for (int e : branches[i].edges) trial[e] = false;
+    abf::DistortionPrediction p = s.predict(trial);
+    if (within(p.energy, s.options.target_energy)) {
+      s.out.is_seam_edge = std::move(trial);
+      s.current = std::move(p);
+      s.out.pruned_branches += group;
+    } else if (group > 1) {
+      group /= 2;
+    } else {
+      refused[branches[0].edges.front()] = true;
+      if (++refused_in_row >= s.options.max_refused_prunes) break;
+      continue;
+    }
+    refused_in_row = 0;
+  }
+}
+
 }  // namespace
 
 std::string to_string(BoundedSeamsStatus status) {
@@ -147,100 +264,16 @@ std::string to_string(BoundedSeamsStatus status) {
 
 BoundedSeamsResult bounded_seams(const PreparedSurface& prepared, const std::vector<bool>& start,
                                  abf::DistortionPredictor& predictor, const BoundedSeamsOptions& options) {
-  const auto& topo = prepared.topology;
-  const int nv = prepared.surface.num_vertices();
-  const seams::EdgeGraph graph = length_graph(prepared);
-  BoundedSeamsResult out;
-  out.is_seam_edge = start;
-  const int max_predictions = std::max(
-      1, std::min(options.max_predictions,
-                  std::max(options.min_predictions,
-                           static_cast<int>(options.prediction_budget / std::max(1, prepared.surface.num_faces())))));
-  auto predict = [&](const std::vector<bool>& seam) {
-    ++out.predictions;
-    return predictor.predict(seam);
-  };
-  abf::DistortionPrediction current = predict(out.is_seam_edge);
-  out.start_energy = current.energy;
-  out.target_energy = options.target_energy;
-
-  auto fixed_vertices = [&](const std::vector<bool>& seam) {
-    std::vector<bool> fixed(nv, false);
-    for (int v = 0; v < nv; ++v) fixed[v] = topo.boundary_vertex[v] || topo.vertex_corner(v) < 0;
-    for (int e = 0; e < topo.num_edges(); ++e)
-      if (seam[e]) fixed[topo.EV(e, 0)] = fixed[topo.EV(e, 1)] = true;
-    return fixed;
-  };
-
-  // Grow: the branches removing most excess per unit length, a few per prediction (one,
-  // then half as many as are in already), so that a model needing many takes few solves.
-  while (!within(current.energy, options.target_energy)) {
-    if (out.added_branches >= options.max_added_branches) {
-      out.status = BoundedSeamsStatus::branch_cap;
-      break;
-    }
-    if (out.predictions >= max_predictions) {
-      out.status = BoundedSeamsStatus::prediction_cap;
-      break;
-    }
-    seams::ShortestPaths paths;
-    const std::vector<Candidate> candidates =
-        ranked_candidates(prepared, graph, fixed_vertices(out.is_seam_edge), current, paths);
-    if (candidates.empty()) {
-      out.status = BoundedSeamsStatus::no_candidate;
-      break;
-    }
-    const int batch = std::min({1 + out.added_branches / 2, options.max_added_branches - out.added_branches,
-                                static_cast<int>(candidates.size())});  // one, then half as many as are in
-    // Paths follow one shortest-path forest: one that meets another runs on along it, so
-    // the added edges stay a forest hanging off the cut.
-    for (int i = 0; i < batch && candidates[i].score >= 0.5 * candidates[0].score; ++i) {
-      for (int v = candidates[i].peak; paths.pred_edge(v) >= 0; v = seams::other_endpoint(graph, paths.pred_edge(v), v))
-        out.is_seam_edge[paths.pred_edge(v)] = true;
-      ++out.added_branches;
-    }
-    current = predict(out.is_seam_edge);
-  }
-
-  // Prune: leaf branches in order of length saved per curvature absorbed, tried in groups
-  // (half of those left, halved on refusal down to one), each group kept out when the
-  // prediction stays within the target; a branch refused alone is not tried again.
-  if (options.prune && within(current.energy, options.target_energy)) {
-    std::vector<bool> refused(topo.num_edges(), false);  // leaf edges of branches refused alone
-    int refused_in_row = 0;
-    int group = std::numeric_limits<int>::max();
-    while (out.predictions < max_predictions) {
-      std::vector<Branch> branches = leaf_branches(prepared, graph, out.is_seam_edge, current);
-      branches.erase(std::remove_if(branches.begin(), branches.end(),
-                                    [&](const Branch& b) { return refused[b.edges.front()]; }),
-                     branches.end());
-      if (branches.empty()) break;
-      auto worth = [](const Branch& b) { return b.length / (b.absorbed + 1e-12); };
-      std::sort(branches.begin(), branches.end(), [&](const Branch& a, const Branch& b) {
-        return better(worth(a), a.edges.front(), worth(b), b.edges.front());
-      });
-      group = std::min(group, std::max(1, static_cast<int>(branches.size()) / 2));
-      std::vector<bool> trial = out.is_seam_edge;
-      for (int i = 0; i < group; ++i)
-        for (int e : branches[i].edges) trial[e] = false;
-      abf::DistortionPrediction p = predict(trial);
-      if (within(p.energy, options.target_energy)) {
-        out.is_seam_edge = std::move(trial);
-        current = std::move(p);
-        out.pruned_branches += group;
-      } else if (group > 1) {
-        group /= 2;
-      } else {
-        refused[branches[0].edges.front()] = true;
-        if (++refused_in_row >= options.max_refused_prunes) break;
-        continue;
-      }
-      refused_in_row = 0;
-    }
-  }
-  if (within(current.energy, options.target_energy)) out.status = BoundedSeamsStatus::reached;
-  out.predicted_energy = current.energy;
-  return out;
+  Search s{prepared, length_graph(prepared), predictor, options, prediction_cap(prepared, options), {}, {}};
+  s.out.is_seam_edge = start;
+  s.current = s.predict(s.out.is_seam_edge);
+  s.out.start_energy = s.current.energy;
+  s.out.target_energy = options.target_energy;
+  grow(s);
+  if (options.prune && s.reached()) prune(s);
+  if (s.reached()) s.out.status = BoundedSeamsStatus::reached;
+  s.out.predicted_energy = s.current.energy;
+  return std::move(s.out);
 }
 
 }  // namespace pipeline
