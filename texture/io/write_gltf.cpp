@@ -16,6 +16,7 @@
 #include <unordered_map>
 
 #include "seams/mesh/errors.h"
+#include "texture/io/gltf_buffer_refs.h"
 #include "texture/io/gltf_texture_refs.h"
 #include "texture/io/readers.h"
 #include "texture/io/safe_output.h"
@@ -26,6 +27,9 @@ namespace {
 using nlohmann::json;
 using detail::AttributeData;
 using detail::AttributeList;
+using detail::compaction_safe;
+using detail::for_each_accessor_ref;
+using detail::for_each_view_ref;
 namespace fs = std::filesystem;
 
 [[noreturn]] void bad_layout(const std::string& what) { throw mesh::InvalidInput("write_gltf: " + what); }
@@ -35,75 +39,6 @@ struct View {
   std::vector<unsigned char> data;
   size_t phase = 0;                 // byteOffset % 4 to keep (old views keep accessor alignment)
 };
-
-// Extensions whose references to accessors and bufferViews this writer knows (or that make
-// none), so unreferenced accessors and bufferViews can be dropped and the rest renumbered.
-bool compaction_safe(const json& doc) {
-  static const std::set<std::string> known = {
-      "KHR_mesh_quantization", "KHR_draco_mesh_compression", "KHR_texture_transform", "KHR_texture_basisu",
-      "EXT_texture_webp", "KHR_lights_punctual", "KHR_materials_variants", "KHR_xmp_json_ld",
-      "KHR_materials_pbrSpecularGlossiness", "KHR_materials_unlit", "KHR_materials_clearcoat",
-      "KHR_materials_transmission", "KHR_materials_volume", "KHR_materials_ior", "KHR_materials_specular",
-      "KHR_materials_sheen", "KHR_materials_iridescence", "KHR_materials_anisotropy",
-      "KHR_materials_emissive_strength", "EXT_mesh_gpu_instancing"};
-  if (doc.contains("extensionsUsed"))
-    for (const json& e : doc["extensionsUsed"])
-      if (!e.is_string() || !known.count(e.get<std::string>())) return false;
-  return true;
-}
-
-// Visits every accessor reference the writer knows (mutable, to renumber).
-template <class Fn>
-void for_each_accessor_ref(json& doc, Fn fn) {
-  if (doc.contains("meshes"))
-    for (json& m : doc["meshes"])
-      if (m.contains("primitives"))
-        for (json& p : m["primitives"]) {
-          if (p.contains("attributes"))
-            for (auto it = p["attributes"].begin(); it != p["attributes"].end(); ++it) fn(*it);
-          if (p.contains("indices")) fn(p["indices"]);
-          if (p.contains("targets"))
-            for (json& t : p["targets"])
-              for (auto it = t.begin(); it != t.end(); ++it) fn(*it);
-        }
-  if (doc.contains("skins"))
-    for (json& s : doc["skins"])
-      if (s.contains("inverseBindMatrices")) fn(s["inverseBindMatrices"]);
-  if (doc.contains("animations"))
-    for (json& a : doc["animations"])
-      if (a.contains("samplers"))
-        for (json& s : a["samplers"]) {
-          if (s.contains("input")) fn(s["input"]);
-          if (s.contains("output")) fn(s["output"]);
-        }
-  if (doc.contains("nodes"))
-    for (json& n : doc["nodes"])
-      if (n.contains("extensions") && n["extensions"].contains("EXT_mesh_gpu_instancing") &&
-          n["extensions"]["EXT_mesh_gpu_instancing"].contains("attributes"))
-        for (auto it = n["extensions"]["EXT_mesh_gpu_instancing"]["attributes"].begin();
-             it != n["extensions"]["EXT_mesh_gpu_instancing"]["attributes"].end(); ++it)
-          fn(*it);
-}
-
-template <class Fn>
-void for_each_view_ref(json& doc, Fn fn) {
-  if (doc.contains("accessors"))
-    for (json& a : doc["accessors"]) {
-      if (a.contains("bufferView")) fn(a["bufferView"]);
-      if (a.contains("sparse")) {
-        fn(a["sparse"]["indices"]["bufferView"]);
-        fn(a["sparse"]["values"]["bufferView"]);
-      }
-    }
-  if (doc.contains("images"))
-    for (json& im : doc["images"])
-      if (im.contains("bufferView")) fn(im["bufferView"]);
-  if (doc.contains("meshes"))
-    for (json& m : doc["meshes"])
-      for (json& p : m["primitives"])
-        if (p.contains("extensions") && p["extensions"].contains("KHR_draco_mesh_compression"))
-          fn(p["extensions"]["KHR_draco_mesh_compression"]["bufferView"]);
-}
 
 class Writer {
  public:
