@@ -308,14 +308,13 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
   const double aim = 4.0 + 0.92 * (options.max_distortion - 4.0);
   if (bounded) search_from_two_starts(options, search_options(aim), r, predictor);
 
-  // A single round needs the predictor no more: its factorizations would only add to the
-  // peak memory of the flattening and refinement that follow.
-  if (options.max_rounds <= 1 || r.prepared.surface.num_faces() > options.second_round_max_faces) predictor.reset();
-
   abf::ChartCache charts;  // each round re-solves only the charts its new seams changed
   Eigen::MatrixXd uv;
   std::optional<KeptRound> best;  // the shortest round within the bound so far
   while (true) {
+    // The predictor's factorizations would only add to the peak memory of the flattening and
+    // refinement (the whole command's peak): it is built again when another round searches.
+    predictor.reset();
     uv = flatten_round(options, charts, r, clock);
     if (!bounded) break;
     r.bound_met = r.layout_distortion <= options.max_distortion;
@@ -327,10 +326,11 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     if (r.bound_met && r.layout_distortion >= 4.0 + 0.6 * (options.max_distortion - 4.0)) break;
     const double predicted_excess = r.seam_search.predicted_energy - 4.0;
     if (!(predicted_excess > 0) || !(r.layout_distortion > 4.0)) break;
+    clock.start("seams");
+    predictor.emplace(r.prepared.surface, r.prepared.topology);
     // The whole model's ratio, unless a few failed charts inflate it beyond the median chart's.
     excess_scale = std::min((r.layout_distortion - 4.0) / std::sqrt(predicted_excess),
                             chart_excess_scale(r, uv, *predictor, excess_scale));
-    clock.start("seams");
     const std::vector<bool> solved = r.seam_search.is_seam_edge;
     r.seam_search = bounded_seams(r.prepared, solved, *predictor, search_options(aim));
     count_search(r, r.seam_search);
