@@ -6,6 +6,7 @@
 #include <map>
 #include <set>
 #include <sstream>
+#include <tuple>
 
 #include "seams/mesh/errors.h"
 #include "texture/bake/bake.h"
@@ -198,11 +199,13 @@ TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& li
   const TextureKind kind = list.front().ref.kind;
   int channels = kind == TextureKind::kNormal ? 3 : 1;
   for (const Job& j : list) channels = std::max(channels, plan.images.at(j.ref.image).channels);
-  Image out;  // the first job's bake, then every job's texels
+  Image out(raster.width, raster.height, channels);  // every job's texels
   const Eigen::Index texels = raster.face.size();
   Eigen::VectorXi mask = Eigen::VectorXi::Constant(texels, -1);
   TransferredTexture t{slot, kind, {}, {}, list.front().ref.mag_filter, list.front().ref.min_filter, true};
   TexelDensity density;
+  // Materials that share a texture and its wrap modes read one source (its mip levels built once).
+  std::map<std::tuple<int, io::WrapMode, io::WrapMode>, bake::TransferSource> sources;
   for (const Job& j : list) {
     bake::TransferOptions transfer;
     transfer.faces.resize(in.faces.of_face.size());
@@ -214,15 +217,14 @@ TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& li
     transfer.max_samples = options.max_samples;
     const Image& old_image = plan.images.at(j.ref.image);
     const Eigen::MatrixXd& old_uv = in.old_uv_of(j.ref.texcoord);
-    Image baked = bake::bake_transfer(in.mesh, in.layout.uv, old_uv, with_channels(old_image, channels), raster, transfer);
-    // The other texels of the first bake are 0, as those of `out`: it is taken whole.
-    const bool first = &j == &list.front();
-    if (first) out = std::move(baked);
+    const auto key = std::make_tuple(j.ref.image, j.ref.wrap_u, j.ref.wrap_v);
+    auto source = sources.find(key);
+    if (source == sources.end())
+      source = sources.emplace(key, bake::transfer_source(with_channels(old_image, channels), transfer)).first;
+    bake::bake_transfer_into(in.mesh, in.layout.uv, old_uv, source->second, raster, transfer, out);
     for (Eigen::Index i = 0; i < texels; ++i) {
       const int f = raster.face(i);
-      if (f < 0 || !transfer.faces[f]) continue;
-      mask(i) = f;
-      if (!first) std::copy_n(baked.pixels.begin() + i * channels, channels, out.pixels.begin() + i * channels);
+      if (f >= 0 && transfer.faces[f]) mask(i) = f;
     }
     add_density(j, old_image, old_uv, in.layout, in.faces.of_face, raster, density);
     t.materials.push_back(j.material);

@@ -340,6 +340,13 @@ Eigen::MatrixXd corner_values(const Eigen::MatrixXi& F, const Eigen::MatrixXd& p
 
 namespace {
 
+void check_image(const Image& old_image) {
+  if (old_image.width <= 0 || old_image.height <= 0 || old_image.channels <= 0 ||
+      old_image.pixels.size() != static_cast<size_t>(old_image.width) * old_image.height * old_image.channels) {
+    throw mesh::InvalidInput("bake_transfer: old_image is empty or inconsistent");
+  }
+}
+
 void check_transfer(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV, const Eigen::MatrixXd& old_UV,
                     const Image& old_image, const RasterResult& raster, const TransferOptions& options) {
   check_raster("bake_transfer", mesh, raster);
@@ -354,11 +361,7 @@ void check_transfer(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV, co
                               std::to_string(new_UV.cols()) + ", expected " +
                               std::to_string(mesh.num_vertices()) + "x2");
   }
-  if (old_image.width <= 0 || old_image.height <= 0 || old_image.channels <= 0 ||
-      old_image.pixels.size() !=
-          static_cast<size_t>(old_image.width) * old_image.height * old_image.channels) {
-    throw mesh::InvalidInput("bake_transfer: old_image is empty or inconsistent");
-  }
+  check_image(old_image);
   const int needed = options.values == TransferValues::kTangentNormal      ? 3
                      : options.values == TransferValues::kTangentDirection ? 2
                                                                            : 1;
@@ -452,20 +455,16 @@ void retarget_value(float* value, TransferValues values, const Eigen::Matrix3d& 
   }
 }
 
-}  // namespace
-
-Image bake_transfer(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV,
-                    const Eigen::MatrixXd& old_UV, const Image& old_image,
-                    const RasterResult& raster, const TransferOptions& options) {
-  check_transfer(mesh, new_UV, old_UV, old_image, raster, options);
+// The texels of options.faces, written into image (checked before).
+void transfer_texels(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV, const Eigen::MatrixXd& old_UV,
+                     const std::vector<Image>& levels, const RasterResult& raster, const TransferOptions& options,
+                     Image& image) {
+  const Image& old_image = levels.front();
   const int C = old_image.channels;
   const bool has_normals = mesh.N.rows() == mesh.num_vertices() && mesh.N.cols() == 3;
-  const std::vector<Image> levels =
-      options.max_samples > 0 ? mip_pyramid(old_image, options.wrap_u, options.wrap_v) : std::vector<Image>{old_image};
   const Eigen::Vector2d old_size(old_image.width, old_image.height), new_size(raster.width, raster.height);
   const PreparedTransform transform(options.transform);
   const std::vector<FaceFootprint> footprints = face_footprints(mesh, new_UV, old_UV, old_size, new_size, transform);
-  Image image(raster.width, raster.height, C);
   for_each_texel(raster, [&](int, int, size_t idx, int f, const Eigen::Vector3d& b) {
     if (!options.faces.empty() && !options.faces[f]) return;
     const Eigen::Vector2d uv0 = old_UV.row(3 * f).transpose(), uv1 = old_UV.row(3 * f + 1).transpose(),
@@ -491,7 +490,40 @@ Image bake_transfer(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV,
       retarget_value(value, options.values, frame_old, frame_new);
     }
   });
+}
+
+}  // namespace
+
+TransferSource transfer_source(Image old_image, const TransferOptions& options) {
+  check_image(old_image);
+  TransferSource source;
+  source.levels.push_back(std::move(old_image));
+  if (options.max_samples > 0) add_mip_levels(source.levels, options.wrap_u, options.wrap_v);
+  return source;
+}
+
+Image bake_transfer(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV,
+                    const Eigen::MatrixXd& old_UV, const Image& old_image,
+                    const RasterResult& raster, const TransferOptions& options) {
+  check_transfer(mesh, new_UV, old_UV, old_image, raster, options);
+  const TransferSource source = transfer_source(old_image, options);
+  Image image(raster.width, raster.height, old_image.channels);
+  transfer_texels(mesh, new_UV, old_UV, source.levels, raster, options, image);
   return image;
+}
+
+void bake_transfer_into(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV, const Eigen::MatrixXd& old_UV,
+                        const TransferSource& source, const RasterResult& raster, const TransferOptions& options,
+                        Image& out) {
+  if (source.levels.empty()) throw mesh::InvalidInput("bake_transfer: old_image is empty or inconsistent");
+  const Image& old_image = source.levels.front();
+  check_transfer(mesh, new_UV, old_UV, old_image, raster, options);
+  if (out.width != raster.width || out.height != raster.height || out.channels != old_image.channels)
+    throw mesh::InvalidInput("bake_transfer: the output image is " + std::to_string(out.width) + "x" +
+                             std::to_string(out.height) + "x" + std::to_string(out.channels) + ", expected " +
+                             std::to_string(raster.width) + "x" + std::to_string(raster.height) + "x" +
+                             std::to_string(old_image.channels));
+  transfer_texels(mesh, new_UV, old_UV, source.levels, raster, options, out);
 }
 
 }  // namespace bake

@@ -141,4 +141,20 @@ Image bake_transfer(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV,
                     const Eigen::MatrixXd& old_UV, const Image& old_image,
                     const RasterResult& raster, const TransferOptions& options = {});
 
+// What bake_transfer reads of an old image: the image and its mip levels (levels[0] is the
+// image; the others only when options.max_samples > 0, with options' wrap modes), built once
+// for all the bakes that read the image with those options. Throws mesh::InvalidInput for an
+// empty or inconsistent image.
+struct TransferSource {
+  std::vector<Image> levels;
+};
+TransferSource transfer_source(Image old_image, const TransferOptions& options = {});
+
+// bake_transfer into out (raster-sized, with the source's channels): only the texels of
+// options.faces are written, so the bakes of several materials share one image. Throws as
+// bake_transfer does, and for out of another size.
+void bake_transfer_into(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV, const Eigen::MatrixXd& old_UV,
+                        const TransferSource& source, const RasterResult& raster, const TransferOptions& options,
+                        Image& out);
+
 }  // namespace bake

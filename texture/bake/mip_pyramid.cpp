@@ -1,27 +1,44 @@
 #include "texture/bake/mip_pyramid.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <array>
 #include <cassert>
 #include <cmath>
 
 namespace bake {
 
-std::vector<Image> mip_pyramid(const Image& image, WrapMode wrap_u, WrapMode wrap_v) {
-  std::vector<Image> levels{image};
+namespace {
+
+// The two texels of level `up` (n wide) behind texel i of the next level, through the wrap mode.
+std::vector<std::array<int, 2>> parent_pairs(int down, int n, WrapMode wrap) {
+  std::vector<std::array<int, 2>> pairs(down);
+  for (int i = 0; i < down; ++i) pairs[i] = {wrap_index(2 * i, n, wrap), wrap_index(2 * i + 1, n, wrap)};
+  return pairs;
+}
+
+}  // namespace
+
+void add_mip_levels(std::vector<Image>& levels, WrapMode wrap_u, WrapMode wrap_v) {
   while (levels.back().width > 1 || levels.back().height > 1) {
     const Image& up = levels.back();
     Image down((up.width + 1) / 2, (up.height + 1) / 2, up.channels);
-    for (int y = 0; y < down.height; ++y) {
-      const int ys[2] = {wrap_index(2 * y, up.height, wrap_v), wrap_index(2 * y + 1, up.height, wrap_v)};
-      for (int x = 0; x < down.width; ++x) {
-        const int xs[2] = {wrap_index(2 * x, up.width, wrap_u), wrap_index(2 * x + 1, up.width, wrap_u)};
+    const std::vector<std::array<int, 2>> xs = parent_pairs(down.width, up.width, wrap_u);
+    const std::vector<std::array<int, 2>> ys = parent_pairs(down.height, up.height, wrap_v);
+    tbb::parallel_for(0, down.height, [&](int y) {
+      for (int x = 0; x < down.width; ++x)
         for (int c = 0; c < up.channels; ++c)
-          down.at(x, y, c) = 0.25f * (up.at(xs[0], ys[0], c) + up.at(xs[1], ys[0], c) + up.at(xs[0], ys[1], c) +
-                                      up.at(xs[1], ys[1], c));
-      }
-    }
+          down.at(x, y, c) = 0.25f * (up.at(xs[x][0], ys[y][0], c) + up.at(xs[x][1], ys[y][0], c) +
+                                      up.at(xs[x][0], ys[y][1], c) + up.at(xs[x][1], ys[y][1], c));
+    });
     levels.push_back(std::move(down));
   }
+}
+
+std::vector<Image> mip_pyramid(const Image& image, WrapMode wrap_u, WrapMode wrap_v) {
+  std::vector<Image> levels{image};
+  add_mip_levels(levels, wrap_u, wrap_v);
   return levels;
 }
 

@@ -14,6 +14,8 @@ using io::Image;
 // is the mean of texels 2x..2x+1 x 2y..2y+1 of the level above, looked up through the wrap
 // modes (an odd size repeats, clamps or mirrors its last column or row).
 std::vector<Image> mip_pyramid(const Image& image, WrapMode wrap_u, WrapMode wrap_v);
+// The same in place: levels holds the image (and maybe finer levels); the coarser ones are appended.
+void add_mip_levels(std::vector<Image>& levels, WrapMode wrap_u, WrapMode wrap_v);
 
 // Trilinear lookup: sample_bilinear in levels floor(lod) and floor(lod) + 1, blended by the
 // fraction; lod is clamped to [0, levels.size() - 1]. levels must not be empty.

@@ -277,6 +277,38 @@ TEST(Bake, TransferReproducesTheOldTextureThroughTheNewUvs) {
                mesh::InvalidInput);
 }
 
+// Two materials' faces baked into one image from one shared source give the whole bake's texels.
+TEST(Bake, TransferIntoOneImageFromOneSourceEqualsTheWholeBake) {
+  const Baked old_layout = packed_cube(256, false, 4);
+  const Baked b = packed_cube(256, true, 2);
+  const Eigen::MatrixXd old_uv = bake::corner_values(b.mesh.F, old_layout.pack.UV);
+  io::Image old_image(128, 96, 3);
+  for (int y = 0; y < old_image.height; ++y)
+    for (int x = 0; x < old_image.width; ++x)
+      for (int c = 0; c < 3; ++c) old_image.at(x, y, c) = static_cast<float>(g({(x + 0.5) / 128, (y + 0.5) / 96}, c));
+  bake::TransferOptions options;
+  options.wrap_u = io::WrapMode::kMirroredRepeat;
+  const io::Image whole = bake::bake_transfer(b.mesh, b.pack.UV, old_uv, old_image, b.raster, options);
+  const bake::TransferSource source = bake::transfer_source(old_image, options);
+  ASSERT_EQ(source.levels.size(), 8u);  // 128 x 96 down to 1 x 1
+  EXPECT_EQ(source.levels.back().width, 1);
+  io::Image shared(b.raster.width, b.raster.height, 3);
+  for (int half = 0; half < 2; ++half) {
+    bake::TransferOptions part = options;
+    part.faces.assign(b.mesh.num_faces(), 0);
+    for (int f = half; f < b.mesh.num_faces(); f += 2) part.faces[f] = 1;
+    bake::bake_transfer_into(b.mesh, b.pack.UV, old_uv, source, b.raster, part, shared);
+  }
+  long long chart_texels = 0;
+  for (size_t i = 0; i < whole.pixels.size(); ++i) ASSERT_EQ(shared.pixels[i], whole.pixels[i]) << "at " << i;
+  for (Eigen::Index i = 0; i < b.raster.face.size(); ++i) chart_texels += b.raster.face[i] >= 0;
+  EXPECT_GT(chart_texels, 10000);
+  io::Image wrong_size(b.raster.width, b.raster.height, 4);
+  EXPECT_THROW(bake::bake_transfer_into(b.mesh, b.pack.UV, old_uv, source, b.raster, options, wrong_size),
+               mesh::InvalidInput);
+  EXPECT_THROW(bake::transfer_source(io::Image(), options), mesh::InvalidInput);
+}
+
 TEST(Bake, NormalMapTransferKeepsObjectSpaceNormals) {
   const Baked old_layout = packed_cube(128, false, 4);
   const Baked b = packed_cube(128, true, 2);
