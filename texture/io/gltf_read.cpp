@@ -165,6 +165,8 @@ json parse_document(const fs::path& file, const std::string& text, const LoadOpt
     doc = json::parse(text);
   } catch (const json::parse_error& e) {
     invalid(file, std::string("JSON syntax error: ") + e.what());
+  } catch (const json::out_of_range& e) {  // a number beyond double's range
+    invalid(file, std::string("JSON number out of range: ") + e.what());
   }
   check_gltf_json(file, doc);
   return doc;

@@ -222,6 +222,9 @@ void check_element_fits(const fs::path& file, const Element& e, const Cursor& cu
   size_t min_bytes = 0;
   for (const Property& p : e.properties)
     min_bytes += format == Format::Ascii ? 2 : static_cast<size_t>(scalar_size(p.list ? p.count_type : p.type));
+  // Entries without properties take no bytes: their count alone could ask for any time and memory.
+  if (min_bytes == 0 && e.count > 0)
+    invalid(file, "element '" + e.name + "' claims " + std::to_string(e.count) + " entries but has no properties");
   if (min_bytes > 0 && static_cast<unsigned long long>(e.count) > cur.remaining() / min_bytes)
     invalid(file, "element '" + e.name + "' claims " + std::to_string(e.count) + " entries, but only " +
                       std::to_string(cur.remaining()) + " bytes follow the header");

@@ -99,6 +99,28 @@ TEST(HostileJson, NestingDeeperThanTheLimitIsRefusedWithItsPointer) {
   EXPECT_FALSE(has(load_error(dir.file("ok.gltf", ok)), "nested")) << load_error(dir / "ok.gltf");
 }
 
+// Found by fuzz_gltf: a number beyond double's range is a JSON error of the file (exit 2), not
+// an internal one.
+TEST(HostileJson, NumberBeyondDoubleRangeIsRefused) {
+  TempDir dir;
+  const std::string doc =
+      R"({"asset":{"version":"2.0"},"meshes":[{"primitives":[{"attributes":{"POSITION":0}}]}],)"
+      R"("accessors":[{"componentType":5126,"count":3,"type":"VEC3"}],"extras":8.97931867e3973543})";
+  const std::string what = load_error(dir.file("huge_number.gltf", doc));
+  EXPECT_TRUE(has(what, "huge_number.gltf: JSON number out of range")) << what;
+}
+
+// Found by fuzz_ply: an element whose entries have no properties takes no bytes, so its count
+// was not bounded by the file's size (5e12 vertices reserved).
+TEST(HostilePly, ElementWithoutPropertiesAndAHugeCountIsRefused) {
+  TempDir dir;
+  const std::string what = load_error(dir.file(
+      "empty_element.ply", "ply\nformat ascii 1.0\nelement vertex 4999999999999\nelement face 0\n"
+                           "property list uchar int vertex_indices\nend_header\n"));
+  EXPECT_TRUE(has(what, "empty_element.ply: element 'vertex' claims 4999999999999 entries but has no properties"))
+      << what;
+}
+
 TEST(HostilePolygon, ConvexPolygonOf300000CornersIsTriangulatedExactly) {
   TempDir dir;
   const int n = 300000;  // the former ear clipping was cubic: no answer in 120 s
