@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <iomanip>
 #include <map>
 #include <set>
@@ -200,8 +201,7 @@ TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& li
   int channels = kind == TextureKind::kNormal ? 3 : 1;
   for (const Job& j : list) channels = std::max(channels, plan.images.at(j.ref.image).channels);
   Image out(raster.width, raster.height, channels);  // every job's texels
-  const Eigen::Index texels = raster.face.size();
-  Eigen::VectorXi mask = Eigen::VectorXi::Constant(texels, -1);
+  std::vector<uint8_t> slot_faces(in.faces.of_face.size(), 0);  // the faces some job bakes
   TransferredTexture t{slot, kind, {}, {}, list.front().ref.mag_filter, list.front().ref.min_filter, true};
   TexelDensity density;
   // Materials that share a texture and its wrap modes read one source (its mip levels built once).
@@ -222,16 +222,16 @@ TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& li
     if (source == sources.end())
       source = sources.emplace(key, bake::transfer_source(with_channels(old_image, channels), transfer)).first;
     bake::bake_transfer_into(in.mesh, in.layout.uv, old_uv, source->second, raster, transfer, out);
-    for (Eigen::Index i = 0; i < texels; ++i) {
-      const int f = raster.face(i);
-      if (f >= 0 && transfer.faces[f]) mask(i) = f;
-    }
+    for (size_t f = 0; f < slot_faces.size(); ++f) slot_faces[f] |= transfer.faces[f];
     add_density(j, old_image, old_uv, in.layout, in.faces.of_face, raster, density);
     t.materials.push_back(j.material);
     t.from_jpeg = t.from_jpeg && io::is_jpeg_image(in.model, j.ref.image);
   }
   const std::string warning = density_warning(slot, density, raster, options.density_warning_ratio);
   if (!warning.empty()) warnings.push_back(warning);
+  Eigen::VectorXi mask = Eigen::VectorXi::Constant(raster.face.size(), -1);  // the baked texels' faces
+  for (Eigen::Index i = 0; i < raster.face.size(); ++i)
+    if (raster.face(i) >= 0 && slot_faces[raster.face(i)]) mask(i) = raster.face(i);
   bake::DilateOptions dilate_options;
   dilate_options.rings = options.dilate_rings;
   dilate_options.push_pull = true;
