@@ -13,6 +13,7 @@
 #include "seams/mesh/errors.h"
 #include "seams/mesh/geometry.h"
 #include "texture/bake/rasterize.h"
+#include "texture/io/base64.h"
 #include "texture/io/safe_output.h"
 
 namespace report {
@@ -49,21 +50,6 @@ ReportRun summarize(const std::string& name, const pipeline::RunResult& r, doubl
   run.overlap_fraction =
       raster.covered_texels > 0 ? static_cast<double>(raster.overlapping_texels) / raster.covered_texels : 0.0;
   return run;
-}
-
-std::string base64(const std::vector<std::uint8_t>& bytes) {
-  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((bytes.size() + 2) / 3 * 4);
-  for (size_t i = 0; i < bytes.size(); i += 3) {
-    const unsigned n = (bytes[i] << 16) | ((i + 1 < bytes.size() ? bytes[i + 1] : 0) << 8) |
-                       (i + 2 < bytes.size() ? bytes[i + 2] : 0);
-    out += table[(n >> 18) & 63];
-    out += table[(n >> 12) & 63];
-    out += i + 1 < bytes.size() ? table[(n >> 6) & 63] : '=';
-    out += i + 2 < bytes.size() ? table[n & 63] : '=';
-  }
-  return out;
 }
 
 // Per-face L2 stretch (Sander) of the normalized map, as blue (1) to red (2 and more).
@@ -270,7 +256,7 @@ std::string report_html(const Report& report, const std::vector<std::pair<std::s
          << r.metrics.stretch_l2 << "</td><td>" << r.metrics.symmetric_dirichlet_mean << "</td></tr>";
   html << "</table><p>" << kDefinitions << "</p>";
   for (const auto& [file, caption] : panels)
-    html << "<figure><img alt=\"" << caption << "\" src=\"data:image/png;base64," << base64(png[file])
+    html << "<figure><img alt=\"" << caption << "\" src=\"data:image/png;base64," << io::base64(png[file])
          << "\"><figcaption>" << caption << "</figcaption></figure>";
   html << "</body></html>\n";
   return html.str();

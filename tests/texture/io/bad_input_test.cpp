@@ -11,7 +11,7 @@
 
 #include "seams/mesh/errors.h"
 #include "texture/io/load_model.h"
-#include "tests/support/base64.h"
+#include "texture/io/base64.h"
 #include "tests/support/data.h"
 #include "tests/support/temp_dir.h"
 
@@ -69,7 +69,7 @@ json triangle_gltf(std::vector<float> positions = {0, 0, 0, 1, 0, 0, 0, 1, 0}, s
           {"bufferViews",
            {{{"buffer", 0}, {"byteOffset", 0}, {"byteLength", pos_len}},
             {{"buffer", 0}, {"byteOffset", pos_len}, {"byteLength", indices.size() * 2}}}},
-          {"buffers", {{{"byteLength", buf.size()}, {"uri", "data:application/octet-stream;base64," + test_support::base64(buf)}}}}};
+          {"buffers", {{{"byteLength", buf.size()}, {"uri", "data:application/octet-stream;base64," + io::base64(buf)}}}}};
 }
 
 }  // namespace

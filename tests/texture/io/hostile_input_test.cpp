@@ -15,7 +15,7 @@
 #include "seams/mesh/errors.h"
 #include "seams/mesh/geometry.h"
 #include "gltf_validator.h"
-#include "tests/support/base64.h"
+#include "texture/io/base64.h"
 #include "tests/support/temp_dir.h"
 #include "texture/io/load_model.h"
 #include "texture/io/write_gltf.h"
@@ -26,7 +26,7 @@ using nlohmann::json;
 namespace {
 
 using test_support::TempDir;
-using test_support::base64;
+using io::base64;
 
 // The message of the InvalidInput that loading `file` throws ("" when it loads).
 std::string load_error(const fs::path& file) {

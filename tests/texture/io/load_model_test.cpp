@@ -13,7 +13,7 @@
 
 #include "seams/mesh/errors.h"
 #include "seams/mesh/geometry.h"
-#include "tests/support/base64.h"
+#include "texture/io/base64.h"
 #include "tests/support/data.h"
 #include "tests/support/temp_dir.h"
 
@@ -23,7 +23,7 @@ using nlohmann::json;
 namespace {
 
 using test_support::TempDir;
-using test_support::base64;
+using io::base64;
 
 template <class T>
 void put(std::vector<unsigned char>& buf, T v) {
