@@ -142,16 +142,20 @@ Chart make_chart(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, std::
   return ch;
 }
 
-// The chart that leaves the most of its square box empty, among those that may be split and
-// waste at least min_waste.
-int most_wasteful(const std::vector<Chart>& charts, double min_waste) {
-  int best = -1;
+// The `count` charts that leave the most of their square boxes empty, most first, among those
+// that may be split and waste at least min_waste.
+std::vector<int> most_wasteful(const std::vector<Chart>& charts, double min_waste, int count) {
+  std::vector<int> order;
   for (size_t c = 0; c < charts.size(); ++c) {
-    if (charts[c].splittable && charts[c].faces.size() >= 2 && charts[c].square_waste >= min_waste &&
-        (best < 0 || charts[c].square_waste > charts[best].square_waste))
-      best = static_cast<int>(c);
+    if (charts[c].splittable && charts[c].faces.size() >= 2 && charts[c].square_waste >= min_waste)
+      order.push_back(static_cast<int>(c));
   }
-  return best;
+  const size_t kept = std::min(order.size(), static_cast<size_t>(std::max(count, 0)));
+  std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(kept), order.end(), [&](int a, int b) {
+    return charts[a].square_waste > charts[b].square_waste || (charts[a].square_waste == charts[b].square_waste && a < b);
+  });
+  order.resize(kept);
+  return order;
 }
 
 double chart_area(const std::vector<Chart>& charts) {
@@ -222,12 +226,10 @@ int prune_neck_cuts(std::vector<Chart>& charts, const std::vector<NeckCut>& cuts
 // Replaces charts[c] by the pieces of its neck cut, recorded in cuts; false (and the chart
 // marked unsplittable) when it has no admissible cut.
 bool cut_chart_at_neck(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const PackOptions& options,
-                       std::vector<int>& local, int c, std::vector<Chart>& charts, std::vector<NeckCut>& cuts) {
-  NeckSplitResult cut = split_at_neck(cut_mesh, UV, charts[c].faces);
-  if (cut.pieces.size() < 2) {
-    charts[c].splittable = false;
-    return false;
-  }
+                       const NeckSplitOptions& neck, std::vector<int>& local, int c, std::vector<Chart>& charts,
+                       std::vector<NeckCut>& cuts) {
+  NeckSplitResult cut = split_at_neck(cut_mesh, UV, charts[c].faces, neck);
+  if (cut.pieces.size() < 2) return false;
   std::vector<Chart> pieces;
   cuts.push_back({charts[c], {}, cut.cut_length});
   for (std::vector<int>& piece : cut.pieces) {
@@ -266,6 +268,13 @@ void check_inputs(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, cons
                               ", min_gain_per_seam = " + std::to_string(options.min_gain_per_seam) +
                               ", split_patience = " + std::to_string(options.split_patience) +
                               ", expected >= 0, >= 0 and >= 1");
+  }
+  bool fractions_ok = !options.neck_piece_fractions.empty();
+  for (double f : options.neck_piece_fractions) fractions_ok = fractions_ok && f > 0.0 && f <= 0.5;
+  if (options.neck_charts < 1 || !fractions_ok) {
+    throw mesh::InvalidInput("pack_charts: neck_charts = " + std::to_string(options.neck_charts) +
+                              " and " + std::to_string(options.neck_piece_fractions.size()) +
+                              " neck_piece_fractions, expected >= 1 and a non-empty list in (0, 0.5]");
   }
   if (!(options.scale_tolerance > 0.0 && options.scale_tolerance < 0.5)) {
     throw mesh::InvalidInput("pack_charts: scale_tolerance = " +
@@ -463,8 +472,43 @@ struct NeckRounds {
   int neck_pieces = 0;
 };
 
-// Rounds of one neck cut each on the most wasteful chart, while the estimate is short of the
-// target and cuts keep paying for their length (PackOptions::min_gain_per_seam).
+// One candidate of a neck-cut round: the charts after the cut, and the cut.
+struct NeckTrial {
+  std::vector<Chart> charts;
+  std::vector<NeckCut> cuts;
+  double estimate = 0.0;
+};
+
+bool same_pieces(const NeckCut& a, const NeckCut& b) { return a.pieces == b.pieces; }
+
+// The candidate cuts of a round: each of the neck_charts most wasteful charts cut at its neck
+// with each of neck_piece_fractions, distinct cuts only, most wasteful chart and first
+// fraction first. A chart with no cut at all is marked unsplittable.
+std::vector<NeckTrial> neck_trials(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const PackOptions& options,
+                                   std::vector<int>& local, std::vector<Chart>& charts, const std::vector<NeckCut>& cuts,
+                                   double total_area) {
+  std::vector<NeckTrial> trials;
+  for (int c : most_wasteful(charts, options.min_split_waste * total_area, options.neck_charts)) {
+    bool any = false;
+    for (double fraction : options.neck_piece_fractions) {
+      NeckSplitOptions neck;
+      neck.min_piece_area = fraction;
+      NeckTrial trial{charts, cuts, 0.0};
+      if (!cut_chart_at_neck(cut_mesh, UV, options, neck, local, c, trial.charts, trial.cuts)) continue;
+      any = true;
+      bool repeated = false;
+      for (const NeckTrial& t : trials) repeated = repeated || same_pieces(t.cuts.back(), trial.cuts.back());
+      if (!repeated) trials.push_back(std::move(trial));
+    }
+    if (!any) charts[c].splittable = false;
+  }
+  return trials;
+}
+
+// Rounds of one neck cut each, while the estimate is short of the target and cuts keep paying
+// for their length (PackOptions::min_gain_per_seam). Each round compares its candidates by
+// coarse estimates: the shortest that reaches the target, else the most utilization gained
+// per length; when none gains, the first is kept for the next rounds to build on.
 NeckRounds cut_necks(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const PackOptions& options,
                      std::vector<int>& local, std::vector<Chart> charts, double estimate, double fine_over_coarse,
                      Packer& packer) {
@@ -476,16 +520,38 @@ NeckRounds cut_necks(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, c
   for (int split = 0; !packer.cancelled && split < options.max_splits && since_best < options.split_patience &&
                       best.estimate * fine_over_coarse < options.target_utilization;
        ++split) {
-    const int c = most_wasteful(charts, options.min_split_waste * total_area);
-    if (c < 0) break;
-    if (!cut_chart_at_neck(cut_mesh, UV, options, local, c, charts, cuts)) continue;
+    std::vector<NeckTrial> trials = neck_trials(cut_mesh, UV, options, local, charts, cuts, total_area);
+    if (trials.empty()) {
+      if (most_wasteful(charts, options.min_split_waste * total_area, 1).empty()) break;
+      continue;
+    }
+    packer.round = split + 1;
+    int pick = -1;
+    bool pick_reaches = false;
+    double pick_score = -std::numeric_limits<double>::infinity();
+    for (size_t t = 0; t < trials.size() && !packer.cancelled; ++t) {
+      const double length = trials[t].cuts.back().length;
+      const double needed = options.min_gain_per_seam * (cut_since_best + length) / std::sqrt(total_area);
+      const double u = packer.estimate_above(trials[t].charts, best.estimate + needed);
+      trials[t].estimate = u;
+      if (!(u > best.estimate + needed)) continue;
+      const bool reaches = u * fine_over_coarse >= options.target_utilization;
+      const double score = reaches ? -length : (u - best.estimate) / std::max(length, 1e-300);
+      if (pick < 0 || (reaches && !pick_reaches) || (reaches == pick_reaches && score > pick_score)) {
+        pick = static_cast<int>(t);
+        pick_reaches = reaches;
+        pick_score = score;
+      }
+    }
+    if (packer.cancelled) break;
+    const bool gained = pick >= 0;
+    NeckTrial& chosen = trials[gained ? pick : 0];
+    charts = std::move(chosen.charts);
+    cuts = std::move(chosen.cuts);
     neck_pieces += static_cast<int>(cuts.back().pieces.size()) - 1;
     cut_since_best += cuts.back().length;
-    packer.round = split + 1;
-    const double needed = options.min_gain_per_seam * cut_since_best / std::sqrt(total_area);
-    const double u = packer.estimate_above(charts, best.estimate + needed);
-    if (!packer.cancelled && u > best.estimate + needed) {
-      best = {charts, cuts, u, neck_pieces};
+    if (gained) {
+      best = {charts, cuts, chosen.estimate, neck_pieces};
       cut_since_best = 0.0;
       since_best = 0;
     } else {

@@ -3,6 +3,7 @@
 // [0,1]^2 for a given resolution with a padding between charts.
 #include <Eigen/Core>
 #include <functional>
+#include <vector>
 
 #include "seams/mesh/mesh.h"
 
@@ -28,6 +29,13 @@ struct PackOptions {
   double min_split_waste = 0.05;  // a chart is cut only if its square box leaves at least this
                                   // fraction of the total chart area empty
   int split_patience = 3;       // stop after this many cuts in a row that did not raise utilization
+  // Each neck-cut round compares cuts of this many of the most wasteful charts, each cut with
+  // the smallest piece (a fraction of the chart's area, NeckSplitOptions::min_piece_area)
+  // at each of these: small fractions cut off a protruding limb with a short cut, large
+  // ones halve a long chart. The shortest cut that reaches the target wins, else the most
+  // utilization per length; when none gains, the first (most wasteful chart, first fraction).
+  int neck_charts = 2;
+  std::vector<double> neck_piece_fractions = {0.2, 0.1, 0.05, 0.3, 0.02};
   double scale_tolerance = 0.005; // relative: the scale search stops when the largest packing
                                   // scale is bracketed this tightly
   std::function<bool(double)> progress; // optional: fraction done in [0,1]; return false to cancel
@@ -67,14 +75,14 @@ struct PackResult {
 // each chart's conservative texel footprint dilated by the padding, so charts fill the holes
 // and concavities others leave; a search over the global scale finds the largest scale at
 // which everything fits. While utilization < target_utilization, at most max_splits times,
-// the chart with the largest empty area in its square box is cut at its narrowest neck and
-// everything is packed again; the best packing is returned, its extra charts and seam length
-// reported. Split pieces keep their UVs (no re-flattening); vertices they share are
-// duplicated (F, to_input_vertex). The output is deterministic (integer placement, no
-// threads). Mirrored (cw) faces in UV stay mirrored; the packer adds no reflection.
+// one of the charts with the largest empty area in their square boxes is cut at a neck (the
+// round's candidates: neck_charts, neck_piece_fractions) and everything is packed again; the
+// best packing is returned, its extra charts and seam length reported. Split pieces keep
+// their UVs (no re-flattening); vertices they share are duplicated (F, to_input_vertex).
+// The output is deterministic (integer placement, no threads). Mirrored (cw) faces in UV stay mirrored; the packer adds no reflection.
 // Throws mesh::InvalidInput for resolution < 8, padding < 0, orientations not a positive
-// multiple of 4, target_utilization outside [0, 1], max_splits < 0, UV not #V x 2,
-// non-finite UVs, or when not even one texel per chart fits.
+// multiple of 4, target_utilization outside [0, 1], max_splits < 0, neck_charts < 1, an empty
+// neck_piece_fractions or one outside (0, 0.5], UV not #V x 2, non-finite UVs, or when not even one texel per chart fits.
 PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
                        const PackOptions& options = {});
 

@@ -317,6 +317,14 @@ TEST(PackCharts, BadInputThrows) {
   opt.padding = -1;
   EXPECT_THROW(atlas::pack_charts(mesh, UV, opt), mesh::InvalidInput);
   EXPECT_THROW(atlas::pack_charts(mesh, UV.leftCols(1), {}), mesh::InvalidInput);
+  opt = {};
+  opt.neck_charts = 0;
+  EXPECT_THROW(atlas::pack_charts(mesh, UV, opt), mesh::InvalidInput);
+  opt = {};
+  opt.neck_piece_fractions = {0.1, 0.6};
+  EXPECT_THROW(atlas::pack_charts(mesh, UV, opt), mesh::InvalidInput);
+  opt.neck_piece_fractions.clear();
+  EXPECT_THROW(atlas::pack_charts(mesh, UV, opt), mesh::InvalidInput);
   Eigen::MatrixXd bad = UV;
   bad(mesh.F(0, 0), 0) = std::nan("");
   EXPECT_THROW(atlas::pack_charts(mesh, bad, {}), mesh::InvalidInput);
@@ -394,6 +402,30 @@ TEST(PackCharts, NeckCutsRaiseUtilizationAndAreReported) {
   EXPECT_EQ(cut.UV.rows(), static_cast<Eigen::Index>(pairs.size()) + unused);
   std::printf("48 x 3 strip, 512: utilization %.3f alone, %.3f in %d pieces\n", one.utilization,
               cut.utilization, cut.charts);
+}
+
+// A 16 x 16 square with a tail 14 cells long and one cell wide: the tail (5% of the area)
+// stretches the square box to 30 cells, so alone the chart fills at most 270 / 900.
+TEST(PackCharts, NeckCutTakesOffAProtrudingLimbWithAShortCut) {
+  std::mt19937 rng(5);
+  mesh::TriMesh mesh;
+  mesh.V.resize(0, 3);
+  mesh.F.resize(0, 3);
+  Eigen::MatrixXd UV(0, 2);
+  const double h = 0.05;
+  append_grid_chart(mesh, UV, 30, 16, h, 0.3, 1.0, rng, [](int i, int j) { return i >= 16 && j != 7; });
+  atlas::PackOptions opt = options_at(512, 12);
+  const atlas::PackResult cut = atlas::pack_charts(mesh, UV, opt);
+  expect_valid_pack(mesh, UV, cut, opt);
+  EXPECT_GE(cut.utilization, opt.target_utilization);
+  EXPECT_EQ(cut.neck_pieces, 1);
+  // Across the tail: the one-cell-wide tail is cut off by at most its two edges.
+  EXPECT_LE(cut.added_seam_length, 2 * h + 1e-9);
+  // Pieces of at least a fifth of the area each can only be cut through the square.
+  opt.neck_piece_fractions = {0.2};
+  const atlas::PackResult halves = atlas::pack_charts(mesh, UV, opt);
+  expect_valid_pack(mesh, UV, halves, opt);
+  EXPECT_GE(halves.added_seam_length, 8 * h - 1e-9);
 }
 
 TEST(PackCharts, SelfOverlappingChartIsSplitBeforePacking) {
