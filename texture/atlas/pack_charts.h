@@ -35,7 +35,7 @@ struct PackOptions {
   // ones halve a long chart. The shortest cut that reaches the target wins, else the most
   // utilization per length; when none gains, the first (most wasteful chart, first fraction).
   int neck_charts = 2;
-  std::vector<double> neck_piece_fractions = {0.2, 0.1, 0.05, 0.3, 0.02};
+  std::vector<double> neck_piece_fractions = {0.2, 0.05, 0.02};
   double scale_tolerance = 0.005; // relative: the scale search stops when the largest packing
                                   // scale is bracketed this tightly
   std::function<bool(double)> progress; // optional: fraction done in [0,1]; return false to cancel
