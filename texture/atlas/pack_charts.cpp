@@ -505,6 +505,34 @@ std::vector<NeckTrial> neck_trials(const mesh::TriMesh& cut_mesh, const Eigen::M
   return trials;
 }
 
+// The trial a round keeps, by coarse estimates: the shortest that reaches the target, else the
+// most utilization gained per length; -1 when none gains enough for its length. Trials are
+// tried shortest first, so the first to reach the target ends the search.
+int pick_trial(std::vector<NeckTrial>& trials, double current, double cut_since_best, double total_area,
+               double fine_over_coarse, const PackOptions& options, Packer& packer) {
+  std::vector<int> order(trials.size());
+  std::iota(order.begin(), order.end(), 0);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return trials[a].cuts.back().length < trials[b].cuts.back().length; });
+  int pick = -1;
+  double pick_score = -std::numeric_limits<double>::infinity();
+  for (int t : order) {
+    const double length = trials[t].cuts.back().length;
+    const double needed = current + options.min_gain_per_seam * (cut_since_best + length) / std::sqrt(total_area);
+    const double u = packer.estimate_above(trials[t].charts, needed);
+    if (packer.cancelled) return -1;
+    trials[t].estimate = u;
+    if (!(u > needed)) continue;
+    if (u * fine_over_coarse >= options.target_utilization) return t;
+    const double score = (u - current) / std::max(length, 1e-300);
+    if (pick < 0 || score > pick_score) {
+      pick = t;
+      pick_score = score;
+    }
+  }
+  return pick;
+}
+
 // Rounds of one neck cut each, while the estimate is short of the target and cuts keep paying
 // for their length (PackOptions::min_gain_per_seam). Each round compares its candidates by
 // coarse estimates: the shortest that reaches the target, else the most utilization gained
@@ -526,23 +554,7 @@ NeckRounds cut_necks(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, c
       continue;
     }
     packer.round = split + 1;
-    int pick = -1;
-    bool pick_reaches = false;
-    double pick_score = -std::numeric_limits<double>::infinity();
-    for (size_t t = 0; t < trials.size() && !packer.cancelled; ++t) {
-      const double length = trials[t].cuts.back().length;
-      const double needed = options.min_gain_per_seam * (cut_since_best + length) / std::sqrt(total_area);
-      const double u = packer.estimate_above(trials[t].charts, best.estimate + needed);
-      trials[t].estimate = u;
-      if (!(u > best.estimate + needed)) continue;
-      const bool reaches = u * fine_over_coarse >= options.target_utilization;
-      const double score = reaches ? -length : (u - best.estimate) / std::max(length, 1e-300);
-      if (pick < 0 || (reaches && !pick_reaches) || (reaches == pick_reaches && score > pick_score)) {
-        pick = static_cast<int>(t);
-        pick_reaches = reaches;
-        pick_score = score;
-      }
-    }
+    const int pick = pick_trial(trials, best.estimate, cut_since_best, total_area, fine_over_coarse, options, packer);
     if (packer.cancelled) break;
     const bool gained = pick >= 0;
     NeckTrial& chosen = trials[gained ? pick : 0];
