@@ -197,7 +197,8 @@ std::set<std::string> required_extensions(const fs::path& file, const json& doc,
 
 // URIs: checked and resolved before tinygltf opens anything, so missing files are named and
 // nothing outside the folder is read. Returns the model's folder.
-fs::path resolve_uris(const fs::path& file, const json& doc, const GltfText& in, ReadResult& read) {
+fs::path resolve_uris(const fs::path& file, const json& doc, const GltfText& in, const LoadOptions& options,
+                      ReadResult& read) {
   const bool binary = in.binary;
   const size_t bin_chunk = in.bin_chunk;
   const fs::path folder = fs::weakly_canonical(fs::absolute(file).parent_path());
@@ -216,6 +217,9 @@ fs::path resolve_uris(const fs::path& file, const json& doc, const GltfText& in,
         if (uri.find(";base64,") == std::string::npos) invalid(file, where + ": data URI is not base64");
         continue;
       }
+      if (!options.side_files)
+        invalid(file, where + ": '" + uri + "' names a file beside the model, which a stream does not have "
+                      "(send a .glb, or a .gltf with data: URIs)");
       const fs::path rel = safe_relative_path(file, uri, where);
       std::error_code ec;
       if (!fs::is_regular_file(folder / rel, ec))
@@ -336,8 +340,7 @@ std::vector<std::pair<int, int>> scene_meshes(const fs::path& file, const tinygl
 
 }  // namespace
 
-ReadResult read_gltf(const fs::path& file, const LoadOptions& options) {
-  const std::vector<unsigned char> bytes = read_file_bytes(file);
+ReadResult read_gltf(const fs::path& file, const std::vector<unsigned char>& bytes, const LoadOptions& options) {
   const GltfText in = gltf_text(file, bytes);
   json doc = parse_document(file, in.text, options);
   auto source = std::make_shared<SourceData>();
@@ -346,7 +349,7 @@ ReadResult read_gltf(const fs::path& file, const LoadOptions& options) {
   const bool repaired = repair_gltf_json(doc, read.warnings);
   bool quantization = false;
   const std::set<std::string> required = required_extensions(file, doc, options, quantization);
-  const fs::path folder = resolve_uris(file, doc, in, read);
+  const fs::path folder = resolve_uris(file, doc, in, options, read);
   std::shared_ptr<tinygltf::Model> model = load_model(file, bytes, in, doc, repaired, folder);
   source->json = std::move(doc);
   const json& j = source->json;

@@ -223,6 +223,27 @@ std::string format_vertex(const Eigen::MatrixXd& V, int v) {
 }  // namespace
 }  // namespace detail
 
+namespace detail {
+namespace {
+
+bool supported(const std::string& ext) {
+  return ext == ".gltf" || ext == ".glb" || ext == ".obj" || ext == ".ply" || ext == ".off";
+}
+
+// The reader of format `ext` (supported: ".obj", ...) on the whole input.
+Model load_bytes(const std::filesystem::path& file, const std::string& ext, const std::vector<unsigned char>& bytes,
+                 const LoadOptions& options) {
+  ReadResult read;
+  if (ext == ".gltf" || ext == ".glb") read = read_gltf(file, bytes, options);
+  else if (ext == ".obj") read = read_obj(file, bytes, options);
+  else if (ext == ".ply") read = read_ply(file, bytes);
+  else read = read_off(file, bytes);
+  return model_from_read(file, read);
+}
+
+}  // namespace
+}  // namespace detail
+
 Model load_model(const std::filesystem::path& file, const LoadOptions& options) {
   using namespace detail;
   const std::string ext = lower_extension(file);
@@ -230,22 +251,19 @@ Model load_model(const std::filesystem::path& file, const LoadOptions& options) 
   if (!std::filesystem::exists(file, ec)) io_error(file, "file not found: " + file.string());
   if (!std::filesystem::is_regular_file(file, ec)) io_error(file, "not a regular file: " + file.string());
   if (std::filesystem::file_size(file, ec) == 0) invalid(file, "empty file (0 bytes)");
-
-  ReadResult read;
-  if (ext == ".gltf" || ext == ".glb") {
-    read = read_gltf(file, options);
-  } else if (ext == ".obj") {
-    read = read_obj(file);
-  } else if (ext == ".ply") {
-    read = read_ply(file);
-  } else if (ext == ".off") {
-    read = read_off(file);
-  } else {
+  if (!supported(ext))
     invalid(file, "unsupported file extension '" + file.extension().string() +
                       "' (expected .gltf, .glb, .obj, .ply or .off)");
-  }
+  return load_bytes(file, ext, read_file_bytes(file), options);
+}
 
-  return model_from_read(file, read);
+Model load_model_from_bytes(const std::vector<unsigned char>& bytes, const std::string& format, const std::string& name,
+                            const LoadOptions& options) {
+  using namespace detail;
+  if (!supported("." + format))
+    invalid(name, "unknown format '" + format + "' (expected gltf, glb, obj, ply or off)");
+  if (bytes.empty()) invalid(name, "empty input (0 bytes)");
+  return load_bytes(name, "." + format, bytes, options);
 }
 
 namespace detail {

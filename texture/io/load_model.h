@@ -15,6 +15,9 @@ struct LoadOptions {
                       // a file that requires the extension is refused
   int max_json_depth = 128;  // glTF: deeper nesting of arrays/objects is refused (the JSON
                              // converters recurse, so depth costs stack)
+  // false: a model that names another file (a glTF buffer or image URI other than data:, an
+  // OBJ mtllib) is refused; a model read from a stream has no folder to find them in.
+  bool side_files = true;
 };
 
 // One loaded triangle primitive: a glTF mesh primitive, or an OBJ group/material, or the
@@ -69,6 +72,14 @@ struct Model {
 // vertex a face uses, or no faces at all. Every message starts with the file name and names
 // the element (JSON path, line, primitive, index). Degenerate faces are kept (mesh::repair).
 Model load_model(const std::filesystem::path& file, const LoadOptions& options = {});
+
+// A whole model already in memory (e.g. read from stdin), parsed as load_model parses a file
+// of that format: `format` is "gltf", "glb", "obj", "ply" or "off" (.gltf and .glb are told
+// apart by their bytes), `name` stands for the file in messages and in Model::source. The
+// files it names are read from the current folder unless options.side_files is off. Throws
+// mesh::InvalidInput for an unknown format, no bytes, and whatever load_model refuses.
+Model load_model_from_bytes(const std::vector<unsigned char>& bytes, const std::string& format, const std::string& name,
+                            const LoadOptions& options = {});
 
 // A generated mesh (V, F and any of N, UV, C) as a one-primitive model, writable by
 // write_gltf; `name` names the mesh and stands for the file in messages.

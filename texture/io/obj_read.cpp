@@ -78,7 +78,8 @@ struct FaceRecord {
 // texture coordinates, normals, faces per (group, material) primitive, the .mtl materials.
 class ObjParser {
  public:
-  ObjParser(const fs::path& file, ReadResult& read) : file_(file), read_(read) {}
+  ObjParser(const fs::path& file, ReadResult& read, bool side_files)
+      : file_(file), read_(read), side_files_(side_files) {}
 
   void parse(const std::string& text) {
     size_t pos = 0;
@@ -156,6 +157,9 @@ class ObjParser {
     } else if (key == "usemtl") {
       material_ = rest_of(line, key);
     } else if (key == "mtllib") {
+      if (!side_files_)
+        invalid(file_, at + ": mtllib '" + rest_of(line, key) + "' names a file beside the model, which a stream "
+                       "does not have (send the model as .glb, or without mtllib)");
       if (!load_mtllib(rest_of(line, key), line_no))
         for (size_t i = 1; i < tok.size(); ++i)
           if (!load_mtllib(tok[i], line_no)) read_.warnings.push_back(at + ": mtllib '" + tok[i] + "' not found");
@@ -261,6 +265,7 @@ class ObjParser {
 
   const fs::path& file_;
   ReadResult& read_;
+  const bool side_files_;
   std::string group_, material_;
   std::map<std::pair<std::string, std::string>, int> primitive_of_;
 };
@@ -369,10 +374,10 @@ std::string no_faces_reason(const ObjParser& obj) {
 
 }  // namespace
 
-ReadResult read_obj(const fs::path& file) {
+ReadResult read_obj(const fs::path& file, const std::vector<unsigned char>& bytes, const LoadOptions& options) {
   ReadResult read;
-  ObjParser obj(file, read);
-  obj.parse(decode_text(read_file_bytes(file)));
+  ObjParser obj(file, read, options.side_files);
+  obj.parse(decode_text(bytes));
   check_indices(file, obj);
   if (obj.lines + obj.points > 0 && !obj.faces.empty())
     read.warnings.push_back(std::to_string(obj.lines) + " line and " + std::to_string(obj.points) +

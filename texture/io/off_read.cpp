@@ -180,8 +180,8 @@ std::vector<std::array<int, 3>> read_faces(const fs::path& file, const std::vect
 
 }  // namespace
 
-ReadResult read_off(const fs::path& file) {
-  const std::string text = decode_text(read_file_bytes(file));
+ReadResult read_off(const fs::path& file, const std::vector<unsigned char>& bytes) {
+  const std::string text = decode_text(bytes);
   ReadResult read;
   const std::vector<Line> lines = records_of(text);
   if (lines.empty()) invalid(file, "empty file (no OFF header)");

@@ -380,8 +380,7 @@ void set_faces(const std::vector<std::array<int, 3>>& tris, PrimitiveGeometry& g
 
 }  // namespace
 
-ReadResult read_ply(const fs::path& file) {
-  const std::vector<unsigned char> bytes = read_file_bytes(file);
+ReadResult read_ply(const fs::path& file, const std::vector<unsigned char>& bytes) {
   ReadResult read;
   const Header header = read_header(file, bytes, read.warnings);
   const Body body = read_body(file, bytes, header);

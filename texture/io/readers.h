@@ -101,12 +101,16 @@ struct ReadResult {
   std::vector<std::filesystem::path> side_files; // files the input named that were read
 };
 
-ReadResult read_gltf(const std::filesystem::path& file, const LoadOptions& options);
+// Each reader parses `bytes`, the whole input; `file` names it in messages and locates the
+// files it names (refused when options.side_files is off).
+ReadResult read_gltf(const std::filesystem::path& file, const std::vector<unsigned char>& bytes,
+                     const LoadOptions& options);
 // The shared validation and assembly of every format's ReadResult into a Model.
 Model model_from_read(const std::filesystem::path& file, ReadResult& read);
-ReadResult read_obj(const std::filesystem::path& file);
-ReadResult read_ply(const std::filesystem::path& file);
-ReadResult read_off(const std::filesystem::path& file);
+ReadResult read_obj(const std::filesystem::path& file, const std::vector<unsigned char>& bytes,
+                    const LoadOptions& options);
+ReadResult read_ply(const std::filesystem::path& file, const std::vector<unsigned char>& bytes);
+ReadResult read_off(const std::filesystem::path& file, const std::vector<unsigned char>& bytes);
 
 // "name.ext: what", the prefix of every loader message.
 std::string message(const std::filesystem::path& file, const std::string& what);
