@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "pipeline/run.h"
+#include "pipeline/summary.h"
 
 namespace pipeline {
 
@@ -29,14 +30,25 @@ struct BatchEntry {
   std::filesystem::path input, output;
   BatchStatus status = BatchStatus::failed;
   std::string error;               // failed: the message
-  int faces = 0, charts = 0, seam_edges = 0;
-  double angle_distortion_mean = 0, stretch_l2 = 0;
+  RunSummary summary;              // done: the run's figures (pipeline/summary.h)
   double seconds = 0;
-  BakeMode bake = BakeMode::none;  // done: the bake mode used
 };
 
-// Output of IN is output_dir / (stem of IN + ".glb"); an output newer than its input is up
-// to date. Entries are in input order whatever the number of jobs.
-std::vector<BatchEntry> run_batch(const std::vector<std::filesystem::path>& inputs, const BatchOptions& options);
+// One model of a batch and its output, relative to BatchOptions::output_dir.
+struct BatchInput {
+  std::filesystem::path input, output;
+};
+
+// The models the arguments name. A file is itself, its output "<stem>.glb". A folder is every
+// .glb .gltf .obj .ply .off below it (recursively, extension in any case; folder symlinks not
+// followed; nothing under `output_dir`), sorted by path relative to the folder, each output
+// at that relative path with the extension ".glb". Throws mesh::InvalidInput for a folder
+// without models, and for two inputs whose outputs would be one file (naming both).
+std::vector<BatchInput> batch_inputs(const std::vector<std::filesystem::path>& args,
+                                     const std::filesystem::path& output_dir);
+
+// Each input run and written to output_dir / output (folders created); an output newer than
+// its input is up to date. Entries are in input order whatever the number of jobs.
+std::vector<BatchEntry> run_batch(const std::vector<BatchInput>& inputs, const BatchOptions& options);
 
 }  // namespace pipeline

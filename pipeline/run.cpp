@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <mutex>
 #include <optional>
 #include <sstream>
 
@@ -15,14 +16,61 @@
 namespace pipeline {
 namespace {
 
+// The stages as RunOptions::on_stage and on_progress show them: each once, its fraction only
+// forward, 1 at its end.
+class StageReport {
+ public:
+  explicit StageReport(const RunOptions& options) : options_(options) {}
+  void start(const std::string& stage) {
+    finish();
+    stage_ = stage;
+    done_ = 0.0;
+    if (options_.on_stage) options_.on_stage(stage);
+  }
+  void report(double fraction) {
+    const std::lock_guard<std::mutex> lock(mutex_);
+    fraction = std::isfinite(fraction) ? std::clamp(fraction, 0.0, 1.0) : 0.0;
+    if (stage_.empty() || !(fraction > done_)) return;
+    done_ = fraction;
+    if (options_.on_progress) options_.on_progress(fraction);
+  }
+  void finish() {
+    report(1.0);
+    stage_.clear();
+  }
+  // A solver's callback that also reports its fraction as [lo, hi] of the current stage;
+  // `own` (the caller's, may be empty) as it was when nobody listens.
+  std::function<bool(double)> part(const std::function<bool(double)>& own, double lo, double hi) {
+    if (!options_.on_progress) return own;
+    return [this, own, lo, hi](double fraction) {
+      report(lo + (hi - lo) * std::clamp(fraction, 0.0, 1.0));
+      return !own || own(fraction);
+    };
+  }
+
+ private:
+  const RunOptions& options_;
+  std::mutex mutex_;
+  std::string stage_;
+  double done_ = 0.0;
+};
+
+// Times each stage into RunResult::times and reports the announced ones (StageReport).
 class StageClock {
  public:
-  StageClock(RunResult& result, const RunOptions& options) : result_(result), options_(options) {}
-  void start(const std::string& stage) {
+  StageClock(RunResult& result, const RunOptions& options) : result_(result), report_(options) {}
+  // announce = false: a part of the stage reported now (refinement, a later round's search).
+  void start(const std::string& stage, bool announce = true) {
     stop();
     stage_ = stage;
     begin_ = std::chrono::steady_clock::now();
-    if (options_.on_stage) options_.on_stage(stage);
+    if (announce) report_.start(stage);
+  }
+  StageReport& report() { return report_; }
+  // Stops timing and ends the reported stage.
+  void end() {
+    stop();
+    report_.finish();
   }
   // A stage that runs again (the seams and flatten rounds) adds to its first entry.
   void stop() {
@@ -38,7 +86,7 @@ class StageClock {
 
  private:
   RunResult& result_;
-  const RunOptions& options_;
+  StageReport report_;
   std::string stage_;
   std::chrono::steady_clock::time_point begin_;
 };
@@ -250,18 +298,32 @@ void search_from_two_starts(const RunOptions& options, const BoundedSeamsOptions
   use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);
 }
 
-// One ABF++ + refinement pass over the current cut; returns its UVs and records the round.
-Eigen::MatrixXd flatten_round(const RunOptions& options, abf::ChartCache& charts, RunResult& r, StageClock& clock) {
-  clock.start("flatten");
-  r.flattening = abf::flatten(r.cut.cut.mesh, options.flatten, &charts);
+// The most cut + flatten + refine rounds flatten_stages may make.
+int max_flatten_rounds(const RunOptions& options, const RunResult& r) {
+  if (!(options.max_distortion > 0) || r.prepared.surface.num_faces() > options.second_round_max_faces) return 1;
+  return std::max(1, options.max_rounds);
+}
+
+// One ABF++ + refinement pass over the current cut (round r.flatten_rounds + 1 of at most
+// `rounds`); returns its UVs and records the round.
+Eigen::MatrixXd flatten_round(const RunOptions& options, int rounds, abf::ChartCache& charts, RunResult& r,
+                              StageClock& clock) {
+  const double lo = static_cast<double>(r.flatten_rounds) / rounds, hi = (r.flatten_rounds + 1.0) / rounds;
+  const double mid = options.refine ? (lo + hi) / 2 : hi;
+  clock.start("flatten", r.flatten_rounds == 0);
+  abf::AbfOptions flatten = options.flatten;
+  flatten.progress = clock.report().part(options.flatten.progress, lo, mid);
+  r.flattening = abf::flatten(r.cut.cut.mesh, flatten, &charts);
   r.reused_charts += r.flattening.reused_charts;
   r.flatten_solves += r.flattening.components - r.flattening.reused_charts;
   ++r.flatten_rounds;
   Eigen::MatrixXd uv = r.flattening.UV;
   r.refinement.reset();
   if (options.refine) {
-    clock.start("refine");
-    r.refinement = abf::refine_lengths(r.cut.cut.mesh, uv, options.refine_options, r.flattening.vertex_rank);
+    clock.start("refine", false);
+    abf::RefineOptions refine = options.refine_options;
+    refine.progress = clock.report().part(options.refine_options.progress, mid, hi);
+    r.refinement = abf::refine_lengths(r.cut.cut.mesh, uv, refine, r.flattening.vertex_rank);
     uv = r.refinement->UV;
   }
   r.layout_distortion = layout_energy(r.cut.cut.mesh, uv);
@@ -315,7 +377,7 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     // The predictor's factorizations would only add to the peak memory of the flattening and
     // refinement (the whole command's peak): it is built again when another round searches.
     predictor.reset();
-    uv = flatten_round(options, charts, r, clock);
+    uv = flatten_round(options, max_flatten_rounds(options, r), charts, r, clock);
     if (!bounded) break;
     r.bound_met = r.layout_distortion <= options.max_distortion;
     if (r.bound_met && (!best || r.cut.seams.total_length < best->cut.seams.total_length)) best = keep_round(r, uv);
@@ -326,7 +388,7 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     if (r.bound_met && r.layout_distortion >= 4.0 + 0.6 * (options.max_distortion - 4.0)) break;
     const double predicted_excess = r.seam_search.predicted_energy - 4.0;
     if (!(predicted_excess > 0) || !(r.layout_distortion > 4.0)) break;
-    clock.start("seams");
+    clock.start("seams", false);
     predictor.emplace(r.prepared.surface, r.prepared.topology);
     // The whole model's ratio, unless a few failed charts inflate it beyond the median chart's.
     excess_scale = std::min((r.layout_distortion - 4.0) / std::sqrt(predicted_excess),
@@ -344,10 +406,13 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
   r.flat_uv = uv;
 }
 
-// pack_charts at options.pack.resolution, or at the size options.texels_per_unit asks for.
+// pack_charts at options.pack.resolution, or at the size options.texels_per_unit asks for
+// (the first packing then reports the first half of the stage, the second the rest).
 atlas::PackResult pack_atlas(const mesh::TriMesh& mesh, const Eigen::MatrixXd& uv, const RunOptions& options,
-                             RunResult& r) {
+                             RunResult& r, StageReport& report) {
   atlas::PackOptions pack = options.pack;
+  const bool twice = options.texels_per_unit > 0.0;
+  pack.progress = report.part(options.pack.progress, 0.0, twice ? 0.5 : 1.0);
   atlas::PackResult packed = atlas::pack_charts(mesh, uv, pack);
   r.atlas_resolution = pack.resolution;
   if (!(options.texels_per_unit > 0.0) || !(packed.texel_density > 0.0)) return packed;
@@ -360,6 +425,7 @@ atlas::PackResult pack_atlas(const mesh::TriMesh& mesh, const Eigen::MatrixXd& u
   if (size == pack.resolution) return packed;
   pack.resolution = size;
   r.atlas_resolution = size;
+  pack.progress = report.part(options.pack.progress, 0.5, 1.0);
   return atlas::pack_charts(mesh, uv, pack);
 }
 
@@ -369,7 +435,7 @@ RunResult flatten_to_bound(const io::Model& model, const RunOptions& options) {
   RunResult r;
   StageClock clock(r, options);
   flatten_stages(model, options, r, clock);
-  clock.stop();
+  clock.end();
   return r;
 }
 
@@ -380,7 +446,7 @@ RunResult run(const io::Model& model, const RunOptions& options) {
   flatten_stages(model, options, r, clock);
   const Eigen::MatrixXd& uv = r.flat_uv;
   clock.start("pack");
-  r.packing = pack_atlas(r.cut.cut.mesh, uv, options, r);
+  r.packing = pack_atlas(r.cut.cut.mesh, uv, options, r, clock.report());
   r.atlas_cut = atlas_cut(r.cut.cut, r.packing);
   r.layout = uv_layout(model, r.prepared, r.atlas_cut, r.packing.UV);
   r.layout_mesh = mesh_of_layout(model, r.layout);
@@ -390,7 +456,7 @@ RunResult run(const io::Model& model, const RunOptions& options) {
 
   clock.start("bake");
   bake_atlas(model, options, r);
-  clock.stop();
+  clock.end();
   return r;
 }
 

@@ -65,9 +65,16 @@ struct RunOptions {
   // The paper's demonstration texture: a checker in texture space, so that distortion shows
   // on the model as cells that are not squares of equal size.
   bake::CheckerOptions checker{bake::CheckerSpace::kTexture};
-  // Called at the start of each stage with its name; the long stages also pass their own
-  // fraction done through their options' callbacks.
+  // Called at the start of each stage with its name, once per stage: prepare, seams, flatten,
+  // pack, bake. "flatten" covers every cut + flatten + refine round: ABF++, the refinement and
+  // the later rounds' seam searches (RunResult::times still times those apart).
   std::function<void(const std::string& stage)> on_stage;
+  // The fraction done of the stage on_stage named last: it never decreases within a stage and
+  // reaches 1 when the stage ends. Round k of flatten's at most R covers [(k-1)/R, k/R] (ABF++
+  // the first half, refinement the second) and the fraction jumps to 1 when fewer rounds
+  // suffice. One call at a time. The solvers' own callbacks (flatten.progress, ...) still get
+  // their own fractions, which start again with each round.
+  std::function<void(double fraction)> on_progress;
 };
 
 struct StageTime {

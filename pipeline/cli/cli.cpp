@@ -14,13 +14,15 @@
 
 #include "abf/flatten.h"
 #include "abf/refine_lengths.h"
-#include "pipeline/batch.h"
+#include "pipeline/cli/batch_command.h"
 #include "pipeline/cli/cli_flags.h"
+#include "pipeline/cli/model_io.h"
 #include "pipeline/cut_surface.h"
 #include "pipeline/describe.h"
 #include "pipeline/prepare.h"
 #include "pipeline/cli/progress.h"
 #include "pipeline/cli/run_summary.h"
+#include "pipeline/summary.h"
 #include "pipeline/report/report.h"
 #include "pipeline/run.h"
 #include "pipeline/uv_layout.h"
@@ -44,10 +46,12 @@ void add_info(CLI::App& app) {
   auto* cmd = app.add_subcommand("info", "Print vertices, faces, components, boundary loops, genus and defects");
   static std::string file;
   static bool json = false;
-  cmd->add_option("FILE", file, "Model: .glb .gltf .obj .ply .off")->required();
+  static InputFlags input;
+  cmd->add_option("FILE", file, "Model: .glb .gltf .obj .ply .off, or - (stdin, with --input-format)")->required();
+  input.add(cmd);
   cmd->add_flag("--json", json, "Print JSON instead of text");
   cmd->callback([] {
-    const io::Model model = io::load_model(file);
+    const io::Model model = load_input(file, input.format);
     const pipeline::PreparedSurface prepared = pipeline::prepare_surface(model);
     const pipeline::ModelDescription d = pipeline::describe(model, prepared);
     std::cout << (json ? pipeline::to_json(d) + "\n" : pipeline::to_text(d));
@@ -58,80 +62,35 @@ void add_convert(CLI::App& app) {
   auto* cmd = app.add_subcommand("convert", "Convert a model to .glb or .gltf, keeping what it has");
   static std::string in, out;
   static bool force = false;
-  cmd->add_option("IN", in, "Input model")->required();
-  cmd->add_option("OUT", out, "Output .glb or .gltf")->required();
+  static InputFlags input;
+  cmd->add_option("IN", in, "Input model, or - (stdin, with --input-format)")->required();
+  cmd->add_option("OUT", out, "Output .glb or .gltf, or - (GLB on stdout)")->required();
+  input.add(cmd);
   cmd->add_flag("--force", force, "Replace an existing output (never the input)");
   cmd->callback([] {
-    const io::Model model = io::load_model(in);
+    const io::Model model = load_input(in, input.format);
     io::WriteOptions options;
     options.replace = force;
-    io::write_gltf(model, nullptr, out, options);
+    if (out == kStream) write_glb_to_stdout([&](const std::filesystem::path& glb) { io::write_gltf(model, nullptr, glb, options); });
+    else io::write_gltf(model, nullptr, out, options);
   });
 }
 
-// Some assets of a batch failed: reported already, the exit code says it.
-struct BatchFailed : std::runtime_error {
-  explicit BatchFailed(int n) : std::runtime_error(std::to_string(n) + " inputs failed") {}
-};
-
-// --progress auto|always|never and -q/--quiet (= never): the bars on stderr.
-struct ProgressFlags {
-  std::string mode = "auto";
-  bool quiet = false;
-  void add(CLI::App* cmd, const std::string& quiet_help = "No progress on stderr") {
-    cmd->add_option("--progress", mode, "Progress bars on stderr: auto (when it is a terminal), always, never")
-        ->check(CLI::IsMember({"auto", "always", "never"}));
-    cmd->add_flag("-q,--quiet", quiet, quiet_help);
-  }
-  std::unique_ptr<Progress> make() const {
-    ProgressOptions options;
-    options.enabled = progress_enabled(quiet ? ProgressMode::never : parse_progress_mode(mode), isatty(2));
-    return std::make_unique<Progress>(std::cerr, options);
-  }
-};
-
-// Draws the stages of pipeline::run (and of each run of a report) on `progress`.
-void show_progress(Progress& progress, pipeline::RunOptions& options) {
-  if (!progress.enabled()) return;
-  options.on_stage = [&progress](const std::string& stage) { progress.start(stage); };
-  options.flatten.progress = progress.callback();
-  options.refine_options.progress = progress.callback();
-  options.pack.progress = progress.callback();
-}
-
-// The report's runs one after the other ("report run k" before each), then the pictures
-// (their runs and the rendering) as one stage.
-report::Report report_with_progress(Progress& progress, const io::Model& model, report::ReportOptions options,
-                            const std::filesystem::path& dir) {
-  show_progress(progress, options.run);
-  if (progress.enabled()) {
-    auto runs = std::make_shared<int>(0);
-    options.run.on_stage = [&progress, runs](const std::string& stage) {
-      if (stage == "prepare") progress.message("report run " + std::to_string(++*runs));
-      progress.start(stage);
-    };
-  }
-  report::Report report = report::make_report(model, options);
-  options.run.on_stage = {};
-  options.run.flatten.progress = options.run.refine_options.progress = options.run.pack.progress = {};
-  progress.start(options.pictures ? "pictures" : "write");
-  report::write_report(model, options, report, dir);
-  progress.finish();
-  return report;
-}
 
 void add_seams(CLI::App& app) {
   auto* cmd = app.add_subcommand("seams", "Cut spanning-tree seams (Sheffer 2002) and print the paper's counts");
   static std::string file, out;
   static bool json = false, force = false;
   static SeamFlags flags;
-  cmd->add_option("IN", file, "Model")->required();
+  static InputFlags input;
+  cmd->add_option("IN", file, "Model, or - (stdin, with --input-format)")->required();
+  input.add(cmd);
   cmd->add_option("-o,--output", out, "Also write the surface with its seam vertices coloured blue (.glb/.gltf)");
   cmd->add_flag("--force", force, "Replace an existing output");
   cmd->add_flag("--json", json, "Print JSON (faces, selected_nodes, seam_edges, seam_length, seconds)");
   flags.add(cmd);
   cmd->callback([] {
-    const io::Model model = io::load_model(file);
+    const io::Model model = load_input(file, input.format);
     if (!out.empty()) io::check_gltf_output(model, out, force);
     const pipeline::PreparedSurface prepared = pipeline::prepare_surface(model);
     pipeline::CutOptions options;
@@ -153,7 +112,7 @@ void add_seams(CLI::App& app) {
       seams_model.input_files = model.input_files;
       io::write_gltf(seams_model, nullptr, out, write);
     }
-    nlohmann::json j = {{"file", file},
+    nlohmann::json j = {{"file", model.source.string()},
                         {"faces", prepared.surface.num_faces()},
                         {"selected_nodes", s.selected_nodes},
                         {"terminals", s.terminals},
@@ -167,7 +126,7 @@ void add_seams(CLI::App& app) {
     if (json) {
       std::cout << j.dump(2) << "\n";
     } else {
-      std::cout << file << ": " << j["faces"] << " faces, " << s.selected_nodes << " selected nodes, " << s.seam_edges
+      std::cout << model.source.string() << ": " << j["faces"] << " faces, " << s.selected_nodes << " selected nodes, " << s.seam_edges
                 << " seam edges, seam length " << s.total_length << ", " << j["charts"] << " charts, "
                 << s.seconds_total << " s\n";
     }
@@ -210,8 +169,10 @@ void add_flatten(CLI::App& app) {
   static double length_weight = 0.7, max_distortion = 0.0;
   static SeamFlags flags;
   static ProgressFlags progress_flags;
-  cmd->add_option("IN", in, "Input model")->required();
+  static InputFlags input;
+  cmd->add_option("IN", in, "Input model, or - (stdin, with --input-format)")->required();
   cmd->add_option("-o,--output", out, "Output .glb or .gltf")->required();
+  input.add(cmd);
   cmd->add_option("--method", method, "abf (ABF++, LSCM fallback) or lscm")->check(CLI::IsMember({"abf", "lscm"}));
   cmd->add_flag("--refine", refine, "Refine lengths after flattening (Ceres)");
   cmd->add_flag("--no-refine", no_refine, "Do not refine (default for flatten)");
@@ -232,7 +193,7 @@ void add_flatten(CLI::App& app) {
     cut_options.skip_if_disks = !always_cut;
     const auto progress = progress_flags.make();
     progress->start("load");
-    const io::Model model = io::load_model(in);
+    const io::Model model = load_input(in, input.format);
     io::check_gltf_output(model, out, force);
     progress->start("prepare");
     const pipeline::PreparedSurface prepared = pipeline::prepare_surface(model);
@@ -249,7 +210,7 @@ void add_flatten(CLI::App& app) {
     progress->start("flatten");
     const abf::Flattening flat = abf::flatten(cut.cut.mesh, abf_options);
     Eigen::MatrixXd uv = flat.UV;
-    nlohmann::json j = {{"file", in}, {"output", out}, {"faces", prepared.surface.num_faces()},
+    nlohmann::json j = {{"file", model.source.string()}, {"output", out}, {"faces", prepared.surface.num_faces()},
                         {"seam_edges", cut.seams.seam_edges}, {"charts", flat.components},
                         {"method", abf::to_string(flat.method_used)}, {"flipped_triangles", flat.flipped_triangles},
                         {"seconds_solve", flat.seconds_solve}, {"seconds_layout", flat.seconds_layout},
@@ -272,7 +233,7 @@ void add_flatten(CLI::App& app) {
     io::write_gltf(model, &layout, out, write);
     progress->finish();
     if (json) std::cout << j.dump(2) << "\n";
-    else std::cout << in << " -> " << out << ": " << flat.components << " charts, " << j["method"] << ", "
+    else std::cout << model.source.string() << " -> " << out << ": " << flat.components << " charts, " << j["method"] << ", "
                    << flat.flipped_triangles << " flipped\n";
   });
 }
@@ -301,8 +262,10 @@ void add_report(CLI::App& app) {
   static bool no_pictures = false, force = false;
   static double max_distortion = pipeline::RunOptions{}.max_distortion;
   static ProgressFlags progress_flags;
-  cmd->add_option("IN", in, "Input model")->required();
+  static InputFlags input;
+  cmd->add_option("IN", in, "Input model, or - (stdin, with --input-format)")->required();
   cmd->add_option("-o,--output", dir, "Output folder")->required();
+  input.add(cmd);
   cmd->add_option("--max-distortion", max_distortion,
                   "The final run's seams: the shortest found with E_d at most this; 0: no such run")
       ->check(CLI::NonNegativeNumber)
@@ -321,58 +284,9 @@ void add_report(CLI::App& app) {
     report::check_report_folder(dir, force);
     const auto progress = progress_flags.make();
     progress->start("load");
-    const io::Model model = io::load_model(in);
+    const io::Model model = load_input(in, input.format);
     report_with_progress(*progress, model, options, dir);
     std::cout << "texflat: report in " << dir << "/report.html\n";
-  });
-}
-
-void add_batch(CLI::App& app) {
-  auto* cmd = app.add_subcommand("batch", "Texture many models; failures are reported and skipped");
-  static std::vector<std::string> inputs;
-  static std::string dir;
-  static int jobs = 1;
-  static bool force = false;
-  static RunFlags run_flags;
-  static ProgressFlags progress_flags;
-  cmd->add_option("INPUTS", inputs, "Input models")->required();
-  cmd->add_option("-o,--output", dir, "Output folder (one .glb per input)")->required();
-  cmd->add_option("--jobs", jobs, "Models processed at once")->check(CLI::Range(1, 64));
-  cmd->add_flag("--force", force, "Redo outputs that are up to date");
-  run_flags.add(cmd);
-  progress_flags.add(cmd, "No progress on stderr (one line per asset otherwise)");
-  cmd->callback([] {
-    const auto progress = progress_flags.make();
-    pipeline::BatchOptions options;
-    if (progress->enabled())
-      options.on_entry = [&progress](const pipeline::BatchEntry& e, int ended, int total) {
-        std::ostringstream line;
-        line << "[" << ended << "/" << total << "] " << e.input.filename().string() << " " << to_string(e.status);
-        if (e.status == pipeline::BatchStatus::done) line << " in " << format_duration(e.seconds);
-        progress->message(line.str());
-      };
-    options.output_dir = dir;
-    options.jobs = jobs;
-    options.force = force;
-    options.run = run_flags.run_options();
-    options.write = run_flags.write_options();
-    options.run.refine_options.threads = 1;  // the jobs are the parallelism
-    const std::vector<std::filesystem::path> paths(inputs.begin(), inputs.end());
-    const auto entries = pipeline::run_batch(paths, options);
-    int failed = 0;
-    std::cout << std::left << std::setw(32) << "input" << std::setw(12) << "status" << std::right << std::setw(9)
-              << "faces" << std::setw(8) << "charts" << std::setw(8) << "seams" << std::setw(10) << "angle" << std::setw(9)
-              << "stretch" << std::setw(9) << "s" << "  bake\n";
-    for (const auto& e : entries) {
-      failed += e.status == pipeline::BatchStatus::failed;
-      std::cout << std::left << std::setw(32) << e.input.filename().string() << std::setw(12) << to_string(e.status)
-                << std::right << std::setw(9) << e.faces << std::setw(8) << e.charts << std::setw(8) << e.seam_edges
-                << std::setw(10) << std::setprecision(3) << e.angle_distortion_mean << std::setw(9) << e.stretch_l2
-                << std::setw(9) << e.seconds << "  " << (e.status == pipeline::BatchStatus::done ? pipeline::to_string(e.bake) : "") << "\n";
-      if (!e.error.empty()) std::cout << "  error: " << e.error << "\n";
-    }
-    std::cout << entries.size() - failed << " succeeded, " << failed << " failed\n";
-    if (failed > 0) throw BatchFailed(failed);
   });
 }
 
@@ -400,37 +314,58 @@ void add_sample(CLI::App& app) {
   });
 }
 
+// texflat run's checks before any work: the output (a file, or "-": stdout, which then takes
+// the GLB alone) and the report folder.
+void check_run_output(const io::Model& model, const std::string& out, const std::string& report_dir, bool json,
+                      bool force) {
+  if (out == kStream) {
+    if (json) throw mesh::InvalidInput("-o - writes the model on stdout: --json cannot share it (the summary goes to stderr)");
+  } else {
+    io::check_gltf_output(model, out, force);
+  }
+  if (!report_dir.empty()) report::check_report_folder(report_dir, force);
+}
+
+void write_run_output(const io::Model& model, const pipeline::RunResult& r, const std::string& out,
+                      pipeline::WriteResultOptions options, bool force) {
+  options.replace = force;
+  if (out == kStream)
+    write_glb_to_stdout([&](const std::filesystem::path& glb) { pipeline::write_result(model, r, glb, options); });
+  else
+    pipeline::write_result(model, r, out, options);
+}
+
 void add_run(CLI::App& app) {
   auto* cmd = app.add_subcommand("run", "The whole pipeline (also: texflat IN -o OUT): seams, ABF++, refine, atlas, bake, glTF");
   static std::string in, out, report_dir;
   static bool json = false, force = false;
   static RunFlags run_flags;
   static ProgressFlags progress_flags;
-  cmd->add_option("IN", in, "Input model")->required();
-  cmd->add_option("-o,--output", out, "Output .glb (images embedded) or .gltf")->required();
+  static InputFlags input;
+  cmd->add_option("IN", in, "Input model, or - (stdin, with --input-format)")->required();
+  cmd->add_option("-o,--output", out, "Output .glb (images embedded) or .gltf, or - (GLB on stdout)")->required();
+  input.add(cmd);
   run_flags.add(cmd);
-  cmd->add_flag("--json", json, "Print the summary as JSON on stdout");
+  cmd->add_flag("--json", json, "Print the summary as JSON on stdout (not with -o -)");
   cmd->add_flag("--force", force, "Replace an existing output");
   progress_flags.add(cmd, "No progress and no summary on stderr");
   cmd->add_option("--report", report_dir, "Also write the distortion report into this folder");
   cmd->callback([] {
-    if (!force && std::filesystem::exists(out)) throw mesh::InvalidInput(out + ": exists (use --force to replace it)");
+    if (!force && out != kStream && std::filesystem::exists(out))
+      throw mesh::InvalidInput(out + ": exists (use --force to replace it)");
     const pipeline::RunOptions options = run_flags.run_options();
     const auto progress = progress_flags.make();
     progress->start("load");
     const auto load_start = std::chrono::steady_clock::now();
-    const io::Model model = io::load_model(in);
-    io::check_gltf_output(model, out, force);
-    if (!report_dir.empty()) report::check_report_folder(report_dir, force);
+    const io::Model model = load_input(in, input.format);
+    check_run_output(model, out, report_dir, json, force);
     const double load_seconds = mesh::seconds_since(load_start);
     pipeline::RunOptions shown = options;
     show_progress(*progress, shown);
     const pipeline::RunResult r = pipeline::run(model, shown);
     progress->start("write");
     const auto write_start = std::chrono::steady_clock::now();
-    pipeline::WriteResultOptions write_options = run_flags.write_options();
-    write_options.replace = force;
-    pipeline::write_result(model, r, out, write_options);
+    write_run_output(model, r, out, run_flags.write_options(), force);
     const double write_seconds = mesh::seconds_since(write_start);
     if (!report_dir.empty()) {
       report::ReportOptions report_options;
@@ -440,9 +375,11 @@ void add_run(CLI::App& app) {
       report_with_progress(*progress, model, report_options, report_dir);
     }
     progress->finish();
-    const nlohmann::json summary = summary_json(model, r, {startup_seconds, load_seconds, write_seconds});
-    if (json) std::cout << summary.dump(2) << "\n";
-    else if (!progress_flags.quiet) std::cerr << summary_text(in, out, r, summary);
+    const pipeline::RunSummary summary = pipeline::summarize(model, r);
+    const CommandSeconds seconds{startup_seconds, load_seconds, write_seconds};
+    if (json) std::cout << summary_json(summary, seconds).dump(2) << "\n";
+    else if (!progress_flags.quiet)
+      std::cerr << summary_text(summary.file, out == kStream ? "<stdout>" : out, summary, seconds);
   });
 }
 
@@ -454,6 +391,7 @@ int run_cli(int argc, char** argv) {
                "texflat"};
   app.set_version_flag("--version", std::string("texflat ") + TEXFLAT_VERSION);
   app.require_subcommand(1);
+  app.option_defaults()->always_capture_default();
   add_info(app);
   add_convert(app);
   add_seams(app);
@@ -469,7 +407,7 @@ int run_cli(int argc, char** argv) {
       if (sub->get_name() == name) return true;
     return false;
   };
-  if (!args.empty() && !args[0].empty() && args[0][0] != '-' && !is_subcommand(args[0]))
+  if (!args.empty() && (args[0] == kStream || (!args[0].empty() && args[0][0] != '-' && !is_subcommand(args[0]))))
     args.insert(args.begin(), "run");
   std::reverse(args.begin(), args.end());
   try {

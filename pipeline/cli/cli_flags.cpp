@@ -1,7 +1,11 @@
 #include "pipeline/cli/cli_flags.h"
 
-#include <CLI/CLI.hpp>
+#include <unistd.h>
 
+#include <CLI/CLI.hpp>
+#include <iostream>
+
+#include "pipeline/report/report.h"
 #include "seams/mesh/errors.h"
 
 namespace cli {
@@ -102,6 +106,43 @@ pipeline::WriteResultOptions RunFlags::write_options() const {
   o.image_format = texture_format == "jpeg" ? io::ImageFormat::kJpeg : io::ImageFormat::kPng;
   o.jpeg_like_input = texture_format == "auto";
   return o;
+}
+
+void ProgressFlags::add(CLI::App* cmd, const std::string& quiet_help) {
+  cmd->add_option("--progress", mode, "Progress bars on stderr: auto (when it is a terminal), always, never")
+      ->check(CLI::IsMember({"auto", "always", "never"}));
+  cmd->add_flag("-q,--quiet", quiet, quiet_help);
+}
+
+std::unique_ptr<Progress> ProgressFlags::make() const {
+  ProgressOptions options;
+  options.enabled = progress_enabled(quiet ? ProgressMode::never : parse_progress_mode(mode), isatty(2));
+  return std::make_unique<Progress>(std::cerr, options);
+}
+
+void show_progress(Progress& progress, pipeline::RunOptions& options) {
+  if (!progress.enabled()) return;
+  options.on_stage = [&progress](const std::string& stage) { progress.start(stage); };
+  options.on_progress = [&progress](double fraction) { progress.update(fraction); };
+}
+
+report::Report report_with_progress(Progress& progress, const io::Model& model, report::ReportOptions options,
+                                    const std::filesystem::path& dir) {
+  show_progress(progress, options.run);
+  if (progress.enabled()) {
+    auto runs = std::make_shared<int>(0);
+    options.run.on_stage = [&progress, runs](const std::string& stage) {
+      if (stage == "prepare") progress.message("report run " + std::to_string(++*runs));
+      progress.start(stage);
+    };
+  }
+  report::Report report = report::make_report(model, options);
+  options.run.on_stage = {};
+  options.run.on_progress = {};
+  progress.start(options.pictures ? "pictures" : "write");
+  report::write_report(model, options, report, dir);
+  progress.finish();
+  return report;
 }
 
 }  // namespace cli

@@ -1,8 +1,11 @@
 #pragma once
 // Command-line flags that several texflat commands share, bound to the options structs'
 // fields (defaults shown from them) and range-checked in one place. Internal to the CLI.
+#include <memory>
 #include <string>
 
+#include "pipeline/cli/progress.h"
+#include "pipeline/report/report.h"
 #include "pipeline/run.h"
 #include "seams/compute_seams.h"
 
@@ -38,5 +41,22 @@ struct RunFlags {
   pipeline::RunOptions run_options() const;
   pipeline::WriteResultOptions write_options() const;
 };
+
+// --progress auto|always|never and -q/--quiet (= never): the bars on stderr.
+struct ProgressFlags {
+  std::string mode = "auto";
+  bool quiet = false;
+  void add(CLI::App* cmd, const std::string& quiet_help = "No progress on stderr");
+  std::unique_ptr<Progress> make() const;
+};
+
+// Draws the stages of pipeline::run (and of each run of a report) on `progress`: one line
+// per stage, moving forward only (RunOptions::on_stage and on_progress).
+void show_progress(Progress& progress, pipeline::RunOptions& options);
+
+// report::make_report and write_report into `dir` with the report's runs on `progress` one
+// after the other ("report run k" before each), then the pictures as one stage.
+report::Report report_with_progress(Progress& progress, const io::Model& model, report::ReportOptions options,
+                                    const std::filesystem::path& dir);
 
 }  // namespace cli

@@ -95,7 +95,7 @@ void Progress::draw_locked(double fraction) {
   const double t = now();
   fraction_ = fraction;
   last_draw_ = t;
-  out_ << '\r' << progress_line(label_, fraction, t - begin_, options_.bar_width) << "\x1b[K" << std::flush;
+  out_ << '\r' << progress_line(stage_, fraction, t - begin_, options_.bar_width) << "\x1b[K" << std::flush;
 }
 
 void Progress::finish_locked() {
@@ -109,8 +109,7 @@ void Progress::start(const std::string& stage) {
   if (!options_.enabled) return;
   std::lock_guard<std::mutex> lock(mutex_);
   finish_locked();
-  stage_ = label_ = stage;
-  round_ = 1;
+  stage_ = stage;
   begin_ = now();
   draw_locked(0.0);
 }
@@ -120,18 +119,7 @@ bool Progress::update(double fraction) {
   std::lock_guard<std::mutex> lock(mutex_);
   if (stage_.empty()) return true;
   fraction = std::isfinite(fraction) ? std::clamp(fraction, 0.0, 1.0) : 0.0;
-  if (fraction < fraction_) {
-    // The stage began again (another cut + flatten round): keep the finished line.
-    const std::string stage = stage_;
-    const int round = round_ + 1;
-    finish_locked();
-    stage_ = stage;
-    round_ = round;
-    label_ = stage + " #" + std::to_string(round);
-    begin_ = now();
-    draw_locked(fraction);
-    return true;
-  }
+  if (fraction < fraction_) return true;  // never backwards
   if (fraction >= 1.0 || now() - last_draw_ >= options_.min_interval) draw_locked(fraction);
   else fraction_ = fraction;
   return true;

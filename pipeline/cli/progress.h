@@ -44,9 +44,9 @@ struct ProgressOptions {
 // Draws one stage at a time on `out`: start() begins a line, update() redraws it in place
 // ('\r', the line, then ESC [K to clear what a longer line left) at most once per
 // min_interval, and whenever the percent shown would reach 100;
-// the next start() or finish() completes it at 100% with a newline. A fraction lower than
-// the last one means the stage started over (ABF again after more seams): the line is
-// completed and a new one begins, named "<stage> #2", "#3", ... Thread-safe.
+// the next start() or finish() completes it at 100% with a newline. The bar only moves
+// forward: a fraction below the last one is not drawn (pipeline::run reports each stage
+// once, its rounds included, so that none comes). Thread-safe.
 class Progress {
  public:
   Progress(std::ostream& out, ProgressOptions options = {});
@@ -76,8 +76,6 @@ class Progress {
   ProgressOptions options_;
   std::mutex mutex_;
   std::string stage_;      // empty: no stage is drawn
-  std::string label_;      // stage_ or "stage_ #k"
-  int round_ = 1;
   double begin_ = 0.0;     // clock() at the start of the line
   double last_draw_ = 0.0;
   double fraction_ = 0.0;  // last fraction given

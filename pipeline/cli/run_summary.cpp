@@ -2,39 +2,37 @@
 
 #include <unistd.h>
 
-#include <cmath>
+#include <algorithm>
+#include <cstdio>
 #include <fstream>
-#include <iomanip>
 #include <sstream>
 
-#include "abf/flatten.h"
-#include "seams/mesh/geometry.h"
-#include "texture/io/material_textures.h"
+#include "pipeline/cli/progress.h"
 
 namespace cli {
 namespace {
 
-// The run's stages, plus the command's own: startup (before main), load and write.
-nlohmann::json seconds_json(const pipeline::RunResult& r, const CommandSeconds& command) {
+// The run's stages, plus the command's own: startup (before main), load and write, as timed.
+nlohmann::json seconds_json(const pipeline::RunSummary& s, const CommandSeconds& command) {
   nlohmann::json times = nlohmann::json::object();
-  double total = command.load + command.write;
+  double total = std::max(command.load, 0.0) + std::max(command.write, 0.0);
   if (command.startup >= 0) times["startup"] = command.startup;
-  times["load"] = command.load;
-  for (const auto& t : r.times) {
+  if (command.load >= 0) times["load"] = command.load;
+  for (const auto& t : s.times) {
     times[t.stage] = t.seconds;
     total += t.seconds;
   }
-  times["write"] = command.write;
-  const double process = seconds_since_process_start();
+  if (command.write >= 0) times["write"] = command.write;
+  const double process = command.total >= 0 ? command.total : seconds_since_process_start();
   times["total"] = process >= 0 ? process : total;
   return times;
 }
 
 // " (baseColorTexture, normalTexture)": the transferred slots, for the summary.
-std::string bake_detail(const pipeline::RunResult& r) {
-  if (r.transferred.empty()) return "";
+std::string bake_detail(const pipeline::RunSummary& s) {
+  if (s.transferred_slots.empty()) return "";
   std::string slots;
-  for (const pipeline::TransferredTexture& t : r.transferred) slots += (slots.empty() ? "" : ", ") + io::slot_name(t.slot);
+  for (const std::string& slot : s.transferred_slots) slots += (slots.empty() ? "" : ", ") + slot;
   return " (" + slots + ")";
 }
 
@@ -52,78 +50,87 @@ double seconds_since_process_start() {
   return -1.0;
 }
 
-nlohmann::json summary_json(const io::Model& model, const pipeline::RunResult& r, const CommandSeconds& seconds) {
-  const nlohmann::json times = seconds_json(r, seconds);
-  const auto& m = r.metrics;
-  const double seam_length = r.cut.seams.total_length + r.packing.added_seam_length;
-  const double area = mesh::face_areas(r.prepared.surface).sum();
+std::string fixed(double value, int decimals) {
+  char buffer[64];
+  std::snprintf(buffer, sizeof buffer, "%.*f", decimals, value);
+  return buffer;
+}
+
+std::string seconds_text(double seconds) {
+  if (seconds >= 0 && seconds < 0.995) return fixed(seconds, 2) + " s";
+  return format_duration(seconds);
+}
+
+nlohmann::json summary_json(const pipeline::RunSummary& s, const CommandSeconds& seconds) {
+  const nlohmann::json times = seconds_json(s, seconds);
+  const auto& m = s.metrics;
   nlohmann::json rounds = nlohmann::json::array();
-  for (const pipeline::SeamRound& round : r.rounds)
+  for (const pipeline::SeamRound& round : s.rounds)
     rounds.push_back({{"predicted_E_d", round.predicted}, {"target_predicted_E_d", round.target},
                       {"E_d", round.layout}, {"seam_edges", round.seam_edges}, {"solves", round.solves}});
-  return {{"file", model.source.string()},
-          {"faces", r.prepared.surface.num_faces()},
-          {"selected_nodes", r.cut.seams.selected_nodes},
-          {"seam_edges", r.cut.seams.seam_edges + r.packing.added_seam_edges},
-          {"seam_length", seam_length},
-          {"seam_length_normalized", area > 0 ? seam_length / std::sqrt(area) : 0.0},
-          {"neck_cut_length", r.packing.added_seam_length},
-          {"paper_seam_edges", r.paper_seam_edges},
-          {"max_distortion", r.max_distortion},
-          {"E_d", 4.0 * m.symmetric_dirichlet_mean},
-          {"predicted_E_d", r.seam_search.predicted_energy},
-          {"layout_E_d", r.layout_distortion},
-          {"bound_met", r.bound_met},
-          {"charts", r.packing.charts},
-          {"atlas_cut_edges", r.packing.added_seam_edges},
-          {"neck_pieces", r.packing.neck_pieces},
-          {"overlap_pieces", r.packing.overlap_pieces},
-          {"uv_float_repairs", r.packing.float_repairs},
-          {"added_branches", r.added_branches},
-          {"pruned_branches", r.pruned_branches},
-          {"predictions", r.predictions},
-          {"flatten_rounds", r.flatten_rounds},
-          {"flatten_solves", r.flatten_solves},
-          {"seam_start", r.seam_start},
+  return {{"file", s.file},
+          {"faces", s.faces},
+          {"selected_nodes", s.selected_nodes},
+          {"seam_edges", s.seam_edges},
+          {"seam_length", s.seam_length},
+          {"seam_length_normalized", s.seam_length_normalized},
+          {"neck_cut_length", s.neck_cut_length},
+          {"paper_seam_edges", s.paper_seam_edges},
+          {"max_distortion", s.max_distortion},
+          {"E_d", s.E_d},
+          {"predicted_E_d", s.predicted_E_d},
+          {"layout_E_d", s.layout_E_d},
+          {"bound_met", s.bound_met},
+          {"charts", s.charts},
+          {"atlas_cut_edges", s.atlas_cut_edges},
+          {"neck_pieces", s.neck_pieces},
+          {"overlap_pieces", s.overlap_pieces},
+          {"uv_float_repairs", s.uv_float_repairs},
+          {"added_branches", s.added_branches},
+          {"pruned_branches", s.pruned_branches},
+          {"predictions", s.predictions},
+          {"flatten_rounds", s.flatten_rounds},
+          {"flatten_solves", s.flatten_solves},
+          {"seam_start", s.seam_start},
           {"rounds", rounds},
-          {"reused_charts", r.reused_charts},
-          {"method", abf::to_string(r.flattening.method_used)},
-          {"bake", to_string(r.bake)},
+          {"reused_charts", s.reused_charts},
+          {"method", s.method},
+          {"bake", pipeline::to_string(s.bake)},
           {"flipped_triangles", m.flipped_triangles},
           {"angle_distortion_mean", m.angle_distortion_mean},
           {"area_distortion_mean", m.area_distortion_mean},
           {"stretch_l2", m.stretch_l2},
           {"symmetric_dirichlet_mean", m.symmetric_dirichlet_mean},
-          {"utilization", r.packing.utilization},
+          {"utilization", s.utilization},
           {"seconds", times},
           {"seconds_total", times["total"]},
-          {"warnings", r.warnings}};
+          {"warnings", s.warnings}};
 }
 
-std::string summary_text(const std::string& in, const std::string& out, const pipeline::RunResult& r,
-                         const nlohmann::json& summary) {
-  const auto& m = r.metrics;
+std::string summary_text(const std::string& in, const std::string& out, const pipeline::RunSummary& s,
+                         const CommandSeconds& seconds) {
+  const auto& m = s.metrics;
   std::ostringstream text;
-  text << std::fixed << std::setprecision(3) << "texflat: " << in << " -> " << out << "\n"
-       << "  faces " << summary["faces"] << ", selected nodes " << summary["selected_nodes"] << ", seam edges "
-       << summary["seam_edges"] << ", charts " << summary["charts"] << "\n"
-       << "  E_d " << summary["E_d"].get<double>() << (r.bound_met ? "" : " (above the bound)") << ", seam / sqrt(area) "
-       << summary["seam_length_normalized"].get<double>() << ", ABF++ chart solves " << r.flatten_solves << "\n"
-       << "  angle error " << m.angle_distortion_mean << " deg, area distortion " << m.area_distortion_mean
-       << ", L2 stretch " << m.stretch_l2 << ", flips " << m.flipped_triangles << ", utilization "
-       << r.packing.utilization << "\n"
-       << "  bake " << pipeline::to_string(r.bake) << bake_detail(r) << "\n"
-       << std::setprecision(2) << "  time";
-  const nlohmann::json& seconds = summary["seconds"];
+  text << "texflat: " << in << " -> " << out << "\n"
+       << "  faces " << s.faces << ", selected nodes " << s.selected_nodes << ", seam edges " << s.seam_edges
+       << ", charts " << s.charts << "\n"
+       << "  E_d " << fixed(s.E_d, 3) << (s.bound_met ? "" : " (above the bound)") << ", seam "
+       << fixed(s.seam_length_normalized, 2) << " \u221Aarea, ABF++ chart solves " << s.flatten_solves << "\n"
+       << "  angle error " << fixed(m.angle_distortion_mean, 2) << "\u00B0, area distortion "
+       << fixed(m.area_distortion_mean, 3) << ", L2 stretch " << fixed(m.stretch_l2, 3) << ", flips "
+       << m.flipped_triangles << ", utilization " << fixed(s.utilization, 2) << "\n"
+       << "  bake " << pipeline::to_string(s.bake) << bake_detail(s) << "\n"
+       << "  time";
+  const nlohmann::json times = seconds_json(s, seconds);
   auto stage = [&](const std::string& name) {
-    if (seconds.contains(name)) text << " " << name << " " << seconds[name].get<double>() << " s";
+    if (times.contains(name)) text << " " << name << " " << seconds_text(times[name].get<double>());
   };
   stage("startup");
   stage("load");
-  for (const auto& t : r.times) stage(t.stage);
+  for (const auto& t : s.times) stage(t.stage);
   stage("write");
-  text << ", total " << seconds["total"].get<double>() << " s\n";
-  for (const auto& w : r.warnings) text << "  warning: " << w << "\n";
+  text << ", total " << seconds_text(times["total"].get<double>()) << "\n";
+  for (const auto& w : s.warnings) text << "  warning: " << w << "\n";
   return text.str();
 }
 

@@ -1,11 +1,15 @@
-// pipeline::run's atlas size: --texels-per-unit instead of --resolution.
+// pipeline::run's atlas size (--texels-per-unit instead of --resolution) and its stage
+// reports (RunOptions::on_stage and on_progress).
 #include "pipeline/run.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <map>
+#include <vector>
 
 #include "seams/mesh/shapes.h"
+#include "tests/support/data.h"
 
 namespace {
 
@@ -27,6 +31,37 @@ TEST(Run, TexelsPerUnitChoosesTheAtlasSize) {
   EXPECT_EQ(small.atlas_resolution, 64);
   EXPECT_TRUE(std::any_of(small.warnings.begin(), small.warnings.end(),
                           [](const std::string& w) { return w.find("made 64^2") != std::string::npos; }));
+}
+
+// Over a run of two cut + flatten + refine rounds, each stage is announced once and its
+// fraction never decreases, ending at 1: a progress bar fed by them only moves forward.
+TEST(Run, StageFractionsOnlyMoveForwardOverTwoRounds) {
+  const io::Model model = io::load_model(test_support::model_file("suzanne.obj"));
+  pipeline::RunOptions options;
+  options.bake = pipeline::BakeMode::none;
+  options.pack.resolution = 256;
+  std::vector<std::string> stages;
+  std::map<std::string, std::vector<double>> fractions;
+  options.on_stage = [&](const std::string& stage) { stages.push_back(stage); };
+  options.on_progress = [&](double fraction) { fractions[stages.back()].push_back(fraction); };
+  const pipeline::RunResult r = pipeline::run(model, options);
+  ASSERT_EQ(r.flatten_rounds, 2);
+  EXPECT_EQ(stages, (std::vector<std::string>{"prepare", "seams", "flatten", "pack", "bake"}));
+  for (const std::string& stage : stages) {
+    const std::vector<double>& f = fractions[stage];
+    ASSERT_FALSE(f.empty()) << stage;
+    EXPECT_TRUE(std::is_sorted(f.begin(), f.end())) << stage;
+    EXPECT_GE(f.front(), 0.0) << stage;
+    EXPECT_EQ(f.back(), 1.0) << stage;
+  }
+  // The rounds share the flatten line: the second starts where the first ended (at 1/2).
+  const std::vector<double>& flatten = fractions["flatten"];
+  EXPECT_GT(std::count_if(flatten.begin(), flatten.end(), [](double f) { return f > 0.0 && f <= 0.5; }), 0);
+  EXPECT_GT(std::count_if(flatten.begin(), flatten.end(), [](double f) { return f > 0.5 && f < 1.0; }), 0);
+  // The times still part the stages and their rounds.
+  for (const char* stage : {"seams", "flatten", "refine"})
+    EXPECT_TRUE(std::any_of(r.times.begin(), r.times.end(), [&](const pipeline::StageTime& t) { return t.stage == stage; }))
+        << stage;
 }
 
 }  // namespace

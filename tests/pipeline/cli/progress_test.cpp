@@ -114,23 +114,24 @@ TEST(Progress, ThrottlesRedrawsAndEndsEachStageAt100) {
   EXPECT_NE(text.find("pack       [####] 100%  2.0 s\x1b[K\n"), std::string::npos);
 }
 
-TEST(Progress, FractionGoingBackStartsANewRound) {
+TEST(Progress, TheBarNeverMovesBack) {
   FakeClock clock;
   std::ostringstream out;
   cli::Progress progress(out, clock.options(0.0));
   progress.start("flatten");
   clock.t += 1.0;
-  progress.update(0.9);
+  progress.update(0.5);
   clock.t += 1.0;
-  progress.update(0.1);  // flattened again after more seams
+  progress.update(0.25);  // lower: not drawn, the line stays at 50%
   clock.t += 1.0;
-  progress.update(0.5);  // 50% of round 2 after 1 s
+  progress.update(0.75);
   progress.finish();
   const std::string text = out.str();
-  EXPECT_NE(text.find("flatten    [####] 100%  2.0 s"), std::string::npos);
-  EXPECT_NE(text.find("flatten #2 [##--]  50%  1.0 s left"), std::string::npos);
-  EXPECT_NE(text.find("flatten #2 [####] 100%  1.0 s"), std::string::npos);
-  EXPECT_EQ(count(text, "\n"), 2);
+  EXPECT_EQ(text.find(" 25%"), std::string::npos);
+  EXPECT_NE(text.find("flatten    [##--]  50%  1.0 s left"), std::string::npos);
+  EXPECT_NE(text.find("flatten    [###-]  75%  1.0 s left"), std::string::npos);
+  EXPECT_NE(text.find("flatten    [####] 100%  3.0 s"), std::string::npos);
+  EXPECT_EQ(count(text, "\n"), 1);  // one line for the stage
 }
 
 TEST(Progress, MessagesAndDisabled) {
