@@ -2,6 +2,7 @@
 // UV distortion metrics, defined exactly as ../shared/tools/uveval defines them (its
 // README, "Per-triangle Jacobian" and "Metrics"), so texflat's reports agree with it.
 #include <Eigen/Core>
+#include <vector>
 
 #include "seams/mesh/mesh.h"
 
@@ -33,6 +34,26 @@ struct UvMetrics {
   double stretch_l2 = 1, stretch_linf = 1;               // Sander et al. 2001, texture -> surface
   double symmetric_dirichlet_mean = 1, symmetric_dirichlet_max = 1;  // (s1^2+s1^-2+s2^2+s2^-2)/4
 };
+
+// One triangle's part in uv_metrics, for per-face and per-chart views of the same numbers.
+struct FaceDistortion {
+  bool evaluated = false;             // neither degenerate in 3D nor zero-area in UV
+  bool flipped = false;               // evaluated, and sign(det J) differs from its chart's majority
+  int chart = 0;                      // connected through shared UV vertices
+  double area = 0;                    // 3D area (0 when degenerate)
+  double s1 = 0, s2 = 0;              // singular values, UVs times uv_scale
+  double angle_error[3] = {0, 0, 0};  // degrees, per corner (evaluated faces only)
+};
+
+struct FaceDistortions {
+  double uv_scale = 1.0;              // as UvMetrics::uv_scale
+  int charts = 0;
+  int zero_area_uv_triangles = 0;
+  std::vector<FaceDistortion> faces;  // per face of the mesh
+};
+
+// The per-face values uv_metrics aggregates (same arguments, same definitions).
+FaceDistortions face_distortions(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV, bool v_up = true);
 
 // UV: #V x 2 per mesh vertex (a cut mesh: seams are split vertices). Sign convention:
 // v_up = true for math-convention layouts (abf), false for glTF-convention UVs (v down),

@@ -1,19 +1,15 @@
 #include "pipeline/report/report.h"
 
-#include <cmath>
 #include <algorithm>
-#include <fstream>
-#include <iomanip>
-#include <map>
-#include <nlohmann/json.hpp>
-#include <sstream>
+#include <cmath>
+#include <optional>
 
-#include "pipeline/report/render.h"
-#include "pipeline/surface_counts_json.h"
+#include "pipeline/report/pictures.h"
+#include "pipeline/report/run_stats.h"
 #include "seams/mesh/errors.h"
 #include "seams/mesh/geometry.h"
+#include "seams/mesh/topology.h"
 #include "texture/bake/rasterize.h"
-#include "texture/io/base64.h"
 #include "texture/io/safe_output.h"
 
 namespace report {
@@ -52,43 +48,72 @@ ReportRun summarize(const std::string& name, const pipeline::RunResult& r, doubl
   return run;
 }
 
-// Per-face L2 stretch (Sander) of the normalized map, as blue (1) to red (2 and more).
-Eigen::MatrixXf stretch_colors(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV, double uv_scale) {
-  Eigen::MatrixXf colors(mesh.num_faces(), 3);
-  for (int f = 0; f < mesh.num_faces(); ++f) {
-    const auto d = abf::triangle_distortion(mesh.V.row(mesh.F(f, 0)), mesh.V.row(mesh.F(f, 1)),
-                                            mesh.V.row(mesh.F(f, 2)), UV.row(mesh.F(f, 0)), UV.row(mesh.F(f, 1)),
-                                            UV.row(mesh.F(f, 2)), uv_scale);
-    const double stretch = d.s2 > 0 ? std::sqrt((1 / (d.s1 * d.s1) + 1 / (d.s2 * d.s2)) / 2) : 10.0;
-    const float t = static_cast<float>(std::clamp(std::log(stretch) / std::log(2.0), 0.0, 1.0));
-    colors.row(f) << t, 0.15f * (1 - t), 1 - t;
+// The name's file-name prefix: "r1", "r0_5".
+std::string radius_tag(double r) {
+  std::string tag(1, 'r');
+  tag += format_number(r);
+  std::replace(tag.begin(), tag.end(), '.', '_');
+  return tag;
+}
+
+void set_surface_counts(const pipeline::RunResult& result, Report& report) {
+  const auto stats = mesh::component_stats(result.prepared.topology, result.prepared.surface.F);
+  report.faces = result.prepared.surface.num_faces();
+  report.vertices = result.prepared.surface.num_vertices();
+  report.components = static_cast<int>(stats.size());
+  for (const auto& c : stats) {
+    report.genus += c.genus;
+    report.boundary_loops += c.boundary_loops;
   }
-  return colors;
+  report.area = mesh::face_areas(result.prepared.surface).sum();
 }
 
-nlohmann::json metrics_json(const abf::UvMetrics& m) {
-  return {{"flippedTriangles", m.flipped_triangles},
-          {"angleDistortionMean", m.angle_distortion_mean},
-          {"angleDistortionMax", m.angle_distortion_max},
-          {"conformalMean", m.conformal_mean},
-          {"conformalMax", m.conformal_max},
-          {"areaDistortionMean", m.area_distortion_mean},
-          {"areaDistortionMax", m.area_distortion_max},
-          {"logAreaDistortionMean", m.log_area_distortion_mean},
-          {"stretchL2", m.stretch_l2},
-          {"stretchLinf", m.stretch_linf},
-          {"symmetricDirichletMean", m.symmetric_dirichlet_mean},
-          {"symmetricDirichletMax", m.symmetric_dirichlet_max}};
-}
+// One configuration, without and with the refinement. The refined topology-only run and the
+// refined first tree are kept until the comparison pictures are made from both.
+struct ConfigRuns {
+  const io::Model& model;
+  const ReportOptions& options;
+  Report& report;
+  std::optional<pipeline::RunResult> before;
+  bool compared = false;
 
-const char* kDefinitions =
-    "Metrics are those of ../shared/tools/uveval (its README): per triangle, the Jacobian J of the affine map "
-    "from the 3D triangle to its UV triangle, UVs scaled by k = sqrt(sum A3 / sum |A_uv|), with singular values "
-    "s1 >= s2. Angle error: mean over corners of |angle_uv - angle_3d| in degrees. Conformal: s1/s2. Area: "
-    "max(s1 s2, 1/(s1 s2)). L2 stretch (Sander 2001): sqrt(sum A (1/s1^2 + 1/s2^2)/2 / sum A); Linf: max 1/s2. "
-    "Symmetric Dirichlet: (s1^2 + s1^-2 + s2^2 + s2^-2)/4 (OptCuts reports 4x this). Means are 3D-area weighted, "
-    "except the angle error. Flips: triangles whose orientation differs from their chart's majority. Overlap: "
-    "texels (1024^2) covered by two or more UV triangles over covered texels. Seam length / sqrt(area): scale-free.";
+  void add(const std::string& name, const std::string& short_name, const std::string& tag, const pipeline::RunOptions& o, double r, bool bounded) {
+    for (bool refine : {false, true}) {
+      pipeline::RunOptions variant = o;
+      variant.refine = refine;
+      pipeline::RunResult result = pipeline::run(model, variant);
+      if (report.runs.empty()) set_surface_counts(result, report);
+      ReportRun run = summarize(name + (refine ? " + refine" : ""), result, report.area);
+      run.tag = refine ? tag : tag + "_unrefined";
+      run.short_name = short_name + (refine ? ", refined" : "");
+      run.spanning_tree = !tag.empty() && tag != "topology";
+      run.bounded = bounded;
+      run.r = r;
+      run.refined = refine;
+      analyse(result, run);
+      report.runs.push_back(std::move(run));
+      if (refine && tag == "topology") before = std::move(result);
+    }
+  }
+
+  void analyse(const pipeline::RunResult& result, ReportRun& run) {
+    const abf::FaceDistortions faces = abf::face_distortions(result.atlas_cut.mesh, result.packing.UV, /*v_up=*/false);
+    const std::vector<int> seams = result_seam_edges(result);
+    add_chart_statistics(result, faces, seams, run);
+    if (!options.pictures || !run.refined) return;
+    const RunPictureInput in{&result, &faces, &seams, options.picture_size};
+    if (run.spanning_tree) run.pictures = run_pictures(in, run);
+    if (!run.spanning_tree || compared || !before) return;
+    const abf::FaceDistortions before_faces =
+        abf::face_distortions(before->atlas_cut.mesh, before->packing.UV, /*v_up=*/false);
+    const RunPictureInput before_in{&*before, &before_faces, nullptr, options.picture_size};
+    const auto before_run = std::find_if(report.runs.begin(), report.runs.end(),
+                                         [](const ReportRun& r) { return r.tag == "topology"; });
+    report.comparison = comparison_pictures(before_in, *before_run, in, run);
+    compared = true;
+    before.reset();
+  }
+};
 
 }  // namespace
 
@@ -97,44 +122,20 @@ Report make_report(const io::Model& model, const ReportOptions& options) {
   report.file = model.source.string();
   pipeline::RunOptions base = options.run;
   base.bake = pipeline::BakeMode::none;
-  const auto add_runs = [&](const std::string& name, const pipeline::RunOptions& o, bool tree, double r) {
-    for (bool refine : {false, true}) {
-      pipeline::RunOptions variant = o;
-      variant.refine = refine;
-      const pipeline::RunResult result = pipeline::run(model, variant);
-      if (report.runs.empty()) {
-        const auto stats = mesh::component_stats(result.prepared.topology, result.prepared.surface.F);
-        report.faces = result.prepared.surface.num_faces();
-        report.vertices = result.prepared.surface.num_vertices();
-        report.components = static_cast<int>(stats.size());
-        for (const auto& c : stats) {
-          report.genus += c.genus;
-          report.boundary_loops += c.boundary_loops;
-        }
-        report.area = mesh::face_areas(result.prepared.surface).sum();
-      }
-      ReportRun summary = summarize(name + (refine ? " + refine" : ""), result, report.area);
-      summary.spanning_tree = tree;
-      summary.r = r;
-      summary.refined = refine;
-      report.runs.push_back(std::move(summary));
-    }
-  };
-  add_runs("topology only", topology_only(base), false, 0.0);
+  ConfigRuns runs{model, options, report, std::nullopt};
+  runs.add("topology only", "topology", "topology", topology_only(base), 0.0, false);
   for (double r : options.radii) {
     pipeline::RunOptions o = base;
     o.cut.seams.select.r = r;
     o.max_distortion = 0;  // the paper's seams alone
-    std::ostringstream name;
-    name << "spanning tree r=" << r;
-    add_runs(name.str(), o, true, r);
+    runs.add("spanning tree r=" + format_number(r), "r=" + format_number(r), radius_tag(r), o, r, false);
   }
   if (base.max_distortion > 0 && !options.radii.empty()) {
     pipeline::RunOptions o = base;
     o.cut.seams.select.r = options.radii.front();
-    std::ostringstream name;
-    name << "spanning tree r=" << options.radii.front() << " + seams to the distortion bound";
-    add_runs(name.str(), o, true, options.radii.front());
+    runs.add("spanning tree r=" + format_number(options.radii.front()) + " + seams to E_d <= " +
+                 format_number(base.max_distortion),
+             "E_d ≤ " + format_number(base.max_distortion), "bounded", o, options.radii.front(), true);
   }
   return report;
 }
@@ -148,140 +149,24 @@ void check_report_folder(const fs::path& dir, bool replace) {
   for (const char* name : {"report.json", "report.md", "report.html"}) io::check_output(dir / name, policy, "report");
 }
 
-namespace {
-
-// The panels of Fig. 4, each with its caption, encoded as PNG.
-void render_panels(const io::Model& model, const ReportOptions& options,
-                   std::vector<std::pair<std::string, std::string>>& panels, std::map<std::string, std::vector<std::uint8_t>>& png) {
-  // The panels of Fig. 4: before (topology only) and after (spanning tree, first r), refined.
-  for (bool tree : {false, true}) {
-    pipeline::RunOptions o = tree ? options.run : topology_only(options.run);
-    if (tree && !options.radii.empty()) o.cut.seams.select.r = options.radii.front();
-    o.refine = true;
-    o.bake = pipeline::BakeMode::checker;
-    o.pack.resolution = std::min(o.pack.resolution, 1024);
-    const pipeline::RunResult r = pipeline::run(model, o);
-    const std::string tag = tree ? "tree" : "topology";
-    RenderOptions view;
-    view.width = view.height = options.picture_size;
-    view.camera = frame_model(r.prepared.surface);
-    Eigen::MatrixXi segments(r.cut.seams.seam_edges, 2);
-    for (int i = 0; i < r.cut.seams.seam_edges; ++i) segments.row(i) = r.prepared.topology.EV.row(r.cut.seams.edges[i]);
-    const auto add = [&](const std::string& name, const io::Image& image, const std::string& caption) {
-      png[name] = io::encode_image(image);
-      panels.push_back({name, caption});
-    };
-    add(tag + "_seams.png", render_with_seams(r.prepared.surface, segments, view),
-        (tree ? "Seams (blue), spanning tree: " : "Seams (blue), topology only: ") +
-            std::to_string(r.cut.seams.seam_edges) + " edges");
-    add(tag + "_uv.png", render_uv_layout(r.layout.F, r.layout.uv, options.picture_size), "Flat parameterization");
-    add(tag + "_textured.png", render_textured(r.layout_mesh, r.layout.uv, r.base_color, view),
-        "Checker baked through the surface, seen on the model");
-    const Eigen::MatrixXf colors = stretch_colors(r.atlas_cut.mesh, r.packing.UV, r.metrics.uv_scale);
-    RenderOptions heat = view;
-    heat.camera = frame_model(r.atlas_cut.mesh);
-    heat.shading = Shading::kFlat;
-    add(tag + "_stretch.png", render_shaded(r.atlas_cut.mesh, heat, &colors), "L2 stretch per face: blue 1, red 2 or more");
-  }
-}
-
-std::string report_json(const Report& report) {
-  nlohmann::json j = pipeline::surface_counts_json({.file = report.file, .vertices = report.vertices,
-                                                    .faces = report.faces, .components = report.components,
-                                                    .boundary_loops = report.boundary_loops, .genus = report.genus});
-  j["area"] = report.area;
-  j["definitions"] = kDefinitions;
-  j["pictures"] = report.pictures;
-  for (const ReportRun& r : report.runs) {
-    nlohmann::json times = nlohmann::json::object();
-    for (const auto& t : r.times) times[t.stage] = t.seconds;
-    j["runs"].push_back({{"name", r.name},
-                         {"spanning_tree", r.spanning_tree},
-                         {"r", r.r},
-                         {"refined", r.refined},
-                         {"faces", r.faces},
-                         {"selected_nodes", r.selected_nodes},
-                         {"seam_edges", r.seam_edges},
-                         {"seam_length", r.seam_length},
-                         {"seam_length_normalized", r.seam_length_normalized},
-                         {"charts", r.charts},
-                         {"overlap_fraction", r.overlap_fraction},
-                         {"utilization", r.utilization},
-                         {"metrics", metrics_json(r.metrics)},
-                         {"seconds", times},
-                         {"warnings", r.warnings}});
-  }
-  return j.dump(2) + "\n";
-}
-
-std::string report_markdown(const Report& report, const std::vector<std::pair<std::string, std::string>>& panels) {
-  std::ostringstream md, rows;
-  rows << "| run | selected nodes | seam edges | seam / sqrt(area) | charts | flips | overlap | angle error mean / max (deg) | "
-          "conformal | area distortion | L2 / Linf stretch | sym. Dirichlet | seconds |\n"
-          "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const ReportRun& r : report.runs) {
-    double seconds = 0;
-    for (const auto& t : r.times) seconds += t.seconds;
-    const auto& m = r.metrics;
-    rows << std::setprecision(4) << "| " << r.name << " | " << r.selected_nodes << " | " << r.seam_edges << " | "
-         << r.seam_length_normalized << " | " << r.charts << " | " << m.flipped_triangles << " | " << r.overlap_fraction
-         << " | " << m.angle_distortion_mean << " / " << m.angle_distortion_max << " | " << m.conformal_mean << " | "
-         << m.area_distortion_mean << " | " << m.stretch_l2 << " / " << m.stretch_linf << " | "
-         << m.symmetric_dirichlet_mean << " | " << seconds << " |\n";
-  }
-  md << "# texflat distortion report: " << fs::path(report.file).filename().string() << "\n\n"
-     << report.faces << " faces, " << report.vertices << " vertices, " << report.components << " components, genus "
-     << report.genus << ", " << report.boundary_loops << " boundary loops.\n\n"
-     << rows.str() << "\n" << kDefinitions << "\n\n";
-  for (const auto& [file, caption] : panels) md << "![" << caption << "](" << file << ")\n";
-  return md.str();
-}
-
-std::string report_html(const Report& report, const std::vector<std::pair<std::string, std::string>>& panels,
-                        std::map<std::string, std::vector<std::uint8_t>>& png) {
-  std::ostringstream html;
-  html << "<!doctype html><html><head><meta charset=\"utf-8\"><title>texflat report</title><style>"
-          "body{font-family:sans-serif;max-width:1200px;margin:2em auto}table{border-collapse:collapse}"
-          "td,th{border:1px solid #ccc;padding:4px 8px;text-align:right}figure{display:inline-block;margin:8px;"
-          "width:380px}img{width:380px}</style></head><body><h1>"
-       << fs::path(report.file).filename().string() << "</h1><p>" << report.faces << " faces, genus " << report.genus
-       << ", " << report.boundary_loops << " boundary loops</p><table><tr><th>run</th><th>selected</th><th>seam edges"
-       << "</th><th>seam/&radic;area</th><th>charts</th><th>flips</th><th>overlap</th><th>angle mean</th><th>area"
-       << "</th><th>L2 stretch</th><th>sym. Dirichlet</th></tr>";
-  for (const ReportRun& r : report.runs)
-    html << std::setprecision(4) << "<tr><td>" << r.name << "</td><td>" << r.selected_nodes << "</td><td>"
-         << r.seam_edges << "</td><td>" << r.seam_length_normalized << "</td><td>" << r.charts << "</td><td>"
-         << r.metrics.flipped_triangles << "</td><td>" << r.overlap_fraction << "</td><td>"
-         << r.metrics.angle_distortion_mean << "</td><td>" << r.metrics.area_distortion_mean << "</td><td>"
-         << r.metrics.stretch_l2 << "</td><td>" << r.metrics.symmetric_dirichlet_mean << "</td></tr>";
-  html << "</table><p>" << kDefinitions << "</p>";
-  for (const auto& [file, caption] : panels)
-    html << "<figure><img alt=\"" << caption << "\" src=\"data:image/png;base64," << io::base64(png[file])
-         << "\"><figcaption>" << caption << "</figcaption></figure>";
-  html << "</body></html>\n";
-  return html.str();
-}
-
-}  // namespace
-
 void write_report(const io::Model& model, const ReportOptions& options, Report& report, const fs::path& dir) {
   check_report_folder(dir, options.replace);
   fs::create_directories(dir);
   io::OutputPolicy policy;
   policy.replace = options.replace;
   policy.protected_ = model.input_files;
-  std::vector<std::pair<std::string, std::string>> panels;  // (file, caption)
-  std::map<std::string, std::vector<std::uint8_t>> png;
-  if (options.pictures) render_panels(model, options, panels, png);
   report.pictures.clear();
-  for (const auto& [name, bytes] : png) {
-    io::write_file_safely(dir / name, std::string(bytes.begin(), bytes.end()), policy, "report");
-    report.pictures.push_back(name);
-  }
-
+  const auto write_pictures = [&](const std::vector<Picture>& pictures) {
+    for (const Picture& p : pictures) {
+      io::write_file_safely(dir / p.file, std::string(p.png.begin(), p.png.end()), policy, "report");
+      report.pictures.push_back(p.file);
+    }
+  };
+  write_pictures(report.comparison);
+  for (const ReportRun& run : report.runs) write_pictures(run.pictures);
   io::write_file_safely(dir / "report.json", report_json(report), policy, "report");
-  io::write_file_safely(dir / "report.md", report_markdown(report, panels), policy, "report");
-  io::write_file_safely(dir / "report.html", report_html(report, panels, png), policy, "report");
+  io::write_file_safely(dir / "report.md", report_markdown(report), policy, "report");
+  io::write_file_safely(dir / "report.html", report_html(report), policy, "report");
 }
 
 }  // namespace report
