@@ -15,7 +15,8 @@ constexpr std::array<std::array<int, 3>, 5> kStops{{{68, 1, 84}, {59, 82, 139}, 
 float srgb_to_linear(float c) { return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f); }
 
 double position(const HeatScale& s, double value) {
-  const double t = s.logarithmic ? std::log(value / s.low) / std::log(s.high / s.low)
+  const double t = s.logarithmic ? std::log((value - s.offset) / (s.low - s.offset)) /
+                                       std::log((s.high - s.offset) / (s.low - s.offset))
                                  : (value - s.low) / (s.high - s.low);
   return std::isfinite(t) ? std::clamp(t, 0.0, 1.0) : 1.0;
 }
@@ -23,7 +24,7 @@ double position(const HeatScale& s, double value) {
 }  // namespace
 
 const HeatScale& energy_scale() {
-  static const HeatScale s{"E_d", 4.0, 6.0, false, ""};
+  static const HeatScale s{"E_d", 4.01, 5.0, true, "", 4.0};
   return s;
 }
 

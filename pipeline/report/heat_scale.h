@@ -10,11 +10,12 @@ namespace report {
 struct HeatScale {
   std::string quantity;   // "E_d", ...
   double low = 0, high = 1;
-  bool logarithmic = false;
-  std::string unit;       // "", "°"
+  bool logarithmic = false;  // of value - offset
+  std::string unit;          // "", "°"
+  double offset = 0;
 };
 
-const HeatScale& energy_scale();  // per-face E_d, 4 (isometric) to 6
+const HeatScale& energy_scale();  // per-face E_d, 4.01 to 5 (log of E_d - 4)
 const HeatScale& angle_scale();   // per-face angle error, 0 to 20 degrees
 const HeatScale& area_scale();    // per-face area distortion, 1 to 2 (log)
 

@@ -23,7 +23,7 @@ constexpr const char* kStyle =
     "table{border-collapse:collapse;margin:.5em 0}td,th{border:1px solid #ccc;padding:3px 7px;text-align:right}"
     "td:first-child,th:first-child{text-align:left}section{border-top:2px solid #888;margin-top:2em}"
     ".row{display:flex;flex-wrap:wrap;gap:8px}figure{margin:0}figcaption{font-size:85%;max-width:300px}"
-    ".views img{width:225px;height:225px}.panels img{width:300px;height:300px}"
+    ".views figure{width:225px;text-align:center}.views img{width:225px;height:225px}.panels img{width:300px;height:300px}"
     ".bar{height:12px;width:300px}.ticks{display:flex;justify-content:space-between;width:300px;font-size:80%}";
 
 std::string escape(const std::string& text) {
@@ -40,11 +40,12 @@ std::string escape(const std::string& text) {
 
 std::string figure(const Picture& p) {
   return "<figure><img alt=\"" + escape(p.caption) + "\" src=\"data:image/png;base64," + io::base64(p.png) +
-         "\"><figcaption>" + escape(p.caption) + "</figcaption></figure>";
+         "\"><figcaption>" + escape(p.label.empty() ? p.caption : p.label) + "</figcaption></figure>";
 }
 
 std::string color_bar(const HeatScale& s) {
-  const double middle = s.logarithmic ? std::sqrt(s.low * s.high) : (s.low + s.high) / 2;
+  const double middle =
+      s.logarithmic ? s.offset + std::sqrt((s.low - s.offset) * (s.high - s.offset)) : (s.low + s.high) / 2;
   return "<div><div class=\"bar\" style=\"background:" + heat_gradient_css() + "\"></div><div class=\"ticks\"><span>" +
          format_number(s.low) + s.unit + "</span><span>" + escape(s.quantity) + " " + format_number(middle) + s.unit +
          (s.logarithmic ? " (log scale)" : "") + "</span><span>" + format_number(s.high) + s.unit +
@@ -85,7 +86,7 @@ void chart_table(std::ostream& html, const ReportRun& run) {
   std::vector<ChartRow> rows = run.chart_rows;
   std::stable_sort(rows.begin(), rows.end(), [](const ChartRow& a, const ChartRow& b) { return a.area_share > b.area_share; });
   html << "<table class=\"charts\"><tr><th>chart</th><th>faces</th><th>area share</th><th>E_d</th><th>angle error</th>"
-          "<th>seam length</th></tr>";
+          "<th>seam length (3D)</th></tr>";
   ChartRow others;
   int hidden = 0;
   double total_seam = 0;
@@ -102,7 +103,7 @@ void chart_table(std::ostream& html, const ReportRun& run) {
     others.area_share += c.area_share;
     others.seam_length += c.seam_length;
   }
-  if (hidden > 0) chart_row(html, std::to_string(hidden) + " smaller charts", others.faces, others.area_share, "", "", others.seam_length);
+  if (hidden > 0) chart_row(html, std::to_string(hidden) + (hidden == 1 ? " smaller chart" : " smaller charts"), others.faces, others.area_share, "", "", others.seam_length);
   const int faces = std::accumulate(rows.begin(), rows.end(), 0, [](int n, const ChartRow& c) { return n + c.faces; });
   html << "</table><p class=\"chart-caption\">" << rows.size() << " charts, " << faces << " faces; seam length "
        << format_number(total_seam) << " in 3D units over the charts = twice the run's " << format_number(run.seam_length)
@@ -140,7 +141,9 @@ void run_section(std::ostream& html, const ReportRun& run) {
   if (!run.pictures.empty()) {
     html << "<h3>Seams of the result</h3><div class=\"row views\">";
     for (size_t i = 0; i < 4 && i < run.pictures.size(); ++i) html << figure(run.pictures[i]);
-    html << "</div><h3>Layout, texture and distortion</h3><div class=\"row panels\">";
+    html << "</div><p>" << run.drawn_seam_edges << " seam edges (the cut's and the atlas's), length "
+         << format_number(run.seam_length) << " (" << format_number(run.seam_length_normalized)
+         << " √area), seen from +Z (front), −Z (back), −X (left) and +X (right).</p><h3>Layout, texture and distortion</h3><div class=\"row panels\">";
     for (size_t i = 4; i < run.pictures.size(); ++i) html << figure(run.pictures[i]);
     html << "</div>" << color_bar(energy_scale());
   }

@@ -32,8 +32,9 @@ io::Image checker_texture(int size) {
   return image;
 }
 
-Picture picture(const std::string& file, const io::Image& image, const std::string& caption) {
-  return {file, caption, io::encode_image(image)};
+Picture picture(const std::string& file, const io::Image& image, const std::string& caption,
+                const std::string& label = "") {
+  return {file, caption, label, io::encode_image(image)};
 }
 
 RenderOptions view_options(const mesh::TriMesh& mesh, int size, double azimuth, double elevation) {
@@ -57,8 +58,8 @@ io::Image heat_map(const RunPictureInput& in, const HeatScale& scale,
   const mesh::TriMesh& mesh = in.result->atlas_cut.mesh;
   RenderOptions heat = view_options(mesh, in.size, 35.0, 25.0);
   heat.shading = Shading::kFlat;
-  heat.ambient = 0.55f;  // the colours must stay readable against the scale bar
-  heat.diffuse = 0.45f;
+  heat.ambient = 0.7f;  // the colours must stay readable against the scale bar
+  heat.diffuse = 0.3f;
   const Eigen::MatrixXf colors = face_colors(*in.faces, scale, value);
   return render_shaded(mesh, heat, &colors);
 }
@@ -77,7 +78,7 @@ std::vector<Picture> seam_views(const RunPictureInput& in, ReportRun& run) {
   for (const auto& [side, azimuth] : sides) {
     const RenderOptions view = view_options(r.prepared.surface, in.size * 3 / 4, azimuth, 10.0);
     views.push_back(picture(run.tag + "_" + side + ".png", render_with_seams(r.prepared.surface, segments, view, 2.0f),
-                            std::string(side) + ": " + numbers));
+                            std::string(side) + ": " + numbers, side));
   }
   return views;
 }

@@ -68,8 +68,9 @@ void set_surface_counts(const pipeline::RunResult& result, Report& report) {
   report.area = mesh::face_areas(result.prepared.surface).sum();
 }
 
-// One configuration, without and with the refinement. The refined topology-only run and the
-// refined first tree are kept until the comparison pictures are made from both.
+// Adds the runs of one configuration, without and with the refinement, each analysed (and
+// pictured) while its result exists. The refined topology-only result is kept until the first
+// refined tree is made, for the before/after pictures of both.
 struct ConfigRuns {
   const io::Model& model;
   const ReportOptions& options;
@@ -77,7 +78,8 @@ struct ConfigRuns {
   std::optional<pipeline::RunResult> before;
   bool compared = false;
 
-  void add(const std::string& name, const std::string& short_name, const std::string& tag, const pipeline::RunOptions& o, double r, bool bounded) {
+  void add(const std::string& name, const std::string& short_name, const std::string& tag,
+           const pipeline::RunOptions& o, double r, bool bounded) {
     for (bool refine : {false, true}) {
       pipeline::RunOptions variant = o;
       variant.refine = refine;
@@ -92,7 +94,7 @@ struct ConfigRuns {
       run.refined = refine;
       analyse(result, run);
       report.runs.push_back(std::move(run));
-      if (refine && tag == "topology") before = std::move(result);
+      if (refine && tag == "topology" && options.pictures) before = std::move(result);
     }
   }
 
@@ -133,7 +135,7 @@ Report make_report(const io::Model& model, const ReportOptions& options) {
   if (base.max_distortion > 0 && !options.radii.empty()) {
     pipeline::RunOptions o = base;
     o.cut.seams.select.r = options.radii.front();
-    runs.add("spanning tree r=" + format_number(options.radii.front()) + " + seams to E_d <= " +
+    runs.add("spanning tree r=" + format_number(options.radii.front()) + " + seams to E_d ≤ " +
                  format_number(base.max_distortion),
              "E_d ≤ " + format_number(base.max_distortion), "bounded", o, options.radii.front(), true);
   }

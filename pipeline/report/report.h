@@ -42,7 +42,8 @@ struct HistogramBin {
 
 struct Picture {
   std::string file;      // e.g. "r1_front.png"
-  std::string caption;
+  std::string caption;   // with the numbers (report.json, the image's alt text)
+  std::string label;     // shown under the image instead, when the row has one caption ("front")
   std::vector<std::uint8_t> png;
 };
 

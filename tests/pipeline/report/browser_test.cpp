@@ -58,9 +58,14 @@ nlohmann::json probe_result(const std::string& dom) {
   const std::string key = "data-probe=\"";
   const size_t start = dom.find(key);
   if (start == std::string::npos) return nullptr;
-  std::string value = dom.substr(start + key.size(), dom.find('"', start + key.size()) - start - key.size());
-  for (size_t p; (p = value.find("&quot;")) != std::string::npos;) value.replace(p, 6, "\"");
-  return nlohmann::json::parse(value);
+  const std::string value = dom.substr(start + key.size(), dom.find('"', start + key.size()) - start - key.size());
+  std::string json;  // the attribute's &quot; back to quotes (the probe writes no other entity)
+  for (size_t i = 0; i < value.size(); ++i) {
+    const bool quote = value.compare(i, 6, "&quot;") == 0;
+    json += quote ? '"' : value[i];
+    if (quote) i += 5;
+  }
+  return nlohmann::json::parse(json);
 }
 
 TEST_F(ReportFixture, ChromiumLoadsTheHtmlAndDecodesEveryImage) {

@@ -25,8 +25,10 @@ TEST_F(ReportFixture, RunsAreTheTopologyTheTreeAndTheBoundEachWithAndWithoutRefi
   EXPECT_EQ(rep.runs[5].tag, "bounded");
   EXPECT_TRUE(rep.runs[5].bounded);
   for (const report::ReportRun& run : rep.runs) EXPECT_EQ(run.faces, rep.faces) << run.name;
-  // The bound's seams make E_d at most the bound the paper's tree alone does not meet here.
+  // The run to the bound meets it; the paper's seams cut the refined angle error of the
+  // topology-only cut (18.3° on the cat) to a fraction (3.0°): what the comparison shows.
   EXPECT_LE(4 * rep.runs[5].metrics.symmetric_dirichlet_mean, 4.1 + 1e-9);
+  EXPECT_LT(rep.runs[3].metrics.angle_distortion_mean, 0.25 * rep.runs[1].metrics.angle_distortion_mean);
 }
 
 TEST_F(ReportFixture, ChartRowsAddUpToTheirRun) {
