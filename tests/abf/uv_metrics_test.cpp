@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "seams/mesh/shapes.h"
@@ -53,6 +54,30 @@ TEST(UvMetrics, FlipsAndConvention) {
   mirrored.col(1) *= -1;
   EXPECT_EQ(uv_metrics(grid, mirrored).flipped_triangles, 0);
   EXPECT_EQ(uv_metrics(grid, mirrored, false).flipped_triangles, 0);
+}
+
+TEST(UvMetrics, PerFaceValuesAreWhatTheMetricsAggregate) {
+  const mesh::TriMesh grid = mesh::make_grid(4, 4);
+  Eigen::MatrixXd uv = planar_uv(grid);
+  uv.row(6) << 0.6, 0.6;  // folded as above
+  uv.col(0) *= 2.0;
+  const UvMetrics m = uv_metrics(grid, uv);
+  const FaceDistortions faces = face_distortions(grid, uv);
+  ASSERT_EQ(static_cast<int>(faces.faces.size()), grid.num_faces());
+  EXPECT_EQ(faces.uv_scale, m.uv_scale);
+  int flipped = 0, corners = 0;
+  double angle = 0, area = 0, weight = 0;
+  for (const FaceDistortion& f : faces.faces) {
+    ASSERT_TRUE(f.evaluated);
+    flipped += f.flipped;
+    for (double e : f.angle_error) angle += e, ++corners;
+    area += f.area * std::max(f.s1 * f.s2, 1 / (f.s1 * f.s2));
+    weight += f.area;
+  }
+  EXPECT_EQ(flipped, m.flipped_triangles);
+  EXPECT_GT(flipped, 0);
+  EXPECT_NEAR(angle / corners, m.angle_distortion_mean, 1e-12);
+  EXPECT_NEAR(area / weight, m.area_distortion_mean, 1e-12);
 }
 
 }  // namespace
