@@ -139,7 +139,7 @@ report::Report report_with_progress(Progress& progress, const io::Model& model, 
   report::Report report = report::make_report(model, options);
   options.run.on_stage = {};
   options.run.on_progress = {};
-  progress.start(options.pictures ? "pictures" : "write");
+  progress.start("write");  // the pictures were rendered with their runs
   report::write_report(model, options, report, dir);
   progress.finish();
   return report;

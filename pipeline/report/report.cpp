@@ -27,19 +27,11 @@ pipeline::RunOptions topology_only(pipeline::RunOptions o) {
   return o;
 }
 
-ReportRun summarize(const std::string& name, const pipeline::RunResult& r, double area) {
+// The run's figures as every printer has them (pipeline::summarize), plus the atlas's overlap.
+ReportRun summarize(const std::string& name, const io::Model& model, const pipeline::RunResult& r) {
   ReportRun run;
+  static_cast<pipeline::RunSummary&>(run) = pipeline::summarize(model, r);
   run.name = name;
-  run.faces = r.prepared.surface.num_faces();
-  run.selected_nodes = r.cut.seams.selected_nodes;
-  run.seam_edges = r.cut.seams.seam_edges + r.packing.added_seam_edges;
-  run.seam_length = r.cut.seams.total_length + r.packing.added_seam_length;
-  run.seam_length_normalized = area > 0 ? run.seam_length / std::sqrt(area) : 0.0;
-  run.charts = r.packing.charts;
-  run.utilization = r.packing.utilization;
-  run.metrics = r.metrics;
-  run.times = r.times;
-  run.warnings = r.warnings;
   bake::RasterOptions raster_options;
   raster_options.width = raster_options.height = 1024;  // uveval's default resolution
   const bake::RasterResult raster = bake::rasterize(r.layout.F, r.layout.uv, raster_options);
@@ -85,7 +77,7 @@ struct ConfigRuns {
       variant.refine = refine;
       pipeline::RunResult result = pipeline::run(model, variant);
       if (report.runs.empty()) set_surface_counts(result, report);
-      ReportRun run = summarize(name + (refine ? " + refine" : ""), result, report.area);
+      ReportRun run = summarize(name + (refine ? " + refine" : ""), model, result);
       run.tag = refine ? tag : tag + "_unrefined";
       run.short_name = short_name + (refine ? ", refined" : "");
       run.spanning_tree = !tag.empty() && tag != "topology";

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "pipeline/run.h"
+#include "pipeline/summary.h"
 
 namespace report {
 
@@ -47,7 +48,8 @@ struct Picture {
   std::vector<std::uint8_t> png;
 };
 
-struct ReportRun {
+// One run: its figures as every printer has them (pipeline::summarize), and the report's own.
+struct ReportRun : pipeline::RunSummary {
   std::string name;                // "topology only", "spanning tree r=1", ...
   std::string short_name;          // "r=1, refined": report.md's row
   std::string tag;                 // file-name prefix of its pictures: "topology", "r1", "bounded"
@@ -55,19 +57,13 @@ struct ReportRun {
   bool bounded = false;            // the seams to the distortion bound
   double r = 0.0;
   bool refined = false;
-  int faces = 0, selected_nodes = 0, seam_edges = 0, charts = 0;
-  double seam_length = 0, seam_length_normalized = 0;  // 3D units; / sqrt(3D area)
   double overlap_fraction = 0;     // atlas texels covered by two or more triangles / covered
-  double utilization = 0;
-  abf::UvMetrics metrics;
   std::vector<ChartRow> chart_rows;        // every chart, in chart order
   std::vector<HistogramBin> area_histogram;
   int unevaluated_faces = 0;               // degenerate or zero-area in UV: in no bin
   int drawn_seam_edges = 0;                // edges the seam pictures draw (= seam_edges)
   std::vector<Picture> pictures;           // refined spanning-tree runs: seams from four views,
                                            // flat layout, textured model, E_d heat map
-  std::vector<pipeline::StageTime> times;
-  std::vector<std::string> warnings;
 };
 
 struct Report {
