@@ -58,8 +58,6 @@ void bake_atlas(const io::Model& model, const RunOptions& options, RunResult& r)
     for (const auto& w : transfer.warnings) r.warnings.push_back("bake: " + w);
     r.transferred = std::move(transfer.textures);
     r.kept_textures = std::move(transfer.kept);
-    for (const TransferredTexture& t : r.transferred)
-      if (t.slot == io::kBaseColorSlot) r.base_color = t.image;
     if (r.transferred.empty() && r.kept_textures.empty()) {
       bake = r.layout_mesh.C.rows() > 0 ? BakeMode::vertex_colors : BakeMode::checker;
       r.warnings.push_back("bake: no material of the model has a texture to transfer; baked the " +

@@ -119,8 +119,8 @@ struct RunResult {
   mesh::TriMesh layout_mesh;        // the layout as a mesh (positions of its source vertices)
   BakeMode bake = BakeMode::none;    // the mode used (never automatic)
   int uv_set = 0;                    // RunOptions::uv_set: the set write_result writes the layout as
-  io::Image base_color;         // baked baseColor (empty for BakeMode::none; for transfer the
-                                     // transferred baseColor, empty when no material has one)
+  io::Image base_color;         // the checker or vertex colours baked (empty for BakeMode::none
+                                     // and transfer, whose images are in `transferred`)
   std::vector<TransferredTexture> transferred;  // BakeMode::transfer: every transferred slot
   std::vector<KeptTexture> kept_textures;       // BakeMode::transfer: texture infos left reading the old UVs
   abf::UvMetrics metrics;            // of the final atlas UVs
