@@ -72,84 +72,39 @@ struct Plan {
   std::map<int, Image> images;
 };
 
-// Decodes ref's image into plan.images once; false (and a kept texture) when it cannot be.
-bool decode(const io::Model& model, const TextureReference& ref, int m, const std::string& where, Plan& plan,
-            TransferTexturesResult& result) {
-  const std::string keep = "; kept, reading the input's TEXCOORD_" + std::to_string(ref.texcoord) +
-                           " (written as TEXCOORD_" + std::to_string(ref.texcoord + 1) + ")";
-  if (ref.image < 0) {
-    result.warnings.push_back(where + ": texture " + std::to_string(ref.texture) + " has no PNG/JPEG source" + keep);
-    result.kept.push_back({m, ref.slot});
-    return false;
-  }
-  if (plan.images.count(ref.image)) return true;
-  try {
-    plan.images.emplace(ref.image, io::material_image(model, ref.image));
-    return true;
-  } catch (const mesh::IoError& e) {
-    result.warnings.push_back(where + ": " + e.what() + keep);
-    result.kept.push_back({m, ref.slot});
-    return false;
-  }
-}
-
-Plan plan_jobs(const io::Model& model, const FaceMaterials& faces, TransferTexturesResult& result) {
-  Plan plan;
-  const std::vector<io::MaterialTextures> refs = io::material_textures(model);
-  const int nv = model.mesh.num_vertices();
-  for (int m = 0; m < static_cast<int>(refs.size()); ++m) {
-    if (!faces.used[m]) continue;
-    for (const TextureReference& ref : refs[m].slots) {
-      const std::string where = material_name(model, m) + " " + io::slot_name(ref.slot);
-      const int set = ref.texcoord;
-      if (set < 0 || set >= static_cast<int>(model.mesh.UV.size()) || model.mesh.UV[set].rows() != nv) {
-        result.warnings.push_back(where + ": reads TEXCOORD_" + std::to_string(set) +
-                                  ", which the model does not have; not transferred");
-        continue;
-      }
-      if (set == 0 && faces.lacks_texcoord0[m])
-        result.warnings.push_back(where + ": some primitives have no TEXCOORD_0; their faces sample the texture at (0, 0)");
-      if (!decode(model, ref, m, where, plan, result)) continue;
-      if (!plan.jobs.count(ref.slot)) plan.slots.push_back(ref.slot);
-      plan.jobs[ref.slot].push_back({m, ref});
-    }
-  }
-  std::sort(plan.slots.begin(), plan.slots.end(), io::slot_less);
-  return plan;
-}
-
-bake::TransferValues transfer_values(TextureKind kind) {
-  switch (kind) {
-    case TextureKind::kNormal: return bake::TransferValues::kTangentNormal;
-    case TextureKind::kDirection: return bake::TransferValues::kTangentDirection;
-    case TextureKind::kColor:
-    case TextureKind::kData: return bake::TransferValues::kPlain;
-  }
-  return bake::TransferValues::kPlain;
-}
-
 // Old texels (transform applied) and atlas texels the faces of one slot's jobs cover, summed.
 struct TexelDensity {
   double old_texels = 0.0, atlas_texels = 0.0, old_uv_area = 0.0;
 };
 
-void add_density(const Job& job, const Image& old_image, const Eigen::MatrixXd& old_uv, const io::UvLayout& layout,
-                 const Eigen::VectorXi& face_material, const bake::RasterResult& raster, TexelDensity& d) {
+// Layout face f's UV areas: in the old texture (ref's transform applied) and in the atlas (both in UV units).
+struct FaceUvAreas {
+  double old_uv = 0.0, atlas_uv = 0.0;
+};
+
+FaceUvAreas face_uv_areas(const TextureReference& ref, const Eigen::MatrixXd& old_uv, const io::UvLayout& layout, int f) {
   const auto area = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
     return 0.5 * std::abs((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x());
   };
+  Eigen::Vector2d o[3], n[3];
+  for (int k = 0; k < 3; ++k) {
+    o[k] = bake::apply_texture_transform(ref.transform, old_uv.row(3 * f + k).transpose());
+    n[k] = layout.uv.row(layout.F(f, k)).transpose();
+  }
+  return {area(o[0], o[1], o[2]), area(n[0], n[1], n[2])};
+}
+
+void add_density(const Job& job, const Image& old_image, const Eigen::MatrixXd& old_uv, const io::UvLayout& layout,
+                 const Eigen::VectorXi& face_material, const bake::RasterResult& raster, TexelDensity& d) {
   for (int f = 0; f < layout.F.rows(); ++f) {
     if (face_material(f) != job.material) continue;
-    Eigen::Vector2d o[3], n[3];
-    for (int k = 0; k < 3; ++k) {
-      o[k] = bake::apply_texture_transform(job.ref.transform, old_uv.row(3 * f + k).transpose());
-      n[k] = layout.uv.row(layout.F(f, k)).transpose();
-    }
-    const double uv_area = area(o[0], o[1], o[2]);
-    if (!std::isfinite(uv_area)) continue;
-    d.old_uv_area += uv_area;
-    d.old_texels += uv_area * old_image.width * old_image.height;
-    d.atlas_texels += area(n[0], n[1], n[2]) * raster.width * raster.height;
+    const FaceUvAreas a = face_uv_areas(job.ref, old_uv, layout, f);
+    if (!std::isfinite(a.old_uv)) continue;
+    d.old_uv_area += a.old_uv;
+    // The file's texels, not the decoded ones: the warning tells what the atlas would need.
+    const double scale = old_image.source_scale;
+    d.old_texels += a.old_uv * old_image.width * old_image.height * scale * scale;
+    d.atlas_texels += a.atlas_uv * raster.width * raster.height;
   }
 }
 
@@ -192,6 +147,97 @@ struct BakeInputs {
     return it->second;
   }
 };
+
+// Per image, the texels its bake can use: the atlas keeps at most one texel of it per atlas
+// texel, so an image needs no more than (atlas texels / old UV area) x atlas UV area of its
+// most magnified face. A face without old UV area needs none; one without a finite ratio, all.
+std::map<int, long long> usable_texels(const std::vector<io::MaterialTextures>& refs, BakeInputs& in) {
+  std::map<int, double> need;
+  const double atlas_texels = static_cast<double>(in.raster.width) * in.raster.height;
+  const int nf = static_cast<int>(in.layout.F.rows());
+  for (int m = 0; m < static_cast<int>(refs.size()); ++m) {
+    if (!in.faces.used[m]) continue;
+    for (const TextureReference& ref : refs[m].slots) {
+      if (ref.image < 0 || ref.texcoord < 0 || ref.texcoord >= static_cast<int>(in.model.mesh.UV.size()) ||
+          in.model.mesh.UV[ref.texcoord].rows() != in.model.mesh.num_vertices())
+        continue;
+      const Eigen::MatrixXd& old_uv = in.old_uv_of(ref.texcoord);
+      double& n = need[ref.image];
+      for (int f = 0; f < nf; ++f) {
+        if (in.faces.of_face(f) != m) continue;
+        const FaceUvAreas a = face_uv_areas(ref, old_uv, in.layout, f);
+        if (!(a.old_uv > 0.0) || !(a.atlas_uv > 0.0)) continue;
+        const double texels = atlas_texels * a.atlas_uv / a.old_uv;
+        n = std::isfinite(texels) ? std::max(n, texels) : HUGE_VAL;
+      }
+    }
+  }
+  std::map<int, long long> keep;
+  for (const auto& [image, texels] : need) keep[image] = texels < 1e18 ? static_cast<long long>(std::ceil(texels)) : 0;
+  return keep;
+}
+
+// Decodes ref's image into plan.images once; false (and a kept texture) when it cannot be.
+bool decode(const io::Model& model, const TextureReference& ref, int m, const std::string& where,
+            long long keep_texels, Plan& plan, TransferTexturesResult& result) {
+  const std::string keep = "; kept, reading the input's TEXCOORD_" + std::to_string(ref.texcoord) +
+                           " (written as TEXCOORD_" + std::to_string(ref.texcoord + 1) + ")";
+  if (ref.image < 0) {
+    result.warnings.push_back(where + ": texture " + std::to_string(ref.texture) + " has no PNG/JPEG source" + keep);
+    result.kept.push_back({m, ref.slot});
+    return false;
+  }
+  if (plan.images.count(ref.image)) return true;
+  try {
+    io::DecodeOptions decode_options;
+    decode_options.keep_texels = keep_texels;
+    plan.images.emplace(ref.image, io::material_image(model, ref.image, decode_options));
+    return true;
+  } catch (const mesh::IoError& e) {
+    result.warnings.push_back(where + ": " + e.what() + keep);
+    result.kept.push_back({m, ref.slot});
+    return false;
+  }
+}
+
+Plan plan_jobs(BakeInputs& in, TransferTexturesResult& result) {
+  const io::Model& model = in.model;
+  const FaceMaterials& faces = in.faces;
+  Plan plan;
+  const std::vector<io::MaterialTextures> refs = io::material_textures(model);
+  const std::map<int, long long> keep = usable_texels(refs, in);
+  const int nv = model.mesh.num_vertices();
+  for (int m = 0; m < static_cast<int>(refs.size()); ++m) {
+    if (!faces.used[m]) continue;
+    for (const TextureReference& ref : refs[m].slots) {
+      const std::string where = material_name(model, m) + " " + io::slot_name(ref.slot);
+      const int set = ref.texcoord;
+      if (set < 0 || set >= static_cast<int>(model.mesh.UV.size()) || model.mesh.UV[set].rows() != nv) {
+        result.warnings.push_back(where + ": reads TEXCOORD_" + std::to_string(set) +
+                                  ", which the model does not have; not transferred");
+        continue;
+      }
+      if (set == 0 && faces.lacks_texcoord0[m])
+        result.warnings.push_back(where + ": some primitives have no TEXCOORD_0; their faces sample the texture at (0, 0)");
+      const auto kept = keep.find(ref.image);
+      if (!decode(model, ref, m, where, kept == keep.end() ? 0 : kept->second, plan, result)) continue;
+      if (!plan.jobs.count(ref.slot)) plan.slots.push_back(ref.slot);
+      plan.jobs[ref.slot].push_back({m, ref});
+    }
+  }
+  std::sort(plan.slots.begin(), plan.slots.end(), io::slot_less);
+  return plan;
+}
+
+bake::TransferValues transfer_values(TextureKind kind) {
+  switch (kind) {
+    case TextureKind::kNormal: return bake::TransferValues::kTangentNormal;
+    case TextureKind::kDirection: return bake::TransferValues::kTangentDirection;
+    case TextureKind::kColor:
+    case TextureKind::kData: return bake::TransferValues::kPlain;
+  }
+  return bake::TransferValues::kPlain;
+}
 
 // One slot's atlas: each job's faces baked from its own old texture, then the gutter and the rest filled.
 TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& list, const Plan& plan, BakeInputs& in,
@@ -246,8 +292,8 @@ TransferTexturesResult transferred_textures(const io::Model& model, const io::Uv
                                             const TransferTexturesOptions& options) {
   TransferTexturesResult result;
   const FaceMaterials faces = face_materials(model, layout);
-  const Plan plan = plan_jobs(model, faces, result);
   BakeInputs in{model, layout, raster, faces, layout_mesh, {}};
+  const Plan plan = plan_jobs(in, result);
   // Frame normals for normal maps: the model's normals at each layout vertex.
   const int nv = model.mesh.num_vertices();
   if (model.mesh.N.rows() == nv && nv > 0) {

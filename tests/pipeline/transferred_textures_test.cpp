@@ -193,26 +193,56 @@ TEST(TransferredTextures, TextureThatCannotMoveReadsTheOldUvs) {
 
 // A base colour tiled 30 times: the warning names the repeat and the resolution that keeps
 // the texel density (the bake itself is prefiltered: tests/texture/bake_test.cpp).
-TEST(TransferredTextures, TiledTextureWarnsWithTheResolution) {
-  const fs::path dir = temp_path("tiled");
-  json doc = grid_document(dir);
-  io::write_image((dir / "base.png").string(), pattern(64, 3, 2));
+// The grid with one base colour texture, `size`^2 of pattern seed 2 (scaled `tiling` times by
+// KHR_texture_transform when not 1), its transfer into a `resolution`^2 atlas, and the
+// warning that contains `part` ("" if none).
+struct BaseColorGrid {
+  fs::path dir;
+  Transferred t;
+  std::string warning;
+};
+
+BaseColorGrid base_color_grid(const std::string& name, int size, double tiling, int resolution, const std::string& part) {
+  BaseColorGrid g{temp_path(name), {}, {}};
+  json doc = grid_document(g.dir);
+  io::write_image((g.dir / "base.png").string(), pattern(size, 3, 2));
   doc["images"] = {{{"uri", "base.png"}}};
   doc["textures"] = {{{"source", 0}}};
-  const json tiling = {{"KHR_texture_transform", {{"scale", {30.0, 30.0}}}}};
-  doc["materials"] = {{{"pbrMetallicRoughness", {{"baseColorTexture", {{"index", 0}, {"extensions", tiling}}}}}}};
+  json info = {{"index", 0}};
+  if (tiling != 1.0) {
+    info["extensions"] = {{"KHR_texture_transform", {{"scale", {tiling, tiling}}}}};
+    doc["extensionsUsed"] = {"KHR_texture_transform"};
+  }
+  doc["materials"] = {{{"pbrMetallicRoughness", {{"baseColorTexture", info}}}}};
   doc["meshes"][0]["primitives"][0]["material"] = 0;
-  doc["extensionsUsed"] = {"KHR_texture_transform"};
-  std::ofstream(dir / "grid.gltf") << doc.dump(2);
-  const Transferred t = transfer(dir / "grid.gltf", "tiled", 256);
-  const auto warning = std::find_if(t.result.warnings.begin(), t.result.warnings.end(), [](const std::string& w) {
-    return w.find("baseColorTexture repeats 30.0x: ") != std::string::npos;
-  });
-  ASSERT_NE(warning, t.result.warnings.end());
-  EXPECT_NE(warning->find("^2 keeps its texel density (the atlas is 256^2"), std::string::npos) << *warning;
-  RecordProperty("warning", *warning);
-  fs::remove(t.file);
-  fs::remove_all(dir);
+  std::ofstream(g.dir / "grid.gltf") << doc.dump(2);
+  g.t = transfer(g.dir / "grid.gltf", name, resolution);
+  for (const std::string& w : g.t.result.warnings)
+    if (w.find(part) != std::string::npos) g.warning = w;
+  return g;
+}
+
+TEST(TransferredTextures, TiledTextureWarnsWithTheResolution) {
+  const BaseColorGrid g = base_color_grid("tiled", 64, 30.0, 256, "baseColorTexture repeats 30.0x: ");
+  ASSERT_FALSE(g.warning.empty());
+  EXPECT_NE(g.warning.find("^2 keeps its texel density (the atlas is 256^2"), std::string::npos) << g.warning;
+  RecordProperty("warning", g.warning);
+  fs::remove(g.t.file);
+  fs::remove_all(g.dir);
+}
+
+// Issue 19: a texture much denser than the atlas is decoded at the size the bake can use (a
+// 1 MB PNG of 16384^2 took 8.4 GB): 2048^2 into a 256^2 atlas is read at about 1/8 per side, yet
+// the warning measures the file's own density and the atlas matches the texture.
+TEST(TransferredTextures, DenseTextureIsDecodedAtTheAtlasSize) {
+  const BaseColorGrid g = base_color_grid("dense", 2048, 1.0, 256, "baseColorTexture is minified ");
+  ASSERT_FALSE(g.warning.empty());
+  EXPECT_NE(g.warning.find("is minified 8.3x into the atlas: 4096^2 keeps its texel density (the atlas is 256^2"),
+            std::string::npos)
+      << g.warning;
+  EXPECT_GE(fidelity(g.t, io::kBaseColorSlot, 2000).psnr_db, 35.0);
+  fs::remove(g.t.file);
+  fs::remove_all(g.dir);
 }
 
 // The atlas textures keep the input's filters and clamp to the edge.

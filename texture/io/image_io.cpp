@@ -238,17 +238,22 @@ bool is_png(const std::vector<std::uint8_t>& bytes) {
 // and one texture rarely maps onto more than a part of it).
 constexpr long long kMaxDecodedTexels = 1LL << 24;
 
-// The smallest integer factor bringing width x height to at most kMaxDecodedTexels.
-int downsample_factor(long long width, long long height) {
+long long texels_at(long long width, long long height, int f) { return ((width + f - 1) / f) * ((height + f - 1) / f); }
+
+// The smallest integer factor bringing width x height to at most kMaxDecodedTexels, raised
+// while the next one still keeps keep_texels (0: not raised).
+int downsample_factor(long long width, long long height, long long keep_texels) {
   int f = 1;
-  while (((width + f - 1) / f) * ((height + f - 1) / f) > kMaxDecodedTexels) ++f;
+  while (texels_at(width, height, f) > kMaxDecodedTexels) ++f;
+  if (keep_texels <= 0) return f;
+  while (f < std::max(width, height) && texels_at(width, height, f + 1) >= keep_texels) ++f;
   return f;
 }
 
 // The stored values as floats in [0,1]: palettes and low bit depths expanded, a tRNS chunk
 // made an alpha channel, no gamma or colour conversion; downsampled (box filter) when larger
 // than kMaxDecodedTexels. The header's size is checked before anything is allocated.
-Image decode_png(const std::vector<std::uint8_t>& bytes, const std::string& what) {
+Image decode_png(const std::vector<std::uint8_t>& bytes, const std::string& what, long long keep_texels) {
   PngReader reader{bytes.data(), bytes.size(), 0};
   PngError error;
   png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &error, png_error_to, png_ignore_warning);
@@ -271,10 +276,11 @@ Image decode_png(const std::vector<std::uint8_t>& bytes, const std::string& what
   const int width = static_cast<int>(png_get_image_width(png, info));
   const int height = static_cast<int>(png_get_image_height(png, info));
   const int channels = png_get_channels(png, info), bits = png_get_bit_depth(png, info);
-  const int f = downsample_factor(width, height);
+  const int f = downsample_factor(width, height, keep_texels);
   if (passes > 1 && f > 1) png_error(png, "interlaced and too large to decode row by row");
   const int ow = (width + f - 1) / f, oh = (height + f - 1) / f;
   image = Image(ow, oh, channels);
+  image.source_scale = f;
   row.resize(png_get_rowbytes(png, info) * (passes > 1 ? height : 1));
   rows.resize(passes > 1 ? height : 0);
   for (size_t y = 0; y < rows.size(); ++y) rows[y] = row.data() + y * png_get_rowbytes(png, info);
@@ -420,12 +426,12 @@ Image read_image(const std::string& path) {
   // Read through read_regular_file even when OpenImageIO decodes it: a FIFO or device
   // must be refused, not opened.
   const std::vector<std::uint8_t> bytes = read_file(path);
-  if (is_png(bytes)) return decode_png(bytes, path);
+  if (is_png(bytes)) return decode_png(bytes, path, 0);
   return oiio_read(path, nullptr, path);
 }
 
-Image decode_image(const std::vector<std::uint8_t>& bytes) {
-  if (is_png(bytes)) return decode_png(bytes, "in-memory memory.png");
+Image decode_image(const std::vector<std::uint8_t>& bytes, const DecodeOptions& options) {
+  if (is_png(bytes)) return decode_png(bytes, "in-memory memory.png", options.keep_texels);
   if (bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF)
     return oiio_read("memory.jpg", &bytes, "in-memory memory.jpg");
   throw mesh::IoError("decode_image: " + std::to_string(bytes.size()) + " bytes are neither PNG nor JPEG");

@@ -14,6 +14,7 @@ struct Image {
   int width = 0;
   int height = 0;
   int channels = 0;
+  int source_scale = 1;       // decoded box-filtered from a file this many times larger per side
   std::vector<float> pixels;  // width * height * channels, row-major, top row first
                               // (glTF: v = 0 is the top row), channels interleaved
 
@@ -53,7 +54,15 @@ std::vector<std::uint8_t> encode_image(const Image& image, const WriteImageOptio
 // Throws mesh::IoError naming the path and OpenImageIO's message.
 Image read_image(const std::string& path);
 
-// Decodes an in-memory PNG or JPEG (e.g. a glTF bufferView image). Throws mesh::IoError.
-Image decode_image(const std::vector<std::uint8_t>& bytes);
+struct DecodeOptions {
+  // PNG: the texels the caller can use; the image is box-filtered while it is read by the
+  // largest integer factor that keeps at least this many (0: every texel), so a 16384^2
+  // texture baked into a 2048^2 atlas costs 2048^2 texels. JPEG: ignored (full size).
+  long long keep_texels = 0;
+};
+
+// Decodes an in-memory PNG or JPEG (e.g. a glTF bufferView image). A PNG larger than 4096^2
+// texels is box-filtered down to at most that while it is read. Throws mesh::IoError.
+Image decode_image(const std::vector<std::uint8_t>& bytes, const DecodeOptions& options = {});
 
 }  // namespace io

@@ -145,11 +145,11 @@ std::pair<std::vector<std::uint8_t>, std::string> image_bytes(const Model& model
 
 }  // namespace
 
-Image material_image(const Model& model, int image) {
+Image material_image(const Model& model, int image, const DecodeOptions& options) {
   const auto [bytes, what] = image_bytes(model, image, "material_image");
   if (bytes.empty()) throw mesh::IoError("material_image: " + what + " has no data");
   try {
-    return decode_image(bytes);
+    return decode_image(bytes, options);
   } catch (const mesh::IoError& e) {
     throw mesh::IoError("material_image: " + what + ": " + e.what());
   }

@@ -72,7 +72,8 @@ std::vector<MaterialTextures> material_textures(const Model& model);
 // Values as stored (texture/io/image_io.h: no colour conversion).
 // Throws mesh::InvalidInput when image is out of range or the model is not glTF, and
 // mesh::IoError when the bytes cannot be decoded (e.g. WebP, KTX2), naming the image.
-Image material_image(const Model& model, int image);
+// options.keep_texels: decoded at the size the caller can use (image_io.h).
+Image material_image(const Model& model, int image, const DecodeOptions& options = {});
 
 // True when glTF images[image] holds JPEG bytes (by their signature); false for other or
 // missing data. Throws mesh::InvalidInput as material_image does.

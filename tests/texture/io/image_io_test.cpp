@@ -182,6 +182,30 @@ TEST(ImageIo, LargePngIsBoxFilteredWhileDecoding) {
   EXPECT_FLOAT_EQ(back.at(2099, 2049, 0), 0.5f);
 }
 
+TEST(ImageIo, PngIsDecodedAtTheTexelsTheCallerKeeps) {
+  // 400 x 300 in 4 x 4 blocks of one value each: any factor dividing 4 keeps the values.
+  io::Image img(400, 300, 2);
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x)
+      for (int c = 0; c < 2; ++c) img.at(x, y, c) = static_cast<float>(((x / 4 + y / 4 + c) % 5) / 4.0);
+  const std::vector<std::uint8_t> png = io::encode_image(img);
+  io::DecodeOptions keep;
+  keep.keep_texels = 100 * 75;  // factor 4 keeps exactly that many, 5 would keep 80 x 60
+  const io::Image full = io::decode_image(png), back = io::decode_image(png, keep);
+  ASSERT_EQ(back.width, 100);
+  ASSERT_EQ(back.height, 75);
+  EXPECT_EQ(back.source_scale, 4);
+  for (int y = 0; y < back.height; ++y)
+    for (int x = 0; x < back.width; ++x) ASSERT_NEAR(back.at(x, y, 1), full.at(4 * x, 4 * y, 1), 1e-6) << x << " " << y;
+  keep.keep_texels = 100 * 75 + 1;  // one more: factor 3, 134 x 100
+  const io::Image finer = io::decode_image(png, keep);
+  EXPECT_EQ(finer.width, 134);
+  EXPECT_EQ(finer.height, 100);
+  EXPECT_EQ(finer.source_scale, 3);
+  EXPECT_EQ(full.width, 400);  // by default every texel
+  EXPECT_EQ(full.source_scale, 1);
+}
+
 TEST(ImageIo, HugeHeaderWithTruncatedDataIsAnIoError) {
   // A PNG whose IHDR claims 60000 x 60000 (valid CRC) and whose data end at once.
   std::vector<std::uint8_t> png = io::encode_image(io::Image(8, 8, 4, 0.5f));
