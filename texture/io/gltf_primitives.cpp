@@ -368,6 +368,20 @@ void attribute_matrices(const fs::path& file, const std::string& where, Primitiv
   }
 }
 
+// POSITION without a bufferView and without sparse values is all zeros: no face can have area.
+// Refused before anything is decoded, so its count (up to the budget) costs nothing.
+void refuse_positions_without_data(const PrimitiveContext& ctx, const tinygltf::Primitive& prim, const std::string& where) {
+  const auto position = prim.attributes.find("POSITION");
+  if (position == prim.attributes.end() || position->second < 0 ||
+      position->second >= static_cast<int>(ctx.gltf.accessors.size()))
+    return;
+  const tinygltf::Accessor& acc = ctx.gltf.accessors[position->second];
+  if (acc.bufferView >= 0 || acc.sparse.isSparse || acc.count == 0) return;
+  invalid(ctx.file, where + ".attributes.POSITION (accessors[" + std::to_string(position->second) +
+                        "]): no bufferView and no sparse values: all " + std::to_string(acc.count) +
+                        " positions are (0, 0, 0), so no face has area");
+}
+
 // One triangle primitive of mesh m, first instanced at node.
 PrimitiveGeometry read_primitive(const PrimitiveContext& ctx, int m, size_t pi, int node, const std::string& where,
                                  ReadResult& read) {
@@ -382,6 +396,7 @@ PrimitiveGeometry read_primitive(const PrimitiveContext& ctx, int m, size_t pi, 
   g.info.material = prim.material;
   g.where = where;
   std::vector<uint32_t> idx;
+  if (!prim.extensions.count("KHR_draco_mesh_compression")) refuse_positions_without_data(ctx, prim, jpath);
   const bool draco = primitive_attributes(ctx, prim, m, pi, where, jpath, idx, g, read);
   const int count = vertex_count(ctx.file, where, g);
   morph_targets(ctx, prim, where, jpath, count, g, read);

@@ -156,7 +156,7 @@ TEST(BadGltf, StructureAndTypes) {
                       d["accessors"][0].erase("bufferView");
                       d["accessors"][0]["count"] = 1ll << 40;
                     }),
-               Kind::Invalid, {"accessors[0]", "exceeds the memory budget"});
+               Kind::Invalid, {"accessors[0]", "no bufferView and no sparse values: all 1099511627776 positions"});
   expect_error(dir.file("syntax.gltf", "{\"asset\": {\"version\": \"2.0\"},"), Kind::Invalid, {"JSON syntax error"});
   expect_error(dir.file("trunc.glb", std::string("glTF\x02\0\0\0", 8)), Kind::Invalid, {"GLB header truncated"});
 }

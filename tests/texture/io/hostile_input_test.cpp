@@ -249,9 +249,35 @@ TEST(HostileGltf, AccessorsBeyondTheMemoryBudgetAreRefusedBeforeAllocating) {
   TempDir dir;
   json doc = triangle({{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}},
                       packed<float>({0, 0, 0, 1, 0, 0, 0, 1, 0}));
-  doc["accessors"][0] = {{"componentType", 5126}, {"count", 100000000}, {"type", "VEC3"}};
+  // One sparse value, so that the positions are not all zero (refused before: the next test).
+  const json one_value = {{"count", 1},
+                          {"indices", {{"bufferView", 0}, {"byteOffset", 0}, {"componentType", 5121}}},
+                          {"values", {{"bufferView", 0}, {"byteOffset", 12}}}};
+  doc["accessors"][0] = {{"componentType", 5126}, {"count", 100000000}, {"type", "VEC3"}, {"sparse", one_value}};
   const std::string what = load_error(dir.file("huge.gltf", doc.dump()));
   EXPECT_TRUE(has(what, "huge.gltf: meshes[0].primitives[0].attributes.POSITION (accessors[0]): count 100000000 "
                         "(1200000000 bytes) exceeds the memory budget"))
       << what;
+}
+
+TEST(HostileGltf, PositionsWithoutDataAreRefusedBeforeDecoding) {
+  // Within the budget (4M zero-filled VEC3, 48 MB) but all zeros: it took 728 MB and 8 s to
+  // find that no face has area; now refused before any accessor is decoded.
+  TempDir dir;
+  json doc = triangle({{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}},
+                      packed<float>({0, 0, 0, 1, 0, 0, 0, 1, 0}));
+  doc["accessors"][0] = {{"componentType", 5126}, {"count", 4000000}, {"type", "VEC3"}};
+  const std::string what = load_error(dir.file("zeros.gltf", doc.dump()));
+  EXPECT_TRUE(has(what, "zeros.gltf: meshes[0].primitives[0].attributes.POSITION (accessors[0]): no bufferView and no "
+                        "sparse values: all 4000000 positions are (0, 0, 0), so no face has area"))
+      << what;
+  // Sparse values give positions: read as before.
+  doc["accessors"][0] = {{"componentType", 5126},
+                         {"count", 3},
+                         {"type", "VEC3"},
+                         {"sparse",
+                          {{"count", 2},
+                           {"indices", {{"bufferView", 0}, {"byteOffset", 0}, {"componentType", 5121}}},
+                           {"values", {{"bufferView", 0}, {"byteOffset", 4}}}}}};
+  EXPECT_FALSE(has(load_error(dir.file("sparse.gltf", doc.dump())), "no bufferView")) << load_error(dir / "sparse.gltf");
 }
