@@ -70,6 +70,8 @@ struct Plan {
   std::vector<std::string> slots;
   std::map<std::string, std::vector<Job>> jobs;
   std::map<int, Image> images;
+  std::map<int, double> file_texels;  // per image, its texels in the file (before any box filter)
+  std::map<int, int> sources_left;    // per image, the transfer sources still to be built from it
 };
 
 // Old texels (transform applied) and atlas texels the faces of one slot's jobs cover, summed.
@@ -94,7 +96,7 @@ FaceUvAreas face_uv_areas(const TextureReference& ref, const Eigen::MatrixXd& ol
   return {area(o[0], o[1], o[2]), area(n[0], n[1], n[2])};
 }
 
-void add_density(const Job& job, const Image& old_image, const Eigen::MatrixXd& old_uv, const io::UvLayout& layout,
+void add_density(const Job& job, double file_texels, const Eigen::MatrixXd& old_uv, const io::UvLayout& layout,
                  const Eigen::VectorXi& face_material, const bake::RasterResult& raster, TexelDensity& d) {
   for (int f = 0; f < layout.F.rows(); ++f) {
     if (face_material(f) != job.material) continue;
@@ -102,8 +104,7 @@ void add_density(const Job& job, const Image& old_image, const Eigen::MatrixXd& 
     if (!std::isfinite(a.old_uv)) continue;
     d.old_uv_area += a.old_uv;
     // The file's texels, not the decoded ones: the warning tells what the atlas would need.
-    const double scale = old_image.source_scale;
-    d.old_texels += a.old_uv * old_image.width * old_image.height * scale * scale;
+    d.old_texels += a.old_uv * file_texels;
     d.atlas_texels += a.atlas_uv * raster.width * raster.height;
   }
 }
@@ -191,12 +192,23 @@ bool decode(const io::Model& model, const TextureReference& ref, int m, const st
   try {
     io::DecodeOptions decode_options;
     decode_options.keep_texels = keep_texels;
-    plan.images.emplace(ref.image, io::material_image(model, ref.image, decode_options));
+    const Image& image = plan.images.emplace(ref.image, io::material_image(model, ref.image, decode_options)).first->second;
+    plan.file_texels[ref.image] = static_cast<double>(image.width) * image.height * image.source_scale * image.source_scale;
     return true;
   } catch (const mesh::IoError& e) {
     result.warnings.push_back(where + ": " + e.what() + keep);
     result.kept.push_back({m, ref.slot});
     return false;
+  }
+}
+
+// A slot reads one source per image and wrap modes (bake_slot); the last one built from an
+// image takes its pixels rather than a copy.
+void count_sources(Plan& plan) {
+  for (const auto& [slot, list] : plan.jobs) {
+    std::set<std::tuple<int, io::WrapMode, io::WrapMode>> keys;
+    for (const Job& j : list) keys.insert({j.ref.image, j.ref.wrap_u, j.ref.wrap_v});
+    for (const auto& key : keys) ++plan.sources_left[std::get<0>(key)];
   }
 }
 
@@ -226,6 +238,7 @@ Plan plan_jobs(BakeInputs& in, TransferTexturesResult& result) {
     }
   }
   std::sort(plan.slots.begin(), plan.slots.end(), io::slot_less);
+  count_sources(plan);
   return plan;
 }
 
@@ -240,7 +253,7 @@ bake::TransferValues transfer_values(TextureKind kind) {
 }
 
 // One slot's atlas: each job's faces baked from its own old texture, then the gutter and the rest filled.
-TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& list, const Plan& plan, BakeInputs& in,
+TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& list, Plan& plan, BakeInputs& in,
                              const TransferTexturesOptions& options, std::vector<std::string>& warnings) {
   const bake::RasterResult& raster = in.raster;
   const TextureKind kind = list.front().ref.kind;
@@ -261,15 +274,19 @@ TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& li
     transfer.transform = j.ref.transform;
     transfer.values = transfer_values(kind);
     transfer.max_samples = options.max_samples;
-    const Image& old_image = plan.images.at(j.ref.image);
     const Eigen::MatrixXd& old_uv = in.old_uv_of(j.ref.texcoord);
     const auto key = std::make_tuple(j.ref.image, j.ref.wrap_u, j.ref.wrap_v);
     auto source = sources.find(key);
-    if (source == sources.end())
-      source = sources.emplace(key, bake::transfer_source(with_channels(old_image, channels), transfer)).first;
+    if (source == sources.end()) {
+      Image& old_image = plan.images.at(j.ref.image);
+      const bool last = --plan.sources_left.at(j.ref.image) == 0;
+      Image pixels = last && old_image.channels == channels ? std::move(old_image) : with_channels(old_image, channels);
+      if (last) old_image = Image();
+      source = sources.emplace(key, bake::transfer_source(std::move(pixels), transfer)).first;
+    }
     bake::bake_transfer_into(in.mesh, in.layout.uv, old_uv, source->second, raster, transfer, out);
     for (size_t f = 0; f < slot_faces.size(); ++f) slot_faces[f] |= transfer.faces[f];
-    add_density(j, old_image, old_uv, in.layout, in.faces.of_face, raster, density);
+    add_density(j, plan.file_texels.at(j.ref.image), old_uv, in.layout, in.faces.of_face, raster, density);
     t.materials.push_back(j.material);
     t.from_jpeg = t.from_jpeg && io::is_jpeg_image(in.model, j.ref.image);
   }
@@ -293,7 +310,7 @@ TransferTexturesResult transferred_textures(const io::Model& model, const io::Uv
   TransferTexturesResult result;
   const FaceMaterials faces = face_materials(model, layout);
   BakeInputs in{model, layout, raster, faces, layout_mesh, {}};
-  const Plan plan = plan_jobs(in, result);
+  Plan plan = plan_jobs(in, result);
   // Frame normals for normal maps: the model's normals at each layout vertex.
   const int nv = model.mesh.num_vertices();
   if (model.mesh.N.rows() == nv && nv > 0) {
