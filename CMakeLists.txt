@@ -49,6 +49,7 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(TBB REQUIRED)
 find_package(boost_headers 1.74 REQUIRED CONFIG)  # Boost.Graph's max flow (the atlas's overlap cuts)
+find_package(embree 3 REQUIRED CONFIG)  # ray casting of the seams' visibility (target: embree)
 
 # One static library per module (one job, one folder, one namespace: the folder's name);
 # sources are the folder's own .cpp files, subfolders are modules of their own. Link
@@ -66,6 +67,7 @@ endfunction()
 
 texflat_module(mesh seams/mesh PUBLIC Eigen3::Eigen)
 texflat_module(seams seams PUBLIC mesh)
+texflat_module(visibility seams/visibility PUBLIC mesh PRIVATE embree TBB::tbb)
 texflat_module(abf abf PUBLIC mesh PRIVATE seams SuiteSparse::CHOLMOD Ceres::ceres)
 # Image formats other than PNG go through OpenImageIO in a module that io loads on first
 # use (texture/io/oiio_module/oiio_module.h: its ~260 shared libraries cost a process about
@@ -82,7 +84,7 @@ target_compile_definitions(io PRIVATE TEXFLAT_OIIO_MODULE_BUILD="$<TARGET_FILE:t
 add_dependencies(io texflat_oiio)
 texflat_module(atlas texture/atlas PUBLIC mesh PRIVATE TBB::tbb Boost::headers)
 texflat_module(bake texture/bake PUBLIC mesh io PRIVATE TBB::tbb)
-texflat_module(pipeline pipeline PUBLIC mesh seams abf io atlas bake PRIVATE SuiteSparse::CHOLMOD nlohmann_json::nlohmann_json
+texflat_module(pipeline pipeline PUBLIC mesh seams visibility abf io atlas bake PRIVATE SuiteSparse::CHOLMOD nlohmann_json::nlohmann_json
                TBB::tbb)
 texflat_module(report pipeline/report PUBLIC pipeline mesh io bake PRIVATE nlohmann_json::nlohmann_json)
 texflat_module(cli pipeline/cli PRIVATE pipeline report mesh abf io CLI11::CLI11 nlohmann_json::nlohmann_json)
@@ -99,7 +101,7 @@ set(TEXFLAT_PACKAGE_DIR "${CMAKE_INSTALL_LIBDIR}/cmake/texflat")
 foreach(folder seams abf texture pipeline)
   install(DIRECTORY ${folder}/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/${folder} FILES_MATCHING PATTERN "*.h")
 endforeach()
-set(TEXFLAT_MODULES mesh seams abf io atlas bake pipeline report cli)
+set(TEXFLAT_MODULES mesh seams visibility abf io atlas bake pipeline report cli)
 install(TARGETS ${TEXFLAT_MODULES} EXPORT texflatTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
 install(TARGETS texflat RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS texflat_oiio LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/texflat)

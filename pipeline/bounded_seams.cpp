@@ -5,7 +5,7 @@
 #include <limits>
 #include <numeric>
 
-#include "seams/mesh/geometry.h"
+#include "seams/compute_seams.h"
 #include "seams/shortest_paths.h"
 
 namespace pipeline {
@@ -23,18 +23,11 @@ bool better(double a, int ia, double b, int ib) {
 
 bool within(double energy, double target) { return energy <= target * (1 + kTieTolerance); }
 
-// Edge lengths as whole multiples of a quantum of the mean edge length (as compute_seams
-// weighs them), so equal paths tie exactly at any scale.
-seams::EdgeGraph length_graph(const PreparedSurface& prepared) {
-  const auto& topo = prepared.topology;
-  const auto& mesh = prepared.surface;
-  const double quantum = std::ldexp(mesh::mean_edge_length(mesh), -28);
-  Eigen::VectorXd w(topo.num_edges());
-  for (int e = 0; e < topo.num_edges(); ++e) {
-    const double length = (mesh.V.row(topo.EV(e, 0)) - mesh.V.row(topo.EV(e, 1))).norm();
-    w(e) = quantum * std::max(1.0, std::round(length / quantum));
-  }
-  return seams::edge_graph(mesh.num_vertices(), topo.EV, w);
+// Edge lengths (x the options' factors) as compute_seams weighs them, so equal paths tie
+// exactly at any scale.
+seams::EdgeGraph length_graph(const PreparedSurface& prepared, const std::vector<double>& edge_factor) {
+  return seams::edge_graph(prepared.surface.num_vertices(), prepared.topology.EV,
+                           seams::quantized_edge_weights(prepared.surface, prepared.topology, edge_factor));
 }
 
 struct Branch {
@@ -264,7 +257,7 @@ std::string to_string(BoundedSeamsStatus status) {
 
 BoundedSeamsResult bounded_seams(const PreparedSurface& prepared, const std::vector<bool>& start,
                                  abf::DistortionPredictor& predictor, const BoundedSeamsOptions& options) {
-  Search s{prepared, length_graph(prepared), predictor, options, prediction_cap(prepared, options), {}, {}};
+  Search s{prepared, length_graph(prepared, options.edge_factor), predictor, options, prediction_cap(prepared, options), {}, {}};
   s.out.is_seam_edge = start;
   s.current = s.predict(s.out.is_seam_edge);
   s.out.start_energy = s.current.energy;

@@ -23,6 +23,9 @@ struct BoundedSeamsOptions {
   bool prune = true;            // remove branches the target does not need
   // Pruning stops after this many branches in a row were refused alone.
   int max_refused_prunes = 16;
+  // #E multipliers of the edges' lengths in the paths' and branches' costs
+  // (seams::SeamOptions::edge_factor); empty = plain lengths.
+  std::vector<double> edge_factor;
 };
 
 enum class BoundedSeamsStatus {

@@ -104,11 +104,17 @@ mesh::TriMesh mesh_of_layout(const io::Model& model, const io::UvLayout& layout)
   return m;
 }
 
-double seam_length(const PreparedSurface& prepared, const std::vector<bool>& is_seam_edge) {
+// The 3D length of the seams, each edge's x factor[e] when there are factors (what the
+// searches minimize).
+double seam_length(const PreparedSurface& prepared, const std::vector<bool>& is_seam_edge,
+                   const std::vector<double>& factor = {}) {
   const auto& topo = prepared.topology;
   double length = 0.0;
   for (int e = 0; e < topo.num_edges(); ++e)
-    if (is_seam_edge[e]) length += (prepared.surface.V.row(topo.EV(e, 0)) - prepared.surface.V.row(topo.EV(e, 1))).norm();
+    if (is_seam_edge[e]) {
+      const double l = (prepared.surface.V.row(topo.EV(e, 0)) - prepared.surface.V.row(topo.EV(e, 1))).norm();
+      length += factor.empty() ? l : l * factor[e];
+    }
   return length;
 }
 
@@ -164,11 +170,12 @@ std::vector<bool> topology_seams(const PreparedSurface& prepared, seams::SeamOpt
 
 
 // a is the better search result: it reached its target and b did not, or both did (or both
-// did not) and a's seams are shorter (ties, within round-off, go to b).
-bool shorter(const PreparedSurface& prepared, const BoundedSeamsResult& a, const BoundedSeamsResult& b) {
+// did not) and a's seams are shorter, by the searches' cost (ties, within round-off, go to b).
+bool shorter(const PreparedSurface& prepared, const BoundedSeamsResult& a, const BoundedSeamsResult& b,
+             const std::vector<double>& factor) {
   const bool ra = a.status == BoundedSeamsStatus::reached, rb = b.status == BoundedSeamsStatus::reached;
   if (ra != rb) return ra;
-  const double la = seam_length(prepared, a.is_seam_edge), lb = seam_length(prepared, b.is_seam_edge);
+  const double la = seam_length(prepared, a.is_seam_edge, factor), lb = seam_length(prepared, b.is_seam_edge, factor);
   return la < lb * (1 - 1e-9);
 }
 
@@ -266,7 +273,8 @@ void count_search(RunResult& r, const BoundedSeamsResult& search) {
 }
 
 // The first search: from the paper's tree and (small meshes) from the topology alone.
-void search_from_two_starts(const RunOptions& options, const BoundedSeamsOptions& search, RunResult& r,
+void search_from_two_starts(const RunOptions& options, const seams::SeamOptions& seam_options,
+                            const BoundedSeamsOptions& search, RunResult& r,
                             std::optional<abf::DistortionPredictor>& predictor) {
   // Two starts, the shorter result kept: the paper's tree pruned (and grown where needed),
   // and the cut topology alone grown branch by branch. The two searches are independent
@@ -282,15 +290,14 @@ void search_from_two_starts(const RunOptions& options, const BoundedSeamsOptions
       [&] {
         if (!two_starts) return;
         abf::DistortionPredictor second(r.prepared.surface, r.prepared.topology);
-        from_topology = bounded_seams(r.prepared, topology_seams(r.prepared, options.cut.seams), second,
-                                      search);
+        from_topology = bounded_seams(r.prepared, topology_seams(r.prepared, seam_options), second, search);
       });
   count_search(r, from_tree);
   r.seam_start = "paper tree";
   r.seam_search = std::move(from_tree);
   if (two_starts) {
     count_search(r, from_topology);
-    if (shorter(r.prepared, from_topology, r.seam_search)) {
+    if (shorter(r.prepared, from_topology, r.seam_search, r.seam_factor)) {
       r.seam_search = std::move(from_topology);
       r.seam_start = "topology";
     }
@@ -352,8 +359,11 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
   for (const auto& line : r.prepared.repairs.lines()) r.warnings.push_back("repair: " + line);
 
   clock.start("seams");
+  r.visibility = visibility::edge_visibility(r.prepared.surface, r.prepared.topology, options.hide.visibility);
+  r.seam_factor = visibility::seam_weight_factors(r.visibility.V, options.hide);
   CutOptions cut_options = options.cut;
   cut_options.skip_if_disks = false;
+  cut_options.seams.edge_factor = r.seam_factor;
   r.cut = cut_surface(r.prepared, cut_options);  // the paper's tree: the search's start
   r.paper_seam_edges = r.cut.seams.seam_edges;
   r.paper_seam_length = r.cut.seams.total_length;
@@ -364,11 +374,16 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
   auto search_options = [&](double aim) {
     BoundedSeamsOptions search = options.seam_search;
     search.target_energy = predictor_target(aim, excess_scale);
+    search.edge_factor = r.seam_factor;
     return search;
+  };
+  // Rounds compare by what the searches minimize: length, weighted when hiding seams.
+  auto cost = [&](const CutSurface& cut) {
+    return r.seam_factor.empty() ? cut.seams.total_length : seam_length(r.prepared, cut.seams.is_seam_edge, r.seam_factor);
   };
   // Calibrated rounds aim a little below the bound: the predictor's error is not constant.
   const double aim = 4.0 + 0.92 * (options.max_distortion - 4.0);
-  if (bounded) search_from_two_starts(options, search_options(aim), r, predictor);
+  if (bounded) search_from_two_starts(options, cut_options.seams, search_options(aim), r, predictor);
 
   abf::ChartCache charts;  // each round re-solves only the charts its new seams changed
   Eigen::MatrixXd uv;
@@ -380,7 +395,7 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     uv = flatten_round(options, max_flatten_rounds(options, r), charts, r, clock);
     if (!bounded) break;
     r.bound_met = r.layout_distortion <= options.max_distortion;
-    if (r.bound_met && (!best || r.cut.seams.total_length < best->cut.seams.total_length)) best = keep_round(r, uv);
+    if (r.bound_met && (!best || cost(r.cut) < cost(best->cut))) best = keep_round(r, uv);
     if (r.flatten_rounds >= options.max_rounds) break;
     if (r.prepared.surface.num_faces() > options.second_round_max_faces) break;
     if (!r.bound_met && best) break;  // pruning overshot: the round before stands
@@ -399,11 +414,20 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);
     if (r.seam_search.is_seam_edge == solved) break;
   }
-  if (best && (!r.bound_met || best->cut.seams.total_length < r.cut.seams.total_length))
+  if (best && (!r.bound_met || cost(best->cut) < cost(r.cut)))
     restore_round(std::move(*best), r, uv);
   add_flatten_warnings(options, bounded, r);
 
   r.flat_uv = uv;
+}
+
+// Per-edge factors per face corner (edge F(f,k) -> F(f,k+1)): the atlas's cut mesh keeps the
+// surface's faces and corners.
+Eigen::MatrixXd corner_weights(const mesh::EdgeTopology& topo, const std::vector<double>& factor) {
+  Eigen::MatrixXd w(topo.num_faces(), 3);
+  for (int f = 0; f < topo.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) w(f, k) = factor[topo.FE(f, k)];
+  return w;
 }
 
 // pack_charts at options.pack.resolution, or at the size options.texels_per_unit asks for
@@ -411,6 +435,7 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
 atlas::PackResult pack_atlas(const mesh::TriMesh& mesh, const Eigen::MatrixXd& uv, const RunOptions& options,
                              RunResult& r, StageReport& report) {
   atlas::PackOptions pack = options.pack;
+  if (!r.seam_factor.empty()) pack.neck_edge_weight = corner_weights(r.prepared.topology, r.seam_factor);
   const bool twice = options.texels_per_unit > 0.0;
   pack.progress = report.part(options.pack.progress, 0.0, twice ? 0.5 : 1.0);
   atlas::PackResult packed = atlas::pack_charts(mesh, uv, pack);

@@ -14,6 +14,7 @@
 #include "pipeline/cut_surface.h"
 #include "pipeline/prepare.h"
 #include "pipeline/transferred_textures.h"
+#include "seams/visibility/visibility.h"
 #include "texture/atlas/pack_charts.h"
 #include "texture/bake/bake.h"
 #include "texture/io/image_io.h"
@@ -31,6 +32,10 @@ std::string to_string(BakeMode mode);
 struct RunOptions {
   PrepareOptions prepare;
   CutOptions cut;                 // spanning-tree seams (always cut: skip_if_disks ignored)
+  // Seams where nobody looks: the tree, the seam search and the atlas's neck cuts weigh each
+  // edge's length by (epsilon + V(e))^gamma, V its ambient visibility (seams/visibility);
+  // gamma 0 = the paper's plain lengths. V is measured either way (RunResult::visibility).
+  visibility::HideOptions hide;
   abf::AbfOptions flatten;
   // Beyond the paper: the seams are the shortest this project finds for which the final
   // layout (after refinement) has E_d <= max_distortion, E_d the area-weighted mean of
@@ -95,6 +100,8 @@ struct RunResult {
   PreparedSurface prepared;
   CutSurface cut;
   abf::Flattening flattening;
+  visibility::EdgeVisibility visibility;  // V(e) per edge of prepared.topology
+  std::vector<double> seam_factor;   // (epsilon + V)^gamma per edge; empty when hide.gamma is 0
   int paper_seam_edges = 0;          // the paper's tree alone (cut.seams holds the final seams)
   double paper_seam_length = 0.0;
   std::string seam_start;            // the search's start that won: "paper tree" or "topology"

@@ -16,6 +16,7 @@ struct RunSummary {
   int seam_edges = 0;                // search's seams + atlas cuts: the edges the output splits
   double seam_length = 0.0;          // 3D units, atlas cuts included
   double seam_length_normalized = 0.0;  // seam_length / sqrt(3D surface area)
+  double visible_seam_length = 0.0;  // sum over those seam edges of 3D length x V(e), / sqrt(area)
   double neck_cut_length = 0.0;      // the atlas's share of seam_length
   int atlas_cut_edges = 0;           // the atlas's share of seam_edges
   int paper_seam_edges = 0;          // the paper's tree alone

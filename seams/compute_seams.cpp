@@ -39,21 +39,22 @@ void check_input(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo, cons
 
 struct EdgeWeights {
   Eigen::VectorXd length;  // #E, 3D lengths
-  Eigen::VectorXd weight;  // #E, quantized lengths, boundary edges epsilon
+  Eigen::VectorXd weight;  // #E, quantized lengths (x factor), boundary edges epsilon
 };
 
-// Weights are whole multiples of a quantum relative to the mean edge length, so path sums
-// are exact and equal-length paths tie exactly: the same tree at any scale, position and
-// rotation of the model (rounding would otherwise break the ties of symmetric meshes
-// differently). A quantum of 2^-28 mean edge lengths keeps sums of up to 2^25 edges exact.
-EdgeWeights edge_weights(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo, double boundary_weight) {
+double edge_length(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo, int e) {
+  return (mesh.V.row(topo.EV(e, 0)) - mesh.V.row(topo.EV(e, 1))).norm();
+}
+
+EdgeWeights edge_weights(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo, double boundary_weight,
+                         const std::vector<double>& factor) {
   const int ne = topo.num_edges();
-  EdgeWeights w{Eigen::VectorXd(ne), Eigen::VectorXd(ne)};
+  EdgeWeights w{Eigen::VectorXd(ne), quantized_edge_weights(mesh, topo, factor)};
   const double quantum = std::ldexp(mesh::mean_edge_length(mesh), -28);
   const double epsilon = quantum * std::max(1.0, std::round(boundary_weight * mesh::mean_edge_length(mesh) / quantum));
   for (int e = 0; e < ne; ++e) {
-    w.length(e) = (mesh.V.row(topo.EV(e, 0)) - mesh.V.row(topo.EV(e, 1))).norm();
-    w.weight(e) = topo.is_boundary_edge(e) ? epsilon : quantum * std::max(1.0, std::round(w.length(e) / quantum));
+    w.length(e) = edge_length(mesh, topo, e);
+    if (topo.is_boundary_edge(e)) w.weight(e) = epsilon;
   }
   return w;
 }
@@ -182,6 +183,31 @@ void record_seams(const mesh::EdgeTopology& topo, const std::vector<bool>& in_cu
 
 }  // namespace
 
+// Weights are whole multiples of a quantum relative to the mean edge length, so path sums
+// are exact and equal-length paths tie exactly: the same tree at any scale, position and
+// rotation of the model (rounding would otherwise break the ties of symmetric meshes
+// differently). A quantum of 2^-28 mean edge lengths keeps sums of up to 2^25 edges exact.
+Eigen::VectorXd quantized_edge_weights(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo,
+                                       const std::vector<double>& factor) {
+  const int ne = topo.num_edges();
+  if (!factor.empty() && static_cast<int>(factor.size()) != ne)
+    throw mesh::InvalidInput("seam weights: " + std::to_string(factor.size()) + " edge factors for " +
+                             std::to_string(ne) + " edges");
+  const double quantum = std::ldexp(mesh::mean_edge_length(mesh), -28);
+  Eigen::VectorXd w(ne);
+  for (int e = 0; e < ne; ++e) {
+    double length = edge_length(mesh, topo, e);
+    if (!factor.empty()) {
+      if (!(std::isfinite(factor[e]) && factor[e] > 0.0))
+        throw mesh::InvalidInput("seam weights: edge " + std::to_string(e) + " has factor " + std::to_string(factor[e]) +
+                                 ", expected finite and > 0");
+      length *= factor[e];
+    }
+    w(e) = quantum * std::max(1.0, std::round(length / quantum));
+  }
+  return w;
+}
+
 SeamResult compute_seams(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo, const SeamOptions& options) {
   const auto t_start = std::chrono::steady_clock::now();
   check_input(mesh, topo, options);
@@ -191,11 +217,16 @@ SeamResult compute_seams(const mesh::TriMesh& mesh, const mesh::EdgeTopology& to
   out.seconds_select = mesh::seconds_since(t_start);
   const auto t_tree = std::chrono::steady_clock::now();
 
-  const EdgeWeights weights = edge_weights(mesh, topo, options.boundary_weight);
+  const EdgeWeights weights = edge_weights(mesh, topo, options.boundary_weight, options.edge_factor);
   const EdgeGraph graph = edge_graph(mesh.num_vertices(), topo.EV, weights.weight);
   const Components comps = components(mesh, topo);
   Terminals terminals = selected_terminals(topo, comps, out.selection, options.extra_terminals);
-  add_pair_terminals(mesh, comps, graph, terminals);
+  if (options.edge_factor.empty()) {
+    add_pair_terminals(mesh, comps, graph, terminals);
+  } else {  // terminals by plain lengths, as without factors
+    const EdgeWeights plain = edge_weights(mesh, topo, options.boundary_weight, {});
+    add_pair_terminals(mesh, comps, edge_graph(mesh.num_vertices(), topo.EV, plain.weight), terminals);
+  }
   out.added_terminals = terminals.added;
   const std::vector<bool> in_cut =
       cut_edges(mesh, topo, graph, comps, terminals, weights.length, options.reference_algorithm, out);

@@ -19,6 +19,10 @@ struct SeamOptions {
   std::vector<int> extra_terminals;   // vertices joined to the tree besides S' (the pipeline's
                                       // distortion-driven terminals); ids of mesh vertices
   double boundary_weight = 1e-9;      // epsilon of §3.1 step 2.1: weight of boundary edges, x mean_edge_length
+  // #E multipliers of the edges' 3D lengths in the tree's and the cut loops' weights (e.g.
+  // visibility::seam_weight_factors, to route seams where nobody looks), each finite and > 0;
+  // empty = plain lengths. The added terminals are chosen by plain lengths either way.
+  std::vector<double> edge_factor;
 };
 
 struct SeamResult {
@@ -43,8 +47,15 @@ struct SeamResult {
   Selection selection;                // per-node C0, Cr, selected
 };
 
+// Per-edge weights of the seam searches (the tree here, pipeline::bounded_seams' paths): the 3D
+// length, times factor[e] when factor is not empty (#E), as a whole multiple of 2^-28 mean edge
+// lengths, at least one such quantum. Throws InvalidInput for a factor of the wrong size or
+// one not finite and > 0.
+Eigen::VectorXd quantized_edge_weights(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo,
+                                       const std::vector<double>& factor = {});
+
 // Terminals S = S' + all boundary nodes (+ added_terminals); the seams are the tree of
-// steiner_tree.h over the edge graph weighted by 3D length (boundary edges epsilon),
+// steiner_tree.h over the edge graph weighted by 3D length (x edge_factor; boundary edges epsilon),
 // merged on components of genus > 0 with the cut loops of cut_graph.h, minus the
 // boundary edges. Components are independent. Several boundary loops of one component
 // are joined by the tree, so one boundary remains after cutting.

@@ -5,9 +5,10 @@ include(GoogleTest)
 # (tests/seams/mesh/ tests the mesh module, tests/texture/io/ the io module, ...).
 # Test files come from data/ (tests/support/data.h); TEXFLAT_SHARED_DIR adds a larger corpus
 # and the shared tools.
-set(test_modules mesh:seams/mesh seams:seams abf:abf io:texture/io atlas:texture/atlas bake:texture/bake
+set(test_modules mesh:seams/mesh seams:seams visibility:seams/visibility abf:abf io:texture/io atlas:texture/atlas bake:texture/bake
                  pipeline:pipeline report:pipeline/report cli:pipeline/cli)
 set(extra_abf seams)
+set(extra_visibility seams)
 set(extra_atlas bake)
 set(extra_bake atlas)
 set(extra_report abf seams)

@@ -20,6 +20,18 @@ pipeline::BakeMode parse_bake_mode(const std::string& text) {
   throw mesh::InvalidInput("--bake: '" + text + "' is not a bake mode");
 }
 
+visibility::ViewSet parse_views(const std::string& text) {
+  for (visibility::ViewSet views : {visibility::ViewSet::all, visibility::ViewSet::upright, visibility::ViewSet::front})
+    if (visibility::to_string(views) == text) return views;
+  throw mesh::InvalidInput("--views: '" + text + "' is not a view set");
+}
+
+visibility::Axis parse_axis(const std::string& text) {
+  for (visibility::Axis axis : {visibility::Axis::x, visibility::Axis::y, visibility::Axis::z})
+    if (visibility::to_string(axis) == text) return axis;
+  throw mesh::InvalidInput("--up: '" + text + "' is not an axis");
+}
+
 }  // namespace
 
 void SeamFlags::add(CLI::App* cmd) {
@@ -65,6 +77,19 @@ void RunFlags::add(CLI::App* cmd) {
                   "Seams: the shortest found with the final E_d (4 = isometric) at most this; 0: the paper's tree alone")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_option("--hide-seams", run.hide.gamma,
+                  "Seams where nobody looks: weigh each edge's length by (0.05 + V)^G, V its ambient "
+                  "visibility (tree, seam search, atlas neck cuts); 0: plain lengths")
+      ->check(CLI::Range(0.0, 16.0))
+      ->capture_default_str();
+  cmd->add_option("--views", views,
+                  "Directions visibility counts: all (the sphere), upright (the hemisphere above, --up) or "
+                  "front (60 degrees around the front: +Z for --up y, -Y for z, +Y for x)")
+      ->check(CLI::IsMember({"all", "upright", "front"}))
+      ->capture_default_str();
+  cmd->add_option("--up", up, "The model's up axis for --views (glTF: y)")
+      ->check(CLI::IsMember({"x", "y", "z"}))
+      ->capture_default_str();
   cmd->add_option("--bake", bake,
                   "auto (transfer when a material has a texture, else vertex-colors when present, else checker), "
                   "checker, vertex-colors, transfer (the input's textures onto the new UVs) or none")
@@ -96,6 +121,8 @@ pipeline::RunOptions RunFlags::run_options() const {
   check_max_distortion(o.max_distortion);
   o.refine = !no_refine;
   o.bake = parse_bake_mode(bake);
+  o.hide.visibility.views = parse_views(views);
+  o.hide.visibility.up = parse_axis(up);
   if (o.uv_set > 0 && write.keep_old_uvs)
     throw mesh::InvalidInput("--uv-set keeps every TEXCOORD set in place; --keep-old-uvs cannot be combined with it");
   return o;

@@ -35,6 +35,7 @@ struct RunFlags {
   pipeline::WriteResultOptions write;
   SeamFlags seams;
   std::string bake = "auto", texture_format = "auto";
+  std::string views = visibility::to_string(run.hide.visibility.views), up = visibility::to_string(run.hide.visibility.up);
   bool no_refine = false;
   void add(CLI::App* cmd);
   // run and write with the flags' values. Throws mesh::InvalidInput for a bad combination.

@@ -74,6 +74,7 @@ nlohmann::json summary_json(const pipeline::RunSummary& s, const CommandSeconds&
           {"seam_edges", s.seam_edges},
           {"seam_length", s.seam_length},
           {"seam_length_normalized", s.seam_length_normalized},
+          {"visible_seam_length", s.visible_seam_length},
           {"neck_cut_length", s.neck_cut_length},
           {"paper_seam_edges", s.paper_seam_edges},
           {"max_distortion", s.max_distortion},

@@ -31,20 +31,22 @@ void check_face(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV, int f, con
   }
 }
 
-std::vector<SweepChart::Interior> interior_edges(const mesh::TriMesh& mesh, const std::vector<int>& faces) {
-  std::vector<std::tuple<int, int, int>> edges;  // (lower vertex, upper vertex, local face)
+std::vector<SweepChart::Interior> interior_edges(const mesh::TriMesh& mesh, const std::vector<int>& faces,
+                                                 const Eigen::MatrixXd* edge_weight) {
+  std::vector<std::tuple<int, int, int, int>> edges;  // (lower vertex, upper vertex, local face, corner)
   for (size_t i = 0; i < faces.size(); ++i)
     for (int k = 0; k < 3; ++k) {
       const int v = mesh.F(faces[i], k), w = mesh.F(faces[i], (k + 1) % 3);
-      edges.emplace_back(std::min(v, w), std::max(v, w), static_cast<int>(i));
+      edges.emplace_back(std::min(v, w), std::max(v, w), static_cast<int>(i), k);
     }
   std::sort(edges.begin(), edges.end());
   std::vector<SweepChart::Interior> out;
   for (size_t e = 0; e + 1 < edges.size(); ++e) {
-    const auto& [u, v, i] = edges[e];
-    const auto& [u2, v2, j] = edges[e + 1];
+    const auto& [u, v, i, k] = edges[e];
+    const auto& [u2, v2, j, k2] = edges[e + 1];
     if (u != u2 || v != v2) continue;
-    out.push_back({i, j, (mesh.V.row(u) - mesh.V.row(v)).norm()});
+    const double length = (mesh.V.row(u) - mesh.V.row(v)).norm();
+    out.push_back({i, j, length, edge_weight ? length * (*edge_weight)(faces[i], k) : length});
     ++e;
   }
   return out;
@@ -53,7 +55,11 @@ std::vector<SweepChart::Interior> interior_edges(const mesh::TriMesh& mesh, cons
 }  // namespace
 
 SweepChart sweep_chart(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV, const std::vector<int>& faces,
-                       const std::string& who) {
+                       const std::string& who, const Eigen::MatrixXd* edge_weight) {
+  if (edge_weight && (edge_weight->rows() != mesh.num_faces() || edge_weight->cols() != 3))
+    throw mesh::InvalidInput(who + ": edge weights are " + std::to_string(edge_weight->rows()) + " x " +
+                             std::to_string(edge_weight->cols()) + ", expected " + std::to_string(mesh.num_faces()) +
+                             " x 3");
   SweepChart c;
   c.faces = faces;
   const size_t n = faces.size();
@@ -68,7 +74,7 @@ SweepChart sweep_chart(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV, con
     c.area[i] = std::abs(mesh::signed_area_2d(p[0], p[1], p[2]));
     c.total_area += c.area[i];
   }
-  c.interior = interior_edges(mesh, faces);
+  c.interior = interior_edges(mesh, faces, edge_weight);
   return c;
 }
 
@@ -86,8 +92,8 @@ Sweep sweep_along(const SweepChart& chart, const Eigen::Vector2d& d) {
   std::vector<double> diff(std::max(n, 1), 0.0);
   for (const SweepChart::Interior& e : chart.interior) {
     const int r1 = std::min(s.rank[e.a], s.rank[e.b]), r2 = std::max(s.rank[e.a], s.rank[e.b]);
-    diff[r1] += e.length;
-    diff[r2] -= e.length;
+    diff[r1] += e.cost;
+    diff[r2] -= e.cost;
   }
   s.cut.resize(std::max(n - 1, 0));
   double cut = 0.0;
@@ -154,7 +160,7 @@ std::vector<int> minimum_cut(const SweepChart& chart, const std::vector<int>& la
     if (a == b || (a >= source && b >= source)) continue;  // within one side, or cut whatever the band does
     const Edge ab = boost::add_edge(a, b, capacity.size(), g).first;
     const Edge ba = boost::add_edge(b, a, capacity.size() + 1, g).first;
-    capacity.push_back(e.length), capacity.push_back(e.length);
+    capacity.push_back(e.cost), capacity.push_back(e.cost);
     reverse.push_back(ba), reverse.push_back(ab);
   }
   residual.assign(capacity.size(), 0.0);

@@ -493,6 +493,7 @@ std::vector<NeckTrial> neck_trials(const mesh::TriMesh& cut_mesh, const Eigen::M
     for (double fraction : options.neck_piece_fractions) {
       NeckSplitOptions neck;
       neck.min_piece_area = fraction;
+      if (options.neck_edge_weight.size() > 0) neck.edge_weight = &options.neck_edge_weight;
       NeckTrial trial{charts, cuts, 0.0};
       if (!cut_chart_at_neck(cut_mesh, UV, options, neck, local, c, trial.charts, trial.cuts)) continue;
       any = true;

@@ -36,6 +36,9 @@ struct PackOptions {
   // utilization per length; when none gains, the first (most wasteful chart, first fraction).
   int neck_charts = 2;
   std::vector<double> neck_piece_fractions = {0.2, 0.05, 0.02};
+  // Optional #F x 3 cost factors of cut_mesh's edges that neck cuts pay per unit of length
+  // (NeckSplitOptions::edge_weight); empty = length alone.
+  Eigen::MatrixXd neck_edge_weight;
   double scale_tolerance = 0.005; // relative: the scale search stops when the largest packing
                                   // scale is bracketed this tightly
   std::function<bool(double)> progress; // optional: fraction done in [0,1]; return false to cancel

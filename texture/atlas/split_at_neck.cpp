@@ -56,7 +56,7 @@ NeckSplitResult split_at_neck(const mesh::TriMesh& mesh, const Eigen::MatrixXd& 
     throw mesh::InvalidInput("split_at_neck: band = " + std::to_string(options.band) + ", expected in [0, 0.5]");
   }
   NeckSplitResult result;
-  const SweepChart chart = sweep_chart(mesh, UV, faces, "split_at_neck");
+  const SweepChart chart = sweep_chart(mesh, UV, faces, "split_at_neck", options.edge_weight);
   const int n = static_cast<int>(faces.size());
   const double total = chart.total_area;
   if (n < 2 || !(total > 0.0)) return result;
@@ -111,7 +111,7 @@ NeckSplitResult split_at_neck(const mesh::TriMesh& mesh, const Eigen::MatrixXd& 
   std::vector<int> side(n);
   for (int i = 0; i < n; ++i) side[i] = best_rank[i] <= best_p ? 0 : 1;
   if (options.band > 0.0) side = straightened(chart, side, Eigen::Vector2d(std::cos(best_theta), std::sin(best_theta)), options.band);
-  result.cut_length = options.band > 0.0 ? cut_length(chart, side) : best_cut;
+  result.cut_length = options.band > 0.0 || options.edge_weight ? cut_length(chart, side) : best_cut;
   result.pieces = side_pieces(chart, side);
   return result;
 }
