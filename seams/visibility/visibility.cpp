@@ -113,9 +113,12 @@ struct Ray {
 // The escaping share of one point's `count` directions, one packet of 16 at a time.
 double visibility_at(RTCScene scene, const Cap& cap, const Ray& p, double offset, int count, long long index,
                      long long& rays) {
-  const Eigen::Vector3d axis = cap.around_normal && p.normal.squaredNorm() > 0 ? p.normal : cap.axis;
+  const bool around_normal = cap.around_normal && p.normal.squaredNorm() > 0;
+  const Eigen::Vector3d axis = around_normal ? p.normal : cap.axis;
+  // Around the normal the back half is the second half of the strata.
+  const int cast_at_most = around_normal && p.back_closed ? count / 2 : count;
   int escaped = 0;
-  for (int first = 0; first < count; first += kPacket) {
+  for (int first = 0; first < cast_at_most; first += kPacket) {
     alignas(64) RTCRay16 packet;
     alignas(64) int valid[kPacket];
     int cast = 0;
@@ -219,23 +222,28 @@ Eigen::VectorXd point_visibility(const mesh::TriMesh& mesh, const Eigen::MatrixX
 EdgeVisibility edge_visibility(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo,
                                const VisibilityOptions& options) {
   const auto start = std::chrono::steady_clock::now();
-  const int ne = topo.num_edges();
   const std::vector<bool> closed = closed_faces(topo);
-  std::vector<Eigen::Vector3d> face_normal(mesh.num_faces());
+  std::vector<Eigen::Vector3d> normal(mesh.num_vertices(), Eigen::Vector3d::Zero());
   for (int f = 0; f < mesh.num_faces(); ++f) {
     const Eigen::Vector3d a = mesh.V.row(mesh.F(f, 0)), b = mesh.V.row(mesh.F(f, 1)), c = mesh.V.row(mesh.F(f, 2));
-    const Eigen::Vector3d n = (b - a).cross(c - a);
-    face_normal[f] = n.norm() > 0 ? n.normalized() : n;
+    const Eigen::Vector3d n = (b - a).cross(c - a);  // area-weighted
+    for (int k = 0; k < 3; ++k) normal[mesh.F(f, k)] += n;
   }
-  std::vector<Ray> rays(ne);
-  for (int e = 0; e < ne; ++e) {
-    Eigen::Vector3d n = face_normal[topo.EF(e, 0)];
-    if (!topo.is_boundary_edge(e)) n += face_normal[topo.EF(e, 1)];
-    rays[e] = {0.5 * (mesh.V.row(topo.EV(e, 0)) + mesh.V.row(topo.EV(e, 1))).transpose(),
-               n.norm() > 1e-12 ? n.normalized() : Eigen::Vector3d::Zero(), closed[topo.EF(e, 0)]};
+  std::vector<Ray> rays;
+  std::vector<int> used;
+  for (int v = 0; v < mesh.num_vertices(); ++v) {
+    if (topo.vertex_corner(v) < 0) continue;
+    used.push_back(v);
+    const double length = normal[v].norm();
+    rays.push_back({mesh.V.row(v).transpose(), length > 0 ? Eigen::Vector3d(normal[v] / length) : Eigen::Vector3d::Zero(),
+                    closed[topo.vertex_corner(v) / 3]});
   }
   EdgeVisibility out;
-  out.V = visibility_of(mesh, rays, options, out.rays);
+  const Eigen::VectorXd at_used = visibility_of(mesh, rays, options, out.rays);
+  out.vertex = Eigen::VectorXd::Ones(mesh.num_vertices());
+  for (size_t i = 0; i < used.size(); ++i) out.vertex(used[i]) = at_used(i);
+  out.V.resize(topo.num_edges());
+  for (int e = 0; e < topo.num_edges(); ++e) out.V(e) = 0.5 * (out.vertex(topo.EV(e, 0)) + out.vertex(topo.EV(e, 1)));
   out.seconds = mesh::seconds_since(start);
   return out;
 }

@@ -2,7 +2,7 @@
 // Ambient visibility of a surface (the paper's future work, §5: seams "in less visible
 // areas"): the share of the directions of a view set from which a point is seen from
 // outside the model, i.e. a ray from just off the surface towards the direction escapes
-// every triangle. Embree casts the rays, one packet of 16 per edge and stratum group.
+// every triangle. Embree casts the rays, in packets of 16 per point.
 #include <Eigen/Core>
 #include <string>
 #include <vector>
@@ -43,12 +43,15 @@ Eigen::VectorXd point_visibility(const mesh::TriMesh& mesh, const Eigen::MatrixX
 
 struct EdgeVisibility {
   Eigen::VectorXd V;         // #E of topo, in [0, 1]
+  Eigen::VectorXd vertex;    // #V: point_visibility of each vertex (1 where no face uses it)
   long long rays = 0;        // rays cast
   double seconds = 0.0;      // wall time, scene build included
 };
 
-// V(e) of every edge: point_visibility at its midpoint with the mean of its faces' unit
-// normals, back_closed when its component is closed (no boundary edge).
+// V(e) of every edge: the mean of its two vertices' visibility, each point_visibility with
+// the area-weighted normal of its faces, back_closed when its component is closed (no
+// boundary edge). A vertex stands for the half of each of its edges next to it: the same
+// estimate as at the edge's midpoint, smoother, at a third of the rays (#V ~ #E / 3).
 // Preconditions: topo = build_edge_topology(mesh.F, mesh.num_vertices()).
 EdgeVisibility edge_visibility(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo,
                                const VisibilityOptions& options = {});

@@ -41,7 +41,7 @@ TEST(Visibility, ConvexSphereIsHalfVisible) {
   for (int e = 0; e < topo.num_edges(); ++e) EXPECT_NEAR(v.V(e), 0.5, 0.01) << "edge " << e;
   EXPECT_NEAR(v.V.mean(), 0.5, 0.01);
   // A closed surface casts only the front half of its rays.
-  EXPECT_EQ(v.rays, 16LL * topo.num_edges());
+  EXPECT_EQ(v.rays, 16LL * sphere.num_vertices());
 }
 
 TEST(Visibility, BowlInsideLessVisibleThanOutside) {
@@ -67,15 +67,15 @@ TEST(Visibility, BowlInsideLessVisibleThanOutside) {
 }
 
 TEST(Visibility, ViewSetsFollowTheAxes) {
-  const mesh::TriMesh box = mesh::make_cube(2);
+  const mesh::TriMesh box = mesh::make_cube(4);
   const mesh::EdgeTopology topo = mesh::build_edge_topology(box.F, box.num_vertices());
-  auto on_face = [&](int axis, double side) {  // edges inside the face of the cube at axis = side
+  auto inside_face = [&](int v, int axis, double side) {  // v inside the cube's face at axis = side
+    return box.V(v, axis) == side && (box.V.row(v).cwiseAbs().array() == 1.0).count() == 1;
+  };
+  auto on_face = [&](int axis, double side) {  // edges between such vertices
     std::vector<bool> pick(topo.num_edges());
-    for (int e = 0; e < topo.num_edges(); ++e) {
-      const double a = box.V(topo.EV(e, 0), axis), b = box.V(topo.EV(e, 1), axis);
-      const Eigen::RowVector3d mid = 0.5 * (box.V.row(topo.EV(e, 0)) + box.V.row(topo.EV(e, 1)));
-      pick[e] = a == side && b == side && mid.cwiseAbs().maxCoeff() == 1.0 && (mid.cwiseAbs().array() == 1.0).count() == 1;
-    }
+    for (int e = 0; e < topo.num_edges(); ++e)
+      pick[e] = inside_face(topo.EV(e, 0), axis, side) && inside_face(topo.EV(e, 1), axis, side);
     return pick;
   };
   VisibilityOptions upright;
