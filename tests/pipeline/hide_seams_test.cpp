@@ -35,11 +35,12 @@ TEST(HideSeams, ZeroGammaIsThePlainRun) {
   EXPECT_LT(s.visible_seam_length, s.seam_length_normalized);
 }
 
-TEST(HideSeams, DefaultHidesSeamsWithinTheBound) {
+TEST(HideSeams, GammaTwoHidesSeamsWithinTheBound) {
   const io::Model model = io::load_model(test_support::model_file("suzanne.obj"));
   const pipeline::RunSummary plain = pipeline::summarize(model, pipeline::run(model, options_with(0.0)));
   const pipeline::RunOptions options;
-  const pipeline::RunResult hidden = pipeline::run(model, options_with(options.hide.gamma));
+  EXPECT_EQ(options.hide.gamma, 0.0);  // plain lengths unless asked
+  const pipeline::RunResult hidden = pipeline::run(model, options_with(2.0));
   const pipeline::RunSummary s = pipeline::summarize(model, hidden);
   EXPECT_EQ(hidden.seam_factor.size(), static_cast<size_t>(hidden.prepared.topology.num_edges()));
   EXPECT_LE(s.E_d, options.max_distortion);

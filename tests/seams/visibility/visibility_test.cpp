@@ -153,7 +153,9 @@ TEST(HideSeams, DeepCreaseTakesTheHiddenSeam) {
   const seams::SeamResult straight = seams::compute_seams(m, topo, plain);
   const Eigen::VectorXd V = edge_visibility(m, topo).V;
   seams::SeamOptions hidden = plain;
-  hidden.edge_factor = seam_weight_factors(V, HideOptions{});
+  HideOptions hide;
+  hide.gamma = 2.0;
+  hidden.edge_factor = seam_weight_factors(V, hide);
   const seams::SeamResult routed = seams::compute_seams(m, topo, hidden);
   // The plain seam runs along the cube's edge; the hidden one down the groove.
   double in_groove = 0.0;
