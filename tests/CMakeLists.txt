@@ -33,3 +33,8 @@ foreach(entry ${test_modules})
     gtest_discover_tests(${module}_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
   endif()
 endforeach()
+
+# texflat batch --slurm on a one-node Slurm it starts as root (tests/pipeline/slurm/).
+add_test(NAME slurm_array COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/pipeline/slurm/slurm_array_test.sh
+                                  $<TARGET_FILE:texflat> ${PROJECT_SOURCE_DIR} ${TEXFLAT_SHARED_DIR})
+set_tests_properties(slurm_array PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL TRUE LABELS slurm)

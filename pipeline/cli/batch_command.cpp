@@ -6,9 +6,11 @@
 #include <sstream>
 
 #include "pipeline/batch.h"
+#include "pipeline/cli/batch_manifest_command.h"
 #include "pipeline/cli/cli_flags.h"
 #include "pipeline/cli/run_summary.h"
 #include "pipeline/report/report.h"
+#include "seams/mesh/errors.h"
 #include "texture/io/load_model.h"
 
 namespace cli {
@@ -81,11 +83,11 @@ void add_batch(CLI::App& app) {
   static bool force = false, json = false;
   static RunFlags run_flags;
   static ProgressFlags progress_flags;
+  static ManifestFlags manifest_flags;
   cmd->add_option("INPUTS", inputs,
-                  "Models, or folders: their .glb .gltf .obj .ply .off files below, recursively, in sorted order")
-      ->required();
-  cmd->add_option("-o,--output", dir, "Output folder: <stem>.glb per file, a folder's files at their relative paths")
-      ->required();
+                  "Models, or folders: their .glb .gltf .obj .ply .off files below, recursively, in sorted order "
+                  "(or --manifest)");
+  cmd->add_option("-o,--output", dir, "Output folder: <stem>.glb per file, a folder's files at their relative paths");
   cmd->add_option("--jobs", jobs, "Models processed at once")->check(CLI::Range(1, 64));
   cmd->add_flag("--force", force, "Redo outputs that are up to date");
   cmd->add_flag("--json", json, "Print a JSON array on stdout: per model its status and run --json's summary");
@@ -94,7 +96,11 @@ void add_batch(CLI::App& app) {
   cmd->add_option("--report", report_dir,
                   "Also write each model's distortion report into this folder, at its output's relative path "
                   "without .glb");
+  manifest_flags.add(cmd);
   cmd->callback([] {
+    if (manifest_flags.active())
+      return run_manifest_command(manifest_flags, {dir, jobs, force, progress_flags.quiet}, run_flags);
+    if (inputs.empty() || dir.empty()) throw mesh::InvalidInput("batch: INPUTS and -o DIR are required (or --manifest)");
     const auto progress = progress_flags.make();
     pipeline::BatchOptions options;
     if (progress->enabled())

@@ -15,6 +15,7 @@
 #include "abf/flatten.h"
 #include "abf/refine_lengths.h"
 #include "pipeline/cli/batch_command.h"
+#include "pipeline/cli/batch_manifest_command.h"
 #include "pipeline/cli/cli_flags.h"
 #include "pipeline/cli/model_io.h"
 #include "pipeline/cut_surface.h"
@@ -409,6 +410,7 @@ int run_cli(int argc, char** argv) {
   };
   if (!args.empty() && (args[0] == kStream || (!args[0].empty() && args[0][0] != '-' && !is_subcommand(args[0]))))
     args.insert(args.begin(), "run");
+  remember_command_line(args);
   std::reverse(args.begin(), args.end());
   try {
     app.parse(args);

@@ -1,4 +1,5 @@
 #include "pipeline/cli/cli_flags.h"
+#include "pipeline/batch_manifest.h"
 
 #include <unistd.h>
 
@@ -11,14 +12,7 @@
 namespace cli {
 namespace {
 
-constexpr pipeline::BakeMode kBakeModes[] = {pipeline::BakeMode::automatic, pipeline::BakeMode::checker, pipeline::BakeMode::vertex_colors,
-                                   pipeline::BakeMode::transfer, pipeline::BakeMode::none};
-
-pipeline::BakeMode parse_bake_mode(const std::string& text) {
-  for (pipeline::BakeMode mode : kBakeModes)
-    if (pipeline::to_string(mode) == text) return mode;
-  throw mesh::InvalidInput("--bake: '" + text + "' is not a bake mode");
-}
+using pipeline::parse_bake_mode;
 
 }  // namespace
 
