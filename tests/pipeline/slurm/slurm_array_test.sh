@@ -9,7 +9,7 @@ set -euo pipefail
 texflat=$1 source=$2 shared=${3:-$source/../shared}
 here=$(cd "$(dirname "$0")" && pwd)
 
-fail() { echo "slurm_array_test: FAILED: $*" >&2; exit 1; }
+fail() { keep=1; echo "slurm_array_test: FAILED: $*" >&2; exit 1; }
 step() { echo "slurm_array_test: $*" >&2; }
 
 if [ "$(id -u)" -ne 0 ]; then echo "slurm_array_test: skipped: needs root to start slurmctld and slurmd" >&2; exit 77; fi
@@ -32,20 +32,7 @@ step "cluster up ($(sinfo -h -o '%N %c CPUs'))"
 
 # 20 assets: 4 of data/models, 15 generated bumps of 8..22 squares a side, 1 bad (NaN coordinates).
 mkdir -p "$work/assets"
-python3 - "$work/assets" <<'PY'
-import sys
-for k in range(15):
-    n, h = 8 + k, 0.3 + 0.05 * k
-    with open(f"{sys.argv[1]}/bump{k:02d}.obj", "w") as f:
-        for j in range(n + 1):
-            for i in range(n + 1):
-                x, y = i / n - 0.5, j / n - 0.5
-                f.write(f"v {x} {y} {h * (0.25 - x * x - y * y)}\n")
-        for j in range(n):
-            for i in range(n):
-                a = j * (n + 1) + i + 1
-                f.write(f"f {a} {a + 1} {a + n + 2}\nf {a} {a + n + 2} {a + n + 1}\n")
-PY
+python3 "$here/make_bumps.py" 15 "$work/assets"
 {
   for m in rabbit.off cat.off BoxTextured/BoxTextured.gltf Duck/Duck.gltf; do
     echo "{\"input\": \"$source/data/models/$m\"}"
