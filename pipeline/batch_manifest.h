@@ -3,7 +3,9 @@
 // shards, resumable after a crash or a kill. Each asset runs in a child process of its own,
 // so that a per-asset time limit can stop it and its peak memory is its own; its output and
 // then its record (DIR/records/<output>.json: the input's SHA-256, texflat's version and the
-// options) are written atomically, so an output with a matching record is complete.
+// options) are written atomically, so an output with a matching record is complete. A
+// pending record is written before the output: an existing output without any record is
+// not the batch's and is replaced only with force.
 #include <filesystem>
 #include <functional>
 #include <optional>

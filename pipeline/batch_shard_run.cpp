@@ -58,6 +58,10 @@ void draw_thumbnail(const io::Model& model, const RunResult& r, const fs::path& 
     write.replace = true;  // not up to date (decided by the parent); inputs stay protected
     const fs::path output = options.output_dir / asset.output;
     fs::create_directories(output.parent_path());
+    // A pending record first: an output is replaced later only when a record says it is ours.
+    AssetRecord pending = wanted;
+    pending.input_sha256 = "pending";
+    write_record(record_path(options.output_dir, asset.output), pending);
     write_result(model, r, output, write);
     draw_thumbnail(model, r, thumbnail_path(options.output_dir, asset.output), options);
     const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
@@ -87,8 +91,15 @@ std::optional<AssetResult> settled_before_run(const ManifestAsset& asset, AssetR
   }
   wanted.version = options.version;
   wanted.options = options.shared_options + " " + asset.options;
-  const auto record = read_record(record_path(options.output_dir, asset.output));
-  if (options.force || !up_to_date(options.output_dir / asset.output, record, wanted)) return std::nullopt;
+  const fs::path output = options.output_dir / asset.output, record_file = record_path(options.output_dir, asset.output);
+  const auto record = read_record(record_file);
+  std::error_code ec;
+  if (!options.force && !fs::exists(record_file, ec) && fs::exists(output, ec)) {
+    result.exit_code = 2;
+    result.error = output.string() + ": exists and no batch record says texflat wrote it; --force replaces it";
+    return result;
+  }
+  if (options.force || !up_to_date(output, record, wanted)) return std::nullopt;
   result.status = AssetStatus::skipped;
   result.metrics = record->metrics;
   return result;

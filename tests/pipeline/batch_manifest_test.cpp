@@ -287,3 +287,26 @@ TEST(BatchManifestCommand, ResumesRerunningOnlyChangedAssets) {
 }
 
 }  // namespace
+
+namespace {
+
+TEST(BatchManifestCommand, LeavesAnOutputWithoutRecordAloneUnlessForced) {
+  const fs::path dir = fresh_dir("foreign");
+  write_text(dir / "a.obj", grid_obj(3, 0.5));
+  write_text(dir / "m.jsonl", "{\"input\": \"a.obj\"}\n");
+  write_text(dir / "out/a.glb", "mine");
+  const std::string args = "--manifest " + (dir / "m.jsonl").string() + " -o " + (dir / "out").string();
+  size_t seen = 0;
+  const BatchRun refused = batch(args, dir / "out/results/0-of-1.jsonl", seen);
+  EXPECT_EQ(refused.code, 2);
+  ASSERT_EQ(refused.results.size(), 1u);
+  EXPECT_EQ(refused.results[0]["status"], "failed");
+  EXPECT_NE(refused.results[0]["error"].get<std::string>().find("--force replaces it"), std::string::npos);
+  EXPECT_EQ(read_text(dir / "out/a.glb"), "mine");
+  const BatchRun forced = batch(args + " --force", dir / "out/results/0-of-1.jsonl", seen);
+  EXPECT_EQ(forced.code, 0);
+  EXPECT_EQ(with_status(forced, "done"), (std::set<std::string>{"a.glb"}));
+  EXPECT_NE(read_text(dir / "out/a.glb"), "mine");
+}
+
+}  // namespace
