@@ -57,7 +57,8 @@ std::string model(const std::string& name) { return test_support::model_file(nam
 TEST_F(CliStreams, EveryHelpShowsTheDefaults) {
   // "  --jobs INT:INT in [1 - 64]=1   Models ...": names, then the type up to two spaces.
   const std::regex option_line(R"(^\s+(-\S+) ((?:TEXT|INT|FLOAT|UINT)(?:\S| (?! ))*)(.*)$)");
-  const std::vector<std::string> no_default = {"--input-format", "--report", "-o,--output"};
+  const std::vector<std::string> no_default = {"--input-format", "--report", "-o,--output", "--manifest", "--collect",
+                                               "--slurm"};
   int checked = 0;
   for (const char* sub : {"info", "convert", "seams", "flatten", "run", "sample", "report", "batch"}) {
     const Output help = texflat(std::string(sub) + " --help");
