@@ -52,11 +52,10 @@ wait_jobs() {
   squeue >&2; fail "jobs $jobs still queued or running after $limit s"
 }
 
-# Submits the manifest into $1 and prints "ARRAY COLLECT" job ids.
+# Submits manifest $1 into $2 with --max-running $3 and atlas size $4; prints "ARRAY COLLECT" job ids.
 submit() {
-  local out=$1; shift
   local line
-  line=$("$texflat" batch --slurm "$work/m.jsonl" -o "$out" --shards 4 --max-running "$@" --resolution 512 -q) ||
+  line=$("$texflat" batch --slurm "$1" -o "$2" --shards 4 --max-running "$3" --resolution "$4" -q) ||
     fail "texflat batch --slurm failed"
   echo "$line" | sed -n 's/^array job \([0-9]*\) (4 tasks), collect job \([0-9]*\)$/\1 \2/p'
 }
@@ -65,7 +64,7 @@ count() { python3 -c "import json,sys; print(json.load(open(sys.argv[1]))['count
 
 # --- 1: the whole manifest ---------------------------------------------------------------
 start=$(date +%s.%N)
-read -r array collect < <(submit "$work/out" 4)
+read -r array collect < <(submit "$work/m.jsonl" "$work/out" 4 512)
 [ -n "$array" ] || fail "no job ids from texflat batch --slurm"
 step "array $array, collect $collect"
 wait_jobs "$array,$collect" 90
@@ -100,7 +99,10 @@ else
 fi
 
 # --- 2: one task cancelled mid-way, then the same command again ---------------------------
-read -r array collect < <(submit "$work/out2" 1)
+# 2048-texel atlases for every asset: slow enough (about a second each) that task 0 is still
+# running when it is cancelled after its first result.
+sed 's/, "resolution": 256//' "$work/m.jsonl" > "$work/m2.jsonl"
+read -r array collect < <(submit "$work/m2.jsonl" "$work/out2" 1 2048)
 [ -n "$array" ] || fail "no job ids from the second texflat batch --slurm"
 step "array $array (one task at a time), cancelling task 0 after its first asset"
 for t in $(seq 120); do
@@ -116,7 +118,7 @@ missing=$(count "$work/out2/summary.json" missing)
 # The outputs that were complete before the resubmission, and any partial file left by the kill.
 done_before=$(python3 -c "import json; print(sorted(a['output'] for a in json.load(open('$work/out2/summary.json'))['assets'] if a['status'] == 'done'))")
 step "cancelled: $missing missing, $before results"
-read -r array collect < <(submit "$work/out2" 4)
+read -r array collect < <(submit "$work/m2.jsonl" "$work/out2" 4 2048)
 [ -n "$array" ] || fail "no job ids from the resubmission"
 wait_jobs "$array,$collect" 90
 python3 - "$work/out2" "$before" "$done_before" <<'PY' || fail "the resubmission did not redo exactly the missing assets"
