@@ -100,7 +100,7 @@ struct ManifestBatchOptions {
 std::string result_line(const AssetResult& result, const Shard& shard);
 
 // Runs this shard's assets, appending each one's result line to
-// output_dir/results/<shard_name>.jsonl as it ends. Results are in manifest order.
+// output_dir/results/<shard_name>.jsonl as it ends. Returns the shard's results in manifest order.
 std::vector<AssetResult> run_manifest_shard(const std::vector<ManifestAsset>& assets,
                                             const ManifestBatchOptions& options);
 
