@@ -70,9 +70,6 @@ void bake_atlas(const io::Model& model, const RunOptions& options, RunResult& r)
   checker.texel_density = r.packing.texel_density;
   io::Image image = bake == BakeMode::checker ? bake::bake_checker(r.layout_mesh, raster, checker)
                                                          : bake::bake_vertex_colors(r.layout_mesh, raster);
-  // The gutter fill needs the face ids only: the barycentrics (as large as the image) go
-  // before it allocates its levels, which keeps the bake's peak memory down.
-  raster.bary = {};
   bake::DilateOptions dilate_options;
   dilate_options.rings = rings;
   dilate_options.push_pull = true;

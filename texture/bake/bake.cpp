@@ -17,13 +17,12 @@ namespace {
 
 void check_raster(const char* fn, const mesh::TriMesh& mesh, const RasterResult& raster) {
   const size_t n = static_cast<size_t>(raster.width) * raster.height;
-  if (raster.width <= 0 || raster.height <= 0 || static_cast<size_t>(raster.face.size()) != n ||
-      static_cast<size_t>(raster.bary.rows()) != n || raster.bary.cols() != 3) {
+  if (raster.width <= 0 || raster.height <= 0 || static_cast<size_t>(raster.face.size()) != n) {
     throw mesh::InvalidInput(std::string(fn) + ": raster of " + std::to_string(raster.width) +
                               "x" + std::to_string(raster.height) + " has inconsistent arrays");
   }
   const int max_face = raster.face.size() > 0 ? raster.face.maxCoeff() : -1;
-  if (max_face >= mesh.num_faces()) {
+  if (max_face >= mesh.num_faces() || max_face >= static_cast<int>(raster.triangles.size())) {
     throw mesh::InvalidInput(std::string(fn) + ": raster refers to face " +
                               std::to_string(max_face) + " but the mesh has " +
                               std::to_string(mesh.num_faces()) + " faces");
@@ -38,7 +37,7 @@ void for_each_texel(const RasterResult& raster, Fn&& fn) {
       const size_t idx = static_cast<size_t>(y) * raster.width + x;
       const int f = raster.face[idx];
       if (f < 0) continue;
-      const Eigen::Vector3d b = raster.bary.row(idx).cast<double>().transpose();
+      const Eigen::Vector3d b = raster.bary(idx).cast<double>();
       fn(x, y, idx, f, b);
     }
   });

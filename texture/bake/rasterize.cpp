@@ -18,13 +18,22 @@ constexpr int kSubpixel = 256;      // fixed point: vertices snap to 1/256 texel
 constexpr int kBandRows = 16;       // rows per parallel work item
 constexpr double kMaxUv = 64.0;     // |uv| bound keeping the int64 edge functions exact
 
-struct FixedTriangle {
+struct FixedTriangle : RasterTriangle {
   int face = -1;
-  int64_t x[3], y[3];  // fixed-point texel coordinates, reordered so the area is positive
-  int corner[3];       // original corner index k of each reordered vertex
-  int64_t area2 = 0;   // twice the signed area, > 0
   int x0 = 0, x1 = -1, y0 = 0, y1 = -1;  // candidate texel range (inclusive)
 };
+
+// Fixed-point centre of texel index i.
+int64_t centre(int i) { return static_cast<int64_t>(i) * kSubpixel + kSubpixel / 2; }
+
+// The edge functions of t at fixed-point point (px, py): E[e] of edge e (vertex e -> e+1) is
+// twice the signed area of the edge and the point, the weight of the vertex opposite it.
+void edge_functions(const RasterTriangle& t, int64_t px, int64_t py, int64_t E[3]) {
+  for (int e = 0; e < 3; ++e) {
+    const int n = (e + 1) % 3;
+    E[e] = (t.x[n] - t.x[e]) * (py - t.y[e]) - (t.y[n] - t.y[e]) * (px - t.x[e]);
+  }
+}
 
 // Floor division for a possibly negative numerator (positive divisor).
 int64_t floor_div(int64_t a, int64_t b) { return a >= 0 ? a / b : -((-a + b - 1) / b); }
@@ -123,21 +132,14 @@ void draw_triangle(const FixedTriangle& t, Band& band) {
     const int n = (e + 1) % 3;
     bias[e] = owns_edge(t.x[n] - t.x[e], t.y[n] - t.y[e]) ? 0 : 1;
   }
-  const double inv_area = 1.0 / static_cast<double>(t.area2);
   for (int y = std::max(band.row0, t.y0); y <= std::min(band.row1, t.y1); ++y) {
-    const int64_t py = static_cast<int64_t>(y) * kSubpixel + kSubpixel / 2;
+    const int64_t py = centre(y);
     int x0 = t.x0, x1 = t.x1;
     row_span(t, bias, py, x0, x1);
     for (int x = x0; x <= x1; ++x) {
-      const int64_t px = static_cast<int64_t>(x) * kSubpixel + kSubpixel / 2;
       int64_t E[3];
-      bool inside = true;
-      for (int e = 0; e < 3 && inside; ++e) {
-        const int n = (e + 1) % 3;
-        E[e] = (t.x[n] - t.x[e]) * (py - t.y[e]) - (t.y[n] - t.y[e]) * (px - t.x[e]);
-        inside = E[e] - bias[e] >= 0;
-      }
-      if (!inside) continue;
+      edge_functions(t, centre(x), py, E);
+      if (E[0] < bias[0] || E[1] < bias[1] || E[2] < bias[2]) continue;
       const size_t idx = static_cast<size_t>(y) * W + x;
       if (result.face[idx] >= 0) {
         uint8_t& flag = band.overlapped[static_cast<size_t>(y - band.row0) * W + x];
@@ -146,10 +148,6 @@ void draw_triangle(const FixedTriangle& t, Band& band) {
         continue;
       }
       result.face[idx] = t.face;
-      // The weight of vertex j is the edge function of the edge opposite it.
-      result.bary(idx, t.corner[0]) = static_cast<float>(E[1] * inv_area);
-      result.bary(idx, t.corner[1]) = static_cast<float>(E[2] * inv_area);
-      result.bary(idx, t.corner[2]) = static_cast<float>(E[0] * inv_area);
     }
   }
 }
@@ -180,16 +178,15 @@ RasterResult rasterize(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
   result.height = H;
   const Eigen::Index texels = static_cast<Eigen::Index>(W) * H;
   result.face.resize(texels);  // uninitialized: each band clears its own rows, in parallel
-  result.bary.resize(texels, 3);
   mesh::advise_huge_pages(result.face.data(), sizeof(int) * texels);
-  mesh::advise_huge_pages(result.bary.data(), sizeof(float) * 3 * texels);
+  result.triangles.resize(F.rows());
+  for (const FixedTriangle& t : tris) result.triangles[t.face] = t;
   std::vector<long long> band_overlaps(bands, 0), band_covered(bands, 0);
   tbb::parallel_for(0, bands, [&](int b) {
     Band band{b * kBandRows, std::min(H, (b + 1) * kBandRows) - 1, result, {}, 0};
     const Eigen::Index first = static_cast<Eigen::Index>(band.row0) * W;
     const Eigen::Index count = static_cast<Eigen::Index>(band.row1 - band.row0 + 1) * W;
     result.face.segment(first, count).setConstant(-1);
-    result.bary.middleRows(first, count).setZero();
     band.overlapped.assign(count, 0);
     for (int i : band_tris[b]) draw_triangle(tris[i], band);  // increasing face order: the lowest face keeps a texel
     band_overlaps[b] = band.overlaps;
@@ -200,6 +197,19 @@ RasterResult rasterize(const Eigen::MatrixXi& F, const Eigen::MatrixXd& UV,
     result.covered_texels += band_covered[b];
   }
   return result;
+}
+
+Eigen::Vector3f RasterResult::bary(size_t idx) const {
+  const RasterTriangle& t = triangles[face[idx]];
+  int64_t E[3];
+  edge_functions(t, centre(static_cast<int>(idx % width)), centre(static_cast<int>(idx / width)), E);
+  // The weight of vertex j is the edge function of the edge opposite it.
+  const double inv_area = 1.0 / static_cast<double>(t.area2);
+  Eigen::Vector3f b;
+  b[t.corner[0]] = static_cast<float>(E[1] * inv_area);
+  b[t.corner[1]] = static_cast<float>(E[2] * inv_area);
+  b[t.corner[2]] = static_cast<float>(E[0] * inv_area);
+  return b;
 }
 
 }  // namespace bake

@@ -2,6 +2,8 @@
 // Texel-centre rasterization of UV triangles into an atlas: which face covers each texel
 // and where (barycentrics), the texel -> surface map every bake uses.
 #include <Eigen/Core>
+#include <cstdint>
+#include <vector>
 
 namespace bake {
 
@@ -10,15 +12,28 @@ struct RasterOptions {
   int height = 2048;  // texels
 };
 
+// A face as the rasterizer covers it: vertices in fixed point (1/256 texel), reordered so
+// that twice the signed area, area2, is positive (0: the face covers nothing).
+struct RasterTriangle {
+  int64_t x[3] = {0, 0, 0}, y[3] = {0, 0, 0};
+  int corner[3] = {0, 1, 2};  // the face's corner k of each reordered vertex
+  int64_t area2 = 0;
+};
+
 struct RasterResult {
   int width = 0;
   int height = 0;
   Eigen::VectorXi face;  // width*height, texel (x, y) at y*width + x: covering face, -1 if none
-  Eigen::MatrixXf bary;  // width*height x 3: barycentric weights of corners F(face,0..2) at the
-                         // texel centre (0 where face is -1)
+  // Per face of F. The barycentrics are computed from them when a bake asks, not stored per
+  // texel: three floats a texel would triple the raster's memory (192 MB at 4096^2).
+  std::vector<RasterTriangle> triangles;
   long long covered_texels = 0;      // texels with face >= 0
   long long overlapping_texels = 0;  // texels whose centre two or more triangles cover (overlap
                                      // in UV); the lowest face id is stored there
+
+  // Barycentric weights of corners F(face,0..2) at the centre of texel idx (its face must be
+  // >= 0), from the same exact edge functions that decided its coverage.
+  Eigen::Vector3f bary(size_t idx) const;
 };
 
 // Rasterizes every triangle of F with UV (#V x 2, glTF convention: u right, v down, texel

@@ -111,10 +111,11 @@ TEST(Rasterize, BarycentricsReconstructTheTexelCentre) {
       if (f < 0) continue;
       Eigen::Vector2d p = Eigen::Vector2d::Zero();
       double sum = 0.0;
+      const Eigen::Vector3f b = r.bary(idx);
       for (int k = 0; k < 3; ++k) {
-        EXPECT_GE(r.bary(idx, k), -1e-6);
-        p += r.bary(idx, k) * UV.row(F(f, k)).transpose();
-        sum += r.bary(idx, k);
+        EXPECT_GE(b[k], -1e-6);
+        p += b[k] * UV.row(F(f, k)).transpose();
+        sum += b[k];
       }
       EXPECT_NEAR(sum, 1.0, 1e-5);
       worst = std::max(worst, (p * 48 - Eigen::Vector2d(x + 0.5, y + 0.5)).norm());
@@ -136,11 +137,14 @@ TEST(Rasterize, WindingDoesNotMatterAndRunsAreIdentical) {
   EXPECT_TRUE((a.face.array() == b.face.array()).all());
   EXPECT_EQ(a.overlapping_texels, 0);
   EXPECT_EQ(b.overlapping_texels, 0);
-  // Corner 1 and 2 swapped: their barycentrics swap.
-  EXPECT_LT((a.bary.col(1) - b.bary.col(2)).cwiseAbs().maxCoeff(), 1e-6);
   const bake::RasterResult c = bake::rasterize(F, UV, opt);
   EXPECT_TRUE((a.face.array() == c.face.array()).all());
-  EXPECT_TRUE((a.bary.array() == c.bary.array()).all());
+  for (size_t idx = 0; idx < static_cast<size_t>(a.face.size()); ++idx) {
+    if (a.face[idx] < 0) continue;
+    // Corner 1 and 2 swapped: their barycentrics swap.
+    EXPECT_LT(std::abs(a.bary(idx)[1] - b.bary(idx)[2]), 1e-6);
+    EXPECT_EQ(a.bary(idx), c.bary(idx));
+  }
 }
 
 TEST(Rasterize, OverlapIsCountedAndLowestFaceWins) {
