@@ -170,9 +170,10 @@ void sort_by_row(std::vector<RowCrossing>& crossings, int h) {
 
 // Footprints are kept as spans, never as dense cell arrays: a large chart at a large scale
 // costs its triangle-row crossings, not its box area.
-Footprint make_footprint(const PlaceChart& chart, double scale, int o, int orientations, int pad) {
-  Footprint fp;
-  std::vector<Eigen::Vector2d> pts(chart.q.size());
+FootprintFrame footprint_frame(const PlaceChart& chart, double scale, int o, int orientations) {
+  FootprintFrame frame;
+  std::vector<Eigen::Vector2d>& pts = frame.pts;
+  pts.resize(chart.q.size());
   const ToImage to_image(o, orientations);
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector2d hi = -lo;
@@ -181,11 +182,24 @@ Footprint make_footprint(const PlaceChart& chart, double scale, int o, int orien
     lo = lo.cwiseMin(pts[i]);
     hi = hi.cwiseMax(pts[i]);
   }
-  fp.min_corner = lo;
+  frame.min_corner = lo;
   for (Eigen::Vector2d& p : pts) p -= lo;
   const Eigen::Vector2d ext = hi - lo;
-  fp.w = static_cast<int>(std::floor(ext.x() + kCoverEps)) + 1;
-  fp.h = static_cast<int>(std::floor(ext.y() + kCoverEps)) + 1;
+  frame.w = static_cast<int>(std::floor(ext.x() + kCoverEps)) + 1;
+  frame.h = static_cast<int>(std::floor(ext.y() + kCoverEps)) + 1;
+  return frame;
+}
+
+Footprint make_footprint(const PlaceChart& chart, double scale, int o, int orientations, int pad) {
+  return make_footprint(chart, footprint_frame(chart, scale, o, orientations), pad);
+}
+
+Footprint make_footprint(const PlaceChart& chart, const FootprintFrame& frame, int pad) {
+  Footprint fp;
+  const std::vector<Eigen::Vector2d>& pts = frame.pts;
+  fp.min_corner = frame.min_corner;
+  fp.w = frame.w;
+  fp.h = frame.h;
   std::vector<RowSpan> items;
   if (chart.boundary.rows() == 0) {
     for (int f = 0; f < chart.F.rows(); ++f) {

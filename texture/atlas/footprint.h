@@ -68,8 +68,21 @@ struct Footprint {
   Eigen::Vector2d min_corner{0.0, 0.0};  // subtracted from scale * rotate(q)
 };
 
-// The footprint of chart at scale (texels per unit of q) in orientation o of orientations,
-// dilated by 2 pad.
+// A chart's points at one scale and orientation, moved to the positive quadrant: what its
+// footprint is traced from, and (w, h) its size, known before the cells are.
+struct FootprintFrame {
+  std::vector<Eigen::Vector2d> pts;      // per chart point
+  Eigen::Vector2d min_corner{0.0, 0.0};  // subtracted from scale * rotate(q)
+  int w = 0, h = 0;                      // cells
+};
+
+// The frame of chart at scale (texels per unit of q) in orientation o of orientations.
+FootprintFrame footprint_frame(const PlaceChart& chart, double scale, int o, int orientations);
+
+// The footprint of chart in frame, dilated by 2 pad.
+Footprint make_footprint(const PlaceChart& chart, const FootprintFrame& frame, int pad);
+
+// The same in one call.
 Footprint make_footprint(const PlaceChart& chart, double scale, int o, int orientations, int pad);
 
 }  // namespace atlas

@@ -187,10 +187,19 @@ bool pack_at_scale(const std::vector<PlaceChart>& charts, const std::vector<int>
     const int count = (n + step - 1) / step;
     std::vector<Footprint> footprints(count);
     std::vector<Fit> fits(count);
+    // The frames give each orientation's height before its cells are traced: lowest first,
+    // so that the first fits found spare the taller orientations their tracing.
+    std::vector<FootprintFrame> frames(count);
+    tbb::parallel_for(0, count, [&](int i) { frames[i] = footprint_frame(charts[c], scale, i * step, n); });
+    std::vector<int> by_height(count);
+    std::iota(by_height.begin(), by_height.end(), 0);
+    std::stable_sort(by_height.begin(), by_height.end(), [&](int a, int b) { return frames[a].h < frames[b].h; });
     std::atomic<int> best_end{G};  // lowest bottom row + 1 of a fit so far
-    tbb::parallel_for(0, count, [&](int i) {
-      footprints[i] = make_footprint(charts[c], scale, i * step, n, pad);
-      const int hd = footprints[i].h + 2 * pad;
+    tbb::parallel_for(0, count, [&](int k) {
+      const int i = by_height[k];
+      const int hd = frames[i].h + 2 * pad;
+      if (best_end.load() - hd < 0) return;
+      footprints[i] = make_footprint(charts[c], frames[i], pad);
       const int limit = best_end.load() - hd;
       Fit& fit = fits[i];
       if (limit < 0 || !first_fit(atlas, footprints[i], pad, limit, fit.x, fit.y)) return;
