@@ -149,7 +149,8 @@ struct WriteResultOptions {
   io::ImageFormat image_format = io::ImageFormat::kPng;
   int image_bits = 8;
   // With kPng: an opaque colour atlas baked from JPEG images only is written as JPEG too
-  // (quality 95), the input's own choice for it (a PNG of a photo is several times larger).
+  // (quality 95), the input's own choice for it (a PNG of a photo is several times larger);
+  // an atlas baked from palette PNGs only (8 bits) as a palette PNG of their colours.
   bool jpeg_like_input = true;
   bool replace = false;       // an existing output may be replaced (--force); never the input
 };

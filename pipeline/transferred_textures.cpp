@@ -252,6 +252,14 @@ bake::TransferValues transfer_values(TextureKind kind) {
   return bake::TransferValues::kPlain;
 }
 
+// The colours of palette not in colours yet, appended in order; an empty palette (an image
+// that has none) ends the union.
+void add_palette(const std::vector<io::Rgba8>& palette, bool& all, std::vector<io::Rgba8>& colours) {
+  all = all && !palette.empty();
+  for (const io::Rgba8& c : palette)
+    if (all && std::find(colours.begin(), colours.end(), c) == colours.end()) colours.push_back(c);
+}
+
 // One slot's atlas: each job's faces baked from its own old texture, then the gutter and the rest filled.
 TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& list, Plan& plan, BakeInputs& in,
                              const TransferTexturesOptions& options, std::vector<std::string>& warnings) {
@@ -263,6 +271,7 @@ TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& li
   std::vector<uint8_t> slot_faces(in.faces.of_face.size(), 0);  // the faces some job bakes
   TransferredTexture t{slot, kind, {}, {}, list.front().ref.mag_filter, list.front().ref.min_filter, true};
   TexelDensity density;
+  bool all_palettes = true;
   // Materials that share a texture and its wrap modes read one source (its mip levels built once).
   std::map<std::tuple<int, io::WrapMode, io::WrapMode>, bake::TransferSource> sources;
   for (const Job& j : list) {
@@ -289,7 +298,9 @@ TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& li
     add_density(j, plan.file_texels.at(j.ref.image), old_uv, in.layout, in.faces.of_face, raster, density);
     t.materials.push_back(j.material);
     t.from_jpeg = t.from_jpeg && io::is_jpeg_image(in.model, j.ref.image);
+    add_palette(io::image_palette(in.model, j.ref.image), all_palettes, t.palette);
   }
+  if (!all_palettes || t.palette.size() > 256 || transfer_values(kind) != bake::TransferValues::kPlain) t.palette.clear();
   const std::string warning = density_warning(slot, density, raster, options.density_warning_ratio);
   if (!warning.empty()) warnings.push_back(warning);
   Eigen::VectorXi mask = Eigen::VectorXi::Constant(raster.face.size(), -1);  // the baked texels' faces

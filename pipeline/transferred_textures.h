@@ -24,6 +24,9 @@ struct TransferredTexture {
   int mag_filter = -1;         // the first material's sampler filters (glTF enums; -1: unset)
   int min_filter = -1;
   bool from_jpeg = false;      // every old image it was baked from was a JPEG
+  // Every old image it was baked from was a palette PNG, and its values are resampled as
+  // stored (not normals or directions): their colours, at most 256 (else empty).
+  std::vector<io::Rgba8> palette;
 };
 
 // A texture info left as it was: it reads the input's UVs, which the output keeps as an extra

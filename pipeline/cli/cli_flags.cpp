@@ -96,7 +96,7 @@ void RunFlags::add(CLI::App* cmd) {
       ->capture_default_str();
   cmd->add_flag("--keep-old-uvs", write.keep_old_uvs, "Keep the input's TEXCOORD_n as TEXCOORD_n+1");
   cmd->add_option("--texture-format", texture_format,
-                  "Baked images: auto (PNG; JPEG for opaque colour atlases baked from JPEGs), png or jpeg")
+                  "Baked images: auto (PNG; JPEG for opaque colour atlases baked from JPEGs, a palette PNG for atlases baked from palette PNGs), png or jpeg")
       ->check(CLI::IsMember({"auto", "png", "jpeg"}))
       ->capture_default_str();
   cmd->add_option("--texture-bits", write.image_bits, "PNG bits per channel: 8 or 16")

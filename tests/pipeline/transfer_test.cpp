@@ -261,6 +261,23 @@ TEST_P(SharedTransfer, BaseColorPsnr) {
   fs::remove(t.file);
 }
 
+// The truck's texture is a palette PNG of 2048^2: its atlas at that size is one too, of the
+// input's colours, and stays within 1.5x the input image's bytes (a truecolour PNG was 2.4x).
+TEST(Transfer, PaletteInputGivesAPaletteAtlasOfItsSize) {
+  const fs::path in = test_support::model_file("CesiumMilkTruck/CesiumMilkTruck.gltf");
+  ASSERT_TRUE(fs::exists(in)) << in;
+  const Transferred t = transfer(in, "palette_truck", 2048);
+  const std::string atlas = glb_image_bytes(t.file, 0);
+  const std::vector<std::uint8_t> atlas_bytes(atlas.begin(), atlas.end());
+  const std::vector<io::Rgba8> input_palette = io::image_palette(t.in, 0);
+  ASSERT_FALSE(input_palette.empty());
+  EXPECT_EQ(io::png_palette(atlas_bytes), input_palette);
+  const double input_bytes = static_cast<double>(fs::file_size(in.parent_path() / "CesiumMilkTruck.png"));
+  EXPECT_LE(atlas.size(), 1.5 * input_bytes);
+  RecordProperty("atlas_over_input_bytes", std::to_string(atlas.size() / input_bytes));
+  fs::remove(t.file);
+}
+
 INSTANTIATE_TEST_SUITE_P(Models, SharedTransfer,
                          ::testing::Values("Duck/Duck.gltf", "BoxTextured/BoxTextured.gltf",
                                            "CesiumMilkTruck/CesiumMilkTruck.gltf"),

@@ -5,6 +5,7 @@
 #include <zlib.h>
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <cctype>
@@ -14,8 +15,11 @@
 #include <cstring>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <memory>
 #include <mutex>
+#include <functional>
+#include <optional>
 #include <string>
 
 #include "seams/mesh/errors.h"
@@ -48,6 +52,12 @@ void check_writable(const char* fn, const Image& image, const WriteImageOptions&
   if (options.bits != 8 && options.bits != 16) {
     throw mesh::InvalidInput(std::string(fn) + ": bits = " + std::to_string(options.bits) +
                               ", expected 8 or 16");
+  }
+  if (!options.palette.empty() && (options.palette.size() > 256 || options.bits != 8 ||
+                                   options.format != ImageFormat::kPng)) {
+    throw mesh::InvalidInput(std::string(fn) + ": a palette of " + std::to_string(options.palette.size()) +
+                              " colours at " + std::to_string(options.bits) +
+                              " bits, expected 1..256 colours in an 8-bit PNG");
   }
   if (options.jpeg_quality < 1 || options.jpeg_quality > 100) {
     throw mesh::InvalidInput(std::string(fn) + ": jpeg_quality = " +
@@ -181,11 +191,70 @@ std::vector<std::uint8_t> png_image_data(const std::uint8_t* pixels, size_t row_
   return out;
 }
 
+// The palette index of each texel of q (8 bits): the nearest colour by squared RGBA distance,
+// ties to the first; empty when the RMS distance (in 8-bit levels, over the image's colour
+// and alpha channels) exceeds max_error, for an image the palette would not keep. Texels
+// repeat their neighbours' colours, so each band keeps the last colours it looked up in a
+// small table and searches the palette only for new ones. Integer sums: the choice does not
+// depend on the thread count.
+std::optional<Quantized> palette_indices(const Quantized& q, int width, int height, const std::vector<Rgba8>& palette,
+                                         double max_error) {
+  Quantized out;
+  out.channels = 1;
+  const size_t n = static_cast<size_t>(width) * height;
+  mesh::assign_advised(out.bytes, n, static_cast<unsigned char>(0));
+  struct Nearest {
+    int index = -1;
+    int distance = 0;
+  };
+  auto nearest = [&](const Rgba8& c) {
+    Nearest best{0, std::numeric_limits<int>::max()};
+    for (size_t k = 0; k < palette.size(); ++k) {
+      int d = 0;
+      for (int i = 0; i < 4; ++i) d += (c[i] - palette[k][i]) * (c[i] - palette[k][i]);
+      if (d < best.distance) best = {static_cast<int>(k), d};
+    }
+    return best;
+  };
+  const bool grey = q.channels <= 2, alpha = q.channels == 2 || q.channels == 4;
+  constexpr int kCache = 1 << 12;
+  const std::uint64_t squared = tbb::parallel_reduce(
+      tbb::blocked_range<size_t>(0, n, 1 << 16), std::uint64_t{0},
+      [&](const tbb::blocked_range<size_t>& r, std::uint64_t sum) {
+        std::vector<std::uint32_t> key(kCache, 0);
+        std::vector<Nearest> found(kCache);
+        for (size_t t = r.begin(); t < r.end(); ++t) {
+          const unsigned char* v = q.bytes.data() + t * q.channels;
+          const Rgba8 c = {v[0], grey ? v[0] : v[1], grey ? v[0] : v[2], alpha ? v[q.channels - 1] : std::uint8_t{255}};
+          const std::uint32_t packed = std::uint32_t{c[0]} | std::uint32_t{c[1]} << 8 | std::uint32_t{c[2]} << 16 |
+                                       std::uint32_t{c[3]} << 24;
+          const size_t slot = (packed * 2654435761u) >> 20;
+          if (found[slot].index < 0 || key[slot] != packed) key[slot] = packed, found[slot] = nearest(c);
+          out.bytes[t] = static_cast<unsigned char>(found[slot].index);
+          sum += static_cast<std::uint64_t>(found[slot].distance);
+        }
+        return sum;
+      },
+      std::plus<>());
+  const double values = static_cast<double>(n) * (alpha ? 4 : 3);
+  if (n > 0 && std::sqrt(static_cast<double>(squared) / values) > max_error) return std::nullopt;
+  return out;
+}
+
 // PNG bytes of the image; the colour space is tagged sRGB (sRGB, gAMA and cHRM chunks) or
 // linear (gAMA 1.0). No time or text chunk: equal images give equal bytes. libpng writes
 // the header chunks and the chunk framing; the image data come from png_image_data.
-std::vector<std::uint8_t> encode_png(const Image& image, int bits, bool srgb) {
-  const Quantized q = quantize(image, image.channels, bits, /*big_endian=*/true);
+std::vector<std::uint8_t> encode_png(const Image& image, const WriteImageOptions& options) {
+  const int bits = options.bits;
+  Quantized q = quantize(image, image.channels, bits, /*big_endian=*/true);
+  std::vector<Rgba8> palette;
+  if (!options.palette.empty()) {
+    if (std::optional<Quantized> indices =
+            palette_indices(q, image.width, image.height, options.palette, options.max_palette_error)) {
+      q = std::move(*indices);
+      palette = options.palette;
+    }
+  }
   const size_t row_bytes = static_cast<size_t>(image.width) * q.channels * (bits / 8);
   const std::vector<std::uint8_t> data = png_image_data(q.bytes.data(), row_bytes, image.height);
   std::vector<std::uint8_t> out;
@@ -200,9 +269,19 @@ std::vector<std::uint8_t> encode_png(const Image& image, int bits, bool srgb) {
   static const int color_types[] = {PNG_COLOR_TYPE_GRAY, PNG_COLOR_TYPE_GRAY_ALPHA, PNG_COLOR_TYPE_RGB,
                                     PNG_COLOR_TYPE_RGB_ALPHA};
   png_set_write_fn(png, &out, png_append, png_no_flush);
-  png_set_IHDR(png, info, image.width, image.height, bits, color_types[q.channels - 1], PNG_INTERLACE_NONE,
+  png_set_IHDR(png, info, image.width, image.height, bits,
+               palette.empty() ? color_types[q.channels - 1] : PNG_COLOR_TYPE_PALETTE, PNG_INTERLACE_NONE,
                PNG_COMPRESSION_TYPE_DEFAULT, PNG_FILTER_TYPE_DEFAULT);
-  if (srgb)
+  std::vector<png_color> colours;
+  std::vector<png_byte> alphas;  // up to the last colour that is not opaque
+  for (const Rgba8& c : palette) {
+    colours.push_back({c[0], c[1], c[2]});
+    alphas.push_back(c[3]);
+  }
+  while (!alphas.empty() && alphas.back() == 255) alphas.pop_back();
+  if (!colours.empty()) png_set_PLTE(png, info, colours.data(), static_cast<int>(colours.size()));
+  if (!alphas.empty()) png_set_tRNS(png, info, alphas.data(), static_cast<int>(alphas.size()), nullptr);
+  if (options.srgb)
     png_set_sRGB_gAMA_and_cHRM(png, info, PNG_sRGB_INTENT_PERCEPTUAL);
   else
     png_set_gAMA_fixed(png, info, PNG_FP_1);
@@ -231,6 +310,37 @@ void png_take(png_structp png, png_bytep out, png_size_t length) {
 bool is_png(const std::vector<std::uint8_t>& bytes) {
   return bytes.size() >= 8 && png_sig_cmp(bytes.data(), 0, 8) == 0;
 }
+
+}  // namespace
+
+std::vector<Rgba8> png_palette(const std::vector<std::uint8_t>& bytes) {
+  if (!is_png(bytes)) return {};
+  PngReader reader{bytes.data(), bytes.size(), 0};
+  PngError error;
+  png_structp png = png_create_read_struct(PNG_LIBPNG_VER_STRING, &error, png_error_to, png_ignore_warning);
+  if (!png) return {};
+  png_infop info = png_create_info_struct(png);
+  std::vector<Rgba8> out;
+  if (!info || setjmp(error.jump)) {  // a damaged PNG has no palette to keep; its decoding reports why
+    png_destroy_read_struct(&png, &info, nullptr);
+    return {};
+  }
+  png_set_read_fn(png, &reader, png_take);
+  png_read_info(png, info);
+  png_colorp colours = nullptr;
+  int count = 0;
+  if (png_get_color_type(png, info) == PNG_COLOR_TYPE_PALETTE && png_get_PLTE(png, info, &colours, &count)) {
+    png_bytep alphas = nullptr;
+    int alpha_count = 0;
+    if (!png_get_tRNS(png, info, &alphas, &alpha_count, nullptr)) alpha_count = 0;
+    for (int k = 0; k < count; ++k)
+      out.push_back({colours[k].red, colours[k].green, colours[k].blue, k < alpha_count ? alphas[k] : png_byte{255}});
+  }
+  png_destroy_read_struct(&png, &info, nullptr);
+  return out;
+}
+
+namespace {
 
 // Decoded images hold at most this many texels (4096^2, 256 MB as float RGBA): larger ones are
 // box-filtered down by an integer factor while they are read, row by row, so a 16384^2
@@ -404,7 +514,7 @@ void write_image(const std::string& path, const Image& image, const WriteImageOp
   if (ext != "png")
     throw mesh::InvalidInput("write_image: " + path + ": unknown extension '" + ext +
                               "', expected .png, .jpg or .jpeg");
-  const std::vector<std::uint8_t> bytes = encode_png(image, options.bits, options.srgb);
+  const std::vector<std::uint8_t> bytes = encode_png(image, options);
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   if (!out) throw mesh::IoError("write_image: cannot open " + path + ": " + std::strerror(errno));
   out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
@@ -419,7 +529,7 @@ Image::Image(int w, int h, int c, float fill) : width(w), height(h), channels(c)
 std::vector<std::uint8_t> encode_image(const Image& image, const WriteImageOptions& options) {
   check_writable("encode_image", image, options);
   if (options.format == ImageFormat::kJpeg) return oiio_write_jpeg("memory.jpg", true, image, options);
-  return encode_png(image, options.bits, options.srgb);
+  return encode_png(image, options);
 }
 
 Image read_image(const std::string& path) {

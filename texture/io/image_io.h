@@ -4,6 +4,7 @@
 // An Image holds the pixel values as stored in the file, normalized to [0,1] floats
 // (8-bit 255 -> 1, 16-bit 65535 -> 1); no colour-space conversion happens on reading or
 // writing: a baseColor image holds sRGB-encoded values, data maps linear values.
+#include <array>
 #include <cstdint>
 #include <string>
 #include <vector>
@@ -30,6 +31,8 @@ struct Image {
 
 enum class ImageFormat { kPng, kJpeg };
 
+using Rgba8 = std::array<std::uint8_t, 4>;  // a colour, 8 bits per channel
+
 struct WriteImageOptions {
   ImageFormat format = ImageFormat::kPng;  // write_image: taken from the file extension
                                            // (.png, .jpg/.jpeg) instead; encode_image uses this
@@ -37,6 +40,14 @@ struct WriteImageOptions {
   int jpeg_quality = 95;   // 1..100
   bool srgb = true;        // tag the file as sRGB (colour) or linear (data maps); values are
                            // written as they are either way
+  // PNG at 8 bits only: a palette image of these colours (1..256; alpha 255 for an image
+  // without alpha), each texel the nearest of them (ties: the first). A palette image stores
+  // one byte a texel instead of one a channel. Empty: one value per channel.
+  std::vector<Rgba8> palette;
+  // The palette is used only when it moves the values by at most this RMS (8-bit levels, over
+  // the colour and alpha channels): blends a filtered bake made between the palette's colours
+  // would otherwise turn into bands. Above it, one value per channel.
+  double max_palette_error = 3.0;
 };
 
 // Writes image to path (PNG or JPEG by extension, case-insensitive). JPEG drops an alpha
@@ -49,6 +60,10 @@ void write_image(const std::string& path, const Image& image, const WriteImageOp
 // The same as write_image, into memory (for GLB-embedded images); options.format selects
 // PNG or JPEG.
 std::vector<std::uint8_t> encode_image(const Image& image, const WriteImageOptions& options = {});
+
+// The colour table of a palette PNG (tRNS alpha applied, 255 where it has none); empty for
+// any other PNG or for bytes that are not a PNG.
+std::vector<Rgba8> png_palette(const std::vector<std::uint8_t>& bytes);
 
 // Reads any format OpenImageIO reads (PNG, JPEG, ...), first subimage, all channels.
 // Throws mesh::IoError naming the path and OpenImageIO's message.

@@ -160,4 +160,8 @@ bool is_jpeg_image(const Model& model, int image) {
   return bytes.size() >= 3 && bytes[0] == 0xFF && bytes[1] == 0xD8 && bytes[2] == 0xFF;
 }
 
+std::vector<Rgba8> image_palette(const Model& model, int image) {
+  return png_palette(image_bytes(model, image, "image_palette").first);
+}
+
 }  // namespace texture

@@ -79,4 +79,7 @@ Image material_image(const Model& model, int image, const DecodeOptions& options
 // missing data. Throws mesh::InvalidInput as material_image does.
 bool is_jpeg_image(const Model& model, int image);
 
+// The colour table of model.images[image] when it is a palette PNG (png_palette), else empty.
+std::vector<Rgba8> image_palette(const Model& model, int image);
+
 }  // namespace texture

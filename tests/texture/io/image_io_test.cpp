@@ -48,6 +48,45 @@ TEST(ImageIo, Png8RoundTripIsExactIncludingStraightAlpha) {
   }
 }
 
+// A palette PNG: the image's own colours come back exactly, in one byte a texel, and the
+// file names the palette; blends far from every colour keep one value per channel instead.
+TEST(ImageIo, PalettePngKeepsItsColoursAndRefusesBlends) {
+  std::mt19937 rng(7);
+  std::vector<io::Rgba8> palette;
+  for (int k = 0; k < 40; ++k)
+    palette.push_back({static_cast<std::uint8_t>(rng() % 256), static_cast<std::uint8_t>(rng() % 256),
+                       static_cast<std::uint8_t>(rng() % 256), static_cast<std::uint8_t>(k % 5 == 0 ? 128 : 255)});
+  io::Image img(64, 48, 4);
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x)
+      for (int c = 0; c < 4; ++c) img.at(x, y, c) = palette[(x / 8 + y / 6) % palette.size()][c] / 255.0f;
+  io::WriteImageOptions options;
+  options.palette = palette;
+  const std::vector<std::uint8_t> indexed = io::encode_image(img, options);
+  const std::vector<std::uint8_t> plain = io::encode_image(img);
+  EXPECT_EQ(indexed[25], 3);  // IHDR colour type: palette
+  EXPECT_EQ(io::png_palette(indexed), palette);
+  EXPECT_TRUE(io::png_palette(plain).empty());
+  EXPECT_LT(indexed.size(), plain.size());
+  const io::Image back = io::decode_image(indexed);
+  ASSERT_EQ(back.channels, 4);
+  for (size_t i = 0; i < img.pixels.size(); ++i) ASSERT_FLOAT_EQ(back.pixels[i], img.pixels[i]) << i;
+
+  // A grey ramp against a black-and-white palette: RMS 73 levels, far above max_palette_error.
+  io::Image ramp(256, 4, 3);
+  for (int y = 0; y < ramp.height; ++y)
+    for (int x = 0; x < ramp.width; ++x)
+      for (int c = 0; c < 3; ++c) ramp.at(x, y, c) = x / 255.0f;
+  options.palette = {{0, 0, 0, 255}, {255, 255, 255, 255}};
+  const std::vector<std::uint8_t> refused = io::encode_image(ramp, options);
+  EXPECT_TRUE(io::png_palette(refused).empty());
+  EXPECT_EQ(refused, io::encode_image(ramp));
+  options.max_palette_error = 80;
+  EXPECT_EQ(io::png_palette(io::encode_image(ramp, options)), options.palette);
+  options.palette.assign(257, {0, 0, 0, 255});
+  EXPECT_THROW(io::encode_image(ramp, options), mesh::InvalidInput);
+}
+
 TEST(ImageIo, Png16RoundTripIsExact) {
   const auto dir = scratch_dir();
   const io::Image img = random_image(19, 31, 3, 65535, 5);
