@@ -1,6 +1,7 @@
 #include "texture/atlas/pack_charts.h"
 
 #include <Eigen/Geometry>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <cmath>
@@ -226,9 +227,8 @@ int prune_neck_cuts(std::vector<Chart>& charts, const std::vector<NeckCut>& cuts
 // Replaces charts[c] by the pieces of its neck cut, recorded in cuts; false (and the chart
 // marked unsplittable) when it has no admissible cut.
 bool cut_chart_at_neck(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const PackOptions& options,
-                       const NeckSplitOptions& neck, std::vector<int>& local, int c, std::vector<Chart>& charts,
+                       NeckSplitResult cut, std::vector<int>& local, int c, std::vector<Chart>& charts,
                        std::vector<NeckCut>& cuts) {
-  NeckSplitResult cut = split_at_neck(cut_mesh, UV, charts[c].faces, neck);
   if (cut.pieces.size() < 2) return false;
   std::vector<Chart> pieces;
   cuts.push_back({charts[c], {}, cut.cut_length});
@@ -487,15 +487,21 @@ bool same_pieces(const NeckCut& a, const NeckCut& b) { return a.pieces == b.piec
 std::vector<NeckTrial> neck_trials(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const PackOptions& options,
                                    std::vector<int>& local, std::vector<Chart>& charts, const std::vector<NeckCut>& cuts,
                                    double total_area) {
+  const std::vector<int> wasteful = most_wasteful(charts, options.min_split_waste * total_area, options.neck_charts);
+  // Each chart's cuts at every fraction come from one set of sweeps; the charts side by side.
+  std::vector<std::vector<NeckSplitResult>> splits(wasteful.size());
+  NeckSplitOptions neck;
+  if (options.neck_edge_weight.size() > 0) neck.edge_weight = &options.neck_edge_weight;
+  tbb::parallel_for(0, static_cast<int>(wasteful.size()), [&](int i) {
+    splits[i] = split_at_neck(cut_mesh, UV, charts[wasteful[i]].faces, neck, options.neck_piece_fractions);
+  });
   std::vector<NeckTrial> trials;
-  for (int c : most_wasteful(charts, options.min_split_waste * total_area, options.neck_charts)) {
+  for (size_t i = 0; i < wasteful.size(); ++i) {
+    const int c = wasteful[i];
     bool any = false;
-    for (double fraction : options.neck_piece_fractions) {
-      NeckSplitOptions neck;
-      neck.min_piece_area = fraction;
-      if (options.neck_edge_weight.size() > 0) neck.edge_weight = &options.neck_edge_weight;
+    for (NeckSplitResult& split : splits[i]) {
       NeckTrial trial{charts, cuts, 0.0};
-      if (!cut_chart_at_neck(cut_mesh, UV, options, neck, local, c, trial.charts, trial.cuts)) continue;
+      if (!cut_chart_at_neck(cut_mesh, UV, options, std::move(split), local, c, trial.charts, trial.cuts)) continue;
       any = true;
       bool repeated = false;
       for (const NeckTrial& t : trials) repeated = repeated || same_pieces(t.cuts.back(), trial.cuts.back());

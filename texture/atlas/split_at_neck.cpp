@@ -39,12 +39,12 @@ std::vector<int> straightened(const SweepChart& chart, const std::vector<int>& s
 
 }  // namespace
 
-NeckSplitResult split_at_neck(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV,
-                              const std::vector<int>& faces, const NeckSplitOptions& options) {
-  if (!(options.min_piece_area > 0.0 && options.min_piece_area <= 0.5)) {
-    throw mesh::InvalidInput("split_at_neck: min_piece_area = " + std::to_string(options.min_piece_area) +
-                              ", expected in (0, 0.5]");
-  }
+std::vector<NeckSplitResult> split_at_neck(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV,
+                                           const std::vector<int>& faces, const NeckSplitOptions& options,
+                                           const std::vector<double>& min_piece_areas) {
+  for (double f : min_piece_areas)
+    if (!(f > 0.0 && f <= 0.5))
+      throw mesh::InvalidInput("split_at_neck: min_piece_area = " + std::to_string(f) + ", expected in (0, 0.5]");
   if (options.directions < 1) {
     throw mesh::InvalidInput("split_at_neck: directions = " + std::to_string(options.directions) +
                               ", expected >= 1");
@@ -55,18 +55,23 @@ NeckSplitResult split_at_neck(const mesh::TriMesh& mesh, const Eigen::MatrixXd& 
   if (!(options.band >= 0.0 && options.band <= 0.5)) {
     throw mesh::InvalidInput("split_at_neck: band = " + std::to_string(options.band) + ", expected in [0, 0.5]");
   }
-  NeckSplitResult result;
+  const int m = static_cast<int>(min_piece_areas.size());
+  std::vector<NeckSplitResult> results(m);
   const SweepChart chart = sweep_chart(mesh, UV, faces, "split_at_neck", options.edge_weight);
   const int n = static_cast<int>(faces.size());
   const double total = chart.total_area;
-  if (n < 2 || !(total > 0.0)) return result;
+  if (n < 2 || !(total > 0.0)) return results;
   const double axis = principal_axis(chart);
 
   const double unit = std::sqrt(total);
-  double best_score = std::numeric_limits<double>::infinity(), best_cut = 0.0;
-  std::vector<int> best_rank;
-  int best_p = -1;
-  double best_theta = 0.0;
+  // The best position so far of each fraction: the sweeps are shared, only the positions
+  // each fraction admits differ.
+  struct Best {
+    double score = std::numeric_limits<double>::infinity(), cut = 0.0, theta = 0.0;
+    std::vector<int> rank;
+    int p = -1;
+  };
+  std::vector<Best> best(m);
   // Extents of the faces before (prefix) and after (suffix) each position, along d and e.
   std::vector<Eigen::Vector4d> prefix(n), suffix(n);  // (min t, max t, min s, max s)
   std::vector<Eigen::Vector4d> extent(n);
@@ -96,24 +101,28 @@ NeckSplitResult split_at_neck(const mesh::TriMesh& mesh, const Eigen::MatrixXd& 
     double left = 0.0;
     for (int p = 0; p + 1 < n; ++p) {
       left += chart.area[sweep.order[p]];
-      if (left < options.min_piece_area * total || total - left < options.min_piece_area * total) continue;
       const double score = (square(prefix[p]) + square(suffix[p + 1])) / total + options.cut_weight * sweep.cut[p] / unit;
-      if (score < best_score * (1.0 - 1e-12)) {
-        best_score = score;
-        best_cut = sweep.cut[p];
-        best_p = p;
-        best_rank = sweep.rank;
-        best_theta = theta;
+      for (int j = 0; j < m; ++j) {
+        if (left < min_piece_areas[j] * total || total - left < min_piece_areas[j] * total) continue;
+        if (score < best[j].score * (1.0 - 1e-12)) best[j] = {score, sweep.cut[p], theta, sweep.rank, p};
       }
     }
   }
-  if (best_p < 0) return result;
-  std::vector<int> side(n);
-  for (int i = 0; i < n; ++i) side[i] = best_rank[i] <= best_p ? 0 : 1;
-  if (options.band > 0.0) side = straightened(chart, side, Eigen::Vector2d(std::cos(best_theta), std::sin(best_theta)), options.band);
-  result.cut_length = options.band > 0.0 || options.edge_weight ? cut_length(chart, side) : best_cut;
-  result.pieces = side_pieces(chart, side);
-  return result;
+  for (int j = 0; j < m; ++j) {
+    if (best[j].p < 0) continue;
+    std::vector<int> side(n);
+    for (int i = 0; i < n; ++i) side[i] = best[j].rank[i] <= best[j].p ? 0 : 1;
+    if (options.band > 0.0)
+      side = straightened(chart, side, Eigen::Vector2d(std::cos(best[j].theta), std::sin(best[j].theta)), options.band);
+    results[j].cut_length = options.band > 0.0 || options.edge_weight ? cut_length(chart, side) : best[j].cut;
+    results[j].pieces = side_pieces(chart, side);
+  }
+  return results;
+}
+
+NeckSplitResult split_at_neck(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV,
+                              const std::vector<int>& faces, const NeckSplitOptions& options) {
+  return split_at_neck(mesh, UV, faces, options, {options.min_piece_area}).front();
 }
 
 }  // namespace atlas

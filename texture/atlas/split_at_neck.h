@@ -50,4 +50,10 @@ struct NeckSplitResult {
 NeckSplitResult split_at_neck(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV,
                               const std::vector<int>& faces, const NeckSplitOptions& options = {});
 
+// The same for each of min_piece_areas (options.min_piece_area unused), from one set of
+// sweeps: result j is what options with min_piece_area = min_piece_areas[j] gives.
+std::vector<NeckSplitResult> split_at_neck(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV,
+                                           const std::vector<int>& faces, const NeckSplitOptions& options,
+                                           const std::vector<double>& min_piece_areas);
+
 }  // namespace atlas
