@@ -173,14 +173,20 @@ void sort_by_row(std::vector<RowCrossing>& crossings, int h) {
 FootprintFrame footprint_frame(const PlaceChart& chart, double scale, int o, int orientations) {
   FootprintFrame frame;
   std::vector<Eigen::Vector2d>& pts = frame.pts;
-  pts.resize(chart.q.size());
+  pts.assign(chart.q.size(), Eigen::Vector2d::Zero());
   const ToImage to_image(o, orientations);
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
   Eigen::Vector2d hi = -lo;
-  for (size_t i = 0; i < pts.size(); ++i) {
+  auto place = [&](int i) {
     pts[i] = scale * to_image(chart.q[i]);
     lo = lo.cwiseMin(pts[i]);
     hi = hi.cwiseMax(pts[i]);
+  };
+  // A chart traced from its boundary needs its boundary points only; they also bound it.
+  if (chart.boundary.rows() == 0) {
+    for (size_t i = 0; i < pts.size(); ++i) place(static_cast<int>(i));
+  } else {
+    for (int e = 0; e < chart.boundary.rows(); ++e) place(chart.boundary(e, 0)), place(chart.boundary(e, 1));
   }
   frame.min_corner = lo;
   for (Eigen::Vector2d& p : pts) p -= lo;
