@@ -73,7 +73,9 @@ void bake_atlas(const io::Model& model, const RunOptions& options, RunResult& r)
   bake::DilateOptions dilate_options;
   dilate_options.rings = rings;
   dilate_options.push_pull = true;
-  r.base_color = bake::dilate(std::move(image), raster.face, dilate_options).image;
+  std::vector<uint8_t> chart_texels = bake::chart_texels(raster.face);
+  raster = {};  // the fill needs the chart flags only
+  r.base_color = bake::dilate(std::move(image), std::move(chart_texels), dilate_options).image;
 }
 
 }  // namespace pipeline

@@ -303,13 +303,12 @@ TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& li
   if (!all_palettes || t.palette.size() > 256 || transfer_values(kind) != bake::TransferValues::kPlain) t.palette.clear();
   const std::string warning = density_warning(slot, density, raster, options.density_warning_ratio);
   if (!warning.empty()) warnings.push_back(warning);
-  Eigen::VectorXi mask = Eigen::VectorXi::Constant(raster.face.size(), -1);  // the baked texels' faces
-  for (Eigen::Index i = 0; i < raster.face.size(); ++i)
-    if (raster.face(i) >= 0 && slot_faces[raster.face(i)]) mask(i) = raster.face(i);
+  std::vector<uint8_t> mask(raster.face.size(), 0);  // the baked texels
+  for (Eigen::Index i = 0; i < raster.face.size(); ++i) mask[i] = raster.face(i) >= 0 && slot_faces[raster.face(i)];
   bake::DilateOptions dilate_options;
   dilate_options.rings = options.dilate_rings;
   dilate_options.push_pull = true;
-  t.image = bake::dilate(std::move(out), mask, dilate_options).image;
+  t.image = bake::dilate(std::move(out), std::move(mask), dilate_options).image;
   return t;
 }
 

@@ -98,15 +98,6 @@ long long push_pull_fill(io::Image& image, std::vector<uint8_t>& filled) {
   return count;
 }
 
-// 1 for the chart texels (texel_face >= 0), else 0.
-std::vector<uint8_t> chart_texels(const Eigen::VectorXi& texel_face) {
-  std::vector<uint8_t> filled;
-  mesh::assign_advised(filled, texel_face.size(), uint8_t{0});
-  tbb::parallel_for(tbb::blocked_range<size_t>(0, filled.size(), 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i < r.end(); ++i) filled[i] = texel_face[i] >= 0;
-  });
-  return filled;
-}
 
 // The filled texels with an empty 8-neighbour, in index order: the first ring grows from
 // these only, the others have no empty neighbour to fill. Row bands in parallel.
@@ -181,11 +172,11 @@ void fill_ring(const std::vector<int>& ring, std::vector<uint8_t>& filled, io::I
   }
 }
 
-void check_dilate(const io::Image& image, const Eigen::VectorXi& texel_face, const DilateOptions& options) {
+void check_dilate(const io::Image& image, size_t texels, const DilateOptions& options) {
   const int W = image.width, H = image.height, C = image.channels;
   const size_t n = static_cast<size_t>(W) * H;
-  if (static_cast<size_t>(texel_face.size()) != n || image.pixels.size() != n * C) {
-    throw mesh::InvalidInput("dilate: texel_face has " + std::to_string(texel_face.size()) +
+  if (texels != n || image.pixels.size() != n * C) {
+    throw mesh::InvalidInput("dilate: texel_face has " + std::to_string(texels) +
                               " entries and the image " + std::to_string(image.pixels.size()) +
                               " values, expected " + std::to_string(n) + " texels of " +
                               std::to_string(W) + "x" + std::to_string(H) + "x" +
@@ -198,10 +189,23 @@ void check_dilate(const io::Image& image, const Eigen::VectorXi& texel_face, con
 
 }  // namespace
 
+std::vector<uint8_t> chart_texels(const Eigen::VectorXi& texel_face) {
+  std::vector<uint8_t> filled;
+  mesh::assign_advised(filled, texel_face.size(), uint8_t{0});
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, filled.size(), 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i < r.end(); ++i) filled[i] = texel_face[i] >= 0;
+  });
+  return filled;
+}
+
 DilateResult dilate(io::Image image, const Eigen::VectorXi& texel_face, const DilateOptions& options) {
-  check_dilate(image, texel_face, options);
+  check_dilate(image, static_cast<size_t>(texel_face.size()), options);
+  return dilate(std::move(image), chart_texels(texel_face), options);
+}
+
+DilateResult dilate(io::Image image, std::vector<uint8_t> filled, const DilateOptions& options) {
+  check_dilate(image, filled.size(), options);
   DilateResult result;
-  std::vector<uint8_t> filled = chart_texels(texel_face);
   std::vector<int> frontier = chart_border(filled, image.width, image.height);
   std::vector<int> ring;
   while (!frontier.empty() && (options.fill_background || result.rings < options.rings)) {

@@ -2,6 +2,8 @@
 // Gutter fill: texels outside the charts take the colour of the nearby chart texels, so
 // bilinear filtering and mipmapping do not bleed background into the seams.
 #include <Eigen/Core>
+#include <cstdint>
+#include <vector>
 
 #include "texture/io/image_io.h"
 
@@ -33,5 +35,12 @@ struct DilateResult {
 // mesh::InvalidInput when texel_face does not have width*height entries or rings < 0.
 DilateResult dilate(io::Image image, const Eigen::VectorXi& texel_face,
                     const DilateOptions& options = {});
+
+// 1 for the chart texels (texel_face >= 0), else 0: the flags dilate takes.
+std::vector<uint8_t> chart_texels(const Eigen::VectorXi& texel_face);
+
+// The same from flags (width*height: 1 for a chart texel, else 0), taken over: a caller done
+// with its face ids frees them (4 bytes a texel) before the fill allocates its levels.
+DilateResult dilate(io::Image image, std::vector<uint8_t> chart_texels, const DilateOptions& options = {});
 
 }  // namespace bake
