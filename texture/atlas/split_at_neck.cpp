@@ -68,10 +68,12 @@ std::vector<NeckSplitResult> split_at_neck(const mesh::TriMesh& mesh, const Eige
   // each fraction admits differ.
   struct Best {
     double score = std::numeric_limits<double>::infinity(), cut = 0.0, theta = 0.0;
-    std::vector<int> rank;
-    int p = -1;
+    int direction = -1, p = -1;
   };
   std::vector<Best> best(m);
+  // The face ranks of the directions some fraction's best position is in (others are dropped):
+  // a new best position records its direction, not a copy of the ranks.
+  std::vector<std::vector<int>> rank(options.directions);
   // Extents of the faces before (prefix) and after (suffix) each position, along d and e.
   std::vector<Eigen::Vector4d> prefix(n), suffix(n);  // (min t, max t, min s, max s)
   std::vector<Eigen::Vector4d> extent(n);
@@ -93,7 +95,7 @@ std::vector<NeckSplitResult> split_at_neck(const mesh::TriMesh& mesh, const Eige
         extent[i] = join(extent[i], Eigen::Vector4d(a, a, b, b));
       }
     }
-    const Sweep sweep = sweep_along(chart, d);
+    Sweep sweep = sweep_along(chart, d);
     prefix[0] = extent[sweep.order[0]];
     for (int r = 1; r < n; ++r) prefix[r] = join(prefix[r - 1], extent[sweep.order[r]]);
     suffix[n - 1] = extent[sweep.order[n - 1]];
@@ -104,14 +106,18 @@ std::vector<NeckSplitResult> split_at_neck(const mesh::TriMesh& mesh, const Eige
       const double score = (square(prefix[p]) + square(suffix[p + 1])) / total + options.cut_weight * sweep.cut[p] / unit;
       for (int j = 0; j < m; ++j) {
         if (left < min_piece_areas[j] * total || total - left < min_piece_areas[j] * total) continue;
-        if (score < best[j].score * (1.0 - 1e-12)) best[j] = {score, sweep.cut[p], theta, sweep.rank, p};
+        if (score < best[j].score * (1.0 - 1e-12)) best[j] = {score, sweep.cut[p], theta, k, p};
       }
     }
+    rank[k] = std::move(sweep.rank);
+    for (int kk = 0; kk <= k; ++kk)
+      if (std::none_of(best.begin(), best.end(), [&](const Best& b) { return b.direction == kk; })) rank[kk] = {};
   }
   for (int j = 0; j < m; ++j) {
     if (best[j].p < 0) continue;
     std::vector<int> side(n);
-    for (int i = 0; i < n; ++i) side[i] = best[j].rank[i] <= best[j].p ? 0 : 1;
+    const std::vector<int>& r = rank[best[j].direction];
+    for (int i = 0; i < n; ++i) side[i] = r[i] <= best[j].p ? 0 : 1;
     if (options.band > 0.0)
       side = straightened(chart, side, Eigen::Vector2d(std::cos(best[j].theta), std::sin(best[j].theta)), options.band);
     results[j].cut_length = options.band > 0.0 || options.edge_weight ? cut_length(chart, side) : best[j].cut;
