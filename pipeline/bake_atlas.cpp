@@ -78,4 +78,10 @@ void bake_atlas(const io::Model& model, const RunOptions& options, RunResult& r)
   r.base_color = bake::dilate(std::move(image), std::move(chart_texels), dilate_options).image;
 }
 
+const io::Image* baked_base_color(const RunResult& r) {
+  for (const TransferredTexture& t : r.transferred)
+    if (t.slot == io::kBaseColorSlot && !t.image.empty()) return &t.image;
+  return r.base_color.empty() ? nullptr : &r.base_color;
+}
+
 }  // namespace pipeline

@@ -19,4 +19,8 @@ void check_uv_set(const io::Model& model, const RunOptions& options);
 // gutter dilated and the rest filled by push-pull (texture/bake/dilate.h).
 void bake_atlas(const io::Model& model, const RunOptions& options, RunResult& r);
 
+// The baseColor atlas of a bake: the transferred baseColor slot, else the checker or vertex
+// colours baked; null when nothing of it was baked.
+const io::Image* baked_base_color(const RunResult& r);
+
 }  // namespace pipeline

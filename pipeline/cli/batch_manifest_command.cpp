@@ -9,6 +9,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "pipeline/bake_atlas.h"
 #include "pipeline/batch_collect.h"
 #include "pipeline/batch_manifest.h"
 #include "pipeline/batch_slurm.h"
@@ -49,8 +50,9 @@ void draw_thumbnail(const io::Model&, const pipeline::RunResult& r, const fs::pa
   view.width = view.height = 160;
   view.threads = 1;  // the jobs are the parallelism
   view.camera = report::frame_model(r.layout_mesh);
-  const io::Image picture = r.base_color.pixels.empty() ? report::render_shaded(r.layout_mesh, view)
-                                                        : report::render_textured(r.layout_mesh, r.layout.uv, r.base_color, view);
+  const io::Image* texture = pipeline::baked_base_color(r);
+  const io::Image picture = texture ? report::render_textured(r.layout_mesh, r.layout.uv, *texture, view)
+                                    : report::render_shaded(r.layout_mesh, view);
   io::write_image(png.string(), picture);
 }
 

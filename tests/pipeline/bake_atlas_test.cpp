@@ -25,6 +25,24 @@ TEST(BakeAtlas, AutomaticPicksWhatTheModelHas) {
   EXPECT_EQ(pipeline::automatic_bake(io::load_model(duck), 0), pipeline::BakeMode::transfer);
 }
 
+// The baseColor atlas a thumbnail or preview shows: the transferred slot's image for a
+// transfer, the baked image for the checker, nothing when nothing is baked.
+TEST(BakeAtlas, BakedBaseColorIsTheTransferredSlotOrTheBakedImage) {
+  const io::Model duck = io::load_model(test_support::model_file("Duck/Duck.gltf"));
+  pipeline::RunOptions options;
+  options.pack.resolution = 256;
+  options.bake = pipeline::BakeMode::transfer;
+  const pipeline::RunResult transfer = pipeline::run(duck, options);
+  ASSERT_NE(pipeline::baked_base_color(transfer), nullptr);
+  EXPECT_EQ(pipeline::baked_base_color(transfer), &transfer.transferred.front().image);
+  EXPECT_EQ(transfer.transferred.front().slot, io::kBaseColorSlot);
+  options.bake = pipeline::BakeMode::checker;
+  const pipeline::RunResult checker = pipeline::run(duck, options);
+  EXPECT_EQ(pipeline::baked_base_color(checker), &checker.base_color);
+  options.bake = pipeline::BakeMode::none;
+  EXPECT_EQ(pipeline::baked_base_color(pipeline::run(duck, options)), nullptr);
+}
+
 TEST(BakeAtlas, LightmapModeRefusesWhatItCannotDo) {
   const io::Model plain = io::model_from_mesh(mesh::make_icosphere(1), "plain");
   pipeline::RunOptions options;
