@@ -8,6 +8,7 @@
 
 #include "pipeline/batch_manifest.h"
 #include "seams/mesh/errors.h"
+#include "texture/io/safe_output.h"
 
 namespace pipeline {
 namespace {
@@ -70,16 +71,6 @@ void count(CollectResult& r, const CollectedAsset& a) {
 }
 
 bool succeeded(const CollectedAsset& a) { return a.status == "done" || a.status == "skipped"; }
-
-void write_atomically(const fs::path& file, const std::string& text) {
-  const fs::path tmp = file.string() + ".tmp";
-  {
-    std::ofstream out(tmp, std::ios::binary);
-    out << text;
-    if (!out.flush()) throw mesh::IoError(tmp.string() + ": cannot write");
-  }
-  fs::rename(tmp, file);
-}
 
 json summary_json(const CollectResult& r) {
   json assets = json::array();
@@ -199,9 +190,10 @@ CollectResult collect_results(const CollectOptions& options) {
 }
 
 void write_collected(const CollectResult& result, const fs::path& output_dir) {
-  write_atomically(output_dir / "summary.json", summary_json(result).dump(2) + "\n");
-  write_atomically(output_dir / "summary.md", summary_md(result));
-  write_atomically(output_dir / "index.html", index_html(result));
+  const io::OutputPolicy replace{true, {}};
+  io::write_file_safely(output_dir / "summary.json", summary_json(result).dump(2) + "\n", replace, "batch collect");
+  io::write_file_safely(output_dir / "summary.md", summary_md(result), replace, "batch collect");
+  io::write_file_safely(output_dir / "index.html", index_html(result), replace, "batch collect");
 }
 
 }  // namespace pipeline

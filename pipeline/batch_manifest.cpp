@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "seams/mesh/errors.h"
+#include "texture/io/safe_output.h"
 
 namespace pipeline {
 namespace {
@@ -170,13 +171,7 @@ void write_record(const fs::path& file, const AssetRecord& record) {
   const json j = {{"input_sha256", record.input_sha256}, {"texflat_version", record.version},
                   {"options", record.options}, {"metrics", json::parse(record.metrics)}};
   fs::create_directories(file.parent_path());
-  const fs::path tmp = file.string() + ".tmp";
-  {
-    std::ofstream out(tmp);
-    out << j.dump(1) << "\n";
-    if (!out.flush()) throw mesh::IoError(tmp.string() + ": cannot write the record");
-  }
-  fs::rename(tmp, file);
+  io::write_file_safely(file, j.dump(1) + "\n", {true, {}}, "batch record");
 }
 
 bool up_to_date(const fs::path& output, const std::optional<AssetRecord>& record, const AssetRecord& wanted) {

@@ -88,9 +88,9 @@ struct ManifestBatchOptions {
   WriteResultOptions write;
   // The figures of a finished run as JSON text (the CLI's --json summary).
   std::function<std::string(const RunSummary& summary, double seconds)> metrics_json;
-  // Draws a picture of a finished run into the given PNG file (in the child, before the
-  // record; a failure only leaves the picture out). May be empty.
-  std::function<void(const io::Model& model, const RunResult& result, const std::filesystem::path& png)> thumbnail;
+  // A picture of a finished run, written as a PNG in the child before the record (a failure
+  // only leaves the picture out). May be empty.
+  std::function<io::Image(const io::Model& model, const RunResult& result)> thumbnail;
   // Called in the parent as each asset ends, with the number ended and the shard's size.
   std::function<void(const AssetResult& result, int ended, int total)> on_result;
 };

@@ -14,6 +14,8 @@
 
 #include "pipeline/batch_manifest.h"
 #include "seams/mesh/errors.h"
+#include "texture/io/image_io.h"
+#include "texture/io/safe_output.h"
 #include "texture/io/load_model.h"
 
 namespace pipeline {
@@ -37,9 +39,8 @@ void draw_thumbnail(const io::Model& model, const RunResult& r, const fs::path& 
   if (!options.thumbnail) return;
   try {
     fs::create_directories(png.parent_path());
-    const fs::path tmp = png.parent_path() / ("tmp-" + png.filename().string());
-    options.thumbnail(model, r, tmp);
-    fs::rename(tmp, png);
+    const std::vector<std::uint8_t> bytes = io::encode_image(options.thumbnail(model, r));
+    io::write_file_safely(png, std::string(bytes.begin(), bytes.end()), {true, {}}, "batch thumbnail");
   } catch (const std::exception&) {
     // a picture is a convenience: the asset stands without it
   }

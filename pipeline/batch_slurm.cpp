@@ -34,9 +34,10 @@ std::string slurm_array_script(const SlurmScriptOptions& options) {
   s << header(options, options.job_name, "%A_%a.out") << "#SBATCH --array=0-" << options.shards - 1;
   if (options.max_running > 0) s << "%" << options.max_running;
   // A task killed (scancel, time limit) and requeued or resubmitted redoes only what is missing.
-  s << "\n# One shard per array task; the shard count is the array's size.\n"
-    << "exec " << joined(options.command) << " --shard \"${SLURM_ARRAY_TASK_ID}/${SLURM_ARRAY_TASK_COUNT:-"
-    << options.shards << "}\"\n";
+  // The shard count is written out, not taken from the environment: a task resubmitted alone
+  // (sbatch --array=3) runs in an array of one task but is still shard 3 of N.
+  s << "\n# One shard per array task.\n"
+    << "exec " << joined(options.command) << " --shard \"${SLURM_ARRAY_TASK_ID}/" << options.shards << "\"\n";
   return s.str();
 }
 

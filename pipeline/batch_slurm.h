@@ -13,7 +13,7 @@ struct SlurmScriptOptions {
   std::string job_name = "texflat";
   std::string log_dir;                 // the tasks' stdout and stderr go there
   // The shard command without --shard: each task appends
-  // --shard $SLURM_ARRAY_TASK_ID/$SLURM_ARRAY_TASK_COUNT.
+  // --shard $SLURM_ARRAY_TASK_ID/<shards>.
   std::vector<std::string> command;
   std::vector<std::string> collect_command;
 };

@@ -17,6 +17,7 @@
 #include "pipeline/cli/run_summary.h"
 #include "pipeline/report/render.h"
 #include "texture/io/image_io.h"
+#include "texture/io/safe_output.h"
 #include "seams/mesh/errors.h"
 
 namespace cli {
@@ -45,15 +46,14 @@ std::string shared_options_text(const RunFlags& run_flags) {
 
 // A small picture of the result: the textured model (the baked or transferred baseColor), or
 // shaded when nothing was baked.
-void draw_thumbnail(const io::Model&, const pipeline::RunResult& r, const fs::path& png) {
+io::Image draw_thumbnail(const io::Model&, const pipeline::RunResult& r) {
   report::RenderOptions view;
   view.width = view.height = 160;
   view.threads = 1;  // the jobs are the parallelism
   view.camera = report::frame_model(r.layout_mesh);
   const io::Image* texture = pipeline::baked_base_color(r);
-  const io::Image picture = texture ? report::render_textured(r.layout_mesh, r.layout.uv, *texture, view)
-                                    : report::render_shaded(r.layout_mesh, view);
-  io::write_image(png.string(), picture);
+  return texture ? report::render_textured(r.layout_mesh, r.layout.uv, *texture, view)
+                 : report::render_shaded(r.layout_mesh, view);
 }
 
 void run_shard(const ManifestFlags& flags, const BatchFlagValues& batch, const RunFlags& run_flags) {
@@ -125,12 +125,6 @@ std::string output_of(const std::string& command) {
   return out;
 }
 
-void write_script(const fs::path& file, const std::string& text) {
-  const fs::path tmp = file.string() + ".tmp";
-  std::ofstream(tmp) << text;
-  fs::rename(tmp, file);
-}
-
 void run_slurm(const ManifestFlags& flags, const BatchFlagValues& batch) {
   pipeline::read_manifest(flags.slurm);  // a bad manifest fails here, not in every task
   const fs::path slurm_dir = fs::absolute(batch.dir) / "slurm";
@@ -148,8 +142,8 @@ void run_slurm(const ManifestFlags& flags, const BatchFlagValues& batch) {
     return;
   }
   fs::create_directories(slurm_dir);
-  write_script(slurm_dir / "array.sbatch", array);
-  write_script(slurm_dir / "collect.sbatch", collect);
+  io::write_file_safely(slurm_dir / "array.sbatch", array, {true, {}}, "batch --slurm");
+  io::write_file_safely(slurm_dir / "collect.sbatch", collect, {true, {}}, "batch --slurm");
   const std::string job = output_of("sbatch --parsable " + pipeline::shell_quote((slurm_dir / "array.sbatch").string()));
   const std::string array_id = job.substr(0, job.find(';'));
   const std::string collect_job = output_of("sbatch --parsable --dependency=afterany:" + array_id + " " +

@@ -221,7 +221,7 @@ TEST(BatchSlurm, ArrayScriptRunsOneShardPerTask) {
   EXPECT_NE(s.find("#SBATCH --time=0:10:00\n"), std::string::npos) << s;
   EXPECT_NE(s.find("#SBATCH --output=/d/slurm/%A_%a.out\n"), std::string::npos) << s;
   EXPECT_NE(s.find("exec /bin/texflat batch --manifest '/m dir/m.jsonl' -o /d --shard "
-                   "\"${SLURM_ARRAY_TASK_ID}/${SLURM_ARRAY_TASK_COUNT:-4}\"\n"),
+                   "\"${SLURM_ARRAY_TASK_ID}/4\"\n"),
             std::string::npos)
       << s;
   EXPECT_EQ(pipeline::shell_quote("it's"), "'it'\\''s'");
