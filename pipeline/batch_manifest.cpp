@@ -9,6 +9,7 @@
 #include <sstream>
 
 #include "seams/mesh/errors.h"
+#include "texture/io/read_regular_file.h"
 #include "texture/io/safe_output.h"
 
 namespace pipeline {
@@ -131,13 +132,11 @@ RunOptions asset_run_options(const RunOptions& defaults, const ManifestAsset& as
 }
 
 std::string sha256_file(const fs::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) throw mesh::IoError(file.string() + ": cannot read the input");
+  const io::ReadFileResult read = io::read_regular_file(file);
+  if (read.status != io::ReadFileStatus::kOk) throw mesh::IoError(file.string() + ": cannot read the input: " + read.message);
   EVP_MD_CTX* ctx = EVP_MD_CTX_new();
   EVP_DigestInit_ex(ctx, EVP_sha256(), nullptr);
-  std::vector<char> buffer(1 << 20);
-  while (in.read(buffer.data(), static_cast<std::streamsize>(buffer.size())) || in.gcount() > 0)
-    EVP_DigestUpdate(ctx, buffer.data(), static_cast<size_t>(in.gcount()));
+  EVP_DigestUpdate(ctx, read.bytes.data(), read.bytes.size());
   unsigned char digest[EVP_MAX_MD_SIZE];
   unsigned int size = 0;
   EVP_DigestFinal_ex(ctx, digest, &size);
@@ -161,7 +160,8 @@ std::optional<AssetRecord> read_record(const fs::path& file) {
   try {
     const json j = json::parse(in);
     return AssetRecord{j.at("input_sha256").get<std::string>(), j.at("texflat_version").get<std::string>(),
-                       j.at("options").get<std::string>(), j.at("metrics").dump()};
+                       j.at("options").get<std::string>(), j.at("metrics").dump(),
+                       j.value("inputs", std::vector<std::pair<std::string, std::string>>{})};
   } catch (const json::exception&) {
     return std::nullopt;  // a record from elsewhere or damaged: the asset is redone
   }
@@ -169,15 +169,24 @@ std::optional<AssetRecord> read_record(const fs::path& file) {
 
 void write_record(const fs::path& file, const AssetRecord& record) {
   const json j = {{"input_sha256", record.input_sha256}, {"texflat_version", record.version},
-                  {"options", record.options}, {"metrics", json::parse(record.metrics)}};
+                  {"options", record.options}, {"metrics", json::parse(record.metrics)}, {"inputs", record.inputs}};
   fs::create_directories(file.parent_path());
   io::write_file_safely(file, j.dump(1) + "\n", {true, {}}, "batch record");
 }
 
 bool up_to_date(const fs::path& output, const std::optional<AssetRecord>& record, const AssetRecord& wanted) {
   std::error_code ec;
-  return record && fs::is_regular_file(output, ec) && record->input_sha256 == wanted.input_sha256 &&
-         record->version == wanted.version && record->options == wanted.options;
+  if (!(record && fs::is_regular_file(output, ec) && record->input_sha256 == wanted.input_sha256 &&
+        record->version == wanted.version && record->options == wanted.options))
+    return false;
+  for (const auto& [file, sha] : record->inputs) {
+    try {
+      if (sha256_file(file) != sha) return false;
+    } catch (const mesh::IoError&) {
+      return false;  // gone or unreadable: the asset is redone (and reports why)
+    }
+  }
+  return true;
 }
 
 std::string to_string(AssetStatus status) {

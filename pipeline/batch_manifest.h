@@ -53,14 +53,19 @@ RunOptions asset_run_options(const RunOptions& defaults, const ManifestAsset& as
 struct AssetRecord {
   std::string input_sha256, version, options;
   std::string metrics = "null";        // JSON of the run's figures, copied to skipped results
+  // The other files the input named and its load read (glTF buffers and images, an OBJ's
+  // .mtl): path and SHA-256 each, as they were when the output was made.
+  std::vector<std::pair<std::string, std::string>> inputs;
 };
-std::string sha256_file(const std::filesystem::path& file);  // hex; throws mesh::IoError
+// Hex; a regular file only (a FIFO or device is refused, never waited on); throws mesh::IoError.
+std::string sha256_file(const std::filesystem::path& file);
 // DIR/thumbnails/<output>.png: the picture ManifestBatchOptions::thumbnail draws.
 std::filesystem::path thumbnail_path(const std::filesystem::path& output_dir, const std::filesystem::path& output);
 std::filesystem::path record_path(const std::filesystem::path& output_dir, const std::filesystem::path& output);
 std::optional<AssetRecord> read_record(const std::filesystem::path& file);  // nullopt: missing or unreadable
 void write_record(const std::filesystem::path& file, const AssetRecord& record);  // atomic
-// The output exists and its record has the same hash, version and options.
+// The output exists, its record has the same hash, version and options, and every other input
+// file the record lists still has its recorded hash.
 bool up_to_date(const std::filesystem::path& output, const std::optional<AssetRecord>& record,
                 const AssetRecord& wanted);
 

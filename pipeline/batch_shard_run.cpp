@@ -67,6 +67,8 @@ void draw_thumbnail(const io::Model& model, const RunResult& r, const fs::path& 
     draw_thumbnail(model, r, thumbnail_path(options.output_dir, asset.output), options);
     const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
     AssetRecord record = wanted;
+    for (const fs::path& file : model.input_files)
+      if (!io::same_file(file, asset.input)) record.inputs.emplace_back(file.string(), sha256_file(file));
     record.metrics = options.metrics_json ? options.metrics_json(summarize(model, r), seconds) : "null";
     write_record(record_path(options.output_dir, asset.output), record);
     answer["metrics"] = json::parse(record.metrics);

@@ -7,7 +7,6 @@
 #include <cstdio>
 #include <fstream>
 #include <iostream>
-#include <sstream>
 
 #include "pipeline/bake_atlas.h"
 #include "pipeline/batch_collect.h"
@@ -28,20 +27,6 @@ namespace fs = std::filesystem;
 std::vector<std::string>& command_line() {
   static std::vector<std::string> args;
   return args;
-}
-
-// The run's defaults as the command line gave them: each asset's record holds them, so that
-// changing a flag redoes the assets it may change.
-std::string shared_options_text(const RunFlags& run_flags) {
-  const pipeline::RunOptions o = run_flags.run_options();
-  std::ostringstream s;
-  s.precision(17);
-  s << "bake=" << pipeline::to_string(o.bake) << " resolution=" << o.pack.resolution
-    << " max_distortion=" << o.max_distortion << " texels_per_unit=" << o.texels_per_unit << " uv_set=" << o.uv_set
-    << " refine=" << o.refine << " r=" << run_flags.seams.r << " c0=" << run_flags.seams.c0
-    << " c00=" << run_flags.seams.c00 << " cr=" << run_flags.seams.cr << " saddles=" << run_flags.seams.saddles
-    << " texture_format=" << run_flags.texture_format << " keep_old_uvs=" << run_flags.write.keep_old_uvs;
-  return s.str();
 }
 
 // A small picture of the result: the textured model (the baked or transferred baseColor), or
@@ -65,7 +50,8 @@ void run_shard(const ManifestFlags& flags, const BatchFlagValues& batch, const R
   options.force = batch.force;
   options.asset_timeout = flags.asset_timeout;
   options.version = TEXFLAT_VERSION;
-  options.shared_options = shared_options_text(run_flags);
+  // Each asset's record holds every run flag's value: changing one redoes the assets.
+  options.shared_options = run_flags.values_text();
   options.run = run_flags.run_options();
   options.run.refine_options.threads = 1;  // the jobs are the parallelism
   options.write = run_flags.write_options();

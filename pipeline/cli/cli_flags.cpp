@@ -55,6 +55,7 @@ void check_max_distortion(double bound) {
 }
 
 void RunFlags::add(CLI::App* cmd) {
+  const size_t before = cmd->get_options().size();
   cmd->add_option("--resolution", run.pack.resolution, "Atlas size in texels")->check(CLI::Range(64, 16384))->capture_default_str();
   cmd->add_option("--texels-per-unit", run.texels_per_unit,
                   "Atlas size for this many texels per unit of 3D length instead of --resolution (0: off)")
@@ -107,6 +108,21 @@ void RunFlags::add(CLI::App* cmd) {
       ->check(CLI::Range(0.0, 1.0))
       ->capture_default_str();
   seams.add(cmd);
+  const std::vector<CLI::Option*> all = cmd->get_options();
+  options_.assign(all.begin() + static_cast<std::ptrdiff_t>(before), all.end());
+}
+
+std::string RunFlags::values_text() const {
+  std::string text;
+  for (const CLI::Option* o : options_) {
+    std::string value = o->get_default_str();
+    if (o->count() > 0) {
+      value.clear();
+      for (const std::string& r : o->results()) value += (value.empty() ? "" : ",") + r;
+    }
+    text += (text.empty() ? "" : " ") + o->get_name() + "=" + value;
+  }
+  return text;
 }
 
 pipeline::RunOptions RunFlags::run_options() const {

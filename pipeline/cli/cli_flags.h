@@ -3,6 +3,7 @@
 // fields (defaults shown from them) and range-checked in one place. Internal to the CLI.
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "pipeline/cli/progress.h"
 #include "pipeline/report/report.h"
@@ -11,6 +12,7 @@
 
 namespace CLI {
 class App;
+class Option;
 }
 
 namespace cli {
@@ -41,6 +43,12 @@ struct RunFlags {
   // run and write with the flags' values. Throws mesh::InvalidInput for a bad combination.
   pipeline::RunOptions run_options() const;
   pipeline::WriteResultOptions write_options() const;
+  // Every flag add() made, "--name=value" each (the value given, else the default), in one
+  // line: what a result depends on, so that a batch record can tell a rerun with other flags.
+  std::string values_text() const;
+
+ private:
+  std::vector<const CLI::Option*> options_;  // the flags add() made
 };
 
 // --progress auto|always|never and -q/--quiet (= never): the bars on stderr.

@@ -1,5 +1,6 @@
 // Manifest batches: sharding, the records that decide what reruns, and the collect step.
 #include <gtest/gtest.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -147,6 +148,16 @@ TEST(BatchRecords, OnlyHashVersionOrOptionChangesRerun) {
     (change == 0 ? other.input_sha256 : change == 1 ? other.version : other.options) += "x";
     EXPECT_FALSE(pipeline::up_to_date(dir / "out/x.glb", read, other)) << "change " << change;
   }
+  // A file the input named (a .bin, a texture, a .mtl) counts too.
+  write_text(dir / "in.mtl", "newmtl a\n");
+  pipeline::AssetRecord with_mtl = wanted;
+  with_mtl.inputs = {{(dir / "in.mtl").string(), pipeline::sha256_file(dir / "in.mtl")}};
+  pipeline::write_record(record, with_mtl);
+  EXPECT_TRUE(pipeline::up_to_date(dir / "out/x.glb", pipeline::read_record(record), wanted));
+  write_text(dir / "in.mtl", "newmtl b\n");
+  EXPECT_FALSE(pipeline::up_to_date(dir / "out/x.glb", pipeline::read_record(record), wanted));
+  fs::remove(dir / "in.mtl");
+  EXPECT_FALSE(pipeline::up_to_date(dir / "out/x.glb", pipeline::read_record(record), wanted));
   write_text(dir / "in.obj", "v 0 0 1\n");
   EXPECT_NE(pipeline::sha256_file(dir / "in.obj"), wanted.input_sha256);
   write_text(record, "{\"input_sha256\": 3");
@@ -158,6 +169,9 @@ TEST(BatchRecords, Sha256MatchesKnownDigest) {
   write_text(dir / "abc", "abc");
   EXPECT_EQ(pipeline::sha256_file(dir / "abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
   EXPECT_THROW(pipeline::sha256_file(dir / "none"), mesh::IoError);
+  // A FIFO is refused at once, not read (a read would wait for a writer forever).
+  ASSERT_EQ(::mkfifo((dir / "fifo").c_str(), 0600), 0);
+  EXPECT_THROW(pipeline::sha256_file(dir / "fifo"), mesh::IoError);
 }
 
 std::string result(int line, const std::string& output, const std::string& status, double finished_at,
@@ -280,6 +294,13 @@ TEST(BatchManifestCommand, ResumesRerunningOnlyChangedAssets) {
   write_text(dir / "in/a.obj", grid_obj(4, 0.6));
   EXPECT_EQ(with_status(batch(args, results, seen), "done"), (std::set<std::string>{"a.glb"}));
   EXPECT_EQ(with_status(batch(args + " --resolution 128", results, seen), "done"), (std::set<std::string>{"a.glb", "b.glb"}));
+  // Every run flag counts, not a chosen few: --padding and --hide-seams change outputs too.
+  EXPECT_EQ(with_status(batch(args + " --resolution 128 --padding 2", results, seen), "done"),
+            (std::set<std::string>{"a.glb", "b.glb"}));
+  EXPECT_EQ(with_status(batch(args + " --resolution 128 --padding 2 --hide-seams 1", results, seen), "done"),
+            (std::set<std::string>{"a.glb", "b.glb"}));
+  EXPECT_EQ(with_status(batch(args + " --resolution 128 --padding 2 --hide-seams 1", results, seen), "skipped"),
+            (std::set<std::string>{"a.glb", "b.glb"}));
   const BatchRun stopped = batch(args + " --force --asset-timeout 0.001", results, seen);
   EXPECT_EQ(stopped.code, 2);
   EXPECT_EQ(with_status(stopped, "timed_out"), (std::set<std::string>{"a.glb", "b.glb"}));
