@@ -8,6 +8,7 @@ include(GoogleTest)
 set(test_modules mesh:seams/mesh seams:seams visibility:seams/visibility abf:abf io:texture/io atlas:texture/atlas bake:texture/bake
                  pipeline:pipeline report:pipeline/report cli:pipeline/cli)
 set(extra_abf seams)
+set(extra_io PNG::PNG)  # a test writes an interlaced PNG, which texflat never does
 set(extra_visibility seams)
 set(extra_atlas bake)
 set(extra_bake atlas)

@@ -387,7 +387,9 @@ Image decode_png(const std::vector<std::uint8_t>& bytes, const std::string& what
   const int height = static_cast<int>(png_get_image_height(png, info));
   const int channels = png_get_channels(png, info), bits = png_get_bit_depth(png, info);
   const int f = downsample_factor(width, height, keep_texels);
-  if (passes > 1 && f > 1) png_error(png, "interlaced and too large to decode row by row");
+  // An interlaced image is read whole before it is filtered: only one too large to hold
+  // (above kMaxDecodedTexels) is refused, not one the caller merely keeps fewer texels of.
+  if (passes > 1 && downsample_factor(width, height, 0) > 1) png_error(png, "interlaced and too large to decode row by row");
   const int ow = (width + f - 1) / f, oh = (height + f - 1) / f;
   image = Image(ow, oh, channels);
   image.source_scale = f;

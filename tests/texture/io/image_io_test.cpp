@@ -1,6 +1,7 @@
 #include "texture/io/image_io.h"
 
 #include <gtest/gtest.h>
+#include <png.h>
 
 #include <cmath>
 #include <filesystem>
@@ -243,6 +244,53 @@ TEST(ImageIo, PngIsDecodedAtTheTexelsTheCallerKeeps) {
   EXPECT_EQ(finer.source_scale, 3);
   EXPECT_EQ(full.width, 400);  // by default every texel
   EXPECT_EQ(full.source_scale, 1);
+}
+
+// An interlaced (Adam7) PNG of w x h grey texels whose value is (x + 2 y) mod 7 / 6.
+std::vector<std::uint8_t> interlaced_png(int w, int h) {
+  std::vector<std::uint8_t> out;
+  png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
+  png_infop info = png_create_info_struct(png);
+  png_set_write_fn(
+      png, &out,
+      [](png_structp p, png_bytep data, png_size_t n) {
+        auto* o = static_cast<std::vector<std::uint8_t>*>(png_get_io_ptr(p));
+        o->insert(o->end(), data, data + n);
+      },
+      nullptr);
+  png_set_IHDR(png, info, w, h, 8, PNG_COLOR_TYPE_GRAY, PNG_INTERLACE_ADAM7, PNG_COMPRESSION_TYPE_DEFAULT,
+               PNG_FILTER_TYPE_DEFAULT);
+  std::vector<std::uint8_t> pixels(static_cast<size_t>(w) * h);
+  std::vector<png_bytep> rows(h);
+  for (int y = 0; y < h; ++y) {
+    for (int x = 0; x < w; ++x) pixels[static_cast<size_t>(y) * w + x] = static_cast<std::uint8_t>((x + 2 * y) % 7 * 255 / 6);
+    rows[y] = pixels.data() + static_cast<size_t>(y) * w;
+  }
+  png_set_rows(png, info, rows.data());
+  png_write_png(png, info, PNG_TRANSFORM_IDENTITY, nullptr);
+  png_destroy_write_struct(&png, &info);
+  return out;
+}
+
+// An interlaced PNG that fits in memory is read whole, then box-filtered to the texels the
+// caller keeps (it was refused as soon as it was to be filtered at all).
+TEST(ImageIo, InterlacedPngIsFilteredToTheTexelsTheCallerKeeps) {
+  const std::vector<std::uint8_t> png = interlaced_png(64, 48);
+  const io::Image full = io::decode_image(png);
+  ASSERT_EQ(full.width, 64);
+  EXPECT_FLOAT_EQ(full.at(3, 2, 0), (3 + 4) % 7 * 255 / 6 / 255.0f);
+  io::DecodeOptions keep;
+  keep.keep_texels = 32 * 24;
+  const io::Image half = io::decode_image(png, keep);
+  ASSERT_EQ(half.width, 32);
+  ASSERT_EQ(half.height, 24);
+  EXPECT_EQ(half.source_scale, 2);
+  for (int y = 0; y < half.height; ++y)
+    for (int x = 0; x < half.width; ++x) {
+      const float mean = (full.at(2 * x, 2 * y, 0) + full.at(2 * x + 1, 2 * y, 0) + full.at(2 * x, 2 * y + 1, 0) +
+                          full.at(2 * x + 1, 2 * y + 1, 0)) / 4;
+      ASSERT_NEAR(half.at(x, y, 0), mean, 1e-6) << x << " " << y;
+    }
 }
 
 TEST(ImageIo, HugeHeaderWithTruncatedDataIsAnIoError) {
