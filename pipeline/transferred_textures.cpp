@@ -10,6 +10,7 @@
 #include <tuple>
 
 #include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
 #include "texture/bake/bake.h"
 #include "texture/bake/dilate.h"
 
@@ -85,15 +86,12 @@ struct FaceUvAreas {
 };
 
 FaceUvAreas face_uv_areas(const TextureReference& ref, const Eigen::MatrixXd& old_uv, const io::UvLayout& layout, int f) {
-  const auto area = [](const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c) {
-    return 0.5 * std::abs((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x());
-  };
   Eigen::Vector2d o[3], n[3];
   for (int k = 0; k < 3; ++k) {
     o[k] = bake::apply_texture_transform(ref.transform, old_uv.row(3 * f + k).transpose());
     n[k] = layout.uv.row(layout.F(f, k)).transpose();
   }
-  return {area(o[0], o[1], o[2]), area(n[0], n[1], n[2])};
+  return {std::abs(mesh::signed_area_2d(o[0], o[1], o[2])), std::abs(mesh::signed_area_2d(n[0], n[1], n[2]))};
 }
 
 void add_density(const Job& job, double file_texels, const Eigen::MatrixXd& old_uv, const io::UvLayout& layout,
@@ -151,7 +149,9 @@ struct BakeInputs {
 
 // Per image, the texels its bake can use: the atlas keeps at most one texel of it per atlas
 // texel, so an image needs no more than (atlas texels / old UV area) x atlas UV area of its
-// most magnified face. A face without old UV area needs none; one without a finite ratio, all.
+// most magnified face. A face without old UV area sets no bound (it reads one point, which a
+// filtered image would blur into its neighbours): an image only such faces read is decoded
+// whole, as is one a face reads at no finite ratio.
 std::map<int, long long> usable_texels(const std::vector<io::MaterialTextures>& refs, BakeInputs& in) {
   std::map<int, double> need;
   const double atlas_texels = static_cast<double>(in.raster.width) * in.raster.height;
@@ -174,7 +174,8 @@ std::map<int, long long> usable_texels(const std::vector<io::MaterialTextures>& 
     }
   }
   std::map<int, long long> keep;
-  for (const auto& [image, texels] : need) keep[image] = texels < 1e18 ? static_cast<long long>(std::ceil(texels)) : 0;
+  for (const auto& [image, texels] : need)
+    keep[image] = texels < 1e18 ? static_cast<long long>(std::ceil(texels)) : 0;  // 0: every texel
   return keep;
 }
 
