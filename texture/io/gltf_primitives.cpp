@@ -369,17 +369,18 @@ void attribute_matrices(const fs::path& file, const std::string& where, Primitiv
 }
 
 // POSITION without a bufferView and without sparse values is all zeros: no face can have area.
-// Refused before anything is decoded, so its count (up to the budget) costs nothing.
-void refuse_positions_without_data(const PrimitiveContext& ctx, const tinygltf::Primitive& prim, const std::string& where) {
+// Told before anything is decoded, so its count (up to the budget) costs nothing: why the
+// primitive has nothing to texture, or empty when its positions have data.
+std::string positions_without_data(const PrimitiveContext& ctx, const tinygltf::Primitive& prim, const std::string& jpath) {
   const auto position = prim.attributes.find("POSITION");
-  if (position == prim.attributes.end() || position->second < 0 ||
-      position->second >= static_cast<int>(ctx.gltf.accessors.size()))
-    return;
+  if (prim.extensions.count("KHR_draco_mesh_compression") || position == prim.attributes.end() ||
+      position->second < 0 || position->second >= static_cast<int>(ctx.gltf.accessors.size()))
+    return "";
   const tinygltf::Accessor& acc = ctx.gltf.accessors[position->second];
-  if (acc.bufferView >= 0 || acc.sparse.isSparse || acc.count == 0) return;
-  invalid(ctx.file, where + ".attributes.POSITION (accessors[" + std::to_string(position->second) +
-                        "]): no bufferView and no sparse values: all " + std::to_string(acc.count) +
-                        " positions are (0, 0, 0), so no face has area");
+  if (acc.bufferView >= 0 || acc.sparse.isSparse || acc.count == 0) return "";
+  return jpath + ".attributes.POSITION (accessors[" + std::to_string(position->second) +
+         "]): no bufferView and no sparse values: all " + std::to_string(acc.count) +
+         " positions are (0, 0, 0), so no face has area";
 }
 
 // One triangle primitive of mesh m, first instanced at node.
@@ -396,7 +397,6 @@ PrimitiveGeometry read_primitive(const PrimitiveContext& ctx, int m, size_t pi, 
   g.info.material = prim.material;
   g.where = where;
   std::vector<uint32_t> idx;
-  if (!prim.extensions.count("KHR_draco_mesh_compression")) refuse_positions_without_data(ctx, prim, jpath);
   const bool draco = primitive_attributes(ctx, prim, m, pi, where, jpath, idx, g, read);
   const int count = vertex_count(ctx.file, where, g);
   morph_targets(ctx, prim, where, jpath, count, g, read);
@@ -411,6 +411,7 @@ void read_primitives(const GltfDocument& doc, const std::vector<std::pair<int, i
   AccessorReader reader(doc.file, doc.gltf, accessor_budget(doc.file_bytes, doc.gltf));
   const PrimitiveContext ctx{doc, &reader};
   int skipped_non_triangles = 0;
+  std::string without_data;  // the first primitive skipped for positions without data
   for (const auto& [m, node] : meshes) {
     for (size_t pi = 0; pi < doc.gltf.meshes[m].primitives.size(); ++pi) {
       const tinygltf::Primitive& prim = doc.gltf.meshes[m].primitives[pi];
@@ -421,11 +422,18 @@ void read_primitives(const GltfDocument& doc, const std::vector<std::pair<int, i
         ++skipped_non_triangles;
       } else if (prim.attributes.find("POSITION") == prim.attributes.end()) {
         read.warnings.push_back(where + ": no POSITION attribute, skipped");
+      } else if (const std::string why = positions_without_data(
+                     ctx, prim, "meshes[" + std::to_string(m) + "].primitives[" + std::to_string(pi) + "]");
+                 !why.empty()) {
+        read.warnings.push_back(why + "; skipped");
+        if (without_data.empty()) without_data = why;
       } else {
         read.primitives.push_back(read_primitive(ctx, m, pi, node, where, read));
       }
     }
   }
+  // Nothing else to texture: the file is refused for it, naming the accessor.
+  if (read.primitives.empty() && !without_data.empty()) invalid(doc.file, without_data);
   if (read.primitives.empty() && skipped_non_triangles > 0)
     read.no_faces_reason = "no triangles: " + std::to_string(skipped_non_triangles) + " point/line primitives skipped";
 }
