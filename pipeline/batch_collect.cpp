@@ -96,12 +96,6 @@ std::string fixed(double v, int digits) {
   return s.str();
 }
 
-std::string counts_line(const CollectResult& r) {
-  return std::to_string(r.total) + " assets: " + std::to_string(r.done) + " done, " + std::to_string(r.skipped) +
-         " up to date, " + std::to_string(r.failed) + " failed, " + std::to_string(r.timed_out) + " timed out, " +
-         std::to_string(r.killed) + " killed, " + std::to_string(r.missing) + " missing";
-}
-
 std::string summary_md(const CollectResult& r) {
   std::ostringstream md;
   md << "# texflat batch\n\n" << counts_line(r) << "; " << fixed(r.seconds, 1) << " s of runs, peak "
@@ -168,6 +162,12 @@ void add_thumbnail(const fs::path& output_dir, CollectedAsset& a) {
 }
 
 }  // namespace
+
+std::string counts_line(const CollectResult& r) {
+  return std::to_string(r.total) + " assets: " + std::to_string(r.done) + " done, " + std::to_string(r.skipped) +
+         " up to date, " + std::to_string(r.failed) + " failed, " + std::to_string(r.timed_out) + " timed out, " +
+         std::to_string(r.killed) + " killed, " + std::to_string(r.missing) + " missing";
+}
 
 CollectResult collect_results(const CollectOptions& options) {
   const fs::path results_dir = options.output_dir / "results";

@@ -34,6 +34,9 @@ struct CollectResult {
 // killed task's. Throws mesh::InvalidInput when DIR has no results folder.
 CollectResult collect_results(const CollectOptions& options);
 
+// "N assets: D done, S up to date, F failed, T timed out, K killed, M missing".
+std::string counts_line(const CollectResult& r);
+
 // Writes summary.json, summary.md and index.html into DIR (each atomically; they are derived
 // from the results and replaced on every collect).
 void write_collected(const CollectResult& result, const std::filesystem::path& output_dir);

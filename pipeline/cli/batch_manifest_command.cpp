@@ -77,9 +77,7 @@ void run_collect(const ManifestFlags& flags, const BatchFlagValues& batch) {
   const pipeline::CollectResult r = pipeline::collect_results(options);
   pipeline::write_collected(r, options.output_dir);
   if (!batch.quiet)
-    std::cout << r.total << " assets: " << r.done << " done, " << r.skipped << " up to date, " << r.failed
-              << " failed, " << r.timed_out << " timed out, " << r.killed << " killed, " << r.missing
-              << " missing -> " << (options.output_dir / "index.html").string() << "\n";
+    std::cout << pipeline::counts_line(r) << " -> " << (options.output_dir / "index.html").string() << "\n";
 }
 
 // The shard command of the array's tasks: this command line with --slurm M as --manifest M

@@ -176,7 +176,7 @@ void check_dilate(const io::Image& image, size_t texels, const DilateOptions& op
   const int W = image.width, H = image.height, C = image.channels;
   const size_t n = static_cast<size_t>(W) * H;
   if (texels != n || image.pixels.size() != n * C) {
-    throw mesh::InvalidInput("dilate: texel_face has " + std::to_string(texels) +
+    throw mesh::InvalidInput("dilate: the chart mask has " + std::to_string(texels) +
                               " entries and the image " + std::to_string(image.pixels.size()) +
                               " values, expected " + std::to_string(n) + " texels of " +
                               std::to_string(W) + "x" + std::to_string(H) + "x" +
