@@ -98,6 +98,9 @@ void add_batch(CLI::App& app) {
                   "without .glb");
   manifest_flags.add(cmd);
   cmd->callback([] {
+    if (manifest_flags.active() && (json || !report_dir.empty() || !inputs.empty()))
+      throw mesh::InvalidInput("batch: INPUTS, --json and --report go with a list of models; with --manifest, "
+                               "--collect or --slurm the results are DIR/results/*.jsonl and DIR/summary.json");
     if (manifest_flags.active())
       return run_manifest_command(manifest_flags, {dir, jobs, force, progress_flags.quiet}, run_flags);
     if (inputs.empty() || dir.empty()) throw mesh::InvalidInput("batch: INPUTS and -o DIR are required (or --manifest)");

@@ -301,6 +301,10 @@ TEST(BatchManifestCommand, ResumesRerunningOnlyChangedAssets) {
             (std::set<std::string>{"a.glb", "b.glb"}));
   EXPECT_EQ(with_status(batch(args + " --resolution 128 --padding 2 --hide-seams 1", results, seen), "skipped"),
             (std::set<std::string>{"a.glb", "b.glb"}));
+  // Flags of the plain batch are refused, not ignored.
+  EXPECT_EQ(batch(args + " --json", results, seen).code, 2);
+  EXPECT_EQ(batch(args + " --report " + (dir / "reports").string(), results, seen).code, 2);
+  EXPECT_EQ(batch(args + " " + (dir / "in/a.obj").string(), results, seen).code, 2);
   const BatchRun stopped = batch(args + " --force --asset-timeout 0.001", results, seen);
   EXPECT_EQ(stopped.code, 2);
   EXPECT_EQ(with_status(stopped, "timed_out"), (std::set<std::string>{"a.glb", "b.glb"}));
