@@ -18,9 +18,6 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-constexpr BakeMode kBakeModes[] = {BakeMode::automatic, BakeMode::checker, BakeMode::vertex_colors,
-                                   BakeMode::transfer, BakeMode::none};
-
 [[noreturn]] void bad_line(const fs::path& manifest, int line, const std::string& problem) {
   throw mesh::InvalidInput(manifest.string() + ":" + std::to_string(line) + ": " + problem);
 }
@@ -78,12 +75,6 @@ ManifestAsset read_asset(const std::string& text, const fs::path& manifest, int 
 }
 
 }  // namespace
-
-BakeMode parse_bake_mode(const std::string& text, const std::string& what) {
-  for (BakeMode mode : kBakeModes)
-    if (to_string(mode) == text) return mode;
-  throw mesh::InvalidInput(what + ": '" + text + "' is not a bake mode");
-}
 
 std::vector<ManifestAsset> read_manifest(const fs::path& manifest) {
   std::ifstream in(manifest);

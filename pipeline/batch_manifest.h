@@ -34,9 +34,6 @@ struct ManifestAsset {
 // writing one output, no assets).
 std::vector<ManifestAsset> read_manifest(const std::filesystem::path& manifest);
 
-// BakeMode by its to_string name; throws mesh::InvalidInput naming `what` otherwise.
-BakeMode parse_bake_mode(const std::string& text, const std::string& what = "--bake");
-
 // Shard I of N: the assets whose 0-based position p has p % N == I, so that every asset is
 // in exactly one shard and shards stay balanced when assets are sorted by size.
 struct Shard {

@@ -11,6 +11,7 @@
 
 #include "pipeline/bake_atlas.h"
 #include "pipeline/uv_layout.h"
+#include "seams/mesh/errors.h"
 #include "seams/mesh/geometry.h"
 
 namespace pipeline {
@@ -262,6 +263,12 @@ std::string to_string(BakeMode mode) {
     case BakeMode::transfer: return "transfer";
   }
   return "unknown";
+}
+
+BakeMode parse_bake_mode(const std::string& text, const std::string& what) {
+  for (BakeMode mode : {BakeMode::automatic, BakeMode::checker, BakeMode::vertex_colors, BakeMode::transfer, BakeMode::none})
+    if (to_string(mode) == text) return mode;
+  throw mesh::InvalidInput(what + ": '" + text + "' is not a bake mode");
 }
 
 namespace {

@@ -28,6 +28,8 @@ namespace pipeline {
 // colours when the model has them, else the checker; nothing in lightmap mode (uv_set > 0).
 enum class BakeMode { automatic, none, checker, vertex_colors, transfer };
 std::string to_string(BakeMode mode);
+// BakeMode by its to_string name; throws mesh::InvalidInput naming `what` otherwise.
+BakeMode parse_bake_mode(const std::string& text, const std::string& what = "--bake");
 
 struct RunOptions {
   PrepareOptions prepare;

@@ -1,5 +1,4 @@
 #include "pipeline/cli/cli_flags.h"
-#include "pipeline/batch_manifest.h"
 
 #include <unistd.h>
 
