@@ -270,7 +270,7 @@ TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& li
   for (const Job& j : list) channels = std::max(channels, plan.images.at(j.ref.image).channels);
   Image out(raster.width, raster.height, channels);  // every job's texels
   std::vector<uint8_t> slot_faces(in.faces.of_face.size(), 0);  // the faces some job bakes
-  TransferredTexture t{slot, kind, {}, {}, list.front().ref.mag_filter, list.front().ref.min_filter, true};
+  TransferredTexture t{slot, kind, {}, {}, list.front().ref.mag_filter, list.front().ref.min_filter, true, {}, {}};
   TexelDensity density;
   bool all_palettes = true;
   // Materials that share a texture and its wrap modes read one source (its mip levels built once).
@@ -309,6 +309,7 @@ TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& li
   bake::DilateOptions dilate_options;
   dilate_options.rings = options.dilate_rings;
   dilate_options.push_pull = true;
+  if (!t.palette.empty()) t.chart_texels = mask;
   t.image = bake::dilate(std::move(out), std::move(mask), dilate_options).image;
   return t;
 }

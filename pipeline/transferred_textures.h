@@ -27,6 +27,9 @@ struct TransferredTexture {
   // Every old image it was baked from was a palette PNG, and its values are resampled as
   // stored (not normals or directions): their colours, at most 256 (else empty).
   std::vector<io::Rgba8> palette;
+  // With a palette: the texels the bake wrote (1), the rest being the fill around the charts;
+  // the palette's error is judged on them (io::WriteImageOptions::palette_texels).
+  std::vector<uint8_t> chart_texels;
 };
 
 // A texture info left as it was: it reads the input's UVs, which the output keeps as an extra

@@ -31,7 +31,10 @@ void write_result(const io::Model& model, const RunResult& result, const std::fi
     image_options.bits = jpeg ? 8 : options.image_bits;
     image_options.srgb = like.kind == io::TextureKind::kColor;
     // Baked from palette PNGs only: a palette PNG of their colours, the input's own choice.
-    if (!jpeg && options.jpeg_like_input && options.image_bits == 8) image_options.palette = like.palette;
+    if (!jpeg && options.jpeg_like_input && options.image_bits == 8) {
+      image_options.palette = like.palette;
+      image_options.palette_texels = like.chart_texels;
+    }
     const auto bytes = io::encode_image(image, image_options);
     for (int material : materials)
       write_options.baked.push_back({material, jpeg ? "image/jpeg" : "image/png", {bytes.begin(), bytes.end()}, name,

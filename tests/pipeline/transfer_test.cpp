@@ -196,7 +196,8 @@ TEST(Transfer, ImageFormatsOnRequest) {
     EXPECT_EQ(std::system(command.c_str()), 0) << command;
     return out;
   };
-  const fs::path png8 = bake("png8.glb", ""), png16 = bake("png16.glb", "--texture-bits 16"),
+  // png: one value per channel (auto would write the logo's palette, which snaps the fill).
+  const fs::path png8 = bake("png8.glb", "--texture-format png"), png16 = bake("png16.glb", "--texture-bits 16"),
                  jpeg = bake("jpeg.glb", "--texture-format jpeg");
   EXPECT_EQ(glb_json(png8)["images"][0]["mimeType"], "image/png");
   EXPECT_EQ(glb_json(png16)["images"][0]["mimeType"], "image/png");

@@ -193,12 +193,13 @@ std::vector<std::uint8_t> png_image_data(const std::uint8_t* pixels, size_t row_
 
 // The palette index of each texel of q (8 bits): the nearest colour by squared RGBA distance,
 // ties to the first; empty when the RMS distance (in 8-bit levels, over the image's colour
-// and alpha channels) exceeds max_error, for an image the palette would not keep. Texels
+// and alpha channels, and over the counted texels when their flags are given, one a texel)
+// exceeds max_error, for an image the palette would not keep. Texels
 // repeat their neighbours' colours, so each band keeps the last colours it looked up in a
 // small table and searches the palette only for new ones. Integer sums: the choice does not
 // depend on the thread count.
 std::optional<Quantized> palette_indices(const Quantized& q, int width, int height, const std::vector<Rgba8>& palette,
-                                         double max_error) {
+                                         double max_error, std::span<const std::uint8_t> counted) {
   Quantized out;
   out.channels = 1;
   const size_t n = static_cast<size_t>(width) * height;
@@ -218,6 +219,7 @@ std::optional<Quantized> palette_indices(const Quantized& q, int width, int heig
   };
   const bool grey = q.channels <= 2, alpha = q.channels == 2 || q.channels == 4;
   constexpr int kCache = 1 << 12;
+  const bool all = counted.size() != n;
   const std::uint64_t squared = tbb::parallel_reduce(
       tbb::blocked_range<size_t>(0, n, 1 << 16), std::uint64_t{0},
       [&](const tbb::blocked_range<size_t>& r, std::uint64_t sum) {
@@ -231,13 +233,14 @@ std::optional<Quantized> palette_indices(const Quantized& q, int width, int heig
           const size_t slot = (packed * 2654435761u) >> 20;
           if (found[slot].index < 0 || key[slot] != packed) key[slot] = packed, found[slot] = nearest(c);
           out.bytes[t] = static_cast<unsigned char>(found[slot].index);
-          sum += static_cast<std::uint64_t>(found[slot].distance);
+          if (all || counted[t]) sum += static_cast<std::uint64_t>(found[slot].distance);
         }
         return sum;
       },
       std::plus<>());
-  const double values = static_cast<double>(n) * (alpha ? 4 : 3);
-  if (n > 0 && std::sqrt(static_cast<double>(squared) / values) > max_error) return std::nullopt;
+  const size_t texels = all ? n : static_cast<size_t>(std::count_if(counted.begin(), counted.end(), [](std::uint8_t c) { return c != 0; }));
+  const double values = static_cast<double>(texels) * (alpha ? 4 : 3);
+  if (texels > 0 && std::sqrt(static_cast<double>(squared) / values) > max_error) return std::nullopt;
   return out;
 }
 
@@ -250,7 +253,8 @@ std::vector<std::uint8_t> encode_png(const Image& image, const WriteImageOptions
   std::vector<Rgba8> palette;
   if (!options.palette.empty()) {
     if (std::optional<Quantized> indices =
-            palette_indices(q, image.width, image.height, options.palette, options.max_palette_error)) {
+            palette_indices(q, image.width, image.height, options.palette, options.max_palette_error,
+                            options.palette_texels)) {
       q = std::move(*indices);
       palette = options.palette;
     }

@@ -7,6 +7,7 @@
 #include <array>
 #include <cstdint>
 #include <string>
+#include <span>
 #include <vector>
 
 namespace io {
@@ -48,6 +49,10 @@ struct WriteImageOptions {
   // the colour and alpha channels): blends a filtered bake made between the palette's colours
   // would otherwise turn into bands. Above it, one value per channel.
   double max_palette_error = 3.0;
+  // The texels whose distance counts (non-zero flags, one a texel; empty: all): a bake's
+  // chart texels. The fill around the charts is a blur of their colours that only mip levels
+  // see; its blends must not refuse a palette the charts keep.
+  std::span<const std::uint8_t> palette_texels;
 };
 
 // Writes image to path (PNG or JPEG by extension, case-insensitive). JPEG drops an alpha
