@@ -71,12 +71,20 @@ std::vector<Branch> leaf_branches(const PreparedSurface& prepared, const seams::
   return out;
 }
 
-// Per-vertex excess over isometry, (E_f - 4) A_f shared among each face's corners.
+// Per-vertex excess a cut through it can remove: a seam holds u = 0, so what its
+// neighbourhood loses is the energy of its log scale, 2 (e^2u + e^-2u) - 4, shared among
+// each face's corners by area. Not the face's whole predicted excess: that also holds its
+// chart's scale mismatch (E_f > 4 at u = 0 when the chart is scaled), which no branch
+// removes, and which made the small basins of |u| right beside the cut (tiny path, tiny
+// u) outrank the peaks of the regions that need a branch.
 Eigen::VectorXd vertex_excess(const PreparedSurface& prepared, const abf::DistortionPrediction& p) {
   const auto& F = prepared.surface.F;
   Eigen::VectorXd x = Eigen::VectorXd::Zero(prepared.surface.num_vertices());
   for (int f = 0; f < F.rows(); ++f)
-    for (int k = 0; k < 3; ++k) x(F(f, k)) += p.face_area(f) * (p.face_energy(f) - 4.0) / 3;
+    for (int k = 0; k < 3; ++k) {
+      const double u = p.u(F(f, k));
+      x(F(f, k)) += p.face_area(f) * (4 * std::cosh(2 * u) - 4.0) / 3;
+    }
   return x;
 }
 
