@@ -613,6 +613,30 @@ void pack_cut_charts(const PackOptions& options, NeckRounds& cut, double fine_ov
   }
 }
 
+// When the full packing of the cut charts falls short of the target that their coarse
+// estimate promised (the unsplit charts' fine-over-coarse ratio does not hold for the cut
+// ones), the rounds run once more judged by the cut charts' own ratio, and their packing
+// is kept when it packs better.
+void recut_below_target(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const PackOptions& options,
+                        std::vector<int>& local, const std::vector<Chart>& charts, double estimate,
+                        double fine_over_coarse, const PlaceResult& unsplit, Packer& packer, NeckRounds& kept,
+                        PlaceResult& best) {
+  if (packer.cancelled || kept.neck_pieces == 0 || !(kept.estimate > 0)) return;
+  const double got = utilization_of(kept.charts, best.scale, options.resolution);
+  const double ratio = got / kept.estimate;
+  if (got >= options.target_utilization || !(ratio < fine_over_coarse)) return;
+  packer.place.estimate_only = true;
+  packer.place.initial_scale = unsplit.scale;
+  NeckRounds again = cut_necks(cut_mesh, UV, options, local, charts, estimate, ratio, packer);
+  if (packer.cancelled || !(again.estimate > kept.estimate)) return;
+  PlaceResult placed = unsplit;
+  pack_cut_charts(options, again, ratio, unsplit, charts, packer, placed);
+  if (!packer.cancelled && utilization_of(again.charts, placed.scale, options.resolution) > got) {
+    kept = std::move(again);
+    best = std::move(placed);
+  }
+}
+
 // The result before any chart is placed: identity vertices, the input faces, no charts.
 PackResult empty_result(const mesh::TriMesh& cut_mesh) {
   PackResult result;
@@ -652,6 +676,7 @@ PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
     kept = cut_necks(cut_mesh, UV, options, local, charts, estimate, fine_over_coarse, packer);
     if (!packer.cancelled && kept.neck_pieces > 0)
       pack_cut_charts(options, kept, fine_over_coarse, unsplit, charts, packer, best);
+    recut_below_target(cut_mesh, UV, options, local, charts, estimate, fine_over_coarse, unsplit, packer, kept, best);
   }
   result.scale_iterations = packer.iterations;
   if (packer.cancelled) {
