@@ -185,19 +185,18 @@ double layout_energy(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV) {
 }
 
 // Predicted E_d that the search must reach so that the real one lands at `aim`. The real
-// excess over isometry grows about as the square root of the predicted one (the refinement
-// trades the conformal map's area distortion for angles): real - 4 = scale sqrt(predicted - 4).
-double predictor_target(double aim, double scale) {
-  const double excess = (aim - 4.0) / scale;
-  return 4.0 + excess * excess;
+// excess over isometry grows slower than the predicted one (the refinement trades the
+// conformal map's area distortion for angles): real - 4 = scale (predicted - 4)^exponent.
+double predictor_target(double aim, double scale, double exponent) {
+  return 4.0 + std::pow((aim - 4.0) / scale, 1.0 / exponent);
 }
 
-// The refined excess over the square root of the predicted one, chart by chart, and their
+// The refined excess over the predicted one to the power `exponent`, chart by chart, and their
 // area-weighted median: a chart whose flattening failed (ABF++ not converging, a convex
 // embedding far from isometric) is off any such relation and must not make every other
 // chart cut to nothing. `fallback` when no chart has a predicted excess.
 double chart_excess_scale(const RunResult& r, const Eigen::MatrixXd& uv, abf::DistortionPredictor& predictor,
-                          double fallback) {
+                          double exponent, double fallback) {
   const abf::DistortionPrediction p = predictor.predict(r.seam_search.is_seam_edge);
   const mesh::TriMesh& mesh = r.cut.cut.mesh;  // faces in the surface's order
   const double k = abf::uv_metrics(mesh, uv).uv_scale;
@@ -217,7 +216,7 @@ double chart_excess_scale(const RunResult& r, const Eigen::MatrixXd& uv, abf::Di
   double total = 0.0;
   for (int c = 0; c < p.charts; ++c) {
     if (!(area[c] > 0) || !(predicted[c] > 1e-9 * area[c])) continue;
-    scales.push_back({std::max(0.0, real[c] / area[c]) / std::sqrt(predicted[c] / area[c]), area[c]});
+    scales.push_back({std::max(0.0, real[c] / area[c]) / std::pow(predicted[c] / area[c], exponent), area[c]});
     total += area[c];
   }
   if (scales.empty()) return fallback;
@@ -315,7 +314,7 @@ void search_from_two_starts(const RunOptions& options, const seams::SeamOptions&
 // The most cut + flatten + refine rounds flatten_stages may make.
 int max_flatten_rounds(const RunOptions& options, const RunResult& r) {
   if (!(options.max_distortion > 0) || r.prepared.surface.num_faces() > options.second_round_max_faces) return 1;
-  return std::max(1, options.max_rounds);
+  return std::max({1, options.max_rounds, options.max_rounds_unmet});
 }
 
 // One ABF++ + refinement pass over the current cut (round r.flatten_rounds + 1 of at most
@@ -380,7 +379,7 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
   double excess_scale = options.predictor_scale;
   auto search_options = [&](double aim) {
     BoundedSeamsOptions search = options.seam_search;
-    search.target_energy = predictor_target(aim, excess_scale);
+    search.target_energy = predictor_target(aim, excess_scale, options.predictor_exponent);
     search.edge_factor = r.seam_factor;
     return search;
   };
@@ -403,7 +402,7 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     if (!bounded) break;
     r.bound_met = r.layout_distortion <= options.max_distortion;
     if (r.bound_met && (!best || cost(r.cut) < cost(best->cut))) best = keep_round(r, uv);
-    if (r.flatten_rounds >= options.max_rounds) break;
+    if (r.flatten_rounds >= (best ? options.max_rounds : options.max_rounds_unmet)) break;
     if (r.prepared.surface.num_faces() > options.second_round_max_faces) break;
     if (!r.bound_met && best) break;  // pruning overshot: the round before stands
     // Within the bound and close to it: little seam left to save.
@@ -413,8 +412,8 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     clock.start("seams", false);
     predictor.emplace(r.prepared.surface, r.prepared.topology);
     // The whole model's ratio, unless a few failed charts inflate it beyond the median chart's.
-    excess_scale = std::min((r.layout_distortion - 4.0) / std::sqrt(predicted_excess),
-                            chart_excess_scale(r, uv, *predictor, excess_scale));
+    excess_scale = std::min((r.layout_distortion - 4.0) / std::pow(predicted_excess, options.predictor_exponent),
+                            chart_excess_scale(r, uv, *predictor, options.predictor_exponent, excess_scale));
     const std::vector<bool> solved = r.seam_search.is_seam_edge;
     r.seam_search = bounded_seams(r.prepared, solved, *predictor, search_options(aim));
     count_search(r, r.seam_search);

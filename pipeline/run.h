@@ -45,12 +45,18 @@ struct RunOptions {
   // tree and pruned by a predictor (pipeline/bounded_seams.h), then checked on the real
   // layout. 0 keeps the paper's seams alone.
   double max_distortion = 4.1;
-  // The refined layout's excess E_d - 4 over the square root of the predictor's, assumed
-  // before the first real layout; each further round recalibrates it from the layout just
-  // made, pruning seams when the layout is well within the bound and adding some when not.
-  double predictor_scale = 0.16;
+  // The refined layout's excess E_d - 4 over the predictor's to the power predictor_exponent,
+  // assumed before the first real layout; each further round recalibrates it from the layout
+  // just made, pruning seams when the layout is well within the bound and adding some when
+  // not. The exponent fits the shared models' and bumpy spheres' first and second rounds;
+  // at 1 (linear) the coarse rabbit and Suzanne miss the bound in their second round.
+  double predictor_scale = 0.211;
+  double predictor_exponent = 0.75;
   int max_rounds = 2;               // cut + flatten + refine passes at most (the best one within
                                     // the bound is kept)
+  // While no round has met the bound, up to this many: a second round calibrated on the
+  // first can still land just above it.
+  int max_rounds_unmet = 3;
   BoundedSeamsOptions seam_search;  // its target_energy is set from max_distortion
   int two_starts_max_faces = 100000;  // above, the search starts from the paper's tree alone
   // A second round re-solves and refines most of the model (the refinement of a 1M-face

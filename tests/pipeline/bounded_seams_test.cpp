@@ -159,6 +159,24 @@ TEST(BoundedSeams, BoundHoldsAfterPruningAndSolvesStayFew) {
   }
 }
 
+// Suzanne with seams kept out of sight: the second round, calibrated on the first, lands just
+// above the bound, and a third (allowed while no round met it) brings the layout within.
+TEST(BoundedSeams, ARoundMoreWhileNoneMetTheBound) {
+  const io::Model model = io::load_model(test_support::model_file("suzanne.obj"));
+  RunOptions o = quick_options();
+  o.hide.gamma = 2.0;
+  const RunResult r = run(model, o);
+  ASSERT_EQ(r.rounds.size(), 3u);
+  EXPECT_GT(r.rounds[0].layout, o.max_distortion);
+  EXPECT_GT(r.rounds[1].layout, o.max_distortion);
+  EXPECT_TRUE(r.bound_met);
+  EXPECT_LE(r.layout_distortion, o.max_distortion);
+  o.max_rounds_unmet = 2;
+  const RunResult two = run(model, o);
+  EXPECT_EQ(two.rounds.size(), 2u);
+  EXPECT_FALSE(two.bound_met);
+}
+
 TEST(BoundedSeams, ScaledCowGivesTheSameSeamsAndCharts) {
   const io::Model cow = io::load_model(test_support::model_file("cow.obj"));
   const RunResult base = run(cow, quick_options());
