@@ -415,7 +415,11 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     excess_scale = std::min((r.layout_distortion - 4.0) / std::pow(predicted_excess, options.predictor_exponent),
                             chart_excess_scale(r, uv, *predictor, options.predictor_exponent, excess_scale));
     const std::vector<bool> solved = r.seam_search.is_seam_edge;
-    r.seam_search = bounded_seams(r.prepared, solved, *predictor, search_options(aim));
+    std::vector<bool> start = solved;
+    const FailedChartSplit split = split_failed_charts(r.prepared, r.cut.cut, uv, r.flattening.face_component,
+                                                       options.max_distortion, start, options.failed_charts);
+    r.split_failed_charts += split.split_charts;
+    r.seam_search = bounded_seams(r.prepared, start, *predictor, search_options(aim));
     count_search(r, r.seam_search);
     use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);
     if (r.seam_search.is_seam_edge == solved) break;

@@ -11,6 +11,7 @@
 #include "abf/refine_lengths.h"
 #include "abf/uv_metrics.h"
 #include "pipeline/bounded_seams.h"
+#include "pipeline/failed_charts.h"
 #include "pipeline/cut_surface.h"
 #include "pipeline/prepare.h"
 #include "pipeline/transferred_textures.h"
@@ -57,6 +58,8 @@ struct RunOptions {
   // While no round has met the bound, up to this many: a second round calibrated on the
   // first can still land just above it.
   int max_rounds_unmet = 3;
+  // Charts of a round far above the bound are cut in two for the next round.
+  FailedChartOptions failed_charts;
   BoundedSeamsOptions seam_search;  // its target_energy is set from max_distortion
   int two_starts_max_faces = 100000;  // above, the search starts from the paper's tree alone
   // A second round re-solves and refines most of the model (the refinement of a 1M-face
@@ -116,6 +119,7 @@ struct RunResult {
   BoundedSeamsResult seam_search;    // the last round's (empty when max_distortion is 0)
   int added_branches = 0;            // seam branches the search added beyond the paper's tree, all rounds
   int pruned_branches = 0;           // branches it removed again (the paper's among them)
+  int split_failed_charts = 0;       // charts far above the bound cut in two between rounds
   int predictions = 0;               // predictor solves, all rounds
   int flatten_rounds = 0;            // cut + flatten + refine passes
   std::vector<SeamRound> rounds;     // each pass, in order
