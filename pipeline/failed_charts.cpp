@@ -1,11 +1,9 @@
 #include "pipeline/failed_charts.h"
 
 #include <algorithm>
-#include <cmath>
 
 #include "abf/uv_metrics.h"
 #include "pipeline/cut_surface.h"
-#include "seams/mesh/geometry.h"
 #include "texture/atlas/split_at_neck.h"
 
 namespace pipeline {
@@ -18,26 +16,19 @@ struct ChartEnergy {
   bool flipped = false;
 };
 
-// Each chart's faces and E_d at the layout's common scale (as the run's E_d is measured).
-std::vector<ChartEnergy> chart_energies(const mesh::TriMesh& mesh, const Eigen::MatrixXd& uv,
-                                        const Eigen::VectorXi& face_component) {
-  const int charts = face_component.size() > 0 ? face_component.maxCoeff() + 1 : 0;
-  std::vector<ChartEnergy> out(charts);
-  const double k = abf::uv_metrics(mesh, uv).uv_scale;
+// Each chart's faces and E_d at the layout's common scale, from the per-face values the run's
+// E_d is measured with (abf::face_distortions; its charts are the cut mesh's components).
+std::vector<ChartEnergy> chart_energies(const mesh::TriMesh& mesh, const Eigen::MatrixXd& uv) {
+  const abf::FaceDistortions d = abf::face_distortions(mesh, uv);
+  std::vector<ChartEnergy> out(d.charts);
   for (int f = 0; f < mesh.num_faces(); ++f) {
-    ChartEnergy& c = out[face_component(f)];
+    const abf::FaceDistortion& t = d.faces[f];
+    ChartEnergy& c = out[t.chart];
     c.faces.push_back(f);
-    const Eigen::Vector3d p0 = mesh.V.row(mesh.F(f, 0)), p1 = mesh.V.row(mesh.F(f, 1)), p2 = mesh.V.row(mesh.F(f, 2));
-    if (mesh::is_degenerate_triangle(p0, p1, p2)) continue;
-    const auto d = abf::triangle_distortion(p0, p1, p2, uv.row(mesh.F(f, 0)), uv.row(mesh.F(f, 1)),
-                                            uv.row(mesh.F(f, 2)), k);
-    if (d.det_sign < 0 || !(d.s2 > 0) || !std::isfinite(d.s1)) {
-      c.flipped = true;
-      continue;
-    }
-    const double a = mesh::triangle_area(p0, p1, p2);
-    c.area += a;
-    c.energy += a * (d.s1 * d.s1 + 1 / (d.s1 * d.s1) + d.s2 * d.s2 + 1 / (d.s2 * d.s2));
+    c.flipped = c.flipped || t.flipped;
+    if (!t.evaluated || t.flipped) continue;
+    c.area += t.area;
+    c.energy += t.area * (t.s1 * t.s1 + 1 / (t.s1 * t.s1) + t.s2 * t.s2 + 1 / (t.s2 * t.s2));
   }
   return out;
 }
@@ -75,24 +66,44 @@ bool cuts_into_disks(const PreparedSurface& prepared, const std::vector<bool>& s
 }  // namespace
 
 FailedChartSplit split_failed_charts(const PreparedSurface& prepared, const seams::CutMesh& cut,
-                                     const Eigen::MatrixXd& uv, const Eigen::VectorXi& face_component,
-                                     double max_distortion, std::vector<bool>& is_seam_edge,
-                                     const FailedChartOptions& options) {
+                                     const Eigen::MatrixXd& uv, double max_distortion,
+                                     std::vector<bool>& is_seam_edge, const FailedChartOptions& options) {
   FailedChartSplit out;
   const double threshold = 4.0 + options.excess_factor * std::max(0.0, max_distortion - 4.0);
+  struct Split {
+    std::vector<bool> seam;  // is_seam_edge with this chart's cut alone
+    double length = 0.0;
+  };
+  std::vector<Split> splits;
+  std::vector<bool> all = is_seam_edge;  // every chart's cut
   std::vector<int> piece_of(prepared.surface.num_faces(), -1);
-  for (const ChartEnergy& c : chart_energies(cut.mesh, uv, face_component)) {
+  for (const ChartEnergy& c : chart_energies(cut.mesh, uv)) {
     if (static_cast<int>(c.faces.size()) < options.min_faces) continue;
     if (!c.flipped && !(c.area > 0 && c.energy > threshold * c.area)) continue;
     ++out.failed_charts;
     const atlas::NeckSplitResult split = atlas::split_at_neck(cut.mesh, uv, c.faces);
     if (split.pieces.size() < 2) continue;
+    Split s{is_seam_edge, 0.0};
+    s.length = add_cut(prepared, split, piece_of, s.seam);
+    if (!(s.length > 0)) continue;
+    add_cut(prepared, split, piece_of, all);
+    splits.push_back(std::move(s));
+  }
+  if (splits.empty()) return out;
+  // One check for all the cuts; only when it fails, each cut is checked on its own.
+  if (cuts_into_disks(prepared, all)) {
+    is_seam_edge = std::move(all);
+    out.split_charts = static_cast<int>(splits.size());
+    for (const Split& s : splits) out.cut_length += s.length;
+    return out;
+  }
+  for (const Split& s : splits) {
     std::vector<bool> trial = is_seam_edge;
-    const double length = add_cut(prepared, split, piece_of, trial);
-    if (!(length > 0) || !cuts_into_disks(prepared, trial)) continue;
+    for (size_t e = 0; e < trial.size(); ++e) trial[e] = trial[e] || s.seam[e];
+    if (!cuts_into_disks(prepared, trial)) continue;
     is_seam_edge = std::move(trial);
     ++out.split_charts;
-    out.cut_length += length;
+    out.cut_length += s.length;
   }
   return out;
 }

@@ -26,12 +26,11 @@ struct FailedChartSplit {
   double cut_length = 0.0;  // 3D length of the edges added (model units)
 };
 
-// The charts of `cut` (faces in the surface's order) are its components face_component,
-// laid out as uv (#V of cut.mesh x 2). Adds the failed charts' cuts to is_seam_edge (#E of
-// prepared.topology).
+// The charts of `cut` (faces in the surface's order), laid out as uv (#V of cut.mesh x 2,
+// math convention, as abf::flatten and the refinement give it). Adds the failed charts' cuts
+// to is_seam_edge (#E of prepared.topology).
 FailedChartSplit split_failed_charts(const PreparedSurface& prepared, const seams::CutMesh& cut,
-                                     const Eigen::MatrixXd& uv, const Eigen::VectorXi& face_component,
-                                     double max_distortion, std::vector<bool>& is_seam_edge,
-                                     const FailedChartOptions& options = {});
+                                     const Eigen::MatrixXd& uv, double max_distortion,
+                                     std::vector<bool>& is_seam_edge, const FailedChartOptions& options = {});
 
 }  // namespace pipeline

@@ -416,8 +416,8 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
                             chart_excess_scale(r, uv, *predictor, options.predictor_exponent, excess_scale));
     const std::vector<bool> solved = r.seam_search.is_seam_edge;
     std::vector<bool> start = solved;
-    const FailedChartSplit split = split_failed_charts(r.prepared, r.cut.cut, uv, r.flattening.face_component,
-                                                       options.max_distortion, start, options.failed_charts);
+    const FailedChartSplit split = split_failed_charts(r.prepared, r.cut.cut, uv, options.max_distortion, start,
+                                                       options.failed_charts);
     r.split_failed_charts += split.split_charts;
     r.seam_search = bounded_seams(r.prepared, start, *predictor, search_options(aim));
     count_search(r, r.seam_search);

@@ -33,7 +33,7 @@ int count(const std::vector<bool>& v) { return static_cast<int>(std::count(v.beg
 TEST(FailedCharts, AChartWithinTheBoundStaysWhole) {
   const Hemisphere h = flattened_hemisphere();
   std::vector<bool> seam = h.cut.seams.is_seam_edge;
-  const FailedChartSplit split = split_failed_charts(h.prepared, h.cut.cut, h.flat.UV, h.flat.face_component, 4.1, seam);
+  const FailedChartSplit split = split_failed_charts(h.prepared, h.cut.cut, h.flat.UV, 4.1, seam);
   EXPECT_EQ(split.failed_charts, 0);
   EXPECT_EQ(split.split_charts, 0);
   EXPECT_EQ(seam, h.cut.seams.is_seam_edge);
@@ -45,7 +45,7 @@ TEST(FailedCharts, AChartFarAboveTheBoundIsCutIntoTwoDisks) {
   Eigen::MatrixXd squashed = h.flat.UV;
   squashed.col(0) *= 0.05;
   std::vector<bool> seam = h.cut.seams.is_seam_edge;
-  const FailedChartSplit split = split_failed_charts(h.prepared, h.cut.cut, squashed, h.flat.face_component, 4.1, seam);
+  const FailedChartSplit split = split_failed_charts(h.prepared, h.cut.cut, squashed, 4.1, seam);
   EXPECT_EQ(split.failed_charts, 1);
   EXPECT_EQ(split.split_charts, 1);
   EXPECT_GT(count(seam), 0);
@@ -58,7 +58,7 @@ TEST(FailedCharts, AChartFarAboveTheBoundIsCutIntoTwoDisks) {
   EXPECT_EQ(charts, 2);
   // Under a looser bound (threshold 4 + 10 x 50) the same layout passes.
   std::vector<bool> loose = h.cut.seams.is_seam_edge;
-  EXPECT_EQ(split_failed_charts(h.prepared, h.cut.cut, squashed, h.flat.face_component, 54.0, loose).failed_charts, 0);
+  EXPECT_EQ(split_failed_charts(h.prepared, h.cut.cut, squashed, 54.0, loose).failed_charts, 0);
 }
 
 }  // namespace
