@@ -12,10 +12,6 @@
 namespace abf {
 namespace {
 
-// A log scale beyond this is a failed cut already (area ratio e^40); clamping keeps the
-// energies finite so that such a seam set simply loses every comparison.
-constexpr double kMaxLogScale = 20.0;
-
 // A row modification runs at memory speed along the elimination tree while a factorization
 // runs dense kernels, so a modification's flops count this many times a factorization's;
 // the first modification after a factorization also copies the factor into simplicial

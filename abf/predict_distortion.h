@@ -17,6 +17,10 @@
 
 namespace abf {
 
+// A log scale beyond this is a failed cut already (area ratio e^40); energies computed from
+// u clamp it there, so that such a seam set simply loses every comparison.
+constexpr double kMaxLogScale = 20.0;
+
 struct DistortionPrediction {
   Eigen::VectorXd u;            // #V log scale; 0 on cut, boundary and unused vertices
   Eigen::VectorXd face_energy;  // #F predicted E_d (sigma1^2 + sigma1^-2 + sigma2^2 + sigma2^-2) of each

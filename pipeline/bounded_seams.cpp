@@ -82,7 +82,7 @@ Eigen::VectorXd vertex_excess(const PreparedSurface& prepared, const abf::Distor
   Eigen::VectorXd x = Eigen::VectorXd::Zero(prepared.surface.num_vertices());
   for (int f = 0; f < F.rows(); ++f)
     for (int k = 0; k < 3; ++k) {
-      const double u = p.u(F(f, k));
+      const double u = std::clamp(p.u(F(f, k)), -abf::kMaxLogScale, abf::kMaxLogScale);
       x(F(f, k)) += p.face_area(f) * (4 * std::cosh(2 * u) - 4.0) / 3;
     }
   return x;

@@ -188,7 +188,7 @@ double layout_energy(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV) {
 // excess over isometry grows slower than the predicted one (the refinement trades the
 // conformal map's area distortion for angles): real - 4 = scale (predicted - 4)^exponent.
 double predictor_target(double aim, double scale, double exponent) {
-  return 4.0 + std::pow((aim - 4.0) / scale, 1.0 / exponent);
+  return 4.0 + std::pow(std::max(0.0, aim - 4.0) / scale, 1.0 / exponent);  // a bound below 4: isometry
 }
 
 // The refined excess over the predicted one to the power `exponent`, chart by chart, and their
