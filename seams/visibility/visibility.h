@@ -60,9 +60,9 @@ EdgeVisibility edge_visibility(const mesh::TriMesh& mesh, const mesh::EdgeTopolo
 // seam searches minimize. gamma = 0 means plain lengths.
 struct HideOptions {
   // 0 = the paper's plain lengths, the default: over the whole sphere of views a closed
-  // model's V spans only 0..0.5, so gamma = 2 hides little of the seam (visible length 0.84x
-  // on the shared models, bench/hide_seams) for 6% more of it, and one CAD model then missed
-  // the bound. With views = front it hides more (visible 0.51x) for 1.36x the length.
+  // model's V spans only 0..0.5, so gamma = 2 hides little of the seam for some more of it,
+  // and a CAD model can then miss the bound; with views = front it hides much more, at more
+  // length (bench/hide_seams, docs/hidden-seams.md).
   double gamma = 0.0;
   double epsilon = 0.05;     // keeps hidden edges' cost above zero, so hidden seams stay short
   VisibilityOptions visibility;

@@ -132,7 +132,7 @@ TEST(BatchRecords, OnlyHashVersionOrOptionChangesRerun) {
   const fs::path dir = fresh_dir("records");
   write_text(dir / "in.obj", "v 0 0 0\n");
   write_text(dir / "out/x.glb", "glb");
-  const pipeline::AssetRecord wanted{pipeline::sha256_file(dir / "in.obj"), "1.0", "bake=auto {}", "{\"faces\":1}"};
+  const pipeline::AssetRecord wanted{pipeline::sha256_file(dir / "in.obj"), "1.0", "bake=auto {}", "{\"faces\":1}", {}};
   EXPECT_EQ(wanted.input_sha256.size(), 64u);
   const fs::path record = pipeline::record_path(dir / "out", "x.glb");
   EXPECT_EQ(record, dir / "out/records/x.glb.json");

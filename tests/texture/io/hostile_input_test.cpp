@@ -280,8 +280,8 @@ TEST(HostileGltf, PositionsWithoutDataAreRefusedBeforeDecoding) {
                            {"indices", {{"bufferView", 0}, {"byteOffset", 0}, {"componentType", 5121}}},
                            {"values", {{"bufferView", 0}, {"byteOffset", 4}}}}}};
   EXPECT_FALSE(has(load_error(dir.file("sparse.gltf", doc.dump())), "no bufferView")) << load_error(dir / "sparse.gltf");
-  // Beside a primitive with data, a zero-filled placeholder is skipped with a warning, not
-  // the whole file refused.
+  // Beside a primitive with data, one whose POSITION has no data is skipped with a warning,
+  // not the whole file refused.
   doc["accessors"][0] = {{"bufferView", 0}, {"componentType", 5126}, {"count", 3}, {"type", "VEC3"}};
   doc["accessors"][1] = {{"componentType", 5126}, {"count", 4000000}, {"type", "VEC3"}};
   doc["meshes"][0]["primitives"][1] = {{"attributes", {{"POSITION", 1}}}};
