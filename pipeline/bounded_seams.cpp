@@ -7,6 +7,7 @@
 
 #include "seams/compute_seams.h"
 #include "seams/shortest_paths.h"
+#include "seams/shorten_paths.h"
 
 namespace pipeline {
 namespace {
@@ -159,6 +160,12 @@ struct Search {
   }
   bool reached() const { return within(current.energy, options.target_energy); }
 
+  std::vector<bool> boundary_edges() const {
+    const auto& topo = prepared.topology;
+    std::vector<bool> out(topo.num_edges(), false);
+    for (int e = 0; e < topo.num_edges(); ++e) out[e] = topo.is_boundary_edge(e);
+    return out;
+  }
   // Boundary and unused vertices and the vertices on seam.
   std::vector<bool> fixed_vertices(const std::vector<bool>& seam) const {
     const auto& topo = prepared.topology;
@@ -251,6 +258,71 @@ void prune(Search& s) {
   }
 }
 
+double weight(const Search& s, const std::vector<bool>& seam) {
+  double w = 0.0;
+  for (int e = 0; e < static_cast<int>(seam.size()); ++e)
+    if (seam[e]) w += s.graph.weights(e);
+  return w;
+}
+
+// Every exchange at once (seams/shorten_paths.h), then growth and pruning to the target
+// again: kept when the seams end shorter. Rounds while they do.
+void regrow_shortened(Search& s) {
+  const std::vector<bool> fixed = s.boundary_edges();
+  for (int round = 0; round < 3 && s.out.predictions < s.max_predictions; ++round) {
+    seams::ShortenPathsResult shorter = seams::shorten_paths(s.graph, s.out.is_seam_edge, fixed, s.options.kept_vertices);
+    if (shorter.exchanges == 0) return;
+    const BoundedSeamsResult saved = s.out;
+    const abf::DistortionPrediction saved_current = s.current;
+    s.out.is_seam_edge = std::move(shorter.is_seam_edge);
+    s.out.shortened_paths += shorter.exchanges;
+    s.current = s.predict(s.out.is_seam_edge);
+    if (!s.reached()) {
+      grow(s);
+      if (s.reached() && s.options.prune) prune(s);
+    }
+    if (!s.reached() || !(weight(s, s.out.is_seam_edge) < weight(s, saved.is_seam_edge) * (1 - kTieTolerance))) {
+      const int predictions = s.out.predictions;
+      s.out = saved;
+      s.out.predictions = predictions;
+      s.current = saved_current;
+      return;
+    }
+  }
+}
+
+// Shorten: the key-path exchange (seams/shorten_paths.h) re-routes the inner paths that
+// growth and pruning left, in groups like the pruning (all exchanges, halved on refusal
+// down to one); a path whose exchange alone is refused stays where it is.
+void shorten_in_groups(Search& s) {
+  std::vector<bool> frozen = s.boundary_edges();  // and the paths refused alone
+  seams::ShortenPathsOptions options;
+  int refused_in_row = 0;
+  while (s.out.predictions < s.max_predictions) {
+    seams::ShortenPathsResult shorter =
+        seams::shorten_paths(s.graph, s.out.is_seam_edge, frozen, s.options.kept_vertices, options);
+    if (shorter.exchanges == 0) break;
+    options.max_exchanges = shorter.exchanges;
+    abf::DistortionPrediction p = s.predict(shorter.is_seam_edge);
+    if (within(p.energy, s.options.target_energy)) {
+      s.out.is_seam_edge = std::move(shorter.is_seam_edge);
+      s.current = std::move(p);
+      s.out.shortened_paths += shorter.exchanges;
+      refused_in_row = 0;
+    } else if (shorter.exchanges > 1) {
+      options.max_exchanges = shorter.exchanges / 2;
+    } else {
+      for (int e : shorter.last_removed) frozen[e] = true;
+      if (++refused_in_row >= s.options.max_refused_prunes) break;
+    }
+  }
+}
+
+void shorten(Search& s) {
+  regrow_shortened(s);
+  shorten_in_groups(s);
+}
+
 }  // namespace
 
 std::string to_string(BoundedSeamsStatus status) {
@@ -272,6 +344,7 @@ BoundedSeamsResult bounded_seams(const PreparedSurface& prepared, const std::vec
   s.out.target_energy = options.target_energy;
   grow(s);
   if (options.prune && s.reached()) prune(s);
+  if (options.shorten && s.reached()) shorten(s);
   if (s.reached()) s.out.status = BoundedSeamsStatus::reached;
   s.out.predicted_energy = s.current.energy;
   return std::move(s.out);

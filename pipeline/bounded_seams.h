@@ -26,6 +26,11 @@ struct BoundedSeamsOptions {
   // #E multipliers of the edges' lengths in the paths' and branches' costs
   // (seams::SeamOptions::edge_factor); empty = plain lengths.
   std::vector<double> edge_factor;
+  // Shorten: re-route the inner paths of the result by key-path exchange (seams/shorten_paths.h),
+  // kept where the prediction stays within the target.
+  bool shorten = true;
+  // #V: vertices the shortening keeps on the cut (the paper's high-curvature nodes S'); empty = none.
+  std::vector<bool> kept_vertices;
 };
 
 enum class BoundedSeamsStatus {
@@ -43,6 +48,7 @@ struct BoundedSeamsResult {
   double target_energy = 4.0;       // options.target_energy
   int added_branches = 0;
   int pruned_branches = 0;
+  int shortened_paths = 0;          // key paths re-routed shorter (seams/shorten_paths.h)
   int predictions = 0;              // predictor solves of this call
   BoundedSeamsStatus status = BoundedSeamsStatus::reached;
 };

@@ -275,6 +275,7 @@ namespace {
 void count_search(RunResult& r, const BoundedSeamsResult& search) {
   r.added_branches += search.added_branches;
   r.pruned_branches += search.pruned_branches;
+  r.shortened_paths += search.shortened_paths;
   r.predictions += search.predictions;
 }
 
@@ -381,6 +382,7 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     BoundedSeamsOptions search = options.seam_search;
     search.target_energy = predictor_target(aim, excess_scale, options.predictor_exponent);
     search.edge_factor = r.seam_factor;
+    search.kept_vertices = r.cut.seams.selection.selected;
     return search;
   };
   // Rounds compare by what the searches minimize: length, weighted when hiding seams.

@@ -119,6 +119,7 @@ struct RunResult {
   BoundedSeamsResult seam_search;    // the last round's (empty when max_distortion is 0)
   int added_branches = 0;            // seam branches the search added beyond the paper's tree, all rounds
   int pruned_branches = 0;           // branches it removed again (the paper's among them)
+  int shortened_paths = 0;           // inner paths it re-routed shorter (seams/shorten_paths.h)
   int split_failed_charts = 0;       // charts far above the bound cut in two between rounds
   int predictions = 0;               // predictor solves, all rounds
   int flatten_rounds = 0;            // cut + flatten + refine passes

@@ -50,6 +50,7 @@ RunSummary summarize(const io::Model& model, const RunResult& r) {
   s.uv_float_repairs = r.packing.float_repairs;
   s.added_branches = r.added_branches;
   s.pruned_branches = r.pruned_branches;
+  s.shortened_paths = r.shortened_paths;
   s.split_failed_charts = r.split_failed_charts;
   s.predictions = r.predictions;
   s.flatten_rounds = r.flatten_rounds;

@@ -25,7 +25,7 @@ struct RunSummary {
   double predicted_E_d = 0.0, layout_E_d = 0.0;
   bool bound_met = true;
   int charts = 0, neck_pieces = 0, overlap_pieces = 0, uv_float_repairs = 0;
-  int added_branches = 0, pruned_branches = 0, predictions = 0, split_failed_charts = 0;
+  int added_branches = 0, pruned_branches = 0, shortened_paths = 0, predictions = 0, split_failed_charts = 0;
   int flatten_rounds = 0, flatten_solves = 0, reused_charts = 0;
   std::string seam_start;
   std::vector<SeamRound> rounds;

@@ -177,8 +177,9 @@ ShortestPaths shortest_paths(const EdgeGraph& graph, const std::vector<int>& sou
   sp.settled.reserve(options.targets.empty() ? n : 64);
   while (!heap.empty()) {
     const int v = heap.pop();
+    if (sp.distance(v) > options.max_distance) break;
     sp.settled.push_back(v);
-    if (targets_left > 0 && is_target[v] && --targets_left == 0) break;
+    if (targets_left > 0 && is_target[v] && (options.first_target_only || --targets_left == 0)) break;
     relax_edges(graph, v, sp, heap);
   }
   return sp;

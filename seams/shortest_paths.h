@@ -2,6 +2,7 @@
 // Shortest paths on the vertex-edge graph of a mesh (or any undirected edge list):
 // the one Dijkstra shared by node selection fallbacks, Steiner trees and cut loops.
 #include <Eigen/Core>
+#include <limits>
 #include <vector>
 
 namespace seams {
@@ -25,6 +26,10 @@ struct ShortestPathOptions {
   // Stop as soon as every listed vertex is settled (the paper's early stop, §3.2 step
   // 3.5); empty = settle every reachable vertex.
   std::vector<int> targets;
+  // With targets: stop as soon as the first of them is settled (the nearest target).
+  bool first_target_only = false;
+  // Settle no vertex farther than this from the sources.
+  double max_distance = std::numeric_limits<double>::infinity();
 };
 
 struct ShortestPaths {

@@ -89,6 +89,7 @@ nlohmann::json summary_json(const pipeline::RunSummary& s, const CommandSeconds&
           {"uv_float_repairs", s.uv_float_repairs},
           {"added_branches", s.added_branches},
           {"pruned_branches", s.pruned_branches},
+          {"shortened_paths", s.shortened_paths},
           {"split_failed_charts", s.split_failed_charts},
           {"predictions", s.predictions},
           {"flatten_rounds", s.flatten_rounds},

@@ -9,7 +9,9 @@
 #include "pipeline/bounded_seams.h"
 #include "pipeline/cut_surface.h"
 #include "pipeline/run.h"
+#include "seams/cut_mesh.h"
 #include "seams/mesh/shapes.h"
+#include "seams/mesh/topology.h"
 #include "texture/io/load_model.h"
 #include "tests/support/data.h"
 
@@ -64,6 +66,34 @@ TEST(DistortionPredictor, SphereCutShortIsFarFromIsometric) {
   EXPECT_LE(grown.predicted_energy, 4.3 * (1 + 1e-9));
   EXPECT_GT(grown.added_branches, 0);
   EXPECT_GT(count(grown.is_seam_edge), count(cut.seams.is_seam_edge));
+}
+
+// The cow's search from the paper's tree: re-routing the inner paths (key-path exchange)
+// leaves shorter seams, still within the target and still cutting into disks.
+TEST(BoundedSeams, ShorteningKeepsTheTargetAndTheDisks) {
+  const PreparedSurface prepared = prepare_surface(io::load_model(test_support::model_file("cow.obj")));
+  const CutSurface cut = cut_surface(prepared);
+  BoundedSeamsOptions options;
+  options.target_energy = 4.33;
+  options.kept_vertices = cut.seams.selection.selected;
+  auto length = [&](const std::vector<bool>& seam) {
+    double l = 0;
+    for (int e = 0; e < prepared.topology.num_edges(); ++e)
+      if (seam[e]) l += (prepared.surface.V.row(prepared.topology.EV(e, 0)) - prepared.surface.V.row(prepared.topology.EV(e, 1))).norm();
+    return l;
+  };
+  abf::DistortionPredictor predictor(prepared.surface, prepared.topology);
+  const BoundedSeamsResult shortened = bounded_seams(prepared, cut.seams.is_seam_edge, predictor, options);
+  options.shorten = false;
+  const BoundedSeamsResult plain = bounded_seams(prepared, cut.seams.is_seam_edge, predictor, options);
+  EXPECT_EQ(shortened.status, BoundedSeamsStatus::reached);
+  EXPECT_EQ(plain.shortened_paths, 0);
+  EXPECT_GT(shortened.shortened_paths, 0);
+  EXPECT_LT(length(shortened.is_seam_edge), 0.95 * length(plain.is_seam_edge));
+  EXPECT_LE(shortened.predicted_energy, options.target_energy * (1 + 1e-9));
+  EXPECT_NEAR(predictor.predict(shortened.is_seam_edge).energy, shortened.predicted_energy, 1e-9);
+  const seams::CutMesh pieces = seams::cut_mesh(prepared.surface, prepared.topology, shortened.is_seam_edge);
+  EXPECT_TRUE(all_disks(mesh::build_edge_topology(pieces.mesh.F, pieces.mesh.num_vertices()), pieces.mesh.F));
 }
 
 TEST(DistortionPredictor, RowUpdatesPredictLikeAFreshFactorization) {
@@ -164,7 +194,7 @@ TEST(BoundedSeams, BoundHoldsAfterPruningAndSolvesStayFew) {
 TEST(BoundedSeams, ARoundMoreWhileNoneMetTheBound) {
   const io::Model model = io::load_model(test_support::model_file("suzanne.obj"));
   RunOptions o = quick_options();
-  o.hide.gamma = 2.0;
+  o.hide.gamma = 4.0;
   const RunResult r = run(model, o);
   ASSERT_EQ(r.rounds.size(), 3u);
   EXPECT_GT(r.rounds[0].layout, o.max_distortion);
