@@ -35,6 +35,7 @@ struct Branch {
   std::vector<int> edges;
   double length = 0.0;
   double absorbed = 0.0;  // curvature its vertices (junction excluded) concentrate
+  int junction = -1;      // the vertex it ends at: a junction or a boundary vertex
 };
 
 // Leaf branches of the seam graph: from a seam vertex of degree 1 off the boundary along
@@ -64,6 +65,7 @@ std::vector<Branch> leaf_branches(const PreparedSurface& prepared, const seams::
       v = seams::other_endpoint(graph, next_edge, v);
       if (topo.boundary_vertex[v] || degree[v] != 2) {
         ends_in_leaf = degree[v] == 1 && !topo.boundary_vertex[v];
+        b.junction = v;
         break;
       }
     }
@@ -190,8 +192,10 @@ void add_branches(Search& s, const std::vector<Candidate>& candidates, const sea
 }
 
 // Grow: the branches removing most excess per unit length, a few per prediction (one,
-// then half as many as are in already), so that a model needing many takes few solves.
+// then half as many as this growth has added), so that a model needing many takes few
+// solves, and growth again after re-routing starts small.
 void grow(Search& s) {
+  const int added_before = s.out.added_branches;
   while (!s.reached()) {
     if (s.out.added_branches >= s.options.max_added_branches) {
       s.out.status = BoundedSeamsStatus::branch_cap;
@@ -208,8 +212,8 @@ void grow(Search& s) {
       s.out.status = BoundedSeamsStatus::no_candidate;
       break;
     }
-    const int batch = std::min({1 + s.out.added_branches / 2, s.options.max_added_branches - s.out.added_branches,
-                                static_cast<int>(candidates.size())});  // one, then half as many as are in
+    const int batch = std::min({1 + (s.out.added_branches - added_before) / 2, s.options.max_added_branches - s.out.added_branches,
+                                static_cast<int>(candidates.size())});
     add_branches(s, candidates, paths, batch);
     s.current = s.predict(s.out.is_seam_edge);
   }
@@ -228,6 +232,16 @@ std::vector<Branch> prunable_branches(const Search& s, const std::vector<bool>& 
   return branches;
 }
 
+// Whether removing b from trial leaves its junction, off the boundary, with no seam edge: b and
+// the branches removed with it were a component's whole cut.
+bool empties_junction(const Search& s, const std::vector<bool>& trial, const Branch& b) {
+  const int j = b.junction;
+  if (s.prepared.topology.boundary_vertex[j]) return false;
+  for (int k = s.graph.offsets(j); k < s.graph.offsets(j + 1); ++k)
+    if (trial[s.graph.edges(k)] && s.graph.edges(k) != b.edges.back()) return false;
+  return true;
+}
+
 // Prune: leaf branches in order of length saved per curvature absorbed, tried in groups
 // (half of those left, halved on refusal down to one), each group kept out when the
 // prediction stays within the target; a branch refused alone is not tried again.
@@ -240,17 +254,22 @@ void prune(Search& s) {
     if (branches.empty()) break;
     group = std::min(group, std::max(1, static_cast<int>(branches.size()) / 2));
     std::vector<bool> trial = s.out.is_seam_edge;
-    for (int i = 0; i < group; ++i)
+    int removed = 0, first = -1;
+    for (int i = 0; i < static_cast<int>(branches.size()) && removed < group; ++i) {
+      if (empties_junction(s, trial, branches[i])) continue;
       for (int e : branches[i].edges) trial[e] = false;
+      if (removed++ == 0) first = i;
+    }
+    if (removed == 0) break;
     abf::DistortionPrediction p = s.predict(trial);
     if (within(p.energy, s.options.target_energy)) {
       s.out.is_seam_edge = std::move(trial);
       s.current = std::move(p);
-      s.out.pruned_branches += group;
+      s.out.pruned_branches += removed;
     } else if (group > 1) {
       group /= 2;
     } else {
-      refused[branches[0].edges.front()] = true;
+      refused[branches[first].edges.front()] = true;
       if (++refused_in_row >= s.options.max_refused_prunes) break;
       continue;
     }
@@ -324,7 +343,6 @@ void shorten(Search& s) {
 }
 
 }  // namespace
-
 std::string to_string(BoundedSeamsStatus status) {
   switch (status) {
     case BoundedSeamsStatus::reached: return "reached";

@@ -16,9 +16,10 @@ struct BoundedSeamsOptions {
   int max_added_branches = 1024;  // growth stops after this many branches
   // Predictor solves in all (each a numeric factorization, whose cost grows with the mesh):
   // at most max_predictions, and at most prediction_budget / faces (at least min_predictions),
-  // so that on large meshes the search costs about what one ABF++ solve does.
+  // so that on large meshes the search stays a share of the whole command's time (the
+  // re-routing of the seams, last, is what a smaller budget loses first).
   int max_predictions = 150;
-  double prediction_budget = 8e6;
+  double prediction_budget = 2e7;
   int min_predictions = 8;
   bool prune = true;            // remove branches the target does not need
   // Pruning stops after this many branches in a row were refused alone.

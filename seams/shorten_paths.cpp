@@ -8,7 +8,8 @@
 namespace seams {
 namespace {
 
-// The cut graph: seam edges (movable) and fixed edges, with each vertex's degree in it.
+// The cut graph: seam edges and fixed edges (a seam edge may be fixed too: it stays), with
+// each vertex's degree in it.
 struct Cut {
   const EdgeGraph& graph;
   std::vector<bool> seam, fixed, kept;
@@ -19,7 +20,6 @@ struct Cut {
         kept(k.empty() ? std::vector<bool>(g.num_vertices, false) : k),
         degree(g.num_vertices, 0), fixed_degree(g.num_vertices, 0) {
     for (int e = 0; e < static_cast<int>(seam.size()); ++e) {
-      if (fixed[e]) seam[e] = false;
       if (!in_cut(e)) continue;
       for (int k = 0; k < 2; ++k) {
         ++degree[g.EV(e, k)];
@@ -28,6 +28,7 @@ struct Cut {
     }
   }
   bool in_cut(int e) const { return seam[e] || fixed[e]; }
+  bool movable(int e) const { return seam[e] && !fixed[e]; }
   bool is_key(int v) const { return degree[v] != 2 || fixed_degree[v] > 0 || kept[v]; }
   void set_seam(int e, bool on) {
     seam[e] = on;
@@ -47,7 +48,7 @@ struct KeyPath {
 int next_seam_edge(const Cut& cut, int v, int came) {
   const EdgeGraph& g = cut.graph;
   for (int k = g.offsets(v); k < g.offsets(v + 1); ++k)
-    if (cut.seam[g.edges(k)] && g.edges(k) != came) return g.edges(k);
+    if (cut.movable(g.edges(k)) && g.edges(k) != came) return g.edges(k);
   return -1;
 }
 
@@ -75,7 +76,7 @@ std::vector<KeyPath> key_paths(const Cut& cut) {
   for (int v = 0; v < g.num_vertices; ++v) {
     if (cut.degree[v] == 0 || !cut.is_key(v)) continue;
     for (int k = g.offsets(v); k < g.offsets(v + 1); ++k)
-      if (cut.seam[g.edges(k)] && !visited[g.edges(k)]) out.push_back(walk_key_path(cut, v, g.edges(k), visited));
+      if (cut.movable(g.edges(k)) && !visited[g.edges(k)]) out.push_back(walk_key_path(cut, v, g.edges(k), visited));
   }
   std::sort(out.begin(), out.end(), [](const KeyPath& a, const KeyPath& b) {
     if (a.weight != b.weight) return a.weight > b.weight;
@@ -89,7 +90,7 @@ std::vector<KeyPath> key_paths(const Cut& cut) {
 bool intact(const Cut& cut, const KeyPath& p) {
   if (p.vertices.size() < 2 || !cut.is_key(p.vertices.front()) || !cut.is_key(p.vertices.back())) return false;
   for (int e : p.edges)
-    if (!cut.seam[e]) return false;
+    if (!cut.movable(e)) return false;
   for (size_t i = 1; i + 1 < p.vertices.size(); ++i)
     if (cut.is_key(p.vertices[i])) return false;
   return true;

@@ -33,8 +33,9 @@ struct ShortenPathsResult {
   std::vector<int> last_removed;   // the edges of the last key path exchanged away
 };
 
-// is_seam_edge: #E of graph, the movable cut edges. is_fixed_edge: #E (or empty), edges that
-// belong to the cut graph but never move and are never crossed (a mesh's boundary).
+// is_seam_edge: #E of graph, the cut's edges. is_fixed_edge: #E (or empty), edges that belong
+// to the cut graph but never move and are never crossed (a mesh's boundary, seams that must
+// stay); a fixed seam edge stays a seam edge.
 // is_kept_vertex: #V (or empty), vertices that stay on the cut where they are on it (they end
 // key paths, like junctions): the points of high curvature a seam must pass through.
 // Throws InvalidInput when a vector's size does not match the graph's edges.

@@ -11,6 +11,7 @@
 #include "pipeline/run.h"
 #include "seams/cut_mesh.h"
 #include "seams/mesh/shapes.h"
+#include "seams/shortest_paths.h"
 #include "seams/mesh/topology.h"
 #include "texture/io/load_model.h"
 #include "tests/support/data.h"
@@ -93,6 +94,49 @@ TEST(BoundedSeams, ShorteningKeepsTheTargetAndTheDisks) {
   EXPECT_LE(shortened.predicted_energy, options.target_energy * (1 + 1e-9));
   EXPECT_NEAR(predictor.predict(shortened.is_seam_edge).energy, shortened.predicted_energy, 1e-9);
   const seams::CutMesh pieces = seams::cut_mesh(prepared.surface, prepared.topology, shortened.is_seam_edge);
+  EXPECT_TRUE(all_disks(mesh::build_edge_topology(pieces.mesh.F, pieces.mesh.num_vertices()), pieces.mesh.F));
+}
+
+// Four closed spheres, each cut by a star of three branches, with a target anything meets:
+// pruning takes branches in groups (the first, six), but never all three of a star, which were
+// its sphere's whole cut (the predictor need not say so: a sphere left whole only has a
+// clamped energy).
+TEST(BoundedSeams, PruningKeepsEveryComponentCut) {
+  // The first sphere is the largest: its branches are the longest per curvature, pruned first.
+  const mesh::TriMesh sphere = mesh::make_icosphere(2);
+  mesh::TriMesh spheres = sphere;
+  spheres.V *= 10.0;
+  for (int k = 1; k < 4; ++k) {
+    mesh::TriMesh moved = sphere;
+    moved.V.col(0).array() += 30.0 * k;
+    spheres = mesh::concatenate(spheres, moved);
+  }
+  const PreparedSurface prepared = prepare_surface(model_of(spheres));
+  const auto& topo = prepared.topology;
+  const seams::EdgeGraph graph = seams::edge_graph(prepared.surface.num_vertices(), topo.EV,
+                                                   Eigen::VectorXd::Ones(topo.num_edges()));
+  std::vector<bool> stars(topo.num_edges(), false);
+  const int n = sphere.num_vertices();
+  for (int k = 0; k < 4; ++k) {
+    const seams::ShortestPaths from_center = seams::shortest_paths(graph, {k * n});
+    std::vector<int> ends;
+    for (int v = k * n + 1; v < (k + 1) * n && ends.size() < 3; ++v)
+      if (from_center.distance(v) >= 4 && std::all_of(ends.begin(), ends.end(), [&](int w) {
+            return seams::shortest_paths(graph, {w}).distance(v) >= 4;
+          }))
+        ends.push_back(v);
+    ASSERT_EQ(ends.size(), 3u);
+    for (int v : ends)
+      for (int w = v; from_center.pred_edge(w) >= 0; w = seams::other_endpoint(graph, from_center.pred_edge(w), w))
+        stars[from_center.pred_edge(w)] = true;
+  }
+  abf::DistortionPredictor predictor(prepared.surface, prepared.topology);
+  BoundedSeamsOptions options;
+  options.target_energy = 1e12;
+  options.shorten = false;
+  const BoundedSeamsResult pruned = bounded_seams(prepared, stars, predictor, options);
+  EXPECT_GE(pruned.pruned_branches, 4);
+  const seams::CutMesh pieces = seams::cut_mesh(prepared.surface, topo, pruned.is_seam_edge);
   EXPECT_TRUE(all_disks(mesh::build_edge_topology(pieces.mesh.F, pieces.mesh.num_vertices()), pieces.mesh.F));
 }
 

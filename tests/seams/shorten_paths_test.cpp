@@ -93,6 +93,22 @@ TEST(ShortenPaths, FixedEdgesNeitherMoveNorAreCrossed) {
     if (fixed[e]) EXPECT_FALSE(r.is_seam_edge[e]) << "fixed edge " << e << " listed as seam";
 }
 
+TEST(ShortenPaths, AFixedSeamEdgeStaysASeamEdge) {
+  const Grid g = make_grid_graph();
+  const std::vector<int> route = {grid_vertex(0, 0), grid_vertex(0, 1), grid_vertex(0, 2), grid_vertex(1, 2),
+                                  grid_vertex(2, 2), grid_vertex(3, 2), grid_vertex(4, 2), grid_vertex(5, 2),
+                                  grid_vertex(5, 1), grid_vertex(5, 0)};
+  std::vector<bool> fixed(g.ends.size(), false);
+  const int kept_edge = g.edge(grid_vertex(2, 2), grid_vertex(3, 2));
+  fixed[kept_edge] = true;
+  const ShortenPathsResult r = shorten_paths(g.graph, g.path(route), fixed);
+  EXPECT_TRUE(r.is_seam_edge[kept_edge]);
+  EXPECT_DOUBLE_EQ(r.weight_before, 9.0);
+  // (0,0) -> (2,2) and (3,2) -> (5,0) are as short as they can be: nothing moves.
+  EXPECT_EQ(r.exchanges, 0);
+  EXPECT_DOUBLE_EQ(r.weight_after, 9.0);
+}
+
 // On a sphere: the shortest paths from one terminal to the others (a star, a tree whose leaves
 // are terminals) get shorter, and stay a tree through the terminals with no other leaves.
 TEST(ShortenPaths, KeepsATreeWithItsLeaves) {
