@@ -406,6 +406,7 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     if (r.bound_met && (!best || cost(r.cut) < cost(best->cut))) best = keep_round(r, uv);
     if (r.flatten_rounds >= (best ? options.max_rounds : options.max_rounds_unmet)) break;
     if (r.prepared.surface.num_faces() > options.second_round_max_faces) break;
+    if (r.bound_met && r.prepared.surface.num_faces() > options.pruning_round_max_faces) break;
     if (!r.bound_met && best) break;  // pruning overshot: the round before stands
     // Within the bound and close to it: little seam left to save.
     if (r.bound_met && r.layout_distortion >= 4.0 + 0.6 * (options.max_distortion - 4.0)) break;

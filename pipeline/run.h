@@ -65,6 +65,9 @@ struct RunOptions {
   // A second round re-solves and refines most of the model (the refinement of a 1M-face
   // chart takes about a minute here): above this many faces, one round only.
   int second_round_max_faces = 300000;
+  // A round within the bound is followed by one that only shortens its seams (prunes) up to
+  // this many faces: above, that round would cost more than its shorter seams are worth.
+  int pruning_round_max_faces = 150000;
   bool refine = true;             // length refinement after ABF
   abf::RefineOptions refine_options;
   atlas::PackOptions pack;
