@@ -288,7 +288,7 @@ double weight(const Search& s, const std::vector<bool>& seam) {
 // again: kept when the seams end shorter. Rounds while they do.
 void regrow_shortened(Search& s) {
   const std::vector<bool> fixed = s.boundary_edges();
-  for (int round = 0; round < 3 && s.out.predictions < s.max_predictions; ++round) {
+  for (int round = 0; round < s.options.regrow_rounds && s.out.predictions < s.max_predictions; ++round) {
     seams::ShortenPathsResult shorter = seams::shorten_paths(s.graph, s.out.is_seam_edge, fixed, s.options.kept_vertices);
     if (shorter.exchanges == 0) return;
     const BoundedSeamsResult saved = s.out;

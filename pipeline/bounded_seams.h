@@ -30,6 +30,9 @@ struct BoundedSeamsOptions {
   // Shorten: re-route the inner paths of the result by key-path exchange (seams/shorten_paths.h),
   // kept where the prediction stays within the target.
   bool shorten = true;
+  // Re-routings of every path at once, each grown and pruned to the target again and kept when
+  // shorter, before the exchanges in groups; at most this many.
+  int regrow_rounds = 3;
   // #V: vertices the shortening keeps on the cut (the paper's high-curvature nodes S'); empty = none.
   std::vector<bool> kept_vertices;
 };

@@ -422,7 +422,11 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     const FailedChartSplit split = split_failed_charts(r.prepared, r.cut.cut, uv, options.max_distortion, start,
                                                        options.failed_charts);
     r.split_failed_charts += split.split_charts;
-    r.seam_search = bounded_seams(r.prepared, start, *predictor, search_options(aim));
+    // The start was re-routed by the round before: regrowing it again costs many predictions
+    // and has not given shorter seams; the exchanges in groups still run.
+    BoundedSeamsOptions later = search_options(aim);
+    later.regrow_rounds = 0;
+    r.seam_search = bounded_seams(r.prepared, start, *predictor, later);
     count_search(r, r.seam_search);
     use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);
     if (r.seam_search.is_seam_edge == solved) break;
