@@ -277,13 +277,6 @@ void prune(Search& s) {
   }
 }
 
-double weight(const Search& s, const std::vector<bool>& seam) {
-  double w = 0.0;
-  for (int e = 0; e < static_cast<int>(seam.size()); ++e)
-    if (seam[e]) w += s.graph.weights(e);
-  return w;
-}
-
 // Every exchange at once (seams/shorten_paths.h), then growth and pruning to the target
 // again: kept when the seams end shorter. Rounds while they do.
 void regrow_shortened(Search& s) {
@@ -291,6 +284,7 @@ void regrow_shortened(Search& s) {
   for (int round = 0; round < s.options.regrow_rounds && s.out.predictions < s.max_predictions; ++round) {
     seams::ShortenPathsResult shorter = seams::shorten_paths(s.graph, s.out.is_seam_edge, fixed, s.options.kept_vertices);
     if (shorter.exchanges == 0) return;
+    const double weight_before = shorter.weight_before;
     const BoundedSeamsResult saved = s.out;
     const abf::DistortionPrediction saved_current = s.current;
     s.out.is_seam_edge = std::move(shorter.is_seam_edge);
@@ -300,7 +294,7 @@ void regrow_shortened(Search& s) {
       grow(s);
       if (s.reached() && s.options.prune) prune(s);
     }
-    if (!s.reached() || !(weight(s, s.out.is_seam_edge) < weight(s, saved.is_seam_edge) * (1 - kTieTolerance))) {
+    if (!s.reached() || !(seams::seam_weight(s.graph, s.out.is_seam_edge) < weight_before * (1 - kTieTolerance))) {
       const int predictions = s.out.predictions;
       s.out = saved;
       s.out.predictions = predictions;

@@ -116,7 +116,8 @@ std::vector<int> side(const Cut& cut, int start, char label, std::vector<char>& 
 
 // The shortest path from `from` to `to` lighter than `limit` whose inner vertices are off
 // the cut; its edges, or empty.
-std::vector<int> joining_path(const Cut& cut, const std::vector<int>& from, const std::vector<int>& to, double limit) {
+std::vector<int> joining_path(const Cut& cut, const std::vector<int>& from, const std::vector<int>& to, char to_label,
+                              const std::vector<char>& mark, double limit) {
   ShortestPathOptions options;
   options.targets = to;
   options.first_target_only = true;
@@ -124,7 +125,7 @@ std::vector<int> joining_path(const Cut& cut, const std::vector<int>& from, cons
   const ShortestPaths sp = shortest_paths(cut.graph, from, options);
   if (sp.settled.empty()) return {};
   const int t = sp.settled.back();
-  if (std::find(to.begin(), to.end(), t) == to.end() || !(sp.distance(t) < limit)) return {};
+  if (mark[t] != to_label || !(sp.distance(t) < limit)) return {};
   std::vector<int> edges;
   for (int v = t; sp.pred_edge(v) >= 0; v = other_endpoint(cut.graph, sp.pred_edge(v), v)) {
     if (v != t && cut.degree[v] > 0) return {};  // would touch the cut inside: not an exchange
@@ -142,7 +143,7 @@ bool exchange(Cut& cut, const KeyPath& p, double min_gain, std::vector<char>& ma
   if (mark[p.vertices.back()] != 1) {
     const std::vector<int> b = side(cut, p.vertices.back(), 2, mark);
     const bool a_smaller = a.size() <= b.size();
-    joined = joining_path(cut, a_smaller ? a : b, a_smaller ? b : a, p.weight * (1 - min_gain));
+    joined = joining_path(cut, a_smaller ? a : b, a_smaller ? b : a, a_smaller ? 2 : 1, mark, p.weight * (1 - min_gain));
     for (int v : b) mark[v] = 0;
   }
   for (int v : a) mark[v] = 0;
@@ -150,14 +151,14 @@ bool exchange(Cut& cut, const KeyPath& p, double min_gain, std::vector<char>& ma
   return !joined.empty();
 }
 
+}  // namespace
+
 double seam_weight(const EdgeGraph& g, const std::vector<bool>& seam) {
   double w = 0.0;
   for (int e = 0; e < static_cast<int>(seam.size()); ++e)
     if (seam[e]) w += g.weights(e);
   return w;
 }
-
-}  // namespace
 
 ShortenPathsResult shorten_paths(const EdgeGraph& graph, const std::vector<bool>& is_seam_edge,
                                  const std::vector<bool>& is_fixed_edge, const std::vector<bool>& is_kept_vertex,

@@ -33,6 +33,9 @@ struct ShortenPathsResult {
   std::vector<int> last_removed;   // the edges of the last key path exchanged away
 };
 
+// The sum of graph's weights over the edges is_seam_edge (#E) lists.
+double seam_weight(const EdgeGraph& graph, const std::vector<bool>& is_seam_edge);
+
 // is_seam_edge: #E of graph, the cut's edges. is_fixed_edge: #E (or empty), edges that belong
 // to the cut graph but never move and are never crossed (a mesh's boundary, seams that must
 // stay); a fixed seam edge stays a seam edge.
