@@ -90,7 +90,9 @@ TEST(ShortenPaths, FixedEdgesNeitherMoveNorAreCrossed) {
   // (1,1) -> the wall: 2 edges (to (3,1)) instead of 3.
   EXPECT_DOUBLE_EQ(r.weight_after, 2.0);
   for (size_t e = 0; e < g.ends.size(); ++e)
-    if (fixed[e]) EXPECT_FALSE(r.is_seam_edge[e]) << "fixed edge " << e << " listed as seam";
+    if (fixed[e]) {
+      EXPECT_FALSE(r.is_seam_edge[e]) << "fixed edge " << e << " listed as seam";
+    }
 }
 
 TEST(ShortenPaths, AFixedSeamEdgeStaysASeamEdge) {
@@ -141,7 +143,9 @@ TEST(ShortenPaths, KeepsATreeWithItsLeaves) {
   }
   for (int v = 0; v < g.num_vertices; ++v) {
     if (degree[v] > 0) ++vertices;
-    if (degree[v] == 1) EXPECT_NE(std::find(terminals.begin(), terminals.end(), v), terminals.end()) << v;
+    if (degree[v] == 1) {
+      EXPECT_NE(std::find(terminals.begin(), terminals.end(), v), terminals.end()) << v;
+    }
   }
   EXPECT_EQ(edges, vertices - 1);
   for (int t : terminals) EXPECT_EQ(sets.find(t), sets.find(terminals[0]));
