@@ -282,7 +282,8 @@ void prune(Search& s) {
 void regrow_shortened(Search& s) {
   const std::vector<bool> fixed = s.boundary_edges();
   for (int round = 0; round < s.options.regrow_rounds && s.out.predictions < s.max_predictions; ++round) {
-    seams::ShortenPathsResult shorter = seams::shorten_paths(s.graph, s.out.is_seam_edge, fixed, s.options.kept_vertices);
+    seams::ShortenPathsResult shorter = seams::shorten_paths(s.graph, s.out.is_seam_edge, fixed, s.options.kept_vertices, {},
+                                                              &s.prepared.surface, &s.prepared.topology);
     if (shorter.exchanges == 0) return;
     const double weight_before = shorter.weight_before;
     const BoundedSeamsResult saved = s.out;
@@ -313,7 +314,8 @@ void shorten_in_groups(Search& s) {
   int refused_in_row = 0;
   while (s.out.predictions < s.max_predictions) {
     seams::ShortenPathsResult shorter =
-        seams::shorten_paths(s.graph, s.out.is_seam_edge, frozen, s.options.kept_vertices, options);
+        seams::shorten_paths(s.graph, s.out.is_seam_edge, frozen, s.options.kept_vertices, options,
+                             &s.prepared.surface, &s.prepared.topology);
     if (shorter.exchanges == 0) break;
     options.max_exchanges = shorter.exchanges;
     abf::DistortionPrediction p = s.predict(shorter.is_seam_edge);

@@ -1,6 +1,9 @@
 #include "seams/shorten_paths.h"
 
 #include <algorithm>
+#include <cmath>
+#include <limits>
+#include <queue>
 #include <string>
 
 #include "seams/mesh/errors.h"
@@ -135,8 +138,176 @@ std::vector<int> joining_path(const Cut& cut, const std::vector<int>& from, cons
   return edges;
 }
 
-// Replaces p by a shorter path joining the two sides its removal leaves, if there is one.
-bool exchange(Cut& cut, const KeyPath& p, double min_gain, std::vector<char>& mark) {
+struct Surface {
+  const mesh::TriMesh* mesh = nullptr;
+  const mesh::EdgeTopology* topo = nullptr;
+};
+
+// Halfedge h = 3f + k runs F(f,k) -> F(f,(k+1)%3) in face f; it is also corner k of f.
+int next_halfedge(int h) { return 3 * (h / 3) + (h % 3 + 1) % 3; }
+int prev_halfedge(int h) { return 3 * (h / 3) + (h % 3 + 2) % 3; }
+
+// Per-call arrays of Crossing, cleared after each use from the lists of what was set.
+struct Scratch {
+  std::vector<char> circle;     // 3F: the boundary circle (1, 2) of the wedge a corner is in
+  std::vector<double> distance; // #V
+  std::vector<int> pred_edge;   // #V
+  std::vector<int> corners, reached;
+};
+
+// Across the annulus that removing p from the cut leaves (p lay on a cycle): the shortest path
+// lighter than limit from a vertex of one boundary circle to one of the other whose inner
+// vertices are off the cut, as edges of the surface; empty when there is none or the chart on
+// p's sides is no annulus. A vertex of the cut is on a circle through its wedge (the fan of
+// its corners between two cut edges) that the path leaves or enters by.
+class Crossing {
+ public:
+  Crossing(const Cut& cut, const Surface& s, Scratch& scratch)
+      : cut_(cut), topo_(*s.topo), F_(s.mesh->F), x_(scratch) {
+    if (x_.circle.empty()) {
+      x_.circle.assign(3 * F_.rows(), 0);
+      x_.distance.assign(cut.graph.num_vertices, std::numeric_limits<double>::infinity());
+      x_.pred_edge.assign(cut.graph.num_vertices, -1);
+    }
+  }
+  ~Crossing() {
+    for (int c : x_.corners) x_.circle[c] = 0;
+    for (int v : x_.reached) {
+      x_.distance[v] = std::numeric_limits<double>::infinity();
+      x_.pred_edge[v] = -1;
+    }
+    x_.corners.clear();
+    x_.reached.clear();
+  }
+
+  std::vector<int> path(const KeyPath& p, double limit) {
+    // The two sides of p now form one fan at each of its ends; the circle through the fan at
+    // its first vertex and the one through the fan at its last differ exactly when the
+    // chart is an annulus (else p lay between two charts, now one).
+    const int first = wedge_start(leaving(p.edges.front(), p.vertices.front()));
+    const int last = wedge_start(leaving(p.edges.back(), p.vertices.back()));
+    if (first < 0 || last < 0) return {};
+    std::vector<int> wedges[2];  // per circle: the boundary halfedge each wedge starts at
+    if (!walk_circle(first, 1, last, wedges[0]) || !walk_circle(last, 2, first, wedges[1])) return {};
+    const int from = wedges[0].size() <= wedges[1].size() ? 0 : 1;
+    return shortest_crossing(wedges[from], static_cast<char>(2 - from), limit);
+  }
+
+ private:
+  int edge_of(int h) const { return topo_.FE(h / 3, h % 3); }
+  bool cut_at(int h) const { return topo_.twin(h) < 0 || cut_.in_cut(edge_of(h)); }
+  int origin(int h) const { return F_(h / 3, h % 3); }
+
+  // The boundary halfedge that starts the wedge of h's origin holding h's face (rotating
+  // clockwise from h to the wedge's cut edge), or -1 when the vertex has no cut edge.
+  int wedge_start(int h) const {
+    for (int g = h, steps = 0; steps <= 3 * F_.rows(); ++steps) {
+      if (cut_at(g)) return g;
+      g = next_halfedge(topo_.twin(g));
+      if (g == h) return -1;
+    }
+    return -1;
+  }
+
+  // Walks the boundary circle from boundary halfedge start (its chart on the left), labelling
+  // each wedge's corners; false when it meets `other` (one circle only) or does not close.
+  bool walk_circle(int start, char label, int other, std::vector<int>& wedges) {
+    int h = start;
+    do {
+      if (h == other || x_.circle[h] != 0) return false;
+      wedges.push_back(label_wedge(h, label));
+      int q = next_halfedge(h);
+      while (!cut_at(q)) q = next_halfedge(topo_.twin(q));
+      h = q;
+    } while (h != start);
+    return true;
+  }
+
+  // Labels the corners of the wedge that starts at boundary halfedge h; returns h.
+  int label_wedge(int h, char label) {
+    int g = h;
+    while (true) {
+      x_.circle[g] = label;
+      x_.corners.push_back(g);
+      const int in = prev_halfedge(g);
+      if (cut_at(in)) break;
+      g = topo_.twin(in);
+    }
+    return h;
+  }
+
+  // The halfedge of e that leaves x.
+  int leaving(int e, int x) const {
+    const int f = topo_.EF(e, topo_.EV(e, 0) == x ? 0 : 1);
+    for (int k = 0; k < 3; ++k)
+      if (topo_.FE(f, k) == e) return 3 * f + k;
+    return -1;
+  }
+
+  std::vector<int> shortest_crossing(const std::vector<int>& sources, char target, double limit) {
+    struct Entry {
+      double d;
+      int v;
+      bool operator>(const Entry& o) const { return d > o.d || (d == o.d && v > o.v); }
+    };
+    // Targets are entries with v = -1 - (halfedge into the target's wedge).
+    std::priority_queue<Entry, std::vector<Entry>, std::greater<Entry>> heap;
+    // The path extended by halfedge h to distance d: on to a vertex off the cut, or ending at
+    // one of the target circle.
+    auto offer = [&](int h, double d) {
+      const int e = edge_of(h);
+      if (!(d < limit)) return;
+      const int w = origin(next_halfedge(h));
+      if (cut_.degree[w] > 0) {
+        if (x_.circle[next_halfedge(h)] == target) heap.push({d, -1 - h});
+        return;
+      }
+      if (!(d < x_.distance[w])) return;
+      if (!std::isfinite(x_.distance[w])) x_.reached.push_back(w);
+      x_.distance[w] = d;
+      x_.pred_edge[w] = e;
+      heap.push({d, w});
+    };
+    for (int h : sources) {
+      // The wedge's corners: h and its rotations; the edges leaving inside it.
+      for (int g = h;;) {
+        if (!cut_at(g)) offer(g, cut_.graph.weights(edge_of(g)));
+        const int in = prev_halfedge(g);
+        if (cut_at(in)) break;
+        g = topo_.twin(in);
+      }
+    }
+    const EdgeGraph& g = cut_.graph;
+    while (!heap.empty()) {
+      const Entry top = heap.top();
+      heap.pop();
+      if (top.v < 0) return path_to(-1 - top.v);
+      if (top.d > x_.distance[top.v]) continue;
+      for (int k = g.offsets(top.v); k < g.offsets(top.v + 1); ++k) {
+        const int e = g.edges(k);
+        offer(leaving(e, top.v), top.d + g.weights(e));
+      }
+    }
+    return {};
+  }
+
+  std::vector<int> path_to(int h) const {
+    std::vector<int> edges{edge_of(h)};
+    for (int v = origin(h); cut_.degree[v] == 0; v = other_endpoint(cut_.graph, x_.pred_edge[v], v))
+      edges.push_back(x_.pred_edge[v]);
+    return edges;
+  }
+
+  const Cut& cut_;
+  const mesh::EdgeTopology& topo_;
+  const Eigen::MatrixXi& F_;
+  Scratch& x_;
+};
+
+// Replaces p by a shorter path joining the two sides its removal leaves, or, when p lies on
+// a cycle and the surface is known, by a shorter path across the annulus it leaves.
+bool exchange(Cut& cut, const KeyPath& p, double min_gain, std::vector<char>& mark, const Surface& surface,
+              Scratch& scratch) {
   for (int e : p.edges) cut.set_seam(e, false);
   const std::vector<int> a = side(cut, p.vertices.front(), 1, mark);
   std::vector<int> joined;
@@ -145,6 +316,8 @@ bool exchange(Cut& cut, const KeyPath& p, double min_gain, std::vector<char>& ma
     const bool a_smaller = a.size() <= b.size();
     joined = joining_path(cut, a_smaller ? a : b, a_smaller ? b : a, a_smaller ? 2 : 1, mark, p.weight * (1 - min_gain));
     for (int v : b) mark[v] = 0;
+  } else if (surface.mesh != nullptr) {
+    joined = Crossing(cut, surface, scratch).path(p, p.weight * (1 - min_gain));
   }
   for (int v : a) mark[v] = 0;
   for (int e : joined.empty() ? p.edges : joined) cut.set_seam(e, true);
@@ -162,7 +335,8 @@ double seam_weight(const EdgeGraph& g, const std::vector<bool>& seam) {
 
 ShortenPathsResult shorten_paths(const EdgeGraph& graph, const std::vector<bool>& is_seam_edge,
                                  const std::vector<bool>& is_fixed_edge, const std::vector<bool>& is_kept_vertex,
-                                 const ShortenPathsOptions& options) {
+                                 const ShortenPathsOptions& options, const mesh::TriMesh* surface,
+                                 const mesh::EdgeTopology* topology) {
   const size_t ne = graph.EV.rows();
   if (is_seam_edge.size() != ne || (!is_fixed_edge.empty() && is_fixed_edge.size() != ne))
     throw mesh::InvalidInput("shorten_paths: " + std::to_string(is_seam_edge.size()) + " seam and " +
@@ -170,7 +344,13 @@ ShortenPathsResult shorten_paths(const EdgeGraph& graph, const std::vector<bool>
   if (!is_kept_vertex.empty() && is_kept_vertex.size() != static_cast<size_t>(graph.num_vertices))
     throw mesh::InvalidInput("shorten_paths: " + std::to_string(is_kept_vertex.size()) + " kept flags for " +
                              std::to_string(graph.num_vertices) + " vertices");
+  if ((surface == nullptr) != (topology == nullptr) ||
+      (topology != nullptr && (topology->num_edges() != static_cast<int>(ne) ||
+                               surface->num_faces() != topology->num_faces())))
+    throw mesh::InvalidInput("shorten_paths: the surface and its topology must come together and match the graph");
   Cut cut(graph, is_seam_edge, is_fixed_edge, is_kept_vertex);
+  const Surface on{surface, topology};
+  Scratch scratch;
   ShortenPathsResult out;
   out.weight_before = seam_weight(graph, cut.seam);
   std::vector<char> mark(graph.num_vertices, 0);
@@ -179,7 +359,7 @@ ShortenPathsResult shorten_paths(const EdgeGraph& graph, const std::vector<bool>
     ++out.passes;
     for (const KeyPath& p : key_paths(cut)) {
       if (out.exchanges >= options.max_exchanges) break;
-      if (intact(cut, p) && exchange(cut, p, options.min_gain, mark)) {
+      if (intact(cut, p) && exchange(cut, p, options.min_gain, mark, on, scratch)) {
         ++out.exchanges;
         out.last_removed = p.edges;
         changed = true;

@@ -10,8 +10,15 @@
 // Each exchange removes a path and adds one that meets the cut graph at its two ends only,
 // so the cut graph keeps its number of components and of independent cycles: a cut into
 // disks stays a cut into disks, with the same leaves (the cut's ends) and cycles.
+//
+// Given the surface, a key path on a cycle (its removal leaves the cut graph connected, as
+// the loops that open a handle) is exchanged too: removed, it leaves its chart an annulus,
+// and it is replaced by the shortest path across that annulus, from one of its boundary
+// circles to the other, which makes the chart a disk again.
 #include <vector>
 
+#include "seams/mesh/mesh.h"
+#include "seams/mesh/topology.h"
 #include "seams/shortest_paths.h"
 
 namespace seams {
@@ -41,10 +48,13 @@ double seam_weight(const EdgeGraph& graph, const std::vector<bool>& is_seam_edge
 // stay); a fixed seam edge stays a seam edge.
 // is_kept_vertex: #V (or empty), vertices that stay on the cut where they are on it (they end
 // key paths, like junctions): the points of high curvature a seam must pass through.
+// surface, topology: optional (both or neither), the mesh whose edges graph's are (graph =
+// edge_graph over topology.EV): key paths on cycles are exchanged too.
 // Throws InvalidInput when a vector's size does not match the graph's edges.
 ShortenPathsResult shorten_paths(const EdgeGraph& graph, const std::vector<bool>& is_seam_edge,
                                  const std::vector<bool>& is_fixed_edge = {},
                                  const std::vector<bool>& is_kept_vertex = {},
-                                 const ShortenPathsOptions& options = {});
+                                 const ShortenPathsOptions& options = {},
+                                 const mesh::TriMesh* surface = nullptr, const mesh::EdgeTopology* topology = nullptr);
 
 }  // namespace seams

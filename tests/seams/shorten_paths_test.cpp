@@ -3,9 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 
+#include "seams/cut_mesh.h"
 #include "seams/mesh/disjoint_sets.h"
 #include "seams/mesh/errors.h"
+#include "seams/mesh/geometry.h"
 #include "seams/mesh/shapes.h"
 #include "seams/mesh/topology.h"
 
@@ -151,12 +154,54 @@ TEST(ShortenPaths, KeepsATreeWithItsLeaves) {
   for (int t : terminals) EXPECT_EQ(sets.find(t), sets.find(terminals[0]));
 }
 
+// A torus cut into a disk by the tube circle at u = 0 and the outer equator: with the surface,
+// the equator's loop is exchanged for the shortest loop across the annulus the tube circle
+// alone leaves, the inner equator, and the cut still opens the torus into one disk.
+TEST(ShortenPaths, ALoopAroundAHandleTakesTheShortestWayAround) {
+  constexpr int kRings = 24, kSegments = 12;
+  constexpr double R = 1.0, r = 0.35;
+  const mesh::TriMesh m = mesh::make_torus(kRings, kSegments, R, r);
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(m.F, m.num_vertices());
+  Eigen::VectorXd w(topo.num_edges());
+  for (int e = 0; e < topo.num_edges(); ++e) w(e) = (m.V.row(topo.EV(e, 0)) - m.V.row(topo.EV(e, 1))).norm();
+  const EdgeGraph g = edge_graph(m.num_vertices(), topo.EV, w);
+  auto vertex = [](int i, int j) { return (i % kRings) * kSegments + j % kSegments; };
+  std::vector<bool> seam(topo.num_edges(), false);
+  auto add = [&](int a, int b) {
+    for (int k = g.offsets(a); k < g.offsets(a + 1); ++k)
+      if (g.neighbors(k) == b) seam[g.edges(k)] = true;
+  };
+  for (int j = 0; j < kSegments; ++j) add(vertex(0, j), vertex(0, j + 1));  // the tube circle
+  for (int i = 0; i < kRings; ++i) add(vertex(i, 0), vertex(i + 1, 0));     // the outer equator
+  const double tube = kSegments * 2 * r * std::sin(mesh::kPi / kSegments);
+  const double outer = kRings * 2 * (R + r) * std::sin(mesh::kPi / kRings);
+  const double inner = kRings * 2 * (R - r) * std::sin(mesh::kPi / kRings);
+  ASSERT_NEAR(weight(g, seam), tube + outer, 1e-12);
+
+  EXPECT_EQ(shorten_paths(g, seam).exchanges, 0);  // without the surface, loops stay
+  const ShortenPathsResult s = shorten_paths(g, seam, {}, {}, {}, &m, &topo);
+  EXPECT_EQ(s.exchanges, 1);
+  EXPECT_NEAR(s.weight_after, tube + inner, 1e-9);
+  const CutMesh cut = cut_mesh(m, topo, s.is_seam_edge);
+  const std::vector<mesh::ComponentStats> stats =
+      mesh::component_stats(mesh::build_edge_topology(cut.mesh.F, cut.mesh.num_vertices()), cut.mesh.F);
+  ASSERT_EQ(stats.size(), 1u);
+  EXPECT_EQ(stats[0].boundary_loops, 1);
+  EXPECT_EQ(stats[0].euler_characteristic, 1);  // a disk
+}
+
 TEST(ShortenPaths, RejectsWrongSizes) {
   const Grid g = make_grid_graph();
   EXPECT_THROW(shorten_paths(g.graph, std::vector<bool>(3, false)), mesh::InvalidInput);
   EXPECT_THROW(shorten_paths(g.graph, std::vector<bool>(g.ends.size(), false), std::vector<bool>(2, false)),
                mesh::InvalidInput);
   EXPECT_THROW(shorten_paths(g.graph, std::vector<bool>(g.ends.size(), false), {}, std::vector<bool>(2, false)),
+               mesh::InvalidInput);
+  const mesh::TriMesh m = mesh::make_icosphere(1);
+  const mesh::EdgeTopology topo = mesh::build_edge_topology(m.F, m.num_vertices());
+  EXPECT_THROW(shorten_paths(g.graph, std::vector<bool>(g.ends.size(), false), {}, {}, {}, &m, &topo),
+               mesh::InvalidInput);  // another surface's edges
+  EXPECT_THROW(shorten_paths(g.graph, std::vector<bool>(g.ends.size(), false), {}, {}, {}, &m, nullptr),
                mesh::InvalidInput);
 }
 
