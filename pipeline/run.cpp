@@ -227,6 +227,43 @@ double chart_excess_scale(const RunResult& r, const Eigen::MatrixXd& uv, abf::Di
   return scales.back().first;
 }
 
+// Per-edge factors per face corner (edge F(f,k) -> F(f,k+1)): the atlas's cut mesh keeps the
+// surface's faces and corners.
+Eigen::MatrixXd corner_weights(const mesh::EdgeTopology& topo, const std::vector<double>& factor) {
+  Eigen::MatrixXd w(topo.num_faces(), 3);
+  for (int f = 0; f < topo.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) w(f, k) = factor[topo.FE(f, k)];
+  return w;
+}
+
+// The packing options of the atlas stage (without its progress).
+atlas::PackOptions pack_options(const RunOptions& options, const RunResult& r) {
+  atlas::PackOptions pack = options.pack;
+  pack.progress = {};
+  if (!r.seam_factor.empty()) pack.neck_edge_weight = corner_weights(r.prepared.topology, r.seam_factor);
+  return pack;
+}
+
+// A round's layout packed as the atlas stage packs it: its seams with the cuts the packer adds
+// (where the layout overlaps itself, and at necks for utilization), and what they cost.
+struct PackedRound {
+  atlas::PackResult packing;
+  std::vector<bool> is_seam_edge;  // #E of prepared.topology
+  double cost = 0.0;
+};
+
+PackedRound pack_round(const RunOptions& options, const RunResult& r, const Eigen::MatrixXd& uv) {
+  PackedRound out;
+  out.packing = atlas::pack_charts(r.cut.cut.mesh, uv, pack_options(options, r));
+  out.is_seam_edge = r.cut.seams.is_seam_edge;
+  const auto& topo = r.prepared.topology;
+  const Eigen::VectorXi& chart = out.packing.face_chart;  // the cut mesh's faces are the surface's
+  for (int e = 0; e < topo.num_edges(); ++e)
+    if (!topo.is_boundary_edge(e) && chart(topo.EF(e, 0)) != chart(topo.EF(e, 1))) out.is_seam_edge[e] = true;
+  out.cost = seam_length(r.prepared, out.is_seam_edge, r.seam_factor);
+  return out;
+}
+
 // One round's cut and layout, kept while a later round tries shorter seams.
 struct KeptRound {
   CutSurface cut;
@@ -235,13 +272,16 @@ struct KeptRound {
   std::optional<abf::RefineResult> refinement;
   Eigen::MatrixXd uv;
   double energy = 0.0;
+  double cost = 0.0;             // of its seams, with the atlas's cuts when packed
+  atlas::PackResult packing;     // empty when not packed
 };
 
-KeptRound keep_round(const RunResult& r, const Eigen::MatrixXd& uv) {
-  return {r.cut, r.seam_search, r.flattening, r.refinement, uv, r.layout_distortion};
+KeptRound keep_round(const RunResult& r, const Eigen::MatrixXd& uv, double cost, const atlas::PackResult& packing) {
+  return {r.cut, r.seam_search, r.flattening, r.refinement, uv, r.layout_distortion, cost, packing};
 }
 
 void restore_round(KeptRound kept, RunResult& r, Eigen::MatrixXd& uv) {
+  r.packing = std::move(kept.packing);
   r.cut = std::move(kept.cut);
   r.seam_search = std::move(kept.search);
   r.flattening = std::move(kept.flattening);
@@ -385,10 +425,12 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     search.kept_vertices = r.cut.seams.selection.selected;
     return search;
   };
-  // Rounds compare by what the searches minimize: length, weighted when hiding seams.
+  // Rounds compare by what the searches minimize: length, weighted when hiding seams, of the
+  // seams and, where more rounds may follow, of the cuts the atlas adds to them.
   auto cost = [&](const CutSurface& cut) {
     return r.seam_factor.empty() ? cut.seams.total_length : seam_length(r.prepared, cut.seams.is_seam_edge, r.seam_factor);
   };
+  const bool pack_rounds = r.prepared.surface.num_faces() <= options.atlas_round_max_faces;
   // Calibrated rounds aim a little below the bound: the predictor's error is not constant.
   const double aim = 4.0 + 0.92 * (options.max_distortion - 4.0);
   if (bounded) search_from_two_starts(options, cut_options.seams, search_options(aim), r, predictor);
@@ -396,6 +438,7 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
   abf::ChartCache charts;  // each round re-solves only the charts its new seams changed
   Eigen::MatrixXd uv;
   std::optional<KeptRound> best;  // the shortest round within the bound so far
+  double last_cost = 0.0;
   while (true) {
     // The predictor's factorizations would only add to the peak memory of the flattening and
     // refinement (the whole command's peak): it is built again when another round searches.
@@ -403,13 +446,22 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     uv = flatten_round(options, max_flatten_rounds(options, r), charts, r, clock);
     if (!bounded) break;
     r.bound_met = r.layout_distortion <= options.max_distortion;
-    if (r.bound_met && (!best || cost(r.cut) < cost(best->cut))) best = keep_round(r, uv);
+    std::optional<PackedRound> packed;
+    if (pack_rounds) {
+      clock.start("pack", false);
+      packed = pack_round(options, r, uv);
+    }
+    last_cost = packed ? packed->cost : cost(r.cut);
+    r.packing = packed ? packed->packing : atlas::PackResult{};
+    if (r.bound_met && (!best || last_cost < best->cost)) best = keep_round(r, uv, last_cost, r.packing);
     if (r.flatten_rounds >= (best ? options.max_rounds : options.max_rounds_unmet)) break;
     if (r.prepared.surface.num_faces() > options.second_round_max_faces) break;
     if (r.bound_met && r.prepared.surface.num_faces() > options.pruning_round_max_faces) break;
     if (!r.bound_met && best) break;  // pruning overshot: the round before stands
     // Within the bound and close to it: little seam left to save.
-    if (r.bound_met && r.layout_distortion >= 4.0 + 0.6 * (options.max_distortion - 4.0)) break;
+    // (Unless the atlas cuts it: a round on the cut charts may prune what they relieve.)
+    const bool atlas_cuts = packed && packed->packing.charts > r.flattening.components;
+    if (r.bound_met && !atlas_cuts && r.layout_distortion >= 4.0 + 0.6 * (options.max_distortion - 4.0)) break;
     const double predicted_excess = r.seam_search.predicted_energy - 4.0;
     if (!(predicted_excess > 0) || !(r.layout_distortion > 4.0)) break;
     clock.start("seams", false);
@@ -418,7 +470,9 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     excess_scale = std::min((r.layout_distortion - 4.0) / std::pow(predicted_excess, options.predictor_exponent),
                             chart_excess_scale(r, uv, *predictor, options.predictor_exponent, excess_scale));
     const std::vector<bool> solved = r.seam_search.is_seam_edge;
-    std::vector<bool> start = solved;
+    // A round within the bound prunes what the atlas's cuts relieve; one above it adds seams
+    // first, which change the cuts the atlas needs.
+    std::vector<bool> start = packed && r.bound_met ? packed->is_seam_edge : solved;
     const FailedChartSplit split = split_failed_charts(r.prepared, r.cut.cut, uv, options.max_distortion, start,
                                                        options.failed_charts);
     r.split_failed_charts += split.split_charts;
@@ -431,20 +485,11 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);
     if (r.seam_search.is_seam_edge == solved) break;
   }
-  if (best && (!r.bound_met || cost(best->cut) < cost(r.cut)))
+  if (best && (!r.bound_met || best->cost < last_cost))
     restore_round(std::move(*best), r, uv);
   add_flatten_warnings(options, bounded, r);
 
   r.flat_uv = uv;
-}
-
-// Per-edge factors per face corner (edge F(f,k) -> F(f,k+1)): the atlas's cut mesh keeps the
-// surface's faces and corners.
-Eigen::MatrixXd corner_weights(const mesh::EdgeTopology& topo, const std::vector<double>& factor) {
-  Eigen::MatrixXd w(topo.num_faces(), 3);
-  for (int f = 0; f < topo.num_faces(); ++f)
-    for (int k = 0; k < 3; ++k) w(f, k) = factor[topo.FE(f, k)];
-  return w;
 }
 
 // pack_charts at options.pack.resolution, or at the size options.texels_per_unit asks for
@@ -488,7 +533,12 @@ RunResult run(const io::Model& model, const RunOptions& options) {
   flatten_stages(model, options, r, clock);
   const Eigen::MatrixXd& uv = r.flat_uv;
   clock.start("pack");
-  r.packing = pack_atlas(r.cut.cut.mesh, uv, options, r, clock.report());
+  // The rounds packed their layouts already, unless the atlas's size depends on the packing.
+  if (r.packing.UV.rows() == 0 || options.texels_per_unit > 0.0) {
+    r.packing = pack_atlas(r.cut.cut.mesh, uv, options, r, clock.report());
+  } else {
+    r.atlas_resolution = options.pack.resolution;
+  }
   r.atlas_cut = atlas_cut(r.cut.cut, r.packing);
   r.layout = uv_layout(model, r.prepared, r.atlas_cut, r.packing.UV);
   r.layout_mesh = mesh_of_layout(model, r.layout);

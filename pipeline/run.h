@@ -68,6 +68,10 @@ struct RunOptions {
   // A round within the bound is followed by one that only shortens its seams (prunes) up to
   // this many faces: above, that round would cost more than its shorter seams are worth.
   int pruning_round_max_faces = 150000;
+  // Up to this many faces each round's layout is packed as the atlas will pack it: rounds
+  // compare by their seams with the atlas's cuts (at necks, where a layout overlaps itself),
+  // and the next round starts from those cuts. Above, a round costs more than it saves.
+  int atlas_round_max_faces = 50000;
   bool refine = true;             // length refinement after ABF
   abf::RefineOptions refine_options;
   atlas::PackOptions pack;

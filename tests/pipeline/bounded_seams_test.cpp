@@ -233,6 +233,27 @@ TEST(BoundedSeams, BoundHoldsAfterPruningAndSolvesStayFew) {
   }
 }
 
+// The cow's first round is within the bound, and its atlas cuts the charts (at necks, where a
+// layout overlaps itself). The round after it starts from those cuts and prunes the branches
+// they relieve: its seams with the atlas's cuts are shorter than the first round's.
+TEST(BoundedSeams, ARoundFromTheAtlasCutsPrunesWhatTheyRelieve) {
+  const io::Model model = io::load_model(test_support::model_file("cow.obj"));
+  RunOptions o = quick_options();
+  o.pack.resolution = 2048;  // the default atlas: its neck cuts
+  auto total = [](const RunResult& r) { return r.cut.seams.total_length + r.packing.added_seam_length; };
+  const RunResult atlas_rounds = run(model, o);
+  o.atlas_round_max_faces = 0;
+  const RunResult seams_only = run(model, o);
+  EXPECT_TRUE(atlas_rounds.bound_met);
+  EXPECT_TRUE(seams_only.bound_met);
+  EXPECT_EQ(seams_only.rounds.size(), 1u);  // within the bound and close to it: one round
+  ASSERT_EQ(atlas_rounds.rounds.size(), 2u);
+  EXPECT_LE(atlas_rounds.layout_distortion, o.max_distortion);
+  EXPECT_LT(total(atlas_rounds), 0.97 * total(seams_only));
+  EXPECT_GE(atlas_rounds.packing.utilization, o.pack.target_utilization);
+  RecordProperty("length_ratio", std::to_string(total(atlas_rounds) / total(seams_only)));
+}
+
 // Suzanne with seams kept out of sight: the second round, calibrated on the first, lands just
 // above the bound, and a third (allowed while no round met it) brings the layout within.
 TEST(BoundedSeams, ARoundMoreWhileNoneMetTheBound) {

@@ -88,8 +88,9 @@ TEST_F(Cli, SampleInfoAndRun) {
   const Output done = run(path("spiky.glb") + " -o " + path("out.glb") + " --resolution 512 --json -q");
   ASSERT_EQ(done.code, 0);
   const auto r = nlohmann::json::parse(done.out);
-  // One chart per component, plus the pieces the packer cut for utilization.
-  EXPECT_EQ(r["charts"], 1 + r["neck_pieces"].get<int>() + r["overlap_pieces"].get<int>());
+  // One chart per component, plus the pieces the packer cut for utilization (in this packing,
+  // or in an earlier round's, whose cuts the next round's seams start from).
+  EXPECT_GE(r["charts"].get<int>(), 1 + r["neck_pieces"].get<int>() + r["overlap_pieces"].get<int>());
   EXPECT_EQ(r["flipped_triangles"], 0);
   EXPECT_LT(r["stretch_l2"].get<double>(), 1.1);
   EXPECT_TRUE(fs::exists(path("out.glb")));
