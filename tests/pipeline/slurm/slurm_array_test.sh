@@ -115,8 +115,10 @@ wait_jobs "$array,$collect" 90
 before=$(cat "$work"/out2/results/*.jsonl | wc -l)
 missing=$(count "$work/out2/summary.json" missing)
 [ "$missing" -ge 1 ] || fail "cancelling task 0 mid-way left nothing missing (it finished first?)"
-# The outputs that were complete before the resubmission, and any partial file left by the kill.
-done_before=$(python3 -c "import json; print(sorted(a['output'] for a in json.load(open('$work/out2/summary.json'))['assets'] if a['status'] == 'done'))")
+# The outputs that were complete before the resubmission: those with a batch record. A kill
+# after an asset's record but before its result line leaves it complete, yet missing from
+# the summary; the resubmission rightly skips it too.
+done_before=$(python3 -c "import json, os; print(sorted(a['output'] for a in json.load(open('$work/out2/summary.json'))['assets'] if a['status'] == 'done' or (a['status'] == 'missing' and os.path.exists(os.path.join('$work/out2/records', a['output'] + '.json')))))")
 step "cancelled: $missing missing, $before results"
 read -r array collect < <(submit "$work/m2.jsonl" "$work/out2" 4 2048)
 [ -n "$array" ] || fail "no job ids from the resubmission"
