@@ -355,7 +355,8 @@ void search_from_two_starts(const RunOptions& options, const seams::SeamOptions&
 // The most cut + flatten + refine rounds flatten_stages may make.
 int max_flatten_rounds(const RunOptions& options, const RunResult& r) {
   if (!(options.max_distortion > 0) || r.prepared.surface.num_faces() > options.second_round_max_faces) return 1;
-  return std::max({1, options.max_rounds, options.max_rounds_unmet});
+  const int atlas = r.prepared.surface.num_faces() <= options.atlas_round_max_faces ? options.max_atlas_rounds : 0;
+  return std::max({1, options.max_rounds, options.max_rounds_unmet, atlas});
 }
 
 // One ABF++ + refinement pass over the current cut (round r.flatten_rounds + 1 of at most
@@ -454,14 +455,17 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     last_cost = packed ? packed->cost : cost(r.cut);
     r.packing = packed ? packed->packing : atlas::PackResult{};
     if (r.bound_met && (!best || last_cost < best->cost)) best = keep_round(r, uv, last_cost, r.packing);
-    if (r.flatten_rounds >= (best ? options.max_rounds : options.max_rounds_unmet)) break;
+    const int max_met = pack_rounds ? options.max_atlas_rounds : options.max_rounds;
+    if (r.flatten_rounds >= (best ? max_met : options.max_rounds_unmet)) break;
     if (r.prepared.surface.num_faces() > options.second_round_max_faces) break;
     if (r.bound_met && r.prepared.surface.num_faces() > options.pruning_round_max_faces) break;
     if (!r.bound_met && best) break;  // pruning overshot: the round before stands
-    // Within the bound and close to it: little seam left to save.
+    // Within the bound and close to it: little seam left to save (less on the models small
+    // enough for atlas rounds, where a round costs little).
     // (Unless the atlas cuts it: a round on the cut charts may prune what they relieve.)
     const bool atlas_cuts = packed && packed->packing.charts > r.flattening.components;
-    if (r.bound_met && !atlas_cuts && r.layout_distortion >= 4.0 + 0.6 * (options.max_distortion - 4.0)) break;
+    const double close = pack_rounds ? 0.8 : 0.6;
+    if (r.bound_met && !atlas_cuts && r.layout_distortion >= 4.0 + close * (options.max_distortion - 4.0)) break;
     const double predicted_excess = r.seam_search.predicted_energy - 4.0;
     if (!(predicted_excess > 0) || !(r.layout_distortion > 4.0)) break;
     clock.start("seams", false);

@@ -55,6 +55,9 @@ struct RunOptions {
   double predictor_exponent = 0.75;
   int max_rounds = 2;               // cut + flatten + refine passes at most (the best one within
                                     // the bound is kept)
+  // The same when rounds are judged with the atlas's cuts (atlas_round_max_faces): a round that
+  // meets the bound after one that did not is followed by one that prunes what its cuts relieve.
+  int max_atlas_rounds = 3;
   // While no round has met the bound, up to this many: a second round calibrated on the
   // first can still land just above it.
   int max_rounds_unmet = 3;

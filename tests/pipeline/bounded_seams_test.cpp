@@ -224,7 +224,7 @@ TEST(BoundedSeams, BoundHoldsAfterPruningAndSolvesStayFew) {
     EXPECT_LE(4.0 * r.metrics.symmetric_dirichlet_mean, 4.1);  // packing splits move no UV
     EXPECT_EQ(r.metrics.flipped_triangles, 0);
     EXPECT_LE(r.flatten_solves, 2 * r.packing.charts);
-    EXPECT_LE(r.flatten_rounds, 2);
+    EXPECT_LE(r.flatten_rounds, 3);
     // The seams kept are those of a round within the bound (a later, shorter one may fail it).
     const auto kept = std::find_if(r.rounds.begin(), r.rounds.end(),
                                    [&](const SeamRound& s) { return s.seam_edges == r.cut.seams.seam_edges; });
@@ -247,7 +247,7 @@ TEST(BoundedSeams, ARoundFromTheAtlasCutsPrunesWhatTheyRelieve) {
   EXPECT_TRUE(atlas_rounds.bound_met);
   EXPECT_TRUE(seams_only.bound_met);
   EXPECT_EQ(seams_only.rounds.size(), 1u);  // within the bound and close to it: one round
-  ASSERT_EQ(atlas_rounds.rounds.size(), 2u);
+  ASSERT_GE(atlas_rounds.rounds.size(), 2u);
   EXPECT_LE(atlas_rounds.layout_distortion, o.max_distortion);
   EXPECT_LT(total(atlas_rounds), 0.97 * total(seams_only));
   EXPECT_GE(atlas_rounds.packing.utilization, o.pack.target_utilization);

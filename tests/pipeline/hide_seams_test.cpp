@@ -21,9 +21,9 @@ TEST(HideSeams, ZeroGammaIsThePlainRun) {
   EXPECT_TRUE(plain.seam_factor.empty());
   const pipeline::RunSummary s = pipeline::summarize(model, plain);
   // texflat run suzanne.obj --bake none, whose seams no visibility weighs.
-  EXPECT_EQ(s.seam_edges, 104);
-  EXPECT_DOUBLE_EQ(s.seam_length, 15.824532152749613);
-  EXPECT_DOUBLE_EQ(s.E_d, 4.088544749475344);
+  EXPECT_EQ(s.seam_edges, 98);
+  EXPECT_DOUBLE_EQ(s.seam_length, 15.324970910363085);
+  EXPECT_DOUBLE_EQ(s.E_d, 4.0880547310077198);
   // Visibility is measured but weighs nothing: another view set gives the same seams.
   pipeline::RunOptions front = options_with(0.0);
   front.hide.visibility.views = visibility::ViewSet::front;

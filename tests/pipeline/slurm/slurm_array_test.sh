@@ -115,10 +115,20 @@ wait_jobs "$array,$collect" 90
 before=$(cat "$work"/out2/results/*.jsonl | wc -l)
 missing=$(count "$work/out2/summary.json" missing)
 [ "$missing" -ge 1 ] || fail "cancelling task 0 mid-way left nothing missing (it finished first?)"
-# The outputs that were complete before the resubmission: those with a batch record. A kill
-# after an asset's record but before its result line leaves it complete, yet missing from
-# the summary; the resubmission rightly skips it too.
-done_before=$(python3 -c "import json, os; print(sorted(a['output'] for a in json.load(open('$work/out2/summary.json'))['assets'] if a['status'] == 'done' or (a['status'] == 'missing' and os.path.exists(os.path.join('$work/out2/records', a['output'] + '.json')))))")
+# The outputs that were complete before the resubmission: those whose batch record is final
+# (not the pending one written before the output). A kill after an asset's final record but
+# before its result line leaves it complete, yet missing from the summary; the resubmission
+# rightly skips it too.
+done_before=$(python3 - "$work/out2" <<'PY'
+import json, os, sys
+out = sys.argv[1]
+def final(a):
+    record = os.path.join(out, "records", a["output"] + ".json")
+    return os.path.exists(record) and json.load(open(record)).get("input_sha256") != "pending"
+assets = json.load(open(os.path.join(out, "summary.json")))["assets"]
+print(sorted(a["output"] for a in assets if a["status"] == "done" or (a["status"] == "missing" and final(a))))
+PY
+)
 step "cancelled: $missing missing, $before results"
 read -r array collect < <(submit "$work/m2.jsonl" "$work/out2" 4 2048)
 [ -n "$array" ] || fail "no job ids from the resubmission"
