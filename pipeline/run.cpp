@@ -105,15 +105,19 @@ mesh::TriMesh mesh_of_layout(const io::Model& model, const io::UvLayout& layout)
   return m;
 }
 
+double seam_length_of_edge(const PreparedSurface& prepared, int e) {
+  const auto& topo = prepared.topology;
+  return (prepared.surface.V.row(topo.EV(e, 0)) - prepared.surface.V.row(topo.EV(e, 1))).norm();
+}
+
 // The 3D length of the seams, each edge's x factor[e] when there are factors (what the
 // searches minimize).
 double seam_length(const PreparedSurface& prepared, const std::vector<bool>& is_seam_edge,
                    const std::vector<double>& factor = {}) {
-  const auto& topo = prepared.topology;
   double length = 0.0;
-  for (int e = 0; e < topo.num_edges(); ++e)
+  for (int e = 0; e < prepared.topology.num_edges(); ++e)
     if (is_seam_edge[e]) {
-      const double l = (prepared.surface.V.row(topo.EV(e, 0)) - prepared.surface.V.row(topo.EV(e, 1))).norm();
+      const double l = seam_length_of_edge(prepared, e);
       length += factor.empty() ? l : l * factor[e];
     }
   return length;
@@ -440,6 +444,7 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
   Eigen::MatrixXd uv;
   std::optional<KeptRound> best;  // the shortest round within the bound so far
   double last_cost = 0.0;
+  std::vector<bool> adopted(r.prepared.topology.num_edges(), false);  // atlas cuts rounds started from
   while (true) {
     // The predictor's factorizations would only add to the peak memory of the flattening and
     // refinement (the whole command's peak): it is built again when another round searches.
@@ -477,6 +482,7 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     // A round within the bound prunes what the atlas's cuts relieve; one above it adds seams
     // first, which change the cuts the atlas needs.
     std::vector<bool> start = packed && r.bound_met ? packed->is_seam_edge : solved;
+    for (size_t e = 0; e < start.size(); ++e) adopted[e] = adopted[e] || (start[e] && !solved[e]);
     const FailedChartSplit split = split_failed_charts(r.prepared, r.cut.cut, uv, options.max_distortion, start,
                                                        options.failed_charts);
     r.split_failed_charts += split.split_charts;
@@ -491,6 +497,9 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
   }
   if (best && (!r.bound_met || best->cost < last_cost))
     restore_round(std::move(*best), r, uv);
+  for (size_t e = 0; e < adopted.size(); ++e)
+    if (adopted[e] && r.cut.seams.is_seam_edge[e])
+      r.adopted_atlas_cut_length += seam_length_of_edge(r.prepared, static_cast<int>(e));
   add_flatten_warnings(options, bounded, r);
 
   r.flat_uv = uv;

@@ -55,9 +55,10 @@ struct RunOptions {
   double predictor_exponent = 0.75;
   int max_rounds = 2;               // cut + flatten + refine passes at most (the best one within
                                     // the bound is kept)
-  // The same when rounds are judged with the atlas's cuts (atlas_round_max_faces): a round that
-  // meets the bound after one that did not is followed by one that prunes what its cuts relieve.
-  int max_atlas_rounds = 3;
+  // The same when rounds are judged with the atlas's cuts (atlas_round_max_faces): each round
+  // within the bound is followed by one that prunes what its atlas's cuts relieve, also after
+  // rounds that did not meet the bound, as long as the seams change.
+  int max_atlas_rounds = 4;
   // While no round has met the bound, up to this many: a second round calibrated on the
   // first can still land just above it.
   int max_rounds_unmet = 3;
@@ -131,6 +132,10 @@ struct RunResult {
   int pruned_branches = 0;           // branches it removed again (the paper's among them)
   int shortened_paths = 0;           // inner paths it re-routed shorter (seams/shorten_paths.h)
   int split_failed_charts = 0;       // charts far above the bound cut in two between rounds
+  // 3D length of the seams that an earlier round's atlas cut (at necks, where a layout
+  // overlapped itself) and a later round started from; packing.added_seam_length is the rest
+  // of the atlas's share.
+  double adopted_atlas_cut_length = 0.0;
   int predictions = 0;               // predictor solves, all rounds
   int flatten_rounds = 0;            // cut + flatten + refine passes
   std::vector<SeamRound> rounds;     // each pass, in order

@@ -36,7 +36,7 @@ RunSummary summarize(const io::Model& model, const RunResult& r) {
     s.visible_seam_length =
         visibility::visible_length(r.prepared.surface, r.prepared.topology, r.visibility.V, final_seam_edges(r)) /
         std::sqrt(area);
-  s.neck_cut_length = r.packing.added_seam_length;
+  s.neck_cut_length = r.packing.added_seam_length + r.adopted_atlas_cut_length;
   s.atlas_cut_edges = r.packing.added_seam_edges;
   s.paper_seam_edges = r.paper_seam_edges;
   s.max_distortion = r.max_distortion;

@@ -17,7 +17,8 @@ struct RunSummary {
   double seam_length = 0.0;          // 3D units, atlas cuts included
   double seam_length_normalized = 0.0;  // seam_length / sqrt(3D surface area)
   double visible_seam_length = 0.0;  // sum over those seam edges of 3D length x V(e), / sqrt(area)
-  double neck_cut_length = 0.0;      // the atlas's share of seam_length
+  double neck_cut_length = 0.0;      // the atlas's share of seam_length (its cuts that rounds
+                                     // started from among them)
   int atlas_cut_edges = 0;           // the atlas's share of seam_edges
   int paper_seam_edges = 0;          // the paper's tree alone
   double max_distortion = 0.0;       // the bound asked for (0: none)

@@ -224,7 +224,7 @@ TEST(BoundedSeams, BoundHoldsAfterPruningAndSolvesStayFew) {
     EXPECT_LE(4.0 * r.metrics.symmetric_dirichlet_mean, 4.1);  // packing splits move no UV
     EXPECT_EQ(r.metrics.flipped_triangles, 0);
     EXPECT_LE(r.flatten_solves, 2 * r.packing.charts);
-    EXPECT_LE(r.flatten_rounds, 3);
+    EXPECT_LE(r.flatten_rounds, quick_options().max_atlas_rounds);
     // The seams kept are those of a round within the bound (a later, shorter one may fail it).
     const auto kept = std::find_if(r.rounds.begin(), r.rounds.end(),
                                    [&](const SeamRound& s) { return s.seam_edges == r.cut.seams.seam_edges; });
@@ -251,19 +251,25 @@ TEST(BoundedSeams, ARoundFromTheAtlasCutsPrunesWhatTheyRelieve) {
   EXPECT_LE(atlas_rounds.layout_distortion, o.max_distortion);
   EXPECT_LT(total(atlas_rounds), 0.97 * total(seams_only));
   EXPECT_GE(atlas_rounds.packing.utilization, o.pack.target_utilization);
+  // The cuts the later rounds started from still count as the atlas's.
+  EXPECT_GT(atlas_rounds.adopted_atlas_cut_length, 0.0);
+  EXPECT_LT(atlas_rounds.adopted_atlas_cut_length, atlas_rounds.cut.seams.total_length);
+  EXPECT_EQ(seams_only.adopted_atlas_cut_length, 0.0);
   RecordProperty("length_ratio", std::to_string(total(atlas_rounds) / total(seams_only)));
 }
 
 // Suzanne with seams kept out of sight: the second round, calibrated on the first, lands just
-// above the bound, and a third (allowed while no round met it) brings the layout within.
+// above the bound, and a third (allowed while no round met it) brings the layout within (a
+// fourth may then prune from the atlas's cuts).
 TEST(BoundedSeams, ARoundMoreWhileNoneMetTheBound) {
   const io::Model model = io::load_model(test_support::model_file("suzanne.obj"));
   RunOptions o = quick_options();
   o.hide.gamma = 4.0;
   const RunResult r = run(model, o);
-  ASSERT_EQ(r.rounds.size(), 3u);
+  ASSERT_GE(r.rounds.size(), 3u);
   EXPECT_GT(r.rounds[0].layout, o.max_distortion);
   EXPECT_GT(r.rounds[1].layout, o.max_distortion);
+  EXPECT_LE(r.rounds[2].layout, o.max_distortion);
   EXPECT_TRUE(r.bound_met);
   EXPECT_LE(r.layout_distortion, o.max_distortion);
   o.max_rounds_unmet = 2;
