@@ -307,7 +307,7 @@ class Crossing {
 // Replaces p by a shorter path joining the two sides its removal leaves, or, when p lies on
 // a cycle and the surface is known, by a shorter path across the annulus it leaves.
 bool exchange(Cut& cut, const KeyPath& p, double min_gain, std::vector<char>& mark, const Surface& surface,
-              Scratch& scratch) {
+              Scratch& scratch, std::vector<char>& no_crossing) {
   for (int e : p.edges) cut.set_seam(e, false);
   const std::vector<int> a = side(cut, p.vertices.front(), 1, mark);
   std::vector<int> joined;
@@ -316,8 +316,12 @@ bool exchange(Cut& cut, const KeyPath& p, double min_gain, std::vector<char>& ma
     const bool a_smaller = a.size() <= b.size();
     joined = joining_path(cut, a_smaller ? a : b, a_smaller ? b : a, a_smaller ? 2 : 1, mark, p.weight * (1 - min_gain));
     for (int v : b) mark[v] = 0;
-  } else if (surface.mesh != nullptr) {
+  } else if (surface.mesh != nullptr && !no_crossing[p.edges.front()]) {
     joined = Crossing(cut, surface, scratch).path(p, p.weight * (1 - min_gain));
+    // Walking an annulus's circles costs its boundary: a loop that found no shorter way
+    // around is not tried again in the later passes (on models of many holes, each pass
+    // would walk them all again).
+    no_crossing[p.edges.front()] = joined.empty();
   }
   for (int v : a) mark[v] = 0;
   for (int e : joined.empty() ? p.edges : joined) cut.set_seam(e, true);
@@ -351,6 +355,7 @@ ShortenPathsResult shorten_paths(const EdgeGraph& graph, const std::vector<bool>
   Cut cut(graph, is_seam_edge, is_fixed_edge, is_kept_vertex);
   const Surface on{surface, topology};
   Scratch scratch;
+  std::vector<char> no_crossing(ne, 0);  // per first edge of a cycle's key path
   ShortenPathsResult out;
   out.weight_before = seam_weight(graph, cut.seam);
   std::vector<char> mark(graph.num_vertices, 0);
@@ -359,7 +364,7 @@ ShortenPathsResult shorten_paths(const EdgeGraph& graph, const std::vector<bool>
     ++out.passes;
     for (const KeyPath& p : key_paths(cut)) {
       if (out.exchanges >= options.max_exchanges) break;
-      if (intact(cut, p) && exchange(cut, p, options.min_gain, mark, on, scratch)) {
+      if (intact(cut, p) && exchange(cut, p, options.min_gain, mark, on, scratch, no_crossing)) {
         ++out.exchanges;
         out.last_removed = p.edges;
         changed = true;
