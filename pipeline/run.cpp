@@ -259,11 +259,7 @@ struct PackedRound {
 PackedRound pack_round(const RunOptions& options, const RunResult& r, const Eigen::MatrixXd& uv) {
   PackedRound out;
   out.packing = atlas::pack_charts(r.cut.cut.mesh, uv, pack_options(options, r));
-  out.is_seam_edge = r.cut.seams.is_seam_edge;
-  const auto& topo = r.prepared.topology;
-  const Eigen::VectorXi& chart = out.packing.face_chart;  // the cut mesh's faces are the surface's
-  for (int e = 0; e < topo.num_edges(); ++e)
-    if (!topo.is_boundary_edge(e) && chart(topo.EF(e, 0)) != chart(topo.EF(e, 1))) out.is_seam_edge[e] = true;
+  out.is_seam_edge = atlas_seam_edges(r.prepared, r.cut.seams.is_seam_edge, out.packing);
   out.cost = seam_length(r.prepared, out.is_seam_edge, r.seam_factor);
   return out;
 }
@@ -458,17 +454,18 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
       packed = pack_round(options, r, uv);
     }
     last_cost = packed ? packed->cost : cost(r.cut);
-    r.packing = packed ? packed->packing : atlas::PackResult{};
+    // The atlas cuts charts the round flattened as one.
+    const bool atlas_cuts = packed && packed->packing.charts > r.flattening.components;
+    r.packing = packed ? std::move(packed->packing) : atlas::PackResult{};
     if (r.bound_met && (!best || last_cost < best->cost)) best = keep_round(r, uv, last_cost, r.packing);
     const int max_met = pack_rounds ? options.max_atlas_rounds : options.max_rounds;
     if (r.flatten_rounds >= (best ? max_met : options.max_rounds_unmet)) break;
     if (r.prepared.surface.num_faces() > options.second_round_max_faces) break;
     if (r.bound_met && r.prepared.surface.num_faces() > options.pruning_round_max_faces) break;
     if (!r.bound_met && best) break;  // pruning overshot: the round before stands
-    // Within the bound and close to it: little seam left to save (less on the models small
-    // enough for atlas rounds, where a round costs little).
-    // (Unless the atlas cuts it: a round on the cut charts may prune what they relieve.)
-    const bool atlas_cuts = packed && packed->packing.charts > r.flattening.components;
+    // Within the bound and close to it: little seam left to save (closer on the models small
+    // enough for atlas rounds, where a round costs little), unless the atlas cut the charts:
+    // a round from its cuts may prune what they relieve.
     const double close = pack_rounds ? 0.8 : 0.6;
     if (r.bound_met && !atlas_cuts && r.layout_distortion >= 4.0 + close * (options.max_distortion - 4.0)) break;
     const double predicted_excess = r.seam_search.predicted_energy - 4.0;
@@ -530,6 +527,18 @@ atlas::PackResult pack_atlas(const mesh::TriMesh& mesh, const Eigen::MatrixXd& u
 }
 
 }  // namespace
+
+std::vector<bool> atlas_seam_edges(const PreparedSurface& prepared, const std::vector<bool>& seams,
+                                   const atlas::PackResult& packing) {
+  const mesh::EdgeTopology& topo = prepared.topology;
+  std::vector<bool> out = seams;
+  out.resize(topo.num_edges(), false);
+  const Eigen::VectorXi& chart = packing.face_chart;
+  if (chart.size() != topo.num_faces()) return out;
+  for (int e = 0; e < topo.num_edges(); ++e)
+    if (!topo.is_boundary_edge(e) && chart(topo.EF(e, 0)) != chart(topo.EF(e, 1))) out[e] = true;
+  return out;
+}
 
 RunResult flatten_to_bound(const io::Model& model, const RunOptions& options) {
   RunResult r;

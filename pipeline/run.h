@@ -166,6 +166,12 @@ struct RunResult {
 // Throws mesh::InvalidInput for unusable input (before any output exists).
 RunResult run(const io::Model& model, const RunOptions& options = {});
 
+// The surface's edges (#E of prepared.topology) that are seams of an atlas: `seams` and the
+// interior edges whose two faces the packing put on different charts (packing.face_chart is
+// per face of the cut mesh, whose faces are the surface's); `seams` alone without a packing.
+std::vector<bool> atlas_seam_edges(const PreparedSurface& prepared, const std::vector<bool>& seams,
+                                   const atlas::PackResult& packing);
+
 // The stages of run up to the flat layout (prepare, seams to the bound, ABF++, refinement;
 // no atlas, no bake): RunResult::flat_uv and the fields before it. `texflat flatten
 // --max-distortion` is this.

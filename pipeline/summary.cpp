@@ -6,22 +6,6 @@
 #include "texture/io/material_textures.h"
 
 namespace pipeline {
-namespace {
-
-// The written model's seam edges (of r.prepared.topology): the search's, and the interior
-// edges whose faces the atlas put in different charts.
-std::vector<bool> final_seam_edges(const RunResult& r) {
-  const mesh::EdgeTopology& topo = r.prepared.topology;
-  std::vector<bool> seam = r.cut.seams.is_seam_edge;
-  seam.resize(topo.num_edges(), false);
-  const Eigen::VectorXi& chart = r.packing.face_chart;
-  if (chart.size() != topo.num_faces()) return seam;
-  for (int e = 0; e < topo.num_edges(); ++e)
-    if (!topo.is_boundary_edge(e) && chart(topo.EF(e, 0)) != chart(topo.EF(e, 1))) seam[e] = true;
-  return seam;
-}
-
-}  // namespace
 
 RunSummary summarize(const io::Model& model, const RunResult& r) {
   RunSummary s;
@@ -34,7 +18,8 @@ RunSummary summarize(const io::Model& model, const RunResult& r) {
   s.seam_length_normalized = area > 0 ? s.seam_length / std::sqrt(area) : 0.0;
   if (r.visibility.V.size() == r.prepared.topology.num_edges() && area > 0)
     s.visible_seam_length =
-        visibility::visible_length(r.prepared.surface, r.prepared.topology, r.visibility.V, final_seam_edges(r)) /
+        visibility::visible_length(r.prepared.surface, r.prepared.topology, r.visibility.V,
+                                   atlas_seam_edges(r.prepared, r.cut.seams.is_seam_edge, r.packing)) /
         std::sqrt(area);
   s.neck_cut_length = r.packing.added_seam_length + r.adopted_atlas_cut_length;
   s.atlas_cut_edges = r.packing.added_seam_edges;
