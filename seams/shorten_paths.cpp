@@ -153,6 +153,10 @@ struct Scratch {
   std::vector<double> distance; // #V
   std::vector<int> pred_edge;   // #V
   std::vector<int> corners, reached;
+  // #E, per first edge of a cycle's key path: it found no shorter way around. Walking an
+  // annulus's circles costs its boundary, so such a loop is not tried again in the later
+  // passes (on models of many holes each pass would walk them all again).
+  std::vector<char> no_crossing;
 };
 
 // Across the annulus that removing p from the cut leaves (p lay on a cycle): the shortest path
@@ -166,6 +170,7 @@ class Crossing {
       : cut_(cut), topo_(*s.topo), F_(s.mesh->F), x_(scratch) {
     if (x_.circle.empty()) {
       x_.circle.assign(3 * F_.rows(), 0);
+      x_.no_crossing.assign(topo_.num_edges(), 0);
       x_.distance.assign(cut.graph.num_vertices, std::numeric_limits<double>::infinity());
       x_.pred_edge.assign(cut.graph.num_vertices, -1);
     }
@@ -244,6 +249,8 @@ class Crossing {
     return -1;
   }
 
+  // A Dijkstra of its own, not shortest_paths: a vertex of the cut is left or reached through
+  // one of its wedges (the circle of the edge's face), where shortest_paths knows vertices only.
   std::vector<int> shortest_crossing(const std::vector<int>& sources, char target, double limit) {
     struct Entry {
       double d;
@@ -307,7 +314,7 @@ class Crossing {
 // Replaces p by a shorter path joining the two sides its removal leaves, or, when p lies on
 // a cycle and the surface is known, by a shorter path across the annulus it leaves.
 bool exchange(Cut& cut, const KeyPath& p, double min_gain, std::vector<char>& mark, const Surface& surface,
-              Scratch& scratch, std::vector<char>& no_crossing) {
+              Scratch& scratch) {
   for (int e : p.edges) cut.set_seam(e, false);
   const std::vector<int> a = side(cut, p.vertices.front(), 1, mark);
   std::vector<int> joined;
@@ -316,12 +323,9 @@ bool exchange(Cut& cut, const KeyPath& p, double min_gain, std::vector<char>& ma
     const bool a_smaller = a.size() <= b.size();
     joined = joining_path(cut, a_smaller ? a : b, a_smaller ? b : a, a_smaller ? 2 : 1, mark, p.weight * (1 - min_gain));
     for (int v : b) mark[v] = 0;
-  } else if (surface.mesh != nullptr && !no_crossing[p.edges.front()]) {
+  } else if (surface.mesh != nullptr && (scratch.no_crossing.empty() || !scratch.no_crossing[p.edges.front()])) {
     joined = Crossing(cut, surface, scratch).path(p, p.weight * (1 - min_gain));
-    // Walking an annulus's circles costs its boundary: a loop that found no shorter way
-    // around is not tried again in the later passes (on models of many holes, each pass
-    // would walk them all again).
-    no_crossing[p.edges.front()] = joined.empty();
+    scratch.no_crossing[p.edges.front()] = joined.empty();
   }
   for (int v : a) mark[v] = 0;
   for (int e : joined.empty() ? p.edges : joined) cut.set_seam(e, true);
@@ -354,8 +358,7 @@ ShortenPathsResult shorten_paths(const EdgeGraph& graph, const std::vector<bool>
     throw mesh::InvalidInput("shorten_paths: the surface and its topology must come together and match the graph");
   Cut cut(graph, is_seam_edge, is_fixed_edge, is_kept_vertex);
   const Surface on{surface, topology};
-  Scratch scratch;
-  std::vector<char> no_crossing(ne, 0);  // per first edge of a cycle's key path
+  Scratch scratch;  // allocated by the first cycle's exchange
   ShortenPathsResult out;
   out.weight_before = seam_weight(graph, cut.seam);
   std::vector<char> mark(graph.num_vertices, 0);
@@ -364,7 +367,7 @@ ShortenPathsResult shorten_paths(const EdgeGraph& graph, const std::vector<bool>
     ++out.passes;
     for (const KeyPath& p : key_paths(cut)) {
       if (out.exchanges >= options.max_exchanges) break;
-      if (intact(cut, p) && exchange(cut, p, options.min_gain, mark, on, scratch, no_crossing)) {
+      if (intact(cut, p) && exchange(cut, p, options.min_gain, mark, on, scratch)) {
         ++out.exchanges;
         out.last_removed = p.edges;
         changed = true;
