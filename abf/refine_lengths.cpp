@@ -33,6 +33,8 @@ void check_input(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV, const Ref
   if (!(o.relative_tolerance >= 0.0 && o.relative_tolerance < 1.0))
     throw mesh::InvalidInput(fn + "relative_tolerance " + std::to_string(o.relative_tolerance) +
                               " outside [0, 1)");
+  if (!(o.stop_distortion >= 0.0) || !std::isfinite(o.stop_distortion))
+    throw mesh::InvalidInput(fn + "stop_distortion " + std::to_string(o.stop_distortion) + " not finite and >= 0");
   if (o.threads < 0) throw mesh::InvalidInput(fn + "threads " + std::to_string(o.threads) + " < 0");
   if (mesh.V.cols() != 3 || mesh.F.cols() != 3)
     throw mesh::InvalidInput(fn + "mesh V must be #V x 3 and F #F x 3");

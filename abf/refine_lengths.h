@@ -72,6 +72,11 @@ struct RefineOptions {
   // above the 0.048400 of a 1e-7 run (7 iterations). Powell's dogleg ended higher on hard
   // charts (ogre: E_d 5.14 against 4.32).
   double relative_tolerance = 1e-3;
+  // > 0: each solved part also stops as soon as its E_d (the area-weighted mean over its faces
+  // of s1^2 + s1^-2 + s2^2 + s2^-2, 4 = isometric) is at or below this: a caller that needs
+  // the layout within a distortion bound, and no lower, spares the steps after it (each a
+  // sparse factorization of the part). 0: to convergence.
+  double stop_distortion = 0.0;
   int threads = 0;              // 0 = std::thread::hardware_concurrency()
   bool check_boundary_overlap = true;  // segment-intersection test of each chart's boundary
   // Called after each iteration with progress in [0, 1] (the larger of iterations and

@@ -9,7 +9,9 @@
 #include <deque>
 #include <functional>
 #include <memory>
+#include <limits>
 #include <numeric>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -127,6 +129,43 @@ class ExtrapolatedConvergence final : public ceres::IterationCallback {
  private:
   double tolerance_;
   double last_decrease_ = 0.0;
+};
+
+// Stops a part once its E_d is at or below RefineOptions::stop_distortion (the state it
+// reads is the last accepted iterate: Solver::Options::update_state_every_iteration).
+class DistortionReached final : public ceres::IterationCallback {
+ public:
+  DistortionReached(const mesh::TriMesh& mesh, const RefineCharts& charts, const std::vector<int>& faces,
+                    const std::vector<double>& params, double bound)
+      : mesh_(mesh), charts_(charts), faces_(faces), params_(params), bound_(bound) {}
+  ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
+    if (summary.iteration > 0 && !summary.step_is_successful) return ceres::SOLVER_CONTINUE;  // state unchanged
+    return distortion() <= bound_ ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
+  }
+
+ private:
+  // With unit weights and w = 1 a triangle's residuals give |r|^2 / 2 = (SD - 4) / 4.
+  double distortion() const {
+    double sum = 0.0, area = 0.0;
+    for (int f : faces_) {
+      if (!charts_.has_frame[f]) continue;
+      const int i0 = mesh_.F(f, 0), i1 = mesh_.F(f, 1), i2 = mesh_.F(f, 2);
+      const double q[6] = {params_[2 * i0], params_[2 * i0 + 1], params_[2 * i1],
+                           params_[2 * i1 + 1], params_[2 * i2], params_[2 * i2 + 1]};
+      double r[3];
+      if (!evaluate_triangle(charts_.frames[f], q, 1.0, 1.0, r, nullptr))
+        return std::numeric_limits<double>::infinity();
+      sum += charts_.area3(f) * (4.0 + 2.0 * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]));
+      area += charts_.area3(f);
+    }
+    return area > 0.0 ? sum / area : 4.0;
+  }
+
+  const mesh::TriMesh& mesh_;
+  const RefineCharts& charts_;
+  const std::vector<int>& faces_;
+  const std::vector<double>& params_;
+  double bound_;
 };
 
 // The least-squares problem over the parameters (interleaved (u, v) per vertex, one
@@ -260,12 +299,16 @@ struct PartSolve {
 // of the call; its progress goes to report (may be empty).
 PartSolve solve(const RefineOptions& options, ceres::Problem& problem, const std::vector<int>& rank,
                 std::vector<double>& params, double seconds_left, std::function<bool(double)> report,
-                std::vector<std::string>& warnings) {
+                std::vector<std::string>& warnings, DistortionReached* reached) {
   ceres::Solver::Options so = solver_options(options, problem, rank, params, warnings);
   so.max_solver_time_in_seconds = seconds_left;
   bool cancelled = false;
   ExtrapolatedConvergence convergence(options.relative_tolerance);
   so.callbacks.push_back(&convergence);
+  if (reached) {
+    so.update_state_every_iteration = true;
+    so.callbacks.push_back(reached);
+  }
   std::unique_ptr<ProgressCallback> callback;
   if (report) {
     callback = std::make_unique<ProgressCallback>(options, std::move(report), &cancelled);
@@ -365,7 +408,10 @@ PartSolve solve_part(const mesh::TriMesh& mesh, const RefineCharts& charts, cons
   if (options.max_iterations == 0 || problem.problem().NumResidualBlocks() == 0) return {};
   const double seconds_left = options.max_seconds - mesh::seconds_since(start);
   if (seconds_left <= 0.0) return {true, 0, RefineTermination::max_seconds, {}};
-  return solve(options, problem.problem(), rank, params, seconds_left, std::move(report), warnings);
+  std::optional<DistortionReached> reached;
+  if (options.stop_distortion > 0.0) reached.emplace(mesh, charts, faces, params, options.stop_distortion);
+  return solve(options, problem.problem(), rank, params, seconds_left, std::move(report), warnings,
+               reached ? &*reached : nullptr);
 }
 
 }  // namespace

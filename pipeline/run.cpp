@@ -361,8 +361,9 @@ int max_flatten_rounds(const RunOptions& options, const RunResult& r) {
 
 // One ABF++ + refinement pass over the current cut (round r.flatten_rounds + 1 of at most
 // `rounds`); returns its UVs and records the round.
-Eigen::MatrixXd flatten_round(const RunOptions& options, int rounds, abf::ChartCache& charts, RunResult& r,
-                              StageClock& clock) {
+// stop_distortion: RefineOptions::stop_distortion of its refinement.
+Eigen::MatrixXd flatten_round(const RunOptions& options, int rounds, double stop_distortion, abf::ChartCache& charts,
+                              RunResult& r, StageClock& clock) {
   const double lo = static_cast<double>(r.flatten_rounds) / rounds, hi = (r.flatten_rounds + 1.0) / rounds;
   const double mid = options.refine ? (lo + hi) / 2 : hi;
   clock.start("flatten", r.flatten_rounds == 0);
@@ -378,6 +379,7 @@ Eigen::MatrixXd flatten_round(const RunOptions& options, int rounds, abf::ChartC
     clock.start("refine", false);
     abf::RefineOptions refine = options.refine_options;
     refine.progress = clock.report().part(options.refine_options.progress, mid, hi);
+    refine.stop_distortion = stop_distortion;
     r.refinement = abf::refine_lengths(r.cut.cut.mesh, uv, refine, r.flattening.vertex_rank);
     uv = r.refinement->UV;
   }
@@ -434,7 +436,14 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
   const bool pack_rounds = r.prepared.surface.num_faces() <= options.atlas_round_max_faces;
   // Calibrated rounds aim a little below the bound: the predictor's error is not constant.
   const double aim = 4.0 + 0.92 * (options.max_distortion - 4.0);
-  if (bounded) search_from_two_starts(options, cut_options.seams, search_options(aim), r, predictor);
+  // Above second_round_max_faces no later round can correct a miss: the one search aims lower,
+  // by the predictor's spread.
+  const bool one_round = r.prepared.surface.num_faces() > options.second_round_max_faces;
+  const double first_aim = one_round ? 4.0 + options.single_round_aim * (options.max_distortion - 4.0) : aim;
+  // Where a round within the bound is the last (no pruning round follows), its refinement
+  // stops at the aim: a lower E_d would not shorten the seams.
+  const bool met_is_final = bounded && (one_round || r.prepared.surface.num_faces() > options.pruning_round_max_faces);
+  if (bounded) search_from_two_starts(options, cut_options.seams, search_options(first_aim), r, predictor);
 
   abf::ChartCache charts;  // each round re-solves only the charts its new seams changed
   Eigen::MatrixXd uv;
@@ -445,7 +454,7 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     // The predictor's factorizations would only add to the peak memory of the flattening and
     // refinement (the whole command's peak): it is built again when another round searches.
     predictor.reset();
-    uv = flatten_round(options, max_flatten_rounds(options, r), charts, r, clock);
+    uv = flatten_round(options, max_flatten_rounds(options, r), met_is_final ? aim : 0.0, charts, r, clock);
     if (!bounded) break;
     r.bound_met = r.layout_distortion <= options.max_distortion;
     std::optional<PackedRound> packed;
@@ -484,9 +493,12 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
                                                        options.failed_charts);
     r.split_failed_charts += split.split_charts;
     // The start was re-routed by the round before: regrowing it again costs many predictions
-    // and has not given shorter seams; the exchanges in groups still run.
+    // and has not given shorter seams; the exchanges in groups still run, within a smaller
+    // budget (what a search moves from such a start, it finds early; its last trials are
+    // refusals).
     BoundedSeamsOptions later = search_options(aim);
     later.regrow_rounds = 0;
+    later.max_predictions = std::min(later.max_predictions, options.later_round_predictions);
     r.seam_search = bounded_seams(r.prepared, start, *predictor, later);
     count_search(r, r.seam_search);
     use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);

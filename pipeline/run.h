@@ -62,6 +62,9 @@ struct RunOptions {
   // While no round has met the bound, up to this many: a second round calibrated on the
   // first can still land just above it.
   int max_rounds_unmet = 3;
+  // Predictor solves of each search after the first round's (at most; the first round's
+  // search has seam_search.max_predictions).
+  int later_round_predictions = 60;
   // Charts of a round far above the bound are cut in two for the next round.
   FailedChartOptions failed_charts;
   BoundedSeamsOptions seam_search;  // its target_energy is set from max_distortion
@@ -69,6 +72,10 @@ struct RunOptions {
   // A second round re-solves and refines most of the model (the refinement of a 1M-face
   // chart takes about a minute here): above this many faces, one round only.
   int second_round_max_faces = 300000;
+  // There, the search aims at E_d 4 + single_round_aim (max_distortion - 4), below the 0.92 of
+  // calibrated rounds: a first round's predictor has the default calibration, not the model's,
+  // and misses by more.
+  double single_round_aim = 0.75;
   // A round within the bound is followed by one that only shortens its seams (prunes) up to
   // this many faces: above, that round would cost more than its shorter seams are worth.
   int pruning_round_max_faces = 150000;

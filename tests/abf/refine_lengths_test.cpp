@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <random>
 #include <string>
 
@@ -255,16 +256,20 @@ TEST(RefineLengths, HemispherePlanarProjection) {
   expect_refinement_helps(mesh, planar_projection(mesh), 0.0);
 }
 
-// A bumpy grid, planar projection followed by the conformal map z -> exp(0.8 z) of the
-// plane: near-conformal where the bumps are mild, area drift up to e^1.6 across.
-TEST(RefineLengths, BumpyGridConformalWarp) {
-  const mesh::TriMesh mesh = mesh::make_grid(30, 30, 0.1, 2);
+// The planar projection followed by the conformal map z -> exp(0.8 z) of the plane: on a
+// bumpy grid, near-conformal where the bumps are mild, area drift up to e^1.6 across.
+Eigen::MatrixXd conformal_warp(const mesh::TriMesh& mesh) {
   Eigen::MatrixXd UV = planar_projection(mesh);
   for (int v = 0; v < mesh.num_vertices(); ++v) {
     const double r = std::exp(0.8 * UV(v, 0)), theta = 0.8 * UV(v, 1);
     UV.row(v) = Eigen::RowVector2d(r * std::cos(theta), r * std::sin(theta));
   }
-  expect_refinement_helps(mesh, UV, 1.0);
+  return UV;
+}
+
+TEST(RefineLengths, BumpyGridConformalWarp) {
+  const mesh::TriMesh mesh = mesh::make_grid(30, 30, 0.1, 2);
+  expect_refinement_helps(mesh, conformal_warp(mesh), 1.0);
 }
 
 TEST(RefineLengths, FlatDiskConvergesToIsometry) {
@@ -419,6 +424,31 @@ TEST(RefineLengths, StopsWithinItsToleranceOfTheConvergedEnergy) {
               r.energy_after, r.iterations, converged.energy_after, converged.iterations);
 }
 
+// A caller that needs the layout within a distortion bound, and no lower: the refinement
+// stops at the first step that reaches it, short of convergence, and not before.
+TEST(RefineLengths, StopsOnceWithinTheDistortionAsked) {
+  const mesh::TriMesh mesh = mesh::make_grid(30, 30, 0.1, 2);
+  const Eigen::MatrixXd UV = conformal_warp(mesh);
+  auto e_d = [&](const Eigen::MatrixXd& uv) { return 4 * metrics(mesh, uv).symmetric_dirichlet; };
+  const abf::RefineResult full = abf::refine_lengths(mesh, UV);
+  const double start = e_d(UV), converged = e_d(full.UV);
+  ASSERT_GT(full.iterations, 2);
+  abf::RefineOptions o;
+  o.stop_distortion = converged + 0.2 * (start - converged);
+  const abf::RefineResult r = abf::refine_lengths(mesh, UV, o);
+  EXPECT_EQ(r.termination, abf::RefineTermination::converged);
+  EXPECT_EQ(r.flipped_after, 0);
+  EXPECT_LE(e_d(r.UV), o.stop_distortion);
+  EXPECT_GT(e_d(r.UV), converged + 1e-6);
+  EXPECT_GT(r.iterations, 0);
+  EXPECT_LT(r.iterations, full.iterations);
+  std::printf("    E_d %.4f -> %.4f in %d it (stop at %.4f; converged %.4f in %d it)\n", start, e_d(r.UV),
+              r.iterations, o.stop_distortion, converged, full.iterations);
+  // Already within it: no step.
+  o.stop_distortion = start + 1.0;
+  EXPECT_EQ(abf::refine_lengths(mesh, UV, o).iterations, 0);
+}
+
 TEST(RefineLengths, RefusesFlippedInputAndReturnsItUnchanged) {
   const mesh::TriMesh mesh = mesh::make_grid(6, 6);
   Eigen::MatrixXd UV = planar_projection(mesh);
@@ -472,6 +502,11 @@ TEST(RefineLengths, ThrowsOnBadInput) {
   o = {};
   o.max_iterations = -1;
   EXPECT_THROW(abf::refine_lengths(mesh, UV, o), mesh::InvalidInput);
+  for (double stop : {-1.0, std::nan(""), std::numeric_limits<double>::infinity()}) {
+    o = {};
+    o.stop_distortion = stop;
+    EXPECT_THROW(abf::refine_lengths(mesh, UV, o), mesh::InvalidInput) << stop;
+  }
   mesh::TriMesh broken = mesh;
   broken.F(0, 1) = mesh.num_vertices();
   EXPECT_THROW(abf::refine_lengths(broken, UV), mesh::InvalidInput);

@@ -264,7 +264,7 @@ TEST(BoundedSeams, ARoundFromTheAtlasCutsPrunesWhatTheyRelieve) {
 TEST(BoundedSeams, ARoundMoreWhileNoneMetTheBound) {
   const io::Model model = io::load_model(test_support::model_file("suzanne.obj"));
   RunOptions o = quick_options();
-  o.hide.gamma = 4.0;
+  o.hide.gamma = 5.0;
   const RunResult r = run(model, o);
   ASSERT_GE(r.rounds.size(), 3u);
   EXPECT_GT(r.rounds[0].layout, o.max_distortion);
@@ -272,10 +272,30 @@ TEST(BoundedSeams, ARoundMoreWhileNoneMetTheBound) {
   EXPECT_LE(r.rounds[2].layout, o.max_distortion);
   EXPECT_TRUE(r.bound_met);
   EXPECT_LE(r.layout_distortion, o.max_distortion);
+  // Two searches start the first round; each later one has its own, smaller budget.
+  EXPECT_LE(r.predictions, 2 * o.seam_search.max_predictions +
+                               static_cast<int>(r.rounds.size() - 1) * o.later_round_predictions);
   o.max_rounds_unmet = 2;
   const RunResult two = run(model, o);
   EXPECT_EQ(two.rounds.size(), 2u);
   EXPECT_FALSE(two.bound_met);
+}
+
+// A model that gets one round only aims lower than a calibrated round, and so cuts more.
+TEST(BoundedSeams, ASingleRoundAimsFurtherBelowTheBound) {
+  const io::Model cow = io::load_model(test_support::model_file("cow.obj"));
+  RunOptions o = quick_options();
+  o.second_round_max_faces = 1000;
+  const RunResult one = run(cow, o);
+  o.single_round_aim = 0.92;
+  const RunResult calibrated_aim = run(cow, o);
+  ASSERT_EQ(one.rounds.size(), 1u);
+  ASSERT_EQ(calibrated_aim.rounds.size(), 1u);
+  EXPECT_LT(one.rounds[0].target, calibrated_aim.rounds[0].target);
+  EXPECT_LE(one.rounds[0].predicted, one.rounds[0].target * (1 + 1e-12));
+  EXPECT_LT(one.layout_distortion, calibrated_aim.layout_distortion);
+  EXPECT_GT(one.cut.seams.total_length, calibrated_aim.cut.seams.total_length);
+  EXPECT_TRUE(one.bound_met);
 }
 
 TEST(BoundedSeams, ScaledCowGivesTheSameSeamsAndCharts) {
