@@ -195,12 +195,22 @@ double predictor_target(double aim, double scale, double exponent) {
   return 4.0 + std::pow(std::max(0.0, aim - 4.0) / scale, 1.0 / exponent);  // a bound below 4: isometry
 }
 
-// The refined excess over the predicted one to the power `exponent`, chart by chart, and their
-// area-weighted median: a chart whose flattening failed (ABF++ not converging, a convex
-// embedding far from isometric) is off any such relation and must not make every other
-// chart cut to nothing. `fallback` when no chart has a predicted excess.
-double chart_excess_scale(const RunResult& r, const Eigen::MatrixXd& uv, abf::DistortionPredictor& predictor,
-                          double exponent, double fallback) {
+// The refined excess over the predicted one to the power `exponent` (real - 4 = scale
+// (predicted - 4)^exponent), measured chart by chart.
+struct ExcessScales {
+  // The charts' area-weighted median: a chart whose flattening failed (ABF++ not converging, a
+  // convex embedding far from isometric) is off any such relation and must not make every
+  // other chart cut to nothing.
+  double median = 0.0;
+  // The ratio of the area-weighted sums over the charts within `failed_energy` (the others are
+  // cut for the next round): the charts' spread around their median, which the whole model's
+  // E_d pays, included.
+  double within = 0.0;
+};
+
+// `fallback` for both when no chart has a predicted excess.
+ExcessScales chart_excess_scales(const RunResult& r, const Eigen::MatrixXd& uv, abf::DistortionPredictor& predictor,
+                                 double exponent, double failed_energy, double fallback) {
   const abf::DistortionPrediction p = predictor.predict(r.seam_search.is_seam_edge);
   const mesh::TriMesh& mesh = r.cut.cut.mesh;  // faces in the surface's order
   const double k = abf::uv_metrics(mesh, uv).uv_scale;
@@ -217,18 +227,28 @@ double chart_excess_scale(const RunResult& r, const Eigen::MatrixXd& uv, abf::Di
     real[c] += a * (d.s1 * d.s1 + 1 / (d.s1 * d.s1) + d.s2 * d.s2 + 1 / (d.s2 * d.s2) - 4.0);
   }
   std::vector<std::pair<double, double>> scales;  // (scale, area)
-  double total = 0.0;
+  double total = 0.0, within_area = 0.0, within_predicted = 0.0, within_real = 0.0;
   for (int c = 0; c < p.charts; ++c) {
     if (!(area[c] > 0) || !(predicted[c] > 1e-9 * area[c])) continue;
     scales.push_back({std::max(0.0, real[c] / area[c]) / std::pow(predicted[c] / area[c], exponent), area[c]});
     total += area[c];
+    if (4.0 + real[c] / area[c] > failed_energy) continue;
+    within_area += area[c];
+    within_predicted += predicted[c];
+    within_real += std::max(0.0, real[c]);
   }
-  if (scales.empty()) return fallback;
+  if (scales.empty()) return {fallback, fallback};
+  ExcessScales out;
+  out.within = within_area > 0 ? (within_real / within_area) / std::pow(within_predicted / within_area, exponent) : fallback;
   std::sort(scales.begin(), scales.end());
   double below = 0.0;
+  out.median = scales.back().first;
   for (const auto& [scale, a] : scales)
-    if ((below += a) >= total / 2) return scale;
-  return scales.back().first;
+    if ((below += a) >= total / 2) {
+      out.median = scale;
+      break;
+    }
+  return out;
 }
 
 // Per-edge factors per face corner (edge F(f,k) -> F(f,k+1)): the atlas's cut mesh keeps the
@@ -481,9 +501,15 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     if (!(predicted_excess > 0) || !(r.layout_distortion > 4.0)) break;
     clock.start("seams", false);
     predictor.emplace(r.prepared.surface, r.prepared.topology);
-    // The whole model's ratio, unless a few failed charts inflate it beyond the median chart's.
+    // The whole model's ratio, unless a few failed charts inflate it beyond the median chart's;
+    // after a calibrated round that still missed the bound, beyond what the charts not cut
+    // again pay (the median alone missed it once already).
+    const double failed_energy = 4.0 + options.failed_charts.excess_factor * (options.max_distortion - 4.0);
+    const ExcessScales charts_say =
+        chart_excess_scales(r, uv, *predictor, options.predictor_exponent, failed_energy, excess_scale);
+    const bool calibrated_miss = !r.bound_met && r.flatten_rounds >= 2;
     excess_scale = std::min((r.layout_distortion - 4.0) / std::pow(predicted_excess, options.predictor_exponent),
-                            chart_excess_scale(r, uv, *predictor, options.predictor_exponent, excess_scale));
+                            calibrated_miss ? std::max(charts_say.median, charts_say.within) : charts_say.median);
     const std::vector<bool> solved = r.seam_search.is_seam_edge;
     // A round within the bound prunes what the atlas's cuts relieve; one above it adds seams
     // first, which change the cuts the atlas needs.

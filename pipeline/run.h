@@ -59,9 +59,9 @@ struct RunOptions {
   // within the bound is followed by one that prunes what its atlas's cuts relieve, also after
   // rounds that did not meet the bound, as long as the seams change.
   int max_atlas_rounds = 4;
-  // While no round has met the bound, up to this many: a second round calibrated on the
-  // first can still land just above it.
-  int max_rounds_unmet = 3;
+  // While no round has met the bound, up to this many: a round calibrated on the one before
+  // can still land just above it, and the charts cut for failing flatten only in the next.
+  int max_rounds_unmet = 4;
   // Predictor solves of each search after the first round's (at most; the first round's
   // search has seam_search.max_predictions).
   int later_round_predictions = 60;

@@ -281,6 +281,20 @@ TEST(BoundedSeams, ARoundMoreWhileNoneMetTheBound) {
   EXPECT_FALSE(two.bound_met);
 }
 
+// The truck with hidden seams: its calibrated second round lands just above the bound, as
+// the median chart's calibration promised; the third aims by what all the charts pay.
+TEST(BoundedSeams, ARoundThatMissedAfterCalibrationAimsByEveryChart) {
+  const io::Model truck = io::load_model(test_support::model_file("CesiumMilkTruck/CesiumMilkTruck.gltf"));
+  RunOptions o = quick_options();
+  o.hide.gamma = 2.0;
+  const RunResult r = run(truck, o);
+  ASSERT_GE(r.rounds.size(), 3u);
+  EXPECT_GT(r.rounds[1].layout, o.max_distortion);
+  EXPECT_LT(r.rounds[2].target, r.rounds[1].target);
+  EXPECT_TRUE(r.bound_met);
+  EXPECT_LE(r.layout_distortion, o.max_distortion);
+}
+
 // A model that gets one round only aims lower than a calibrated round, and so cuts more.
 TEST(BoundedSeams, ASingleRoundAimsFurtherBelowTheBound) {
   const io::Model cow = io::load_model(test_support::model_file("cow.obj"));
