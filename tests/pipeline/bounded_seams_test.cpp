@@ -258,6 +258,14 @@ TEST(BoundedSeams, ARoundFromTheAtlasCutsPrunesWhatTheyRelieve) {
   RecordProperty("length_ratio", std::to_string(total(atlas_rounds) / total(seams_only)));
 }
 
+// The first `missed` rounds of r above the bound, a later one within it, and the layout kept.
+void expect_met_after(const RunResult& r, const RunOptions& o, size_t missed) {
+  ASSERT_GT(r.rounds.size(), missed);
+  for (size_t i = 0; i < missed; ++i) EXPECT_GT(r.rounds[i].layout, o.max_distortion) << "round " << i;
+  EXPECT_TRUE(r.bound_met);
+  EXPECT_LE(r.layout_distortion, o.max_distortion);
+}
+
 // Suzanne with seams kept out of sight: the second round, calibrated on the first, lands just
 // above the bound, and a third (allowed while no round met it) brings the layout within (a
 // fourth may then prune from the atlas's cuts).
@@ -266,12 +274,8 @@ TEST(BoundedSeams, ARoundMoreWhileNoneMetTheBound) {
   RunOptions o = quick_options();
   o.hide.gamma = 5.0;
   const RunResult r = run(model, o);
-  ASSERT_GE(r.rounds.size(), 3u);
-  EXPECT_GT(r.rounds[0].layout, o.max_distortion);
-  EXPECT_GT(r.rounds[1].layout, o.max_distortion);
+  expect_met_after(r, o, 2);
   EXPECT_LE(r.rounds[2].layout, o.max_distortion);
-  EXPECT_TRUE(r.bound_met);
-  EXPECT_LE(r.layout_distortion, o.max_distortion);
   // Two searches start the first round; each later one has its own, smaller budget.
   EXPECT_LE(r.predictions, 2 * o.seam_search.max_predictions +
                                static_cast<int>(r.rounds.size() - 1) * o.later_round_predictions);
@@ -288,11 +292,8 @@ TEST(BoundedSeams, ARoundThatMissedAfterCalibrationAimsByEveryChart) {
   RunOptions o = quick_options();
   o.hide.gamma = 2.0;
   const RunResult r = run(truck, o);
-  ASSERT_GE(r.rounds.size(), 3u);
-  EXPECT_GT(r.rounds[1].layout, o.max_distortion);
+  expect_met_after(r, o, 2);
   EXPECT_LT(r.rounds[2].target, r.rounds[1].target);
-  EXPECT_TRUE(r.bound_met);
-  EXPECT_LE(r.layout_distortion, o.max_distortion);
 }
 
 // A model that gets one round only aims lower than a calibrated round, and so cuts more.
