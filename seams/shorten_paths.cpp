@@ -12,16 +12,19 @@ namespace seams {
 namespace {
 
 // The cut graph: seam edges and fixed edges (a seam edge may be fixed too: it stays), with
-// each vertex's degree in it.
+// each vertex's degree in it and the connected component of the cut it was last in.
 struct Cut {
   const EdgeGraph& graph;
   std::vector<bool> seam, fixed, kept;
   std::vector<int> degree, fixed_degree;
+  // Exchanges keep each component's vertices together (a path that leaves one is replaced by
+  // one joining the same two sides), so the ids stay valid for the vertices in the cut.
+  std::vector<int> component;
 
   Cut(const EdgeGraph& g, const std::vector<bool>& s, const std::vector<bool>& f, const std::vector<bool>& k)
       : graph(g), seam(s), fixed(f.empty() ? std::vector<bool>(s.size(), false) : f),
         kept(k.empty() ? std::vector<bool>(g.num_vertices, false) : k),
-        degree(g.num_vertices, 0), fixed_degree(g.num_vertices, 0) {
+        degree(g.num_vertices, 0), fixed_degree(g.num_vertices, 0), component(g.num_vertices, -1) {
     for (int e = 0; e < static_cast<int>(seam.size()); ++e) {
       if (!in_cut(e)) continue;
       for (int k = 0; k < 2; ++k) {
@@ -29,6 +32,7 @@ struct Cut {
         if (fixed[e]) ++fixed_degree[g.EV(e, k)];
       }
     }
+    label_components();
   }
   bool in_cut(int e) const { return seam[e] || fixed[e]; }
   bool movable(int e) const { return seam[e] && !fixed[e]; }
@@ -38,6 +42,29 @@ struct Cut {
     const int d = on ? 1 : -1;
     degree[graph.EV(e, 0)] += d;
     degree[graph.EV(e, 1)] += d;
+  }
+
+ private:
+  void label_components() {
+    int next = 0;
+    std::vector<int> stack;
+    for (int start = 0; start < graph.num_vertices; ++start) {
+      if (degree[start] == 0 || component[start] >= 0) continue;
+      component[start] = next;
+      stack.push_back(start);
+      while (!stack.empty()) {
+        const int v = stack.back();
+        stack.pop_back();
+        for (int k = graph.offsets(v); k < graph.offsets(v + 1); ++k) {
+          const int w = graph.neighbors(k);
+          if (in_cut(graph.edges(k)) && component[w] < 0) {
+            component[w] = next;
+            stack.push_back(w);
+          }
+        }
+      }
+      ++next;
+    }
   }
 };
 
@@ -99,36 +126,69 @@ bool intact(const Cut& cut, const KeyPath& p) {
   return true;
 }
 
-// The vertices of the cut graph's component holding `start`, each marked `label`.
-std::vector<int> side(const Cut& cut, int start, char label, std::vector<char>& mark) {
+// The two sides of the cut that removing a key path leaves, explored one vertex at a time
+// each from the path's ends (marked 1 and 2) until one side is complete (the one of fewer
+// vertices; the front's on a tie) or the two meet (the path lay on a cycle): the work is that
+// of the smaller side, not of the whole cut.
+struct Sides {
+  std::vector<int> front{}, back{};  // the vertices marked from each end
+  bool cycle = false;
+  bool front_complete = false;       // else the back's side is complete (when not a cycle)
+};
+
+Sides explore_sides(const Cut& cut, int front, int back, std::vector<char>& mark) {
+  Sides s;
+  s.front.push_back(front);
+  mark[front] = 1;
+  if (mark[back] == 1) {
+    s.cycle = true;
+    return s;
+  }
+  s.back.push_back(back);
+  mark[back] = 2;
   const EdgeGraph& g = cut.graph;
-  std::vector<int> out{start};
-  mark[start] = label;
-  for (size_t i = 0; i < out.size(); ++i) {
-    const int v = out[i];
+  // One vertex of a side: false when it meets the other side.
+  auto step = [&](std::vector<int>& side, size_t i, char label) {
+    const int v = side[i];
     for (int k = g.offsets(v); k < g.offsets(v + 1); ++k) {
       const int w = g.neighbors(k);
-      if (cut.in_cut(g.edges(k)) && mark[w] != label) {
-        mark[w] = label;
-        out.push_back(w);
-      }
+      if (!cut.in_cut(g.edges(k)) || mark[w] == label) continue;
+      if (mark[w] != 0) return false;
+      mark[w] = label;
+      side.push_back(w);
     }
+    return true;
+  };
+  for (size_t i = 0;; ++i) {
+    if (i == s.front.size()) {
+      s.front_complete = true;
+      return s;
+    }
+    if (!step(s.front, i, 1)) break;
+    if (i == s.back.size()) return s;
+    if (!step(s.back, i, 2)) break;
   }
-  return out;
+  s.cycle = true;
+  return s;
 }
 
-// The shortest path from `from` to `to` lighter than `limit` whose inner vertices are off
-// the cut; its edges, or empty.
-std::vector<int> joining_path(const Cut& cut, const std::vector<int>& from, const std::vector<int>& to, char to_label,
+// The shortest path lighter than `limit` from the complete side `from` (marked from_label) to
+// the rest of its cut component, whose inner vertices are off the cut; its edges, or empty.
+std::vector<int> joining_path(const Cut& cut, const std::vector<int>& from, char from_label,
                               const std::vector<char>& mark, double limit) {
+  // The other side's end is marked even when the path left it outside the cut (a leaf).
+  const int component = cut.component[from.front()];
+  const char to_label = from_label == 1 ? 2 : 1;
+  auto other_side = [&](int v) {
+    return mark[v] == to_label || (cut.degree[v] > 0 && cut.component[v] == component && mark[v] != from_label);
+  };
   ShortestPathOptions options;
-  options.targets = to;
-  options.first_target_only = true;
+  options.stop_at = other_side;
   options.max_distance = limit;
   const ShortestPaths sp = shortest_paths(cut.graph, from, options);
   if (sp.settled.empty()) return {};
   const int t = sp.settled.back();
-  if (mark[t] != to_label || !(sp.distance(t) < limit)) return {};
+  if (!other_side(t) || !(sp.distance(t) < limit)) return {};
   std::vector<int> edges;
   for (int v = t; sp.pred_edge(v) >= 0; v = other_endpoint(cut.graph, sp.pred_edge(v), v)) {
     if (v != t && cut.degree[v] > 0) return {};  // would touch the cut inside: not an exchange
@@ -316,19 +376,20 @@ class Crossing {
 bool exchange(Cut& cut, const KeyPath& p, double min_gain, std::vector<char>& mark, const Surface& surface,
               Scratch& scratch) {
   for (int e : p.edges) cut.set_seam(e, false);
-  const std::vector<int> a = side(cut, p.vertices.front(), 1, mark);
+  const Sides sides = explore_sides(cut, p.vertices.front(), p.vertices.back(), mark);
   std::vector<int> joined;
-  if (mark[p.vertices.back()] != 1) {
-    const std::vector<int> b = side(cut, p.vertices.back(), 2, mark);
-    const bool a_smaller = a.size() <= b.size();
-    joined = joining_path(cut, a_smaller ? a : b, a_smaller ? b : a, a_smaller ? 2 : 1, mark, p.weight * (1 - min_gain));
-    for (int v : b) mark[v] = 0;
+  if (!sides.cycle) {
+    joined = joining_path(cut, sides.front_complete ? sides.front : sides.back, sides.front_complete ? 1 : 2, mark,
+                          p.weight * (1 - min_gain));
   } else if (surface.mesh != nullptr && (scratch.no_crossing.empty() || !scratch.no_crossing[p.edges.front()])) {
     joined = Crossing(cut, surface, scratch).path(p, p.weight * (1 - min_gain));
     scratch.no_crossing[p.edges.front()] = joined.empty();
   }
-  for (int v : a) mark[v] = 0;
+  for (const std::vector<int>* side : {&sides.front, &sides.back})
+    for (int v : *side) mark[v] = 0;
   for (int e : joined.empty() ? p.edges : joined) cut.set_seam(e, true);
+  for (int e : joined)
+    for (int k = 0; k < 2; ++k) cut.component[cut.graph.EV(e, k)] = cut.component[p.vertices.front()];
   return !joined.empty();
 }
 

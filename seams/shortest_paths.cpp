@@ -174,12 +174,13 @@ ShortestPaths shortest_paths(const EdgeGraph& graph, const std::vector<int>& sou
   int targets_left = mark_targets(options.targets, n, is_target);
   VertexHeap heap(n, sp.distance.data());
   seed_sources(sources, n, sp, heap);
-  sp.settled.reserve(options.targets.empty() ? n : 64);
+  sp.settled.reserve(options.targets.empty() && !options.stop_at ? n : 64);
   while (!heap.empty()) {
     const int v = heap.pop();
     if (sp.distance(v) > options.max_distance) break;
     sp.settled.push_back(v);
     if (targets_left > 0 && is_target[v] && (options.first_target_only || --targets_left == 0)) break;
+    if (options.stop_at && options.stop_at(v)) break;
     relax_edges(graph, v, sp, heap);
   }
   return sp;

@@ -2,6 +2,7 @@
 // Shortest paths on the vertex-edge graph of a mesh (or any undirected edge list):
 // the one Dijkstra shared by node selection fallbacks, Steiner trees and cut loops.
 #include <Eigen/Core>
+#include <functional>
 #include <limits>
 #include <vector>
 
@@ -30,6 +31,9 @@ struct ShortestPathOptions {
   bool first_target_only = false;
   // Settle no vertex farther than this from the sources.
   double max_distance = std::numeric_limits<double>::infinity();
+  // Optional: stop as soon as a vertex for which this is true is settled (a target given by
+  // what it is rather than listed).
+  std::function<bool(int v)> stop_at;
 };
 
 struct ShortestPaths {

@@ -53,6 +53,19 @@ double weight(const EdgeGraph& g, const std::vector<bool>& seam) {
   return w;
 }
 
+// The exchanges' searches end at the first vertex of the other side, a side told by what it is.
+TEST(ShortestPaths, StopsAtTheFirstVertexItIsToldToStopAt) {
+  const Grid g = make_grid_graph();
+  ShortestPathOptions options;
+  options.stop_at = [](int v) { return v % 6 == 3; };  // column 3
+  const ShortestPaths sp = shortest_paths(g.graph, {grid_vertex(0, 1)}, options);
+  ASSERT_FALSE(sp.settled.empty());
+  EXPECT_EQ(sp.settled.back(), grid_vertex(3, 1));
+  EXPECT_DOUBLE_EQ(sp.distance(grid_vertex(3, 1)), 3.0);
+  for (int v : sp.settled) EXPECT_LE(sp.distance(v), 3.0);
+  EXPECT_EQ(std::count_if(sp.settled.begin(), sp.settled.end(), options.stop_at), 1);
+}
+
 TEST(ShortenPaths, DetourBetweenTwoEndsGoesStraight) {
   const Grid g = make_grid_graph();
   // (0,0) up to (0,2), along to (5,2), down to (5,0): 9 edges for the 5 of the straight row.
