@@ -6,6 +6,8 @@
 #include <filesystem>
 
 #include "abf/predict_distortion.h"
+#include "abf/refine_lengths.h"
+#include "abf/uv_metrics.h"
 #include "pipeline/bounded_seams.h"
 #include "pipeline/cut_surface.h"
 #include "pipeline/run.h"
@@ -311,6 +313,23 @@ TEST(BoundedSeams, ASingleRoundAimsFurtherBelowTheBound) {
   EXPECT_LT(one.layout_distortion, calibrated_aim.layout_distortion);
   EXPECT_GT(one.cut.seams.total_length, calibrated_aim.cut.seams.total_length);
   EXPECT_TRUE(one.bound_met);
+}
+
+// Where a round within the bound is the last, its refinement stops once within the aim
+// (4 + 0.92 (B - 4)): short of the converged layout, in fewer steps.
+TEST(BoundedSeams, AFinalRoundsRefinementStopsAtTheAim) {
+  const io::Model cow = io::load_model(test_support::model_file("cow.obj"));
+  RunOptions o = quick_options();
+  o.second_round_max_faces = 1000;
+  const RunResult r = run(cow, o);
+  ASSERT_TRUE(r.refinement.has_value());
+  ASSERT_EQ(r.rounds.size(), 1u);
+  const double aim = 4.0 + 0.92 * (o.max_distortion - 4.0);
+  EXPECT_LE(r.layout_distortion, aim);
+  const abf::RefineResult converged =
+      abf::refine_lengths(r.cut.cut.mesh, r.flattening.UV, o.refine_options, r.flattening.vertex_rank);
+  EXPECT_LT(4.0 * abf::uv_metrics(r.cut.cut.mesh, converged.UV).symmetric_dirichlet_mean, r.layout_distortion);
+  EXPECT_LT(r.refinement->iterations, converged.iterations);
 }
 
 TEST(BoundedSeams, ScaledCowGivesTheSameSeamsAndCharts) {
