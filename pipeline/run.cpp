@@ -421,6 +421,124 @@ void add_flatten_warnings(const RunOptions& options, bool bounded, RunResult& r)
     for (const auto& w : r.refinement->warnings) r.warnings.push_back("refine: " + w);
 }
 
+// The search's options for a predicted target that lands the real E_d at `aim`.
+BoundedSeamsOptions search_options(const RunOptions& options, const RunResult& r, double aim, double excess_scale) {
+  BoundedSeamsOptions search = options.seam_search;
+  search.target_energy = predictor_target(aim, excess_scale, options.predictor_exponent);
+  search.edge_factor = r.seam_factor;
+  search.kept_vertices = r.cut.seams.selection.selected;
+  return search;
+}
+
+// Visibility, the seam weights and the paper's tree (the search's start); returns the cut's
+// options the tree was made with.
+CutOptions paper_tree(const RunOptions& options, RunResult& r) {
+  r.visibility = visibility::edge_visibility(r.prepared.surface, r.prepared.topology, options.hide.visibility);
+  r.seam_factor = visibility::seam_weight_factors(r.visibility.V, options.hide);
+  CutOptions cut_options = options.cut;
+  cut_options.skip_if_disks = false;
+  cut_options.seams.edge_factor = r.seam_factor;
+  r.cut = cut_surface(r.prepared, cut_options);
+  r.paper_seam_edges = r.cut.seams.seam_edges;
+  r.paper_seam_length = r.cut.seams.total_length;
+  r.max_distortion = std::max(0.0, options.max_distortion);
+  return cut_options;
+}
+
+// What the model's size allows the rounds.
+struct RoundPlan {
+  bool bounded = false;
+  bool pack_rounds = false;  // each round packed as the atlas will pack it
+  double aim = 4.0;          // of calibrated rounds
+  double first_aim = 4.0;
+  bool met_is_final = false;  // a round within the bound is the last
+};
+
+RoundPlan round_plan(const RunOptions& options, const RunResult& r) {
+  const int faces = r.prepared.surface.num_faces();
+  RoundPlan plan;
+  plan.bounded = options.max_distortion > 0;
+  plan.pack_rounds = faces <= options.atlas_round_max_faces;
+  // Calibrated rounds aim a little below the bound: the predictor's error is not constant.
+  plan.aim = 4.0 + 0.92 * (options.max_distortion - 4.0);
+  // Above second_round_max_faces no later round can correct a miss: the one search aims lower,
+  // by the predictor's spread.
+  const bool one_round = faces > options.second_round_max_faces;
+  plan.first_aim = one_round ? 4.0 + options.single_round_aim * (options.max_distortion - 4.0) : plan.aim;
+  // Where a round within the bound is the last (no pruning round follows), its refinement
+  // stops at the aim: a lower E_d would not shorten the seams.
+  plan.met_is_final = plan.bounded && (one_round || faces > options.pruning_round_max_faces);
+  return plan;
+}
+
+// Whether the round just made (r, with `best` the shortest within the bound so far) is
+// followed by another; atlas_cuts: its atlas cut charts it flattened as one.
+bool another_round(const RunOptions& options, const RoundPlan& plan, const RunResult& r, bool have_best,
+                   bool atlas_cuts) {
+  const int faces = r.prepared.surface.num_faces();
+  const int max_met = plan.pack_rounds ? options.max_atlas_rounds : options.max_rounds;
+  if (r.flatten_rounds >= (have_best ? max_met : options.max_rounds_unmet)) return false;
+  if (faces > options.second_round_max_faces) return false;
+  if (r.bound_met && faces > options.pruning_round_max_faces) return false;
+  if (!r.bound_met && have_best) return false;  // pruning overshot: the round before stands
+  // Within the bound and close to it: little seam left to save (closer on the models small
+  // enough for atlas rounds, where a round costs little), unless the atlas cut the charts:
+  // a round from its cuts may prune what they relieve.
+  const double close = plan.pack_rounds ? 0.8 : 0.6;
+  if (r.bound_met && !atlas_cuts && r.layout_distortion >= 4.0 + close * (options.max_distortion - 4.0)) return false;
+  return r.seam_search.predicted_energy > 4.0 && r.layout_distortion > 4.0;
+}
+
+// The predictor's excess scale recalibrated on the round just made: the whole model's ratio,
+// unless a few failed charts inflate it beyond the median chart's; after a calibrated round
+// that still missed the bound, beyond what the charts not cut again pay (the median alone
+// missed it once already).
+double calibrated_scale(const RunOptions& options, const RunResult& r, const Eigen::MatrixXd& uv,
+                        abf::DistortionPredictor& predictor, double excess_scale) {
+  const double predicted_excess = r.seam_search.predicted_energy - 4.0;
+  const double failed_energy = 4.0 + options.failed_charts.excess_factor * (options.max_distortion - 4.0);
+  const ExcessScales charts_say =
+      chart_excess_scales(r, uv, predictor, options.predictor_exponent, failed_energy, excess_scale);
+  const bool calibrated_miss = !r.bound_met && r.flatten_rounds >= 2;
+  return std::min((r.layout_distortion - 4.0) / std::pow(predicted_excess, options.predictor_exponent),
+                  calibrated_miss ? std::max(charts_say.median, charts_say.within) : charts_say.median);
+}
+
+// The next round's seams, searched from `start` (the round's solved seams, or with the atlas's
+// cuts) with failed charts cut first.
+void search_next_round(const RunOptions& options, const RoundPlan& plan, const Eigen::MatrixXd& uv,
+                       double excess_scale, std::vector<bool> start, abf::DistortionPredictor& predictor,
+                       RunResult& r) {
+  const FailedChartSplit split = split_failed_charts(r.prepared, r.cut.cut, uv, options.max_distortion, start,
+                                                     options.failed_charts);
+  r.split_failed_charts += split.split_charts;
+  // The start was re-routed by the round before: regrowing it again costs many predictions
+  // and has not given shorter seams; the exchanges in groups still run, within a smaller
+  // budget (what a search moves from such a start, it finds early; its last trials are
+  // refusals).
+  BoundedSeamsOptions later = search_options(options, r, plan.aim, excess_scale);
+  later.regrow_rounds = 0;
+  later.max_predictions = std::min(later.max_predictions, options.later_round_predictions);
+  r.seam_search = bounded_seams(r.prepared, start, predictor, later);
+  count_search(r, r.seam_search);
+  use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);
+}
+
+// Rounds compare by what the searches minimize: length, weighted when hiding seams, of the
+// seams and, where more rounds may follow, of the cuts the atlas adds to them.
+double round_cost(const RunResult& r, const std::optional<PackedRound>& packed) {
+  if (packed) return packed->cost;
+  return r.seam_factor.empty() ? r.cut.seams.total_length : seam_length(r.prepared, r.cut.seams.is_seam_edge, r.seam_factor);
+}
+
+// The cuts of the atlas that rounds started from and the final seams kept.
+double adopted_length(const RunResult& r, const std::vector<bool>& adopted) {
+  double length = 0.0;
+  for (size_t e = 0; e < adopted.size(); ++e)
+    if (adopted[e] && r.cut.seams.is_seam_edge[e]) length += seam_length_of_edge(r.prepared, static_cast<int>(e));
+  return length;
+}
+
 // Prepare, seams to the bound, ABF++ and refinement: fills r up to r.flat_uv.
 void flatten_stages(const io::Model& model, const RunOptions& options, RunResult& r, StageClock& clock) {
   for (const auto& w : model.warnings) r.warnings.push_back("load: " + w);
@@ -429,41 +547,13 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
   for (const auto& line : r.prepared.repairs.lines()) r.warnings.push_back("repair: " + line);
 
   clock.start("seams");
-  r.visibility = visibility::edge_visibility(r.prepared.surface, r.prepared.topology, options.hide.visibility);
-  r.seam_factor = visibility::seam_weight_factors(r.visibility.V, options.hide);
-  CutOptions cut_options = options.cut;
-  cut_options.skip_if_disks = false;
-  cut_options.seams.edge_factor = r.seam_factor;
-  r.cut = cut_surface(r.prepared, cut_options);  // the paper's tree: the search's start
-  r.paper_seam_edges = r.cut.seams.seam_edges;
-  r.paper_seam_length = r.cut.seams.total_length;
-  r.max_distortion = std::max(0.0, options.max_distortion);
-  const bool bounded = options.max_distortion > 0;
+  const CutOptions cut_options = paper_tree(options, r);
+  const RoundPlan plan = round_plan(options, r);
   std::optional<abf::DistortionPredictor> predictor;
   double excess_scale = options.predictor_scale;
-  auto search_options = [&](double aim) {
-    BoundedSeamsOptions search = options.seam_search;
-    search.target_energy = predictor_target(aim, excess_scale, options.predictor_exponent);
-    search.edge_factor = r.seam_factor;
-    search.kept_vertices = r.cut.seams.selection.selected;
-    return search;
-  };
-  // Rounds compare by what the searches minimize: length, weighted when hiding seams, of the
-  // seams and, where more rounds may follow, of the cuts the atlas adds to them.
-  auto cost = [&](const CutSurface& cut) {
-    return r.seam_factor.empty() ? cut.seams.total_length : seam_length(r.prepared, cut.seams.is_seam_edge, r.seam_factor);
-  };
-  const bool pack_rounds = r.prepared.surface.num_faces() <= options.atlas_round_max_faces;
-  // Calibrated rounds aim a little below the bound: the predictor's error is not constant.
-  const double aim = 4.0 + 0.92 * (options.max_distortion - 4.0);
-  // Above second_round_max_faces no later round can correct a miss: the one search aims lower,
-  // by the predictor's spread.
-  const bool one_round = r.prepared.surface.num_faces() > options.second_round_max_faces;
-  const double first_aim = one_round ? 4.0 + options.single_round_aim * (options.max_distortion - 4.0) : aim;
-  // Where a round within the bound is the last (no pruning round follows), its refinement
-  // stops at the aim: a lower E_d would not shorten the seams.
-  const bool met_is_final = bounded && (one_round || r.prepared.surface.num_faces() > options.pruning_round_max_faces);
-  if (bounded) search_from_two_starts(options, cut_options.seams, search_options(first_aim), r, predictor);
+  if (plan.bounded)
+    search_from_two_starts(options, cut_options.seams, search_options(options, r, plan.first_aim, excess_scale), r,
+                           predictor);
 
   abf::ChartCache charts;  // each round re-solves only the charts its new seams changed
   Eigen::MatrixXd uv;
@@ -474,69 +564,33 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     // The predictor's factorizations would only add to the peak memory of the flattening and
     // refinement (the whole command's peak): it is built again when another round searches.
     predictor.reset();
-    uv = flatten_round(options, max_flatten_rounds(options, r), met_is_final ? aim : 0.0, charts, r, clock);
-    if (!bounded) break;
+    uv = flatten_round(options, max_flatten_rounds(options, r), plan.met_is_final ? plan.aim : 0.0, charts, r, clock);
+    if (!plan.bounded) break;
     r.bound_met = r.layout_distortion <= options.max_distortion;
     std::optional<PackedRound> packed;
-    if (pack_rounds) {
+    if (plan.pack_rounds) {
       clock.start("pack", false);
       packed = pack_round(options, r, uv);
     }
-    last_cost = packed ? packed->cost : cost(r.cut);
-    // The atlas cuts charts the round flattened as one.
+    last_cost = round_cost(r, packed);
     const bool atlas_cuts = packed && packed->packing.charts > r.flattening.components;
     r.packing = packed ? std::move(packed->packing) : atlas::PackResult{};
     if (r.bound_met && (!best || last_cost < best->cost)) best = keep_round(r, uv, last_cost, r.packing);
-    const int max_met = pack_rounds ? options.max_atlas_rounds : options.max_rounds;
-    if (r.flatten_rounds >= (best ? max_met : options.max_rounds_unmet)) break;
-    if (r.prepared.surface.num_faces() > options.second_round_max_faces) break;
-    if (r.bound_met && r.prepared.surface.num_faces() > options.pruning_round_max_faces) break;
-    if (!r.bound_met && best) break;  // pruning overshot: the round before stands
-    // Within the bound and close to it: little seam left to save (closer on the models small
-    // enough for atlas rounds, where a round costs little), unless the atlas cut the charts:
-    // a round from its cuts may prune what they relieve.
-    const double close = pack_rounds ? 0.8 : 0.6;
-    if (r.bound_met && !atlas_cuts && r.layout_distortion >= 4.0 + close * (options.max_distortion - 4.0)) break;
-    const double predicted_excess = r.seam_search.predicted_energy - 4.0;
-    if (!(predicted_excess > 0) || !(r.layout_distortion > 4.0)) break;
+    if (!another_round(options, plan, r, best.has_value(), atlas_cuts)) break;
     clock.start("seams", false);
     predictor.emplace(r.prepared.surface, r.prepared.topology);
-    // The whole model's ratio, unless a few failed charts inflate it beyond the median chart's;
-    // after a calibrated round that still missed the bound, beyond what the charts not cut
-    // again pay (the median alone missed it once already).
-    const double failed_energy = 4.0 + options.failed_charts.excess_factor * (options.max_distortion - 4.0);
-    const ExcessScales charts_say =
-        chart_excess_scales(r, uv, *predictor, options.predictor_exponent, failed_energy, excess_scale);
-    const bool calibrated_miss = !r.bound_met && r.flatten_rounds >= 2;
-    excess_scale = std::min((r.layout_distortion - 4.0) / std::pow(predicted_excess, options.predictor_exponent),
-                            calibrated_miss ? std::max(charts_say.median, charts_say.within) : charts_say.median);
+    excess_scale = calibrated_scale(options, r, uv, *predictor, excess_scale);
     const std::vector<bool> solved = r.seam_search.is_seam_edge;
     // A round within the bound prunes what the atlas's cuts relieve; one above it adds seams
     // first, which change the cuts the atlas needs.
     std::vector<bool> start = packed && r.bound_met ? packed->is_seam_edge : solved;
     for (size_t e = 0; e < start.size(); ++e) adopted[e] = adopted[e] || (start[e] && !solved[e]);
-    const FailedChartSplit split = split_failed_charts(r.prepared, r.cut.cut, uv, options.max_distortion, start,
-                                                       options.failed_charts);
-    r.split_failed_charts += split.split_charts;
-    // The start was re-routed by the round before: regrowing it again costs many predictions
-    // and has not given shorter seams; the exchanges in groups still run, within a smaller
-    // budget (what a search moves from such a start, it finds early; its last trials are
-    // refusals).
-    BoundedSeamsOptions later = search_options(aim);
-    later.regrow_rounds = 0;
-    later.max_predictions = std::min(later.max_predictions, options.later_round_predictions);
-    r.seam_search = bounded_seams(r.prepared, start, *predictor, later);
-    count_search(r, r.seam_search);
-    use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);
+    search_next_round(options, plan, uv, excess_scale, std::move(start), *predictor, r);
     if (r.seam_search.is_seam_edge == solved) break;
   }
-  if (best && (!r.bound_met || best->cost < last_cost))
-    restore_round(std::move(*best), r, uv);
-  for (size_t e = 0; e < adopted.size(); ++e)
-    if (adopted[e] && r.cut.seams.is_seam_edge[e])
-      r.adopted_atlas_cut_length += seam_length_of_edge(r.prepared, static_cast<int>(e));
-  add_flatten_warnings(options, bounded, r);
-
+  if (best && (!r.bound_met || best->cost < last_cost)) restore_round(std::move(*best), r, uv);
+  r.adopted_atlas_cut_length += adopted_length(r, adopted);
+  add_flatten_warnings(options, plan.bounded, r);
   r.flat_uv = uv;
 }
 
