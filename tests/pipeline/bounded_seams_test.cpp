@@ -271,10 +271,16 @@ void expect_met_after(const RunResult& r, const RunOptions& o, size_t missed) {
 // Suzanne with seams kept out of sight: the second round, calibrated on the first, lands just
 // above the bound, and a third (allowed while no round met it) brings the layout within (a
 // fourth may then prune from the atlas's cuts).
+// The quick options with seams kept out of sight (gamma).
+RunOptions hidden_options(double gamma) {
+  RunOptions o = quick_options();
+  o.hide.gamma = gamma;
+  return o;
+}
+
 TEST(BoundedSeams, ARoundMoreWhileNoneMetTheBound) {
   const io::Model model = io::load_model(test_support::model_file("suzanne.obj"));
-  RunOptions o = quick_options();
-  o.hide.gamma = 5.0;
+  RunOptions o = hidden_options(5.0);
   const RunResult r = run(model, o);
   expect_met_after(r, o, 2);
   EXPECT_LE(r.rounds[2].layout, o.max_distortion);
@@ -291,8 +297,7 @@ TEST(BoundedSeams, ARoundMoreWhileNoneMetTheBound) {
 // the median chart's calibration promised; the third aims by what all the charts pay.
 TEST(BoundedSeams, ARoundThatMissedAfterCalibrationAimsByEveryChart) {
   const io::Model truck = io::load_model(test_support::model_file("CesiumMilkTruck/CesiumMilkTruck.gltf"));
-  RunOptions o = quick_options();
-  o.hide.gamma = 2.0;
+  const RunOptions o = hidden_options(2.0);
   const RunResult r = run(truck, o);
   expect_met_after(r, o, 2);
   EXPECT_LT(r.rounds[2].target, r.rounds[1].target);
