@@ -8,8 +8,8 @@
 #include <cmath>
 #include <deque>
 #include <functional>
-#include <memory>
 #include <limits>
+#include <memory>
 #include <numeric>
 #include <optional>
 #include <string>
