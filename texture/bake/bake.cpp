@@ -4,6 +4,7 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -245,9 +246,10 @@ void texel_pair(int i, int n, io::WrapMode mode, int out[2]) {
   }
 }
 
-// sample_bilinear into out[0 .. image.channels): no allocation per lookup.
-void bilinear_into(const io::Image& image, const Eigen::Vector2d& uv, io::WrapMode wrap_u, io::WrapMode wrap_v,
-                   float* out) {
+}  // namespace
+
+void sample_bilinear_into(const io::Image& image, const Eigen::Vector2d& uv, io::WrapMode wrap_u, io::WrapMode wrap_v,
+                          float* out) {
   std::fill_n(out, image.channels, 0.0f);
   if (image.width <= 0 || image.height <= 0 || !uv.allFinite()) return;
   const double x = uv.x() * image.width - 0.5, y = uv.y() * image.height - 0.5;
@@ -269,8 +271,6 @@ void bilinear_into(const io::Image& image, const Eigen::Vector2d& uv, io::WrapMo
   }
 }
 
-}  // namespace
-
 Eigen::Vector2d apply_texture_transform(const io::TextureTransform& t, const Eigen::Vector2d& uv) {
   return PreparedTransform(t)(uv);
 }
@@ -278,7 +278,7 @@ Eigen::Vector2d apply_texture_transform(const io::TextureTransform& t, const Eig
 Eigen::VectorXf sample_bilinear(const io::Image& image, const Eigen::Vector2d& uv, io::WrapMode wrap_u,
                                 io::WrapMode wrap_v) {
   Eigen::VectorXf out(image.channels);
-  bilinear_into(image, uv, wrap_u, wrap_v, out.data());
+  sample_bilinear_into(image, uv, wrap_u, wrap_v, out.data());
   return out;
 }
 
@@ -421,17 +421,20 @@ void footprint_sample(const std::vector<Image>& levels, const Eigen::Vector2d& u
                       const TransferOptions& options, float* value) {
   const double s = footprint.s;
   if (options.max_samples == 0 || !(s > 1.0) || !std::isfinite(s))
-    return bilinear_into(levels[0], uv, options.wrap_u, options.wrap_v, value);
+    return sample_bilinear_into(levels[0], uv, options.wrap_u, options.wrap_v, value);
   const int n = std::min(static_cast<int>(std::ceil(s)), options.max_samples);
   const double lod = std::log2(std::max(s / n, 1.0));
   const Eigen::Vector2d old_size(levels[0].width, levels[0].height);
   const int C = levels[0].channels;
+  std::array<float, 4> few;
+  std::vector<float> many(C > 4 ? C : 0);
+  float* sample = C > 4 ? many.data() : few.data();
   std::fill_n(value, C, 0.0f);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {
       const Eigen::Vector2d offset((i + 0.5) / n - 0.5, (j + 0.5) / n - 0.5);
       const Eigen::Vector2d at = uv + (footprint.J * offset).cwiseQuotient(old_size);
-      const Eigen::VectorXf sample = sample_trilinear(levels, at, lod, options.wrap_u, options.wrap_v);
+      sample_trilinear_into(levels, at, lod, options.wrap_u, options.wrap_v, sample);
       for (int c = 0; c < C; ++c) value[c] += sample[c];
     }
   for (int c = 0; c < C; ++c) value[c] /= static_cast<float>(n * n);

@@ -83,6 +83,9 @@ Eigen::Vector2d apply_texture_transform(const io::TextureTransform& transform, c
 // wrap modes applied to the texel lookups. Returns image.channels values.
 Eigen::VectorXf sample_bilinear(const io::Image& image, const Eigen::Vector2d& uv, io::WrapMode wrap_u,
                                 io::WrapMode wrap_v);
+// The same into out[0 .. image.channels): no allocation, for lookups per texel.
+void sample_bilinear_into(const io::Image& image, const Eigen::Vector2d& uv, io::WrapMode wrap_u, io::WrapMode wrap_v,
+                          float* out);
 
 // Tangent frame of a triangle for glTF-convention UVs: columns T, B, N with N = normal
 // (normalized), T = dP/du made orthogonal to N and normalized, B = w * (N x T), w = +1 when

@@ -42,16 +42,29 @@ std::vector<Image> mip_pyramid(const Image& image, WrapMode wrap_u, WrapMode wra
   return levels;
 }
 
-Eigen::VectorXf sample_trilinear(const std::vector<Image>& levels, const Eigen::Vector2d& uv, double lod,
-                                 WrapMode wrap_u, WrapMode wrap_v) {
+void sample_trilinear_into(const std::vector<Image>& levels, const Eigen::Vector2d& uv, double lod, WrapMode wrap_u,
+                           WrapMode wrap_v, float* out) {
   assert(!levels.empty() && "sample_trilinear: no levels");
   const int last = static_cast<int>(levels.size()) - 1;
   lod = std::isfinite(lod) ? std::clamp(lod, 0.0, static_cast<double>(last)) : 0.0;
   const int l0 = std::min(static_cast<int>(std::floor(lod)), last);
   const double a = lod - l0;
-  Eigen::VectorXf v = sample_bilinear(levels[l0], uv, wrap_u, wrap_v);
-  if (a > 0.0 && l0 < last)
-    v = static_cast<float>(1.0 - a) * v + static_cast<float>(a) * sample_bilinear(levels[l0 + 1], uv, wrap_u, wrap_v);
+  sample_bilinear_into(levels[l0], uv, wrap_u, wrap_v, out);
+  if (!(a > 0.0 && l0 < last)) return;
+  const int C = levels[0].channels;
+  std::array<float, 4> few;
+  std::vector<float> many(C > 4 ? C : 0);
+  float* finer = C > 4 ? many.data() : few.data();
+  sample_bilinear_into(levels[l0 + 1], uv, wrap_u, wrap_v, finer);
+  const float keep = static_cast<float>(1.0 - a), take = static_cast<float>(a);
+  for (int c = 0; c < C; ++c) out[c] = keep * out[c] + take * finer[c];
+}
+
+Eigen::VectorXf sample_trilinear(const std::vector<Image>& levels, const Eigen::Vector2d& uv, double lod,
+                                 WrapMode wrap_u, WrapMode wrap_v) {
+  assert(!levels.empty() && "sample_trilinear: no levels");
+  Eigen::VectorXf v(levels[0].channels);
+  sample_trilinear_into(levels, uv, lod, wrap_u, wrap_v, v.data());
   return v;
 }
 

@@ -21,5 +21,8 @@ void add_mip_levels(std::vector<Image>& levels, WrapMode wrap_u, WrapMode wrap_v
 // fraction; lod is clamped to [0, levels.size() - 1]. levels must not be empty.
 Eigen::VectorXf sample_trilinear(const std::vector<Image>& levels, const Eigen::Vector2d& uv, double lod,
                                  WrapMode wrap_u, WrapMode wrap_v);
+// The same into out[0 .. levels[0].channels): no allocation, for lookups per texel.
+void sample_trilinear_into(const std::vector<Image>& levels, const Eigen::Vector2d& uv, double lod, WrapMode wrap_u,
+                           WrapMode wrap_v, float* out);
 
 }  // namespace bake
