@@ -2,7 +2,6 @@
 
 #include <SuiteSparse_config.h>
 #include <malloc.h>
-#include <tbb/task_scheduler_observer.h>
 #include <cstdint>
 #include <cstdlib>
 
@@ -46,15 +45,6 @@ void use_huge_pages_in_suitesparse() {
   SuiteSparse_config.free_func = std::free;
 }
 
-// OpenMP's max-active-levels is a setting of each thread (OpenMP 5), so the call on the main
-// thread leaves TBB's workers, which run the side-by-side searches, chart solves and
-// refinements, with CHOLMOD's 4-thread regions; each worker makes it too as it joins.
-class NoActiveOpenMpLevelInWorkers final : public tbb::task_scheduler_observer {
- public:
-  NoActiveOpenMpLevelInWorkers() { observe(true); }
-  void on_scheduler_entry(bool) override { omp_set_max_active_levels(0); }
-};
-
 void use_single_threaded_factorization() {
   if (openblas_set_num_threads != nullptr && std::getenv("OPENBLAS_NUM_THREADS") == nullptr)
     openblas_set_num_threads(1);
@@ -63,11 +53,7 @@ void use_single_threaded_factorization() {
   const bool omp_configured = std::getenv("OMP_NUM_THREADS") != nullptr ||
                               std::getenv("OMP_THREAD_LIMIT") != nullptr ||
                               std::getenv("OMP_MAX_ACTIVE_LEVELS") != nullptr;
-  if (omp_set_max_active_levels == nullptr || omp_configured) return;
-  omp_set_max_active_levels(0);
-  // Lives as long as the process (never destroyed: TBB may be torn down before it would be).
-  static const auto* const workers = new NoActiveOpenMpLevelInWorkers();
-  (void)workers;
+  if (omp_set_max_active_levels != nullptr && !omp_configured) omp_set_max_active_levels(0);
 }
 
 }  // namespace

@@ -15,9 +15,8 @@
 //   active parallel level (unless OMP_NUM_THREADS, OMP_THREAD_LIMIT or OMP_MAX_ACTIVE_LEVELS
 //   is set), so CHOLMOD's fixed 4-thread regions run serially: a mesh's supernodes are small
 //   but for the last few separators, and idle BLAS threads and OpenMP wake-ups cost more than
-//   they gain. This serializes every OpenMP region of the process, TBB's worker threads'
-//   included (each makes the setting as it joins). No effect with another BLAS or OpenMP
-//   runtime.
+//   they gain. This serializes every OpenMP region of the process. No effect with another
+//   BLAS or OpenMP runtime.
 namespace pipeline {
 
 void tune_process();
