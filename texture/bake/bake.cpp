@@ -4,7 +4,6 @@
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -426,9 +425,8 @@ void footprint_sample(const std::vector<Image>& levels, const Eigen::Vector2d& u
   const double lod = std::log2(std::max(s / n, 1.0));
   const Eigen::Vector2d old_size(levels[0].width, levels[0].height);
   const int C = levels[0].channels;
-  std::array<float, 4> few;
-  std::vector<float> many(C > 4 ? C : 0);
-  float* sample = C > 4 ? many.data() : few.data();
+  ChannelValues sample_values(C);
+  float* sample = sample_values.data();
   std::fill_n(value, C, 0.0f);
   for (int j = 0; j < n; ++j)
     for (int i = 0; i < n; ++i) {

@@ -4,6 +4,7 @@
 // All bakes take the cut mesh whose faces the raster's face ids index. Multithreaded over
 // rows (TBB), deterministic.
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -86,6 +87,17 @@ Eigen::VectorXf sample_bilinear(const io::Image& image, const Eigen::Vector2d& u
 // The same into out[0 .. image.channels): no allocation, for lookups per texel.
 void sample_bilinear_into(const io::Image& image, const Eigen::Vector2d& uv, io::WrapMode wrap_u, io::WrapMode wrap_v,
                           float* out);
+// One lookup's values, `channels` floats: on the stack up to 4 (every decoded image has at
+// most 4), on the heap beyond.
+class ChannelValues {
+ public:
+  explicit ChannelValues(int channels) : many_(channels > 4 ? channels : 0) {}
+  float* data() { return many_.empty() ? few_.data() : many_.data(); }
+
+ private:
+  std::array<float, 4> few_{};
+  std::vector<float> many_;
+};
 
 // Tangent frame of a triangle for glTF-convention UVs: columns T, B, N with N = normal
 // (normalized), T = dP/du made orthogonal to N and normalized, B = w * (N x T), w = +1 when

@@ -52,9 +52,8 @@ void sample_trilinear_into(const std::vector<Image>& levels, const Eigen::Vector
   sample_bilinear_into(levels[l0], uv, wrap_u, wrap_v, out);
   if (!(a > 0.0 && l0 < last)) return;
   const int C = levels[0].channels;
-  std::array<float, 4> few;
-  std::vector<float> many(C > 4 ? C : 0);
-  float* finer = C > 4 ? many.data() : few.data();
+  ChannelValues finer_values(C);
+  float* finer = finer_values.data();
   sample_bilinear_into(levels[l0 + 1], uv, wrap_u, wrap_v, finer);
   const float keep = static_cast<float>(1.0 - a), take = static_cast<float>(a);
   for (int c = 0; c < C; ++c) out[c] = keep * out[c] + take * finer[c];

@@ -11,6 +11,7 @@
 #include "seams/mesh/geometry.h"
 #include "tests/support/cut_cube.h"
 #include "texture/atlas/pack_charts.h"
+#include "texture/bake/mip_pyramid.h"
 #include "texture/bake/rasterize.h"
 
 namespace {
@@ -187,6 +188,24 @@ TEST(Bake, BilinearSamplingAndWrapModes) {
     }
   }
   EXPECT_FLOAT_EQ(s(1.0, 0.25, M, C), 3.0f);  // mirrored: the edge texel repeats
+}
+
+// A trilinear lookup blends the bilinear lookups of its two levels by the lod's fraction,
+// for images of up to 4 channels (values on the stack) and of more (on the heap).
+TEST(Bake, TrilinearBlendsTheTwoLevelsForAnyChannelCount) {
+  using io::WrapMode;
+  for (int channels : {3, 6}) {
+    io::Image img(8, 4, channels);
+    for (size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = static_cast<float>((i * 37) % 11);
+    const std::vector<io::Image> levels = bake::mip_pyramid(img, WrapMode::kRepeat, WrapMode::kClampToEdge);
+    const Eigen::Vector2d uv(0.3, 0.55);
+    const Eigen::VectorXf fine = bake::sample_bilinear(levels[1], uv, WrapMode::kRepeat, WrapMode::kClampToEdge);
+    const Eigen::VectorXf coarse = bake::sample_bilinear(levels[2], uv, WrapMode::kRepeat, WrapMode::kClampToEdge);
+    const Eigen::VectorXf blended = bake::sample_trilinear(levels, uv, 1.25, WrapMode::kRepeat, WrapMode::kClampToEdge);
+    ASSERT_EQ(blended.size(), channels);
+    for (int c = 0; c < channels; ++c) EXPECT_FLOAT_EQ(blended[c], 0.75f * fine[c] + 0.25f * coarse[c]) << c;
+    EXPECT_NE(fine, coarse);
+  }
 }
 
 TEST(Bake, TextureTransformFollowsTheExtension) {
