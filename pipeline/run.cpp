@@ -372,13 +372,6 @@ void search_from_two_starts(const RunOptions& options, const seams::SeamOptions&
   use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);
 }
 
-// The most cut + flatten + refine rounds flatten_stages may make.
-int max_flatten_rounds(const RunOptions& options, const RunResult& r) {
-  if (!(options.max_distortion > 0) || r.prepared.surface.num_faces() > options.second_round_max_faces) return 1;
-  const int atlas = r.prepared.surface.num_faces() <= options.atlas_round_max_faces ? options.max_atlas_rounds : 0;
-  return std::max({1, options.max_rounds, options.max_rounds_unmet, atlas});
-}
-
 // One ABF++ + refinement pass over the current cut (round r.flatten_rounds + 1 of at most
 // `rounds`); returns its UVs and records the round.
 // stop_distortion: RefineOptions::stop_distortion of its refinement.
@@ -451,7 +444,9 @@ struct RoundPlan {
   bool pack_rounds = false;  // each round packed as the atlas will pack it
   double aim = 4.0;          // of calibrated rounds
   double first_aim = 4.0;
+  bool one_round = false;     // above second_round_max_faces: no round follows the first
   bool met_is_final = false;  // a round within the bound is the last
+  int max_rounds = 1;         // cut + flatten + refine rounds at most
 };
 
 RoundPlan round_plan(const RunOptions& options, const RunResult& r) {
@@ -463,11 +458,14 @@ RoundPlan round_plan(const RunOptions& options, const RunResult& r) {
   plan.aim = 4.0 + 0.92 * (options.max_distortion - 4.0);
   // Above second_round_max_faces no later round can correct a miss: the one search aims lower,
   // by the predictor's spread.
-  const bool one_round = faces > options.second_round_max_faces;
-  plan.first_aim = one_round ? 4.0 + options.single_round_aim * (options.max_distortion - 4.0) : plan.aim;
+  plan.one_round = faces > options.second_round_max_faces;
+  plan.first_aim = plan.one_round ? 4.0 + options.single_round_aim * (options.max_distortion - 4.0) : plan.aim;
   // Where a round within the bound is the last (no pruning round follows), its refinement
   // stops at the aim: a lower E_d would not shorten the seams.
-  plan.met_is_final = plan.bounded && (one_round || faces > options.pruning_round_max_faces);
+  plan.met_is_final = plan.bounded && (plan.one_round || faces > options.pruning_round_max_faces);
+  if (plan.bounded && !plan.one_round)
+    plan.max_rounds = std::max({1, options.max_rounds, options.max_rounds_unmet,
+                                plan.pack_rounds ? options.max_atlas_rounds : 0});
   return plan;
 }
 
@@ -475,11 +473,9 @@ RoundPlan round_plan(const RunOptions& options, const RunResult& r) {
 // followed by another; atlas_cuts: its atlas cut charts it flattened as one.
 bool another_round(const RunOptions& options, const RoundPlan& plan, const RunResult& r, bool have_best,
                    bool atlas_cuts) {
-  const int faces = r.prepared.surface.num_faces();
   const int max_met = plan.pack_rounds ? options.max_atlas_rounds : options.max_rounds;
   if (r.flatten_rounds >= (have_best ? max_met : options.max_rounds_unmet)) return false;
-  if (faces > options.second_round_max_faces) return false;
-  if (r.bound_met && faces > options.pruning_round_max_faces) return false;
+  if (plan.one_round || (r.bound_met && plan.met_is_final)) return false;
   if (!r.bound_met && have_best) return false;  // pruning overshot: the round before stands
   // Within the bound and close to it: little seam left to save (closer on the models small
   // enough for atlas rounds, where a round costs little), unless the atlas cut the charts:
@@ -564,7 +560,7 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     // The predictor's factorizations would only add to the peak memory of the flattening and
     // refinement (the whole command's peak): it is built again when another round searches.
     predictor.reset();
-    uv = flatten_round(options, max_flatten_rounds(options, r), plan.met_is_final ? plan.aim : 0.0, charts, r, clock);
+    uv = flatten_round(options, plan.max_rounds, plan.met_is_final ? plan.aim : 0.0, charts, r, clock);
     if (!plan.bounded) break;
     r.bound_met = r.layout_distortion <= options.max_distortion;
     std::optional<PackedRound> packed;
