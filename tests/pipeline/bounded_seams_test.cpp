@@ -268,9 +268,6 @@ void expect_met_after(const RunResult& r, const RunOptions& o, size_t missed) {
   EXPECT_LE(r.layout_distortion, o.max_distortion);
 }
 
-// Suzanne with seams kept out of sight: the second round, calibrated on the first, lands just
-// above the bound, and a third (allowed while no round met it) brings the layout within (a
-// fourth may then prune from the atlas's cuts).
 // The quick options with seams kept out of sight (gamma).
 RunOptions hidden_options(double gamma) {
   RunOptions o = quick_options();
@@ -278,6 +275,9 @@ RunOptions hidden_options(double gamma) {
   return o;
 }
 
+// Suzanne with seams kept out of sight: the second round, calibrated on the first, lands just
+// above the bound, and a third (allowed while no round met it) brings the layout within (a
+// fourth may then prune from the atlas's cuts).
 TEST(BoundedSeams, ARoundMoreWhileNoneMetTheBound) {
   const io::Model model = io::load_model(test_support::model_file("suzanne.obj"));
   RunOptions o = hidden_options(5.0);
