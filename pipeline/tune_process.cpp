@@ -1,7 +1,9 @@
 #include "pipeline/tune_process.h"
 
 #include <SuiteSparse_config.h>
+#include <dlfcn.h>
 #include <malloc.h>
+#include <atomic>
 #include <cstdint>
 #include <cstdlib>
 
@@ -11,6 +13,36 @@
 // another BLAS or OpenMP runtime.
 extern "C" void openblas_set_num_threads(int threads) __attribute__((weak));
 extern "C" void omp_set_max_active_levels(int levels) __attribute__((weak));
+
+namespace pipeline {
+namespace {
+
+// Set by tune_process when it serializes OpenMP: GOMP_parallel below then runs each region
+// on the calling thread.
+std::atomic<bool> serial_openmp_regions{false};
+
+}  // namespace
+}  // namespace pipeline
+
+// GCC compiles `#pragma omp parallel` into a call of libgomp's GOMP_parallel, and CHOLMOD's
+// supernodal factorization makes one for each supernode (about 190,000 in the command on a
+// 10K-face mesh). Through libgomp even a region that no active level reduces to one thread
+// sets up a team and makes futex calls, and in TBB's workers, whose OpenMP setting is their
+// own, it starts CHOLMOD's four threads. Defined in the program that links this file, this
+// function takes those calls first (the dynamic linker's lookup finds the program before
+// libgomp): once tune_process has serialized OpenMP it runs the region's body on the calling
+// thread, which is what a team of one does, without the team (inside it
+// omp_get_num_threads() is 1 and omp_get_thread_num() 0, as CHOLMOD's loops expect); until
+// then it hands the call to libgomp.
+extern "C" void GOMP_parallel(void (*fn)(void*), void* data, unsigned num_threads, unsigned flags) {
+  using Entry = void (*)(void (*)(void*), void*, unsigned, unsigned);
+  static const auto libgomp = reinterpret_cast<Entry>(dlvsym(RTLD_NEXT, "GOMP_parallel", "GOMP_4.0"));
+  if (pipeline::serial_openmp_regions.load(std::memory_order_relaxed) || libgomp == nullptr) {
+    fn(data);
+  } else {
+    libgomp(fn, data, num_threads, flags);
+  }
+}
 
 namespace pipeline {
 namespace {
@@ -53,7 +85,10 @@ void use_single_threaded_factorization() {
   const bool omp_configured = std::getenv("OMP_NUM_THREADS") != nullptr ||
                               std::getenv("OMP_THREAD_LIMIT") != nullptr ||
                               std::getenv("OMP_MAX_ACTIVE_LEVELS") != nullptr;
-  if (omp_set_max_active_levels != nullptr && !omp_configured) omp_set_max_active_levels(0);
+  if (omp_set_max_active_levels != nullptr && !omp_configured) {
+    omp_set_max_active_levels(0);
+    serial_openmp_regions.store(true, std::memory_order_relaxed);
+  }
 }
 
 }  // namespace

@@ -15,8 +15,11 @@
 //   active parallel level (unless OMP_NUM_THREADS, OMP_THREAD_LIMIT or OMP_MAX_ACTIVE_LEVELS
 //   is set), so CHOLMOD's fixed 4-thread regions run serially: a mesh's supernodes are small
 //   but for the last few separators, and idle BLAS threads and OpenMP wake-ups cost more than
-//   they gain. This serializes every OpenMP region of the process. No effect with another
-//   BLAS or OpenMP runtime.
+//   they gain. This serializes every OpenMP region of the process. A program that links
+//   tune_process also takes libgomp's GOMP_parallel (GCC's `#pragma omp parallel`): once
+//   serialized, each such region runs on the thread that opens it, TBB's workers included,
+//   without libgomp's team of one and its futex calls (tune_process.cpp). No effect with
+//   another BLAS or OpenMP runtime.
 namespace pipeline {
 
 void tune_process();
