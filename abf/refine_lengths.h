@@ -58,6 +58,9 @@ namespace abf {
 // zero-area test s1*s2 <= 1e-10.
 constexpr double kMinAreaRatio = 1e-10;
 
+// Ceres' trust-region strategy of the refinement.
+enum class RefineStrategy { levenberg_marquardt, dogleg };
+
 struct RefineOptions {
   double length_weight = 0.7;   // in [0, 1]: 1 = pure symmetric Dirichlet (isometric),
                                 // 0 = pure MIPS (conformal) term
@@ -77,6 +80,12 @@ struct RefineOptions {
   // the layout within a distortion bound, and no lower, spares the steps after it (each a
   // sparse factorization of the part). 0: to convergence.
   double stop_distortion = 0.0;
+  // Levenberg-Marquardt reaches lower energies on hard charts (above); Powell's dogleg keeps
+  // its factorization when a step is refused (one that would flip a triangle), where
+  // Levenberg-Marquardt factorizes again. For a caller with a stop_distortion that a part
+  // reaches, dogleg gets there with fewer factorizations (the 1M-face bumpy sphere's largest
+  // part refused 3 of its 7 steps).
+  RefineStrategy strategy = RefineStrategy::levenberg_marquardt;
   int threads = 0;              // 0 = std::thread::hardware_concurrency()
   bool check_boundary_overlap = true;  // segment-intersection test of each chart's boundary
   // Called after each iteration with progress in [0, 1] (the larger of iterations and

@@ -222,13 +222,14 @@ class RefineProblem {
   int unguarded_ = 0;
 };
 
-// Levenberg-Marquardt with sparse normal Cholesky in the given vertex order.
+// Levenberg-Marquardt (or dogleg, options.strategy) with sparse normal Cholesky in the given vertex order.
 ceres::Solver::Options solver_options(const RefineOptions& options, ceres::Problem& problem,
                                       const std::vector<int>& rank, std::vector<double>& params,
                                       std::vector<std::string>& warnings) {
   ceres::Solver::Options so;
   so.minimizer_type = ceres::TRUST_REGION;
-  so.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  so.trust_region_strategy_type =
+      options.strategy == RefineStrategy::dogleg ? ceres::DOGLEG : ceres::LEVENBERG_MARQUARDT;
   so.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
   if (ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE)) {
     so.sparse_linear_algebra_library_type = ceres::SUITE_SPARSE;

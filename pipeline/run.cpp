@@ -393,6 +393,9 @@ Eigen::MatrixXd flatten_round(const RunOptions& options, int rounds, double stop
     abf::RefineOptions refine = options.refine_options;
     refine.progress = clock.report().part(options.refine_options.progress, mid, hi);
     refine.stop_distortion = stop_distortion;
+    // A refinement that only needs to reach the aim (no later round calibrates on how far
+    // below it a part could go) takes the strategy that gets there with fewer factorizations.
+    if (stop_distortion > 0.0) refine.strategy = abf::RefineStrategy::dogleg;
     r.refinement = abf::refine_lengths(r.cut.cut.mesh, uv, refine, r.flattening.vertex_rank);
     uv = r.refinement->UV;
   }

@@ -425,7 +425,8 @@ TEST(RefineLengths, StopsWithinItsToleranceOfTheConvergedEnergy) {
 }
 
 // A caller that needs the layout within a distortion bound, and no lower: the refinement
-// stops at the first step that reaches it, short of convergence, and not before.
+// stops at the first step that reaches it, short of convergence, and not before; with
+// Levenberg-Marquardt and with dogleg (the strategy the pipeline gives such a caller).
 TEST(RefineLengths, StopsOnceWithinTheDistortionAsked) {
   const mesh::TriMesh mesh = mesh::make_grid(30, 30, 0.1, 2);
   const Eigen::MatrixXd UV = conformal_warp(mesh);
@@ -433,20 +434,24 @@ TEST(RefineLengths, StopsOnceWithinTheDistortionAsked) {
   const abf::RefineResult full = abf::refine_lengths(mesh, UV);
   const double start = e_d(UV), converged = e_d(full.UV);
   ASSERT_GT(full.iterations, 2);
-  abf::RefineOptions o;
-  o.stop_distortion = converged + 0.2 * (start - converged);
-  const abf::RefineResult r = abf::refine_lengths(mesh, UV, o);
-  EXPECT_EQ(r.termination, abf::RefineTermination::converged);
-  EXPECT_EQ(r.flipped_after, 0);
-  EXPECT_LE(e_d(r.UV), o.stop_distortion);
-  EXPECT_GT(e_d(r.UV), converged + 1e-6);
-  EXPECT_GT(r.iterations, 0);
-  EXPECT_LT(r.iterations, full.iterations);
-  std::printf("    E_d %.4f -> %.4f in %d it (stop at %.4f; converged %.4f in %d it)\n", start, e_d(r.UV),
-              r.iterations, o.stop_distortion, converged, full.iterations);
-  // Already within it: no step.
-  o.stop_distortion = start + 1.0;
-  EXPECT_EQ(abf::refine_lengths(mesh, UV, o).iterations, 0);
+  for (const abf::RefineStrategy strategy : {abf::RefineStrategy::levenberg_marquardt, abf::RefineStrategy::dogleg}) {
+    SCOPED_TRACE(strategy == abf::RefineStrategy::dogleg ? "dogleg" : "levenberg_marquardt");
+    abf::RefineOptions o;
+    o.strategy = strategy;
+    o.stop_distortion = converged + 0.2 * (start - converged);
+    const abf::RefineResult r = abf::refine_lengths(mesh, UV, o);
+    EXPECT_EQ(r.termination, abf::RefineTermination::converged);
+    EXPECT_EQ(r.flipped_after, 0);
+    EXPECT_LE(e_d(r.UV), o.stop_distortion);
+    EXPECT_GT(e_d(r.UV), converged + 1e-6);
+    EXPECT_GT(r.iterations, 0);
+    EXPECT_LT(r.iterations, full.iterations);
+    std::printf("    E_d %.4f -> %.4f in %d it (stop at %.4f; converged %.4f in %d it)\n", start, e_d(r.UV),
+                r.iterations, o.stop_distortion, converged, full.iterations);
+    // Already within it: no step.
+    o.stop_distortion = start + 1.0;
+    EXPECT_EQ(abf::refine_lengths(mesh, UV, o).iterations, 0);
+  }
 }
 
 TEST(RefineLengths, RefusesFlippedInputAndReturnsItUnchanged) {
