@@ -83,8 +83,8 @@ struct RefineOptions {
   // Levenberg-Marquardt reaches lower energies on hard charts (above); Powell's dogleg keeps
   // its factorization when a step is refused (one that would flip a triangle), where
   // Levenberg-Marquardt factorizes again. For a caller with a stop_distortion that a part
-  // reaches, dogleg gets there with fewer factorizations (the 1M-face bumpy sphere's largest
-  // part refused 3 of its 7 steps).
+  // reaches, dogleg gets there with fewer factorizations, which on large parts cost seconds
+  // each.
   RefineStrategy strategy = RefineStrategy::levenberg_marquardt;
   int threads = 0;              // 0 = std::thread::hardware_concurrency()
   bool check_boundary_overlap = true;  // segment-intersection test of each chart's boundary

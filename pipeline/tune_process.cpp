@@ -25,15 +25,14 @@ std::atomic<bool> serial_openmp_regions{false};
 }  // namespace pipeline
 
 // GCC compiles `#pragma omp parallel` into a call of libgomp's GOMP_parallel, and CHOLMOD's
-// supernodal factorization makes one for each supernode (about 190,000 in the command on a
-// 10K-face mesh). Through libgomp even a region that no active level reduces to one thread
-// sets up a team and makes futex calls, and in TBB's workers, whose OpenMP setting is their
-// own, it starts CHOLMOD's four threads. Defined in the program that links this file, this
-// function takes those calls first (the dynamic linker's lookup finds the program before
-// libgomp): once tune_process has serialized OpenMP it runs the region's body on the calling
-// thread, which is what a team of one does, without the team (inside it
-// omp_get_num_threads() is 1 and omp_get_thread_num() 0, as CHOLMOD's loops expect); until
-// then it hands the call to libgomp.
+// supernodal factorization makes one for each supernode of every factorization. Through
+// libgomp even a region that no active level reduces to one thread sets up a team and makes
+// futex calls, and in TBB's workers, whose OpenMP setting is their own, it starts CHOLMOD's
+// four threads. Defined in the program that links this file, this function takes those calls
+// first (the dynamic linker's lookup finds the program before libgomp): once tune_process has
+// serialized OpenMP it runs the region's body on the calling thread, which is what a team of
+// one does, without the team (inside it omp_get_num_threads() is 1 and omp_get_thread_num()
+// 0, as CHOLMOD's loops expect); until then it hands the call to libgomp.
 extern "C" void GOMP_parallel(void (*fn)(void*), void* data, unsigned num_threads, unsigned flags) {
   using Entry = void (*)(void (*)(void*), void*, unsigned, unsigned);
   static const auto libgomp = reinterpret_cast<Entry>(dlvsym(RTLD_NEXT, "GOMP_parallel", "GOMP_4.0"));
