@@ -222,7 +222,8 @@ class RefineProblem {
   int unguarded_ = 0;
 };
 
-// Levenberg-Marquardt (or dogleg, options.strategy) with sparse normal Cholesky in the given vertex order.
+// Levenberg-Marquardt (or dogleg, options.strategy) with sparse normal Cholesky in the given
+// vertex order.
 ceres::Solver::Options solver_options(const RefineOptions& options, ceres::Problem& problem,
                                       const std::vector<int>& rank, std::vector<double>& params,
                                       std::vector<std::string>& warnings) {

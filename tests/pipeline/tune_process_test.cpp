@@ -37,13 +37,18 @@ struct Region {
   std::thread::id caller;
 };
 
+// most = max(most, value), for threads that share it.
+void raise_to(std::atomic<int>& most, int value) {
+  int seen = most.load();
+  while (value > seen && !most.compare_exchange_weak(seen, value)) {
+  }
+}
+
 void body(void* data) {
   auto& region = *static_cast<Region*>(data);
   ++region.bodies;
   if (std::this_thread::get_id() != region.caller) ++region.elsewhere;
-  int team = omp_get_num_threads(), seen = region.largest_team.load();
-  while (team > seen && !region.largest_team.compare_exchange_weak(seen, team)) {
-  }
+  raise_to(region.largest_team, omp_get_num_threads());
 }
 
 // A region as CHOLMOD opens it (GCC's call for `#pragma omp parallel num_threads(4)`).
@@ -75,9 +80,7 @@ TEST(TuneProcess, OpenMpRegionsRunOnTheirCallerInMainAndTbbWorkers) {
     ++worker_regions;
     bodies += region.bodies;
     elsewhere += region.elsewhere;
-    int team = region.largest_team, seen = largest_team.load();
-    while (team > seen && !largest_team.compare_exchange_weak(seen, team)) {
-    }
+    raise_to(largest_team, region.largest_team);
   });
   ASSERT_GT(worker_regions.load(), 0) << "no TBB worker opened a region";
   EXPECT_EQ(bodies.load(), worker_regions.load());
