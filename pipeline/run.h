@@ -84,6 +84,9 @@ struct RunOptions {
   // and the next round starts from those cuts. Above, a round costs more than it saves.
   int atlas_round_max_faces = 50000;
   bool refine = true;             // length refinement after ABF
+  // The refinement's options. Above pruning_round_max_faces a round within the bound is the
+  // last, so its refinement only needs to reach the aim: the rounds set stop_distortion to it
+  // and strategy to dogleg there.
   abf::RefineOptions refine_options;
   atlas::PackOptions pack;
   // > 0: the atlas's size is chosen for this many texels per unit of 3D length (xatlas's
