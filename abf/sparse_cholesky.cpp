@@ -58,6 +58,17 @@ LowerEdges lower_edges(int nodes, const Eigen::MatrixXi& edges, const char* who)
   return lower;
 }
 
+// METIS keeps its random generator in globals that every call seeds: two orderings at once
+// (charts or seam searches side by side) garble each other's sequence, and the same graph
+// took three different fills in one command. One at a time, an ordering is reproducible.
+std::mutex metis_mutex;
+
+template <class Analyze>
+auto metis_analysis(Analyze& analyze_with) {
+  std::lock_guard<std::mutex> lock(metis_mutex);
+  return analyze_with(CHOLMOD_METIS, nullptr);
+}
+
 }  // namespace
 
 BlockPattern block_pattern(int nodes, const Eigen::MatrixXi& edges) {
@@ -251,14 +262,13 @@ struct SparseCholesky::Impl {
   }
 
   // A fill-reducing permutation of a graph given as the upper-triangle pattern of its
-  // adjacency (col_start, rows): AMD (fast, best on small meshes), and from kLargeGraph
+  // adjacency (col_start, rows): AMD (fast, best on small meshes), and from dissection_from
   // nodes on also a nested dissection, keeping the one with less fill. With positions that
   // dissection is coordinate_dissection's when its fill is below kGeometricGain times AMD's
   // (1M-face grid: 0.82, hemisphere 0.79; METIS 0.81 and 0.71, in 3 s against under 1 s
   // for AMD and the dissection together), else METIS's.
   std::vector<int> order_graph(int nodes, std::vector<int>& col_start, std::vector<int>& rows,
-                               const Eigen::MatrixXd& positions) {
-    constexpr int kLargeGraph = 200000;
+                               const Eigen::MatrixXd& positions, int dissection_from) {
     constexpr double kGeometricGain = 0.9;
     cholmod_sparse g = csc_view(static_cast<size_t>(nodes), static_cast<size_t>(nodes), rows.size(), col_start.data(),
                                 rows.data(), nullptr, 1, CHOLMOD_PATTERN);
@@ -278,7 +288,7 @@ struct SparseCholesky::Impl {
       return result;
     };
     auto amd = analyze_with(CHOLMOD_AMD, nullptr);
-    if (nodes < kLargeGraph) return amd.first;
+    if (nodes < dissection_from) return amd.first;
     if (positions.rows() == nodes && positions.allFinite()) {  // NaN would break the median split
       std::vector<int> adjacency_start(nodes + 1, 0), adjacency(2 * rows.size());
       for (int j = 0; j < nodes; ++j)
@@ -296,7 +306,7 @@ struct SparseCholesky::Impl {
         if (geometric.second <= kGeometricGain * amd.second) return geometric.first;
       }
     }
-    auto metis = analyze_with(CHOLMOD_METIS, nullptr);
+    auto metis = metis_analysis(analyze_with);
     return metis.second < amd.second ? metis.first : amd.first;
   }
 
@@ -310,7 +320,7 @@ struct SparseCholesky::Impl {
         if (A.row[p] % b == 0) rows.push_back(A.row[p] / b);
       col_start[j + 1] = static_cast<int>(rows.size());
     }
-    return order_graph(nodes, col_start, rows, Eigen::MatrixXd());
+    return order_graph(nodes, col_start, rows, Eigen::MatrixXd(), kDissectionFromNodes);
   }
 
   // A CHOLMOD view of A's arrays (no copy). CHOLMOD does not write through it.
@@ -451,7 +461,8 @@ void SparseCholesky::analyze(const SymmetricSparse& A, const std::vector<int>& n
   m.check("analyze");
 }
 
-std::vector<int> fill_reducing_rank(int nodes, const Eigen::MatrixXi& edges, const Eigen::MatrixXd& positions) {
+std::vector<int> fill_reducing_rank(int nodes, const Eigen::MatrixXi& edges, const Eigen::MatrixXd& positions,
+                                    int dissection_from) {
   const LowerEdges lower = lower_edges(nodes, edges, "abf::fill_reducing_rank");
   std::vector<int> col_start(lower.start), rows(lower.edge.size());
   for (size_t q = 0; q < rows.size(); ++q)
@@ -459,7 +470,7 @@ std::vector<int> fill_reducing_rank(int nodes, const Eigen::MatrixXi& edges, con
   std::vector<int> rank(nodes);
   if (nodes == 0) return rank;
   SparseCholesky orderer;
-  const std::vector<int> perm = orderer.impl_->order_graph(nodes, col_start, rows, positions);
+  const std::vector<int> perm = orderer.impl_->order_graph(nodes, col_start, rows, positions, dissection_from);
   for (int k = 0; k < nodes; ++k) rank[perm[k]] = k;
   return rank;
 }

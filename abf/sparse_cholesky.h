@@ -79,15 +79,19 @@ void add_node_value(HermitianPattern& pattern, int i, double value);
 // y = A x for the real symmetric matrix whose upper triangle A stores (x has A.n entries).
 Eigen::VectorXd multiply(const SymmetricSparse& A, const Eigen::VectorXd& x);
 
-// A fill-reducing order of a graph's nodes: rank[node] is its position (AMD, and from 200K
-// nodes also a nested dissection, keeping the one with less fill: coordinate_dissection's
+// A fill-reducing order of a graph's nodes: rank[node] is its position (AMD, and from
+// dissection_from nodes also a nested dissection, keeping the one with less fill: coordinate_dissection's
 // when positions (#nodes rows) are given and it beats AMD clearly, else METIS's). Computed once per chart on the graph of
 // all its vertices and shared by every system on a subset of them (ABF++ multipliers on the
 // interior vertices, the layout on all but two): removing nodes from a nested-dissection
 // order keeps its separators, and on a 1M-face mesh an ordering costs about 1 s (3 s with
-// METIS) against a 6 s factorization. Same edge rules as block_pattern.
+// METIS) against a 6 s factorization. Same edge rules as block_pattern. A system solved and
+// modified many times over (abf::DistortionPredictor's) repays the dissections on smaller
+// graphs: it passes a lower dissection_from.
+constexpr int kDissectionFromNodes = 200000;
 std::vector<int> fill_reducing_rank(int nodes, const Eigen::MatrixXi& edges,
-                                    const Eigen::MatrixXd& positions = Eigen::MatrixXd());
+                                    const Eigen::MatrixXd& positions = Eigen::MatrixXd(),
+                                    int dissection_from = kDissectionFromNodes);
 // vertex_rank restricted to the unknowns (id maps mesh vertices to unknowns, -1 for none):
 // rank[id[v]] = vertex_rank[v]. Empty when vertex_rank is empty.
 std::vector<int> unknown_rank(const std::vector<int>& vertex_rank, const std::vector<int>& id, int unknowns);
@@ -142,7 +146,7 @@ class SparseCholesky {
 
  private:
   friend std::vector<int> fill_reducing_rank(int nodes, const Eigen::MatrixXi& edges,
-                                             const Eigen::MatrixXd& positions);
+                                             const Eigen::MatrixXd& positions, int dissection_from);
   struct Impl;
   std::unique_ptr<Impl> impl_;
 };

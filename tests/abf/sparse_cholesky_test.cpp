@@ -9,6 +9,7 @@
 #include <complex>
 #include <cstdlib>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 #include "seams/mesh/errors.h"
@@ -330,6 +331,28 @@ TEST(SparseCholesky, CoordinateDissectionMatchesMetisFillOnAGrid) {
   by_geometry.analyze(pattern.matrix, geometric);
   by_metis.analyze(pattern.matrix, metis);
   EXPECT_LT(by_geometry.factor_nonzeros(), 1.05 * by_metis.factor_nonzeros());
+}
+
+// A lower dissection_from tries METIS on a small grid, where it beats AMD; orderings taken
+// side by side (seam searches, charts) equal the one taken alone.
+TEST(SparseCholesky, DissectionOrderingsSideBySideEqualTheOneTakenAlone) {
+  const int side = 100;
+  const Eigen::MatrixXi E = grid_edges(side);
+  const std::vector<int> alone = abf::fill_reducing_rank(side * side, E, Eigen::MatrixXd(), 1000);
+  abf::BlockPattern pattern = grid_system(side * side, E);
+  abf::SparseCholesky by_amd, by_dissection;
+  by_amd.analyze(pattern.matrix, abf::fill_reducing_rank(side * side, E));
+  by_dissection.analyze(pattern.matrix, alone);
+  EXPECT_LT(by_dissection.factor_nonzeros(), 0.95 * by_amd.factor_nonzeros());
+
+  std::vector<std::vector<int>> ranks(8);
+  std::vector<std::thread> threads;
+  for (int t = 0; t < 4; ++t)
+    threads.emplace_back([&, t] {
+      for (int k = 0; k < 2; ++k) ranks[2 * t + k] = abf::fill_reducing_rank(side * side, E, Eigen::MatrixXd(), 1000);
+    });
+  for (auto& thread : threads) thread.join();
+  for (const auto& rank : ranks) EXPECT_EQ(rank, alone);
 }
 
 // The library leaves the process's OpenMP settings alone: only pipeline::tune_process, which
