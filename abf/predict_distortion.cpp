@@ -52,12 +52,11 @@ struct DistortionPredictor::Impl {
   double shift = 0.0;
   int full_factorizations = 0;
 
-  Impl(const mesh::TriMesh& m, const mesh::EdgeTopology& t) : mesh(m), topo(t) {
+  Impl(const mesh::TriMesh& m, const mesh::EdgeTopology& t, const std::vector<int>& vertex_rank) : mesh(m), topo(t) {
     cotangent_weights_and_defects(mesh, topo, weight, defect, area);
     build_pattern();
     ring = seams::edge_graph(mesh.num_vertices(), topo.EV, Eigen::VectorXd::Zero(topo.num_edges()));
-    Eigen::MatrixXi edges = topo.EV;
-    cholesky.analyze(L, fill_reducing_rank(mesh.num_vertices(), edges, mesh.V));
+    cholesky.analyze(L, vertex_rank.empty() ? prediction_rank(mesh, topo) : vertex_rank);
     double total = 0.0;
     for (int e = 0; e < topo.num_edges(); ++e) total += std::abs(weight(e));
     // A chart without any fixed vertex is singular (a closed surface without seams); the
@@ -149,8 +148,13 @@ struct DistortionPredictor::Impl {
   }
 };
 
-DistortionPredictor::DistortionPredictor(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo)
-    : impl_(std::make_unique<Impl>(mesh, topo)) {}
+std::vector<int> prediction_rank(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo) {
+  return fill_reducing_rank(mesh.num_vertices(), topo.EV, Eigen::MatrixXd(), kPredictionDissectionFrom);
+}
+
+DistortionPredictor::DistortionPredictor(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo,
+                                         const std::vector<int>& vertex_rank)
+    : impl_(std::make_unique<Impl>(mesh, topo, vertex_rank)) {}
 
 DistortionPredictor::~DistortionPredictor() = default;
 

@@ -34,10 +34,18 @@ struct DistortionPrediction {
   Eigen::VectorXd absorbed;
 };
 
+// The fill-reducing order the predictor's factor takes: hundreds of solves and row
+// modifications stream that factor, so METIS is tried from far smaller meshes than for a
+// system factored once (its fill is 20-30% below AMD's on large smooth meshes, at the cost
+// of one ordering). Computing it once lets every predictor of one surface share it.
+constexpr int kPredictionDissectionFrom = 30000;
+std::vector<int> prediction_rank(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo);
+
 class DistortionPredictor {
  public:
-  // Analyzes the Laplacian's pattern once. mesh manifold and oriented, topo its topology.
-  DistortionPredictor(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo);
+  // Analyzes the Laplacian's pattern once. mesh manifold and oriented, topo its topology;
+  // vertex_rank: prediction_rank(mesh, topo), computed here when empty.
+  DistortionPredictor(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo, const std::vector<int>& vertex_rank = {});
   ~DistortionPredictor();
   DistortionPredictor(const DistortionPredictor&) = delete;
   DistortionPredictor& operator=(const DistortionPredictor&) = delete;

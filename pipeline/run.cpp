@@ -342,7 +342,7 @@ void count_search(RunResult& r, const BoundedSeamsResult& search) {
 // The first search: from the paper's tree and (small meshes) from the topology alone.
 void search_from_two_starts(const RunOptions& options, const seams::SeamOptions& seam_options,
                             const BoundedSeamsOptions& search, RunResult& r,
-                            std::optional<abf::DistortionPredictor>& predictor) {
+                            const std::vector<int>& rank, std::optional<abf::DistortionPredictor>& predictor) {
   // Two starts, the shorter result kept: the paper's tree pruned (and grown where needed),
   // and the cut topology alone grown branch by branch. The two searches are independent
   // (each with its own predictor) and run side by side. Large meshes, where each
@@ -351,12 +351,12 @@ void search_from_two_starts(const RunOptions& options, const seams::SeamOptions&
   BoundedSeamsResult from_tree, from_topology;
   tbb::parallel_invoke(
       [&] {
-        predictor.emplace(r.prepared.surface, r.prepared.topology);
+        predictor.emplace(r.prepared.surface, r.prepared.topology, rank);
         from_tree = bounded_seams(r.prepared, r.cut.seams.is_seam_edge, *predictor, search);
       },
       [&] {
         if (!two_starts) return;
-        abf::DistortionPredictor second(r.prepared.surface, r.prepared.topology);
+        abf::DistortionPredictor second(r.prepared.surface, r.prepared.topology, rank);
         from_topology = bounded_seams(r.prepared, topology_seams(r.prepared, seam_options), second, search);
       });
   count_search(r, from_tree);
@@ -549,10 +549,11 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
   const CutOptions cut_options = paper_tree(options, r);
   const RoundPlan plan = round_plan(options, r);
   std::optional<abf::DistortionPredictor> predictor;
+  const std::vector<int> rank = plan.bounded ? abf::prediction_rank(r.prepared.surface, r.prepared.topology) : std::vector<int>();
   double excess_scale = options.predictor_scale;
   if (plan.bounded)
     search_from_two_starts(options, cut_options.seams, search_options(options, r, plan.first_aim, excess_scale), r,
-                           predictor);
+                           rank, predictor);
 
   abf::ChartCache charts;  // each round re-solves only the charts its new seams changed
   Eigen::MatrixXd uv;
@@ -577,7 +578,7 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     if (r.bound_met && (!best || last_cost < best->cost)) best = keep_round(r, uv, last_cost, r.packing);
     if (!another_round(options, plan, r, best.has_value(), atlas_cuts)) break;
     clock.start("seams", false);
-    predictor.emplace(r.prepared.surface, r.prepared.topology);
+    predictor.emplace(r.prepared.surface, r.prepared.topology, rank);
     excess_scale = calibrated_scale(options, r, uv, *predictor, excess_scale);
     const std::vector<bool> solved = r.seam_search.is_seam_edge;
     // A round within the bound prunes what the atlas's cuts relieve; one above it adds seams

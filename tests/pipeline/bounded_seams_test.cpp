@@ -7,6 +7,7 @@
 
 #include "abf/predict_distortion.h"
 #include "abf/refine_lengths.h"
+#include "abf/sparse_cholesky.h"
 #include "abf/uv_metrics.h"
 #include "pipeline/bounded_seams.h"
 #include "pipeline/cut_surface.h"
@@ -183,6 +184,25 @@ TEST(DistortionPredictor, RowUpdatesPredictLikeAFreshFactorization) {
   EXPECT_EQ(walker.predictions(), static_cast<int>(sets.size()));
   EXPECT_LT(walker.factorizations(), walker.predictions());  // the small steps were modifications
   EXPECT_GE(walker.factorizations(), 2);                     // the large one was not
+}
+
+TEST(DistortionPredictor, SharedDissectionOrderPredictsLikeAmd) {
+  // Above kPredictionDissectionFrom vertices the predictor's order may be METIS's; one order
+  // computed for the surface and handed to each predictor predicts what AMD's does.
+  const PreparedSurface prepared = prepare_surface(model_of(mesh::make_icosphere(6)));
+  ASSERT_GE(prepared.surface.num_vertices(), abf::kPredictionDissectionFrom);
+  const CutSurface cut = cut_surface(prepared);
+  const std::vector<int> rank = abf::prediction_rank(prepared.surface, prepared.topology);
+  const std::vector<int> amd = abf::fill_reducing_rank(prepared.surface.num_vertices(), prepared.topology.EV);
+  EXPECT_NE(rank, amd);  // METIS's, with less fill
+  abf::DistortionPredictor shared(prepared.surface, prepared.topology, rank);
+  abf::DistortionPredictor by_amd(prepared.surface, prepared.topology, amd);
+  const abf::DistortionPrediction p = shared.predict(cut.seams.is_seam_edge);
+  const abf::DistortionPrediction q = by_amd.predict(cut.seams.is_seam_edge);
+  EXPECT_GT(p.energy, 5.0);
+  EXPECT_LT((p.u - q.u).cwiseAbs().maxCoeff(), 1e-9 * (1 + q.u.cwiseAbs().maxCoeff()));
+  EXPECT_NEAR(p.energy, q.energy, 1e-9 * q.energy);
+  EXPECT_EQ(rank, abf::prediction_rank(prepared.surface, prepared.topology));  // reproducible
 }
 
 TEST(BoundedSeams, DevelopableSurfacesNeedNoSeamBeyondTopology) {
