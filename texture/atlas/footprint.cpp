@@ -151,6 +151,29 @@ void cover_triangle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Ei
   }
 }
 
+// Adds to rows the cells of [0,w) x [0,h) that segment ab touches, one span per row: what
+// cover_triangle(a, b, b) covers, with one clip per row instead of three.
+void cover_segment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, int w, int h, std::vector<RowSpan>& rows) {
+  const double ymin = std::min(a.y(), b.y()), ymax = std::max(a.y(), b.y());
+  const int j0 = std::max(0, static_cast<int>(std::floor(ymin - kCoverEps)));
+  const int j1 = std::min(h - 1, static_cast<int>(std::floor(ymax + kCoverEps)));
+  const double dy = b.y() - a.y();
+  for (int j = j0; j <= j1; ++j) {
+    double t0 = 0.0, t1 = 1.0;
+    if (dy != 0.0) {
+      const double lo = std::max(ymin, j - kCoverEps), hi = std::min(ymax, j + 1 + kCoverEps);
+      double ta = (lo - a.y()) / dy, tb = (hi - a.y()) / dy;
+      if (ta > tb) std::swap(ta, tb);
+      t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+      if (t0 > t1) continue;
+    }
+    const double xa = a.x() + t0 * (b.x() - a.x()), xb = a.x() + t1 * (b.x() - a.x());
+    const int i0 = std::max(0, static_cast<int>(std::floor(std::min(xa, xb) - kCoverEps)));
+    const int i1 = std::min(w - 1, static_cast<int>(std::floor(std::max(xa, xb) + kCoverEps)));
+    rows.push_back({j, i0, i1});
+  }
+}
+
 struct RowCrossing {
   int row;
   double x;
@@ -219,7 +242,7 @@ Footprint make_footprint(const PlaceChart& chart, const FootprintFrame& frame, i
     for (int e = 0; e < chart.boundary.rows(); ++e) {
       const Eigen::Vector2d& a = pts[chart.boundary(e, 0)];
       const Eigen::Vector2d& b = pts[chart.boundary(e, 1)];
-      cover_triangle(a, b, b, fp.w, fp.h, items);
+      cover_segment(a, b, fp.w, fp.h, items);
       if (a.y() == b.y()) continue;
       const double y0 = std::min(a.y(), b.y()), y1 = std::max(a.y(), b.y());
       // Rows whose centre j + 1/2 lies in [y0, y1).
