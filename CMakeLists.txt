@@ -69,7 +69,7 @@ endfunction()
 texflat_module(mesh seams/mesh PUBLIC Eigen3::Eigen)
 texflat_module(seams seams PUBLIC mesh)
 texflat_module(visibility seams/visibility PUBLIC mesh PRIVATE embree TBB::tbb)
-texflat_module(abf abf PUBLIC mesh PRIVATE seams SuiteSparse::CHOLMOD Ceres::ceres)
+texflat_module(abf abf PUBLIC mesh PRIVATE seams SuiteSparse::CHOLMOD Ceres::ceres TBB::tbb)
 # Image formats other than PNG go through OpenImageIO in a module that io loads on first
 # use (texture/io/oiio_module/oiio_module.h: its ~260 shared libraries cost a process about
 # half a second to load); PNG, the format of every baked image, goes through libpng.

@@ -46,7 +46,7 @@ struct DistortionPredictor::Impl {
   Eigen::VectorXd weight, defect, area;
   SymmetricSparse L;              // upper triangle over all vertices, one entry per edge
   std::vector<int> diag_pos, edge_pos;
-  SparseCholesky cholesky;
+  SparseCholesky cholesky{SparseCholesky::FactorUse::row_modifications};
   seams::EdgeGraph ring;             // each vertex's edges and neighbours
   std::vector<bool> factored_fixed;  // the Dirichlet vertices of the factorization as it stands
   double shift = 0.0;

@@ -8,10 +8,12 @@
 #include <cstdlib>
 #include <mutex>
 #include <numeric>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
 #include "abf/coordinate_dissection.h"
+#include "abf/tree_solve.h"
 #include "seams/mesh/errors.h"
 
 namespace abf {
@@ -227,6 +229,8 @@ struct SparseCholesky::Impl {
   std::vector<int> position;           // A's index -> the factor's (permuted) index
   std::vector<double> path_entries;    // per permuted column: entries of L on its etree path
   std::vector<int> etree_parent;       // per permuted column: its elimination-tree parent, -1 at roots
+  std::vector<int> column_entries;     // per permuted column: its entries in the analyzed factor
+  std::optional<TreeSplit> tree_split;  // of the etree, for the modified factor's solves
   std::vector<int> row_mark;           // per permuted column: the last row_pattern call that took it
   int row_calls = 0;
   int n = 0;
@@ -235,7 +239,7 @@ struct SparseCholesky::Impl {
   bool empty = false;  // a 0 x 0 system: nothing for CHOLMOD to do
   bool complex = false;
 
-  Impl() {
+  explicit Impl(FactorUse use) {
     cholmod_start(&common);
     common.print = 0;
     common.error_handler = nullptr;
@@ -248,6 +252,9 @@ struct SparseCholesky::Impl {
     // Measured in bench/abf_bench, two interleaved runs each: 1M grid 11.9-13.0 -> 10.7-10.8 s,
     // 1M hemisphere 12.1-15.2 -> 11.4 s, igea 6.5 -> 5.1 s, stanford-bunny 1.65 -> 1.2 s,
     // for a factor 11% larger (1M grid peak RSS 1.49 -> 1.66 GB).
+    // A factor whose rows are modified keeps CHOLMOD's defaults: its simplicial copy, which
+    // every modification and solve then streams, keeps each zero the coarser supernodes add.
+    if (use == FactorUse::row_modifications) return;
     common.nrelax[0] = 8;
     common.nrelax[1] = 32;
     common.nrelax[2] = 96;
@@ -364,6 +371,7 @@ struct SparseCholesky::Impl {
     path_entries.assign(n, 0.0);
     for (int j = n - 1; j >= 0; --j) path_entries[j] = count[j] + (parent[j] >= 0 ? path_entries[parent[j]] : 0.0);
     etree_parent = std::move(parent);
+    column_entries = std::move(count);
     row_mark.assign(n, -1);
   }
 
@@ -380,6 +388,25 @@ struct SparseCholesky::Impl {
     }
     std::sort(out.begin(), out.end());
     return out;
+  }
+
+  // x = A^-1 b with the row-modified (simplicial LDL^T) factor, its etree's subtrees side by
+  // side (abf/tree_solve.h).
+  Eigen::VectorXd solve_modified(const Eigen::VectorXd& b) {
+    constexpr double kPieceEntries = 1e5;  // a subtree's task streams at least this many entries
+    constexpr int kMaxPieces = 32;
+    if (position.empty()) compute_path_entries();
+    if (!tree_split) tree_split = split_tree(etree_parent, column_entries, kPieceEntries, kMaxPieces);
+    const int* perm = static_cast<const int*>(modified->Perm);
+    std::vector<double> y(n);
+    for (int k = 0; k < n; ++k) y[k] = b(perm[k]);
+    tree_solve(*tree_split, {static_cast<const int*>(modified->p), static_cast<const int*>(modified->i),
+                             static_cast<const double*>(modified->x), static_cast<const int*>(modified->nz)},
+               y);
+    Eigen::VectorXd x(n);
+    for (int k = 0; k < n; ++k) x(perm[k]) = y[k];
+    if (!x.allFinite()) throw mesh::SolverFailure("abf::SparseCholesky::solve: non-finite solution");
+    return x;
   }
 
   // The factor rows are modified on: a simplicial LDL^T copy, made on first use.
@@ -411,7 +438,7 @@ struct SparseCholesky::Impl {
   }
 };
 
-SparseCholesky::SparseCholesky() : impl_(std::make_unique<Impl>()) {}
+SparseCholesky::SparseCholesky(FactorUse use) : impl_(std::make_unique<Impl>(use)) {}
 SparseCholesky::~SparseCholesky() = default;
 
 bool SparseCholesky::analyzed() const { return impl_->factor != nullptr || impl_->empty; }
@@ -423,6 +450,8 @@ void SparseCholesky::analyze(const SymmetricSparse& A, const std::vector<int>& n
   Impl& m = *impl_;
   m.drop_modified();
   m.path_entries.clear();
+  m.position.clear();
+  m.tree_split.reset();
   if (m.factor) cholmod_free_factor(&m.factor, &m.common);
   m.factorized = false;
   m.empty = false;
@@ -512,6 +541,7 @@ Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) const {
   if (b.size() != doubles) throw std::invalid_argument("abf::SparseCholesky::solve: rhs size differs from n");
   Eigen::VectorXd x(doubles);
   if (m.n == 0) return x;
+  if (m.modified) return m.solve_modified(b);
   cholmod_dense rhs{};
   rhs.nrow = static_cast<size_t>(m.n);
   rhs.ncol = 1;
@@ -520,7 +550,7 @@ Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) const {
   rhs.x = const_cast<double*>(b.data());
   rhs.xtype = m.complex ? CHOLMOD_COMPLEX : CHOLMOD_REAL;
   rhs.dtype = CHOLMOD_DOUBLE;
-  cholmod_dense* sol = cholmod_solve(CHOLMOD_A, m.modified ? m.modified : m.factor, &rhs, &m.common);
+  cholmod_dense* sol = cholmod_solve(CHOLMOD_A, m.factor, &rhs, &m.common);
   if (!sol) {
     m.check("solve");
     throw mesh::SolverFailure("abf::SparseCholesky::solve: CHOLMOD returned no solution");

@@ -101,7 +101,10 @@ std::vector<int> unknown_rank(const std::vector<int>& vertex_rank, const std::ve
 // the same memory as the real 2x2-block form's (u_i, v_i) pairs.
 class SparseCholesky {
  public:
-  SparseCholesky();
+  // row_modifications: for a factor mostly moved by row modifications (a rank-2 update per
+  // changed row) and solved many times in between.
+  enum class FactorUse { solves, row_modifications };
+  explicit SparseCholesky(FactorUse use = FactorUse::solves);
   ~SparseCholesky();
   SparseCholesky(const SparseCholesky&) = delete;
   SparseCholesky& operator=(const SparseCholesky&) = delete;
