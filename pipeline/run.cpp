@@ -546,10 +546,13 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
   for (const auto& line : r.prepared.repairs.lines()) r.warnings.push_back("repair: " + line);
 
   clock.start("seams");
-  const CutOptions cut_options = paper_tree(options, r);
   const RoundPlan plan = round_plan(options, r);
+  // The predictor's order (METIS on large meshes) is found beside the paper's tree.
+  CutOptions cut_options;
+  std::vector<int> rank;
+  tbb::parallel_invoke([&] { cut_options = paper_tree(options, r); },
+                       [&] { if (plan.bounded) rank = abf::prediction_rank(r.prepared.surface, r.prepared.topology); });
   std::optional<abf::DistortionPredictor> predictor;
-  const std::vector<int> rank = plan.bounded ? abf::prediction_rank(r.prepared.surface, r.prepared.topology) : std::vector<int>();
   double excess_scale = options.predictor_scale;
   if (plan.bounded)
     search_from_two_starts(options, cut_options.seams, search_options(options, r, plan.first_aim, excess_scale), r,
