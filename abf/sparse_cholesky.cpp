@@ -231,6 +231,7 @@ struct SparseCholesky::Impl {
   std::vector<int> etree_parent;       // per permuted column: its elimination-tree parent, -1 at roots
   std::vector<int> column_entries;     // per permuted column: its entries in the analyzed factor
   std::optional<TreeSplit> tree_split;  // of the etree, for the modified factor's solves
+  std::optional<SupernodalSplit> supernodal_split;  // of the supernodes, for the factor's own solves
   std::vector<int> row_mark;           // per permuted column: the last row_pattern call that took it
   int row_calls = 0;
   int n = 0;
@@ -409,6 +410,30 @@ struct SparseCholesky::Impl {
     return x;
   }
 
+  // x = A^-1 b with the supernodal L L^T factor, its supernode tree's subtrees side by side
+  // (abf/tree_solve.h); nothing when the factor is not supernodal or its tree does not split
+  // (cholmod_solve then solves on one thread).
+  std::optional<Eigen::VectorXd> solve_supernodes(const Eigen::VectorXd& b) {
+    // A subtree's task streams at least this many entries: smaller factors solve in a few
+    // milliseconds on one thread, where CHOLMOD's kernels stay.
+    constexpr double kPieceEntries = 1e6;
+    constexpr int kMaxPieces = 32;
+    if (complex || !factor->is_super || !factor->is_ll) return std::nullopt;
+    const SupernodalColumns L{static_cast<int>(factor->nsuper), static_cast<const int*>(factor->super),
+                              static_cast<const int*>(factor->pi),    static_cast<const int*>(factor->px),
+                              static_cast<const int*>(factor->s),     static_cast<const double*>(factor->x)};
+    if (!supernodal_split) supernodal_split = split_supernodes(L, kPieceEntries, kMaxPieces);
+    if (supernodal_split->supernodes.first.size() < 2) return std::nullopt;
+    const int* perm = static_cast<const int*>(factor->Perm);
+    std::vector<double> y(n);
+    for (int k = 0; k < n; ++k) y[k] = b(perm[k]);
+    supernodal_tree_solve(*supernodal_split, L, y);
+    Eigen::VectorXd x(n);
+    for (int k = 0; k < n; ++k) x(perm[k]) = y[k];
+    if (!x.allFinite()) throw mesh::SolverFailure("abf::SparseCholesky::solve: non-finite solution");
+    return x;
+  }
+
   // The factor rows are modified on: a simplicial LDL^T copy, made on first use.
   cholmod_factor* modifiable(const char* what) {
     if (!factorized || empty) throw std::logic_error(std::string("abf::SparseCholesky::") + what + ": no factorization");
@@ -452,6 +477,7 @@ void SparseCholesky::analyze(const SymmetricSparse& A, const std::vector<int>& n
   m.path_entries.clear();
   m.position.clear();
   m.tree_split.reset();
+  m.supernodal_split.reset();
   if (m.factor) cholmod_free_factor(&m.factor, &m.common);
   m.factorized = false;
   m.empty = false;
@@ -542,6 +568,7 @@ Eigen::VectorXd SparseCholesky::solve(const Eigen::VectorXd& b) const {
   Eigen::VectorXd x(doubles);
   if (m.n == 0) return x;
   if (m.modified) return m.solve_modified(b);
+  if (std::optional<Eigen::VectorXd> split = m.solve_supernodes(b)) return *split;
   cholmod_dense rhs{};
   rhs.nrow = static_cast<size_t>(m.n);
   rhs.ncol = 1;

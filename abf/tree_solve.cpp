@@ -2,6 +2,8 @@
 
 #include <tbb/parallel_for.h>
 
+#include <Eigen/Core>
+
 #include <algorithm>
 #include <cassert>
 #include <queue>
@@ -86,6 +88,44 @@ inline void backward_column(const LdlColumns& L, int j, double* y) {
   y[j] = s;
 }
 
+// One supernode's dense block: its diagonal block's columns and the rows below them.
+struct Block {
+  int first, columns, rows;  // first column; columns; all rows (the diagonal block's included)
+  const int* row;            // its row indices
+  Eigen::Map<const Eigen::MatrixXd> values;
+  Block(const SupernodalColumns& L, int k)
+      : first(L.super[k]),
+        columns(L.super[k + 1] - L.super[k]),
+        rows(L.pi[k + 1] - L.pi[k]),
+        row(L.s + L.pi[k]),
+        values(L.x + L.px[k], rows, columns) {}
+  auto diagonal() const { return values.topRows(columns).triangularView<Eigen::Lower>(); }
+  auto diagonal_transposed() const { return values.topRows(columns).transpose().triangularView<Eigen::Upper>(); }
+  auto below() const { return values.bottomRows(rows - columns); }
+};
+
+// Forward substitution of one supernode: its own columns solved in y, what it sends to the
+// rows below handed to send(row, value).
+template <typename Send>
+void forward_block(const Block& b, double* y, Eigen::VectorXd& t, Send send) {
+  Eigen::Map<Eigen::VectorXd> own(y + b.first, b.columns);
+  b.diagonal().solveInPlace(own);
+  if (b.rows == b.columns) return;
+  t.noalias() = b.below() * own;
+  for (int i = 0; i < b.rows - b.columns; ++i) send(b.row[b.columns + i], t(i));
+}
+
+// Back substitution of one supernode from its (already solved) rows below.
+void backward_block(const Block& b, double* y, Eigen::VectorXd& t) {
+  Eigen::Map<Eigen::VectorXd> own(y + b.first, b.columns);
+  if (b.rows > b.columns) {
+    t.resize(b.rows - b.columns);
+    for (int i = 0; i < b.rows - b.columns; ++i) t(i) = y[b.row[b.columns + i]];
+    own.noalias() -= b.below().transpose() * t;
+  }
+  b.diagonal_transposed().solveInPlace(own);
+}
+
 }  // namespace
 
 TreeSplit split_tree(const std::vector<int>& parent, const std::vector<int>& entries, double piece_entries,
@@ -154,6 +194,57 @@ void tree_solve(const TreeSplit& split, const LdlColumns& L, std::vector<double>
   for (auto it = split.top.rbegin(); it != split.top.rend(); ++it) backward_column(L, *it, v);
   tbb::parallel_for(0, pieces, [&](int k) {
     for (int j = split.last[k]; j >= split.first[k]; --j) backward_column(L, j, v);
+  });
+}
+
+SupernodalSplit split_supernodes(const SupernodalColumns& L, double piece_entries, int max_pieces) {
+  const int ns = L.supernodes;
+  const int n = ns > 0 ? L.super[ns] : 0;
+  std::vector<int> supernode_of(n);
+  for (int k = 0; k < ns; ++k)
+    for (int j = L.super[k]; j < L.super[k + 1]; ++j) supernode_of[j] = k;
+  std::vector<int> parent(ns, -1), entries(ns);
+  for (int k = 0; k < ns; ++k) {
+    const int columns = L.super[k + 1] - L.super[k], rows = L.pi[k + 1] - L.pi[k];
+    entries[k] = columns * rows;
+    if (rows > columns) parent[k] = supernode_of[L.s[L.pi[k] + columns]];
+  }
+  SupernodalSplit split;
+  split.supernodes = split_tree(parent, entries, piece_entries, max_pieces);
+  split.column_slot.assign(n, -1);
+  for (int k : split.supernodes.top)
+    for (int j = L.super[k]; j < L.super[k + 1]; ++j) split.column_slot[j] = split.top_columns++;
+  return split;
+}
+
+void supernodal_tree_solve(const SupernodalSplit& split, const SupernodalColumns& L, std::vector<double>& y) {
+  const TreeSplit& tree = split.supernodes;
+  const int pieces = static_cast<int>(tree.first.size());
+  const size_t tops = static_cast<size_t>(split.top_columns);
+  std::vector<double> top_sums(static_cast<size_t>(pieces) * tops, 0.0);
+  double* v = y.data();
+  tbb::parallel_for(0, pieces, [&](int p) {
+    const int end = L.super[tree.last[p] + 1];  // the piece's columns end here; rows beyond are the top's
+    double* sums = top_sums.data() + p * tops;
+    Eigen::VectorXd t;
+    for (int k = tree.first[p]; k <= tree.last[p]; ++k)
+      forward_block(Block(L, k), v, t, [&](int r, double value) {
+        if (r < end) v[r] -= value;
+        else sums[split.column_slot[r]] -= value;
+      });
+  });
+  for (int k : tree.top)
+    for (int j = L.super[k]; j < L.super[k + 1]; ++j) {
+      double s = 0.0;
+      for (int p = 0; p < pieces; ++p) s += top_sums[p * tops + split.column_slot[j]];
+      v[j] += s;
+    }
+  Eigen::VectorXd t;
+  for (int k : tree.top) forward_block(Block(L, k), v, t, [&](int r, double value) { v[r] -= value; });
+  for (auto it = tree.top.rbegin(); it != tree.top.rend(); ++it) backward_block(Block(L, *it), v, t);
+  tbb::parallel_for(0, pieces, [&](int p) {
+    Eigen::VectorXd u;
+    for (int k = tree.last[p]; k >= tree.first[p]; --k) backward_block(Block(L, k), v, u);
   });
 }
 

@@ -37,4 +37,28 @@ struct LdlColumns {
 // y := (L D L^T)^-1 y in the factor's own (permuted) order, split as `split` says.
 void tree_solve(const TreeSplit& split, const LdlColumns& L, std::vector<double>& y);
 
+// A supernodal L L^T factor as CHOLMOD keeps it: supernode k holds columns super[k] ..
+// super[k+1]-1, its row indices at s[pi[k]] .. s[pi[k+1]-1] (its own columns first) and its
+// values column-major from x[px[k]], one column of pi[k+1]-pi[k] rows after the other.
+struct SupernodalColumns {
+  int supernodes;
+  const int* super;
+  const int* pi;
+  const int* px;
+  const int* s;
+  const double* x;
+};
+
+// split_tree over the supernodes (each weighing its entries), and per column its slot among
+// the top's columns (-1 in a subtree).
+struct SupernodalSplit {
+  TreeSplit supernodes;
+  std::vector<int> column_slot;
+  int top_columns = 0;
+};
+SupernodalSplit split_supernodes(const SupernodalColumns& L, double piece_entries, int max_pieces);
+
+// y := (L L^T)^-1 y in the factor's own (permuted) order, split as `split` says.
+void supernodal_tree_solve(const SupernodalSplit& split, const SupernodalColumns& L, std::vector<double>& y);
+
 }  // namespace abf

@@ -103,4 +103,20 @@ TEST(TreeSolve, ModifiedFactorSolvesTheModifiedMatrixAlikeOnAnyThreadCount) {
   EXPECT_EQ(alone, x);
 }
 
+TEST(TreeSolve, SupernodalFactorSolvesAlikeOnAnyThreadCount) {
+  const int side = 240;  // 57,600 unknowns: a supernodal factor whose tree splits
+  Eigen::MatrixXi edges;
+  const abf::SymmetricSparse A = grid_laplacian(side, edges);
+  abf::SparseCholesky cholesky;
+  cholesky.analyze(A, abf::fill_reducing_rank(A.n, edges, Eigen::MatrixXd(), 1000));
+  cholesky.factorize(A);
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(A.n, -1.0, 2.0);
+  const Eigen::VectorXd x = cholesky.solve(b);
+  EXPECT_LT((abf::multiply(A, x) - b).norm(), 1e-9 * b.norm());
+  Eigen::VectorXd alone;
+  tbb::task_arena one(1);
+  one.execute([&] { alone = cholesky.solve(b); });
+  EXPECT_EQ(alone, x);
+}
+
 }  // namespace
