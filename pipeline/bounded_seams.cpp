@@ -1,9 +1,12 @@
 #include "pipeline/bounded_seams.h"
 
+#include <tbb/parallel_invoke.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
 #include <numeric>
+#include <optional>
 
 #include "seams/compute_seams.h"
 #include "seams/shortest_paths.h"
@@ -96,16 +99,20 @@ struct Candidate {
   double score = 0.0;
 };
 
-// Peaks of |u| ranked by the predicted excess their basin (the vertices whose steepest
-// ascent of |u| ends there) holds per unit of length of their shortest path to the cut,
-// best first.
-std::vector<Candidate> ranked_candidates(const PreparedSurface& prepared, const seams::EdgeGraph& graph, const std::vector<bool>& fixed,
-                         const abf::DistortionPrediction& p, seams::ShortestPaths& paths) {
-  const int nv = prepared.surface.num_vertices();
+// Shortest paths from the fixed vertices (the cut and the boundary) over the graph.
+seams::ShortestPaths paths_from_cut(const seams::EdgeGraph& graph, const std::vector<bool>& fixed) {
   std::vector<int> sources;
-  for (int v = 0; v < nv; ++v)
+  for (int v = 0; v < static_cast<int>(fixed.size()); ++v)
     if (fixed[v]) sources.push_back(v);
-  paths = seams::shortest_paths(graph, sources);
+  return seams::shortest_paths(graph, sources);
+}
+
+// Peaks of |u| ranked by the predicted excess their basin (the vertices whose steepest
+// ascent of |u| ends there) holds per unit of length of their shortest path to the cut
+// (paths: paths_from_cut of fixed), best first.
+std::vector<Candidate> ranked_candidates(const PreparedSurface& prepared, const seams::EdgeGraph& graph, const std::vector<bool>& fixed,
+                         const abf::DistortionPrediction& p, const seams::ShortestPaths& paths) {
+  const int nv = prepared.surface.num_vertices();
   auto higher = [&](int a, int b) {  // a strictly above b in (|u|, -id) order
     const double ua = std::abs(p.u(a)), ub = std::abs(p.u(b));
     return ua != ub ? ua > ub : a < b;
@@ -196,6 +203,7 @@ void add_branches(Search& s, const std::vector<Candidate>& candidates, const sea
 // solves, and growth again after re-routing starts small.
 void grow(Search& s) {
   const int added_before = s.out.added_branches;
+  std::optional<seams::ShortestPaths> paths;  // from the cut as it stands
   while (!s.reached()) {
     if (s.out.added_branches >= s.options.max_added_branches) {
       s.out.status = BoundedSeamsStatus::branch_cap;
@@ -205,17 +213,19 @@ void grow(Search& s) {
       s.out.status = BoundedSeamsStatus::prediction_cap;
       break;
     }
-    seams::ShortestPaths paths;
-    const std::vector<Candidate> candidates =
-        ranked_candidates(s.prepared, s.graph, s.fixed_vertices(s.out.is_seam_edge), s.current, paths);
+    const std::vector<bool> fixed = s.fixed_vertices(s.out.is_seam_edge);
+    if (!paths) paths = paths_from_cut(s.graph, fixed);
+    const std::vector<Candidate> candidates = ranked_candidates(s.prepared, s.graph, fixed, s.current, *paths);
     if (candidates.empty()) {
       s.out.status = BoundedSeamsStatus::no_candidate;
       break;
     }
     const int batch = std::min({1 + (s.out.added_branches - added_before) / 2, s.options.max_added_branches - s.out.added_branches,
                                 static_cast<int>(candidates.size())});
-    add_branches(s, candidates, paths, batch);
-    s.current = s.predict(s.out.is_seam_edge);
+    add_branches(s, candidates, *paths, batch);
+    // The paths from the grown cut need its seams only: they are found beside its prediction.
+    tbb::parallel_invoke([&] { s.current = s.predict(s.out.is_seam_edge); },
+                         [&] { paths = paths_from_cut(s.graph, s.fixed_vertices(s.out.is_seam_edge)); });
   }
 }
 
