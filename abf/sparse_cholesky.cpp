@@ -401,9 +401,15 @@ struct SparseCholesky::Impl {
     const int* perm = static_cast<const int*>(modified->Perm);
     std::vector<double> y(n);
     for (int k = 0; k < n; ++k) y[k] = b(perm[k]);
-    tree_solve(*tree_split, {static_cast<const int*>(modified->p), static_cast<const int*>(modified->i),
-                             static_cast<const double*>(modified->x), static_cast<const int*>(modified->nz)},
-               y);
+    const LdlColumns L{static_cast<const int*>(modified->p), static_cast<const int*>(modified->i),
+                       static_cast<const double*>(modified->x), static_cast<const int*>(modified->nz)};
+    if (!tree_solve(*tree_split, L, y)) {
+      // Rows restored with entries beyond the analyzed pattern grew the factor out of the
+      // split's tree: solved whole, on one thread.
+      tree_split = TreeSplit{{0}, {n - 1}, {}, std::vector<int>(n, -1)};
+      for (int k = 0; k < n; ++k) y[k] = b(perm[k]);
+      tree_solve(*tree_split, L, y);
+    }
     Eigen::VectorXd x(n);
     for (int k = 0; k < n; ++k) x(perm[k]) = y[k];
     if (!x.allFinite()) throw mesh::SolverFailure("abf::SparseCholesky::solve: non-finite solution");

@@ -5,7 +5,7 @@
 #include <Eigen/Core>
 
 #include <algorithm>
-#include <cassert>
+#include <atomic>
 #include <queue>
 #include <utility>
 
@@ -50,8 +50,9 @@ bool postordered(const std::vector<int>& parent, const std::vector<int>& size, c
 }
 
 // Forward substitution and the diagonal over the columns first..last of one subtree: rows
-// inside it are updated in y, rows above it (the top) summed into top_sum.
-void forward_piece(const LdlColumns& L, int first, int last, const std::vector<int>& top_slot, double* y,
+// inside it are updated in y, rows above it (the top) summed into top_sum. False when an
+// entry reaches a row outside the top (a factor whose pattern left the split's tree).
+bool forward_piece(const LdlColumns& L, int first, int last, const std::vector<int>& top_slot, double* y,
                    double* top_sum) {
   for (int j = first; j <= last; ++j) {
     const double yj = y[j];
@@ -62,12 +63,13 @@ void forward_piece(const LdlColumns& L, int first, int last, const std::vector<i
       if (r <= last) {
         y[r] -= L.x[q] * yj;
       } else {
-        assert(top_slot[r] >= 0 && "a subtree's rows beyond it are its ancestors in the top");
+        if (top_slot[r] < 0) return false;
         top_sum[top_slot[r]] -= L.x[q] * yj;
       }
     }
     y[j] = yj / L.x[begin];
   }
+  return true;
 }
 
 // The top's own forward substitution and diagonal (every row it reaches is in the top).
@@ -177,14 +179,17 @@ TreeSplit split_tree(const std::vector<int>& parent, const std::vector<int>& ent
   return split;
 }
 
-void tree_solve(const TreeSplit& split, const LdlColumns& L, std::vector<double>& y) {
+bool tree_solve(const TreeSplit& split, const LdlColumns& L, std::vector<double>& y) {
   const int pieces = static_cast<int>(split.first.size());
   const size_t tops = split.top.size();
   std::vector<double> top_sums(static_cast<size_t>(pieces) * tops, 0.0);
   double* v = y.data();
+  std::atomic<bool> within{true};
   tbb::parallel_for(0, pieces, [&](int k) {
-    forward_piece(L, split.first[k], split.last[k], split.top_slot, v, top_sums.data() + k * tops);
+    if (!forward_piece(L, split.first[k], split.last[k], split.top_slot, v, top_sums.data() + k * tops))
+      within = false;
   });
+  if (!within) return false;
   for (size_t t = 0; t < tops; ++t) {
     double s = 0.0;
     for (int k = 0; k < pieces; ++k) s += top_sums[k * tops + t];
@@ -195,6 +200,7 @@ void tree_solve(const TreeSplit& split, const LdlColumns& L, std::vector<double>
   tbb::parallel_for(0, pieces, [&](int k) {
     for (int j = split.last[k]; j >= split.first[k]; --j) backward_column(L, j, v);
   });
+  return true;
 }
 
 SupernodalSplit split_supernodes(const SupernodalColumns& L, double piece_entries, int max_pieces) {

@@ -34,8 +34,9 @@ struct LdlColumns {
   const int* nz;
 };
 
-// y := (L D L^T)^-1 y in the factor's own (permuted) order, split as `split` says.
-void tree_solve(const TreeSplit& split, const LdlColumns& L, std::vector<double>& y);
+// y := (L D L^T)^-1 y in the factor's own (permuted) order, split as `split` says. False (y
+// then garbled) when an entry of L lies outside the tree the split was made on.
+bool tree_solve(const TreeSplit& split, const LdlColumns& L, std::vector<double>& y);
 
 // A supernodal L L^T factor as CHOLMOD keeps it: supernode k holds columns super[k] ..
 // super[k+1]-1, its row indices at s[pi[k]] .. s[pi[k+1]-1] (its own columns first) and its

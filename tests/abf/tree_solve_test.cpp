@@ -103,6 +103,58 @@ TEST(TreeSolve, ModifiedFactorSolvesTheModifiedMatrixAlikeOnAnyThreadCount) {
   EXPECT_EQ(alone, x);
 }
 
+TEST(TreeSolve, RowRestoredBeyondThePatternIsSolvedWhole) {
+  // A row restored with an entry the analyzed pattern lacks (a far vertex) grows the factor
+  // out of the tree the solves were split on: the solve notices and runs whole.
+  const int side = 160;
+  Eigen::MatrixXi edges;
+  const abf::SymmetricSparse A = grid_laplacian(side, edges);
+  const int n = A.n, i0 = side * (side / 2) + 3, far = n - 5;
+  abf::SparseCholesky cholesky(abf::SparseCholesky::FactorUse::row_modifications);
+  cholesky.analyze(A, abf::fill_reducing_rank(n, edges, Eigen::MatrixXd(), 1000));
+  cholesky.factorize(A);
+  const Eigen::VectorXd b = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
+  std::vector<int> rows;
+  std::vector<double> values;
+  double diagonal = 0.0;
+  for (int j = 0; j < n; ++j)  // column i0 of A (its upper part is row i0's, by symmetry)
+    for (int p = A.col_start[j]; p < A.col_start[j + 1]; ++p) {
+      if (j == i0 && A.row[p] == i0) diagonal = A.value[p];
+      else if (j == i0) rows.push_back(A.row[p]), values.push_back(A.value[p]);
+      else if (A.row[p] == i0) rows.push_back(j), values.push_back(A.value[p]);
+    }
+  std::vector<int> pattern = rows;
+  cholesky.set_identity_row(i0, pattern);
+  cholesky.solve(b);  // splits the modified factor's tree
+  rows.push_back(i0), values.push_back(diagonal + 1e-4);
+  rows.push_back(far), values.push_back(-1e-4);  // dominated by the 1e-3 on the diagonal
+  cholesky.restore_row(i0, rows, values);
+  // M: A with the new entry (column far, row i0) and the larger diagonal.
+  abf::SymmetricSparse M;
+  M.n = n;
+  M.col_start.assign(n + 1, 0);
+  bool inserted = false;
+  for (int j = 0; j < n; ++j) {
+    for (int p = A.col_start[j]; p < A.col_start[j + 1]; ++p) {
+      if (j == far && !inserted && A.row[p] > i0) {  // rows ascend, the diagonal last
+        M.row.push_back(i0), M.value.push_back(-1e-4);
+        inserted = true;
+      }
+      M.row.push_back(A.row[p]);
+      M.value.push_back(A.row[p] == j && j == i0 ? diagonal + 1e-4 : A.value[p]);
+    }
+    M.col_start[j + 1] = M.nonzeros();
+  }
+  ASSERT_EQ(M.nonzeros(), A.nonzeros() + 1);
+  abf::SparseCholesky fresh;
+  fresh.analyze(M);
+  fresh.factorize(M);
+  const Eigen::VectorXd expected = fresh.solve(b);
+  const Eigen::VectorXd x = cholesky.solve(b);
+  EXPECT_LT((abf::multiply(M, x) - b).norm(), 1e-9 * b.norm());
+  EXPECT_LT((x - expected).norm(), 1e-9 * expected.norm());
+}
+
 TEST(TreeSolve, SupernodalFactorSolvesAlikeOnAnyThreadCount) {
   const int side = 240;  // 57,600 unknowns: a supernodal factor whose tree splits
   Eigen::MatrixXi edges;
