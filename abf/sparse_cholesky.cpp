@@ -391,13 +391,32 @@ struct SparseCholesky::Impl {
     return out;
   }
 
-  // x = A^-1 b with the row-modified (simplicial LDL^T) factor, its etree's subtrees side by
-  // side (abf/tree_solve.h).
-  Eigen::VectorXd solve_modified(const Eigen::VectorXd& b) {
+  // The splits of the solves are made when the factor is (the first modification, the
+  // first factorization), so that solve() only reads: a const object may solve from several
+  // threads at once.
+  void split_modified_tree() {
     constexpr double kPieceEntries = 1e5;  // a subtree's task streams at least this many entries
     constexpr int kMaxPieces = 32;
     if (position.empty()) compute_path_entries();
     if (!tree_split) tree_split = split_tree(etree_parent, column_entries, kPieceEntries, kMaxPieces);
+  }
+  SupernodalColumns supernodal_columns() const {
+    return {static_cast<int>(factor->nsuper), static_cast<const int*>(factor->super),
+            static_cast<const int*>(factor->pi),    static_cast<const int*>(factor->px),
+            static_cast<const int*>(factor->s),     static_cast<const double*>(factor->x)};
+  }
+  void split_supernodes_once() {
+    // A subtree's task streams at least this many entries: smaller factors solve in a few
+    // milliseconds on one thread, where CHOLMOD's kernels stay.
+    constexpr double kPieceEntries = 1e6;
+    constexpr int kMaxPieces = 32;
+    if (supernodal_split || complex || !factor->is_super || !factor->is_ll) return;
+    supernodal_split = split_supernodes(supernodal_columns(), kPieceEntries, kMaxPieces);
+  }
+
+  // x = A^-1 b with the row-modified (simplicial LDL^T) factor, its etree's subtrees side by
+  // side (abf/tree_solve.h).
+  Eigen::VectorXd solve_modified(const Eigen::VectorXd& b) const {
     const int* perm = static_cast<const int*>(modified->Perm);
     std::vector<double> y(n);
     for (int k = 0; k < n; ++k) y[k] = b(perm[k]);
@@ -406,9 +425,9 @@ struct SparseCholesky::Impl {
     if (!tree_solve(*tree_split, L, y)) {
       // Rows restored with entries beyond the analyzed pattern grew the factor out of the
       // split's tree: solved whole, on one thread.
-      tree_split = TreeSplit{{0}, {n - 1}, {}, std::vector<int>(n, -1)};
+      const TreeSplit whole{{0}, {n - 1}, {}, std::vector<int>(n, -1)};
       for (int k = 0; k < n; ++k) y[k] = b(perm[k]);
-      tree_solve(*tree_split, L, y);
+      tree_solve(whole, L, y);
     }
     Eigen::VectorXd x(n);
     for (int k = 0; k < n; ++k) x(perm[k]) = y[k];
@@ -419,21 +438,12 @@ struct SparseCholesky::Impl {
   // x = A^-1 b with the supernodal L L^T factor, its supernode tree's subtrees side by side
   // (abf/tree_solve.h); nothing when the factor is not supernodal or its tree does not split
   // (cholmod_solve then solves on one thread).
-  std::optional<Eigen::VectorXd> solve_supernodes(const Eigen::VectorXd& b) {
-    // A subtree's task streams at least this many entries: smaller factors solve in a few
-    // milliseconds on one thread, where CHOLMOD's kernels stay.
-    constexpr double kPieceEntries = 1e6;
-    constexpr int kMaxPieces = 32;
-    if (complex || !factor->is_super || !factor->is_ll) return std::nullopt;
-    const SupernodalColumns L{static_cast<int>(factor->nsuper), static_cast<const int*>(factor->super),
-                              static_cast<const int*>(factor->pi),    static_cast<const int*>(factor->px),
-                              static_cast<const int*>(factor->s),     static_cast<const double*>(factor->x)};
-    if (!supernodal_split) supernodal_split = split_supernodes(L, kPieceEntries, kMaxPieces);
-    if (supernodal_split->supernodes.first.size() < 2) return std::nullopt;
+  std::optional<Eigen::VectorXd> solve_supernodes(const Eigen::VectorXd& b) const {
+    if (!supernodal_split || supernodal_split->supernodes.first.size() < 2) return std::nullopt;
     const int* perm = static_cast<const int*>(factor->Perm);
     std::vector<double> y(n);
     for (int k = 0; k < n; ++k) y[k] = b(perm[k]);
-    supernodal_tree_solve(*supernodal_split, L, y);
+    supernodal_tree_solve(*supernodal_split, supernodal_columns(), y);
     Eigen::VectorXd x(n);
     for (int k = 0; k < n; ++k) x(perm[k]) = y[k];
     if (!x.allFinite()) throw mesh::SolverFailure("abf::SparseCholesky::solve: non-finite solution");
@@ -449,6 +459,7 @@ struct SparseCholesky::Impl {
     if (!modified) check(what);
     cholmod_change_factor(CHOLMOD_REAL, 0, 0, 0, 1, modified, &common);
     check(what);
+    split_modified_tree();
     return modified;
   }
 
@@ -563,6 +574,7 @@ void SparseCholesky::factorize(const SymmetricSparse& A) {
     throw mesh::SolverFailure("abf::SparseCholesky::factorize: matrix not positive definite at column " +
                                std::to_string(m.factor->minor) + " of " + std::to_string(m.n));
   m.check("factorize");
+  m.split_supernodes_once();
   m.factorized = true;
 }
 
