@@ -115,63 +115,61 @@ Rows dilate_rows(const Rows& raw, int h, int d) {
 }
 
 
+// Calls f(j, lo, hi) for each row j of [0, h) that the y range [ymin, ymax] touches, with
+// the row's slab clipped to the range (widened by kCoverEps).
+template <typename F>
+void for_each_slab(double ymin, double ymax, int h, F f) {
+  const int j0 = std::max(0, static_cast<int>(std::floor(ymin - kCoverEps)));
+  const int j1 = std::min(h - 1, static_cast<int>(std::floor(ymax + kCoverEps)));
+  for (int j = j0; j <= j1; ++j) f(j, std::max(ymin, j - kCoverEps), std::min(ymax, j + 1 + kCoverEps));
+}
+
+// Widens [xmin, xmax] by the part of segment s-t inside the slab lo <= y <= hi, if any.
+void add_slab_extent(const Eigen::Vector2d& s, const Eigen::Vector2d& t, double lo, double hi, double& xmin,
+                     double& xmax) {
+  double t0 = 0.0, t1 = 1.0;
+  const double dy = t.y() - s.y();
+  if (dy == 0.0) {
+    if (s.y() < lo || s.y() > hi) return;
+  } else {
+    double ta = (lo - s.y()) / dy, tb = (hi - s.y()) / dy;
+    if (ta > tb) std::swap(ta, tb);
+    t0 = std::max(t0, ta), t1 = std::min(t1, tb);
+    if (t0 > t1) return;
+  }
+  const double xa = s.x() + t0 * (t.x() - s.x()), xb = s.x() + t1 * (t.x() - s.x());
+  xmin = std::min({xmin, xa, xb});
+  xmax = std::max({xmax, xa, xb});
+}
+
+// Appends row j's cells from xmin to xmax (widened by kCoverEps, clipped to [0, w)), if any.
+void add_cells(int j, double xmin, double xmax, int w, std::vector<RowSpan>& rows) {
+  if (xmin > xmax) return;
+  const int i0 = std::max(0, static_cast<int>(std::floor(xmin - kCoverEps)));
+  const int i1 = std::min(w - 1, static_cast<int>(std::floor(xmax + kCoverEps)));
+  rows.push_back({j, i0, i1});
+}
+
 // Adds to rows the cells of [0,w) x [0,h) that triangle abc touches, one span per row (row
 // slabs clipped exactly, widened by kCoverEps).
 void cover_triangle(const Eigen::Vector2d& a, const Eigen::Vector2d& b, const Eigen::Vector2d& c,
                     int w, int h, std::vector<RowSpan>& rows) {
   const Eigen::Vector2d p[3] = {a, b, c};
-  const double ymin = std::min({a.y(), b.y(), c.y()}), ymax = std::max({a.y(), b.y(), c.y()});
-  const int j0 = std::max(0, static_cast<int>(std::floor(ymin - kCoverEps)));
-  const int j1 = std::min(h - 1, static_cast<int>(std::floor(ymax + kCoverEps)));
-  for (int j = j0; j <= j1; ++j) {
-    const double lo = std::max(ymin, j - kCoverEps), hi = std::min(ymax, j + 1 + kCoverEps);
+  for_each_slab(std::min({a.y(), b.y(), c.y()}), std::max({a.y(), b.y(), c.y()}), h, [&](int j, double lo, double hi) {
     double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin;
-    for (int e = 0; e < 3; ++e) {
-      const Eigen::Vector2d& s = p[e];
-      const Eigen::Vector2d& t = p[(e + 1) % 3];
-      // Part of segment s-t inside the slab lo <= y <= hi.
-      double t0 = 0.0, t1 = 1.0;
-      const double dy = t.y() - s.y();
-      if (dy == 0.0) {
-        if (s.y() < lo || s.y() > hi) continue;
-      } else {
-        double ta = (lo - s.y()) / dy, tb = (hi - s.y()) / dy;
-        if (ta > tb) std::swap(ta, tb);
-        t0 = std::max(t0, ta), t1 = std::min(t1, tb);
-        if (t0 > t1) continue;
-      }
-      const double xa = s.x() + t0 * (t.x() - s.x()), xb = s.x() + t1 * (t.x() - s.x());
-      xmin = std::min({xmin, xa, xb});
-      xmax = std::max({xmax, xa, xb});
-    }
-    if (xmin > xmax) continue;
-    const int i0 = std::max(0, static_cast<int>(std::floor(xmin - kCoverEps)));
-    const int i1 = std::min(w - 1, static_cast<int>(std::floor(xmax + kCoverEps)));
-    rows.push_back({j, i0, i1});
-  }
+    for (int e = 0; e < 3; ++e) add_slab_extent(p[e], p[(e + 1) % 3], lo, hi, xmin, xmax);
+    add_cells(j, xmin, xmax, w, rows);
+  });
 }
 
-// Adds to rows the cells of [0,w) x [0,h) that segment ab touches, one span per row: what
-// cover_triangle(a, b, b) covers, with one clip per row instead of three.
+// The cells segment ab touches, as cover_triangle(a, b, b) covers them with one clip a row
+// instead of three.
 void cover_segment(const Eigen::Vector2d& a, const Eigen::Vector2d& b, int w, int h, std::vector<RowSpan>& rows) {
-  const double ymin = std::min(a.y(), b.y()), ymax = std::max(a.y(), b.y());
-  const int j0 = std::max(0, static_cast<int>(std::floor(ymin - kCoverEps)));
-  const int j1 = std::min(h - 1, static_cast<int>(std::floor(ymax + kCoverEps)));
-  const double dy = b.y() - a.y();
-  for (int j = j0; j <= j1; ++j) {
-    double t0 = 0.0, t1 = 1.0;
-    if (dy != 0.0) {
-      const double lo = std::max(ymin, j - kCoverEps), hi = std::min(ymax, j + 1 + kCoverEps);
-      double ta = (lo - a.y()) / dy, tb = (hi - a.y()) / dy;
-      if (ta > tb) std::swap(ta, tb);
-      t0 = std::max(t0, ta), t1 = std::min(t1, tb);
-      if (t0 > t1) continue;
-    }
-    const double xa = a.x() + t0 * (b.x() - a.x()), xb = a.x() + t1 * (b.x() - a.x());
-    const int i0 = std::max(0, static_cast<int>(std::floor(std::min(xa, xb) - kCoverEps)));
-    const int i1 = std::min(w - 1, static_cast<int>(std::floor(std::max(xa, xb) + kCoverEps)));
-    rows.push_back({j, i0, i1});
-  }
+  for_each_slab(std::min(a.y(), b.y()), std::max(a.y(), b.y()), h, [&](int j, double lo, double hi) {
+    double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin;
+    add_slab_extent(a, b, lo, hi, xmin, xmax);
+    add_cells(j, xmin, xmax, w, rows);
+  });
 }
 
 struct RowCrossing {
