@@ -406,33 +406,42 @@ struct SparseCholesky::Impl {
             static_cast<const int*>(factor->s),     static_cast<const double*>(factor->x)};
   }
   void split_supernodes_once() {
-    // A subtree's task streams at least this many entries: smaller factors solve in a few
-    // milliseconds on one thread, where CHOLMOD's kernels stay.
+    // A subtree's task streams at least this many entries, so a factor splits only above
+    // them: smaller ones solve in milliseconds, and CHOLMOD's kernels keep their results to
+    // the bit (from 0.2M entries the split's other round-off sent spot's seam search down
+    // another path, at 3 ABF++ solves a chart).
     constexpr double kPieceEntries = 1e6;
     constexpr int kMaxPieces = 32;
     if (supernodal_split || complex || !factor->is_super || !factor->is_ll) return;
     supernodal_split = split_supernodes(supernodal_columns(), kPieceEntries, kMaxPieces);
   }
 
-  // x = A^-1 b with the row-modified (simplicial LDL^T) factor, its etree's subtrees side by
-  // side (abf/tree_solve.h).
-  Eigen::VectorXd solve_modified(const Eigen::VectorXd& b) const {
-    const int* perm = static_cast<const int*>(modified->Perm);
+  // x = A^-1 b by solve(y) in the factor's own order (y = P b; x = P^T y); nothing when solve
+  // declines.
+  template <typename Solve>
+  std::optional<Eigen::VectorXd> in_factor_order(const Eigen::VectorXd& b, const cholmod_factor* L,
+                                                 Solve solve) const {
+    const int* perm = static_cast<const int*>(L->Perm);
     std::vector<double> y(n);
     for (int k = 0; k < n; ++k) y[k] = b(perm[k]);
-    const LdlColumns L{static_cast<const int*>(modified->p), static_cast<const int*>(modified->i),
-                       static_cast<const double*>(modified->x), static_cast<const int*>(modified->nz)};
-    if (!tree_solve(*tree_split, L, y)) {
-      // Rows restored with entries beyond the analyzed pattern grew the factor out of the
-      // split's tree: solved whole, on one thread.
-      const TreeSplit whole{{0}, {n - 1}, {}, std::vector<int>(n, -1)};
-      for (int k = 0; k < n; ++k) y[k] = b(perm[k]);
-      tree_solve(whole, L, y);
-    }
+    if (!solve(y)) return std::nullopt;
     Eigen::VectorXd x(n);
     for (int k = 0; k < n; ++k) x(perm[k]) = y[k];
     if (!x.allFinite()) throw mesh::SolverFailure("abf::SparseCholesky::solve: non-finite solution");
     return x;
+  }
+
+  // x = A^-1 b with the row-modified (simplicial LDL^T) factor, its etree's subtrees side by
+  // side (abf/tree_solve.h).
+  Eigen::VectorXd solve_modified(const Eigen::VectorXd& b) const {
+    const LdlColumns L{static_cast<const int*>(modified->p), static_cast<const int*>(modified->i),
+                       static_cast<const double*>(modified->x), static_cast<const int*>(modified->nz)};
+    if (auto x = in_factor_order(b, modified, [&](std::vector<double>& y) { return tree_solve(*tree_split, L, y); }))
+      return *x;
+    // Rows restored with entries beyond the analyzed pattern grew the factor out of the
+    // split's tree: solved whole, on one thread.
+    const TreeSplit whole{{0}, {n - 1}, {}, std::vector<int>(n, -1)};
+    return *in_factor_order(b, modified, [&](std::vector<double>& y) { return tree_solve(whole, L, y); });
   }
 
   // x = A^-1 b with the supernodal L L^T factor, its supernode tree's subtrees side by side
@@ -440,14 +449,9 @@ struct SparseCholesky::Impl {
   // (cholmod_solve then solves on one thread).
   std::optional<Eigen::VectorXd> solve_supernodes(const Eigen::VectorXd& b) const {
     if (!supernodal_split || supernodal_split->supernodes.first.size() < 2) return std::nullopt;
-    const int* perm = static_cast<const int*>(factor->Perm);
-    std::vector<double> y(n);
-    for (int k = 0; k < n; ++k) y[k] = b(perm[k]);
-    supernodal_tree_solve(*supernodal_split, supernodal_columns(), y);
-    Eigen::VectorXd x(n);
-    for (int k = 0; k < n; ++k) x(perm[k]) = y[k];
-    if (!x.allFinite()) throw mesh::SolverFailure("abf::SparseCholesky::solve: non-finite solution");
-    return x;
+    return in_factor_order(b, factor, [&](std::vector<double>& y) {
+      return supernodal_tree_solve(*supernodal_split, supernodal_columns(), y);
+    });
   }
 
   // The factor rows are modified on: a simplicial LDL^T copy, made on first use.

@@ -49,83 +49,107 @@ bool postordered(const std::vector<int>& parent, const std::vector<int>& size, c
   return true;
 }
 
-// Forward substitution and the diagonal over the columns first..last of one subtree: rows
-// inside it are updated in y, rows above it (the top) summed into top_sum. False when an
-// entry reaches a row outside the top (a factor whose pattern left the split's tree).
-bool forward_piece(const LdlColumns& L, int first, int last, const std::vector<int>& top_slot, double* y,
-                   double* top_sum) {
-  for (int j = first; j <= last; ++j) {
-    const double yj = y[j];
-    if (yj == 0.0) continue;
-    const int begin = L.p[j], end = L.p[j] + L.nz[j];
-    for (int q = begin + 1; q < end; ++q) {
-      const int r = L.i[q];
-      if (r <= last) {
-        y[r] -= L.x[q] * yj;
-      } else {
-        if (top_slot[r] < 0) return false;
-        top_sum[top_slot[r]] -= L.x[q] * yj;
-      }
-    }
-    y[j] = yj / L.x[begin];
+// A simplicial LDL^T factor's node is one column.
+struct ColumnNodes {
+  const LdlColumns& L;
+  int first(int k) const { return k; }
+  int end(int k) const { return k + 1; }
+  // Column k's forward substitution and diagonal; send(row, value) subtracts from a row below.
+  template <typename Send>
+  void forward(int k, double* y, Eigen::VectorXd&, Send send) const {
+    const double yk = y[k];
+    if (yk == 0.0) return;
+    const int begin = L.p[k], end = L.p[k] + L.nz[k];
+    for (int q = begin + 1; q < end; ++q) send(L.i[q], L.x[q] * yk);
+    y[k] = yk / L.x[begin];
   }
-  return true;
-}
-
-// The top's own forward substitution and diagonal (every row it reaches is in the top).
-void forward_top(const LdlColumns& L, const std::vector<int>& top, double* y) {
-  for (int j : top) {
-    const double yj = y[j];
-    const int begin = L.p[j], end = L.p[j] + L.nz[j];
-    for (int q = begin + 1; q < end; ++q) y[L.i[q]] -= L.x[q] * yj;
-    y[j] = yj / L.x[begin];
+  // Back substitution of column k from its (already solved) ancestors.
+  void backward(int k, double* y, Eigen::VectorXd&) const {
+    double s = y[k];
+    const int begin = L.p[k], end = L.p[k] + L.nz[k];
+    for (int q = begin + 1; q < end; ++q) s -= L.x[q] * y[L.i[q]];
+    y[k] = s;
   }
-}
-
-// Back substitution of column j from its (already solved) ancestors.
-inline void backward_column(const LdlColumns& L, int j, double* y) {
-  double s = y[j];
-  const int begin = L.p[j], end = L.p[j] + L.nz[j];
-  for (int q = begin + 1; q < end; ++q) s -= L.x[q] * y[L.i[q]];
-  y[j] = s;
-}
-
-// One supernode's dense block: its diagonal block's columns and the rows below them.
-struct Block {
-  int first, columns, rows;  // first column; columns; all rows (the diagonal block's included)
-  const int* row;            // its row indices
-  Eigen::Map<const Eigen::MatrixXd> values;
-  Block(const SupernodalColumns& L, int k)
-      : first(L.super[k]),
-        columns(L.super[k + 1] - L.super[k]),
-        rows(L.pi[k + 1] - L.pi[k]),
-        row(L.s + L.pi[k]),
-        values(L.x + L.px[k], rows, columns) {}
-  auto diagonal() const { return values.topRows(columns).triangularView<Eigen::Lower>(); }
-  auto diagonal_transposed() const { return values.topRows(columns).transpose().triangularView<Eigen::Upper>(); }
-  auto below() const { return values.bottomRows(rows - columns); }
 };
 
-// Forward substitution of one supernode: its own columns solved in y, what it sends to the
-// rows below handed to send(row, value).
-template <typename Send>
-void forward_block(const Block& b, double* y, Eigen::VectorXd& t, Send send) {
-  Eigen::Map<Eigen::VectorXd> own(y + b.first, b.columns);
-  b.diagonal().solveInPlace(own);
-  if (b.rows == b.columns) return;
-  t.noalias() = b.below() * own;
-  for (int i = 0; i < b.rows - b.columns; ++i) send(b.row[b.columns + i], t(i));
-}
-
-// Back substitution of one supernode from its (already solved) rows below.
-void backward_block(const Block& b, double* y, Eigen::VectorXd& t) {
-  Eigen::Map<Eigen::VectorXd> own(y + b.first, b.columns);
-  if (b.rows > b.columns) {
-    t.resize(b.rows - b.columns);
-    for (int i = 0; i < b.rows - b.columns; ++i) t(i) = y[b.row[b.columns + i]];
-    own.noalias() -= b.below().transpose() * t;
+// A supernodal L L^T factor's node is one supernode's dense block: its diagonal block's
+// columns and the rows below them.
+struct SupernodeNodes {
+  const SupernodalColumns& L;
+  int first(int k) const { return L.super[k]; }
+  int end(int k) const { return L.super[k + 1]; }
+  struct Block {
+    int first, columns, rows;  // first column; columns; all rows (the diagonal block's included)
+    const int* row;            // its row indices
+    Eigen::Map<const Eigen::MatrixXd> values;
+    Block(const SupernodalColumns& L, int k)
+        : first(L.super[k]),
+          columns(L.super[k + 1] - L.super[k]),
+          rows(L.pi[k + 1] - L.pi[k]),
+          row(L.s + L.pi[k]),
+          values(L.x + L.px[k], rows, columns) {}
+  };
+  template <typename Send>
+  void forward(int k, double* y, Eigen::VectorXd& t, Send send) const {
+    const Block b(L, k);
+    Eigen::Map<Eigen::VectorXd> own(y + b.first, b.columns);
+    b.values.topRows(b.columns).triangularView<Eigen::Lower>().solveInPlace(own);
+    if (b.rows == b.columns) return;
+    t.noalias() = b.values.bottomRows(b.rows - b.columns) * own;
+    for (int i = 0; i < b.rows - b.columns; ++i) send(b.row[b.columns + i], t(i));
   }
-  b.diagonal_transposed().solveInPlace(own);
+  void backward(int k, double* y, Eigen::VectorXd& t) const {
+    const Block b(L, k);
+    Eigen::Map<Eigen::VectorXd> own(y + b.first, b.columns);
+    if (b.rows > b.columns) {
+      t.resize(b.rows - b.columns);
+      for (int i = 0; i < b.rows - b.columns; ++i) t(i) = y[b.row[b.columns + i]];
+      own.noalias() -= b.values.bottomRows(b.rows - b.columns).transpose() * t;
+    }
+    b.values.topRows(b.columns).transpose().triangularView<Eigen::Upper>().solveInPlace(own);
+  }
+};
+
+// The solve both factor kinds share, over the nodes of `tree`: the subtrees' forward
+// substitutions side by side (rows beyond a subtree's columns summed into its own slots of
+// the top's columns), the sums added in subtree order, the top forward and back, then the
+// subtrees' back substitutions side by side. False when an entry reaches a row neither in
+// its subtree nor in the top.
+template <typename Nodes>
+bool split_solve(const TreeSplit& tree, const std::vector<int>& column_slot, int top_columns, const Nodes& nodes,
+                 double* y) {
+  const int pieces = static_cast<int>(tree.first.size());
+  const size_t tops = static_cast<size_t>(top_columns);
+  std::vector<double> top_sums(static_cast<size_t>(pieces) * tops, 0.0);
+  std::atomic<bool> within{true};
+  tbb::parallel_for(0, pieces, [&](int p) {
+    const int end = nodes.end(tree.last[p]);  // the subtree's columns end here
+    double* sums = top_sums.data() + p * tops;
+    bool ok = true;
+    Eigen::VectorXd t;
+    for (int k = tree.first[p]; k <= tree.last[p] && ok; ++k)
+      nodes.forward(k, y, t, [&](int r, double value) {
+        if (r < end) y[r] -= value;
+        else if (column_slot[r] >= 0) sums[column_slot[r]] -= value;
+        else ok = false;
+      });
+    if (!ok) within = false;
+  });
+  if (!within) return false;
+  for (int k : tree.top)
+    for (int j = nodes.first(k); j < nodes.end(k); ++j) {
+      double s = 0.0;
+      for (int p = 0; p < pieces; ++p) s += top_sums[p * tops + column_slot[j]];
+      y[j] += s;
+    }
+  Eigen::VectorXd t;
+  for (int k : tree.top) nodes.forward(k, y, t, [&](int r, double value) { y[r] -= value; });
+  for (auto it = tree.top.rbegin(); it != tree.top.rend(); ++it) nodes.backward(*it, y, t);
+  tbb::parallel_for(0, pieces, [&](int p) {
+    Eigen::VectorXd u;
+    for (int k = tree.last[p]; k >= tree.first[p]; --k) nodes.backward(k, y, u);
+  });
+  return true;
 }
 
 }  // namespace
@@ -180,27 +204,7 @@ TreeSplit split_tree(const std::vector<int>& parent, const std::vector<int>& ent
 }
 
 bool tree_solve(const TreeSplit& split, const LdlColumns& L, std::vector<double>& y) {
-  const int pieces = static_cast<int>(split.first.size());
-  const size_t tops = split.top.size();
-  std::vector<double> top_sums(static_cast<size_t>(pieces) * tops, 0.0);
-  double* v = y.data();
-  std::atomic<bool> within{true};
-  tbb::parallel_for(0, pieces, [&](int k) {
-    if (!forward_piece(L, split.first[k], split.last[k], split.top_slot, v, top_sums.data() + k * tops))
-      within = false;
-  });
-  if (!within) return false;
-  for (size_t t = 0; t < tops; ++t) {
-    double s = 0.0;
-    for (int k = 0; k < pieces; ++k) s += top_sums[k * tops + t];
-    v[split.top[t]] += s;
-  }
-  forward_top(L, split.top, v);
-  for (auto it = split.top.rbegin(); it != split.top.rend(); ++it) backward_column(L, *it, v);
-  tbb::parallel_for(0, pieces, [&](int k) {
-    for (int j = split.last[k]; j >= split.first[k]; --j) backward_column(L, j, v);
-  });
-  return true;
+  return split_solve(split, split.top_slot, static_cast<int>(split.top.size()), ColumnNodes{L}, y.data());
 }
 
 SupernodalSplit split_supernodes(const SupernodalColumns& L, double piece_entries, int max_pieces) {
@@ -223,35 +227,8 @@ SupernodalSplit split_supernodes(const SupernodalColumns& L, double piece_entrie
   return split;
 }
 
-void supernodal_tree_solve(const SupernodalSplit& split, const SupernodalColumns& L, std::vector<double>& y) {
-  const TreeSplit& tree = split.supernodes;
-  const int pieces = static_cast<int>(tree.first.size());
-  const size_t tops = static_cast<size_t>(split.top_columns);
-  std::vector<double> top_sums(static_cast<size_t>(pieces) * tops, 0.0);
-  double* v = y.data();
-  tbb::parallel_for(0, pieces, [&](int p) {
-    const int end = L.super[tree.last[p] + 1];  // the piece's columns end here; rows beyond are the top's
-    double* sums = top_sums.data() + p * tops;
-    Eigen::VectorXd t;
-    for (int k = tree.first[p]; k <= tree.last[p]; ++k)
-      forward_block(Block(L, k), v, t, [&](int r, double value) {
-        if (r < end) v[r] -= value;
-        else sums[split.column_slot[r]] -= value;
-      });
-  });
-  for (int k : tree.top)
-    for (int j = L.super[k]; j < L.super[k + 1]; ++j) {
-      double s = 0.0;
-      for (int p = 0; p < pieces; ++p) s += top_sums[p * tops + split.column_slot[j]];
-      v[j] += s;
-    }
-  Eigen::VectorXd t;
-  for (int k : tree.top) forward_block(Block(L, k), v, t, [&](int r, double value) { v[r] -= value; });
-  for (auto it = tree.top.rbegin(); it != tree.top.rend(); ++it) backward_block(Block(L, *it), v, t);
-  tbb::parallel_for(0, pieces, [&](int p) {
-    Eigen::VectorXd u;
-    for (int k = tree.last[p]; k >= tree.first[p]; --k) backward_block(Block(L, k), v, u);
-  });
+bool supernodal_tree_solve(const SupernodalSplit& split, const SupernodalColumns& L, std::vector<double>& y) {
+  return split_solve(split.supernodes, split.column_slot, split.top_columns, SupernodeNodes{L}, y.data());
 }
 
 }  // namespace abf

@@ -59,7 +59,8 @@ struct SupernodalSplit {
 };
 SupernodalSplit split_supernodes(const SupernodalColumns& L, double piece_entries, int max_pieces);
 
-// y := (L L^T)^-1 y in the factor's own (permuted) order, split as `split` says.
-void supernodal_tree_solve(const SupernodalSplit& split, const SupernodalColumns& L, std::vector<double>& y);
+// y := (L L^T)^-1 y in the factor's own (permuted) order, split as `split` says; false as
+// tree_solve's.
+bool supernodal_tree_solve(const SupernodalSplit& split, const SupernodalColumns& L, std::vector<double>& y);
 
 }  // namespace abf
