@@ -203,7 +203,8 @@ void add_branches(Search& s, const std::vector<Candidate>& candidates, const sea
 // solves, and growth again after re-routing starts small.
 void grow(Search& s) {
   const int added_before = s.out.added_branches;
-  std::optional<seams::ShortestPaths> paths;  // from the cut as it stands
+  std::vector<bool> fixed;                    // the cut as it stands (fixed_vertices)
+  std::optional<seams::ShortestPaths> paths;  // from it
   while (!s.reached()) {
     if (s.out.added_branches >= s.options.max_added_branches) {
       s.out.status = BoundedSeamsStatus::branch_cap;
@@ -213,8 +214,10 @@ void grow(Search& s) {
       s.out.status = BoundedSeamsStatus::prediction_cap;
       break;
     }
-    const std::vector<bool> fixed = s.fixed_vertices(s.out.is_seam_edge);
-    if (!paths) paths = paths_from_cut(s.graph, fixed);
+    if (!paths) {
+      fixed = s.fixed_vertices(s.out.is_seam_edge);
+      paths = paths_from_cut(s.graph, fixed);
+    }
     const std::vector<Candidate> candidates = ranked_candidates(s.prepared, s.graph, fixed, s.current, *paths);
     if (candidates.empty()) {
       s.out.status = BoundedSeamsStatus::no_candidate;
@@ -225,7 +228,10 @@ void grow(Search& s) {
     add_branches(s, candidates, *paths, batch);
     // The paths from the grown cut need its seams only: they are found beside its prediction.
     tbb::parallel_invoke([&] { s.current = s.predict(s.out.is_seam_edge); },
-                         [&] { paths = paths_from_cut(s.graph, s.fixed_vertices(s.out.is_seam_edge)); });
+                         [&] {
+                           fixed = s.fixed_vertices(s.out.is_seam_edge);
+                           paths = paths_from_cut(s.graph, fixed);
+                         });
   }
 }
 
