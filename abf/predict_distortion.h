@@ -36,8 +36,8 @@ struct DistortionPrediction {
 
 // The fill-reducing order the predictor's factor takes: hundreds of solves and row
 // modifications stream that factor, so METIS is tried from far smaller meshes than for a
-// system factored once (its fill is 20-30% below AMD's on large smooth meshes, at the cost
-// of one ordering). Computing it once lets every predictor of one surface share it.
+// system factored once (its fill is a fifth to a quarter below AMD's on large smooth meshes,
+// at the cost of one ordering). Computing it once lets every predictor of one surface share it.
 constexpr int kPredictionDissectionFrom = 30000;
 std::vector<int> prediction_rank(const mesh::TriMesh& mesh, const mesh::EdgeTopology& topo);
 
