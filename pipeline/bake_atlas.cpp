@@ -38,26 +38,57 @@ void check_uv_set(const io::Model& model, const RunOptions& options) {
                                 " has no TEXCOORD_0; the new set must follow the existing ones");
 }
 
-void bake_atlas(const io::Model& model, const RunOptions& options, RunResult& r) {
-  BakeMode bake = options.bake == BakeMode::automatic ? automatic_bake(model, options.uv_set) : options.bake;
-  if (bake == BakeMode::vertex_colors && r.layout_mesh.C.rows() == 0) {
-    r.warnings.push_back("bake: the model has no vertex colors; baked the checker instead");
-    bake = BakeMode::checker;
+namespace {
+
+// The faces of one page (RunResult::pages): the layout and its mesh with only those faces,
+// every vertex kept (the bakes index vertices, not faces, of the whole layout).
+struct PageLayout {
+  io::UvLayout layout;
+  mesh::TriMesh mesh;
+};
+
+PageLayout page_layout(const RunResult& r, int page) {
+  std::vector<Eigen::Index> faces;
+  for (Eigen::Index f = 0; f < r.layout.F.rows(); ++f)
+    if (r.layout.face_page(f) == page) faces.push_back(f);
+  PageLayout out{r.layout, r.layout_mesh};
+  out.layout.face_page.resize(0);
+  const auto n = static_cast<Eigen::Index>(faces.size());
+  out.layout.F.resize(n, 3);
+  out.layout.face_primitive.resize(n);
+  if (r.layout.source_face.size()) out.layout.source_face.resize(n);
+  for (Eigen::Index i = 0; i < n; ++i) {
+    out.layout.F.row(i) = r.layout.F.row(faces[i]);
+    out.layout.face_primitive(i) = r.layout.face_primitive(faces[i]);
+    if (r.layout.source_face.size()) out.layout.source_face(i) = r.layout.source_face(faces[i]);
   }
-  r.bake = bake;
-  r.uv_set = options.uv_set;
-  if (bake == BakeMode::none) return;
+  out.mesh.F = out.layout.F;
+  out.mesh.face_primitive = out.layout.face_primitive;
+  return out;
+}
+
+void add_warning(RunResult& r, const std::string& warning) {
+  if (std::find(r.warnings.begin(), r.warnings.end(), warning) == r.warnings.end()) r.warnings.push_back(warning);
+}
+
+// One page's images (its texels: the page's faces only) added to r; `bake` may fall back from
+// transfer when the model has nothing to transfer.
+void bake_page(const io::Model& model, const RunOptions& options, const io::UvLayout& layout,
+               const mesh::TriMesh& layout_mesh, int page, BakeMode& bake, RunResult& r) {
   bake::RasterOptions raster_options;
   raster_options.width = raster_options.height = r.atlas_resolution;
-  bake::RasterResult raster = bake::rasterize(r.layout.F, r.layout.uv, raster_options);
+  bake::RasterResult raster = bake::rasterize(layout.F, layout.uv, raster_options);
   const int rings = std::max(2 * options.pack.padding, 4);
   if (bake == BakeMode::transfer) {
     TransferTexturesOptions transfer_options;
     transfer_options.dilate_rings = rings;
-    TransferTexturesResult transfer = transferred_textures(model, r.layout, r.layout_mesh, raster, transfer_options);
-    for (const auto& w : transfer.warnings) r.warnings.push_back("bake: " + w);
-    r.transferred = std::move(transfer.textures);
-    r.kept_textures = std::move(transfer.kept);
+    TransferTexturesResult transfer = transferred_textures(model, layout, layout_mesh, raster, transfer_options);
+    for (const auto& w : transfer.warnings) add_warning(r, "bake: " + w);
+    for (TransferredTexture& t : transfer.textures) {
+      t.page = page;
+      r.transferred.push_back(std::move(t));
+    }
+    if (page == 0) r.kept_textures = std::move(transfer.kept);
     if (r.transferred.empty() && r.kept_textures.empty()) {
       bake = r.layout_mesh.C.rows() > 0 ? BakeMode::vertex_colors : BakeMode::checker;
       r.warnings.push_back("bake: no material of the model has a texture to transfer; baked the " +
@@ -68,20 +99,41 @@ void bake_atlas(const io::Model& model, const RunOptions& options, RunResult& r)
   if (bake == BakeMode::transfer) return;
   bake::CheckerOptions checker = options.checker;
   checker.texel_density = r.packing.texel_density;
-  io::Image image = bake == BakeMode::checker ? bake::bake_checker(r.layout_mesh, raster, checker)
-                                                         : bake::bake_vertex_colors(r.layout_mesh, raster);
+  io::Image image = bake == BakeMode::checker ? bake::bake_checker(layout_mesh, raster, checker)
+                                              : bake::bake_vertex_colors(layout_mesh, raster);
   bake::DilateOptions dilate_options;
   dilate_options.rings = rings;
   dilate_options.push_pull = true;
   std::vector<uint8_t> chart_texels = bake::chart_texels(raster.face);
   raster = {};  // the fill needs the chart flags only
-  r.base_color = bake::dilate(std::move(image), std::move(chart_texels), dilate_options).image;
+  r.base_colors.push_back(bake::dilate(std::move(image), std::move(chart_texels), dilate_options).image);
+}
+
+}  // namespace
+
+void bake_atlas(const io::Model& model, const RunOptions& options, RunResult& r) {
+  BakeMode bake = options.bake == BakeMode::automatic ? automatic_bake(model, options.uv_set) : options.bake;
+  if (bake == BakeMode::vertex_colors && r.layout_mesh.C.rows() == 0) {
+    r.warnings.push_back("bake: the model has no vertex colors; baked the checker instead");
+    bake = BakeMode::checker;
+  }
+  r.bake = bake;
+  r.uv_set = options.uv_set;
+  if (bake == BakeMode::none) return;
+  if (r.pages <= 1) {
+    bake_page(model, options, r.layout, r.layout_mesh, 0, bake, r);
+    return;
+  }
+  for (int page = 0; page < r.pages; ++page) {
+    const PageLayout part = page_layout(r, page);
+    bake_page(model, options, part.layout, part.mesh, page, bake, r);
+  }
 }
 
 const io::Image* baked_base_color(const RunResult& r) {
   for (const TransferredTexture& t : r.transferred)
-    if (t.slot == io::kBaseColorSlot && !t.image.empty()) return &t.image;
-  return r.base_color.empty() ? nullptr : &r.base_color;
+    if (t.page == 0 && t.slot == io::kBaseColorSlot && !t.image.empty()) return &t.image;
+  return r.base_colors.empty() ? nullptr : &r.base_colors.front();
 }
 
 }  // namespace pipeline

@@ -14,13 +14,14 @@ BakeMode automatic_bake(const io::Model& model, int uv_set);
 // model. Throws mesh::InvalidInput, naming the problem, before any work is done.
 void check_uv_set(const io::Model& model, const RunOptions& options);
 
-// Bakes r.layout as options.bake asks (resolved), filling r.bake, r.base_color,
-// r.transferred, r.kept_textures and r.warnings (fallbacks). Every atlas image has its
+// Bakes r.layout as options.bake asks (resolved), filling r.bake, r.base_colors,
+// r.transferred, r.kept_textures and r.warnings (fallbacks): one image per slot and page
+// (r.pages, layout.face_page), each from that page's faces only. Every atlas image has its
 // gutter dilated and the rest filled by push-pull (texture/bake/dilate.h).
 void bake_atlas(const io::Model& model, const RunOptions& options, RunResult& r);
 
-// The baseColor atlas of a bake: the transferred baseColor slot, else the checker or vertex
-// colours baked; null when nothing of it was baked.
+// The baseColor atlas of a bake (of page 0): the transferred baseColor slot, else the checker
+// or vertex colours baked; null when nothing of it was baked.
 const io::Image* baked_base_color(const RunResult& r);
 
 }  // namespace pipeline

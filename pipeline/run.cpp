@@ -597,6 +597,20 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
   r.flat_uv = uv;
 }
 
+// The charts at options.texels_per_unit on pages of options.max_page_resolution^2.
+atlas::PackResult pack_pages(const mesh::TriMesh& mesh, const Eigen::MatrixXd& uv, const RunOptions& options,
+                             atlas::PackOptions pack, RunResult& r) {
+  pack.resolution = options.max_page_resolution;
+  pack.texel_density = options.texels_per_unit;
+  r.atlas_resolution = pack.resolution;
+  atlas::PackResult packed = atlas::pack_charts(mesh, uv, pack);
+  if (packed.texel_density < options.texels_per_unit * (1.0 - pack.scale_tolerance))
+    r.warnings.push_back("pack: a chart does not fit one " + std::to_string(pack.resolution) + "^2 page at " +
+                         std::to_string(options.texels_per_unit) + " texels per unit; made " +
+                         std::to_string(packed.texel_density));
+  return packed;
+}
+
 // pack_charts at options.pack.resolution, or at the size options.texels_per_unit asks for
 // (the first packing then reports the first half of the stage, the second the rest).
 atlas::PackResult pack_atlas(const mesh::TriMesh& mesh, const Eigen::MatrixXd& uv, const RunOptions& options,
@@ -609,15 +623,19 @@ atlas::PackResult pack_atlas(const mesh::TriMesh& mesh, const Eigen::MatrixXd& u
   r.atlas_resolution = pack.resolution;
   if (!(options.texels_per_unit > 0.0) || !(packed.texel_density > 0.0)) return packed;
   const double wanted = pack.resolution * options.texels_per_unit / packed.texel_density;
-  const int size = static_cast<int>(std::clamp(std::ceil(wanted / 4.0) * 4.0, 64.0, 16384.0));
-  if (size != static_cast<int>(std::ceil(wanted / 4.0) * 4.0))
+  const int size = static_cast<int>(std::max(std::ceil(wanted / 4.0) * 4.0, 64.0));
+  pack.progress = report.part(options.pack.progress, 0.5, 1.0);
+  // A lightmap set has no materials of its own to put pages in: one page.
+  const bool pages = options.uv_set == 0;
+  if (size > options.max_page_resolution && pages) return pack_pages(mesh, uv, options, std::move(pack), r);
+  const int made = std::min(size, options.max_page_resolution);
+  if (made != static_cast<int>(std::ceil(wanted / 4.0) * 4.0))
     r.warnings.push_back("pack: " + std::to_string(options.texels_per_unit) + " texels per unit ask for a " +
                          std::to_string(static_cast<long long>(std::ceil(wanted))) + "^2 atlas; made " +
-                         std::to_string(size) + "^2 (one page only)");
-  if (size == pack.resolution) return packed;
-  pack.resolution = size;
-  r.atlas_resolution = size;
-  pack.progress = report.part(options.pack.progress, 0.5, 1.0);
+                         std::to_string(made) + "^2" + (pages ? "" : " (lightmap mode: one page)"));
+  if (made == pack.resolution) return packed;
+  pack.resolution = made;
+  r.atlas_resolution = made;
   return atlas::pack_charts(mesh, uv, pack);
 }
 
@@ -645,6 +663,9 @@ RunResult flatten_to_bound(const io::Model& model, const RunOptions& options) {
 
 RunResult run(const io::Model& model, const RunOptions& options) {
   check_uv_set(model, options);
+  if (options.max_page_resolution < 64 || options.max_page_resolution > 16384)
+    throw mesh::InvalidInput(model.source.filename().string() + ": max_page_resolution " +
+                             std::to_string(options.max_page_resolution) + " is outside 64 .. 16384");
   RunResult r;
   StageClock clock(r, options);
   flatten_stages(model, options, r, clock);
@@ -658,6 +679,8 @@ RunResult run(const io::Model& model, const RunOptions& options) {
   }
   r.atlas_cut = atlas_cut(r.cut.cut, r.packing);
   r.layout = uv_layout(model, r.prepared, r.atlas_cut, r.packing.UV);
+  r.pages = r.packing.pages;
+  if (r.pages > 1) r.layout.face_page = r.packing.face_page;
   r.layout_mesh = mesh_of_layout(model, r.layout);
   r.metrics = abf::uv_metrics(r.atlas_cut.mesh, r.packing.UV, /*v_up=*/false);
   if (r.metrics.flipped_triangles > 0)

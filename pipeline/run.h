@@ -91,9 +91,11 @@ struct RunOptions {
   atlas::PackOptions pack;
   // > 0: the atlas's size is chosen for this many texels per unit of 3D length (xatlas's
   // texelsPerUnit) instead of pack.resolution: packed once at pack.resolution, then again at
-  // the size that density asks for, within 64 .. 16384 texels (a warning says when the
-  // limit binds; one atlas page only).
+  // the size that density asks for, at least 64 texels (a warning says when that binds).
+  // Above max_page_resolution the charts go onto several pages of that size instead, each
+  // its own images and its own copy of the materials (RunResult::pages).
   double texels_per_unit = 0.0;
+  int max_page_resolution = 4096;
   BakeMode bake = BakeMode::automatic;
   // Lightmap mode (> 0): the new charts become TEXCOORD_<uv_set>; TEXCOORD_0 and the others,
   // the materials and the textures stay as they are (gltf-transform's unwrap --texcoord).
@@ -158,14 +160,15 @@ struct RunResult {
   Eigen::MatrixXd flat_uv;           // the layout before packing, per vertex of cut.cut.mesh: the
                                      // refined one (ABF++'s without refinement), charts side by side
   atlas::PackResult packing;
-  int atlas_resolution = 0;          // texels per side of the atlas the packing was made for
+  int pages = 1;                     // atlas pages (RunOptions::max_page_resolution), layout.face_page
+  int atlas_resolution = 0;          // texels per side of the atlas (of each page) the packing was made for
   seams::CutMesh atlas_cut;          // cut.cut with the packer's splits; packing.UV is per vertex of it
   io::UvLayout layout;          // what write_gltf writes: model vertices split along seams
   mesh::TriMesh layout_mesh;        // the layout as a mesh (positions of its source vertices)
   BakeMode bake = BakeMode::none;    // the mode used (never automatic)
   int uv_set = 0;                    // RunOptions::uv_set: the set write_result writes the layout as
-  io::Image base_color;         // the checker or vertex colours baked (empty for BakeMode::none
-                                     // and transfer, whose images are in `transferred`)
+  std::vector<io::Image> base_colors;  // per page: the checker or vertex colours baked (none for
+                                       // BakeMode::none and transfer, whose images are in `transferred`)
   std::vector<TransferredTexture> transferred;  // BakeMode::transfer: every transferred slot
   std::vector<KeptTexture> kept_textures;       // BakeMode::transfer: texture infos left reading the old UVs
   abf::UvMetrics metrics;            // of the final atlas UVs

@@ -34,7 +34,9 @@ struct RunSummary {
   BakeMode bake = BakeMode::none;
   std::vector<std::string> transferred_slots;  // BakeMode::transfer: e.g. "baseColorTexture"
   abf::UvMetrics metrics;            // of the final atlas
-  double utilization = 0.0;
+  double utilization = 0.0;           // over all pages
+  int pages = 1;                      // atlas pages, each atlas_resolution^2 texels
+  int atlas_resolution = 0;
   std::vector<StageTime> times;      // the run's stages, in order
   std::vector<std::string> warnings;
 };

@@ -30,6 +30,7 @@ struct TransferredTexture {
   // With a palette: the texels the bake wrote (1), the rest being the fill around the charts;
   // the palette's error is judged on them (io::WriteImageOptions::palette_texels).
   std::vector<uint8_t> chart_texels;
+  int page = 0;  // the atlas page (RunResult::pages) it is the image of
 };
 
 // A texture info left as it was: it reads the input's UVs, which the output keeps as an extra

@@ -23,7 +23,8 @@ void write_result(const io::Model& model, const RunResult& result, const std::fi
   write_options.keep_old_uv_as_texcoord1 = options.keep_old_uvs || !result.kept_textures.empty();
   for (const KeptTexture& k : result.kept_textures) write_options.old_uv_textures.push_back({k.material, k.slot});
   auto bake = [&](const io::Image& image, const TransferredTexture& like, const std::vector<int>& materials,
-                  const std::string& name) {
+                  std::string name) {
+    if (like.page > 0) name += "_page" + std::to_string(like.page);
     const bool jpeg = options.image_format == io::ImageFormat::kJpeg ||
                       (options.jpeg_like_input && like.from_jpeg && like.kind == io::TextureKind::kColor && opaque(image));
     io::WriteImageOptions image_options;
@@ -38,16 +39,20 @@ void write_result(const io::Model& model, const RunResult& result, const std::fi
     const auto bytes = io::encode_image(image, image_options);
     for (int material : materials)
       write_options.baked.push_back({material, jpeg ? "image/jpeg" : "image/png", {bytes.begin(), bytes.end()}, name,
-                                     like.slot, like.kind, like.mag_filter, like.min_filter});
+                                     like.slot, like.kind, like.mag_filter, like.min_filter, like.page});
   };
   if (!result.transferred.empty()) {
     for (const TransferredTexture& t : result.transferred)
       bake(t.image, t, t.materials, "texflat_" + io::slot_name(t.slot));
-  } else if (!result.base_color.empty()) {
+  } else {
     std::vector<int> every_material;  // -1: primitives without a material
     for (int material = -1; material < static_cast<int>(model.materials.size()); ++material)
       every_material.push_back(material);
-    bake(result.base_color, TransferredTexture{}, every_material, "texflat_base_color");
+    for (size_t page = 0; page < result.base_colors.size(); ++page) {
+      TransferredTexture like;
+      like.page = static_cast<int>(page);
+      bake(result.base_colors[page], like, every_material, "texflat_base_color");
+    }
   }
   io::write_gltf(model, &result.layout, out, write_options);
 }

@@ -30,13 +30,13 @@ std::vector<std::string>& command_line() {
 }
 
 // A small picture of the result: the textured model (the baked or transferred baseColor), or
-// shaded when nothing was baked.
+// shaded when nothing was baked or the atlas has several pages (one texture per picture).
 io::Image draw_thumbnail(const io::Model&, const pipeline::RunResult& r) {
   report::RenderOptions view;
   view.width = view.height = 160;
   view.threads = 1;  // the jobs are the parallelism
   view.camera = report::frame_model(r.layout_mesh);
-  const io::Image* texture = pipeline::baked_base_color(r);
+  const io::Image* texture = r.pages == 1 ? pipeline::baked_base_color(r) : nullptr;
   return texture ? report::render_textured(r.layout_mesh, r.layout.uv, *texture, view)
                  : report::render_shaded(r.layout_mesh, view);
 }

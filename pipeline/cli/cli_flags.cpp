@@ -60,6 +60,10 @@ void RunFlags::add(CLI::App* cmd) {
                   "Atlas size for this many texels per unit of 3D length instead of --resolution (0: off)")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  cmd->add_option("--max-page-resolution", run.max_page_resolution,
+                  "With --texels-per-unit: a larger atlas is split into pages of this size (images and materials per page)")
+      ->check(CLI::Range(64, 16384))
+      ->capture_default_str();
   cmd->add_option("--padding", run.pack.padding, "Texels between charts")->check(CLI::Range(0, 64))->capture_default_str();
   cmd->add_option("--max-splits", run.pack.max_splits, "Atlas: neck cuts tried at most for utilization (0: one chart per component)")
       ->check(CLI::Range(0, 1000))

@@ -105,6 +105,8 @@ nlohmann::json summary_json(const pipeline::RunSummary& s, const CommandSeconds&
           {"stretch_l2", m.stretch_l2},
           {"symmetric_dirichlet_mean", m.symmetric_dirichlet_mean},
           {"utilization", s.utilization},
+          {"pages", s.pages},
+          {"atlas_resolution", s.atlas_resolution},
           {"seconds", times},
           {"seconds_total", times["total"]},
           {"warnings", s.warnings}};
@@ -121,7 +123,9 @@ std::string summary_text(const std::string& in, const std::string& out, const pi
        << fixed(s.seam_length_normalized, 2) << " \u221Aarea, ABF++ chart solves " << s.flatten_solves << "\n"
        << "  angle error " << fixed(m.angle_distortion_mean, 2) << "\u00B0, area distortion "
        << fixed(m.area_distortion_mean, 3) << ", L2 stretch " << fixed(m.stretch_l2, 3) << ", flips "
-       << m.flipped_triangles << ", utilization " << fixed(s.utilization, 2) << "\n"
+       << m.flipped_triangles << ", utilization " << fixed(s.utilization, 2)
+       << (s.pages > 1 ? " over " + std::to_string(s.pages) + " pages of " + std::to_string(s.atlas_resolution) + "^2" : "")
+       << "\n"
        << "  bake " << pipeline::to_string(s.bake) << bake_detail(s) << "\n"
        << "  time";
   const nlohmann::json times = seconds_json(s, seconds);

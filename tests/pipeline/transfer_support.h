@@ -12,6 +12,8 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <map>
+#include <set>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
@@ -90,12 +92,13 @@ struct Transferred {
   fs::path file;
 };
 
-inline Transferred transfer(const fs::path& input, const std::string& name, int resolution = 1024, bool keep_old_uvs = false) {
+// pipeline::run of `options` (bake: transfer) on the input, written as temp_path(name.glb)
+// and read back.
+inline Transferred transfer(const fs::path& input, const std::string& name, pipeline::RunOptions options,
+                            bool keep_old_uvs = false) {
   Transferred t;
   t.in = io::load_model(input);
-  pipeline::RunOptions options;
   options.bake = pipeline::BakeMode::transfer;
-  options.pack.resolution = resolution;
   t.result = pipeline::run(t.in, options);
   t.file = temp_path(name + ".glb");
   pipeline::WriteResultOptions write_options;
@@ -103,6 +106,12 @@ inline Transferred transfer(const fs::path& input, const std::string& name, int 
   pipeline::write_result(t.in, t.result, t.file, write_options);
   t.out = io::load_model(t.file);
   return t;
+}
+
+inline Transferred transfer(const fs::path& input, const std::string& name, int resolution = 1024, bool keep_old_uvs = false) {
+  pipeline::RunOptions options;
+  options.pack.resolution = resolution;
+  return transfer(input, name, options, keep_old_uvs);
 }
 
 struct SlotImage {
@@ -135,17 +144,40 @@ struct Fidelity {
 
 namespace detail {
 
-// Output face -> its layout face (-1 where none): output face i of primitive p is the i-th
-// layout face of p.
+// Output face -> its layout face (-1 where none). write_gltf writes input primitive p once per
+// atlas page it has faces on (layout.face_page; one page without it), pages in order: the first
+// in p's place, the others appended to p's mesh in the order the primitives are rewritten;
+// output face i of each is the i-th layout face of p on that page.
 inline std::vector<int> output_to_layout(const Transferred& t) {
   const io::UvLayout& L = t.result.layout;
+  const bool paged = L.face_page.size() > 0;
+  auto page_of = [&](int f) { return paged ? L.face_page(f) : 0; };
+  std::map<int, int> next;  // mesh -> index of the next appended primitive
+  for (const io::PrimitiveInfo& p : t.in.primitives) next[p.mesh] = std::max(next[p.mesh], p.primitive + 1);
+  std::map<std::pair<int, int>, std::pair<int, int>> where;  // (input primitive, page) -> (mesh, primitive)
+  for (int p = 0; p < static_cast<int>(t.in.primitives.size()); ++p) {
+    std::set<int> pages;
+    for (int f = 0; f < L.F.rows(); ++f)
+      if (L.face_primitive(f) == p) pages.insert(page_of(f));
+    const io::PrimitiveInfo& info = t.in.primitives[p];
+    for (int page : pages)
+      where[{p, page}] = page == *pages.begin() ? std::pair{info.mesh, info.primitive} : std::pair{info.mesh, next[info.mesh]++};
+  }
+  std::map<std::pair<int, int>, int> output;  // (mesh, primitive) -> primitive of t.out
+  for (int q = 0; q < static_cast<int>(t.out.primitives.size()); ++q)
+    output[{t.out.primitives[q].mesh, t.out.primitives[q].primitive}] = q;
   std::vector<int> out_to_layout(t.out.mesh.num_faces(), -1);
-  std::vector<int> seen(t.in.primitives.size(), 0);
+  std::vector<int> seen(t.out.primitives.size(), 0);
   for (int f = 0; f < L.F.rows(); ++f) {
-    const int p = L.face_primitive(f);
-    out_to_layout[t.out.primitives[p].first_face + seen[p]++] = f;
+    const int q = output.at(where.at({L.face_primitive(f), page_of(f)}));
+    out_to_layout[t.out.primitives[q].first_face + seen[q]++] = f;
   }
   return out_to_layout;
+}
+
+// The input material of output face f (the one its layout face's primitive had).
+inline int input_material(const Transferred& t, const std::vector<int>& out_to_layout, int f) {
+  return t.in.primitives[t.result.layout.face_primitive(out_to_layout[f])].material;
 }
 
 // The output faces whose material has the slot, with their weights for sampling.
@@ -158,8 +190,9 @@ inline Candidates sample_candidates(const Transferred& t, const std::vector<std:
                                     const std::vector<int>& out_to_layout, bool by_area) {
   Candidates c;
   for (int f = 0; f < t.out.mesh.num_faces(); ++f) {
-    const int m = t.out.primitives[t.out.mesh.face_primitive(f)].material;
-    if (m < 0 || !old_images[m] || out_to_layout[f] < 0) continue;
+    if (out_to_layout[f] < 0) continue;
+    const int m = input_material(t, out_to_layout, f);
+    if (m < 0 || !old_images[m]) continue;
     c.faces.push_back(f);
     c.weights.push_back(by_area ? mesh::triangle_area(t.out.mesh.V.row(t.out.mesh.F(f, 0)), t.out.mesh.V.row(t.out.mesh.F(f, 1)),
                                                        t.out.mesh.V.row(t.out.mesh.F(f, 2)))
@@ -220,7 +253,9 @@ inline Fidelity fidelity(const Transferred& t, TextureSlot slot, int samples, bo
   const auto old_images = slot_images(t.in, slot);
   const auto new_images = slot_images(t.out, slot);
   const io::UvLayout& L = t.result.layout;
-  EXPECT_EQ(t.out.primitives.size(), t.in.primitives.size());
+  if (t.result.pages == 1) {
+    EXPECT_EQ(t.out.primitives.size(), t.in.primitives.size());
+  }
   const std::vector<int> out_to_layout = detail::output_to_layout(t);
   const detail::Candidates candidates = detail::sample_candidates(t, old_images, out_to_layout, by_area);
   Fidelity result;
@@ -236,8 +271,8 @@ inline Fidelity fidelity(const Transferred& t, TextureSlot slot, int samples, bo
     const int sf = L.source_face(out_to_layout[f]);
     const double r1 = std::sqrt(uniform(rng)), r2 = uniform(rng);
     const Eigen::Vector3d b(1.0 - r1, r1 * (1.0 - r2), r1 * r2);
-    const SlotImage& o = *old_images[m];
-    if (!new_images[m]) {
+    const SlotImage& o = *old_images[detail::input_material(t, out_to_layout, f)];
+    if (m < 0 || !new_images[m]) {
       ADD_FAILURE() << "material " << m << " lost its " << io::slot_name(slot);
       return result;
     }

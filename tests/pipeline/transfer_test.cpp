@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
+#include <sstream>
 #include <cstdlib>
 #include <unistd.h>
 
@@ -88,6 +89,24 @@ fs::path textured_grid(const fs::path& dir) {
   return dir / "grid.gltf";
 }
 
+// Every slot of textured_grid's output reads as the input's, at 3000 random surface points:
+// PSNR >= 35 dB for the colour and data slots, normals within 1 degree (median) and 3 (95%).
+void expect_faithful_slots(const Transferred& t) {
+  for (TextureSlot slot : {io::kBaseColorSlot, io::kMetallicRoughnessSlot, io::kOcclusionSlot,
+                           io::kEmissiveSlot}) {
+    const Fidelity f = fidelity(t, slot, 3000);
+    EXPECT_EQ(f.samples, 3000);
+    EXPECT_GE(f.psnr_db, 35.0) << io::slot_name(slot);
+    ::testing::Test::RecordProperty(io::slot_name(slot) + "_psnr_db", std::to_string(f.psnr_db));
+  }
+  const Fidelity n = fidelity(t, io::kNormalSlot, 3000);
+  ASSERT_EQ(n.angles_deg.size(), 3000u);
+  EXPECT_LE(n.angle_quantile(0.5), 1.0);
+  EXPECT_LE(n.angle_quantile(0.95), 3.0);
+  ::testing::Test::RecordProperty("normal_median_deg", std::to_string(n.angle_quantile(0.5)));
+  ::testing::Test::RecordProperty("normal_p95_deg", std::to_string(n.angle_quantile(0.95)));
+}
+
 TEST(Transfer, EverySlotOfAGeneratedAsset) {
   const fs::path dir = temp_path("grid");
   const fs::path in = textured_grid(dir);
@@ -103,19 +122,7 @@ TEST(Transfer, EverySlotOfAGeneratedAsset) {
   EXPECT_EQ(slots, (std::vector<TextureSlot>{io::kBaseColorSlot, io::kMetallicRoughnessSlot,
                                              io::kNormalSlot, io::kOcclusionSlot, io::kEmissiveSlot}));
   EXPECT_EQ(t.result.transferred[0].image.channels, 4);  // alpha kept
-  for (TextureSlot slot : {io::kBaseColorSlot, io::kMetallicRoughnessSlot, io::kOcclusionSlot,
-                           io::kEmissiveSlot}) {
-    const Fidelity f = fidelity(t, slot, 3000);
-    EXPECT_EQ(f.samples, 3000);
-    EXPECT_GE(f.psnr_db, 35.0) << io::slot_name(slot);
-    RecordProperty(io::slot_name(slot) + "_psnr_db", std::to_string(f.psnr_db));
-  }
-  const Fidelity n = fidelity(t, io::kNormalSlot, 3000);
-  ASSERT_EQ(n.angles_deg.size(), 3000u);
-  EXPECT_LE(n.angle_quantile(0.5), 1.0);
-  EXPECT_LE(n.angle_quantile(0.95), 3.0);
-  RecordProperty("normal_median_deg", std::to_string(n.angle_quantile(0.5)));
-  RecordProperty("normal_p95_deg", std::to_string(n.angle_quantile(0.95)));
+  expect_faithful_slots(t);
 
   const json doc = glb_json(t.file);
   expect_rewritten_materials(doc);
@@ -137,6 +144,59 @@ TEST(Transfer, EverySlotOfAGeneratedAsset) {
   EXPECT_EQ(doc["samplers"], json::parse(R"([{"wrapS": 33071, "wrapT": 33071}])"));
   EXPECT_FALSE(doc.contains("extensionsUsed"));
   expect_valid(t.file, in);
+  fs::remove(t.file);
+  fs::remove_all(dir);
+}
+
+// --texels-per-unit beyond one page: the charts keep the asked density on several pages, each
+// page's primitive gets its own copy of the material pointing at that page's images, and every
+// slot still reads as the input did.
+TEST(Transfer, PagesKeepTheDensityAndEverySlot) {
+  const fs::path dir = temp_path("pages");
+  const fs::path in = textured_grid(dir);
+  pipeline::RunOptions options;
+  options.pack.resolution = 128;
+  options.max_page_resolution = 128;
+  options.texels_per_unit = 150.0;
+  const Transferred t = transfer(in, "pages", options);
+  ASSERT_GE(t.result.pages, 3);
+  EXPECT_EQ(t.result.atlas_resolution, 128);
+  EXPECT_NEAR(t.result.packing.texel_density, 150.0, 1e-9);
+  RecordProperty("pages", t.result.pages);
+  // Each page's UVs in [0, 1]^2, and every page has faces.
+  std::vector<int> faces_on(t.result.pages, 0);
+  const io::UvLayout& L = t.result.layout;
+  for (int f = 0; f < L.F.rows(); ++f) {
+    ++faces_on.at(L.face_page(f));
+    for (int k = 0; k < 3; ++k)
+      for (int c = 0; c < 2; ++c) {
+        EXPECT_GE(L.uv(L.F(f, k), c), 0.0);
+        EXPECT_LE(L.uv(L.F(f, k), c), 1.0);
+      }
+  }
+  for (int page = 0; page < t.result.pages; ++page) EXPECT_GT(faces_on[page], 0) << page;
+  expect_faithful_slots(t);
+  // One primitive and one material per page, the copies named after it with its factors.
+  const json doc = glb_json(t.file);
+  ASSERT_EQ(doc["meshes"][0]["primitives"].size(), static_cast<size_t>(t.result.pages));
+  ASSERT_EQ(doc["materials"].size(), static_cast<size_t>(t.result.pages));
+  for (int page = 1; page < t.result.pages; ++page) {
+    const json& mat = doc["materials"][doc["meshes"][0]["primitives"][page]["material"].get<int>()];
+    EXPECT_EQ(mat["name"], "textured page " + std::to_string(page));
+    EXPECT_EQ(mat["normalTexture"]["scale"], 0.7);
+    EXPECT_NE(mat["pbrMetallicRoughness"]["baseColorTexture"]["index"],
+              doc["materials"][0]["pbrMetallicRoughness"]["baseColorTexture"]["index"]);
+  }
+  expect_rewritten_materials(doc);
+  // The input's one warning (a normal map without TANGENT) once per page's primitive, no other.
+  const auto issues = test_support::validate_gltf(t.file);
+  if (issues) {
+    EXPECT_EQ(issues->errors, 0) << issues->messages;
+    EXPECT_EQ(issues->warnings, t.result.pages) << issues->messages;
+    std::istringstream lines(issues->messages);
+    for (std::string line; std::getline(lines, line);)
+      EXPECT_EQ(line.rfind("MESH_PRIMITIVE_GENERATED_TANGENT_SPACE", 0), 0u) << line;
+  }
   fs::remove(t.file);
   fs::remove_all(dir);
 }
@@ -230,7 +290,7 @@ TEST(Transfer, WithoutTexturesFallsBackWithAWarning) {
   options.pack.resolution = 256;
   const pipeline::RunResult checker = pipeline::run(plain, options);
   EXPECT_TRUE(checker.transferred.empty());
-  EXPECT_FALSE(checker.base_color.empty());
+  ASSERT_EQ(checker.base_colors.size(), 1u);
   EXPECT_TRUE(std::any_of(checker.warnings.begin(), checker.warnings.end(),
                           [](const std::string& w) { return w.find("baked the checker instead") != std::string::npos; }));
 
@@ -240,7 +300,8 @@ TEST(Transfer, WithoutTexturesFallsBackWithAWarning) {
   EXPECT_TRUE(std::any_of(colors.warnings.begin(), colors.warnings.end(),
                           [](const std::string& w) { return w.find("baked the vertex colors instead") != std::string::npos; }));
   // Vertex colours, not the checker: the two bakes differ.
-  EXPECT_NE(colors.base_color.pixels, checker.base_color.pixels);
+  ASSERT_EQ(colors.base_colors.size(), 1u);
+  EXPECT_NE(colors.base_colors[0].pixels, checker.base_colors[0].pixels);
 }
 
 // ---- the models of data/ ----------------------------------------

@@ -263,6 +263,10 @@ void check_inputs(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, cons
                               ", max_splits = " + std::to_string(options.max_splits) +
                               ", expected in [0, 1] and >= 0");
   }
+  if (!(options.texel_density >= 0.0) || !std::isfinite(options.texel_density)) {
+    throw mesh::InvalidInput("pack_charts: texel_density = " + std::to_string(options.texel_density) +
+                              ", expected a finite value >= 0");
+  }
   if (!(options.min_split_waste >= 0.0) || !(options.min_gain_per_seam >= 0.0) || options.split_patience < 1) {
     throw mesh::InvalidInput("pack_charts: min_split_waste = " + std::to_string(options.min_split_waste) +
                               ", min_gain_per_seam = " + std::to_string(options.min_gain_per_seam) +
@@ -370,6 +374,7 @@ void emit_charts(const std::vector<Chart>& best_charts, const PlaceResult& best,
     for (int fi = 0; fi < ch.place.F.rows(); ++fi) {
       const int f = ch.faces[fi];
       result.face_chart[f] = static_cast<int>(c);
+      result.face_page[f] = best.placements[c].page;
       for (int k = 0; k < 3; ++k) result.F(f, k) = id[copy[3 * fi + k]];
     }
   }
@@ -637,6 +642,46 @@ void recut_below_target(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV
   }
 }
 
+// PackOptions::texel_density: the charts whose longer box side would not fit one page at that
+// density, largest box first, each cut in two at its neck (pieces of at least
+// kPagePieceArea of it), until every chart fits or the cuts run out: max_splits, or twice the
+// pages the charts' area needs when that is more. Returns the pieces the cuts added.
+int cut_to_pages(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const PackOptions& options,
+                 std::vector<int>& local, std::vector<Chart>& charts) {
+  constexpr double kPagePieceArea = 0.3;  // halves, roughly: the fewest cuts that fit a long chart
+  const double density = options.texel_density;
+  const double room = options.resolution - 2.0 * options.padding;  // a page side's texels a chart can use
+  const double page_area = room * room / (density * density);
+  const int budget = std::max(options.max_splits, 2 * static_cast<int>(std::ceil(chart_area(charts) / page_area)));
+  NeckSplitOptions neck;
+  neck.min_piece_area = kPagePieceArea;
+  if (options.neck_edge_weight.size() > 0) neck.edge_weight = &options.neck_edge_weight;
+  auto side = [](const Chart& ch) {
+    Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+    for (const Eigen::Vector2d& p : ch.place.q) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
+    return (hi - lo).maxCoeff();
+  };
+  int pieces = 0;
+  std::vector<NeckCut> cuts;
+  for (int split = 0; split < budget; ++split) {
+    int c = -1;
+    double widest = room / density;
+    for (size_t i = 0; i < charts.size(); ++i) {
+      const double w = charts[i].splittable ? side(charts[i]) : 0.0;
+      if (w > widest) widest = w, c = static_cast<int>(i);
+    }
+    if (c < 0) break;
+    const size_t before = charts.size();
+    if (!cut_chart_at_neck(cut_mesh, UV, options, split_at_neck(cut_mesh, UV, charts[c].faces, neck), local, c, charts,
+                           cuts)) {
+      charts[c].splittable = false;
+      continue;
+    }
+    pieces += static_cast<int>(charts.size() - before);
+  }
+  return pieces;
+}
+
 // The result before any chart is placed: identity vertices, the input faces, no charts.
 PackResult empty_result(const mesh::TriMesh& cut_mesh) {
   PackResult result;
@@ -645,6 +690,7 @@ PackResult empty_result(const mesh::TriMesh& cut_mesh) {
   result.to_input_vertex.resize(cut_mesh.num_vertices());
   std::iota(result.to_input_vertex.begin(), result.to_input_vertex.end(), 0);
   result.face_chart = Eigen::VectorXi::Constant(cut_mesh.num_faces(), -1);
+  result.face_page = Eigen::VectorXi::Zero(cut_mesh.num_faces());
   return result;
 }
 
@@ -656,16 +702,22 @@ PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
   PackResult result = empty_result(cut_mesh);
   if (cut_mesh.num_faces() == 0) return result;
   std::vector<int> local(cut_mesh.num_vertices(), -1);
-  const std::vector<Chart> charts = initial_charts(cut_mesh, UV, options, local, result.overlap_pieces);
+  std::vector<Chart> charts = initial_charts(cut_mesh, UV, options, local, result.overlap_pieces);
+  // Pages at a fixed density: the neck cuts, which trade seams for the use of one square, do
+  // not apply; a chart larger than a page is cut until it fits.
+  const bool paged = options.texel_density > 0.0;
+  const int page_pieces = paged ? cut_to_pages(cut_mesh, UV, options, local, charts) : 0;
 
   // The unsplit charts at full resolution; then, when utilization is short of the target,
   // rounds of one cut each, compared by their coarse scale estimates (cheap); the best round
   // is packed at full resolution at the end.
   Packer packer(options);
+  packer.place.pages = paged;
+  packer.place.initial_scale = options.texel_density;
   PlaceResult best = packer.pack(charts);
   const PlaceResult unsplit = best;
-  NeckRounds kept{charts, {}, 0.0, 0};
-  if (!packer.cancelled && options.max_splits > 0 &&
+  NeckRounds kept{charts, {}, 0.0, page_pieces};
+  if (!packer.cancelled && !paged && options.max_splits > 0 &&
       utilization_of(charts, best.scale, options.resolution) < options.target_utilization) {
     packer.place.estimate_only = true;
     packer.place.initial_scale = best.scale;
@@ -685,11 +737,13 @@ PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
     return result;
   }
   result.texel_density = best.scale;
+  result.pages = best.pages;
   result.neck_pieces = kept.neck_pieces;
   result.charts = static_cast<int>(kept.charts.size());
   emit_charts(kept.charts, best, packer.place.orientations, options.resolution, result);
   count_added_seams(cut_mesh, result);
   snap_and_measure(result);
+  result.utilization /= result.pages;
   if (options.progress) options.progress(1.0);
   return result;
 }

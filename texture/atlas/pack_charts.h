@@ -39,6 +39,12 @@ struct PackOptions {
   // Optional #F x 3 cost factors of cut_mesh's edges that neck cuts pay per unit of length
   // (NeckSplitOptions::edge_weight); empty = length alone.
   Eigen::MatrixXd neck_edge_weight;
+  // > 0: texels per 3D unit of length, fixed: the charts go onto as many pages of
+  // resolution^2 as they need (PackResult::face_page; first fit, largest first). Neck cuts
+  // are made only in charts longer than a page, each cut in two until it fits; the density
+  // is lowered only when one still does not fit an empty page (PackResult::texel_density
+  // says). 0: one page, at the largest density that fits.
+  double texel_density = 0.0;
   double scale_tolerance = 0.005; // relative: the scale search stops when the largest packing
                                   // scale is bracketed this tightly
   std::function<bool(double)> progress; // optional: fraction done in [0,1]; return false to cancel
@@ -58,10 +64,12 @@ struct PackResult {
   int added_seam_edges = 0;        // interior edges of cut_mesh whose two faces ended in
                                    // different charts (seams the splits added)
   double added_seam_length = 0.0;  // their 3D length (model units)
-  double utilization = 0.0;   // chart UV area / atlas area
+  double utilization = 0.0;   // chart UV area / atlas area (of all pages)
   int charts = 0;             // after splitting
   double texel_density = 0.0; // texels per 3D unit of length
   Eigen::VectorXi face_chart; // #F chart id, 0..charts-1 in order of first face
+  int pages = 1;              // atlas pages (PackOptions::texel_density; else 1)
+  Eigen::VectorXi face_page;  // #F: the page of each face's chart (UV is per page in [0,1]^2)
   int scale_iterations = 0;   // packings tried by the scale search
   int float_repairs = 0;      // faces that rounding UV to glTF's floats inverted, repaired
                               // by moving a vertex a few float steps (snap_uv_to_float)
@@ -85,7 +93,7 @@ struct PackResult {
 // The output is deterministic (integer placement, no threads). Mirrored (cw) faces in UV stay mirrored; the packer adds no reflection.
 // Throws mesh::InvalidInput for resolution < 8, padding < 0, orientations not a positive
 // multiple of 4, target_utilization outside [0, 1], max_splits < 0, neck_charts < 1, an empty
-// neck_piece_fractions or one outside (0, 0.5], UV not #V x 2, non-finite UVs, or when not even one texel per chart fits.
+// neck_piece_fractions or one outside (0, 0.5], UV not #V x 2, non-finite UVs, a negative or non-finite texel_density, or when not even one texel per chart fits.
 PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
                        const PackOptions& options = {});
 

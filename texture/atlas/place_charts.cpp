@@ -168,63 +168,100 @@ struct Fit {
   long long score = 0;  // (bottom row + 1) * G + x: lower is better
 };
 
-// Packs all charts at one scale; false when one does not fit.
-bool pack_at_scale(const std::vector<PlaceChart>& charts, const std::vector<int>& order,
-                   const std::vector<bool>& fine, double scale, const PlaceOptions& options,
-                   std::vector<Placement>& placements) {
+// Places one chart by first fit on `atlas` (every orientation side by side, see
+// place_charts) and marks its footprint; false when it does not fit.
+bool place_chart(const PlaceChart& chart, bool fine, double scale, const PlaceOptions& options, Bitmap& atlas,
+                 Placement& pl) {
   const int pad = options.padding, n = options.orientations;
-  const int margin = (pad + 1) / 2;  // to the atlas border
-  const int e = pad - margin;        // dilated footprints may reach this far outside
-  Bitmap atlas(options.resolution + 2 * e);
+  const int e = pad - (pad + 1) / 2;  // dilated footprints may reach this far outside
   const int G = atlas.size();
+  const int step = fine ? 1 : std::max(1, n / 4);
+  // Each orientation's footprint and first fit are found side by side. An orientation
+  // whose footprint would end lower than the best one found so far cannot win, so its
+  // search stops there; the winner is the lowest score, then the lowest orientation, as
+  // trying them in order would find.
+  const int count = (n + step - 1) / step;
+  std::vector<Footprint> footprints(count);
+  std::vector<Fit> fits(count);
+  // The frames give each orientation's height before its cells are traced: lowest first,
+  // so that the first fits found spare the taller orientations their tracing.
+  std::vector<FootprintFrame> frames(count);
+  tbb::parallel_for(0, count, [&](int i) { frames[i] = footprint_frame(chart, scale, i * step, n); });
+  std::vector<int> by_height(count);
+  std::iota(by_height.begin(), by_height.end(), 0);
+  std::stable_sort(by_height.begin(), by_height.end(), [&](int a, int b) { return frames[a].h < frames[b].h; });
+  std::atomic<int> best_end{G};  // lowest bottom row + 1 of a fit so far
+  tbb::parallel_for(0, count, [&](int k) {
+    const int i = by_height[k];
+    const int hd = frames[i].h + 2 * pad;
+    if (best_end.load() - hd < 0) return;
+    footprints[i] = make_footprint(chart, frames[i], pad);
+    const int limit = best_end.load() - hd;
+    Fit& fit = fits[i];
+    if (limit < 0 || !first_fit(atlas, footprints[i], pad, limit, fit.x, fit.y)) return;
+    fit.found = true;
+    fit.score = static_cast<long long>(fit.y + hd) * G + fit.x;
+    int end = best_end.load();
+    while (fit.y + hd < end && !best_end.compare_exchange_weak(end, fit.y + hd)) {
+    }
+  });
+  int best = -1;
+  for (int i = 0; i < count; ++i)
+    if (fits[i].found && (best < 0 || fits[i].score < fits[best].score)) best = i;
+  if (best < 0) return false;
+  const Footprint& fp = footprints[best];
+  const int best_x = fits[best].x, best_y = fits[best].y;
+  for (int j = 0; j < fp.h; ++j) {
+    for (const Span& s : fp.raw.row(j)) atlas.set(best_y + pad + j, best_x + pad + s.a, best_x + pad + s.b);
+    atlas.update_longest_run(best_y + pad + j);
+  }
+  atlas.update_bands(best_y + pad, best_y + pad + fp.h - 1);
+  pl.orientation = best * step;
+  pl.min_corner = fp.min_corner;
+  pl.offset = Eigen::Vector2d(best_x + pad - e, best_y + pad - e);
+  return true;
+}
+
+// One page's bitmap (the atlas grown by the reach of dilated footprints past its border) and
+// an upper bound of its free texels.
+struct Page {
+  Bitmap bitmap;
+  double free = 0.0;
+};
+
+Page empty_page(const PlaceOptions& options) {
+  const int e = options.padding - (options.padding + 1) / 2;
+  Page page{Bitmap(options.resolution + 2 * e), 0.0};
+  page.free = static_cast<double>(options.resolution) * options.resolution;
+  return page;
+}
+
+// Packs all charts at one scale; false when one does not fit. With options.pages, a chart
+// that fits on no page so far starts a new one (first fit over the pages in order); false
+// only when it does not fit an empty page.
+bool pack_at_scale(const std::vector<PlaceChart>& charts, const std::vector<int>& order,
+                   const std::vector<bool>& fine, const std::vector<double>& area, double scale,
+                   const PlaceOptions& options, std::vector<Placement>& placements, int& pages_used) {
+  std::vector<Page> pages;
+  pages.push_back(empty_page(options));
   placements.assign(charts.size(), Placement{});
   for (int c : order) {
-    const int step = fine[c] ? 1 : std::max(1, n / 4);
-    // Each orientation's footprint and first fit are found side by side. An orientation
-    // whose footprint would end lower than the best one found so far cannot win, so its
-    // search stops there; the winner is the lowest score, then the lowest orientation, as
-    // trying them in order would find.
-    const int count = (n + step - 1) / step;
-    std::vector<Footprint> footprints(count);
-    std::vector<Fit> fits(count);
-    // The frames give each orientation's height before its cells are traced: lowest first,
-    // so that the first fits found spare the taller orientations their tracing.
-    std::vector<FootprintFrame> frames(count);
-    tbb::parallel_for(0, count, [&](int i) { frames[i] = footprint_frame(charts[c], scale, i * step, n); });
-    std::vector<int> by_height(count);
-    std::iota(by_height.begin(), by_height.end(), 0);
-    std::stable_sort(by_height.begin(), by_height.end(), [&](int a, int b) { return frames[a].h < frames[b].h; });
-    std::atomic<int> best_end{G};  // lowest bottom row + 1 of a fit so far
-    tbb::parallel_for(0, count, [&](int k) {
-      const int i = by_height[k];
-      const int hd = frames[i].h + 2 * pad;
-      if (best_end.load() - hd < 0) return;
-      footprints[i] = make_footprint(charts[c], frames[i], pad);
-      const int limit = best_end.load() - hd;
-      Fit& fit = fits[i];
-      if (limit < 0 || !first_fit(atlas, footprints[i], pad, limit, fit.x, fit.y)) return;
-      fit.found = true;
-      fit.score = static_cast<long long>(fit.y + hd) * G + fit.x;
-      int end = best_end.load();
-      while (fit.y + hd < end && !best_end.compare_exchange_weak(end, fit.y + hd)) {
-      }
-    });
-    int best = -1;
-    for (int i = 0; i < count; ++i)
-      if (fits[i].found && (best < 0 || fits[i].score < fits[best].score)) best = i;
-    if (best < 0) return false;
-    const Footprint& fp = footprints[best];
-    const int best_x = fits[best].x, best_y = fits[best].y;
-    for (int j = 0; j < fp.h; ++j) {
-      for (const Span& s : fp.raw.row(j)) atlas.set(best_y + pad + j, best_x + pad + s.a, best_x + pad + s.b);
-      atlas.update_longest_run(best_y + pad + j);
+    // A chart covers at least its area in texels: pages with less free room are skipped.
+    const double texels = area[c] * scale * scale;
+    bool placed = false;
+    for (size_t p = 0; p < pages.size() && !placed; ++p) {
+      if (pages[p].free < texels) continue;
+      placed = place_chart(charts[c], fine[c], scale, options, pages[p].bitmap, placements[c]);
+      if (placed) placements[c].page = static_cast<int>(p), pages[p].free -= texels;
     }
-    atlas.update_bands(best_y + pad, best_y + pad + fp.h - 1);
-    Placement& pl = placements[c];
-    pl.orientation = best * step;
-    pl.min_corner = fp.min_corner;
-    pl.offset = Eigen::Vector2d(best_x + pad - e, best_y + pad - e);
+    if (placed) continue;
+    if (!options.pages) return false;
+    pages.push_back(empty_page(options));
+    if (!place_chart(charts[c], fine[c], scale, options, pages.back().bitmap, placements[c])) return false;
+    placements[c].page = static_cast<int>(pages.size()) - 1;
+    pages.back().free -= texels;
   }
+  pages_used = static_cast<int>(pages.size());
   return true;
 }
 
@@ -233,6 +270,7 @@ bool pack_at_scale(const std::vector<PlaceChart>& charts, const std::vector<int>
 struct PackingOrder {
   std::vector<int> order;
   std::vector<bool> fine;
+  std::vector<double> area;  // per chart, in units of q
   double total_area = 0.0;
 };
 
@@ -240,7 +278,9 @@ PackingOrder packing_order(const std::vector<PlaceChart>& charts, const PlaceOpt
   PackingOrder out;
   out.order.resize(charts.size());
   std::iota(out.order.begin(), out.order.end(), 0);
-  std::vector<double> key(charts.size()), area(charts.size(), 0.0);
+  std::vector<double> key(charts.size());
+  std::vector<double>& area = out.area;
+  area.assign(charts.size(), 0.0);
   for (size_t c = 0; c < charts.size(); ++c) {
     Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity());
     Eigen::Vector2d hi = -lo;
@@ -276,9 +316,11 @@ class ScaleSearch {
     while (true) {
       if (options_.progress && !options_.progress(std::min(1.0, iterations / 12.0))) return 0.0;
       ++iterations;
-      if (pack_at_scale(charts_, order_.order, order_.fine, s, at, placements)) {
+      int pages = 1;
+      if (pack_at_scale(charts_, order_.order, order_.fine, order_.area, s, at, placements, pages)) {
         lo = s;
         best = placements;
+        best_pages = pages;
       } else {
         hi = s;
       }
@@ -296,6 +338,7 @@ class ScaleSearch {
   }
 
   int iterations = 0;
+  int best_pages = 1;  // pages of the last packing that fitted
 
  private:
   mesh::InvalidInput no_fit() const {
@@ -316,6 +359,26 @@ PlaceResult below_min_scale(int tried) {
   return below;
 }
 
+// PlaceOptions::pages: the charts at initial_scale on as many pages as they need, or at the
+// largest scale below it at which each fits an empty page.
+PlaceResult place_on_pages(ScaleSearch& search, const PlaceOptions& options) {
+  PlaceResult result;
+  if (!(options.initial_scale > 0.0) || !std::isfinite(options.initial_scale))
+    throw mesh::InvalidInput("place_charts: pages need a positive initial_scale (the texel density), not " +
+                             std::to_string(options.initial_scale));
+  const double scale = search.run(options, options.initial_scale, options.initial_scale, 1.25,
+                                  options.scale_tolerance, 0.0, result.placements);
+  result.iterations = search.iterations;
+  if (scale == 0.0) {
+    result.cancelled = true;
+    result.placements.clear();
+    return result;
+  }
+  result.scale = scale;
+  result.pages = search.best_pages;
+  return result;
+}
+
 }  // namespace
 
 Eigen::Vector2d placed_point(const Eigen::Vector2d& q, const Placement& placement, double scale,
@@ -329,6 +392,7 @@ PlaceResult place_charts(const std::vector<PlaceChart>& charts, const PlaceOptio
   const int R = options.resolution, pad = options.padding;
   const PackingOrder order = packing_order(charts, options);
   ScaleSearch search(charts, order, options);
+  if (options.pages) return place_on_pages(search, options);
   // Area bound: at s_max the charts alone would fill the atlas.
   const double s_max = order.total_area > 0.0 ? R / std::sqrt(order.total_area) : 1.0;
   double start = options.initial_scale > 0.0 ? std::min(options.initial_scale, s_max) : 0.8 * s_max;

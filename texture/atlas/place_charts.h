@@ -33,6 +33,10 @@ struct PlaceOptions {
   // below_min_scale after one packing, for a caller that only needs to know whether some
   // utilization is reached. The search starts at the larger of it and initial_scale.
   double min_scale = 0.0;
+  // Pages (texel density fixed): the charts are placed at initial_scale (> 0), each on the
+  // first page where it fits, a new page of resolution^2 when none has room; the scale is
+  // lowered only when a chart does not fit an empty page. No coarse search, no min_scale.
+  bool pages = false;
   std::function<bool(double)> progress;  // fraction in [0,1]; false cancels
 };
 
@@ -40,11 +44,13 @@ struct Placement {
   int orientation = 0;                   // 0..orientations-1
   Eigen::Vector2d offset{0.0, 0.0};      // atlas texels = scale * rotate(q) - min_corner + offset
   Eigen::Vector2d min_corner{0.0, 0.0};
+  int page = 0;                          // PlaceOptions::pages: the page it is on
 };
 
 struct PlaceResult {
   std::vector<Placement> placements;  // per chart
   double scale = 0.0;                 // texels per unit of q
+  int pages = 1;                      // pages used (1 without PlaceOptions::pages)
   int iterations = 0;                 // packings tried by the scale search
   bool cancelled = false;
   bool below_min_scale = false;       // PlaceOptions::min_scale does not fit (scale 0, no placements)

@@ -2,6 +2,7 @@
 // Internal to texture/ (material_textures, write_gltf): the texture infos of a glTF JSON
 // document's materials, and edits of them.
 #include <functional>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <string>
@@ -68,8 +69,12 @@ void embed_images(nlohmann::json& doc, const tinygltf::Model& gltf, const AddVie
 // filters, CLAMP_TO_EDGE) and pointed at by their materials' slots (material -1: a new material
 // "texflat_baked" for the rewritten primitives, pairs (mesh, primitive), that have none); the
 // texture infos of options.old_uv_textures read TEXCOORD_n+1. Throws mesh::InvalidInput for a
-// baked texture without bytes or a material that does not exist.
+// baked texture without bytes or a material that does not exist. A baked texture of page k > 0
+// goes to page_materials[(material, k)], the material the primitives of that page use, and is
+// dropped when there is none (no face of the material is on that page); old_uv_textures apply
+// to the pages' materials too.
+using PageMaterials = std::map<std::pair<int, int>, int>;
 void add_baked_textures(nlohmann::json& doc, const WriteOptions& options, const std::set<std::pair<int, int>>& rewritten,
-                        const AddView& add_view);
+                        const PageMaterials& page_materials, const AddView& add_view);
 
 }  // namespace io::detail

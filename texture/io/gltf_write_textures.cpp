@@ -90,16 +90,18 @@ void embed_images(json& doc, const tinygltf::Model& gltf, const AddView& add_vie
 }
 
 void add_baked_textures(json& doc, const WriteOptions& options, const std::set<std::pair<int, int>>& rewritten,
-                        const AddView& add_view) {
+                        const PageMaterials& page_materials, const AddView& add_view) {
   // Equal images with equal filters are embedded once.
   std::map<std::tuple<std::string, std::vector<unsigned char>, int, int>, int> texture_of;
   int default_material = -1;
   for (const BakedTexture& b : options.baked) {
     if (b.bytes.empty()) bad_texture("baked texture for material " + std::to_string(b.material) + " has no bytes");
+    const auto page_material = page_materials.find({b.material, b.page});
+    if (b.page > 0 && page_material == page_materials.end()) continue;
     auto [it, inserted] = texture_of.try_emplace({b.mime_type, b.bytes, b.mag_filter, b.min_filter}, 0);
     if (inserted) it->second = add_texture(doc, b, add_view);
-    if (b.material < 0 && default_material < 0) default_material = add_default_material(doc, rewritten);
-    const int material = b.material < 0 ? default_material : b.material;
+    if (b.page == 0 && b.material < 0 && default_material < 0) default_material = add_default_material(doc, rewritten);
+    const int material = b.page > 0 ? page_material->second : b.material < 0 ? default_material : b.material;
     if (material >= static_cast<int>(list(doc, "materials").size()))
       bad_texture("baked texture names material " + std::to_string(material) + ", but there are only " +
                   std::to_string(doc["materials"].size()));
@@ -109,6 +111,8 @@ void add_baked_textures(json& doc, const WriteOptions& options, const std::set<s
     if (t.material < 0 || !doc.contains("materials") || t.material >= static_cast<int>(doc["materials"].size()))
       bad_texture("old_uv_textures names material " + std::to_string(t.material) + ", which does not exist");
     shift_texcoord(doc, t.material, t.slot, 1);
+    for (const auto& [of, material] : page_materials)
+      if (of.first == t.material && of.second > 0) shift_texcoord(doc, material, t.slot, 1);
   }
 }
 

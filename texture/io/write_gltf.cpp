@@ -80,7 +80,7 @@ class Writer {
     const detail::AddView add = [this](const std::vector<unsigned char>& bytes) { return add_view(bytes, 0); };
     if (src_->gltf) detail::embed_images(doc_, *src_->gltf, add);
     for (size_t p = 0; p < model_.primitives.size(); ++p) rewrite_primitive(static_cast<int>(p));
-    detail::add_baked_textures(doc_, options_, rewritten_, add);
+    detail::add_baked_textures(doc_, options_, rewritten_, page_materials_, add);
     if (!options_.baked.empty() && compaction_safe(doc_)) detail::drop_unused_textures(doc_);
     drop_unused_draco();
     if (src_->is_gltf && compaction_safe(doc_)) compact();
@@ -115,6 +115,9 @@ class Writer {
     if (L.face_primitive.size() != L.F.rows())
       bad_layout("face_primitive has " + std::to_string(L.face_primitive.size()) + " entries for " +
                  std::to_string(L.F.rows()) + " faces");
+    if (L.face_page.size() != 0 && L.face_page.size() != L.F.rows())
+      bad_layout("face_page has " + std::to_string(L.face_page.size()) + " entries for " + std::to_string(L.F.rows()) +
+                 " faces");
     if (L.source_face.size() != 0 && L.source_face.size() != L.F.rows())
       bad_layout("source_face has " + std::to_string(L.source_face.size()) + " entries for " + std::to_string(L.F.rows()) +
                  " faces");
@@ -132,6 +135,7 @@ class Writer {
         bad_layout("face_primitive(" + std::to_string(f) + ") = " + std::to_string(L.face_primitive(f)) + " is out of range");
       if (L.source_face.size() && (L.source_face(f) < 0 || L.source_face(f) >= model_.mesh.num_faces()))
         bad_layout("source_face(" + std::to_string(f) + ") is out of range");
+      if (L.face_page.size() && L.face_page(f) < 0) bad_layout("face_page(" + std::to_string(f) + ") is negative");
     }
   }
 
@@ -328,10 +332,12 @@ class Writer {
     }
   };
 
-  // The layout's faces of primitive p, with their layout and Model vertices.
-  void layout_triangles(int p, OutputMesh& out) {
+  // The layout's faces of primitive p (on `page`, when the layout has pages), with their
+  // layout and Model vertices.
+  void layout_triangles(int p, int page, OutputMesh& out) {
+    const bool paged = layout_->face_page.size() > 0;
     for (Eigen::Index f = 0; f < layout_->F.rows(); ++f) {
-      if (layout_->face_primitive(f) != p) continue;
+      if (layout_->face_primitive(f) != p || (paged && layout_->face_page(f) != page)) continue;
       std::array<int, 3> t;
       for (int k = 0; k < 3; ++k) t[k] = out.vertex(layout_->F(f, k), attribute_vertex(p, static_cast<int>(f), k));
       out.tris.push_back(t);
@@ -417,14 +423,56 @@ class Writer {
     return idx;
   }
 
+  // The pages primitive p's faces are on, in order ({0} without pages).
+  std::vector<int> pages_of(int p) const {
+    if (!layout_ || layout_->face_page.size() == 0) return {0};
+    std::set<int> pages;
+    for (Eigen::Index f = 0; f < layout_->F.rows(); ++f)
+      if (layout_->face_primitive(f) == p) pages.insert(layout_->face_page(f));
+    if (pages.empty()) return {0};
+    return {pages.begin(), pages.end()};
+  }
+
+  // The material of `material`'s faces on `page`: itself on page 0, else a copy made once per
+  // page (a new plain one for primitives without a material).
+  int page_material(int material, int page) {
+    if (page == 0) return material;
+    auto [it, inserted] = page_materials_.try_emplace({material, page}, 0);
+    if (!inserted) return it->second;
+    if (!doc_.contains("materials")) doc_["materials"] = json::array();
+    json copy = material >= 0 ? doc_["materials"][material]
+                              : json{{"name", "texflat_baked"}, {"pbrMetallicRoughness", {{"metallicFactor", 0.0}}}};
+    copy["name"] = copy.value("name", "material " + std::to_string(material)) + " page " + std::to_string(page);
+    doc_["materials"].push_back(copy);
+    it->second = static_cast<int>(doc_["materials"].size()) - 1;
+    return it->second;
+  }
+
+  // Primitive p written once per page it has faces on: the first page in its own place, the
+  // others appended to its mesh with their page's material.
   void rewrite_primitive(int p) {
+    const PrimitiveInfo& info = model_.primitives[p];
+    const std::vector<int> pages = pages_of(p);
+    json& primitives = doc_["meshes"][info.mesh]["primitives"];
+    const json original = primitives[info.primitive];
+    for (size_t k = 0; k < pages.size(); ++k) {
+      const int index = k == 0 ? info.primitive : static_cast<int>(primitives.size());
+      if (k > 0) primitives.push_back(original);
+      json& prim = primitives[index];
+      const int material = original.contains("material") ? original["material"].get<int>() : -1;
+      if (pages[k] > 0) prim["material"] = page_material(material, pages[k]);
+      rewrite_page(p, pages[k], prim);
+      rewritten_.insert({info.mesh, index});
+    }
+  }
+
+  void rewrite_page(int p, int page, json& prim) {
     const PrimitiveInfo& info = model_.primitives[p];
     const detail::PrimitiveData& data = src_->primitives[p];
     OutputMesh out;
-    if (layout_) layout_triangles(p, out);
+    if (layout_) layout_triangles(p, page, out);
     else unchanged_triangles(info, out);
 
-    json& prim = doc_["meshes"][info.mesh]["primitives"][info.primitive];
     if (!doc_.contains("accessors")) doc_["accessors"] = json::array();
     prim["attributes"] = rewrite_attributes(data, out);
     rewrite_targets(prim, data, out.verts);
@@ -434,7 +482,6 @@ class Writer {
       prim["extensions"].erase("KHR_draco_mesh_compression");
       if (prim["extensions"].empty()) prim.erase("extensions");
     }
-    rewritten_.insert({info.mesh, info.primitive});
   }
 
   void drop_unused_draco() {
@@ -504,6 +551,7 @@ class Writer {
   std::vector<View> views_;
   std::map<int, std::unordered_map<std::string, int>> position_maps_;
   std::set<std::pair<int, int>> rewritten_;
+  detail::PageMaterials page_materials_;  // (material, page > 0) -> its copy
   bool drop_tangents_ = false;
 };
 

@@ -22,6 +22,12 @@ struct UvLayout {
   // other attribute splits of the input survive welding. When empty, source_vertex is used
   // (a vertex of another primitive is matched by exact position within the face's primitive).
   Eigen::VectorXi source_face;
+  // Optional, #F': the atlas page of each face (uv is per page in [0,1]^2); empty: one page.
+  // The faces of a primitive on each further page become a primitive of their own in the same
+  // mesh (same attributes, morph targets and extras), with a copy of its material for that
+  // page ("<name> page k"; "texflat_baked page k" for primitives without one), which
+  // BakedTexture::page k points at.
+  Eigen::VectorXi face_page;
 };
 
 // An encoded image (PNG/JPEG bytes) to embed as a texture of a material.
@@ -35,6 +41,7 @@ struct BakedTexture {
   TextureKind kind = TextureKind::kColor;  // normal and direction maps: the TANGENTs are dropped
   int mag_filter = -1;            // the texture's sampler: these filters (glTF enums; -1: unset)
   int min_filter = -1;            // and CLAMP_TO_EDGE (an atlas does not tile)
+  int page = 0;                   // the atlas page (UvLayout::face_page) whose material gets it
 };
 
 // A texture info of the input that keeps its texture and reads the input's UVs.

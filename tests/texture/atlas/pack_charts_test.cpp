@@ -447,6 +447,74 @@ TEST(PackCharts, SelfOverlappingChartIsSplitBeforePacking) {
   EXPECT_GT(overlapping, 100);
 }
 
+// The faces of one page of a paged packing as a packing of their own (all vertices kept).
+atlas::PackResult page_of(const atlas::PackResult& pack, int page) {
+  atlas::PackResult out = pack;
+  std::vector<int> faces;
+  for (int f = 0; f < pack.F.rows(); ++f)
+    if (pack.face_page[f] == page) faces.push_back(f);
+  out.F.resize(static_cast<Eigen::Index>(faces.size()), 3);
+  out.face_chart.resize(static_cast<Eigen::Index>(faces.size()));
+  for (size_t i = 0; i < faces.size(); ++i) {
+    out.F.row(i) = pack.F.row(faces[i]);
+    out.face_chart[i] = pack.face_chart[faces[i]];
+  }
+  return out;
+}
+
+// At a fixed texel density the charts fill as many pages as they need: the density is the one
+// asked, every page is a valid packing of its own (no texel covered twice, the padding kept),
+// every page has charts, and a chart longer than a page is cut at a neck until it fits.
+TEST(PackCharts, PagesAtAFixedDensity) {
+  const Charts c = make_random_charts(40, 7);
+  double area = 0.0;
+  for (int f = 0; f < c.mesh.num_faces(); ++f)
+    area += mesh::triangle_area(c.mesh.V.row(c.mesh.F(f, 0)), c.mesh.V.row(c.mesh.F(f, 1)), c.mesh.V.row(c.mesh.F(f, 2)));
+  atlas::PackOptions opt;
+  opt.resolution = 256;
+  opt.texel_density = std::sqrt(2.5 * 256.0 * 256.0 / area);  // the charts' area alone: 2.5 pages
+  const atlas::PackResult pack = atlas::pack_charts(c.mesh, c.UV, opt);
+  ASSERT_GE(pack.pages, 3);
+  EXPECT_EQ(pack.texel_density, opt.texel_density);
+  EXPECT_EQ(pack.charts, 40 + pack.neck_pieces + pack.overlap_pieces);
+  EXPECT_NEAR(pack.utilization, 2.5 / pack.pages, 0.01);
+  EXPECT_EQ(pack.face_page.size(), c.mesh.num_faces());
+  for (int page = 0; page < pack.pages; ++page) {
+    const atlas::PackResult one = page_of(pack, page);
+    EXPECT_GT(one.F.rows(), 0) << page;
+    long long overlapping = 0;
+    const Eigen::VectorXi map = chart_map(one, opt.resolution, &overlapping);
+    EXPECT_EQ(overlapping, 0) << page;
+    EXPECT_GE(min_chart_gap(map, opt.resolution, opt.padding), opt.padding) << page;
+    for (int f = 0; f < one.F.rows(); ++f)
+      for (int k = 0; k < 3; ++k) {
+        EXPECT_GE(one.UV.row(one.F(f, k)).minCoeff(), 0.0);
+        EXPECT_LE(one.UV.row(one.F(f, k)).maxCoeff(), 1.0);
+      }
+  }
+  // The 48 x 3 strip (2.4 units long) at 100 texels per unit on 128^2 pages: cut until each
+  // piece fits a page, at the density asked.
+  mesh::TriMesh strip;
+  Eigen::MatrixXd strip_uv;
+  long_strip(strip, strip_uv, 0.05);
+  opt.resolution = 128;
+  opt.texel_density = 100.0;
+  const atlas::PackResult cut = atlas::pack_charts(strip, strip_uv, opt);
+  EXPECT_EQ(cut.texel_density, 100.0);
+  EXPECT_GE(cut.neck_pieces, 1);
+  EXPECT_EQ(cut.charts, 1 + cut.neck_pieces);
+  EXPECT_GT(cut.added_seam_length, 0.0);
+  for (int page = 0; page < cut.pages; ++page) {
+    long long overlapping = 0;
+    chart_map(page_of(cut, page), opt.resolution, &overlapping);
+    EXPECT_EQ(overlapping, 0) << page;
+  }
+  // Deterministic.
+  const atlas::PackResult again = atlas::pack_charts(strip, strip_uv, opt);
+  EXPECT_EQ(again.UV, cut.UV);
+  EXPECT_EQ(again.face_page, cut.face_page);
+}
+
 TEST(PackCharts, DeterministicWithSplits) {
   mesh::TriMesh mesh;
   Eigen::MatrixXd UV;
