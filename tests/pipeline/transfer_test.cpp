@@ -324,7 +324,8 @@ TEST_P(SharedTransfer, BaseColorPsnr) {
 }
 
 // The truck's texture is a palette PNG of 2048^2: its atlas at that size is one too, of the
-// input's colours, and stays within 1.5x the input image's bytes (a truecolour PNG was 2.4x).
+// input's colours, and stays within 1.1x the input image's bytes (a truecolour PNG was 2.4x,
+// a palette PNG with the "up" filter 1.25x).
 TEST(Transfer, PaletteInputGivesAPaletteAtlasOfItsSize) {
   const fs::path in = test_support::model_file("CesiumMilkTruck/CesiumMilkTruck.gltf");
   ASSERT_TRUE(fs::exists(in)) << in;
@@ -335,7 +336,7 @@ TEST(Transfer, PaletteInputGivesAPaletteAtlasOfItsSize) {
   ASSERT_FALSE(input_palette.empty());
   EXPECT_EQ(io::png_palette(atlas_bytes), input_palette);
   const double input_bytes = static_cast<double>(fs::file_size(in.parent_path() / "CesiumMilkTruck.png"));
-  EXPECT_LE(atlas.size(), 1.5 * input_bytes);
+  EXPECT_LE(atlas.size(), 1.1 * input_bytes);
   RecordProperty("atlas_over_input_bytes", std::to_string(atlas.size() / input_bytes));
   fs::remove(t.file);
 }

@@ -138,26 +138,42 @@ void png_append(png_structp png, png_bytep data, png_size_t length) {
 
 void png_no_flush(png_structp) {}
 
-// The PNG image data (the IDAT chunks' zlib stream) of rows of row_bytes bytes, each row
-// filtered with "up" (as small as libpng's adaptive choice on atlases, and faster). Fixed
-// blocks of rows are deflated in parallel, each ending on a byte boundary (a sync flush), so
-// their raw streams join into one stream; blocks do not depend on the thread count, so
-// equal images give equal bytes on every machine.
-std::vector<std::uint8_t> png_image_data(const std::uint8_t* pixels, size_t row_bytes, int height) {
-  constexpr int kBlockRows = 128;
-  const int blocks = std::max(1, (height + kBlockRows - 1) / kBlockRows);
+// How png_image_data filters and deflates an image, chosen per image: palette indices
+// unfiltered (a difference of two indices means nothing; the PNG specification's advice),
+// other images with "up" (as small as libpng's adaptive choice on atlases, and faster); zlib's
+// best level up to kBestLevelTexels texels, where it costs little time (on a 2048^2 palette
+// atlas it saves 4% of the bytes for twice the write time), else its default.
+struct PngPacking {
+  std::uint8_t filter = 2;  // PNG filter type of every row: 0 none, 2 up
+  int level = Z_DEFAULT_COMPRESSION;
+};
+constexpr long long kBestLevelTexels = 1 << 20;
+
+PngPacking png_packing(const Image& image, bool palette) {
+  const bool small = static_cast<long long>(image.width) * image.height <= kBestLevelTexels;
+  return {static_cast<std::uint8_t>(palette ? 0 : 2), small ? Z_BEST_COMPRESSION : Z_DEFAULT_COMPRESSION};
+}
+
+// The PNG image data (the IDAT chunks' zlib stream) of rows of row_bytes bytes, every row
+// filtered as `packing` says. Blocks of rows (at least 128 rows and 1 MiB) are deflated in
+// parallel, each ending on a byte boundary (a sync flush), so their raw streams join into one
+// stream; blocks do not depend on the thread count, so equal images give equal bytes on every
+// machine, and a small image is one block (each block restarts the compressor's dictionary).
+std::vector<std::uint8_t> png_image_data(const std::uint8_t* pixels, size_t row_bytes, int height, PngPacking packing) {
+  const int block_rows = std::max(128, static_cast<int>((size_t{1} << 20) / std::max<size_t>(row_bytes, 1)));
+  const int blocks = std::max(1, (height + block_rows - 1) / block_rows);
   std::vector<std::vector<std::uint8_t>> compressed(blocks);
   std::vector<uLong> checksum(blocks);
   std::vector<size_t> length(blocks);
   bool failed = false;
   tbb::parallel_for(0, blocks, [&](int b) {
-    const int y0 = b * kBlockRows, y1 = std::min(height, y0 + kBlockRows);
+    const int y0 = b * block_rows, y1 = std::min(height, y0 + block_rows);
     std::vector<std::uint8_t> filtered(static_cast<size_t>(y1 - y0) * (row_bytes + 1));
     for (int y = y0; y < y1; ++y) {
       std::uint8_t* out = filtered.data() + static_cast<size_t>(y - y0) * (row_bytes + 1);
       const std::uint8_t* row = pixels + static_cast<size_t>(y) * row_bytes;
-      out[0] = 2;  // "up"
-      if (y == 0) {
+      out[0] = packing.filter;
+      if (y == 0 || packing.filter == 0) {
         std::memcpy(out + 1, row, row_bytes);
       } else {
         for (size_t i = 0; i < row_bytes; ++i) out[1 + i] = static_cast<std::uint8_t>(row[i] - row[i - row_bytes]);
@@ -166,7 +182,7 @@ std::vector<std::uint8_t> png_image_data(const std::uint8_t* pixels, size_t row_
     checksum[b] = adler32(adler32(0L, Z_NULL, 0), filtered.data(), static_cast<uInt>(filtered.size()));
     length[b] = filtered.size();
     z_stream z{};
-    if (deflateInit2(&z, Z_DEFAULT_COMPRESSION, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) {
+    if (deflateInit2(&z, packing.level, Z_DEFLATED, -15, 8, Z_DEFAULT_STRATEGY) != Z_OK) {
       failed = true;
       return;
     }
@@ -181,7 +197,8 @@ std::vector<std::uint8_t> png_image_data(const std::uint8_t* pixels, size_t row_
     deflateEnd(&z);
   });
   if (failed) throw mesh::IoError("encode_image: zlib could not compress the image");
-  std::vector<std::uint8_t> out = {0x78, 0x9c};  // zlib header: deflate, 32K window, default level
+  // zlib header: deflate, 32K window, and the level's flag (informative only): best or default.
+  std::vector<std::uint8_t> out = {0x78, static_cast<std::uint8_t>(packing.level == Z_BEST_COMPRESSION ? 0xda : 0x9c)};
   uLong adler = checksum[0];
   for (int b = 0; b < blocks; ++b) {
     out.insert(out.end(), compressed[b].begin(), compressed[b].end());
@@ -260,7 +277,8 @@ std::vector<std::uint8_t> encode_png(const Image& image, const WriteImageOptions
     }
   }
   const size_t row_bytes = static_cast<size_t>(image.width) * q.channels * (bits / 8);
-  const std::vector<std::uint8_t> data = png_image_data(q.bytes.data(), row_bytes, image.height);
+  const PngPacking packing = png_packing(image, !palette.empty());
+  const std::vector<std::uint8_t> data = png_image_data(q.bytes.data(), row_bytes, image.height, packing);
   std::vector<std::uint8_t> out;
   PngError error;
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, &error, png_error_to, png_ignore_warning);

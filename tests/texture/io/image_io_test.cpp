@@ -57,7 +57,7 @@ TEST(ImageIo, PalettePngKeepsItsColoursAndRefusesBlends) {
   for (int k = 0; k < 40; ++k)
     palette.push_back({static_cast<std::uint8_t>(rng() % 256), static_cast<std::uint8_t>(rng() % 256),
                        static_cast<std::uint8_t>(rng() % 256), static_cast<std::uint8_t>(k % 5 == 0 ? 128 : 255)});
-  io::Image img(64, 48, 4);
+  io::Image img(256, 192, 4);
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x)
       for (int c = 0; c < 4; ++c) img.at(x, y, c) = palette[(x / 8 + y / 6) % palette.size()][c] / 255.0f;
