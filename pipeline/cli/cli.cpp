@@ -264,6 +264,7 @@ void add_report(CLI::App& app) {
   static double max_distortion = pipeline::RunOptions{}.max_distortion;
   static ProgressFlags progress_flags;
   static InputFlags input;
+  static HideFlags hide;
   cmd->add_option("IN", in, "Input model, or - (stdin, with --input-format)")->required();
   cmd->add_option("-o,--output", dir, "Output folder")->required();
   input.add(cmd);
@@ -271,6 +272,7 @@ void add_report(CLI::App& app) {
                   "The final run's seams: the shortest found with E_d at most this; 0: no such run")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
+  hide.add(cmd);
   cmd->add_option("--r", radii, "Comma-separated region radii of the spanning-tree runs, e.g. 1,2");
   cmd->add_flag("--no-pictures", no_pictures, "Skip the rendered panels");
   cmd->add_flag("--force", force, "Replace an existing report");
@@ -279,6 +281,7 @@ void add_report(CLI::App& app) {
     report::ReportOptions options;
     check_max_distortion(max_distortion);
     options.run.max_distortion = max_distortion;
+    options.run.hide = hide.options();
     options.radii = parse_radii(radii);
     options.pictures = !no_pictures;
     options.replace = force;

@@ -53,6 +53,29 @@ void check_max_distortion(double bound) {
     throw mesh::InvalidInput("--max-distortion: " + std::to_string(bound) + " is not above 4 (isometry); 0 turns the bound off");
 }
 
+void HideFlags::add(CLI::App* cmd) {
+  cmd->add_option("--hide-seams", hide.gamma,
+                  "Seams where nobody looks: weigh each edge's length by (0.05 + V)^G, V its ambient "
+                  "visibility (tree, seam search, atlas neck cuts); 0: plain lengths")
+      ->check(CLI::Range(0.0, 16.0))
+      ->capture_default_str();
+  cmd->add_option("--views", views,
+                  "Directions visibility counts: all (the sphere), upright (the hemisphere above, --up) or "
+                  "front (60 degrees around the front: +Z for --up y, -Y for z, +Y for x)")
+      ->check(CLI::IsMember({"all", "upright", "front"}))
+      ->capture_default_str();
+  cmd->add_option("--up", up, "The model's up axis for --views (glTF: y)")
+      ->check(CLI::IsMember({"x", "y", "z"}))
+      ->capture_default_str();
+}
+
+visibility::HideOptions HideFlags::options() const {
+  visibility::HideOptions o = hide;
+  o.visibility.views = parse_views(views);
+  o.visibility.up = parse_axis(up);
+  return o;
+}
+
 void RunFlags::add(CLI::App* cmd) {
   const size_t before = cmd->get_options().size();
   cmd->add_option("--resolution", run.pack.resolution, "Atlas size in texels")->check(CLI::Range(64, 16384))->capture_default_str();
@@ -75,19 +98,7 @@ void RunFlags::add(CLI::App* cmd) {
                   "Seams: the shortest found with the final E_d (4 = isometric) at most this; 0: the paper's tree alone")
       ->check(CLI::NonNegativeNumber)
       ->capture_default_str();
-  cmd->add_option("--hide-seams", run.hide.gamma,
-                  "Seams where nobody looks: weigh each edge's length by (0.05 + V)^G, V its ambient "
-                  "visibility (tree, seam search, atlas neck cuts); 0: plain lengths")
-      ->check(CLI::Range(0.0, 16.0))
-      ->capture_default_str();
-  cmd->add_option("--views", views,
-                  "Directions visibility counts: all (the sphere), upright (the hemisphere above, --up) or "
-                  "front (60 degrees around the front: +Z for --up y, -Y for z, +Y for x)")
-      ->check(CLI::IsMember({"all", "upright", "front"}))
-      ->capture_default_str();
-  cmd->add_option("--up", up, "The model's up axis for --views (glTF: y)")
-      ->check(CLI::IsMember({"x", "y", "z"}))
-      ->capture_default_str();
+  hide.add(cmd);
   cmd->add_option("--bake", bake,
                   "auto (transfer when a material has a texture, else vertex-colors when present, else checker), "
                   "checker, vertex-colors, transfer (the input's textures onto the new UVs) or none")
@@ -134,8 +145,7 @@ pipeline::RunOptions RunFlags::run_options() const {
   check_max_distortion(o.max_distortion);
   o.refine = !no_refine;
   o.bake = parse_bake_mode(bake);
-  o.hide.visibility.views = parse_views(views);
-  o.hide.visibility.up = parse_axis(up);
+  o.hide = hide.options();
   if (o.uv_set > 0 && write.keep_old_uvs)
     throw mesh::InvalidInput("--uv-set keeps every TEXCOORD set in place; --keep-old-uvs cannot be combined with it");
   return o;

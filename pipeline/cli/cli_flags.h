@@ -30,14 +30,22 @@ struct SeamFlags {
 // Throws mesh::InvalidInput otherwise.
 void check_max_distortion(double bound);
 
+// Seams where nobody looks: --hide-seams G, --views, --up (visibility::HideOptions).
+struct HideFlags {
+  visibility::HideOptions hide;
+  std::string views = visibility::to_string(hide.visibility.views), up = visibility::to_string(hide.visibility.up);
+  void add(CLI::App* cmd);
+  visibility::HideOptions options() const;
+};
+
 // Everything `texflat run` and `texflat batch` both take: the pipeline's options and how
 // the result is written.
 struct RunFlags {
   pipeline::RunOptions run;
   pipeline::WriteResultOptions write;
   SeamFlags seams;
+  HideFlags hide;
   std::string bake = "auto", texture_format = "auto";
-  std::string views = visibility::to_string(run.hide.visibility.views), up = visibility::to_string(run.hide.visibility.up);
   bool no_refine = false;
   void add(CLI::App* cmd);
   // run and write with the flags' values. Throws mesh::InvalidInput for a bad combination.

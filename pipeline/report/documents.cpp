@@ -62,6 +62,7 @@ nlohmann::json run_json(const ReportRun& r) {
           {"seam_edges", r.seam_edges},
           {"seam_length", r.seam_length},
           {"seam_length_normalized", r.seam_length_normalized},
+          {"visible_seam_length", r.visible_seam_length},
           {"charts", r.charts},
           {"E_d", 4 * r.metrics.symmetric_dirichlet_mean},
           {"overlap_fraction", r.overlap_fraction},

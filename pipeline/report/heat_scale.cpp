@@ -38,6 +38,12 @@ const HeatScale& area_scale() {
   return s;
 }
 
+const HeatScale& visibility_scale(visibility::ViewSet views) {
+  static const HeatScale all{"seam visibility V", 0.0, 0.5, false, ""};
+  static const HeatScale some{"seam visibility V", 0.0, 1.0, false, ""};
+  return views == visibility::ViewSet::all ? all : some;
+}
+
 Eigen::Vector3f heat_color(const HeatScale& scale, double value) {
   // Interpolated in sRGB like the CSS gradient, then decoded for the renderer.
   const double t = position(scale, value) * (kStops.size() - 1);

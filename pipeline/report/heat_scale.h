@@ -5,6 +5,8 @@
 #include <Eigen/Core>
 #include <string>
 
+#include "seams/visibility/visibility.h"
+
 namespace report {
 
 struct HeatScale {
@@ -18,6 +20,10 @@ struct HeatScale {
 const HeatScale& energy_scale();  // per-face E_d, 4.01 to 5 (log of E_d - 4)
 const HeatScale& angle_scale();   // per-face angle error, 0 to 20 degrees
 const HeatScale& area_scale();    // per-face area distortion, 1 to 2 (log)
+// Per-edge ambient visibility V, from 0 ("where nobody looks") to what a point in plain view
+// gets: over all directions 0.5 (a point of a convex surface sees the half in front of it),
+// over the upright or front view sets 1.
+const HeatScale& visibility_scale(visibility::ViewSet views);
 
 // Linear RGB (what report::render takes) of `value` on `scale`.
 Eigen::Vector3f heat_color(const HeatScale& scale, double value);

@@ -143,7 +143,10 @@ void run_section(std::ostream& html, const ReportRun& run) {
     for (size_t i = 0; i < 4 && i < run.pictures.size(); ++i) html << figure(run.pictures[i]);
     html << "</div><p>" << run.drawn_seam_edges << " seam edges (the cut's and the atlas's), length "
          << format_number(run.seam_length) << " (" << format_number(run.seam_length_normalized)
-         << " √area), seen from +Z (front), −Z (back), −X (left) and +X (right).</p><h3>Layout, texture and distortion</h3><div class=\"row panels\">";
+         << " √area; visible " << format_number(run.visible_seam_length)
+         << " √area, each edge's length times its ambient visibility V), seen from +Z (front), −Z (back), −X (left) "
+            "and +X (right), each edge coloured by V:</p>"
+         << color_bar(visibility_scale(run.views)) << "<h3>Layout, texture and distortion</h3><div class=\"row panels\">";
     for (size_t i = 4; i < run.pictures.size(); ++i) html << figure(run.pictures[i]);
     html << "</div>" << color_bar(energy_scale());
   }

@@ -64,21 +64,35 @@ io::Image heat_map(const RunPictureInput& in, const HeatScale& scale,
   return render_shaded(mesh, heat, &colors);
 }
 
+// Each seam edge's colour on visibility_scale(): where it can be seen from.
+Eigen::MatrixXf visibility_colors(const pipeline::RunResult& r, const std::vector<int>& edges,
+                                  visibility::ViewSet views) {
+  Eigen::MatrixXf colors(static_cast<Eigen::Index>(edges.size()), 3);
+  for (size_t i = 0; i < edges.size(); ++i)
+    colors.row(static_cast<Eigen::Index>(i)) = heat_color(visibility_scale(views), r.visibility.V[edges[i]]).transpose();
+  return colors;
+}
+
 std::vector<Picture> seam_views(const RunPictureInput& in, ReportRun& run) {
   const pipeline::RunResult& r = *in.result;
   Eigen::MatrixXi segments(in.seam_edges->size(), 2);
   for (size_t i = 0; i < in.seam_edges->size(); ++i) segments.row(i) = r.prepared.topology.EV.row((*in.seam_edges)[i]);
   run.drawn_seam_edges = static_cast<int>(segments.rows());
+  const bool by_visibility = r.visibility.V.size() == r.prepared.topology.num_edges();
+  const Eigen::MatrixXf colors = by_visibility ? visibility_colors(r, *in.seam_edges, run.views) : Eigen::MatrixXf();
   const std::string numbers = std::to_string(run.drawn_seam_edges) + " seam edges, length " +
                               format_number(run.seam_length) + " (" + format_number(run.seam_length_normalized) +
-                              " √area)";
+                              " √area" +
+                              (by_visibility ? ", visible " + format_number(run.visible_seam_length) + " √area" : "") +
+                              ")";
   std::vector<Picture> views;
   const std::array<std::pair<const char*, double>, 4> sides{{{"front", 0.0}, {"back", 180.0}, {"left", -90.0},
                                                              {"right", 90.0}}};
   for (const auto& [side, azimuth] : sides) {
     const RenderOptions view = view_options(r.prepared.surface, in.size * 3 / 4, azimuth, 10.0);
-    views.push_back(picture(run.tag + "_" + side + ".png", render_with_seams(r.prepared.surface, segments, view, 2.0f),
-                            std::string(side) + ": " + numbers, side));
+    const io::Image image = render_with_seams(r.prepared.surface, segments, view, 2.0f, {0.01f, 0.07f, 0.89f},
+                                              nullptr, by_visibility ? &colors : nullptr);
+    views.push_back(picture(run.tag + "_" + side + ".png", image, std::string(side) + ": " + numbers, side));
   }
   return views;
 }

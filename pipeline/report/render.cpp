@@ -347,12 +347,14 @@ std::vector<Eigen::Vector3f> shade(const mesh::TriMesh& mesh, const RenderOption
 // Draws segment_endpoints (#S x 6 world) into colour with the depth test described in
 // RenderOptions::seam_depth_bias.
 void draw_lines(const Eigen::MatrixXd& seg, const Frame& fr, double bias, float width_px, int ss,
-                const Eigen::Vector3f& color, std::vector<Eigen::Vector3f>& out) {
+                const Eigen::Vector3f& one_color, const Eigen::MatrixXf* segment_colors,
+                std::vector<Eigen::Vector3f>& out) {
   const View& view = fr.view;
   const int W = view.W, H = view.H;
   const double hw = 0.5 * width_px * ss;  // half width in samples
   const std::array<Eigen::Vector4d, 5> planes = view.planes();
   for (int s = 0; s < seg.rows(); ++s) {
+    const Eigen::Vector3f color = segment_colors ? Eigen::Vector3f(segment_colors->row(s).transpose()) : one_color;
     Eigen::Vector3d a = view.to_camera(seg.row(s).head<3>().transpose());
     Eigen::Vector3d b = view.to_camera(seg.row(s).tail<3>().transpose());
     bool visible = true;
@@ -412,10 +414,15 @@ void check_face_colors(const char* fn, const mesh::TriMesh& mesh, const Eigen::M
 
 io::Image render_lines_impl(const mesh::TriMesh& mesh, const Eigen::MatrixXd& endpoints,
                                  const RenderOptions& o, float width, const Eigen::Vector3f& color,
-                                 const Eigen::MatrixXf* face_colors, const char* fn) {
+                                 const Eigen::MatrixXf* face_colors, const Eigen::MatrixXf* segment_colors,
+                                 const char* fn) {
   check_options(fn, o);
   check_mesh(fn, mesh);
   check_face_colors(fn, mesh, face_colors);
+  if (segment_colors && (segment_colors->rows() != endpoints.rows() || segment_colors->cols() != 3))
+    throw mesh::InvalidInput(std::string(fn) + ": segment_colors is " + std::to_string(segment_colors->rows()) + "x" +
+                             std::to_string(segment_colors->cols()) + ", expected " +
+                             std::to_string(endpoints.rows()) + "x3");
   if (!(width >= 0.0f) || !std::isfinite(width)) {
     throw mesh::InvalidInput(std::string(fn) + ": line_width_px " + str(width) + " is not >= 0");
   }
@@ -423,7 +430,7 @@ io::Image render_lines_impl(const mesh::TriMesh& mesh, const Eigen::MatrixXd& en
   std::vector<Eigen::Vector3f> samples = shade(
       mesh, o, fr, [&](int f, const Eigen::Vector3d&) { return base_albedo(o, face_colors, f); });
   const double bias = o.seam_depth_bias * mesh::bounding_box_diagonal(mesh);
-  draw_lines(endpoints, fr, bias, width, o.supersample, color, samples);
+  draw_lines(endpoints, fr, bias, width, o.supersample, color, segment_colors, samples);
   return downsample(samples, o.width, o.height, o.supersample, fr.threads);
 }
 
@@ -475,7 +482,8 @@ io::Image render_shaded(const mesh::TriMesh& mesh, const RenderOptions& options,
 
 io::Image render_with_seams(const mesh::TriMesh& mesh, const Eigen::MatrixXi& seam_segments,
                                  const RenderOptions& options, float line_width_px,
-                                 Eigen::Vector3f color, const Eigen::MatrixXf* face_colors) {
+                                 Eigen::Vector3f color, const Eigen::MatrixXf* face_colors,
+                                 const Eigen::MatrixXf* segment_colors) {
   if (seam_segments.rows() > 0 && seam_segments.cols() != 2) {
     throw mesh::InvalidInput("render_with_seams: seam_segments has " +
                               std::to_string(seam_segments.cols()) + " columns, expected 2");
@@ -494,7 +502,7 @@ io::Image render_with_seams(const mesh::TriMesh& mesh, const Eigen::MatrixXi& se
   if (!endpoints.allFinite()) {
     throw mesh::InvalidInput("render_with_seams: a seam segment has a non-finite vertex");
   }
-  return render_lines_impl(mesh, endpoints, options, line_width_px, color, face_colors,
+  return render_lines_impl(mesh, endpoints, options, line_width_px, color, face_colors, segment_colors,
                            "render_with_seams");
 }
 
@@ -509,7 +517,7 @@ io::Image render_with_segments(const mesh::TriMesh& mesh,
   if (!segment_endpoints.allFinite()) {
     throw mesh::InvalidInput("render_with_segments: segment_endpoints has non-finite values");
   }
-  return render_lines_impl(mesh, segment_endpoints, options, line_width_px, color, face_colors,
+  return render_lines_impl(mesh, segment_endpoints, options, line_width_px, color, face_colors, nullptr,
                            "render_with_segments");
 }
 

@@ -82,12 +82,15 @@ io::Image render_shaded(const mesh::TriMesh& mesh, const RenderOptions& options,
 // seam_segments: #S x 2 vertex ids of mesh, one line segment per row (e.g. the seam edges'
 // EV rows). Lines are line_width_px output pixels wide (round caps), in colour (linear RGB;
 // the default shows as sRGB (0.1, 0.3, 0.95), a strong blue),
-// hidden where the surface is in front of them (depth test with options.seam_depth_bias).
-// Throws as render_shaded, and for seam_segments not #S x 2 or with ids out of range.
+// hidden where the surface is in front of them (depth test with options.seam_depth_bias);
+// segment_colors (#S x 3 linear RGB), when given, colours each segment instead.
+// Throws as render_shaded, and for seam_segments not #S x 2 or with ids out of range, or
+// segment_colors not #S x 3.
 io::Image render_with_seams(const mesh::TriMesh& mesh, const Eigen::MatrixXi& seam_segments,
                                  const RenderOptions& options, float line_width_px = 2.5f,
                                  Eigen::Vector3f color = {0.01f, 0.07f, 0.89f},
-                                 const Eigen::MatrixXf* face_colors = nullptr);
+                                 const Eigen::MatrixXf* face_colors = nullptr,
+                                 const Eigen::MatrixXf* segment_colors = nullptr);
 
 // The same with segments given by their world-space endpoints: #S x 6 rows (x0 y0 z0 x1 y1 z1)
 // (a separate name: an overload on the matrix type would make Eigen expressions ambiguous).

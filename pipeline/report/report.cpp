@@ -71,8 +71,9 @@ struct ConfigRuns {
   bool compared = false;
 
   void add(const std::string& name, const std::string& short_name, const std::string& tag,
-           const pipeline::RunOptions& o, double r, bool bounded) {
+           const pipeline::RunOptions& o, double r, bool bounded, bool unrefined_too = true) {
     for (bool refine : {false, true}) {
+      if (!refine && !unrefined_too) continue;
       pipeline::RunOptions variant = o;
       variant.refine = refine;
       pipeline::RunResult result = pipeline::run(model, variant);
@@ -84,6 +85,7 @@ struct ConfigRuns {
       run.bounded = bounded;
       run.r = r;
       run.refined = refine;
+      run.views = variant.hide.visibility.views;
       analyse(result, run);
       report.runs.push_back(std::move(run));
       if (refine && tag == "topology" && options.pictures) before = std::move(result);
@@ -127,9 +129,18 @@ Report make_report(const io::Model& model, const ReportOptions& options) {
   if (base.max_distortion > 0 && !options.radii.empty()) {
     pipeline::RunOptions o = base;
     o.cut.seams.select.r = options.radii.front();
-    runs.add("spanning tree r=" + format_number(options.radii.front()) + " + seams to E_d ≤ " +
-                 format_number(base.max_distortion),
-             "E_d ≤ " + format_number(base.max_distortion), "bounded", o, options.radii.front(), true);
+    const std::string bound = "E_d ≤ " + format_number(base.max_distortion);
+    const std::string name = "spanning tree r=" + format_number(options.radii.front()) + " + seams to " + bound;
+    // Hidden seams are shown beside the same run with plain lengths: before and after hiding.
+    const bool hidden = base.hide.gamma > 0;
+    if (hidden) {
+      pipeline::RunOptions plain = o;
+      plain.hide.gamma = 0;
+      runs.add(name + ", plain lengths", bound + ", plain", "bounded_plain", plain, options.radii.front(), true,
+               /*unrefined_too=*/false);
+    }
+    runs.add(name + (hidden ? ", hidden (--hide-seams " + format_number(base.hide.gamma) + ")" : ""),
+             bound + (hidden ? ", hidden" : ""), "bounded", o, options.radii.front(), true);
   }
   return report;
 }

@@ -62,6 +62,7 @@ struct ReportRun : pipeline::RunSummary {
   std::vector<HistogramBin> area_histogram;
   int unevaluated_faces = 0;               // degenerate or zero-area in UV: in no bin
   int drawn_seam_edges = 0;                // edges the seam pictures draw (= seam_edges)
+  visibility::ViewSet views = visibility::ViewSet::all;  // the directions its visibility V counts
   std::vector<Picture> pictures;           // refined spanning-tree runs: seams from four views,
                                            // flat layout, textured model, E_d heat map
 };

@@ -287,6 +287,38 @@ TEST(RenderWithSeams, FrontSeamsShowBackSeamsHide) {
                mesh::InvalidInput);
 }
 
+// segment_colors: each seam in its own colour (the report's seams coloured by visibility).
+TEST(RenderWithSeams, EachSegmentInItsOwnColour) {
+  const mesh::TriMesh sphere = mesh::make_icosphere(4);
+  const RenderOptions o = front_view(200);
+  const Eigen::MatrixXi left = edges_where(sphere, [&](int v) { return sphere.V(v, 2) > 0.8 && sphere.V(v, 0) < -0.1; });
+  const Eigen::MatrixXi right = edges_where(sphere, [&](int v) { return sphere.V(v, 2) > 0.8 && sphere.V(v, 0) > 0.1; });
+  ASSERT_GT(left.rows(), 10);
+  Eigen::MatrixXi both(left.rows() + right.rows(), 2);
+  both << left, right;
+  Eigen::MatrixXf colors(both.rows(), 3);
+  colors.topRows(left.rows()).rowwise() = Eigen::RowVector3f(0.9f, 0.0f, 0.0f);
+  colors.bottomRows(right.rows()).rowwise() = Eigen::RowVector3f(0.0f, 0.9f, 0.0f);
+  const io::Image image = report::render_with_seams(sphere, both, o, 2.0f, {0.0f, 0.0f, 0.9f}, nullptr, &colors);
+  // Red lines on the left half of the picture, green on the right, none in the one colour.
+  int red_left = 0, red_right = 0, green_left = 0, green_right = 0, blue = 0;
+  for (int y = 0; y < 200; ++y)
+    for (int x = 0; x < 200; ++x) {
+      const float r = image.at(x, y, 0), g = image.at(x, y, 1), b = image.at(x, y, 2);
+      if (r > 0.8f && g < 0.3f) (x < 100 ? red_left : red_right)++;
+      if (g > 0.8f && r < 0.3f) (x < 100 ? green_left : green_right)++;
+      if (b > 0.8f && r < 0.3f && g < 0.3f) ++blue;
+    }
+  EXPECT_GT(red_left, 50);
+  EXPECT_GT(green_right, 50);
+  EXPECT_EQ(red_right, 0);
+  EXPECT_EQ(green_left, 0);
+  EXPECT_EQ(blue, 0);
+  const Eigen::MatrixXf short_colors = colors.topRows(3);
+  EXPECT_THROW(report::render_with_seams(sphere, both, o, 2.0f, {0.0f, 0.0f, 0.9f}, nullptr, &short_colors),
+               mesh::InvalidInput);
+}
+
 TEST(RenderWithSegments, EndpointsUseTheDepthTest) {
   const mesh::TriMesh sphere = mesh::make_icosphere(3);
   RenderOptions o = front_view(120);

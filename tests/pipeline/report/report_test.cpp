@@ -9,6 +9,7 @@
 #include <regex>
 #include <sstream>
 
+#include "pipeline/report/pictures.h"
 #include "pipeline/report/report_fixture.h"
 #include "texture/io/load_model.h"
 
@@ -115,6 +116,34 @@ TEST_F(ReportFixture, HtmlHasASectionPerRunAndNoForeignPaths) {
     EXPECT_EQ(read(file).find("shared/"), std::string::npos) << file;
   // Compact: the pictures of a 2-section report stay below 2 MB in all.
   EXPECT_LT(html.size(), 2u << 20);
+}
+
+// With --hide-seams the run to the bound is shown beside the same run with plain lengths
+// (before and after hiding), each with its seams from four sides coloured by visibility and
+// its visible seam length in the captions; hiding lowers that length.
+TEST(HiddenSeamsReport, PlainAndHiddenRunsToTheBoundSideBySide) {
+  const io::Model model = io::load_model(test_support::model_file("cat.off"));
+  report::ReportOptions options;
+  options.run.hide.gamma = 2.0;
+  options.run.hide.visibility.views = visibility::ViewSet::front;
+  options.picture_size = 96;
+  const report::Report rep = report::make_report(model, options);
+  ASSERT_EQ(rep.runs.size(), 7u);
+  const report::ReportRun& plain = rep.runs[4];  // refined only, before the hidden run's two
+  const report::ReportRun& hidden = rep.runs[6];
+  EXPECT_EQ(plain.tag, "bounded_plain");
+  EXPECT_TRUE(plain.refined);
+  EXPECT_EQ(hidden.tag, "bounded");
+  EXPECT_NE(hidden.name.find("hidden"), std::string::npos);
+  EXPECT_LT(hidden.visible_seam_length, plain.visible_seam_length);
+  for (const report::ReportRun* run : {&plain, &hidden}) {
+    ASSERT_EQ(run->pictures.size(), 7u) << run->name;
+    EXPECT_NE(run->pictures[0].caption.find("visible " + report::format_number(run->visible_seam_length)),
+              std::string::npos)
+        << run->pictures[0].caption;
+  }
+  RecordProperty("plain_visible_seam", std::to_string(plain.visible_seam_length));
+  RecordProperty("hidden_visible_seam", std::to_string(hidden.visible_seam_length));
 }
 
 TEST_F(ReportFixture, MarkdownIsOneNarrowTable) {
