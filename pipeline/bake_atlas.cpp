@@ -67,49 +67,44 @@ PageLayout page_layout(const RunResult& r, int page) {
   return out;
 }
 
-void add_warning(RunResult& r, const std::string& warning) {
-  if (std::find(r.warnings.begin(), r.warnings.end(), warning) == r.warnings.end()) r.warnings.push_back(warning);
-}
-
-// One page's images (its texels: the page's faces only) added to r; `bake` may fall back from
-// transfer when the model has nothing to transfer.
-void bake_page(const io::Model& model, const RunOptions& options, const io::UvLayout& layout,
-               const mesh::TriMesh& layout_mesh, int page, BakeMode& bake, RunResult& r) {
+// One page's images (its texels: the page's faces only) as r.bake says.
+PageImages bake_layout(const io::Model& model, const RunResult& r, const io::UvLayout& layout,
+                       const mesh::TriMesh& layout_mesh, int page) {
+  PageImages out;
   bake::RasterOptions raster_options;
   raster_options.width = raster_options.height = r.atlas_resolution;
   bake::RasterResult raster = bake::rasterize(layout.F, layout.uv, raster_options);
-  const int rings = std::max(2 * options.pack.padding, 4);
-  if (bake == BakeMode::transfer) {
+  if (r.bake == BakeMode::transfer) {
     TransferTexturesOptions transfer_options;
-    transfer_options.dilate_rings = rings;
+    transfer_options.dilate_rings = r.dilate_rings;
     TransferTexturesResult transfer = transferred_textures(model, layout, layout_mesh, raster, transfer_options);
-    for (const auto& w : transfer.warnings) add_warning(r, "bake: " + w);
-    for (TransferredTexture& t : transfer.textures) {
-      t.page = page;
-      r.transferred.push_back(std::move(t));
-    }
-    if (page == 0) r.kept_textures = std::move(transfer.kept);
-    if (r.transferred.empty() && r.kept_textures.empty()) {
-      bake = r.layout_mesh.C.rows() > 0 ? BakeMode::vertex_colors : BakeMode::checker;
-      r.warnings.push_back("bake: no material of the model has a texture to transfer; baked the " +
-                           std::string(bake == BakeMode::checker ? "checker" : "vertex colors") + " instead");
-      r.bake = bake;
-    }
+    for (const auto& w : transfer.warnings) out.warnings.push_back("bake: " + w);
+    for (TransferredTexture& t : transfer.textures) t.page = page;
+    out.transferred = std::move(transfer.textures);
+    out.kept = std::move(transfer.kept);
+    return out;
   }
-  if (bake == BakeMode::transfer) return;
-  bake::CheckerOptions checker = options.checker;
-  checker.texel_density = r.packing.texel_density;
-  io::Image image = bake == BakeMode::checker ? bake::bake_checker(layout_mesh, raster, checker)
-                                              : bake::bake_vertex_colors(layout_mesh, raster);
+  io::Image image = r.bake == BakeMode::checker ? bake::bake_checker(layout_mesh, raster, r.checker)
+                                                : bake::bake_vertex_colors(layout_mesh, raster);
   bake::DilateOptions dilate_options;
-  dilate_options.rings = rings;
+  dilate_options.rings = r.dilate_rings;
   dilate_options.push_pull = true;
   std::vector<uint8_t> chart_texels = bake::chart_texels(raster.face);
   raster = {};  // the fill needs the chart flags only
-  r.base_colors.push_back(bake::dilate(std::move(image), std::move(chart_texels), dilate_options).image);
+  out.base_color = bake::dilate(std::move(image), std::move(chart_texels), dilate_options).image;
+  return out;
 }
 
 }  // namespace
+
+PageImages bake_page(const io::Model& model, const RunResult& r, int page) {
+  if (page < 0 || page >= r.pages)
+    throw mesh::InvalidInput("bake_page: page " + std::to_string(page) + " of " + std::to_string(r.pages));
+  if (r.bake == BakeMode::none) return {};
+  if (r.pages == 1) return bake_layout(model, r, r.layout, r.layout_mesh, 0);
+  const PageLayout part = page_layout(r, page);
+  return bake_layout(model, r, part.layout, part.mesh, page);
+}
 
 void bake_atlas(const io::Model& model, const RunOptions& options, RunResult& r) {
   BakeMode bake = options.bake == BakeMode::automatic ? automatic_bake(model, options.uv_set) : options.bake;
@@ -119,20 +114,26 @@ void bake_atlas(const io::Model& model, const RunOptions& options, RunResult& r)
   }
   r.bake = bake;
   r.uv_set = options.uv_set;
+  r.dilate_rings = std::max(2 * options.pack.padding, 4);
+  r.checker = options.checker;
+  r.checker.texel_density = r.packing.texel_density;
   if (bake == BakeMode::none) return;
-  if (r.pages <= 1) {
-    bake_page(model, options, r.layout, r.layout_mesh, 0, bake, r);
-    return;
+  PageImages first = bake_page(model, r, 0);
+  if (bake == BakeMode::transfer && first.transferred.empty() && first.kept.empty()) {
+    r.bake = r.layout_mesh.C.rows() > 0 ? BakeMode::vertex_colors : BakeMode::checker;
+    r.warnings.push_back("bake: no material of the model has a texture to transfer; baked the " +
+                         std::string(r.bake == BakeMode::checker ? "checker" : "vertex colors") + " instead");
+    first = bake_page(model, r, 0);
   }
-  for (int page = 0; page < r.pages; ++page) {
-    const PageLayout part = page_layout(r, page);
-    bake_page(model, options, part.layout, part.mesh, page, bake, r);
-  }
+  r.warnings.insert(r.warnings.end(), first.warnings.begin(), first.warnings.end());
+  r.transferred = std::move(first.transferred);
+  r.kept_textures = std::move(first.kept);
+  if (!first.base_color.empty()) r.base_colors.push_back(std::move(first.base_color));
 }
 
 const io::Image* baked_base_color(const RunResult& r) {
   for (const TransferredTexture& t : r.transferred)
-    if (t.page == 0 && t.slot == io::kBaseColorSlot && !t.image.empty()) return &t.image;
+    if (t.slot == io::kBaseColorSlot && !t.image.empty()) return &t.image;
   return r.base_colors.empty() ? nullptr : &r.base_colors.front();
 }
 

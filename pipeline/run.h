@@ -167,9 +167,12 @@ struct RunResult {
   mesh::TriMesh layout_mesh;        // the layout as a mesh (positions of its source vertices)
   BakeMode bake = BakeMode::none;    // the mode used (never automatic)
   int uv_set = 0;                    // RunOptions::uv_set: the set write_result writes the layout as
-  std::vector<io::Image> base_colors;  // per page: the checker or vertex colours baked (none for
+  // The first page's images (pipeline/bake_atlas.h's bake_page makes the others' on demand):
+  std::vector<io::Image> base_colors;  // the checker or vertex colours baked (none for
                                        // BakeMode::none and transfer, whose images are in `transferred`)
   std::vector<TransferredTexture> transferred;  // BakeMode::transfer: every transferred slot
+  int dilate_rings = 8;              // gutter rings of every atlas image (2 x padding, at least 4)
+  bake::CheckerOptions checker;      // the checker baked (RunOptions::checker at the packing's density)
   std::vector<KeptTexture> kept_textures;       // BakeMode::transfer: texture infos left reading the old UVs
   abf::UvMetrics metrics;            // of the final atlas UVs
   std::vector<StageTime> times;
@@ -207,7 +210,8 @@ struct WriteResultOptions {
 // with the input's filters and CLAMP_TO_EDGE; factors unchanged; the old images dropped; PNG
 // tagged sRGB for colour slots, linear for data slots; kept textures read the old UVs, kept as
 // TEXCOORD_n+1) or the baked image as the baseColor texture of every material (and of
-// primitives without one).
+// primitives without one). Pages after the first (RunResult::pages) are baked here, one at a
+// time, each encoded before the next is baked.
 void write_result(const io::Model& model, const RunResult& result, const std::filesystem::path& out,
                   const WriteResultOptions& options = {});
 

@@ -1,4 +1,5 @@
 // pipeline::write_result (declared in pipeline/run.h).
+#include "pipeline/bake_atlas.h"
 #include "pipeline/run.h"
 
 namespace pipeline {
@@ -41,18 +42,21 @@ void write_result(const io::Model& model, const RunResult& result, const std::fi
       write_options.baked.push_back({material, jpeg ? "image/jpeg" : "image/png", {bytes.begin(), bytes.end()}, name,
                                      like.slot, like.kind, like.mag_filter, like.min_filter, like.page});
   };
-  if (!result.transferred.empty()) {
-    for (const TransferredTexture& t : result.transferred)
-      bake(t.image, t, t.materials, "texflat_" + io::slot_name(t.slot));
-  } else {
-    std::vector<int> every_material;  // -1: primitives without a material
-    for (int material = -1; material < static_cast<int>(model.materials.size()); ++material)
-      every_material.push_back(material);
-    for (size_t page = 0; page < result.base_colors.size(); ++page) {
-      TransferredTexture like;
-      like.page = static_cast<int>(page);
-      bake(result.base_colors[page], like, every_material, "texflat_base_color");
-    }
+  std::vector<int> every_material;  // -1: primitives without a material
+  for (int material = -1; material < static_cast<int>(model.materials.size()); ++material)
+    every_material.push_back(material);
+  auto encode_page = [&](const std::vector<TransferredTexture>& transferred, const io::Image& base_color, int page) {
+    for (const TransferredTexture& t : transferred) bake(t.image, t, t.materials, "texflat_" + io::slot_name(t.slot));
+    if (base_color.empty()) return;
+    TransferredTexture like;
+    like.page = page;
+    bake(base_color, like, every_material, "texflat_base_color");
+  };
+  encode_page(result.transferred, result.base_colors.empty() ? io::Image{} : result.base_colors.front(), 0);
+  // The other pages one at a time: only their encoded images stay.
+  for (int page = 1; page < result.pages && result.bake != BakeMode::none; ++page) {
+    const PageImages images = bake_page(model, result, page);
+    encode_page(images.transferred, images.base_color, page);
   }
   io::write_gltf(model, &result.layout, out, write_options);
 }

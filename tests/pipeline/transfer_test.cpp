@@ -163,6 +163,9 @@ TEST(Transfer, PagesKeepTheDensityAndEverySlot) {
   EXPECT_EQ(t.result.atlas_resolution, 128);
   EXPECT_NEAR(t.result.packing.texel_density, 150.0, 1e-9);
   RecordProperty("pages", t.result.pages);
+  // The result holds the first page's images; write_result baked the others.
+  for (const pipeline::TransferredTexture& x : t.result.transferred) EXPECT_EQ(x.page, 0);
+  EXPECT_EQ(t.result.transferred.size(), 5u);
   // Each page's UVs in [0, 1]^2, and every page has faces.
   std::vector<int> faces_on(t.result.pages, 0);
   const io::UvLayout& L = t.result.layout;
