@@ -8,6 +8,7 @@
 #include <map>
 #include <vector>
 
+#include "seams/mesh/errors.h"
 #include "seams/mesh/shapes.h"
 #include "tests/support/data.h"
 
@@ -31,6 +32,18 @@ TEST(Run, TexelsPerUnitChoosesTheAtlasSize) {
   EXPECT_EQ(small.atlas_resolution, 64);
   EXPECT_TRUE(std::any_of(small.warnings.begin(), small.warnings.end(),
                           [](const std::string& w) { return w.find("made 64^2") != std::string::npos; }));
+  // Above max_page_resolution: pages of that size at the density asked, every face on one.
+  options.texels_per_unit = 300.0;
+  options.max_page_resolution = 256;
+  const pipeline::RunResult paged = pipeline::run(sphere, options);
+  EXPECT_GT(paged.pages, 1);
+  EXPECT_EQ(paged.atlas_resolution, 256);
+  EXPECT_EQ(paged.packing.texel_density, 300.0);
+  ASSERT_EQ(paged.layout.face_page.size(), paged.layout.F.rows());
+  EXPECT_EQ(paged.layout.face_page.maxCoeff(), paged.pages - 1);
+  RecordProperty("pages", paged.pages);
+  options.max_page_resolution = 32;  // below the smallest atlas
+  EXPECT_THROW(pipeline::run(sphere, options), mesh::InvalidInput);
 }
 
 // Over a run of two cut + flatten + refine rounds, each stage is announced once and its

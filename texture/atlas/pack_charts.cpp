@@ -644,15 +644,16 @@ void recut_below_target(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV
 
 // PackOptions::texel_density: the charts whose longer box side would not fit one page at that
 // density, largest box first, each cut in two at its neck (pieces of at least
-// kPagePieceArea of it), until every chart fits or the cuts run out: max_splits, or twice the
-// pages the charts' area needs when that is more. Returns the pieces the cuts added.
+// kPagePieceArea of it), until every chart fits or the cuts run out: max_splits, or 8 cuts per
+// page the charts' area needs when that is more (a curved surface's pieces come out as strips,
+// each needing cuts of its own). Returns the pieces the cuts added.
 int cut_to_pages(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const PackOptions& options,
                  std::vector<int>& local, std::vector<Chart>& charts) {
   constexpr double kPagePieceArea = 0.3;  // halves, roughly: the fewest cuts that fit a long chart
   const double density = options.texel_density;
   const double room = options.resolution - 2.0 * options.padding;  // a page side's texels a chart can use
   const double page_area = room * room / (density * density);
-  const int budget = std::max(options.max_splits, 2 * static_cast<int>(std::ceil(chart_area(charts) / page_area)));
+  const int budget = std::max(options.max_splits, 8 * static_cast<int>(std::ceil(chart_area(charts) / page_area)));
   NeckSplitOptions neck;
   neck.min_piece_area = kPagePieceArea;
   if (options.neck_edge_weight.size() > 0) neck.edge_weight = &options.neck_edge_weight;
