@@ -605,9 +605,9 @@ atlas::PackResult pack_pages(const mesh::TriMesh& mesh, const Eigen::MatrixXd& u
   r.atlas_resolution = pack.resolution;
   atlas::PackResult packed = atlas::pack_charts(mesh, uv, pack);
   if (packed.texel_density < options.texels_per_unit * (1.0 - pack.scale_tolerance))
-    r.warnings.push_back("pack: a chart does not fit one " + std::to_string(pack.resolution) + "^2 page at " +
-                         std::to_string(options.texels_per_unit) + " texels per unit; made " +
-                         std::to_string(packed.texel_density));
+    r.warnings.push_back("pack: a face or a chart without a neck to cut is larger than one " +
+                         std::to_string(pack.resolution) + "^2 page at " + std::to_string(options.texels_per_unit) +
+                         " texels per unit; made " + std::to_string(packed.texel_density));
   return packed;
 }
 

@@ -642,16 +642,31 @@ void recut_below_target(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV
   }
 }
 
-// PackOptions::texel_density: the charts whose longer box side would not fit one page at that
+// Texels of a page's side that a chart's box can use: the padding on both sides, and a texel
+// each for the footprint's conservative cover.
+double page_room(const PackOptions& options) { return options.resolution - 2.0 * options.padding - 2.0; }
+
+// PackOptions::texel_density, or less when a face would not fit one page at it: no cut can
+// split a face, so the density the pages can take is set by the longest edge (a triangle fits
+// the square on its longest edge).
+double page_density(const std::vector<Chart>& charts, const PackOptions& options) {
+  double longest = 0.0;
+  for (const Chart& ch : charts)
+    for (int f = 0; f < ch.place.F.rows(); ++f)
+      for (int k = 0; k < 3; ++k)
+        longest = std::max(longest, (ch.place.q[ch.place.F(f, k)] - ch.place.q[ch.place.F(f, (k + 1) % 3)]).norm());
+  return longest > 0.0 ? std::min(options.texel_density, page_room(options) / longest) : options.texel_density;
+}
+
+// The charts whose longer box side would not fit one page at `density`
 // density, largest box first, each cut in two at its neck (pieces of at least
 // kPagePieceArea of it), until every chart fits or the cuts run out: max_splits, or 8 cuts per
 // page the charts' area needs when that is more (a curved surface's pieces come out as strips,
 // each needing cuts of its own). Returns the pieces the cuts added.
 int cut_to_pages(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const PackOptions& options,
-                 std::vector<int>& local, std::vector<Chart>& charts) {
+                 double density, std::vector<int>& local, std::vector<Chart>& charts) {
   constexpr double kPagePieceArea = 0.3;  // halves, roughly: the fewest cuts that fit a long chart
-  const double density = options.texel_density;
-  const double room = options.resolution - 2.0 * options.padding;  // a page side's texels a chart can use
+  const double room = page_room(options);
   const double page_area = room * room / (density * density);
   const int budget = std::max(options.max_splits, 8 * static_cast<int>(std::ceil(chart_area(charts) / page_area)));
   NeckSplitOptions neck;
@@ -707,14 +722,15 @@ PackResult pack_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV,
   // Pages at a fixed density: the neck cuts, which trade seams for the use of one square, do
   // not apply; a chart larger than a page is cut until it fits.
   const bool paged = options.texel_density > 0.0;
-  const int page_pieces = paged ? cut_to_pages(cut_mesh, UV, options, local, charts) : 0;
+  const double density = paged ? page_density(charts, options) : 0.0;
+  const int page_pieces = paged ? cut_to_pages(cut_mesh, UV, options, density, local, charts) : 0;
 
   // The unsplit charts at full resolution; then, when utilization is short of the target,
   // rounds of one cut each, compared by their coarse scale estimates (cheap); the best round
   // is packed at full resolution at the end.
   Packer packer(options);
   packer.place.pages = paged;
-  packer.place.initial_scale = options.texel_density;
+  packer.place.initial_scale = density;
   PlaceResult best = packer.pack(charts);
   const PlaceResult unsplit = best;
   NeckRounds kept{charts, {}, 0.0, page_pieces};

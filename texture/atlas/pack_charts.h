@@ -42,8 +42,9 @@ struct PackOptions {
   // > 0: texels per 3D unit of length, fixed: the charts go onto as many pages of
   // resolution^2 as they need (PackResult::face_page; first fit, largest first). Neck cuts
   // are made only in charts longer than a page, each cut in two until it fits; the density
-  // is lowered only when one still does not fit an empty page (PackResult::texel_density
-  // says). 0: one page, at the largest density that fits.
+  // is lowered only for a face longer than a page (no cut splits it) or a chart that still
+  // does not fit an empty page (PackResult::texel_density says). 0: one page, at the
+  // largest density that fits.
   double texel_density = 0.0;
   double scale_tolerance = 0.005; // relative: the scale search stops when the largest packing
                                   // scale is bracketed this tightly

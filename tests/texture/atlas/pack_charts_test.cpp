@@ -513,6 +513,16 @@ TEST(PackCharts, PagesAtAFixedDensity) {
   const atlas::PackResult again = atlas::pack_charts(strip, strip_uv, opt);
   EXPECT_EQ(again.UV, cut.UV);
   EXPECT_EQ(again.face_page, cut.face_page);
+  // A face longer than a page: no cut can help, the density drops to what fits at once (its
+  // longest edge, sqrt 2, across the page's 128 - 2 x 4 - 2 texels of room), no neck cut.
+  const mesh::TriMesh tri = texture_test::one_triangle();
+  const Eigen::MatrixXd tri_uv = tri.V.leftCols(2);
+  opt.texel_density = 1000.0;
+  const atlas::PackResult big = atlas::pack_charts(tri, tri_uv, opt);
+  EXPECT_EQ(big.pages, 1);
+  EXPECT_EQ(big.neck_pieces, 0);
+  EXPECT_LE(big.texel_density, 118.0 / std::sqrt(2.0) + 1e-9);
+  EXPECT_GE(big.texel_density, 0.95 * 118.0 / std::sqrt(2.0));
 }
 
 TEST(PackCharts, DeterministicWithSplits) {
