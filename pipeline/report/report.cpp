@@ -27,16 +27,28 @@ pipeline::RunOptions topology_only(pipeline::RunOptions o) {
   return o;
 }
 
-// The run's figures as every printer has them (pipeline::summarize), plus the atlas's overlap.
+// The run's figures as every printer has them (pipeline::summarize), plus the atlas's overlap
+// (each page's faces on their own, as uveval counts them).
 ReportRun summarize(const std::string& name, const io::Model& model, const pipeline::RunResult& r) {
   ReportRun run;
   static_cast<pipeline::RunSummary&>(run) = pipeline::summarize(model, r);
   run.name = name;
   bake::RasterOptions raster_options;
   raster_options.width = raster_options.height = 1024;  // uveval's default resolution
-  const bake::RasterResult raster = bake::rasterize(r.layout.F, r.layout.uv, raster_options);
-  run.overlap_fraction =
-      raster.covered_texels > 0 ? static_cast<double>(raster.overlapping_texels) / raster.covered_texels : 0.0;
+  long long covered = 0, overlapping = 0;
+  for (int page = 0; page < r.pages; ++page) {
+    Eigen::MatrixXi faces = r.layout.F;
+    if (r.pages > 1) {
+      Eigen::Index n = 0;
+      for (Eigen::Index f = 0; f < r.layout.F.rows(); ++f)
+        if (r.layout.face_page(f) == page) faces.row(n++) = r.layout.F.row(f);
+      faces.conservativeResize(n, 3);
+    }
+    const bake::RasterResult raster = bake::rasterize(faces, r.layout.uv, raster_options);
+    covered += raster.covered_texels;
+    overlapping += raster.overlapping_texels;
+  }
+  run.overlap_fraction = covered > 0 ? static_cast<double>(overlapping) / covered : 0.0;
   return run;
 }
 
