@@ -29,7 +29,8 @@ struct Chart {
   std::vector<int> vertices;  // local vertex -> cut_mesh vertex
   PlaceChart place;           // unit texel density, minimum-area box aligned
   double area = 0.0;          // of q
-  double square_waste = 0.0;  // (longer box side)^2 - area: what it leaves empty in a square
+  double side = 0.0;          // the longer side of its box (of q)
+  double square_waste = 0.0;  // side^2 - area: what it leaves empty in a square
   bool splittable = true;     // false once split_at_neck found no cut
   bool piece = false;         // part of a split component: vertices are copied per fan
 };
@@ -137,9 +138,9 @@ Chart make_chart(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, std::
   }
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
   for (const Eigen::Vector2d& p : q) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-  const double side = (hi - lo).maxCoeff();
+  ch.side = (hi - lo).maxCoeff();
   ch.area = k * k * area_uv;
-  ch.square_waste = side * side - ch.area;
+  ch.square_waste = ch.side * ch.side - ch.area;
   return ch;
 }
 
@@ -658,11 +659,11 @@ double page_density(const std::vector<Chart>& charts, const PackOptions& options
   return longest > 0.0 ? std::min(options.texel_density, page_room(options) / longest) : options.texel_density;
 }
 
-// The charts whose longer box side would not fit one page at `density`
-// density, largest box first, each cut in two at its neck (pieces of at least
-// kPagePieceArea of it), until every chart fits or the cuts run out: max_splits, or 8 cuts per
-// page the charts' area needs when that is more (a curved surface's pieces come out as strips,
-// each needing cuts of its own). Returns the pieces the cuts added.
+// The charts whose longer box side would not fit one page at `density`, the longest first,
+// each cut in two at its neck (pieces of at least kPagePieceArea of it), until every chart
+// fits or the cuts run out: max_splits, or 8 cuts per page the charts' area needs when that is
+// more (a curved surface's pieces come out as strips, each needing cuts of its own). Returns
+// the pieces the cuts added.
 int cut_to_pages(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const PackOptions& options,
                  double density, std::vector<int>& local, std::vector<Chart>& charts) {
   constexpr double kPagePieceArea = 0.3;  // halves, roughly: the fewest cuts that fit a long chart
@@ -672,22 +673,15 @@ int cut_to_pages(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const
   NeckSplitOptions neck;
   neck.min_piece_area = kPagePieceArea;
   if (options.neck_edge_weight.size() > 0) neck.edge_weight = &options.neck_edge_weight;
-  auto side = [](const Chart& ch) {
-    Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
-    for (const Eigen::Vector2d& p : ch.place.q) lo = lo.cwiseMin(p), hi = hi.cwiseMax(p);
-    return (hi - lo).maxCoeff();
-  };
   int pieces = 0;
-  std::vector<NeckCut> cuts;
   for (int split = 0; split < budget; ++split) {
     int c = -1;
     double widest = room / density;
-    for (size_t i = 0; i < charts.size(); ++i) {
-      const double w = charts[i].splittable ? side(charts[i]) : 0.0;
-      if (w > widest) widest = w, c = static_cast<int>(i);
-    }
+    for (size_t i = 0; i < charts.size(); ++i)
+      if (charts[i].splittable && charts[i].side > widest) widest = charts[i].side, c = static_cast<int>(i);
     if (c < 0) break;
     const size_t before = charts.size();
+    std::vector<NeckCut> cuts;  // cut_chart_at_neck's record, which no round here undoes
     if (!cut_chart_at_neck(cut_mesh, UV, options, split_at_neck(cut_mesh, UV, charts[c].faces, neck), local, c, charts,
                            cuts)) {
       charts[c].splittable = false;
