@@ -60,6 +60,10 @@ void undeclare_extension(nlohmann::json& doc, const std::string& name);
 // Stores bytes as a new bufferView of the document being written; returns its index.
 using AddView = std::function<int(const std::vector<unsigned char>& bytes)>;
 
+// The material "texflat_baked" that baked textures give primitives without one: plain,
+// not metallic.
+nlohmann::json baked_material();
+
 // Images given by a uri (files, data: URIs) move into bufferViews (their bytes: gltf.images),
 // with a mimeType (detected from the bytes, else the uri's extension, when absent) and, for
 // files, the file's stem as name when they have none.

@@ -63,7 +63,7 @@ int add_texture(json& doc, const BakedTexture& b, const AddView& add_view) {
 
 // The material "texflat_baked", given to the rewritten primitives that have none.
 int add_default_material(json& doc, const std::set<std::pair<int, int>>& rewritten) {
-  list(doc, "materials").push_back({{"name", "texflat_baked"}, {"pbrMetallicRoughness", {{"metallicFactor", 0.0}}}});
+  list(doc, "materials").push_back(baked_material());
   const int material = static_cast<int>(doc["materials"].size()) - 1;
   for (const auto& [m, p] : rewritten) {
     json& prim = doc["meshes"][m]["primitives"][p];
@@ -73,6 +73,8 @@ int add_default_material(json& doc, const std::set<std::pair<int, int>>& rewritt
 }
 
 }  // namespace
+
+json baked_material() { return {{"name", "texflat_baked"}, {"pbrMetallicRoughness", {{"metallicFactor", 0.0}}}}; }
 
 void embed_images(json& doc, const tinygltf::Model& gltf, const AddView& add_view) {
   if (!doc.contains("images")) return;

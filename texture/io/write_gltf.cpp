@@ -58,6 +58,7 @@ class Writer {
   // Returns the JSON document and the single binary buffer.
   std::pair<json, std::vector<unsigned char>> build() {
     check_layout();
+    index_layout_faces();
     doc_ = src_->json;
     // Existing bufferViews keep their bytes.
     if (doc_.contains("bufferViews")) {
@@ -332,14 +333,23 @@ class Writer {
     }
   };
 
-  // The layout's faces of primitive p (on `page`, when the layout has pages), with their
-  // layout and Model vertices.
+  int page_of(int f) const { return layout_->face_page.size() > 0 ? layout_->face_page(f) : 0; }
+
+  // Each primitive's layout faces, by page and then in order, found in one pass over the layout.
+  void index_layout_faces() {
+    if (!layout_) return;
+    faces_of_.assign(model_.primitives.size(), {});
+    for (Eigen::Index f = 0; f < layout_->F.rows(); ++f) faces_of_[layout_->face_primitive(f)].push_back(static_cast<int>(f));
+    for (std::vector<int>& faces : faces_of_)
+      std::stable_sort(faces.begin(), faces.end(), [&](int a, int b) { return page_of(a) < page_of(b); });
+  }
+
+  // The layout's faces of primitive p on `page`, with their layout and Model vertices.
   void layout_triangles(int p, int page, OutputMesh& out) {
-    const bool paged = layout_->face_page.size() > 0;
-    for (Eigen::Index f = 0; f < layout_->F.rows(); ++f) {
-      if (layout_->face_primitive(f) != p || (paged && layout_->face_page(f) != page)) continue;
+    for (int f : faces_of_[p]) {
+      if (page_of(f) != page) continue;
       std::array<int, 3> t;
-      for (int k = 0; k < 3; ++k) t[k] = out.vertex(layout_->F(f, k), attribute_vertex(p, static_cast<int>(f), k));
+      for (int k = 0; k < 3; ++k) t[k] = out.vertex(layout_->F(f, k), attribute_vertex(p, f, k));
       out.tris.push_back(t);
     }
   }
@@ -425,12 +435,12 @@ class Writer {
 
   // The pages primitive p's faces are on, in order ({0} without pages).
   std::vector<int> pages_of(int p) const {
-    if (!layout_ || layout_->face_page.size() == 0) return {0};
-    std::set<int> pages;
-    for (Eigen::Index f = 0; f < layout_->F.rows(); ++f)
-      if (layout_->face_primitive(f) == p) pages.insert(layout_->face_page(f));
-    if (pages.empty()) return {0};
-    return {pages.begin(), pages.end()};
+    std::vector<int> pages;
+    if (layout_)
+      for (int f : faces_of_[p])
+        if (pages.empty() || pages.back() != page_of(f)) pages.push_back(page_of(f));
+    if (pages.empty()) pages.push_back(0);
+    return pages;
   }
 
   // The material of `material`'s faces on `page`: itself on page 0, else a copy made once per
@@ -440,8 +450,7 @@ class Writer {
     auto [it, inserted] = page_materials_.try_emplace({material, page}, 0);
     if (!inserted) return it->second;
     if (!doc_.contains("materials")) doc_["materials"] = json::array();
-    json copy = material >= 0 ? doc_["materials"][material]
-                              : json{{"name", "texflat_baked"}, {"pbrMetallicRoughness", {{"metallicFactor", 0.0}}}};
+    json copy = material >= 0 ? doc_["materials"][material] : detail::baked_material();
     copy["name"] = copy.value("name", "material " + std::to_string(material)) + " page " + std::to_string(page);
     doc_["materials"].push_back(copy);
     it->second = static_cast<int>(doc_["materials"].size()) - 1;
@@ -552,6 +561,7 @@ class Writer {
   std::map<int, std::unordered_map<std::string, int>> position_maps_;
   std::set<std::pair<int, int>> rewritten_;
   detail::PageMaterials page_materials_;  // (material, page > 0) -> its copy
+  std::vector<std::vector<int>> faces_of_;  // per primitive: its layout faces by page (index_layout_faces)
   bool drop_tangents_ = false;
 };
 
