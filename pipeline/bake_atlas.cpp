@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "pipeline/uv_layout.h"
 #include "seams/mesh/errors.h"
 #include "texture/bake/bake.h"
 #include "texture/bake/dilate.h"
@@ -48,12 +49,11 @@ struct PageLayout {
 };
 
 PageLayout page_layout(const RunResult& r, int page) {
-  std::vector<Eigen::Index> faces;
-  for (Eigen::Index f = 0; f < r.layout.F.rows(); ++f)
-    if (r.layout.face_page(f) == page) faces.push_back(f);
-  PageLayout out{r.layout, r.layout_mesh};
-  out.layout.face_page.resize(0);
+  const std::vector<int> faces = page_faces(r.layout, page);
   const auto n = static_cast<Eigen::Index>(faces.size());
+  PageLayout out;
+  out.layout.source_vertex = r.layout.source_vertex;
+  out.layout.uv = r.layout.uv;
   out.layout.F.resize(n, 3);
   out.layout.face_primitive.resize(n);
   if (r.layout.source_face.size()) out.layout.source_face.resize(n);
@@ -62,6 +62,8 @@ PageLayout page_layout(const RunResult& r, int page) {
     out.layout.face_primitive(i) = r.layout.face_primitive(faces[i]);
     if (r.layout.source_face.size()) out.layout.source_face(i) = r.layout.source_face(faces[i]);
   }
+  out.mesh.V = r.layout_mesh.V;
+  out.mesh.C = r.layout_mesh.C;
   out.mesh.F = out.layout.F;
   out.mesh.face_primitive = out.layout.face_primitive;
   return out;
@@ -128,13 +130,13 @@ void bake_atlas(const io::Model& model, const RunOptions& options, RunResult& r)
   r.warnings.insert(r.warnings.end(), first.warnings.begin(), first.warnings.end());
   r.transferred = std::move(first.transferred);
   r.kept_textures = std::move(first.kept);
-  if (!first.base_color.empty()) r.base_colors.push_back(std::move(first.base_color));
+  r.base_color = std::move(first.base_color);
 }
 
 const io::Image* baked_base_color(const RunResult& r) {
   for (const TransferredTexture& t : r.transferred)
     if (t.slot == io::kBaseColorSlot && !t.image.empty()) return &t.image;
-  return r.base_colors.empty() ? nullptr : &r.base_colors.front();
+  return r.base_color.empty() ? nullptr : &r.base_color;
 }
 
 }  // namespace pipeline

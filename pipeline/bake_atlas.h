@@ -15,7 +15,7 @@ BakeMode automatic_bake(const io::Model& model, int uv_set);
 void check_uv_set(const io::Model& model, const RunOptions& options);
 
 // Bakes r.layout as options.bake asks (resolved), filling r.bake, r.dilate_rings, r.checker,
-// r.base_colors, r.transferred, r.kept_textures and r.warnings (fallbacks): one image per slot
+// r.base_color, r.transferred, r.kept_textures and r.warnings (fallbacks): one image per slot
 // of the first page (of r.pages, layout.face_page), from that page's faces only. Every atlas
 // image has its gutter dilated and the rest filled by push-pull (texture/bake/dilate.h).
 void bake_atlas(const io::Model& model, const RunOptions& options, RunResult& r);

@@ -168,8 +168,8 @@ struct RunResult {
   BakeMode bake = BakeMode::none;    // the mode used (never automatic)
   int uv_set = 0;                    // RunOptions::uv_set: the set write_result writes the layout as
   // The first page's images (pipeline/bake_atlas.h's bake_page makes the others' on demand):
-  std::vector<io::Image> base_colors;  // the checker or vertex colours baked (none for
-                                       // BakeMode::none and transfer, whose images are in `transferred`)
+  io::Image base_color;              // the checker or vertex colours baked (empty for BakeMode::none
+                                     // and transfer, whose images are in `transferred`)
   std::vector<TransferredTexture> transferred;  // BakeMode::transfer: every transferred slot
   int dilate_rings = 8;              // gutter rings of every atlas image (2 x padding, at least 4)
   bake::CheckerOptions checker;      // the checker baked (RunOptions::checker at the packing's density)

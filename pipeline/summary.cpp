@@ -45,8 +45,7 @@ RunSummary summarize(const io::Model& model, const RunResult& r) {
   s.rounds = r.rounds;
   s.method = abf::to_string(r.flattening.method_used);
   s.bake = r.bake;
-  for (const TransferredTexture& t : r.transferred)
-    if (t.page == 0) s.transferred_slots.push_back(io::slot_name(t.slot));
+  for (const TransferredTexture& t : r.transferred) s.transferred_slots.push_back(io::slot_name(t.slot));
   s.metrics = r.metrics;
   s.utilization = r.packing.utilization;
   s.pages = r.pages;

@@ -42,6 +42,14 @@ io::UvLayout uv_layout(const io::Model& model, const PreparedSurface& prepared,
   return layout;
 }
 
+std::vector<int> page_faces(const io::UvLayout& layout, int page) {
+  std::vector<int> faces;
+  const bool paged = layout.face_page.size() > 0;
+  for (Eigen::Index f = 0; f < layout.F.rows(); ++f)
+    if (!paged || layout.face_page(f) == page) faces.push_back(static_cast<int>(f));
+  return faces;
+}
+
 seams::CutMesh atlas_cut(const seams::CutMesh& cut, const atlas::PackResult& packing) {
   const Eigen::VectorXi& from = packing.to_input_vertex;
   if (from.size() == cut.mesh.num_vertices()) return cut;

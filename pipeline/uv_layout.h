@@ -3,6 +3,7 @@
 // (stored model vertex, cut-surface vertex) pair, so the input's own splits (normals,
 // old UVs) are kept and the new seams are added.
 #include <Eigen/Core>
+#include <vector>
 
 #include "pipeline/prepare.h"
 #include "seams/cut_mesh.h"
@@ -20,6 +21,10 @@ io::UvLayout uv_layout(const io::Model& model, const PreparedSurface& prepared,
 // vertices copied with their attributes, faces renumbered, to_original_vertex composed, so that
 // packing.UV is per vertex of the result. Returns `cut` unchanged when nothing was split.
 seams::CutMesh atlas_cut(const seams::CutMesh& cut, const atlas::PackResult& packing);
+
+// The layout's faces on atlas page `page` (layout.face_page), in order; every face when the
+// layout has no pages.
+std::vector<int> page_faces(const io::UvLayout& layout, int page);
 
 // Charts laid side by side (abf::flatten's math-convention layout) mapped into [0,1]^2 in
 // glTF convention (v down) by one uniform scale, so nothing is mirrored or distorted.

@@ -52,7 +52,7 @@ void write_result(const io::Model& model, const RunResult& result, const std::fi
     like.page = page;
     bake(base_color, like, every_material, "texflat_base_color");
   };
-  encode_page(result.transferred, result.base_colors.empty() ? io::Image{} : result.base_colors.front(), 0);
+  encode_page(result.transferred, result.base_color, 0);
   // The other pages one at a time: only their encoded images stay.
   for (int page = 1; page < result.pages && result.bake != BakeMode::none; ++page) {
     const PageImages images = bake_page(model, result, page);

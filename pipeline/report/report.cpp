@@ -6,6 +6,7 @@
 
 #include "pipeline/report/pictures.h"
 #include "pipeline/report/run_stats.h"
+#include "pipeline/uv_layout.h"
 #include "seams/mesh/errors.h"
 #include "seams/mesh/geometry.h"
 #include "seams/mesh/topology.h"
@@ -37,13 +38,8 @@ ReportRun summarize(const std::string& name, const io::Model& model, const pipel
   raster_options.width = raster_options.height = 1024;  // uveval's default resolution
   long long covered = 0, overlapping = 0;
   for (int page = 0; page < r.pages; ++page) {
-    Eigen::MatrixXi faces = r.layout.F;
-    if (r.pages > 1) {
-      Eigen::Index n = 0;
-      for (Eigen::Index f = 0; f < r.layout.F.rows(); ++f)
-        if (r.layout.face_page(f) == page) faces.row(n++) = r.layout.F.row(f);
-      faces.conservativeResize(n, 3);
-    }
+    const std::vector<int> on_page = pipeline::page_faces(r.layout, page);
+    const Eigen::MatrixXi faces = r.layout.F(on_page, Eigen::all);
     const bake::RasterResult raster = bake::rasterize(faces, r.layout.uv, raster_options);
     covered += raster.covered_texels;
     overlapping += raster.overlapping_texels;

@@ -38,7 +38,7 @@ TEST(BakeAtlas, BakedBaseColorIsTheTransferredSlotOrTheBakedImage) {
   EXPECT_EQ(transfer.transferred.front().slot, io::kBaseColorSlot);
   options.bake = pipeline::BakeMode::checker;
   const pipeline::RunResult checker = pipeline::run(duck, options);
-  EXPECT_EQ(pipeline::baked_base_color(checker), &checker.base_colors.front());
+  EXPECT_EQ(pipeline::baked_base_color(checker), &checker.base_color);
   options.bake = pipeline::BakeMode::none;
   EXPECT_EQ(pipeline::baked_base_color(pipeline::run(duck, options)), nullptr);
 }

@@ -293,7 +293,7 @@ TEST(Transfer, WithoutTexturesFallsBackWithAWarning) {
   options.pack.resolution = 256;
   const pipeline::RunResult checker = pipeline::run(plain, options);
   EXPECT_TRUE(checker.transferred.empty());
-  ASSERT_EQ(checker.base_colors.size(), 1u);
+  EXPECT_FALSE(checker.base_color.empty());
   EXPECT_TRUE(std::any_of(checker.warnings.begin(), checker.warnings.end(),
                           [](const std::string& w) { return w.find("baked the checker instead") != std::string::npos; }));
 
@@ -303,8 +303,7 @@ TEST(Transfer, WithoutTexturesFallsBackWithAWarning) {
   EXPECT_TRUE(std::any_of(colors.warnings.begin(), colors.warnings.end(),
                           [](const std::string& w) { return w.find("baked the vertex colors instead") != std::string::npos; }));
   // Vertex colours, not the checker: the two bakes differ.
-  ASSERT_EQ(colors.base_colors.size(), 1u);
-  EXPECT_NE(colors.base_colors[0].pixels, checker.base_colors[0].pixels);
+  EXPECT_NE(colors.base_color.pixels, checker.base_color.pixels);
 }
 
 // ---- the models of data/ ----------------------------------------
