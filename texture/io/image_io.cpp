@@ -142,7 +142,7 @@ void png_no_flush(png_structp) {}
 // unfiltered (a difference of two indices means nothing; the PNG specification's advice),
 // other images with "up" (as small as libpng's adaptive choice on atlases, and faster); zlib's
 // best level up to kBestLevelTexels texels, where it costs little time (on a 2048^2 palette
-// atlas it saves 4% of the bytes for twice the write time), else its default.
+// atlas it saves 4% of the bytes for three times the write time), else its default.
 struct PngPacking {
   std::uint8_t filter = 2;  // PNG filter type of every row: 0 none, 2 up
   int level = Z_DEFAULT_COMPRESSION;
