@@ -275,6 +275,7 @@ Footprint make_footprint(const PlaceChart& chart, const FootprintFrame& frame, i
     }
   }
   fp.band_widest.assign(std::max(0, hd - kBand + 1), 0);
+  fp.band_common.assign(fp.band_widest.size(), Span{0, -1});
   for (int r = 0; r + kBand <= hd; ++r) {
     Span common = widest_span[r];
     for (int i = 1; i < kBand; ++i) {
@@ -282,6 +283,7 @@ Footprint make_footprint(const PlaceChart& chart, const FootprintFrame& frame, i
       common.b = std::min(common.b, widest_span[r + i].b);
     }
     fp.band_widest[r] = std::max(0, common.b - common.a + 1);
+    fp.band_common[r] = common;
   }
   return fp;
 }

@@ -65,6 +65,7 @@ struct Footprint {
   // per band of dilated rows r .. r + kBand - 1 (hd - kBand + 1 of them): a width of columns
   // that all its rows cover (the widest spans' common part)
   std::vector<int> band_widest;
+  std::vector<Span> band_common;  // per band: those columns (empty, b < a, when they share none)
   Eigen::Vector2d min_corner{0.0, 0.0};  // subtracted from scale * rotate(q)
 };
 

@@ -27,31 +27,43 @@ uint64_t word_mask(int wi, int lo, int hi) {
   return mask;
 }
 
-// Occupancy of the atlas, one bit per texel, rows of 64-bit words.
+// First set bit in [lo, hi] of a row of words, or -1.
+int find_set_in(const uint64_t* row, int lo, int hi) {
+  for (int wi = lo >> 6; wi <= (hi >> 6); ++wi) {
+    const uint64_t word = row[wi] & word_mask(wi, lo, hi);
+    if (word) return wi * 64 + std::countr_zero(word);
+  }
+  return -1;
+}
+
+// First clear bit at or after x in a row of `words` words, or size.
+int find_clear_in(const uint64_t* row, int words, int size, int x) {
+  for (int wi = x >> 6; wi < words; ++wi) {
+    uint64_t word = ~row[wi];
+    if (wi == (x >> 6)) word &= ~uint64_t{0} << (x & 63);
+    if (word) return std::min(size, wi * 64 + std::countr_zero(word));
+  }
+  return size;
+}
+
+// Occupancy of the atlas, one bit per texel, rows of 64-bit words; and per band of kBand
+// rows, the union of its rows (a column clear there is clear in all of them).
 class Bitmap {
  public:
-  explicit Bitmap(int size) : size_(size), words_((size + 63) / 64), bits_(static_cast<size_t>(words_) * size, 0) {}
+  explicit Bitmap(int size)
+      : size_(size),
+        words_((size + 63) / 64),
+        bits_(static_cast<size_t>(words_) * size, 0),
+        band_bits_(static_cast<size_t>(words_) * std::max(0, size - kBand + 1), 0) {}
   int size() const { return size_; }
 
   // First set bit in [lo, hi] of row y, or -1.
-  int find_set(int y, int lo, int hi) const {
-    const uint64_t* row = bits_.data() + static_cast<size_t>(y) * words_;
-    for (int wi = lo >> 6; wi <= (hi >> 6); ++wi) {
-      const uint64_t word = row[wi] & word_mask(wi, lo, hi);
-      if (word) return wi * 64 + std::countr_zero(word);
-    }
-    return -1;
-  }
+  int find_set(int y, int lo, int hi) const { return find_set_in(row(y), lo, hi); }
   // First clear bit at or after x in row y, or size().
-  int find_clear(int y, int x) const {
-    const uint64_t* row = bits_.data() + static_cast<size_t>(y) * words_;
-    for (int wi = x >> 6; wi < words_; ++wi) {
-      uint64_t word = ~row[wi];
-      if (wi == (x >> 6)) word &= ~uint64_t{0} << (x & 63);
-      if (word) return std::min(size_, wi * 64 + std::countr_zero(word));
-    }
-    return size_;
-  }
+  int find_clear(int y, int x) const { return find_clear_in(row(y), words_, size_, x); }
+  // The same in the union of rows y .. y + kBand - 1 (y <= size - kBand).
+  int find_set_in_band(int y, int lo, int hi) const { return find_set_in(band_row(y), lo, hi); }
+  int find_clear_in_band(int y, int x) const { return find_clear_in(band_row(y), words_, size_, x); }
   void set(int y, int lo, int hi) {
     uint64_t* row = bits_.data() + static_cast<size_t>(y) * words_;
     for (int wi = lo >> 6; wi <= (hi >> 6); ++wi) {
@@ -65,20 +77,23 @@ class Bitmap {
   // up to date by update_bands for the bands that meet rows lo..hi).
   int band_longest_run(int y) const { return band_longest_[y]; }
   void update_bands(int lo, int hi) {
-    std::vector<uint64_t> any(words_);
     for (int y = std::max(0, lo - kBand + 1); y <= std::min(hi, size_ - kBand); ++y) {
-      std::fill(any.begin(), any.end(), 0);
+      uint64_t* any = band_bits_.data() + static_cast<size_t>(y) * words_;
+      std::fill(any, any + words_, 0);
       for (int r = y; r < y + kBand; ++r) {
-        const uint64_t* row = bits_.data() + static_cast<size_t>(r) * words_;
-        for (int wi = 0; wi < words_; ++wi) any[wi] |= row[wi];
+        const uint64_t* bits = row(r);
+        for (int wi = 0; wi < words_; ++wi) any[wi] |= bits[wi];
       }
-      band_longest_[y] = longest_clear_run(any.data());
+      band_longest_[y] = longest_clear_run(any);
     }
   }
 
  private:
+  const uint64_t* row(int y) const { return bits_.data() + static_cast<size_t>(y) * words_; }
+  const uint64_t* band_row(int y) const { return band_bits_.data() + static_cast<size_t>(y) * words_; }
+
   int size_, words_;
-  std::vector<uint64_t> bits_;
+  std::vector<uint64_t> bits_, band_bits_;
   std::vector<int> longest_ = std::vector<int>(size_, size_);
   std::vector<int> band_longest_ = std::vector<int>(size_, size_);
 
@@ -106,6 +121,23 @@ class Bitmap {
   }
 };
 
+// Columns the footprint's bands (every kBand-th, and the last) cover in all their rows must
+// be clear in the atlas's band unions under them: where one is not, the first column x may
+// take past that blocked run (every x before it covers a blocked column), else -1. It
+// replaces kBand row tests with one where the atlas is crowded.
+int band_jump(const Bitmap& atlas, const Footprint& fp, int x, int y) {
+  auto blocked = [&](int k) {
+    const Span& c = fp.band_common[k];
+    if (c.b < c.a) return -1;
+    const int p = atlas.find_set_in_band(y + k, x + c.a, x + c.b);
+    return p < 0 ? -1 : atlas.find_clear_in_band(y + k, p) - c.a;
+  };
+  const int bands = static_cast<int>(fp.band_common.size());
+  for (int k = 0; k < bands; k += kBand)
+    if (const int jump = blocked(k); jump >= 0) return jump;
+  return bands > 0 && (bands - 1) % kBand != 0 ? blocked(bands - 1) : -1;
+}
+
 // First fit of the dilated footprint in scanline order (lowest row, then lowest column) with
 // the top row at most y_limit. Returns false if there is none.
 bool first_fit(const Bitmap& atlas, const Footprint& fp, int pad, int y_limit, int& out_x, int& out_y) {
@@ -114,6 +146,7 @@ bool first_fit(const Bitmap& atlas, const Footprint& fp, int pad, int y_limit, i
   if (wd > G || hd > G) return false;
   y_limit = std::min(y_limit, G - hd);
   int hint = 0, band_hint = 0;  // the row and band that failed last are tried first
+  const int bands = static_cast<int>(fp.band_widest.size());
   for (int y = 0; y <= y_limit; ++y) {
     // Quick reject: some footprint row needs a longer free run than its atlas row has.
     bool possible = true;
@@ -126,7 +159,6 @@ bool first_fit(const Bitmap& atlas, const Footprint& fp, int pad, int y_limit, i
     }
     // Then bands of rows: the footprint's rows r .. r + kBand - 1 share a span that must fit
     // in the columns clear in all their atlas rows.
-    const int bands = static_cast<int>(fp.band_widest.size());
     for (int kk = 0; kk < bands && possible; ++kk) {
       const int k = band_hint + kk < bands ? band_hint + kk : band_hint + kk - bands;
       if (atlas.band_longest_run(y + k) < fp.band_widest[k]) {
@@ -137,7 +169,7 @@ bool first_fit(const Bitmap& atlas, const Footprint& fp, int pad, int y_limit, i
     if (!possible) continue;
     int x = 0;
     while (x <= G - wd) {
-      int jump = -1;
+      int jump = band_jump(atlas, fp, x, y);
       for (int rr = 0; rr < hd && jump < 0; ++rr) {
         const int r = hint + rr < hd ? hint + rr : hint + rr - hd;
         for (const Span& s : fp.dilated.row(r)) {
