@@ -326,15 +326,17 @@ std::vector<Chart> initial_charts(const mesh::TriMesh& cut_mesh, const Eigen::Ma
     components[root_chart[root]].push_back(f);
   }
 
+  // Each component's layers are separated on its own, side by side.
+  std::vector<std::vector<std::vector<int>>> component_pieces(components.size());
+  tbb::parallel_for(0, static_cast<int>(components.size()), [&](int c) {
+    if (options.split_overlapping)
+      component_pieces[c] = separate_overlaps(cut_mesh, UV, components[c]).pieces;
+    else
+      component_pieces[c].push_back(std::move(components[c]));
+  });
   std::vector<Chart> charts;
-  for (std::vector<int>& faces : components) {
-    std::vector<std::vector<int>> pieces;
-    if (options.split_overlapping) {
-      pieces = separate_overlaps(cut_mesh, UV, faces).pieces;
-      overlap_pieces += static_cast<int>(pieces.size()) - 1;
-    } else {
-      pieces.push_back(std::move(faces));
-    }
+  for (std::vector<std::vector<int>>& pieces : component_pieces) {
+    overlap_pieces += static_cast<int>(pieces.size()) - 1;
     const bool split = pieces.size() > 1;
     for (std::vector<int>& piece : pieces) {
       charts.push_back(make_chart(cut_mesh, UV, std::move(piece), options.allow_rotation, options.split_overlapping, local));
