@@ -563,6 +563,7 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
   std::optional<KeptRound> best;  // the shortest round within the bound so far
   double last_cost = 0.0;
   std::vector<bool> adopted(r.prepared.topology.num_edges(), false);  // atlas cuts rounds started from
+  int unimproved = 0;  // rounds within the bound no shorter than the best before them
   while (true) {
     // The predictor's factorizations would only add to the peak memory of the flattening and
     // refinement (the whole command's peak): it is built again when another round searches.
@@ -576,9 +577,11 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
       packed = pack_round(options, r, uv);
     }
     last_cost = round_cost(r, packed);
+    if (r.bound_met && best && !(last_cost < best->cost)) ++unimproved;
     const bool atlas_cuts = packed && packed->packing.charts > r.flattening.components;
     r.packing = packed ? std::move(packed->packing) : atlas::PackResult{};
     if (r.bound_met && (!best || last_cost < best->cost)) best = keep_round(r, uv, last_cost, r.packing);
+    if (options.max_unimproved_rounds > 0 && unimproved >= options.max_unimproved_rounds) break;
     if (!another_round(options, plan, r, best.has_value(), atlas_cuts)) break;
     clock.start("seams", false);
     predictor.emplace(r.prepared.surface, r.prepared.topology, rank);

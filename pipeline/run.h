@@ -59,6 +59,10 @@ struct RunOptions {
   // within the bound is followed by one that prunes what its atlas's cuts relieve, also after
   // rounds that did not meet the bound, as long as the seams change.
   int max_atlas_rounds = 4;
+  // Rounds stop after this many rounds within the bound that end no shorter than the best
+  // round before them (0: no such limit). The search from a round that gained nothing rarely
+  // gains much more, and each round costs a search, a flattening, a refinement and a packing.
+  int max_unimproved_rounds = 1;
   // While no round has met the bound, up to this many: a round calibrated on the one before
   // can still land just above it, and the charts cut for failing flatten only in the next.
   int max_rounds_unmet = 4;

@@ -77,4 +77,22 @@ TEST(Run, StageFractionsOnlyMoveForwardOverTheRounds) {
         << stage;
 }
 
+// The Duck's second round, within the bound, ends longer than its first: with one unimproved
+// round allowed (the default) the rounds stop there, and the seams are the first round's, as
+// the third round (allowed with no limit) does not shorten them either.
+TEST(Run, RoundsStopAfterOneThatIsNoShorter) {
+  const io::Model duck = io::load_model(test_support::model_file("Duck/Duck.gltf"));
+  pipeline::RunOptions options;
+  options.bake = pipeline::BakeMode::none;
+  const pipeline::RunResult stopped = pipeline::run(duck, options);
+  options.max_unimproved_rounds = 0;
+  const pipeline::RunResult all = pipeline::run(duck, options);
+  ASSERT_GE(all.rounds.size(), 3u);
+  EXPECT_EQ(stopped.rounds.size(), 2u);
+  EXPECT_TRUE(stopped.bound_met);
+  EXPECT_EQ(stopped.cut.seams.is_seam_edge, all.cut.seams.is_seam_edge);
+  EXPECT_EQ(stopped.packing.charts, all.packing.charts);
+  RecordProperty("rounds_without_limit", static_cast<int>(all.rounds.size()));
+}
+
 }  // namespace
