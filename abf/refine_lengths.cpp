@@ -35,10 +35,6 @@ void check_input(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV, const Ref
                               " outside [0, 1)");
   if (!(o.stop_distortion >= 0.0) || !std::isfinite(o.stop_distortion))
     throw mesh::InvalidInput(fn + "stop_distortion " + std::to_string(o.stop_distortion) + " not finite and >= 0");
-  if (!(o.give_up_distortion >= 0.0) || !std::isfinite(o.give_up_distortion))
-    throw mesh::InvalidInput(fn + "give_up_distortion " + std::to_string(o.give_up_distortion) + " not finite and >= 0");
-  if (o.give_up_iterations < 0)
-    throw mesh::InvalidInput(fn + "give_up_iterations " + std::to_string(o.give_up_iterations) + " < 0");
   if (o.threads < 0) throw mesh::InvalidInput(fn + "threads " + std::to_string(o.threads) + " < 0");
   if (mesh.V.cols() != 3 || mesh.F.cols() != 3)
     throw mesh::InvalidInput(fn + "mesh V must be #V x 3 and F #F x 3");

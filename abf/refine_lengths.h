@@ -80,12 +80,6 @@ struct RefineOptions {
   // the layout within a distortion bound, and no lower, spares the steps after it (each a
   // sparse factorization of the part). 0: to convergence.
   double stop_distortion = 0.0;
-  // > 0: a part whose E_d is still above this after give_up_iterations iterations stops there
-  // (counted in RefineResult::given_up): a caller that cuts such charts again and solves them
-  // anew (a seam round that another follows) spares the steps that cannot bring them down
-  // to it. 0: every part runs to convergence (or a limit).
-  double give_up_distortion = 0.0;
-  int give_up_iterations = 10;  // 0: never (the pipeline then sets no give_up_distortion)
   // Levenberg-Marquardt reaches lower energies on hard charts (above); Powell's dogleg keeps
   // its factorization when a step is refused (one that would flip a triangle), where
   // Levenberg-Marquardt factorizes again. For a caller with a stop_distortion that a part
@@ -118,7 +112,6 @@ struct RefineResult {
   double energy_before = 0.0;   // E (above) of the area-normalized input (NaN if refused)
   double energy_after = 0.0;    // E of UV; <= energy_before (NaN if refused)
   int iterations = 0;           // Ceres iterations run (of the part that ran the most)
-  int given_up = 0;             // parts stopped above RefineOptions::give_up_distortion
   double seconds = 0.0;         // wall time of the whole call
   int flipped_before = 0;       // non-degenerate 3D faces with det J <= kMinAreaRatio
   int flipped_after = 0;        // the same on UV (0 unless the input was refused)

@@ -131,28 +131,17 @@ class ExtrapolatedConvergence final : public ceres::IterationCallback {
   double last_decrease_ = 0.0;
 };
 
-// Stops a part once its E_d is at or below RefineOptions::stop_distortion, or when it is still
-// above RefineOptions::give_up_distortion after give_up_iterations (each > 0 to apply; the
-// state it reads is the last accepted iterate: Solver::Options::update_state_every_iteration).
+// Stops a part once its E_d is at or below RefineOptions::stop_distortion (the state it
+// reads is the last accepted iterate: Solver::Options::update_state_every_iteration).
 class DistortionReached final : public ceres::IterationCallback {
  public:
   DistortionReached(const mesh::TriMesh& mesh, const RefineCharts& charts, const std::vector<int>& faces,
-                    const std::vector<double>& params, const RefineOptions& options)
-      : mesh_(mesh), charts_(charts), faces_(faces), params_(params), bound_(options.stop_distortion),
-        give_up_(options.give_up_distortion), give_up_iteration_(options.give_up_iterations) {}
+                    const std::vector<double>& params, double bound)
+      : mesh_(mesh), charts_(charts), faces_(faces), params_(params), bound_(bound) {}
   ceres::CallbackReturnType operator()(const ceres::IterationSummary& summary) override {
-    const bool judge_give_up = give_up_ > 0.0 && give_up_iteration_ > 0 && summary.iteration == give_up_iteration_;
-    if (!judge_give_up && (bound_ <= 0.0 || (summary.iteration > 0 && !summary.step_is_successful)))
-      return ceres::SOLVER_CONTINUE;  // nothing to judge, or the state is unchanged
-    const double d = distortion();
-    if (bound_ > 0.0 && d <= bound_) return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
-    if (judge_give_up && d > give_up_) {
-      given_up = true;
-      return ceres::SOLVER_TERMINATE_SUCCESSFULLY;
-    }
-    return ceres::SOLVER_CONTINUE;
+    if (summary.iteration > 0 && !summary.step_is_successful) return ceres::SOLVER_CONTINUE;  // state unchanged
+    return distortion() <= bound_ ? ceres::SOLVER_TERMINATE_SUCCESSFULLY : ceres::SOLVER_CONTINUE;
   }
-  bool given_up = false;
 
  private:
   // With unit weights and w = 1 a triangle's residuals give |r|^2 / 2 = (SD - 4) / 4.
@@ -176,8 +165,7 @@ class DistortionReached final : public ceres::IterationCallback {
   const RefineCharts& charts_;
   const std::vector<int>& faces_;
   const std::vector<double>& params_;
-  double bound_, give_up_;
-  int give_up_iteration_;
+  double bound_;
 };
 
 // The least-squares problem over the parameters (interleaved (u, v) per vertex, one
@@ -307,7 +295,6 @@ struct PartSolve {
   int iterations = 0;
   RefineTermination termination = RefineTermination::converged;
   std::string message;  // Ceres' message when it failed
-  bool given_up = false;  // stopped above RefineOptions::give_up_distortion
 };
 
 // Runs Ceres on one part's problem (params are updated in place) within the seconds left
@@ -362,7 +349,6 @@ void merge_solves(const std::vector<PartSolve>& solves, RefineResult& result) {
   for (const PartSolve& p : solves) {
     if (!p.ran) continue;
     result.iterations = std::max(result.iterations, p.iterations);
-    result.given_up += p.given_up;
     if (severity(p.termination) > severity(result.termination)) result.termination = p.termination;
     if (p.termination == RefineTermination::failed && failed++ == 0) message = p.message;
     if (p.termination == RefineTermination::max_iterations || p.termination == RefineTermination::max_seconds)
@@ -425,12 +411,9 @@ PartSolve solve_part(const mesh::TriMesh& mesh, const RefineCharts& charts, cons
   const double seconds_left = options.max_seconds - mesh::seconds_since(start);
   if (seconds_left <= 0.0) return {true, 0, RefineTermination::max_seconds, {}};
   std::optional<DistortionReached> reached;
-  if (options.stop_distortion > 0.0 || options.give_up_distortion > 0.0)
-    reached.emplace(mesh, charts, faces, params, options);
-  PartSolve out = solve(options, problem.problem(), rank, params, seconds_left, std::move(report), warnings,
-                        reached ? &*reached : nullptr);
-  out.given_up = reached && reached->given_up;
-  return out;
+  if (options.stop_distortion > 0.0) reached.emplace(mesh, charts, faces, params, options.stop_distortion);
+  return solve(options, problem.problem(), rank, params, seconds_left, std::move(report), warnings,
+               reached ? &*reached : nullptr);
 }
 
 }  // namespace

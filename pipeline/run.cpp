@@ -372,19 +372,11 @@ void search_from_two_starts(const RunOptions& options, const seams::SeamOptions&
   use_seams(r.prepared, r.seam_search.is_seam_edge, r.cut);
 }
 
-// The E_d above which a chart fails (is cut again for the next round).
-double failed_chart_energy(const RunOptions& options) {
-  return 4.0 + options.failed_charts.excess_factor * (options.max_distortion - 4.0);
-}
-
 // One ABF++ + refinement pass over the current cut (round r.flatten_rounds + 1 of at most
 // `rounds`); returns its UVs and records the round.
-// stop_distortion: RefineOptions::stop_distortion of its refinement. followed: whether a round
-// follows this one unless it is within the bound; there the refinement gives up on parts far
-// above the bound (their charts are cut and solved anew), unless the layout ends within the
-// bound, which then gets the rest of its refinement.
-Eigen::MatrixXd flatten_round(const RunOptions& options, int rounds, double stop_distortion, bool followed,
-                              abf::ChartCache& charts, RunResult& r, StageClock& clock) {
+// stop_distortion: RefineOptions::stop_distortion of its refinement.
+Eigen::MatrixXd flatten_round(const RunOptions& options, int rounds, double stop_distortion, abf::ChartCache& charts,
+                              RunResult& r, StageClock& clock) {
   const double lo = static_cast<double>(r.flatten_rounds) / rounds, hi = (r.flatten_rounds + 1.0) / rounds;
   const double mid = options.refine ? (lo + hi) / 2 : hi;
   clock.start("flatten", r.flatten_rounds == 0);
@@ -404,14 +396,8 @@ Eigen::MatrixXd flatten_round(const RunOptions& options, int rounds, double stop
     // A refinement that only needs to reach the aim (no later round calibrates on how far
     // below it a part could go) takes the strategy that gets there with fewer factorizations.
     if (stop_distortion > 0.0) refine.strategy = abf::RefineStrategy::dogleg;
-    if (followed && refine.give_up_iterations > 0) refine.give_up_distortion = failed_chart_energy(options);
     r.refinement = abf::refine_lengths(r.cut.cut.mesh, uv, refine, r.flattening.vertex_rank);
     uv = r.refinement->UV;
-    if (r.refinement->given_up > 0 && layout_energy(r.cut.cut.mesh, uv) <= options.max_distortion) {
-      refine.give_up_distortion = 0.0;
-      r.refinement = abf::refine_lengths(r.cut.cut.mesh, uv, refine, r.flattening.vertex_rank);
-      uv = r.refinement->UV;
-    }
   }
   r.layout_distortion = layout_energy(r.cut.cut.mesh, uv);
   r.rounds.push_back({r.seam_search.predicted_energy, r.seam_search.target_energy, r.layout_distortion,
@@ -509,7 +495,7 @@ bool another_round(const RunOptions& options, const RoundPlan& plan, const RunRe
 double calibrated_scale(const RunOptions& options, const RunResult& r, const Eigen::MatrixXd& uv,
                         abf::DistortionPredictor& predictor, double excess_scale) {
   const double predicted_excess = r.seam_search.predicted_energy - 4.0;
-  const double failed_energy = failed_chart_energy(options);
+  const double failed_energy = 4.0 + options.failed_charts.excess_factor * (options.max_distortion - 4.0);
   const ExcessScales charts_say =
       chart_excess_scales(r, uv, predictor, options.predictor_exponent, failed_energy, excess_scale);
   const bool calibrated_miss = !r.bound_met && r.flatten_rounds >= 2;
@@ -582,9 +568,7 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     // The predictor's factorizations would only add to the peak memory of the flattening and
     // refinement (the whole command's peak): it is built again when another round searches.
     predictor.reset();
-    // A round that misses the bound is followed by another, or gives way to the best before it.
-    const bool followed = plan.bounded && !plan.one_round && (best || r.flatten_rounds + 1 < options.max_rounds_unmet);
-    uv = flatten_round(options, plan.max_rounds, plan.met_is_final ? plan.aim : 0.0, followed, charts, r, clock);
+    uv = flatten_round(options, plan.max_rounds, plan.met_is_final ? plan.aim : 0.0, charts, r, clock);
     if (!plan.bounded) break;
     r.bound_met = r.layout_distortion <= options.max_distortion;
     std::optional<PackedRound> packed;

@@ -454,32 +454,6 @@ TEST(RefineLengths, StopsOnceWithinTheDistortionAsked) {
   }
 }
 
-// A caller that cuts the charts far above its bound and solves them anew spares their steps:
-// a part still above give_up_distortion after give_up_iterations stops there, one below it
-// runs on as without the option.
-TEST(RefineLengths, GivesUpOnAPartStillAboveTheDistortionGiven) {
-  const mesh::TriMesh mesh = mesh::make_grid(30, 30, 0.1, 2);
-  const Eigen::MatrixXd UV = conformal_warp(mesh);
-  auto e_d = [&](const Eigen::MatrixXd& uv) { return 4 * metrics(mesh, uv).symmetric_dirichlet; };
-  const abf::RefineResult full = abf::refine_lengths(mesh, UV);
-  ASSERT_GT(full.iterations, 2);
-  EXPECT_EQ(full.given_up, 0);
-  abf::RefineOptions o;
-  o.give_up_iterations = 1;
-  o.give_up_distortion = e_d(full.UV) + 1e-9;  // no step reaches it before convergence
-  const abf::RefineResult stopped = abf::refine_lengths(mesh, UV, o);
-  EXPECT_EQ(stopped.given_up, 1);
-  EXPECT_EQ(stopped.iterations, 1);
-  EXPECT_EQ(stopped.flipped_after, 0);
-  EXPECT_GT(e_d(stopped.UV), e_d(full.UV));
-  EXPECT_LT(e_d(stopped.UV), e_d(UV));
-  o.give_up_distortion = e_d(UV) + 1.0;  // below it from the start
-  const abf::RefineResult kept = abf::refine_lengths(mesh, UV, o);
-  EXPECT_EQ(kept.given_up, 0);
-  EXPECT_EQ(kept.iterations, full.iterations);
-  EXPECT_EQ(kept.UV, full.UV);
-}
-
 TEST(RefineLengths, RefusesFlippedInputAndReturnsItUnchanged) {
   const mesh::TriMesh mesh = mesh::make_grid(6, 6);
   Eigen::MatrixXd UV = planar_projection(mesh);
@@ -537,13 +511,7 @@ TEST(RefineLengths, ThrowsOnBadInput) {
     o = {};
     o.stop_distortion = stop;
     EXPECT_THROW(abf::refine_lengths(mesh, UV, o), mesh::InvalidInput) << stop;
-    o = {};
-    o.give_up_distortion = stop;
-    EXPECT_THROW(abf::refine_lengths(mesh, UV, o), mesh::InvalidInput) << stop;
   }
-  o = {};
-  o.give_up_iterations = -1;
-  EXPECT_THROW(abf::refine_lengths(mesh, UV, o), mesh::InvalidInput);
   mesh::TriMesh broken = mesh;
   broken.F(0, 1) = mesh.num_vertices();
   EXPECT_THROW(abf::refine_lengths(broken, UV), mesh::InvalidInput);

@@ -313,13 +313,11 @@ TEST(BoundedSeams, ARoundMoreWhileNoneMetTheBound) {
   EXPECT_FALSE(two.bound_met);
 }
 
-// The truck with hidden seams, its failed charts refined in full: its calibrated second round
-// lands just above the bound, as the median chart's calibration promised; the third aims by
-// what all the charts pay.
+// The truck with hidden seams: its calibrated second round lands just above the bound, as
+// the median chart's calibration promised; the third aims by what all the charts pay.
 TEST(BoundedSeams, ARoundThatMissedAfterCalibrationAimsByEveryChart) {
   const io::Model truck = io::load_model(test_support::model_file("CesiumMilkTruck/CesiumMilkTruck.gltf"));
-  RunOptions o = hidden_options(2.0);
-  o.refine_options.give_up_iterations = 0;
+  const RunOptions o = hidden_options(2.0);
   const RunResult r = run(truck, o);
   expect_met_after(r, o, 2);
   EXPECT_LT(r.rounds[2].target, r.rounds[1].target);
