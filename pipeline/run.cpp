@@ -473,11 +473,13 @@ RoundPlan round_plan(const RunOptions& options, const RunResult& r) {
 }
 
 // Whether the round just made (r, with `best` the shortest within the bound so far) is
-// followed by another; atlas_cuts: its atlas cut charts it flattened as one.
+// followed by another; atlas_cuts: its atlas cut charts it flattened as one; unimproved: the
+// rounds so far within the bound that ended no shorter than the best before them.
 bool another_round(const RunOptions& options, const RoundPlan& plan, const RunResult& r, bool have_best,
-                   bool atlas_cuts) {
+                   bool atlas_cuts, int unimproved) {
   const int max_met = plan.pack_rounds ? options.max_atlas_rounds : options.max_rounds;
   if (r.flatten_rounds >= (have_best ? max_met : options.max_rounds_unmet)) return false;
+  if (options.max_unimproved_rounds > 0 && unimproved >= options.max_unimproved_rounds) return false;
   if (plan.one_round || (r.bound_met && plan.met_is_final)) return false;
   if (!r.bound_met && have_best) return false;  // pruning overshot: the round before stands
   // Within the bound and close to it: little seam left to save (closer on the models small
@@ -581,8 +583,7 @@ void flatten_stages(const io::Model& model, const RunOptions& options, RunResult
     const bool atlas_cuts = packed && packed->packing.charts > r.flattening.components;
     r.packing = packed ? std::move(packed->packing) : atlas::PackResult{};
     if (r.bound_met && (!best || last_cost < best->cost)) best = keep_round(r, uv, last_cost, r.packing);
-    if (options.max_unimproved_rounds > 0 && unimproved >= options.max_unimproved_rounds) break;
-    if (!another_round(options, plan, r, best.has_value(), atlas_cuts)) break;
+    if (!another_round(options, plan, r, best.has_value(), atlas_cuts, unimproved)) break;
     clock.start("seams", false);
     predictor.emplace(r.prepared.surface, r.prepared.topology, rank);
     excess_scale = calibrated_scale(options, r, uv, *predictor, excess_scale);
