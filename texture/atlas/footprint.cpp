@@ -268,21 +268,19 @@ Footprint make_footprint(const PlaceChart& chart, const FootprintFrame& frame, i
   std::vector<Span> widest_span(hd, Span{0, -1});
   for (int j = 0; j < hd; ++j) {
     for (const Span& sp : fp.dilated.row(j)) {
-      if (sp.b - sp.a + 1 > fp.widest[j]) {
-        fp.widest[j] = sp.b - sp.a + 1;
+      if (span_width(sp) > fp.widest[j]) {
+        fp.widest[j] = span_width(sp);
         widest_span[j] = sp;
       }
     }
   }
-  fp.band_widest.assign(std::max(0, hd - kBand + 1), 0);
-  fp.band_common.assign(fp.band_widest.size(), Span{0, -1});
+  fp.band_common.assign(std::max(0, hd - kBand + 1), Span{0, -1});
   for (int r = 0; r + kBand <= hd; ++r) {
     Span common = widest_span[r];
     for (int i = 1; i < kBand; ++i) {
       common.a = std::max(common.a, widest_span[r + i].a);
       common.b = std::min(common.b, widest_span[r + i].b);
     }
-    fp.band_widest[r] = std::max(0, common.b - common.a + 1);
     fp.band_common[r] = common;
   }
   return fp;

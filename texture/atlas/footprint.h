@@ -42,6 +42,7 @@ constexpr int kBand = 8;
 struct Span {
   int a, b;  // inclusive column range
 };
+inline int span_width(const Span& s) { return s.b < s.a ? 0 : s.b - s.a + 1; }
 
 // Spans per bitmap row, stored flat (a few allocations per footprint, not one per row): row j
 // holds spans[start[j] .. start[j + 1]), sorted, disjoint and not touching.
@@ -62,10 +63,9 @@ struct Footprint {
   Rows raw;                 // h rows
   Rows dilated;             // h + 2p rows, columns shifted by p
   std::vector<int> widest;  // per dilated row: its widest span
-  // per band of dilated rows r .. r + kBand - 1 (hd - kBand + 1 of them): a width of columns
-  // that all its rows cover (the widest spans' common part)
-  std::vector<int> band_widest;
-  std::vector<Span> band_common;  // per band: those columns (empty, b < a, when they share none)
+  // per band of dilated rows r .. r + kBand - 1 (hd - kBand + 1 of them): columns that all
+  // its rows cover (the widest spans' common part; empty, b < a, when they share none)
+  std::vector<Span> band_common;
   Eigen::Vector2d min_corner{0.0, 0.0};  // subtracted from scale * rotate(q)
 };
 

@@ -128,7 +128,7 @@ class Bitmap {
 int band_jump(const Bitmap& atlas, const Footprint& fp, int x, int y) {
   auto blocked = [&](int k) {
     const Span& c = fp.band_common[k];
-    if (c.b < c.a) return -1;
+    if (span_width(c) == 0) return -1;
     const int p = atlas.find_set_in_band(y + k, x + c.a, x + c.b);
     return p < 0 ? -1 : atlas.find_clear_in_band(y + k, p) - c.a;
   };
@@ -146,7 +146,7 @@ bool first_fit(const Bitmap& atlas, const Footprint& fp, int pad, int y_limit, i
   if (wd > G || hd > G) return false;
   y_limit = std::min(y_limit, G - hd);
   int hint = 0, band_hint = 0;  // the row and band that failed last are tried first
-  const int bands = static_cast<int>(fp.band_widest.size());
+  const int bands = static_cast<int>(fp.band_common.size());
   for (int y = 0; y <= y_limit; ++y) {
     // Quick reject: some footprint row needs a longer free run than its atlas row has.
     bool possible = true;
@@ -161,7 +161,7 @@ bool first_fit(const Bitmap& atlas, const Footprint& fp, int pad, int y_limit, i
     // in the columns clear in all their atlas rows.
     for (int kk = 0; kk < bands && possible; ++kk) {
       const int k = band_hint + kk < bands ? band_hint + kk : band_hint + kk - bands;
-      if (atlas.band_longest_run(y + k) < fp.band_widest[k]) {
+      if (atlas.band_longest_run(y + k) < span_width(fp.band_common[k])) {
         possible = false;
         band_hint = k;
       }
