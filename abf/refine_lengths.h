@@ -66,8 +66,8 @@ struct RefineOptions {
                                 // 0 = pure MIPS (conformal) term
   int max_iterations = 50;      // Levenberg-Marquardt iterations (>= 0)
   double max_seconds = 60;      // wall-clock limit of the Ceres solve (> 0)
-  // Each solved part (a chart with a tenth of the faces or more, or all the smaller charts
-  // together) is converged when the decrease still to come, extrapolated geometrically from
+  // Each solved part (a chart of 256 faces or more, or a bundle of smaller charts of similar
+  // start distortion) is converged when the decrease still to come, extrapolated geometrically from
   // its last two steps' decreases, or else the decrease of the step just taken (when smaller
   // than the step's before), is below this fraction of its E (scale-free). Each
   // iteration costs a sparse factorization of the part. The extrapolation is an estimate: on

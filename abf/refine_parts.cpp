@@ -131,6 +131,24 @@ class ExtrapolatedConvergence final : public ceres::IterationCallback {
   double last_decrease_ = 0.0;
 };
 
+// E_d of the faces (with a frame) at params, area-weighted; infinite if one is flipped.
+// With unit weights and w = 1 a triangle's residuals give |r|^2 / 2 = (SD - 4) / 4.
+double faces_distortion(const mesh::TriMesh& mesh, const RefineCharts& charts, const std::vector<int>& faces,
+                        const std::vector<double>& params) {
+  double sum = 0.0, area = 0.0;
+  for (int f : faces) {
+    if (!charts.has_frame[f]) continue;
+    const int i0 = mesh.F(f, 0), i1 = mesh.F(f, 1), i2 = mesh.F(f, 2);
+    const double q[6] = {params[2 * i0], params[2 * i0 + 1], params[2 * i1],
+                         params[2 * i1 + 1], params[2 * i2], params[2 * i2 + 1]};
+    double r[3];
+    if (!evaluate_triangle(charts.frames[f], q, 1.0, 1.0, r, nullptr)) return std::numeric_limits<double>::infinity();
+    sum += charts.area3(f) * (4.0 + 2.0 * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]));
+    area += charts.area3(f);
+  }
+  return area > 0.0 ? sum / area : 4.0;
+}
+
 // Stops a part once its E_d is at or below RefineOptions::stop_distortion (the state it
 // reads is the last accepted iterate: Solver::Options::update_state_every_iteration).
 class DistortionReached final : public ceres::IterationCallback {
@@ -144,22 +162,7 @@ class DistortionReached final : public ceres::IterationCallback {
   }
 
  private:
-  // With unit weights and w = 1 a triangle's residuals give |r|^2 / 2 = (SD - 4) / 4.
-  double distortion() const {
-    double sum = 0.0, area = 0.0;
-    for (int f : faces_) {
-      if (!charts_.has_frame[f]) continue;
-      const int i0 = mesh_.F(f, 0), i1 = mesh_.F(f, 1), i2 = mesh_.F(f, 2);
-      const double q[6] = {params_[2 * i0], params_[2 * i0 + 1], params_[2 * i1],
-                           params_[2 * i1 + 1], params_[2 * i2], params_[2 * i2 + 1]};
-      double r[3];
-      if (!evaluate_triangle(charts_.frames[f], q, 1.0, 1.0, r, nullptr))
-        return std::numeric_limits<double>::infinity();
-      sum += charts_.area3(f) * (4.0 + 2.0 * (r[0] * r[0] + r[1] * r[1] + r[2] * r[2]));
-      area += charts_.area3(f);
-    }
-    return area > 0.0 ? sum / area : 4.0;
-  }
+  double distortion() const { return faces_distortion(mesh_, charts_, faces_, params_); }
 
   const mesh::TriMesh& mesh_;
   const RefineCharts& charts_;
@@ -364,38 +367,60 @@ void merge_solves(const std::vector<PartSolve>& solves, RefineResult& result) {
                               " iterations, not converged");
 }
 
-// A chart with at least this share of the faces is solved on its own; the smaller ones are
-// solved together, as one problem (one Ceres set-up for many small charts).
-constexpr double kAlonePartShare = 0.1;
+// Charts of fewer faces than this are solved in bundles of about this many faces, charts of
+// similar start distortion together: one Ceres set-up per tiny chart would cost more than
+// its solve. A part converges by its own measure, so a chart far from its optimum (a convex
+// embedding, a failed ABF++) keeps only its own bundle iterating, each step factorizing that
+// bundle's system, not every small chart's.
+constexpr size_t kBundleFaces = 256;
 
-// The faces of each part: the charts of at least kAlonePartShare of the faces (charts joined
-// through shared vertices, so that no two parts share a parameter), largest first (ties:
-// lower first face), then the rest as one part.
-std::vector<std::vector<int>> solve_parts(const mesh::TriMesh& mesh) {
+// The faces of each component of mesh (charts joined through shared vertices, so that no two
+// parts share a parameter), in order of first face.
+std::vector<std::vector<int>> face_components(const mesh::TriMesh& mesh) {
   mesh::DisjointSets sets(mesh.num_vertices());
   for (int f = 0; f < mesh.num_faces(); ++f)
     for (int k = 1; k < 3; ++k) sets.unite(mesh.F(f, 0), mesh.F(f, k));
   std::vector<int> part_of_root(mesh.num_vertices(), -1);
-  std::vector<std::vector<int>> parts;
+  std::vector<std::vector<int>> components;
   for (int f = 0; f < mesh.num_faces(); ++f) {
     int& id = part_of_root[sets.find(mesh.F(f, 0))];
     if (id < 0) {
-      id = static_cast<int>(parts.size());
-      parts.emplace_back();
+      id = static_cast<int>(components.size());
+      components.emplace_back();
     }
-    parts[id].push_back(f);
+    components[id].push_back(f);
   }
-  std::stable_sort(parts.begin(), parts.end(),
-                   [](const std::vector<int>& a, const std::vector<int>& b) { return a.size() > b.size(); });
-  const size_t alone = static_cast<size_t>(std::ceil(kAlonePartShare * mesh.num_faces()));
-  auto small = std::find_if(parts.begin(), parts.end(), [&](const std::vector<int>& p) { return p.size() < alone; });
-  if (parts.end() - small > 1) {
-    std::vector<int> rest;
-    for (auto it = small; it != parts.end(); ++it) rest.insert(rest.end(), it->begin(), it->end());
-    std::sort(rest.begin(), rest.end());
-    parts.erase(small, parts.end());
-    parts.push_back(std::move(rest));
+  return components;
+}
+
+// The components of fewer than kBundleFaces faces in bundles: in order of their start E_d
+// (ties: first face), each bundle closed once it holds kBundleFaces faces.
+std::vector<std::vector<int>> bundles(const mesh::TriMesh& mesh, const RefineCharts& charts,
+                                      const std::vector<double>& params, std::vector<std::vector<int>> small) {
+  std::vector<double> start(small.size());
+  tbb::parallel_for(size_t{0}, small.size(), [&](size_t i) { start[i] = faces_distortion(mesh, charts, small[i], params); });
+  std::vector<size_t> order(small.size());
+  std::iota(order.begin(), order.end(), size_t{0});
+  std::stable_sort(order.begin(), order.end(), [&](size_t a, size_t b) { return start[a] < start[b]; });
+  std::vector<std::vector<int>> out;
+  for (size_t i : order) {
+    if (out.empty() || out.back().size() >= kBundleFaces) out.emplace_back();
+    out.back().insert(out.back().end(), small[i].begin(), small[i].end());
   }
+  for (std::vector<int>& b : out) std::sort(b.begin(), b.end());
+  return out;
+}
+
+// The faces of each part: each component of at least kBundleFaces faces, then the bundles of
+// the smaller ones; largest first (ties: lower first face), the order they start in.
+std::vector<std::vector<int>> solve_parts(const mesh::TriMesh& mesh, const RefineCharts& charts,
+                                          const std::vector<double>& params) {
+  std::vector<std::vector<int>> parts, small;
+  for (std::vector<int>& c : face_components(mesh)) (c.size() >= kBundleFaces ? parts : small).push_back(std::move(c));
+  for (std::vector<int>& b : bundles(mesh, charts, params, std::move(small))) parts.push_back(std::move(b));
+  std::stable_sort(parts.begin(), parts.end(), [](const std::vector<int>& a, const std::vector<int>& b) {
+    return a.size() != b.size() ? a.size() > b.size() : a.front() < b.front();
+  });
   return parts;
 }
 
@@ -425,7 +450,7 @@ PartSolve solve_part(const mesh::TriMesh& mesh, const RefineCharts& charts, cons
 void refine_parts(const mesh::TriMesh& mesh, const RefineCharts& charts, const RefineOptions& options,
                   const std::vector<int>& vertex_rank, Clock::time_point start, std::vector<double>& params,
                   RefineResult& result) {
-  const std::vector<std::vector<int>> parts = solve_parts(mesh);
+  const std::vector<std::vector<int>> parts = solve_parts(mesh, charts, params);
   std::vector<int> rank;
   if (options.max_iterations > 0)
     rank = vertex_rank.empty() ? fill_reducing_rank(mesh.num_vertices(), charts.topo.EV, mesh.V) : vertex_rank;

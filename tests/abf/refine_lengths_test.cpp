@@ -344,9 +344,9 @@ std::vector<Sv> face_singular_values(const mesh::TriMesh& mesh, const Eigen::Mat
   return out;
 }
 
-// A chart of a tenth of the faces or more is solved on its own: it converges by its own
-// measure and ends as it does alone (up to a rigid motion), however many steps another chart
-// of the model needs.
+// A chart of 256 faces or more is solved on its own: it converges by its own measure and
+// ends as it does alone (up to a rigid motion), however many steps another chart of the
+// model needs.
 TEST(RefineLengths, LargeChartsAreRefinedAsIfAlone) {
   const mesh::TriMesh a = mesh::make_disk(8, 32);  // a sheared flat disk: one or two steps
   Eigen::MatrixXd UVa = a.V.leftCols(2);
@@ -375,6 +375,56 @@ TEST(RefineLengths, LargeChartsAreRefinedAsIfAlone) {
   EXPECT_LT(worst, 1e-6);
   std::printf("    alone %d and %d iterations, together %d; largest singular value change %.3g\n", ra.iterations,
               rb.iterations, r.iterations, worst);
+}
+
+// The largest change of a face's singular values between two layouts of the same faces, the
+// faces of `part` starting at `first` in `whole`.
+double singular_value_change(const std::vector<Sv>& whole, int first, const std::vector<Sv>& part) {
+  double worst = 0;
+  for (size_t f = 0; f < part.size(); ++f)
+    worst = std::max({worst, std::abs(whole[first + f].s1 - part[f].s1), std::abs(whole[first + f].s2 - part[f].s2)});
+  return worst;
+}
+
+// Charts under 256 faces are solved in bundles of charts of similar start distortion: three
+// sheared disks fill a bundle before a projected hemisphere (more distorted, more steps)
+// starts the next, so the disks end as they do without it, and it as it does alone (solved
+// in one problem with the disks, its layout moves by 3.5e-6).
+TEST(RefineLengths, SmallChartsAreBundledByStartDistortion) {
+  mesh::TriMesh disk = mesh::make_disk(4, 16);
+  Eigen::MatrixXd UVd = disk.V.leftCols(2);
+  UVd.col(0) = 1.3 * UVd.col(0) + 0.4 * UVd.col(1);
+  mesh::TriMesh disks = disk;
+  Eigen::MatrixXd UVs = UVd;
+  for (int k = 1; k < 3; ++k) {
+    mesh::TriMesh next = disk;
+    next.V.col(0).array() += 3.0 * k;
+    disks = mesh::concatenate(disks, next);
+    Eigen::MatrixXd both(UVs.rows() + UVd.rows(), 2);
+    both << UVs, UVd.rowwise() + Eigen::RowVector2d(3.0 * k, 0.0);
+    UVs = both;
+  }
+  mesh::TriMesh cap = mesh::make_hemisphere(6, 16);
+  cap.V.col(1).array() += 5.0;
+  const Eigen::MatrixXd UVc = planar_projection(cap);
+  ASSERT_LT(disk.num_faces(), 256);
+  ASSERT_GE(disks.num_faces(), 256);
+  ASSERT_LT(cap.num_faces(), 256);
+  const mesh::TriMesh all = mesh::concatenate(disks, cap);
+  Eigen::MatrixXd UV(all.num_vertices(), 2);
+  UV << UVs, UVc;
+
+  const abf::RefineResult rd = abf::refine_lengths(disks, UVs), rc = abf::refine_lengths(cap, UVc);
+  const abf::RefineResult r = abf::refine_lengths(all, UV);
+  EXPECT_LT(rd.iterations, rc.iterations);
+  EXPECT_EQ(r.iterations, rc.iterations);
+  const std::vector<Sv> together = face_singular_values(all, r.UV);
+  const double disks_change = singular_value_change(together, 0, face_singular_values(disks, rd.UV));
+  const double cap_change = singular_value_change(together, disks.num_faces(), face_singular_values(cap, rc.UV));
+  EXPECT_LT(disks_change, 1e-9);
+  EXPECT_LT(cap_change, 1e-9);
+  std::printf("    disks %d iterations, cap %d, together %d; largest singular value change %.3g and %.3g\n",
+              rd.iterations, rc.iterations, r.iterations, disks_change, cap_change);
 }
 
 // The flattening's vertex order (two charts, one after the other) is a permutation and

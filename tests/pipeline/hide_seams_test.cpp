@@ -23,7 +23,7 @@ TEST(HideSeams, ZeroGammaIsThePlainRun) {
   // texflat run suzanne.obj --bake none, whose seams no visibility weighs.
   EXPECT_EQ(s.seam_edges, 98);
   EXPECT_DOUBLE_EQ(s.seam_length, 15.324970910363085);
-  EXPECT_DOUBLE_EQ(s.E_d, 4.0880547310077198);
+  EXPECT_DOUBLE_EQ(s.E_d, 4.0880547429163272);
   // Visibility is measured but weighs nothing: another view set gives the same seams.
   pipeline::RunOptions front = options_with(0.0);
   front.hide.visibility.views = visibility::ViewSet::front;
