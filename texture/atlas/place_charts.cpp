@@ -450,6 +450,12 @@ PlaceResult place_charts(const std::vector<PlaceChart>& charts, const PlaceOptio
       result.scale = start;
       return result;
     }
+    // The coarse cells cover each chart more loosely than the full ones, so the full packing
+    // mostly fits one step above the coarse scale: starting there spares a full packing that
+    // fits, and brackets the same steps (a first step that fails goes back to the coarse scale),
+    // so the search ends where it would from the coarse scale. Not with a floor, which the
+    // first packing must meet.
+    if (!(options.min_scale > 0.0) && start * step < s_max) start *= step;
   }
   const double lo = search.run(options, start, s_max, step, options.scale_tolerance, options.min_scale, result.placements);
   if (lo == 0.0) {
