@@ -17,7 +17,6 @@
 
 #include "abf/shared_progress.h"
 #include "abf/sparse_cholesky.h"
-#include "seams/mesh/disjoint_sets.h"
 #include "seams/mesh/errors.h"
 #include "seams/mesh/stopwatch.h"
 
@@ -368,30 +367,11 @@ void merge_solves(const std::vector<PartSolve>& solves, RefineResult& result) {
 }
 
 // Charts of fewer faces than this are solved in bundles of about this many faces, charts of
-// similar start distortion together: one Ceres set-up per tiny chart would cost more than
-// its solve. A part converges by its own measure, so a chart far from its optimum (a convex
-// embedding, a failed ABF++) keeps only its own bundle iterating, each step factorizing that
-// bundle's system, not every small chart's.
+// similar start distortion together: bundles keep the Ceres set-ups few on a model of
+// thousands of tiny charts. A part converges by its own measure, so a chart far from its
+// optimum (e.g. a convex embedding) keeps only its own bundle iterating, each step
+// factorizing that bundle's system, not every small chart's.
 constexpr size_t kBundleFaces = 256;
-
-// The faces of each component of mesh (charts joined through shared vertices, so that no two
-// parts share a parameter), in order of first face.
-std::vector<std::vector<int>> face_components(const mesh::TriMesh& mesh) {
-  mesh::DisjointSets sets(mesh.num_vertices());
-  for (int f = 0; f < mesh.num_faces(); ++f)
-    for (int k = 1; k < 3; ++k) sets.unite(mesh.F(f, 0), mesh.F(f, k));
-  std::vector<int> part_of_root(mesh.num_vertices(), -1);
-  std::vector<std::vector<int>> components;
-  for (int f = 0; f < mesh.num_faces(); ++f) {
-    int& id = part_of_root[sets.find(mesh.F(f, 0))];
-    if (id < 0) {
-      id = static_cast<int>(components.size());
-      components.emplace_back();
-    }
-    components[id].push_back(f);
-  }
-  return components;
-}
 
 // The components of fewer than kBundleFaces faces in bundles: in order of their start E_d
 // (ties: first face), each bundle closed once it holds kBundleFaces faces.
@@ -411,12 +391,13 @@ std::vector<std::vector<int>> bundles(const mesh::TriMesh& mesh, const RefineCha
   return out;
 }
 
-// The faces of each part: each component of at least kBundleFaces faces, then the bundles of
-// the smaller ones; largest first (ties: lower first face), the order they start in.
+// The faces of each part: each component of at least kBundleFaces faces (charts joined
+// through shared vertices, so that no two parts share a parameter), then the bundles of the
+// smaller ones; largest first (ties: lower first face), the order they start in.
 std::vector<std::vector<int>> solve_parts(const mesh::TriMesh& mesh, const RefineCharts& charts,
                                           const std::vector<double>& params) {
   std::vector<std::vector<int>> parts, small;
-  for (std::vector<int>& c : face_components(mesh)) (c.size() >= kBundleFaces ? parts : small).push_back(std::move(c));
+  for (std::vector<int>& c : mesh::vertex_connected_faces(mesh)) (c.size() >= kBundleFaces ? parts : small).push_back(std::move(c));
   for (std::vector<int>& b : bundles(mesh, charts, params, std::move(small))) parts.push_back(std::move(b));
   std::stable_sort(parts.begin(), parts.end(), [](const std::vector<int>& a, const std::vector<int>& b) {
     return a.size() != b.size() ? a.size() > b.size() : a.front() < b.front();

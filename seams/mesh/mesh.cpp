@@ -1,5 +1,7 @@
 #include "seams/mesh/mesh.h"
 
+#include "seams/mesh/disjoint_sets.h"
+
 namespace mesh {
 
 TriMesh submesh(const TriMesh& mesh, const std::vector<int>& faces, std::vector<int>* to_old_vertex) {
@@ -31,6 +33,23 @@ TriMesh submesh(const TriMesh& mesh, const std::vector<int>& faces, std::vector<
   }
   if (to_old_vertex) *to_old_vertex = std::move(old_index);
   return out;
+}
+
+std::vector<std::vector<int>> vertex_connected_faces(const TriMesh& mesh) {
+  DisjointSets sets(mesh.num_vertices());
+  for (int f = 0; f < mesh.num_faces(); ++f)
+    for (int k = 1; k < 3; ++k) sets.unite(mesh.F(f, 0), mesh.F(f, k));
+  std::vector<int> component_of_root(mesh.num_vertices(), -1);
+  std::vector<std::vector<int>> components;
+  for (int f = 0; f < mesh.num_faces(); ++f) {
+    int& id = component_of_root[sets.find(mesh.F(f, 0))];
+    if (id < 0) {
+      id = static_cast<int>(components.size());
+      components.emplace_back();
+    }
+    components[id].push_back(f);
+  }
+  return components;
 }
 
 }  // namespace mesh

@@ -32,4 +32,10 @@ inline int prev_corner(int c) { return 3 * (c / 3) + (c % 3 + 2) % 3; }
 TriMesh submesh(const TriMesh& mesh, const std::vector<int>& faces,
                 std::vector<int>* to_old_vertex = nullptr);
 
+// The faces of each component of faces joined through shared vertices (not only edges: two
+// charts touching at one vertex are one component), components in order of first face, each
+// component's faces in increasing order. A caller whose parts must share no vertex (no
+// unknown) groups by these.
+std::vector<std::vector<int>> vertex_connected_faces(const TriMesh& mesh);
+
 }  // namespace mesh

@@ -309,22 +309,7 @@ void check_inputs(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, cons
 // overlaps itself separated first (its extra pieces counted in overlap_pieces).
 std::vector<Chart> initial_charts(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, const PackOptions& options,
                                   std::vector<int>& local, int& overlap_pieces) {
-  const int nv = cut_mesh.num_vertices(), nf = cut_mesh.num_faces();
-  // Charts: faces joined through shared vertices (union-find on vertices).
-  // Roots only name the charts: charts are numbered in face order.
-  mesh::DisjointSets sets(nv);
-  for (int f = 0; f < nf; ++f)
-    for (int k = 1; k < 3; ++k) sets.unite(cut_mesh.F(f, 0), cut_mesh.F(f, k));
-  std::vector<int> root_chart(nv, -1);
-  std::vector<std::vector<int>> components;
-  for (int f = 0; f < nf; ++f) {
-    const int root = sets.find(cut_mesh.F(f, 0));
-    if (root_chart[root] < 0) {
-      root_chart[root] = static_cast<int>(components.size());
-      components.emplace_back();
-    }
-    components[root_chart[root]].push_back(f);
-  }
+  std::vector<std::vector<int>> components = mesh::vertex_connected_faces(cut_mesh);
 
   // Each component's layers are separated on its own, side by side.
   std::vector<std::vector<std::vector<int>>> component_pieces(components.size());
