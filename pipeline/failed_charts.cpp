@@ -65,11 +65,15 @@ bool cuts_into_disks(const PreparedSurface& prepared, const std::vector<bool>& s
 
 }  // namespace
 
+double failed_chart_energy(double max_distortion, const FailedChartOptions& options) {
+  return 4.0 + options.excess_factor * std::max(0.0, max_distortion - 4.0);
+}
+
 FailedChartSplit split_failed_charts(const PreparedSurface& prepared, const seams::CutMesh& cut,
                                      const Eigen::MatrixXd& uv, double max_distortion,
                                      std::vector<bool>& is_seam_edge, const FailedChartOptions& options) {
   FailedChartSplit out;
-  const double threshold = 4.0 + options.excess_factor * std::max(0.0, max_distortion - 4.0);
+  const double threshold = failed_chart_energy(max_distortion, options);
   struct Split {
     std::vector<bool> seam;  // is_seam_edge with this chart's cut alone
     double length = 0.0;

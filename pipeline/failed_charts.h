@@ -20,6 +20,9 @@ struct FailedChartOptions {
   int min_faces = 16;  // smaller charts are left as they are: too few faces to cut well
 };
 
+// The E_d above which a chart fails under the bound max_distortion.
+double failed_chart_energy(double max_distortion, const FailedChartOptions& options);
+
 struct FailedChartSplit {
   int failed_charts = 0;  // charts found above the threshold
   int split_charts = 0;   // of them, cut in two

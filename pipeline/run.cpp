@@ -497,7 +497,7 @@ bool another_round(const RunOptions& options, const RoundPlan& plan, const RunRe
 double calibrated_scale(const RunOptions& options, const RunResult& r, const Eigen::MatrixXd& uv,
                         abf::DistortionPredictor& predictor, double excess_scale) {
   const double predicted_excess = r.seam_search.predicted_energy - 4.0;
-  const double failed_energy = 4.0 + options.failed_charts.excess_factor * (options.max_distortion - 4.0);
+  const double failed_energy = failed_chart_energy(options.max_distortion, options.failed_charts);
   const ExcessScales charts_say =
       chart_excess_scales(r, uv, predictor, options.predictor_exponent, failed_energy, excess_scale);
   const bool calibrated_miss = !r.bound_met && r.flatten_rounds >= 2;
