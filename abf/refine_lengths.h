@@ -67,9 +67,10 @@ struct RefineOptions {
   int max_iterations = 50;      // Levenberg-Marquardt iterations (>= 0)
   double max_seconds = 60;      // wall-clock limit of the Ceres solve (> 0)
   // Each solved part (a chart of 256 faces or more, or a bundle of smaller charts of similar
-  // start distortion) is converged when the decrease still to come, extrapolated geometrically from
-  // its last two steps' decreases, or else the decrease of the step just taken (when smaller
-  // than the step's before), is below this fraction of its E (scale-free). Each
+  // start distortion) is converged when the decrease still to come, extrapolated
+  // geometrically from its last two steps' decreases, or else the decrease of the step just
+  // taken (when smaller than the step's before), is below this fraction of its E
+  // (scale-free). Each
   // iteration costs a sparse factorization of the part. The extrapolation is an estimate: on
   // a 12K-vertex bumpy grid after ABF, E 0.10844 -> 0.048453 in 2 iterations at 1e-3, 1.1e-3
   // above the 0.048400 of a 1e-7 run (7 iterations). Powell's dogleg ended higher on hard

@@ -29,8 +29,9 @@ struct RefineCharts {
 // Refines params (interleaved (u, v) per vertex of mesh, the area-normalized start, in place)
 // for RefineOptions, within options.max_seconds counted from start: each chart of 256 faces or
 // more is its own Ceres problem, the smaller ones are bundled by start distortion into problems
-// of about 256 faces, solved side by side (TBB). Fills result's iterations (of the part that ran the most), termination (the worst
-// part's) and warnings. vertex_rank: as refine_lengths takes it.
+// of about 256 faces, solved side by side (TBB). Fills result's iterations (of the part that
+// ran the most), termination (the worst part's) and warnings. vertex_rank: as refine_lengths
+// takes it.
 void refine_parts(const mesh::TriMesh& mesh, const RefineCharts& charts, const RefineOptions& options,
                   const std::vector<int>& vertex_rank, std::chrono::steady_clock::time_point start,
                   std::vector<double>& params, RefineResult& result);

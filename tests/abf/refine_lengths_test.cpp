@@ -388,8 +388,9 @@ double singular_value_change(const std::vector<Sv>& whole, int first, const std:
 
 // Charts under 256 faces are solved in bundles of charts of similar start distortion: three
 // sheared disks fill a bundle before a projected hemisphere (more distorted, more steps)
-// starts the next, so the disks end as they do without it, and it as it does alone (solved
-// in one problem with the disks, its layout moves by 3.5e-6).
+// starts the next, so the disks end as they do without it, and it as it does alone. Solved
+// in one problem with the disks, the cap takes their trust region's steps and ends orders
+// of magnitude further from its own result than the bound below.
 TEST(RefineLengths, SmallChartsAreBundledByStartDistortion) {
   mesh::TriMesh disk = mesh::make_disk(4, 16);
   Eigen::MatrixXd UVd = disk.V.leftCols(2);
