@@ -390,7 +390,8 @@ double singular_value_change(const std::vector<Sv>& whole, int first, const std:
 // sheared disks fill a bundle before a projected hemisphere (more distorted, more steps)
 // starts the next, so the disks end as they do without it, and it as it does alone. Solved
 // in one problem with the disks, the cap takes their trust region's steps and ends orders
-// of magnitude further from its own result than the bound below.
+// of magnitude further from its own result than the bound below. A flat grid laid out as it
+// is (isometric already) makes each of them less than a tenth of the model's faces.
 TEST(RefineLengths, SmallChartsAreBundledByStartDistortion) {
   mesh::TriMesh disk = mesh::make_disk(4, 16);
   Eigen::MatrixXd UVd = disk.V.leftCols(2);
@@ -411,9 +412,12 @@ TEST(RefineLengths, SmallChartsAreBundledByStartDistortion) {
   ASSERT_LT(disk.num_faces(), 256);
   ASSERT_GE(disks.num_faces(), 256);
   ASSERT_LT(cap.num_faces(), 256);
-  const mesh::TriMesh all = mesh::concatenate(disks, cap);
+  mesh::TriMesh grid = mesh::make_grid(30, 30);
+  grid.V.col(1).array() -= 5.0;
+  const mesh::TriMesh all = mesh::concatenate(mesh::concatenate(disks, cap), grid);
+  ASSERT_LT(10 * cap.num_faces(), all.num_faces());
   Eigen::MatrixXd UV(all.num_vertices(), 2);
-  UV << UVs, UVc;
+  UV << UVs, UVc, planar_projection(grid);
 
   const abf::RefineResult rd = abf::refine_lengths(disks, UVs), rc = abf::refine_lengths(cap, UVc);
   const abf::RefineResult r = abf::refine_lengths(all, UV);
