@@ -66,7 +66,7 @@ function(texflat_module name dir)
                         LINKER_LANGUAGE CXX)
 endfunction()
 
-texflat_module(mesh seams/mesh PUBLIC Eigen3::Eigen)
+texflat_module(mesh seams/mesh PUBLIC Eigen3::Eigen PRIVATE TBB::tbb)
 texflat_module(seams seams PUBLIC mesh)
 texflat_module(visibility seams/visibility PUBLIC mesh PRIVATE embree TBB::tbb)
 texflat_module(abf abf PUBLIC mesh PRIVATE seams SuiteSparse::CHOLMOD Ceres::ceres TBB::tbb)

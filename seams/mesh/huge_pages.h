@@ -13,13 +13,23 @@ namespace mesh {
 // changes; where the system has no huge pages it does nothing.
 void advise_huge_pages(void* data, size_t bytes);
 
-// v = n copies of value, in one allocation advised as above.
+// Faults the whole 2 MB pages inside [data, data + bytes) in, as a first write would, a
+// chunk per task of the caller's TBB arena: on a virtual machine the first touch of memory
+// the host has not backed yet costs each vCPU about as much per page, so touching a large
+// buffer side by side takes a fraction of the time one thread's first writes would. The
+// contents stay as they are. Only for memory the caller writes whole right after (it is
+// resident from then on); does nothing for small blocks or where the kernel cannot
+// prefault (the first writes then fault as before).
+void prefault(void* data, size_t bytes);
+
+// v = n copies of value, in one allocation advised and prefaulted as above.
 template <class T>
 void assign_advised(std::vector<T>& v, size_t n, const T& value) {
   if (v.capacity() < n) {
     std::vector<T>().swap(v);
     v.reserve(n);
     advise_huge_pages(v.data(), n * sizeof(T));
+    prefault(v.data(), n * sizeof(T));
   }
   v.assign(n, value);
 }
