@@ -281,36 +281,46 @@ Eigen::VectorXf sample_bilinear(const io::Image& image, const Eigen::Vector2d& u
   return out;
 }
 
-Eigen::Matrix3d uv_tangent_frame(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
-                                 const Eigen::Vector3d& p2, const Eigen::Vector2d& uv0,
-                                 const Eigen::Vector2d& uv1, const Eigen::Vector2d& uv2,
-                                 const Eigen::Vector3d& normal) {
-  Eigen::Vector3d N = normal;
-  if (!(N.norm() > 0.0)) N = (p1 - p0).cross(p2 - p0);
-  N = N.norm() > 0.0 ? Eigen::Vector3d(N.normalized()) : Eigen::Vector3d(0, 0, 1);
-  const Eigen::Vector3d e1 = p1 - p0, e2 = p2 - p0;
+TriangleTangents triangle_tangents(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                                   const Eigen::Vector3d& p2, const Eigen::Vector2d& uv0,
+                                   const Eigen::Vector2d& uv1, const Eigen::Vector2d& uv2) {
+  TriangleTangents t{p1 - p0, p2 - p0, Eigen::Vector3d::Zero(), Eigen::Vector3d::Zero()};
   const Eigen::Vector2d d1 = uv1 - uv0, d2 = uv2 - uv0;
   const double det = d1.x() * d2.y() - d2.x() * d1.y();
   const double scale = std::max(d1.squaredNorm(), d2.squaredNorm());
-  Eigen::Vector3d T = Eigen::Vector3d::Zero(), Bv = Eigen::Vector3d::Zero();
   // Relative threshold: the UV triangle's area against its squared size (shape, not scale).
   if (std::abs(det) > 1e-12 * scale && scale > 0.0) {
-    T = (e1 * d2.y() - e2 * d1.y()) / det;   // dP/du
-    Bv = (e2 * d1.x() - e1 * d2.x()) / det;  // dP/dv
+    t.T = (t.e1 * d2.y() - t.e2 * d1.y()) / det;  // dP/du
+    t.B = (t.e2 * d1.x() - t.e1 * d2.x()) / det;  // dP/dv
   }
+  return t;
+}
+
+Eigen::Matrix3d tangent_frame(const TriangleTangents& t, const Eigen::Vector3d& normal) {
+  Eigen::Vector3d N = normal;
+  if (!(N.norm() > 0.0)) N = t.e1.cross(t.e2);
+  N = N.norm() > 0.0 ? Eigen::Vector3d(N.normalized()) : Eigen::Vector3d(0, 0, 1);
+  Eigen::Vector3d T = t.T;
   T -= T.dot(N) * N;
   if (!(T.norm() > 1e-300)) {
-    T = e1 - e1.dot(N) * N;
+    T = t.e1 - t.e1.dot(N) * N;
     if (!(T.norm() > 0.0)) T = N.unitOrthogonal();
   }
   T.normalize();
   const Eigen::Vector3d NxT = N.cross(T);
-  const double w = NxT.dot(-Bv) < 0.0 ? -1.0 : 1.0;
+  const double w = NxT.dot(-t.B) < 0.0 ? -1.0 : 1.0;
   Eigen::Matrix3d frame;
   frame.col(0) = T;
   frame.col(1) = w * NxT;
   frame.col(2) = N;
   return frame;
+}
+
+Eigen::Matrix3d uv_tangent_frame(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                                 const Eigen::Vector3d& p2, const Eigen::Vector2d& uv0,
+                                 const Eigen::Vector2d& uv1, const Eigen::Vector2d& uv2,
+                                 const Eigen::Vector3d& normal) {
+  return tangent_frame(triangle_tangents(p0, p1, p2, uv0, uv1, uv2), normal);
 }
 
 Eigen::Vector3d retarget_tangent_normal(const Eigen::Vector3d& n_old,
@@ -438,6 +448,31 @@ void footprint_sample(const std::vector<Image>& levels, const Eigen::Vector2d& u
   for (int c = 0; c < C; ++c) value[c] /= static_cast<float>(n * n);
 }
 
+// What a face's texels share of their tangent frames (normal and direction maps): the
+// triangle's tangents in the old and the new UVs, and its flat normal.
+struct FaceFrames {
+  TriangleTangents old_uv, new_uv;
+  Eigen::Vector3d normal;
+};
+
+// Per face of `faces` (every face when empty); the others are left default.
+std::vector<FaceFrames> face_frames(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV,
+                                    const Eigen::MatrixXd& old_UV, const std::vector<uint8_t>& faces) {
+  std::vector<FaceFrames> out(mesh.num_faces());
+  tbb::parallel_for(0, mesh.num_faces(), [&](int f) {
+    if (!faces.empty() && !faces[f]) return;
+    const Eigen::Vector3d p0 = mesh.V.row(mesh.F(f, 0)).transpose();
+    const Eigen::Vector3d p1 = mesh.V.row(mesh.F(f, 1)).transpose();
+    const Eigen::Vector3d p2 = mesh.V.row(mesh.F(f, 2)).transpose();
+    out[f].old_uv = triangle_tangents(p0, p1, p2, old_UV.row(3 * f).transpose(), old_UV.row(3 * f + 1).transpose(),
+                                      old_UV.row(3 * f + 2).transpose());
+    out[f].new_uv = triangle_tangents(p0, p1, p2, new_UV.row(mesh.F(f, 0)).transpose(),
+                                      new_UV.row(mesh.F(f, 1)).transpose(), new_UV.row(mesh.F(f, 2)).transpose());
+    out[f].normal = face_normal(mesh, f);
+  });
+  return out;
+}
+
 // A tangent-space normal or direction sampled in the old frame, re-expressed in the new one.
 void retarget_value(float* value, TransferValues values, const Eigen::Matrix3d& frame_old,
                     const Eigen::Matrix3d& frame_new) {
@@ -465,6 +500,8 @@ void transfer_texels(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV, c
   const Eigen::Vector2d old_size(old_image.width, old_image.height), new_size(raster.width, raster.height);
   const PreparedTransform transform(options.transform);
   const std::vector<FaceFootprint> footprints = face_footprints(mesh, new_UV, old_UV, old_size, new_size, transform);
+  const std::vector<FaceFrames> frames =
+      options.values != TransferValues::kPlain ? face_frames(mesh, new_UV, old_UV, options.faces) : std::vector<FaceFrames>{};
   for_each_texel(raster, [&](int, int, size_t idx, int f, const Eigen::Vector3d& b) {
     if (!options.faces.empty() && !options.faces[f]) return;
     const Eigen::Vector2d uv0 = old_UV.row(3 * f).transpose(), uv1 = old_UV.row(3 * f + 1).transpose(),
@@ -473,21 +510,15 @@ void transfer_texels(const mesh::TriMesh& mesh, const Eigen::MatrixXd& new_UV, c
     float* value = image.pixels.data() + idx * C;
     footprint_sample(levels, uv, footprints[f], options, value);
     if (options.values != TransferValues::kPlain) {
-      const Eigen::Vector3d p0 = mesh.V.row(mesh.F(f, 0)).transpose();
-      const Eigen::Vector3d p1 = mesh.V.row(mesh.F(f, 1)).transpose();
-      const Eigen::Vector3d p2 = mesh.V.row(mesh.F(f, 2)).transpose();
-      Eigen::Vector3d N = face_normal(mesh, f);
+      const FaceFrames& face = frames[f];
+      Eigen::Vector3d N = face.normal;
       if (has_normals) {
         const Eigen::Vector3d n = b[0] * mesh.N.row(mesh.F(f, 0)).transpose() +
                                   b[1] * mesh.N.row(mesh.F(f, 1)).transpose() +
                                   b[2] * mesh.N.row(mesh.F(f, 2)).transpose();
         if (n.norm() > 0.0) N = n.normalized();
       }
-      const Eigen::Matrix3d frame_old = uv_tangent_frame(p0, p1, p2, uv0, uv1, uv2, N);
-      const Eigen::Matrix3d frame_new = uv_tangent_frame(
-          p0, p1, p2, new_UV.row(mesh.F(f, 0)).transpose(), new_UV.row(mesh.F(f, 1)).transpose(),
-          new_UV.row(mesh.F(f, 2)).transpose(), N);
-      retarget_value(value, options.values, frame_old, frame_new);
+      retarget_value(value, options.values, tangent_frame(face.old_uv, N), tangent_frame(face.new_uv, N));
     }
   });
 }

@@ -108,6 +108,18 @@ Eigen::Matrix3d uv_tangent_frame(const Eigen::Vector3d& p0, const Eigen::Vector3
                                  const Eigen::Vector2d& uv1, const Eigen::Vector2d& uv2,
                                  const Eigen::Vector3d& normal);
 
+// What uv_tangent_frame takes from the triangle alone, so that a bake computes it once per
+// face and only the normal's part per texel: tangent_frame(triangle_tangents(p, uv), n) is
+// uv_tangent_frame(p, uv, n), bit for bit.
+struct TriangleTangents {
+  Eigen::Vector3d e1, e2;  // p1 - p0, p2 - p0
+  Eigen::Vector3d T, B;    // dP/du, dP/dv (zero for a zero-area UV triangle)
+};
+TriangleTangents triangle_tangents(const Eigen::Vector3d& p0, const Eigen::Vector3d& p1,
+                                   const Eigen::Vector3d& p2, const Eigen::Vector2d& uv0,
+                                   const Eigen::Vector2d& uv1, const Eigen::Vector2d& uv2);
+Eigen::Matrix3d tangent_frame(const TriangleTangents& t, const Eigen::Vector3d& normal);
+
 // Re-expresses tangent-space normal n_old (frame_old columns T, B, N) in frame_new:
 // normalize(frame_new^-1 * frame_old * n_old), the inverse of what a shader does with the new
 // frame, so the object-space normal is unchanged.
