@@ -327,7 +327,7 @@ Eigen::Vector3d retarget_tangent_normal(const Eigen::Vector3d& n_old,
                                         const Eigen::Matrix3d& frame_old,
                                         const Eigen::Matrix3d& frame_new) {
   const Eigen::Vector3d object = frame_old * n_old;
-  const Eigen::Vector3d n = frame_new.partialPivLu().solve(object);
+  const Eigen::Vector3d n = frame_new.transpose() * object;
   const double len = n.norm();
   return (len > 0.0 && std::isfinite(len)) ? Eigen::Vector3d(n / len) : Eigen::Vector3d(0, 0, 1);
 }
@@ -483,7 +483,7 @@ void retarget_value(float* value, TransferValues values, const Eigen::Matrix3d& 
     for (int k = 0; k < 3; ++k) value[k] = static_cast<float>(0.5 * (n_new[k] + 1.0));
   } else if (values == TransferValues::kTangentDirection) {
     const Eigen::Vector3d d_old(2.0 * value[0] - 1.0, 2.0 * value[1] - 1.0, 0.0);
-    const Eigen::Vector3d d = frame_new.partialPivLu().solve(frame_old * d_old);
+    const Eigen::Vector3d d = frame_new.transpose() * (frame_old * d_old);  // orthonormal frames
     Eigen::Vector2d d_new(d.x(), d.y());  // the normal component drops out: the frames share N
     if (d_new.norm() > 0.0 && std::isfinite(d_new.norm())) d_new *= d_old.norm() / d_new.norm();
     for (int k = 0; k < 2; ++k) value[k] = static_cast<float>(std::clamp(0.5 * (d_new[k] + 1.0), 0.0, 1.0));

@@ -122,7 +122,9 @@ Eigen::Matrix3d tangent_frame(const TriangleTangents& t, const Eigen::Vector3d& 
 
 // Re-expresses tangent-space normal n_old (frame_old columns T, B, N) in frame_new:
 // normalize(frame_new^-1 * frame_old * n_old), the inverse of what a shader does with the new
-// frame, so the object-space normal is unchanged.
+// frame, so the object-space normal is unchanged. The frames are orthonormal, as
+// uv_tangent_frame makes them (T and N unit and orthogonal, B = +-N x T), so frame_new^-1 is
+// its transpose.
 Eigen::Vector3d retarget_tangent_normal(const Eigen::Vector3d& n_old,
                                         const Eigen::Matrix3d& frame_old,
                                         const Eigen::Matrix3d& frame_new);
