@@ -1,8 +1,11 @@
 #include "pipeline/transferred_textures.h"
 
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <exception>
 #include <iomanip>
 #include <map>
 #include <set>
@@ -179,9 +182,47 @@ std::map<int, long long> usable_texels(const std::vector<io::MaterialTextures>& 
   return keep;
 }
 
-// Decodes ref's image into plan.images once; false (and a kept texture) when it cannot be.
-bool decode(const io::Model& model, const TextureReference& ref, int m, const std::string& where,
-            long long keep_texels, Plan& plan, TransferTexturesResult& result) {
+// An image decoded ahead of the plan, or why it could not be.
+struct Decoded {
+  Image image;
+  std::exception_ptr error;
+};
+
+// Every image the plan will decode (each referenced by a used material's slot through a
+// TEXCOORD set the model has), side by side: decoding is most of a plan's time when a
+// material has several maps. Errors are kept for decode to report in the plan's order.
+std::map<int, Decoded> decode_images(const io::Model& model, const std::vector<io::MaterialTextures>& refs,
+                                     const FaceMaterials& faces, const std::map<int, long long>& keep) {
+  std::map<int, Decoded> out;
+  const int nv = model.mesh.num_vertices();
+  for (int m = 0; m < static_cast<int>(refs.size()); ++m) {
+    if (!faces.used[m]) continue;
+    for (const TextureReference& ref : refs[m].slots) {
+      const int set = ref.texcoord;
+      if (ref.image >= 0 && set >= 0 && set < static_cast<int>(model.mesh.UV.size()) && model.mesh.UV[set].rows() == nv)
+        out.try_emplace(ref.image);
+    }
+  }
+  std::vector<std::pair<const int, Decoded>*> jobs;
+  for (auto& entry : out) jobs.push_back(&entry);
+  tbb::parallel_for(size_t{0}, jobs.size(), [&](size_t i) {
+    const int image = jobs[i]->first;
+    io::DecodeOptions options;
+    const auto kept = keep.find(image);
+    options.keep_texels = kept == keep.end() ? 0 : kept->second;
+    try {
+      jobs[i]->second.image = io::material_image(model, image, options);
+    } catch (...) {
+      jobs[i]->second.error = std::current_exception();
+    }
+  });
+  return out;
+}
+
+// Moves ref's decoded image into plan.images once; false (and a kept texture) when it
+// could not be decoded.
+bool decode(const TextureReference& ref, int m, const std::string& where, std::map<int, Decoded>& decoded, Plan& plan,
+            TransferTexturesResult& result) {
   const std::string keep = "; kept, reading the input's TEXCOORD_" + std::to_string(ref.texcoord) +
                            " (written as TEXCOORD_" + std::to_string(ref.texcoord + 1) + ")";
   if (ref.image < 0) {
@@ -190,17 +231,17 @@ bool decode(const io::Model& model, const TextureReference& ref, int m, const st
     return false;
   }
   if (plan.images.count(ref.image)) return true;
+  Decoded& d = decoded.at(ref.image);
   try {
-    io::DecodeOptions decode_options;
-    decode_options.keep_texels = keep_texels;
-    const Image& image = plan.images.emplace(ref.image, io::material_image(model, ref.image, decode_options)).first->second;
-    plan.file_texels[ref.image] = static_cast<double>(image.width) * image.height * image.source_scale * image.source_scale;
-    return true;
+    if (d.error) std::rethrow_exception(d.error);
   } catch (const mesh::IoError& e) {
     result.warnings.push_back(where + ": " + e.what() + keep);
     result.kept.push_back({m, ref.slot});
     return false;
   }
+  const Image& image = plan.images.emplace(ref.image, std::move(d.image)).first->second;
+  plan.file_texels[ref.image] = static_cast<double>(image.width) * image.height * image.source_scale * image.source_scale;
+  return true;
 }
 
 // A slot reads one source per image and wrap modes (bake_slot); the last one built from an
@@ -219,6 +260,7 @@ Plan plan_jobs(BakeInputs& in, TransferTexturesResult& result) {
   Plan plan;
   const std::vector<io::MaterialTextures> refs = io::material_textures(model);
   const std::map<int, long long> keep = usable_texels(refs, in);
+  std::map<int, Decoded> decoded = decode_images(model, refs, faces, keep);
   const int nv = model.mesh.num_vertices();
   for (int m = 0; m < static_cast<int>(refs.size()); ++m) {
     if (!faces.used[m]) continue;
@@ -232,8 +274,7 @@ Plan plan_jobs(BakeInputs& in, TransferTexturesResult& result) {
       }
       if (set == 0 && faces.lacks_texcoord0[m])
         result.warnings.push_back(where + ": some primitives have no TEXCOORD_0; their faces sample the texture at (0, 0)");
-      const auto kept = keep.find(ref.image);
-      if (!decode(model, ref, m, where, kept == keep.end() ? 0 : kept->second, plan, result)) continue;
+      if (!decode(ref, m, where, decoded, plan, result)) continue;
       if (!plan.jobs.count(ref.slot)) plan.slots.push_back(ref.slot);
       plan.jobs[ref.slot].push_back({m, ref});
     }
