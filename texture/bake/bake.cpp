@@ -1,7 +1,9 @@
 #include "texture/bake/bake.h"
 
 #include <Eigen/Dense>
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
 
 #include <algorithm>
 #include <cmath>
@@ -21,7 +23,13 @@ void check_raster(const char* fn, const mesh::TriMesh& mesh, const RasterResult&
     throw mesh::InvalidInput(std::string(fn) + ": raster of " + std::to_string(raster.width) +
                               "x" + std::to_string(raster.height) + " has inconsistent arrays");
   }
-  const int max_face = raster.face.size() > 0 ? raster.face.maxCoeff() : -1;
+  // Rows side by side: every bake of every slot checks the whole raster.
+  const int max_face = tbb::parallel_reduce(
+      tbb::blocked_range<Eigen::Index>(0, raster.face.size(), Eigen::Index{1} << 16), -1,
+      [&](const tbb::blocked_range<Eigen::Index>& r, int m) {
+        return std::max(m, raster.face.segment(r.begin(), r.size()).maxCoeff());
+      },
+      [](int a, int b) { return std::max(a, b); });
   if (max_face >= mesh.num_faces() || max_face >= static_cast<int>(raster.triangles.size())) {
     throw mesh::InvalidInput(std::string(fn) + ": raster refers to face " +
                               std::to_string(max_face) + " but the mesh has " +
