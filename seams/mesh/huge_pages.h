@@ -15,8 +15,8 @@ void advise_huge_pages(void* data, size_t bytes);
 
 // Faults the whole 2 MB pages inside [data, data + bytes) in, as a first write would, a
 // chunk per task of the caller's TBB arena: on a virtual machine the first touch of memory
-// the host has not backed yet costs each vCPU about as much per page, so touching a large
-// buffer side by side takes a fraction of the time one thread's first writes would. The
+// the host has not backed yet is slow on any vCPU, page by page, so faulting a large buffer
+// in from several threads takes a fraction of the time one thread's first writes would. The
 // contents stay as they are. Only for memory the caller writes whole right after (it is
 // resident from then on); does nothing for small blocks or where the kernel cannot
 // prefault (the first writes then fault as before).
