@@ -1,6 +1,5 @@
 #include "pipeline/transferred_textures.h"
 
-#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 #include <algorithm>
@@ -346,12 +345,7 @@ TransferredTexture bake_slot(const std::string& slot, const std::vector<Job>& li
   if (!all_palettes || t.palette.size() > 256 || transfer_values(kind) != bake::TransferValues::kPlain) t.palette.clear();
   const std::string warning = density_warning(slot, density, raster, options.density_warning_ratio);
   if (!warning.empty()) warnings.push_back(warning);
-  std::vector<uint8_t> mask(raster.face.size(), 0);  // the baked texels
-  tbb::parallel_for(tbb::blocked_range<Eigen::Index>(0, raster.face.size(), Eigen::Index{1} << 16),
-                    [&](const tbb::blocked_range<Eigen::Index>& r) {
-                      for (Eigen::Index i = r.begin(); i != r.end(); ++i)
-                        mask[i] = raster.face(i) >= 0 && slot_faces[raster.face(i)];
-                    });
+  std::vector<uint8_t> mask = bake::chart_texels(raster.face, &slot_faces);  // the baked texels
   bake::DilateOptions dilate_options;
   dilate_options.rings = options.dilate_rings;
   dilate_options.push_pull = true;

@@ -189,11 +189,11 @@ void check_dilate(const io::Image& image, size_t texels, const DilateOptions& op
 
 }  // namespace
 
-std::vector<uint8_t> chart_texels(const Eigen::VectorXi& texel_face) {
+std::vector<uint8_t> chart_texels(const Eigen::VectorXi& texel_face, const std::vector<uint8_t>* faces) {
   std::vector<uint8_t> filled;
   mesh::assign_advised(filled, texel_face.size(), uint8_t{0});
   tbb::parallel_for(tbb::blocked_range<size_t>(0, filled.size(), 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
-    for (size_t i = r.begin(); i < r.end(); ++i) filled[i] = texel_face[i] >= 0;
+    for (size_t i = r.begin(); i < r.end(); ++i) filled[i] = texel_face[i] >= 0 && (!faces || (*faces)[texel_face[i]]);
   });
   return filled;
 }

@@ -36,8 +36,9 @@ struct DilateResult {
 DilateResult dilate(io::Image image, const Eigen::VectorXi& texel_face,
                     const DilateOptions& options = {});
 
-// 1 for the chart texels (texel_face >= 0), else 0: the flags dilate takes.
-std::vector<uint8_t> chart_texels(const Eigen::VectorXi& texel_face);
+// 1 for the chart texels (texel_face >= 0), else 0: the flags dilate takes. With faces
+// (one flag per face), only the texels of the faces flagged count.
+std::vector<uint8_t> chart_texels(const Eigen::VectorXi& texel_face, const std::vector<uint8_t>* faces = nullptr);
 
 // The same from flags (width*height: 1 for a chart texel, else 0), taken over: a caller done
 // with its face ids frees them (4 bytes a texel) before the fill allocates its levels.

@@ -73,6 +73,14 @@ TEST(Dilate, FillBackgroundReachesEveryTexel) {
   for (float v : r.image.pixels) EXPECT_FLOAT_EQ(v, 0.75f);
 }
 
+TEST(Dilate, ChartTexelsAreTheCoveredTexelsOfTheFacesAsked) {
+  Eigen::VectorXi texel_face(6);
+  texel_face << -1, 0, 1, 2, 1, -1;
+  EXPECT_EQ(bake::chart_texels(texel_face), (std::vector<uint8_t>{0, 1, 1, 1, 1, 0}));
+  const std::vector<uint8_t> faces = {1, 0, 1};  // face 1 left out
+  EXPECT_EQ(bake::chart_texels(texel_face, &faces), (std::vector<uint8_t>{0, 1, 0, 1, 0, 0}));
+}
+
 TEST(Dilate, BadInputThrows) {
   io::Image img(4, 4, 1);
   EXPECT_THROW(bake::dilate(img, Eigen::VectorXi::Constant(15, -1), {}), mesh::InvalidInput);
