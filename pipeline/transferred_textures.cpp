@@ -49,6 +49,12 @@ std::string material_name(const io::Model& model, int m) {
   return "material " + std::to_string(m) + (name.empty() ? "" : " '" + name + "'");
 }
 
+// Whether the model has TEXCOORD_set for every vertex, as a slot that reads it needs.
+bool has_texcoord(const io::Model& model, int set) {
+  return set >= 0 && set < static_cast<int>(model.mesh.UV.size()) &&
+         model.mesh.UV[set].rows() == model.mesh.num_vertices();
+}
+
 // The faces' materials, and which materials the faces use.
 struct FaceMaterials {
   Eigen::VectorXi of_face;               // #F of the layout
@@ -162,9 +168,7 @@ std::map<int, long long> usable_texels(const std::vector<io::MaterialTextures>& 
   for (int m = 0; m < static_cast<int>(refs.size()); ++m) {
     if (!in.faces.used[m]) continue;
     for (const TextureReference& ref : refs[m].slots) {
-      if (ref.image < 0 || ref.texcoord < 0 || ref.texcoord >= static_cast<int>(in.model.mesh.UV.size()) ||
-          in.model.mesh.UV[ref.texcoord].rows() != in.model.mesh.num_vertices())
-        continue;
+      if (ref.image < 0 || !has_texcoord(in.model, ref.texcoord)) continue;
       const Eigen::MatrixXd& old_uv = in.old_uv_of(ref.texcoord);
       double& n = need[ref.image];
       for (int f = 0; f < nf; ++f) {
@@ -189,19 +193,15 @@ struct Decoded {
 };
 
 // Every image the plan will decode (each referenced by a used material's slot through a
-// TEXCOORD set the model has), side by side: decoding is most of a plan's time when a
-// material has several maps. Errors are kept for decode to report in the plan's order.
+// TEXCOORD set the model has), side by side: the decodes are independent, and a material
+// with several maps has as many. Errors are kept for decode to report in the plan's order.
 std::map<int, Decoded> decode_images(const io::Model& model, const std::vector<io::MaterialTextures>& refs,
                                      const FaceMaterials& faces, const std::map<int, long long>& keep) {
   std::map<int, Decoded> out;
-  const int nv = model.mesh.num_vertices();
   for (int m = 0; m < static_cast<int>(refs.size()); ++m) {
     if (!faces.used[m]) continue;
-    for (const TextureReference& ref : refs[m].slots) {
-      const int set = ref.texcoord;
-      if (ref.image >= 0 && set >= 0 && set < static_cast<int>(model.mesh.UV.size()) && model.mesh.UV[set].rows() == nv)
-        out.try_emplace(ref.image);
-    }
+    for (const TextureReference& ref : refs[m].slots)
+      if (ref.image >= 0 && has_texcoord(model, ref.texcoord)) out.try_emplace(ref.image);
   }
   std::vector<std::pair<const int, Decoded>*> jobs;
   for (auto& entry : out) jobs.push_back(&entry);
@@ -261,13 +261,12 @@ Plan plan_jobs(BakeInputs& in, TransferTexturesResult& result) {
   const std::vector<io::MaterialTextures> refs = io::material_textures(model);
   const std::map<int, long long> keep = usable_texels(refs, in);
   std::map<int, Decoded> decoded = decode_images(model, refs, faces, keep);
-  const int nv = model.mesh.num_vertices();
   for (int m = 0; m < static_cast<int>(refs.size()); ++m) {
     if (!faces.used[m]) continue;
     for (const TextureReference& ref : refs[m].slots) {
       const std::string where = material_name(model, m) + " " + io::slot_name(ref.slot);
       const int set = ref.texcoord;
-      if (set < 0 || set >= static_cast<int>(model.mesh.UV.size()) || model.mesh.UV[set].rows() != nv) {
+      if (!has_texcoord(model, set)) {
         result.warnings.push_back(where + ": reads TEXCOORD_" + std::to_string(set) +
                                   ", which the model does not have; not transferred");
         continue;
