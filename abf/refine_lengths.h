@@ -70,11 +70,10 @@ struct RefineOptions {
   // start distortion) is converged when the decrease still to come, extrapolated
   // geometrically from its last two steps' decreases, or else the decrease of the step just
   // taken (when smaller than the step's before), is below this fraction of its E
-  // (scale-free). Each
-  // iteration costs a sparse factorization of the part. The extrapolation is an estimate: on
-  // a 12K-vertex bumpy grid after ABF, E 0.10844 -> 0.048453 in 2 iterations at 1e-3, 1.1e-3
-  // above the 0.048400 of a 1e-7 run (7 iterations). Powell's dogleg ended higher on hard
-  // charts (ogre: E_d 5.14 against 4.32).
+  // (scale-free). Each iteration costs a sparse factorization of the part. The extrapolation
+  // is an estimate: on a 12K-vertex bumpy grid after ABF, E 0.10844 -> 0.048453 in 2
+  // iterations at 1e-3, 1.1e-3 above the 0.048400 of a 1e-7 run (7 iterations). Powell's
+  // dogleg ended higher on hard charts (ogre: E_d 5.14 against 4.32).
   double relative_tolerance = 1e-3;
   // > 0: each solved part also stops as soon as its E_d (the area-weighted mean over its faces
   // of s1^2 + s1^-2 + s2^2 + s2^-2, 4 = isometric) is at or below this: a caller that needs

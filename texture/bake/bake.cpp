@@ -23,7 +23,7 @@ void check_raster(const char* fn, const mesh::TriMesh& mesh, const RasterResult&
     throw mesh::InvalidInput(std::string(fn) + ": raster of " + std::to_string(raster.width) +
                               "x" + std::to_string(raster.height) + " has inconsistent arrays");
   }
-  // Rows side by side: every bake of every slot checks the whole raster.
+  // In blocks side by side: every job of every slot checks the whole raster.
   const int max_face = tbb::parallel_reduce(
       tbb::blocked_range<Eigen::Index>(0, raster.face.size(), Eigen::Index{1} << 16), -1,
       [&](const tbb::blocked_range<Eigen::Index>& r, int m) {
