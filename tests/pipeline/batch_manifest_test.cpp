@@ -15,18 +15,12 @@
 #include "pipeline/batch_manifest.h"
 #include "pipeline/batch_slurm.h"
 #include "seams/mesh/errors.h"
+#include "tests/support/temp_dir.h"
 
 namespace {
 
 namespace fs = std::filesystem;
 using nlohmann::json;
-
-fs::path fresh_dir(const std::string& name) {
-  const fs::path dir = fs::temp_directory_path() / ("texflat_manifest_" + name + "_" + std::to_string(::getpid()));
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  return dir;
-}
 
 void write_text(const fs::path& file, const std::string& text) {
   fs::create_directories(file.parent_path());
@@ -83,7 +77,8 @@ TEST(BatchShards, ParsesAndRefusesShardText) {
 }
 
 TEST(BatchManifest, ReadsLinesWithOptionsAndDefaults) {
-  const fs::path dir = fresh_dir("read");
+  const test_support::TempDir scratch("texflat_manifest_read_");
+  const fs::path& dir = scratch.path();
   write_text(dir / "m.jsonl",
              "{\"input\": \"a/x.obj\"}\n\n{\"input\": \"/abs/y.off\", \"output\": \"sub/y2.glb\", \"bake\": \"checker\", "
              "\"resolution\": 256, \"max_distortion\": 0}\n");
@@ -105,7 +100,8 @@ TEST(BatchManifest, ReadsLinesWithOptionsAndDefaults) {
 }
 
 TEST(BatchManifest, BadLinesNameFileAndLine) {
-  const fs::path dir = fresh_dir("bad");
+  const test_support::TempDir scratch("texflat_manifest_bad_");
+  const fs::path& dir = scratch.path();
   const std::vector<std::pair<std::string, std::string>> cases = {
       {"{\"input\": \"a.obj\"}\n{nope\n", ":2: not JSON"},
       {"{\"input\": \"a.obj\", \"colour\": 1}\n", ":1: unknown key 'colour'"},
@@ -129,7 +125,8 @@ TEST(BatchManifest, BadLinesNameFileAndLine) {
 }
 
 TEST(BatchRecords, OnlyHashVersionOrOptionChangesRerun) {
-  const fs::path dir = fresh_dir("records");
+  const test_support::TempDir scratch("texflat_manifest_records_");
+  const fs::path& dir = scratch.path();
   write_text(dir / "in.obj", "v 0 0 0\n");
   write_text(dir / "out/x.glb", "glb");
   const pipeline::AssetRecord wanted{pipeline::sha256_file(dir / "in.obj"), "1.0", "bake=auto {}", "{\"faces\":1}", {}};
@@ -165,7 +162,8 @@ TEST(BatchRecords, OnlyHashVersionOrOptionChangesRerun) {
 }
 
 TEST(BatchRecords, Sha256MatchesKnownDigest) {
-  const fs::path dir = fresh_dir("sha");
+  const test_support::TempDir scratch("texflat_manifest_sha_");
+  const fs::path& dir = scratch.path();
   write_text(dir / "abc", "abc");
   EXPECT_EQ(pipeline::sha256_file(dir / "abc"), "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
   EXPECT_THROW(pipeline::sha256_file(dir / "none"), mesh::IoError);
@@ -184,7 +182,8 @@ std::string result(int line, const std::string& output, const std::string& statu
 }
 
 TEST(BatchCollect, LatestResultWinsFailuresFirstMissingCounted) {
-  const fs::path dir = fresh_dir("collect");
+  const test_support::TempDir scratch("texflat_manifest_collect_");
+  const fs::path& dir = scratch.path();
   write_text(dir / "results/0-of-2.jsonl", result(1, "a.glb", "killed", 100) + "\n" + result(3, "c.glb", "done", 101) +
                                                "\n" + result(1, "a.glb", "done", 200) + "\n{\"output\": \"cut");
   write_text(dir / "results/1-of-2.jsonl", result(2, "b.glb", "failed", 150) + "\n" + result(4, "d.glb", "skipped", 160, 0) + "\n");
@@ -267,7 +266,8 @@ std::set<std::string> with_status(const BatchRun& run, const std::string& status
 }
 
 TEST(BatchManifestCommand, ResumesRerunningOnlyChangedAssets) {
-  const fs::path dir = fresh_dir("command");
+  const test_support::TempDir scratch("texflat_manifest_command_");
+  const fs::path& dir = scratch.path();
   write_text(dir / "in/a.obj", grid_obj(4, 0.5));
   write_text(dir / "in/b.obj", grid_obj(5, 0.8));
   write_text(dir / "in/bad.obj", "v 0 0 0\nv 1 0 0\nf 1 2 7\n");
@@ -316,7 +316,8 @@ TEST(BatchManifestCommand, ResumesRerunningOnlyChangedAssets) {
 namespace {
 
 TEST(BatchManifestCommand, LeavesAnOutputWithoutRecordAloneUnlessForced) {
-  const fs::path dir = fresh_dir("foreign");
+  const test_support::TempDir scratch("texflat_manifest_foreign_");
+  const fs::path& dir = scratch.path();
   write_text(dir / "a.obj", grid_obj(3, 0.5));
   write_text(dir / "m.jsonl", "{\"input\": \"a.obj\"}\n");
   write_text(dir / "out/a.glb", "mine");

@@ -10,15 +10,10 @@
 #include <random>
 
 #include "seams/mesh/errors.h"
+#include "tests/support/temp_dir.h"
 
 namespace {
 
-std::filesystem::path scratch_dir() {
-  const std::filesystem::path dir =
-      std::filesystem::temp_directory_path() / ("texflat_image_io_test_" + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir;
-}
 
 // Random image whose values are exact multiples of 1/levels (so quantization is lossless).
 io::Image random_image(int w, int h, int c, int levels, unsigned seed) {
@@ -35,7 +30,7 @@ std::vector<std::uint8_t> file_bytes(const std::filesystem::path& p) {
 }
 
 TEST(ImageIo, Png8RoundTripIsExactIncludingStraightAlpha) {
-  const auto dir = scratch_dir();
+  const test_support::TempDir dir("texflat_image_io_test_");
   for (int c = 1; c <= 4; ++c) {
     io::Image img = random_image(37, 23, c, 255, c);
     if (c == 4) img.at(3, 4, 3) = 0.0f;  // colour under zero alpha must survive (no premultiply)
@@ -89,7 +84,7 @@ TEST(ImageIo, PalettePngKeepsItsColoursAndRefusesBlends) {
 }
 
 TEST(ImageIo, Png16RoundTripIsExact) {
-  const auto dir = scratch_dir();
+  const test_support::TempDir dir("texflat_image_io_test_");
   const io::Image img = random_image(19, 31, 3, 65535, 5);
   io::WriteImageOptions opt;
   opt.bits = 16;
@@ -105,7 +100,7 @@ TEST(ImageIo, Png16RoundTripIsExact) {
 
 TEST(ImageIo, PngOfManyRowBlocksRoundTripsAndIsDeterministic) {
   // Taller than several of the encoder's parallel row blocks, with a partial last block.
-  const auto dir = scratch_dir();
+  const test_support::TempDir dir("texflat_image_io_test_");
   for (int bits : {8, 16}) {
     const io::Image img = random_image(45, 301, 3, bits == 8 ? 255 : 65535, 11);
     io::WriteImageOptions opt;
@@ -125,7 +120,8 @@ TEST(ImageIo, PngOfManyRowBlocksRoundTripsAndIsDeterministic) {
 TEST(ImageIo, QuantizationRoundsAndClamps) {
   io::Image img(4, 1, 1);
   img.pixels = {-0.5f, 0.5f / 255.0f + 1e-4f, 2.0f, 100.4f / 255.0f};
-  const auto path = scratch_dir() / "q.png";
+  const test_support::TempDir dir("texflat_image_io_test_");
+  const auto path = dir / "q.png";
   io::write_image(path.string(), img);
   const io::Image back = io::read_image(path.string());
   EXPECT_FLOAT_EQ(back.pixels[0], 0.0f);
@@ -144,7 +140,8 @@ TEST(ImageIo, JpegOfASmoothImageIsClose) {
       img.at(x, y, 3) = 1.0f;
     }
   }
-  const auto path = scratch_dir() / "smooth.JPG";
+  const test_support::TempDir dir("texflat_image_io_test_");
+  const auto path = dir / "smooth.JPG";
   io::write_image(path.string(), img);
   const io::Image back = io::read_image(path.string());
   ASSERT_EQ(back.channels, 3);  // alpha dropped
@@ -160,7 +157,8 @@ TEST(ImageIo, JpegOfASmoothImageIsClose) {
 
 TEST(ImageIo, EncodeMatchesFileBytesAndDecodes) {
   const io::Image img = random_image(16, 16, 4, 255, 8);
-  const auto path = scratch_dir() / "enc.png";
+  const test_support::TempDir dir("texflat_image_io_test_");
+  const auto path = dir / "enc.png";
   io::write_image(path.string(), img);
   const std::vector<std::uint8_t> mem = io::encode_image(img);
   EXPECT_EQ(mem, file_bytes(path));  // deterministic, no timestamps
@@ -178,13 +176,14 @@ TEST(ImageIo, EncodeMatchesFileBytesAndDecodes) {
 
 TEST(ImageIo, ErrorsAreTranslated) {
   const io::Image img(4, 4, 3, 0.5f);
+  const test_support::TempDir dir("texflat_image_io_test_");
   EXPECT_THROW(io::read_image("/nonexistent/texflat/none.png"), mesh::IoError);
   EXPECT_THROW(io::write_image("/nonexistent/texflat/dir/out.png", img), mesh::IoError);
-  EXPECT_THROW(io::write_image((scratch_dir() / "x.bmpx").string(), img), mesh::InvalidInput);
+  EXPECT_THROW(io::write_image((dir / "x.bmpx").string(), img), mesh::InvalidInput);
   io::WriteImageOptions opt;
   opt.bits = 12;
-  EXPECT_THROW(io::write_image((scratch_dir() / "x.png").string(), img, opt), mesh::InvalidInput);
-  EXPECT_THROW(io::write_image((scratch_dir() / "x.png").string(), io::Image()), mesh::InvalidInput);
+  EXPECT_THROW(io::write_image((dir / "x.png").string(), img, opt), mesh::InvalidInput);
+  EXPECT_THROW(io::write_image((dir / "x.png").string(), io::Image()), mesh::InvalidInput);
   EXPECT_THROW(io::decode_image({1, 2, 3, 4}), mesh::IoError);
 #ifndef __SANITIZE_ADDRESS__
   // libpng's longjmp out of OpenImageIO 2.4's PNG reader leaks an error string (31 bytes,
