@@ -9,8 +9,8 @@
 // uninitialized (-Wmaybe-uninitialized, a false positive of its inliner).
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wmaybe-uninitialized"
-#include <boost/graph/adjacency_list.hpp>
 #include <boost/graph/boykov_kolmogorov_max_flow.hpp>
+#include <boost/graph/compressed_sparse_row_graph.hpp>
 #pragma GCC diagnostic pop
 
 #include "seams/mesh/disjoint_sets.h"
@@ -137,46 +137,84 @@ std::vector<std::vector<int>> side_pieces(const SweepChart& chart, const std::ve
   return pieces;
 }
 
+namespace {
+
 // Only the free faces (layer -1) are vertices of the flow graph: the faces of layer 0 are
 // the source itself and those of layer 1 the sink (their sides are given), so a narrow band
 // costs its own faces, not the whole chart's.
-std::vector<int> minimum_cut(const SweepChart& chart, const std::vector<int>& layer) {
-  using Graph = boost::adjacency_list<boost::vecS, boost::vecS, boost::directedS, boost::no_property,
-                                      boost::property<boost::edge_index_t, std::size_t>>;
-  using Edge = boost::graph_traits<Graph>::edge_descriptor;
-  const int n = static_cast<int>(chart.faces.size());
+std::vector<int> flow_nodes(const std::vector<int>& layer, int& free_faces) {
+  const int n = static_cast<int>(layer.size());
   std::vector<int> node(n, -1);
-  int free_faces = 0;
+  free_faces = 0;
   for (int f = 0; f < n; ++f)
     if (layer[f] != 0 && layer[f] != 1) node[f] = free_faces++;
-  const int source = free_faces, sink = free_faces + 1;
   for (int f = 0; f < n; ++f)
-    if (node[f] < 0) node[f] = layer[f] == 0 ? source : sink;
-  Graph g(free_faces + 2);
-  std::vector<double> capacity, residual;
-  std::vector<Edge> reverse;
-  for (const SweepChart::Interior& e : chart.interior) {
+    if (node[f] < 0) node[f] = layer[f] == 0 ? free_faces : free_faces + 1;
+  return node;
+}
+
+// The flow graph's arcs, both ways for each interior edge between different nodes that is not
+// between source and sink, grouped by tail in the order the edges come (a compressed graph:
+// one allocation where per-node lists made one per arc on large charts), with each arc's
+// capacity and the index of its reverse.
+struct FlowArcs {
+  std::vector<std::pair<std::size_t, std::size_t>> arcs;  // (tail, head), by tail
+  std::vector<double> capacity;
+  std::vector<std::size_t> reverse;
+};
+
+FlowArcs flow_arcs(const SweepChart& chart, const std::vector<int>& node, int nodes) {
+  const int source = nodes - 2;
+  auto joins = [&](const SweepChart::Interior& e) {
     const int a = node[e.a], b = node[e.b];
-    if (a == b || (a >= source && b >= source)) continue;  // within one side, or cut whatever the band does
-    const Edge ab = boost::add_edge(a, b, capacity.size(), g).first;
-    const Edge ba = boost::add_edge(b, a, capacity.size() + 1, g).first;
-    capacity.push_back(e.cost), capacity.push_back(e.cost);
-    reverse.push_back(ba), reverse.push_back(ab);
+    return a != b && !(a >= source && b >= source);  // else within one side, or cut whatever the band does
+  };
+  std::vector<std::size_t> next(nodes + 1, 0);  // first arc of each tail, then the next free one
+  for (const SweepChart::Interior& e : chart.interior)
+    if (joins(e)) ++next[node[e.a] + 1], ++next[node[e.b] + 1];
+  for (int v = 0; v < nodes; ++v) next[v + 1] += next[v];
+  FlowArcs out;
+  out.arcs.resize(next[nodes]);
+  out.capacity.resize(next[nodes]);
+  out.reverse.resize(next[nodes]);
+  for (const SweepChart::Interior& e : chart.interior) {
+    if (!joins(e)) continue;
+    const int a = node[e.a], b = node[e.b];
+    const std::size_t ab = next[a]++, ba = next[b]++;
+    out.arcs[ab] = {a, b}, out.arcs[ba] = {b, a};
+    out.capacity[ab] = out.capacity[ba] = e.cost;
+    out.reverse[ab] = ba, out.reverse[ba] = ab;
   }
-  residual.assign(capacity.size(), 0.0);
-  std::vector<Edge> predecessor(free_faces + 2);
-  std::vector<boost::default_color_type> color(free_faces + 2);
-  std::vector<long> distance(free_faces + 2);
+  return out;
+}
+
+}  // namespace
+
+std::vector<int> minimum_cut(const SweepChart& chart, const std::vector<int>& layer) {
+  using Graph = boost::compressed_sparse_row_graph<boost::directedS>;
+  using Edge = boost::graph_traits<Graph>::edge_descriptor;
+  int free_faces = 0;
+  const std::vector<int> node = flow_nodes(layer, free_faces);
+  const int nodes = free_faces + 2, source = free_faces, sink = free_faces + 1;
+  FlowArcs flow = flow_arcs(chart, node, nodes);
+  const Graph g(boost::edges_are_sorted, flow.arcs.begin(), flow.arcs.end(), nodes);
+  std::vector<Edge> reverse(flow.arcs.size());
+  for (std::size_t i = 0; i < reverse.size(); ++i) reverse[i] = Edge(flow.arcs[flow.reverse[i]].first, flow.reverse[i]);
+  std::vector<double> residual(flow.arcs.size(), 0.0);
+  std::vector<Edge> predecessor(nodes);
+  std::vector<boost::default_color_type> color(nodes);
+  std::vector<long> distance(nodes);
   const auto edge_id = boost::get(boost::edge_index, g);
   const auto vertex_id = boost::get(boost::vertex_index, g);
   boost::boykov_kolmogorov_max_flow(
-      g, boost::make_iterator_property_map(capacity.begin(), edge_id),
+      g, boost::make_iterator_property_map(flow.capacity.begin(), edge_id),
       boost::make_iterator_property_map(residual.begin(), edge_id),
       boost::make_iterator_property_map(reverse.begin(), edge_id),
       boost::make_iterator_property_map(predecessor.begin(), vertex_id),
       boost::make_iterator_property_map(color.begin(), vertex_id),
       boost::make_iterator_property_map(distance.begin(), vertex_id), vertex_id, source, sink);
   // The source's search tree (black) is one side of a minimum cut.
+  const int n = static_cast<int>(chart.faces.size());
   std::vector<int> side(n);
   for (int f = 0; f < n; ++f)
     side[f] = node[f] == source ? 0 : node[f] == sink ? 1 : color[node[f]] == boost::black_color ? 0 : 1;

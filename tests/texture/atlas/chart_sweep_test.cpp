@@ -57,6 +57,32 @@ TEST(ChartSweep, SidePiecesAreEdgeConnectedComponents) {
   for (const auto& piece : pieces) EXPECT_TRUE(std::is_sorted(piece.begin(), piece.end()));
 }
 
+// A strip of 8 x 2 cells (h = 0.5) whose column 4 keeps only its lower cell: with the first
+// column's faces held on side 0 and the last column's on side 1, the minimum cut is one edge
+// beside that neck cell (0.5; its diagonal costs 0.71, a cut across the strip 1.0).
+TEST(ChartSweep, MinimumCutCrossesTheNeck) {
+  mesh::TriMesh mesh;
+  Eigen::MatrixXd UV;
+  std::mt19937 rng(5);
+  texture_test::append_grid_chart(mesh, UV, 8, 2, 0.5, 0.0, 1.0, rng, [](int i, int j) { return i == 4 && j == 1; });
+  const atlas::SweepChart chart = atlas::sweep_chart(mesh, UV, all_faces(mesh), "test");
+  ASSERT_EQ(chart.faces.size(), 30u);
+  std::vector<int> layer(chart.faces.size(), -1);
+  for (size_t i = 0; i < layer.size(); ++i) {
+    if (chart.centroid[i].x() < 0.5) layer[i] = 0;
+    if (chart.centroid[i].x() > 3.5) layer[i] = 1;
+  }
+  const std::vector<int> side = atlas::minimum_cut(chart, layer);
+  int on_side0 = 0;
+  for (size_t i = 0; i < side.size(); ++i) {
+    if (layer[i] >= 0) EXPECT_EQ(side[i], layer[i]) << "face " << i;
+    on_side0 += side[i] == 0;
+  }
+  EXPECT_NEAR(atlas::cut_length(chart, side), 0.5, 1e-9);
+  EXPECT_TRUE(on_side0 == 16 || on_side0 == 18) << on_side0;  // the neck cell on either side
+  EXPECT_EQ(atlas::side_pieces(chart, side).size(), 2u);
+}
+
 TEST(ChartSweep, RejectsFacesOutOfRange) {
   mesh::TriMesh mesh;
   Eigen::MatrixXd UV;
