@@ -83,6 +83,46 @@ std::vector<int> corner_copies(const Eigen::MatrixXi& F, int vertices, bool fans
   return copy;
 }
 
+// The edges of F used an odd number of times, as (lower, upper) vertex pairs in increasing
+// order: the edges are grouped by their lower vertex in one counting pass, and only each
+// vertex's few are sorted.
+Eigen::MatrixXi odd_edges(const Eigen::MatrixXi& F, int vertices) {
+  std::vector<int> first(vertices + 1, 0);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) ++first[std::min(F(f, k), F(f, (k + 1) % 3)) + 1];
+  for (int v = 0; v < vertices; ++v) first[v + 1] += first[v];
+  std::vector<int> upper(first[vertices]);
+  std::vector<int> next(first.begin(), first.end() - 1);
+  for (Eigen::Index f = 0; f < F.rows(); ++f)
+    for (int k = 0; k < 3; ++k) {
+      const int a = F(f, k), b = F(f, (k + 1) % 3);
+      upper[next[std::min(a, b)]++] = std::max(a, b);
+    }
+  std::vector<std::pair<int, int>> odd;
+  for (int v = 0; v < vertices; ++v) {
+    const auto begin = upper.begin() + first[v], end = upper.begin() + first[v + 1];
+    std::sort(begin, end);
+    for (auto e = begin; e != end;) {
+      const auto run = std::find_if(e, end, [&](int w) { return w != *e; });
+      if ((run - e) % 2 == 1) odd.emplace_back(v, *e);
+      e = run;
+    }
+  }
+  Eigen::MatrixXi out(static_cast<Eigen::Index>(odd.size()), 2);
+  for (size_t e = 0; e < odd.size(); ++e) out.row(static_cast<Eigen::Index>(e)) << odd[e].first, odd[e].second;
+  return out;
+}
+
+// The points whose convex hull is the chart's: with a traced boundary (triangles that do not
+// overlap, each interior vertex inside its own faces), its vertices; else every point.
+std::vector<Eigen::Vector2d> hull_candidates(const std::vector<Eigen::Vector2d>& q, const Eigen::MatrixXi& boundary) {
+  if (boundary.rows() == 0) return q;
+  std::vector<Eigen::Vector2d> out;
+  out.reserve(2 * static_cast<size_t>(boundary.rows()));
+  for (Eigen::Index e = 0; e < boundary.rows(); ++e) out.push_back(q[boundary(e, 0)]), out.push_back(q[boundary(e, 1)]);
+  return out;
+}
+
 // trace_boundary: the chart's triangles do not overlap (split_overlapping ran), so its
 // footprint may be traced from its boundary.
 Chart make_chart(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, std::vector<int> faces,
@@ -107,25 +147,7 @@ Chart make_chart(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, std::
                                               UV.row(cut_mesh.F(f, 2)).transpose()));
   }
   for (int v : ch.vertices) local[v] = -1;
-  if (trace_boundary) {
-    std::vector<std::pair<int, int>> edges;  // (lower, upper) local vertex per face edge
-    for (int f = 0; f < ch.place.F.rows(); ++f) {
-      for (int k = 0; k < 3; ++k) {
-        const int a = ch.place.F(f, k), b = ch.place.F(f, (k + 1) % 3);
-        edges.emplace_back(std::min(a, b), std::max(a, b));
-      }
-    }
-    std::sort(edges.begin(), edges.end());
-    std::vector<std::pair<int, int>> odd;
-    for (size_t e = 0; e < edges.size();) {
-      size_t end = e;
-      while (end < edges.size() && edges[end] == edges[e]) ++end;
-      if ((end - e) % 2 == 1) odd.push_back(edges[e]);
-      e = end;
-    }
-    ch.place.boundary.resize(static_cast<Eigen::Index>(odd.size()), 2);
-    for (size_t e = 0; e < odd.size(); ++e) ch.place.boundary.row(e) << odd[e].first, odd[e].second;
-  }
+  if (trace_boundary) ch.place.boundary = odd_edges(ch.place.F, static_cast<int>(ch.vertices.size()));
   // One texel density for all charts: each chart's UV area becomes its 3D area. A chart
   // without UV or 3D area keeps its UV scale.
   const double k = (area_uv > 0.0 && area3d > 0.0) ? std::sqrt(area3d / area_uv) : 1.0;
@@ -133,7 +155,7 @@ Chart make_chart(const mesh::TriMesh& cut_mesh, const Eigen::MatrixXd& UV, std::
   q.resize(ch.vertices.size());
   for (size_t i = 0; i < ch.vertices.size(); ++i) q[i] = k * UV.row(ch.vertices[i]).transpose();
   if (rotate) {
-    const Eigen::Rotation2Dd rot(-min_area_box_angle(q));
+    const Eigen::Rotation2Dd rot(-min_area_box_angle(hull_candidates(q, ch.place.boundary)));
     for (Eigen::Vector2d& p : q) p = rot * p;
   }
   Eigen::Vector2d lo = Eigen::Vector2d::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
