@@ -2,8 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
-#include <tuple>
 
 // GCC 12 reports Boost.Graph's optional edge iterators inside the max flow as possibly
 // uninitialized (-Wmaybe-uninitialized, a false positive of its inliner).
@@ -33,18 +33,22 @@ void check_face(const mesh::TriMesh& mesh, const Eigen::MatrixXd& UV, int f, con
 
 std::vector<SweepChart::Interior> interior_edges(const mesh::TriMesh& mesh, const std::vector<int>& faces,
                                                  const Eigen::MatrixXd* edge_weight) {
-  std::vector<std::tuple<int, int, int, int>> edges;  // (lower vertex, upper vertex, local face, corner)
+  // (lower vertex << 32 | upper vertex, 3 local face + corner): one 64-bit key to compare
+  // first, in the order (lower, upper, face, corner) would sort in.
+  std::vector<std::pair<std::uint64_t, int>> edges;
+  edges.reserve(3 * faces.size());
   for (size_t i = 0; i < faces.size(); ++i)
     for (int k = 0; k < 3; ++k) {
       const int v = mesh.F(faces[i], k), w = mesh.F(faces[i], (k + 1) % 3);
-      edges.emplace_back(std::min(v, w), std::max(v, w), static_cast<int>(i), k);
+      const auto key = (std::uint64_t(std::uint32_t(std::min(v, w))) << 32) | std::uint32_t(std::max(v, w));
+      edges.emplace_back(key, 3 * static_cast<int>(i) + k);
     }
   std::sort(edges.begin(), edges.end());
   std::vector<SweepChart::Interior> out;
   for (size_t e = 0; e + 1 < edges.size(); ++e) {
-    const auto& [u, v, i, k] = edges[e];
-    const auto& [u2, v2, j, k2] = edges[e + 1];
-    if (u != u2 || v != v2) continue;
+    if (edges[e].first != edges[e + 1].first) continue;
+    const int u = static_cast<int>(edges[e].first >> 32), v = static_cast<int>(edges[e].first & 0xffffffffu);
+    const int i = edges[e].second / 3, k = edges[e].second % 3, j = edges[e + 1].second / 3;
     const double length = (mesh.V.row(u) - mesh.V.row(v)).norm();
     out.push_back({i, j, length, edge_weight ? length * (*edge_weight)(faces[i], k) : length});
     ++e;
