@@ -157,14 +157,17 @@ std::vector<int> flow_nodes(const std::vector<int>& layer, int& free_faces) {
   return node;
 }
 
+using FlowGraph = boost::compressed_sparse_row_graph<boost::directedS>;
+using FlowArc = boost::graph_traits<FlowGraph>::edge_descriptor;  // (tail, index)
+
 // The flow graph's arcs, both ways for each interior edge between different nodes that is not
 // between source and sink, grouped by tail in the order the edges come (a compressed graph:
 // one allocation where per-node lists made one per arc on large charts), with each arc's
-// capacity and the index of its reverse.
+// capacity and its reverse arc.
 struct FlowArcs {
   std::vector<std::pair<std::size_t, std::size_t>> arcs;  // (tail, head), by tail
   std::vector<double> capacity;
-  std::vector<std::size_t> reverse;
+  std::vector<FlowArc> reverse;
 };
 
 FlowArcs flow_arcs(const SweepChart& chart, const std::vector<int>& node, int nodes) {
@@ -187,7 +190,7 @@ FlowArcs flow_arcs(const SweepChart& chart, const std::vector<int>& node, int no
     const std::size_t ab = next[a]++, ba = next[b]++;
     out.arcs[ab] = {a, b}, out.arcs[ba] = {b, a};
     out.capacity[ab] = out.capacity[ba] = e.cost;
-    out.reverse[ab] = ba, out.reverse[ba] = ab;
+    out.reverse[ab] = FlowArc(b, ba), out.reverse[ba] = FlowArc(a, ab);
   }
   return out;
 }
@@ -195,17 +198,13 @@ FlowArcs flow_arcs(const SweepChart& chart, const std::vector<int>& node, int no
 }  // namespace
 
 std::vector<int> minimum_cut(const SweepChart& chart, const std::vector<int>& layer) {
-  using Graph = boost::compressed_sparse_row_graph<boost::directedS>;
-  using Edge = boost::graph_traits<Graph>::edge_descriptor;
   int free_faces = 0;
   const std::vector<int> node = flow_nodes(layer, free_faces);
   const int nodes = free_faces + 2, source = free_faces, sink = free_faces + 1;
   FlowArcs flow = flow_arcs(chart, node, nodes);
-  const Graph g(boost::edges_are_sorted, flow.arcs.begin(), flow.arcs.end(), nodes);
-  std::vector<Edge> reverse(flow.arcs.size());
-  for (std::size_t i = 0; i < reverse.size(); ++i) reverse[i] = Edge(flow.arcs[flow.reverse[i]].first, flow.reverse[i]);
+  const FlowGraph g(boost::edges_are_sorted, flow.arcs.begin(), flow.arcs.end(), nodes);
   std::vector<double> residual(flow.arcs.size(), 0.0);
-  std::vector<Edge> predecessor(nodes);
+  std::vector<FlowArc> predecessor(nodes);
   std::vector<boost::default_color_type> color(nodes);
   std::vector<long> distance(nodes);
   const auto edge_id = boost::get(boost::edge_index, g);
@@ -213,7 +212,7 @@ std::vector<int> minimum_cut(const SweepChart& chart, const std::vector<int>& la
   boost::boykov_kolmogorov_max_flow(
       g, boost::make_iterator_property_map(flow.capacity.begin(), edge_id),
       boost::make_iterator_property_map(residual.begin(), edge_id),
-      boost::make_iterator_property_map(reverse.begin(), edge_id),
+      boost::make_iterator_property_map(flow.reverse.begin(), edge_id),
       boost::make_iterator_property_map(predecessor.begin(), vertex_id),
       boost::make_iterator_property_map(color.begin(), vertex_id),
       boost::make_iterator_property_map(distance.begin(), vertex_id), vertex_id, source, sink);
